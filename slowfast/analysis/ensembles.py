@@ -1,0 +1,38 @@
+"""Initial ensembles shared by the model and the direct simulation (SPEC section 6).
+
+The bar starts on its energy ellipse ``v**2/2 + k y**2/2 = fraction * E`` at a
+uniformly random phase ``phi``: ``y = sqrt(2 E_b / k) cos(phi)``,
+``v = -sqrt(2 E_b) sin(phi)``; the fast energy is ``E_p = E - E_b``. How the fast
+state is drawn is each engine's business (particle position and direction for
+the direct simulation, initial component for the model) and documented there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+
+
+def check_fraction(fraction: float) -> float:
+    """The ensemble label ``E_b(0)/E`` must lie strictly between 0 and 1."""
+    if not (0.0 < fraction < 1.0):
+        raise ParameterError(f"ensemble E_b(0)/E = {fraction} must lie in (0, 1)")
+    return float(fraction)
+
+
+def bar_states(
+    rng: np.random.Generator, E: float, k: float, fraction: float, n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` bar states ``(y, v)`` with ``E_b = fraction * E`` and uniform phase."""
+    E_b = check_fraction(fraction) * E
+    phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    return np.sqrt(2.0 * E_b / k) * np.cos(phi), -np.sqrt(2.0 * E_b) * np.sin(phi)
+
+
+def run_generators(seed: int, runs: int) -> list[np.random.Generator]:
+    """One independent generator per run, from ``SeedSequence(seed).spawn(runs)``.
+
+    The same seed gives the same runs whatever the number of threads or workers.
+    """
+    return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(runs)]
