@@ -12,3 +12,7 @@ Layers, in the order data flows through them:
 """
 
 __version__ = "0.1.0"
+
+from .hookspecs import hookimpl  # noqa: E402
+
+__all__ = ["__version__", "hookimpl"]

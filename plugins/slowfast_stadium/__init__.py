@@ -1,0 +1,30 @@
+"""Slanted half-stadium with a springy floor (SPEC 4.2): one ergodic component."""
+
+from slowfast import hookimpl
+from slowfast.spec import Ergodic, System, y
+
+from .geometry import CONSTRAINTS, PARAMETERS, E, k, volume
+
+
+def _table(params):
+    from .table import build_table
+
+    return build_table(params)
+
+
+SYSTEM = System(
+    name="stadium",
+    summary="slanted half-stadium whose stem floor is a spring-mounted bar (ergodic, d=2)",
+    d=2,
+    parameters=PARAMETERS,
+    potential=k * y**2 / 2,
+    energy=E,
+    components=(Ergodic("billiard", volume, "the whole table: one ergodic component"),),
+    constraints=CONSTRAINTS,
+    table=_table,
+)
+
+
+@hookimpl
+def slowfast_systems(register):
+    register(SYSTEM)

@@ -1,0 +1,98 @@
+"""Finding systems: the plugin manager.
+
+Every system, built-in or third-party, comes through the entry-point group
+``slowfast.plugins`` and the same :func:`load` path. A plugin that fails to
+import, raises in its hook, or registers something that is not a valid
+:class:`~slowfast.spec.System` is recorded in :attr:`Registry.failures` by name
+and the others still load. ``SLOWFAST_PLUGINS=name1,name2`` restricts which
+entry points are loaded.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from importlib import metadata
+
+import pluggy
+
+from . import hookspecs
+from .errors import PluginError
+from .spec import System
+
+ENTRY_POINT_GROUP = "slowfast.plugins"
+
+
+@dataclass
+class Registry:
+    """Systems by name, the plugin that registered each, and the plugins that failed."""
+
+    systems: dict[str, System] = field(default_factory=dict)
+    origin: dict[str, str] = field(default_factory=dict)
+    direct_kernels: dict[str, object] = field(default_factory=dict)
+    failures: dict[str, str] = field(default_factory=dict)
+
+    def get(self, name: str) -> System:
+        try:
+            return self.systems[name]
+        except KeyError:
+            known = ", ".join(sorted(self.systems)) or "none"
+            raise PluginError(f"unknown system {name!r}; installed systems: {known}") from None
+
+
+def _entry_points() -> list[metadata.EntryPoint]:
+    eps = list(metadata.entry_points(group=ENTRY_POINT_GROUP))
+    only = os.environ.get("SLOWFAST_PLUGINS")
+    if only:
+        wanted = {s.strip() for s in only.split(",") if s.strip()}
+        eps = [ep for ep in eps if ep.name in wanted]
+    return sorted(eps, key=lambda ep: ep.name)
+
+
+def manager() -> pluggy.PluginManager:
+    pm = pluggy.PluginManager("slowfast")
+    pm.add_hookspecs(hookspecs)
+    return pm
+
+
+def load(extra: dict[str, object] | None = None) -> Registry:
+    """Load every plugin; ``extra`` maps names to plugin objects registered directly (tests)."""
+    pm = manager()
+    reg = Registry()
+    for ep in _entry_points():
+        try:
+            pm.register(ep.load(), name=ep.name)
+        except Exception as exc:  # a broken plugin must not stop the others
+            reg.failures[ep.name] = f"failed to import {ep.value}: {type(exc).__name__}: {exc}"
+    for name, obj in (extra or {}).items():
+        pm.register(obj, name=name)
+
+    for impl in pm.hook.slowfast_systems.get_hookimpls():
+        name = impl.plugin_name
+        found: list[System] = []
+
+        def register(system, _found=found, _name=name):
+            if not isinstance(system, System):
+                raise PluginError(f"registered {type(system).__name__}, not a slowfast System")
+            _found.append(system)
+
+        try:
+            impl.function(register=register)
+            for system in found:
+                if system.name in reg.systems:
+                    raise PluginError(
+                        f"system {system.name!r} is already registered by plugin "
+                        f"{reg.origin[system.name]!r}"
+                    )
+                system.resolve()  # defaults must give a valid system
+                reg.systems[system.name] = system
+                reg.origin[system.name] = name
+        except Exception as exc:
+            reg.failures[name] = f"{type(exc).__name__}: {exc}"
+
+    for impl in pm.hook.slowfast_direct_kernels.get_hookimpls():
+        try:
+            impl.function(register=lambda sname, kernel: reg.direct_kernels.__setitem__(sname, kernel))
+        except Exception as exc:
+            reg.failures[impl.plugin_name] = f"direct kernel hook: {type(exc).__name__}: {exc}"
+    return reg
