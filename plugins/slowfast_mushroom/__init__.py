@@ -6,10 +6,10 @@ with caustic radius above ``w`` cannot leave, so the cap holds the volume
 """
 
 import sympy as sp
+from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
 from slowfast import hookimpl
 from slowfast.spec import Leaky, LeakyCapture, Parameter, ReturnRelease, System, Trapped, w, y
-from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
 from .throat import half_width
 

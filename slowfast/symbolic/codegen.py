@@ -13,9 +13,6 @@ import numba
 import sympy as sp
 
 
-
-
-
 def substitute(expr: sp.Expr, params: Mapping[str, float]) -> sp.Expr:
     """Replace parameter symbols by their numeric values (``params`` maps names)."""
     subs = {s: params[s.name] for s in expr.free_symbols if s.name in params}
