@@ -1,0 +1,46 @@
+"""The slanted mushroom as a direct-simulation table (SPEC 4.3).
+
+The stadium of :mod:`slowfast_stadium.table` plus a thin wall along the cap's
+diameter (table height 0) that leaves the throat ``|x| < w(y_b)`` open. The wall
+slides along itself: a hit reflects ``v_y`` and exchanges no energy. ``w`` is
+compiled from the sympy expression :data:`slowfast_mushroom.throat.half_width`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from functools import lru_cache
+
+from slowfast_stadium.table import DEFAULTS as STADIUM_DEFAULTS
+from slowfast_stadium.table import _params, stadium_parts
+
+from slowfast.direct.geometry import SlidingGap, Table
+from slowfast.spec.symbols import y
+from slowfast.symbolic.codegen import njit
+
+from .throat import half_width
+
+DEFAULTS = {**STADIUM_DEFAULTS, "y_f": -0.2436, "w_min": 0.7, "a_left": 0.6, "a_right": 6.0}
+
+
+@lru_cache(maxsize=32)
+def _throat(items: tuple[tuple[str, float], ...]):
+    # one compiled function per parameter set: the kernel specialises on it
+    return njit(half_width, (y,), dict(items))
+
+
+def build_table(params: Mapping[str, float]) -> Table:
+    """Slanted mushroom table; missing keys take the SPEC defaults."""
+    p = _params(params, DEFAULTS)
+    segs, arcs, bar, area, perim, yr = stadium_parts(p)
+    h = p["h"]
+    keys = ("h", "y_f", "w_min", "a_left", "a_right")
+    hw = _throat(tuple((n, p[n]) for n in keys))
+
+    def perimeter(y_b: float) -> float:
+        # the throat wall: two pieces of length h - w, both sides count
+        return perim(y_b) + 4.0 * (h - min(h, hw(y_b)))
+
+    return Table(segments=segs, arcs=arcs, bar=bar, gaps=(SlidingGap(0.0, 0.0, h, hw),),
+                 k=p["k"], d=2, area_fn=area, perimeter_fn=perimeter, y_range=yr,
+                 name="mushroom", params=p)

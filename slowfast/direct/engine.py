@@ -1,0 +1,177 @@
+"""Direct simulation API: validate, draw, allocate, then call a compiled kernel.
+
+Why this split (as in QuantEcon's Markov code): everything that can go wrong
+with user input is caught and explained here, in Python; the kernels in
+:mod:`._kernels` take plain arrays and trust them. Alternative kernels (e.g. one
+specialised to a table) are registered by name with :func:`register_kernel` and
+chosen by ``Table.kernel``; they must fill the same output arrays.
+
+What :func:`run_ensemble` draws, in this order, from ``rng``:
+
+1. the bar, with :func:`slowfast.analysis.ensembles.bar_states`: ``E_b = fraction E``
+   at a uniform phase; the particle gets ``E_p = E - E_b``;
+2. the particle position, uniform in the free part of the table for that bar
+   position (rejection from the bounding box above the bar);
+3. the direction. ``d = 2``: angle uniform in ``[0, 2 pi)``, speed
+   ``sqrt(2 E_p / m)``. ``d = 1`` (ROB): ``v_x = +-u_p`` and ``v_y = +-sqrt(2 E_p/m)``
+   with independent fair signs (horizontal signs first, then vertical).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from ..analysis.ensembles import bar_states, check_fraction
+from ..analysis.samples import Samples
+from ..errors import ParameterError
+from . import _kernels as K
+from .geometry import PackedTable, Table
+
+#: Kernel signature: ``fn(packed, opt, state0, t_grid, out, counts, diag) -> None``.
+KernelFn = Callable[..., None]
+
+
+def _generic(packed: PackedTable, opt, state0, t_grid, out, counts, diag) -> None:
+    K.run_members(packed.segs, packed.arcs, packed.par, packed.half_width, opt, state0,
+                  t_grid, out, counts, diag)
+
+
+KERNELS: dict[str, KernelFn] = {"generic": _generic}
+
+
+def register_kernel(name: str, fn: KernelFn) -> None:
+    """Make ``fn`` available to tables whose ``kernel`` is ``name``."""
+    if name in KERNELS and KERNELS[name] is not fn:
+        raise ParameterError(f"a different direct kernel is already registered as {name!r}")
+    KERNELS[name] = fn
+
+
+def check_mass(m: float) -> float:
+    """The particle/bar mass ratio ``m`` must lie in (0, 1)."""
+    if not (0.0 < m < 1.0):
+        raise ParameterError(f"mass ratio m = {m} must lie in (0, 1)")
+    return float(m)
+
+
+def simulate(
+    table: Table,
+    m: float,
+    E: float,
+    y0: np.ndarray,
+    v0: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
+    pvx: np.ndarray,
+    pvy: np.ndarray,
+    t_grid: np.ndarray,
+    *,
+    frozen: bool = False,
+    max_events: float = 1e15,
+    check_inside: bool = True,
+    kernel: str | None = None,
+) -> Samples:
+    """Exact event-driven motion of independent members, sampled at ``t_grid``.
+
+    Per member: bar ``(y0, v0)``, particle position ``(px, py)`` and velocity
+    ``(pvx, pvy)``. ``E`` is the nominal total energy recorded in the result (each
+    member's own energy is measured, and its relative drift reported in
+    ``diagnostics["energy_drift"]``). ``frozen=True`` fixes the bar at ``y0``
+    (infinitely heavy, no spring): collisions with it are specular; used for
+    the billiard checks. The samples are the exact free motion evaluated at the
+    grid times, not the state at the nearest event.
+    """
+    m = check_mass(m)
+    arrs = [np.ascontiguousarray(np.atleast_1d(np.asarray(a, float)))
+            for a in (y0, v0, px, py, pvx, pvy)]
+    n = arrs[0].size
+    for name, a in zip(("y0", "v0", "px", "py", "pvx", "pvy"), arrs, strict=True):
+        if a.shape != (n,):
+            raise ParameterError(f"{name} must have shape ({n},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ParameterError(f"{name} must be finite")
+    t_grid = np.ascontiguousarray(np.asarray(t_grid, float))
+    if t_grid.ndim != 1 or t_grid.size == 0:
+        raise ParameterError("t_grid must be a non-empty 1-d array")
+    if t_grid[0] < 0 or np.any(np.diff(t_grid) < 0):
+        raise ParameterError("t_grid must be non-negative and non-decreasing")
+    lo, hi = table.y_range
+    if np.any(arrs[0] <= lo) or np.any(arrs[0] >= hi):
+        raise ParameterError(f"bar positions y0 must lie in ({lo}, {hi}) for table "
+                             f"{table.name}")
+    if check_inside:
+        ins = table.inside(arrs[2], arrs[3], arrs[0])
+        if not np.all(ins):
+            bad = int(np.flatnonzero(~ins)[0])
+            raise ParameterError(f"member {bad}: particle ({arrs[2][bad]}, {arrs[3][bad]}) "
+                                 f"is outside table {table.name} for y_b = {arrs[0][bad]}")
+    name = kernel or table.kernel or "generic"
+    if name not in KERNELS:
+        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)}")
+    state0 = np.stack(arrs, axis=1)
+    if frozen:
+        state0[:, 1] = 0.0
+    opt = np.array([m, 1.0 if frozen else 0.0, float(max_events), 0.0])
+    out = np.empty((3, n, t_grid.size))
+    counts = np.zeros((n, K.N_CNT), dtype=np.int64)
+    diag = np.zeros((n, K.N_DIAG))
+    KERNELS[name](table.pack(), opt, state0, t_grid, out, counts, diag)
+    tot = counts.sum(axis=0)
+    counters = {nm: int(tot[j]) for j, nm in enumerate(K.COUNTER_NAMES)}
+    diagnostics = {nm: diag[:, j].copy() for j, nm in enumerate(K.DIAG_NAMES)}
+    diagnostics["events_per_member"] = counts[:, :4].sum(axis=1).astype(float)
+    return Samples(t=t_grid, y=out[0], v=out[1], E_p=out[2], d=table.d, E=float(E),
+                   counters=counters, diagnostics=diagnostics)
+
+
+def initial_states(
+    table: Table, m: float, E: float, fraction: float, members: int, rng: np.random.Generator
+) -> tuple[np.ndarray, ...]:
+    """``(y0, v0, px, py, pvx, pvy)`` drawn as the module docstring says."""
+    m = check_mass(m)
+    check_fraction(fraction)
+    if members < 1:
+        raise ParameterError(f"members must be >= 1, got {members}")
+    if not (E > 0 and math.isfinite(E)):
+        raise ParameterError(f"energy E must be finite and > 0, got {E}")
+    y0, v0 = bar_states(rng, E, table.k, fraction, members)
+    E_p = E - (0.5 * v0**2 + 0.5 * table.k * y0**2)
+    px, py = table.sample_positions(rng, y0)
+    speed = np.sqrt(2.0 * np.maximum(E_p, 0.0) / m)
+    if table.d == 1:
+        sx = rng.choice([-1.0, 1.0], members)
+        sy = rng.choice([-1.0, 1.0], members)
+        pvx = sx * table.horizontal_speed
+        pvy = sy * speed
+    else:
+        ang = rng.uniform(0.0, 2.0 * np.pi, members)
+        pvx = speed * np.cos(ang)
+        pvy = speed * np.sin(ang)
+    return y0, v0, px, py, pvx, pvy
+
+
+def run_ensemble(
+    table: Table,
+    m: float,
+    E: float,
+    fraction: float,
+    members: int,
+    t_max: float,
+    n_t: int,
+    rng: np.random.Generator,
+    **kwargs,
+) -> Samples:
+    """Ensemble ``E_b(0) = fraction E`` (SPEC 6) sampled on ``linspace(0, t_max, n_t)``."""
+    if not (t_max > 0 and math.isfinite(t_max)):
+        raise ParameterError(f"t_max must be finite and > 0, got {t_max}")
+    if n_t < 1:
+        raise ParameterError(f"n_t must be >= 1, got {n_t}")
+    state = initial_states(table, m, E, fraction, members, rng)
+    t = np.linspace(0.0, t_max, n_t)
+    return simulate(table, m, E, *state, t, **kwargs)
+
+
+__all__ = ["KERNELS", "check_mass", "initial_states", "register_kernel", "run_ensemble",
+           "simulate"]

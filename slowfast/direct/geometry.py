@@ -1,0 +1,282 @@
+"""Tables as data: fixed walls, one moving bar, sliding gaps (SPEC section 5).
+
+Why data and not code: the event loop in :mod:`._kernels` is compiled once and
+then runs any table, so a table must reduce to plain float arrays. The classes
+here are frozen and validate in their constructors (as DynamicalBilliards.jl's
+obstacles do); :meth:`Table.pack` turns them into the arrays the kernels read.
+
+Conventions
+-----------
+* :class:`Segment` ``(x0, y0) -> (x1, y1)``: the table lies to the LEFT of the
+  direction of travel (counter-clockwise boundary); reflection is specular.
+* :class:`Arc`: circle of centre ``(cx, cy)`` and radius ``r`` from angle
+  ``theta0`` counter-clockwise to ``theta1``; the particle moves inside it.
+* :class:`Bar`: horizontal segment ``x_min <= x <= x_max`` at table height
+  ``rest_height + y_b(t)``; ``y_b`` is the harmonic slow variable. One-sided bars
+  are a floor (the particle is above); two-sided bars are a slit (ROB).
+* :class:`SlidingGap`: thin two-sided horizontal wall at ``height`` occupying
+  ``half_width(y_b) <= |x - center| <= extent``. It slides along itself, so a
+  hit is a specular reflection (``v_y -> -v_y``) that exchanges no energy; whether
+  a crossing particle hits or passes is decided at the crossing instant.
+
+Inside test (used by the sampler and the tests): parity of the crossings of a
+horizontal ray towards ``+x`` with the segments and arcs, which must therefore
+form a closed curve (horizontal segments never count, so a closing floor below
+the bar's deepest position is harmless), and, for a one-sided bar, being above
+the bar.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["Arc", "Bar", "Segment", "SlidingGap", "Table", "PackedTable"]
+
+
+def _finite(name: str, *vals: float) -> None:
+    for v in vals:
+        if not math.isfinite(v):
+            raise ParameterError(f"{name}: all coordinates must be finite, got {vals}")
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Fixed straight wall; the table is on its left (see module docstring)."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+    def __post_init__(self) -> None:
+        _finite("Segment", self.x0, self.y0, self.x1, self.y1)
+        if self.x0 == self.x1 and self.y0 == self.y1:
+            raise ParameterError(f"Segment has zero length: {self}")
+
+    @property
+    def length(self) -> float:
+        return math.hypot(self.x1 - self.x0, self.y1 - self.y0)
+
+
+@dataclass(frozen=True)
+class Arc:
+    """Fixed circular arc, particle inside, from ``theta0`` ccw to ``theta1``."""
+
+    cx: float
+    cy: float
+    r: float
+    theta0: float
+    theta1: float
+
+    def __post_init__(self) -> None:
+        _finite("Arc", self.cx, self.cy, self.r, self.theta0, self.theta1)
+        if self.r <= 0:
+            raise ParameterError(f"Arc radius must be > 0, got {self.r}")
+        span = self.theta1 - self.theta0
+        if not (0 < span <= 2 * math.pi):
+            raise ParameterError(f"Arc needs 0 < theta1 - theta0 <= 2 pi, got {span}")
+
+    @property
+    def length(self) -> float:
+        return self.r * (self.theta1 - self.theta0)
+
+
+@dataclass(frozen=True)
+class Bar:
+    """The moving wall: horizontal, at height ``rest_height + y_b(t)``."""
+
+    x_min: float
+    x_max: float
+    rest_height: float
+    two_sided: bool = False
+
+    def __post_init__(self) -> None:
+        _finite("Bar", self.x_min, self.x_max, self.rest_height)
+        if not self.x_min < self.x_max:
+            raise ParameterError(f"Bar needs x_min < x_max, got {self.x_min}, {self.x_max}")
+
+
+@dataclass(frozen=True)
+class SlidingGap:
+    """Thin horizontal wall with an opening ``|x - center| < half_width(y_b)``.
+
+    ``half_width`` must be a numba-jitted function of the bar position alone
+    (e.g. from :func:`slowfast.symbolic.codegen.njit`).
+    """
+
+    height: float
+    center: float
+    extent: float
+    half_width: Callable[[float], float]
+
+    def __post_init__(self) -> None:
+        _finite("SlidingGap", self.height, self.center, self.extent)
+        if self.extent <= 0:
+            raise ParameterError(f"SlidingGap extent must be > 0, got {self.extent}")
+        if not hasattr(self.half_width, "py_func"):
+            raise ParameterError("SlidingGap.half_width must be a numba-jitted function")
+
+
+@dataclass(frozen=True)
+class PackedTable:
+    """Plain arrays for the kernels (layout documented in :mod:`._kernels`)."""
+
+    segs: np.ndarray
+    arcs: np.ndarray
+    par: np.ndarray
+    half_width: Callable[[float], float]
+
+
+@dataclass(frozen=True)
+class Table:
+    """A springy billiard: fixed walls, one bar on a spring ``k``, optional gaps.
+
+    ``d = 1`` means only vertical motion exchanges energy and the horizontal speed
+    ``horizontal_speed`` never changes (ROB; ``E_p = m v_y**2/2``); ``d = 2`` means
+    ``E_p = m |v|**2/2``. ``area_fn(y_b)`` and ``perimeter_fn(y_b)`` give the free
+    area and the boundary length (interior walls counted on both sides, the gap's
+    wall for the opening ``half_width(y_b)``), used by the ensemble sampler checks
+    and by the Santalo test. ``y_range`` bounds the bar positions the geometry
+    supports; ``kernel`` names an alternative registered kernel (see
+    :func:`slowfast.direct.engine.register_kernel`), ``None`` for the generic one.
+    """
+
+    segments: tuple[Segment, ...]
+    arcs: tuple[Arc, ...]
+    bar: Bar
+    gaps: tuple[SlidingGap, ...]
+    k: float
+    d: int
+    area_fn: Callable[[float], float]
+    perimeter_fn: Callable[[float], float]
+    horizontal_speed: float | None = None
+    y_range: tuple[float, float] = (-math.inf, math.inf)
+    name: str = "table"
+    kernel: str | None = None
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.d not in (1, 2):
+            raise ParameterError(f"d must be 1 or 2, got {self.d}")
+        if not (math.isfinite(self.k) and self.k >= 0):
+            raise ParameterError(f"spring constant k must be finite and >= 0, got {self.k}")
+        if self.d == 1 and not (self.horizontal_speed and self.horizontal_speed > 0):
+            raise ParameterError("d = 1 tables need horizontal_speed > 0 (|u_p|)")
+        if len(self.gaps) > 1:
+            raise ParameterError("the kernels support at most one SlidingGap")
+        if not self.segments and not self.arcs:
+            raise ParameterError("a table needs fixed walls")
+        object.__setattr__(self, "segments", tuple(self.segments))
+        object.__setattr__(self, "arcs", tuple(self.arcs))
+        object.__setattr__(self, "gaps", tuple(self.gaps))
+
+    # ------------------------------------------------------------------ packing
+    def pack(self) -> PackedTable:
+        """Arrays for the kernels.
+
+        ``segs[i] = (ax, ay, bx, by, nx, ny, 2/(n.n), 1/|b-a|^2)`` with ``n`` the
+        inward normal (left of ``a -> b``); ``arcs[j] = (cx, cy, r, a0x, a0y, a1x,
+        a1y, big)`` with ``a0, a1`` unit vectors to the end points and ``big = 1``
+        when the arc spans more than pi; ``par`` see ``_kernels.P_*``.
+        """
+        from . import _kernels as K
+
+        segs = np.zeros((len(self.segments), 8))
+        for i, s in enumerate(self.segments):
+            dx, dy = s.x1 - s.x0, s.y1 - s.y0
+            nx, ny = -dy, dx
+            nrm = math.hypot(nx, ny)
+            nx, ny = nx / nrm, ny / nrm
+            segs[i] = (s.x0, s.y0, s.x1, s.y1, nx, ny, 2.0 / (nx * nx + ny * ny),
+                       1.0 / (dx * dx + dy * dy))
+        arcs = np.zeros((len(self.arcs), 8))
+        for j, a in enumerate(self.arcs):
+            arcs[j] = (a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
+                       math.cos(a.theta1), math.sin(a.theta1),
+                       1.0 if a.theta1 - a.theta0 > math.pi else 0.0)
+        par = np.zeros(K.N_PAR)
+        par[K.P_K] = self.k
+        par[K.P_D] = self.d
+        par[K.P_XMIN] = self.bar.x_min
+        par[K.P_XMAX] = self.bar.x_max
+        par[K.P_REST] = self.bar.rest_height
+        par[K.P_TWO] = 1.0 if self.bar.two_sided else 0.0
+        if self.gaps:
+            g = self.gaps[0]
+            par[K.P_HASGAP] = 1.0
+            par[K.P_GH] = g.height
+            par[K.P_GC] = g.center
+            par[K.P_GX] = g.extent
+            hw = g.half_width
+        else:
+            hw = K.no_gap
+        return PackedTable(segs, arcs, par, hw)
+
+    # ------------------------------------------------------------- inside test
+    def inside(self, x: np.ndarray, y: np.ndarray, y_b: float | np.ndarray) -> np.ndarray:
+        """Boolean mask: points inside the free table for bar position(s) ``y_b``."""
+        x = np.asarray(x, float)
+        y = np.asarray(y, float)
+        cross = np.zeros(x.shape, dtype=np.int64)
+        for s in self.segments:
+            if s.y0 == s.y1:
+                continue
+            lo, hi = min(s.y0, s.y1), max(s.y0, s.y1)
+            on = (y >= lo) & (y < hi)
+            xs = s.x0 + (y - s.y0) * (s.x1 - s.x0) / (s.y1 - s.y0)
+            cross += on & (xs > x)
+        for a in self.arcs:
+            dy = y - a.cy
+            ok = np.abs(dy) < a.r
+            dx = np.sqrt(np.where(ok, a.r**2 - dy**2, 0.0))
+            for sgn in (1.0, -1.0):
+                xs = a.cx + sgn * dx
+                th = np.mod(np.arctan2(dy, sgn * dx) - a.theta0, 2 * math.pi)
+                on_arc = th <= (a.theta1 - a.theta0)
+                cross += ok & on_arc & (xs > x)
+        inside = (cross % 2) == 1
+        if not self.bar.two_sided:
+            inside &= y > self.bar.rest_height + y_b
+        return inside
+
+    def bounding_box(self) -> tuple[float, float, float, float]:
+        xs = [c for s in self.segments for c in (s.x0, s.x1)]
+        ys = [c for s in self.segments for c in (s.y0, s.y1)]
+        for a in self.arcs:
+            xs += [a.cx - a.r, a.cx + a.r]
+            ys += [a.cy - a.r, a.cy + a.r]
+        return min(xs), max(xs), min(ys), max(ys)
+
+    def sample_positions(
+        self, rng: np.random.Generator, y_b: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Positions uniform in the free table, one per entry of ``y_b`` (rejection)."""
+        y_b = np.asarray(y_b, float)
+        n = y_b.size
+        x0, x1, ylo, y1 = self.bounding_box()
+        px = np.empty(n)
+        py = np.empty(n)
+        todo = np.arange(n)
+        for _ in range(10_000):
+            if todo.size == 0:
+                break
+            lo = ylo
+            if not self.bar.two_sided:
+                lo = np.maximum(ylo, self.bar.rest_height + y_b[todo])
+            cx = rng.uniform(x0, x1, todo.size)
+            cy = lo + (y1 - lo) * rng.uniform(0.0, 1.0, todo.size)
+            ok = self.inside(cx, cy, y_b[todo])
+            # uniform in the box above the bar, then accept: for a one-sided bar the
+            # box is cut at the bar, so the density is uniform on the free part
+            px[todo[ok]] = cx[ok]
+            py[todo[ok]] = cy[ok]
+            todo = todo[~ok]
+        if todo.size:
+            raise ParameterError("could not sample positions: is the table closed?")
+        return px, py
