@@ -27,7 +27,7 @@ import numpy as np
 from ..analysis.ensembles import bar_states, check_fraction
 from ..analysis.samples import Samples
 from ..errors import ParameterError
-from . import _kernels as K
+from . import _kernels as kern
 from .geometry import PackedTable, Table
 
 #: Kernel signature: ``fn(packed, opt, state0, t_grid, out, counts, diag) -> None``.
@@ -35,7 +35,7 @@ KernelFn = Callable[..., None]
 
 
 def _generic(packed: PackedTable, opt, state0, t_grid, out, counts, diag) -> None:
-    K.run_members(packed.segs, packed.arcs, packed.par, packed.half_width, opt, state0,
+    kern.run_members(packed.segs, packed.arcs, packed.par, packed.half_width, opt, state0,
                   t_grid, out, counts, diag)
 
 
@@ -115,12 +115,12 @@ def simulate(
         state0[:, 1] = 0.0
     opt = np.array([m, 1.0 if frozen else 0.0, float(max_events), 0.0])
     out = np.empty((3, n, t_grid.size))
-    counts = np.zeros((n, K.N_CNT), dtype=np.int64)
-    diag = np.zeros((n, K.N_DIAG))
+    counts = np.zeros((n, kern.N_CNT), dtype=np.int64)
+    diag = np.zeros((n, kern.N_DIAG))
     KERNELS[name](table.pack(), opt, state0, t_grid, out, counts, diag)
     tot = counts.sum(axis=0)
-    counters = {nm: int(tot[j]) for j, nm in enumerate(K.COUNTER_NAMES)}
-    diagnostics = {nm: diag[:, j].copy() for j, nm in enumerate(K.DIAG_NAMES)}
+    counters = {nm: int(tot[j]) for j, nm in enumerate(kern.COUNTER_NAMES)}
+    diagnostics = {nm: diag[:, j].copy() for j, nm in enumerate(kern.DIAG_NAMES)}
     diagnostics["events_per_member"] = counts[:, :4].sum(axis=1).astype(float)
     return Samples(t=t_grid, y=out[0], v=out[1], E_p=out[2], d=table.d, E=float(E),
                    counters=counters, diagnostics=diagnostics)

@@ -185,7 +185,7 @@ class Table:
         a1y, big)`` with ``a0, a1`` unit vectors to the end points and ``big = 1``
         when the arc spans more than pi; ``par`` see ``_kernels.P_*``.
         """
-        from . import _kernels as K
+        from . import _kernels as kern
 
         segs = np.zeros((len(self.segments), 8))
         for i, s in enumerate(self.segments):
@@ -200,22 +200,22 @@ class Table:
             arcs[j] = (a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
                        math.cos(a.theta1), math.sin(a.theta1),
                        1.0 if a.theta1 - a.theta0 > math.pi else 0.0)
-        par = np.zeros(K.N_PAR)
-        par[K.P_K] = self.k
-        par[K.P_D] = self.d
-        par[K.P_XMIN] = self.bar.x_min
-        par[K.P_XMAX] = self.bar.x_max
-        par[K.P_REST] = self.bar.rest_height
-        par[K.P_TWO] = 1.0 if self.bar.two_sided else 0.0
+        par = np.zeros(kern.N_PAR)
+        par[kern.P_K] = self.k
+        par[kern.P_D] = self.d
+        par[kern.P_XMIN] = self.bar.x_min
+        par[kern.P_XMAX] = self.bar.x_max
+        par[kern.P_REST] = self.bar.rest_height
+        par[kern.P_TWO] = 1.0 if self.bar.two_sided else 0.0
         if self.gaps:
             g = self.gaps[0]
-            par[K.P_HASGAP] = 1.0
-            par[K.P_GH] = g.height
-            par[K.P_GC] = g.center
-            par[K.P_GX] = g.extent
+            par[kern.P_HASGAP] = 1.0
+            par[kern.P_GH] = g.height
+            par[kern.P_GC] = g.center
+            par[kern.P_GX] = g.extent
             hw = g.half_width
         else:
-            hw = K.no_gap
+            hw = kern.no_gap
         return PackedTable(segs, arcs, par, hw)
 
     # ------------------------------------------------------------- inside test

@@ -1,0 +1,377 @@
+"""Jitted kernels of the Markov-switching model, built once per :class:`NumericLaws`.
+
+:func:`build_kernel` closes over the jitted law functions of one system (numba
+freezes them, and the small rule arrays, as constants) and returns ``advance``, a
+``prange`` loop over members that integrates each member independently from its
+state at ``t_start`` through the output times ``t_out`` and writes into ``out``
+arrays. Nothing here knows which billiard it simulates.
+
+Integration (why this scheme): between events a member in a non-trapped component
+``c`` follows ``H = v**2/2 + U(y) + P_c(y)`` with ``P_c = (J/G_c(y))**(2/d)`` and ``J``
+fixed for the segment (the averaged equation of SPEC 3 on its invariant level);
+a trapped member follows ``H = v**2/2 + U(y)`` with ``E_p`` frozen. Each step is
+classical RK4 followed by one Newton projection of ``(y, v)`` onto the level
+``H = E`` (trapped: ``H = E - E_p``) along ``grad H``. ``J`` is a parameter of the
+segment, so it cannot drift; the projection removes the amplitude error, so the
+effective energy stays at ``E`` to round-off; what remains of the RK4 error is
+a phase error of order ``dt**4`` per unit time (measured by a convergence test).
+The capture hazard ``max(0, rho(y) v)`` is a third RK4 component.
+
+Events are located to round-off by re-stepping from the step start with a
+shorter step (Illinois regula falsi on the step length): a capture when the
+integrated hazard reaches the member's Exp(1) threshold, a release when the
+control ``w(y)`` climbs back to the member's label. Schedule boundaries and output
+times are hit exactly by shortening the step that would pass them.
+
+Randomness: each member owns a splitmix64 stream (its 64-bit state is part of
+the member state), so results do not depend on how members are spread over
+threads.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+# columns of the float state
+Y, V, EP, LOGJ, HAZ, THETA, LABEL, OFFSET = range(8)
+N_FLOAT = 8
+# columns of the int state
+COMP, STAGE, CYCLE = range(3)
+N_INT = 3
+# per-member counters
+N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL = range(5)
+N_COUNT = 5
+# per-member diagnostics (running maxima / last values)
+D_JDRIFT, D_EDRIFT, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_CAPTURE_MISMATCH = range(5)
+N_DIAG = 5
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S11 = np.uint64(11)
+_INV53 = 1.0 / 9007199254740992.0
+
+
+@numba.njit(cache=False)
+def splitmix_next(s):
+    """One splitmix64 step: ``(new_state, uniform in [0, 1))``."""
+    s = s + _GOLDEN
+    z = s
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    z = z ^ (z >> _S31)
+    return s, float(z >> _S11) * _INV53
+
+
+def build_kernel(laws):
+    """``advance`` for the system of ``laws`` (see the module docstring)."""
+    d = float(laws.d)
+    two_d = 2.0 / d
+    half_d = 0.5 * d
+    E = float(laws.E)
+    kinds = np.asarray(laws.kinds, dtype=np.int64)
+    n_comp = len(kinds)
+    U = laws.U
+    dU = laws.dU
+    logG = laws.logG
+    dlogG = laws.dlogG
+    volume = laws.volume
+    cap_density = laws.capture_density
+    control = laws.control
+    has_schedule = laws.period > 0.0 and len(laws.stage_fractions) > 0
+    period = float(laws.period)
+    fractions = np.asarray(laws.stage_fractions, dtype=np.float64)
+    n_stage = len(fractions)
+    cum = np.zeros(n_stage + 1)
+    if n_stage:
+        cum[1:] = np.cumsum(fractions)
+        cum[-1] = 1.0
+    stage_comp = np.asarray(laws.stage_components, dtype=np.int64)
+    # per component: capture rule whose source it is (-1: none)
+    cap_rule = np.full(n_comp, -1, dtype=np.int64)
+    for r, src in enumerate(laws.capture_source):
+        cap_rule[src] = r
+    cap_target = np.asarray(laws.capture_target, dtype=np.int64)
+    if len(cap_target) == 0:
+        cap_target = np.zeros(1, dtype=np.int64)
+    # per trapped component: (leaky target, capture rule providing its control)
+    rel_target = np.full(n_comp, -1, dtype=np.int64)
+    rel_ctrl = np.full(n_comp, -1, dtype=np.int64)
+    for src, tgt in zip(laws.release_source, laws.release_target, strict=True):
+        rel_target[src] = tgt
+        rel_ctrl[src] = cap_rule[tgt]
+
+    @numba.njit(cache=False)
+    def accel(c, logJ, y):
+        if kinds[c] == 2:
+            return -dU(y)
+        P = math.exp(two_d * (logJ - logG(c, y)))
+        return -dU(y) + two_d * P * dlogG(c, y)
+
+    @numba.njit(cache=False)
+    def hazard(r, y, v):
+        if r < 0:
+            return 0.0
+        x = cap_density(r, y) * v
+        return x if x > 0.0 else 0.0
+
+    @numba.njit(cache=False)
+    def fast_energy(c, logJ, Ep, y):
+        if kinds[c] == 2:
+            return Ep
+        return math.exp(two_d * (logJ - logG(c, y)))
+
+    @numba.njit(cache=False)
+    def project(c, logJ, Ep, y, v):
+        """One Newton step of ``(y, v)`` onto ``v**2/2 + U + P_c = E`` along grad H."""
+        for _ in range(2):
+            P = fast_energy(c, logJ, Ep, y)
+            res = 0.5 * v * v + U(y) + P - E
+            a = accel(c, logJ, y)  # = -dH/dy
+            g2 = a * a + v * v
+            if g2 < 1e-300:
+                break
+            lam = res / g2
+            y = y + lam * a
+            v = v - lam * v
+            if abs(res) < 1e-15 * E:
+                break
+        return y, v
+
+    @numba.njit(cache=False)
+    def step(c, r, logJ, Ep, y, v, H, h, proj):
+        a1 = accel(c, logJ, y)
+        q1 = hazard(r, y, v)
+        y2 = y + 0.5 * h * v
+        v2 = v + 0.5 * h * a1
+        a2 = accel(c, logJ, y2)
+        q2 = hazard(r, y2, v2)
+        y3 = y + 0.5 * h * v2
+        v3 = v + 0.5 * h * a2
+        a3 = accel(c, logJ, y3)
+        q3 = hazard(r, y3, v3)
+        y4 = y + h * v3
+        v4 = v + h * a3
+        a4 = accel(c, logJ, y4)
+        q4 = hazard(r, y4, v4)
+        yn = y + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
+        vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        Hn = H + h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
+        if proj:
+            yn, vn = project(c, logJ, Ep, yn, vn)
+        return yn, vn, Hn
+
+    @numba.njit(cache=False)
+    def event_value(kind, c, r, logJ, Ep, y, v, H, h, theta, label, rc, proj):
+        yn, vn, Hn = step(c, r, logJ, Ep, y, v, H, h, proj)
+        if kind == 1:
+            return Hn - theta
+        return control(rc, yn) - label
+
+    @numba.njit(cache=False)
+    def locate(kind, c, r, logJ, Ep, y, v, H, h, f_hi, theta, label, rc, proj):
+        """Smallest step in (0, h] at which the event function reaches 0 (Illinois)."""
+        lo, hi = 0.0, h
+        f_lo = event_value(kind, c, r, logJ, Ep, y, v, H, 0.0, theta, label, rc, proj)
+        if f_lo >= 0.0:
+            return 0.0, True
+        side = 0
+        ok = False
+        for _ in range(200):
+            if hi - lo <= 4e-16 * max(h, 1e-300) + 1e-300:
+                ok = True
+                break
+            m = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+            if not (lo < m < hi):
+                m = 0.5 * (lo + hi)
+            f_m = event_value(kind, c, r, logJ, Ep, y, v, H, m, theta, label, rc, proj)
+            if f_m >= 0.0:
+                hi, f_hi = m, f_m
+                if side == 1:
+                    f_lo *= 0.5
+                side = 1
+            else:
+                lo, f_lo = m, f_m
+                if side == -1:
+                    f_hi *= 0.5
+                side = -1
+            if f_m == 0.0:
+                ok = True
+                break
+        return hi, ok
+
+    @numba.njit(cache=False)
+    def log_invariant(c, Ep, y):
+        return half_d * math.log(Ep) + logG(c, y)
+
+    @numba.njit(cache=False)
+    def segment_drift(c, logJ, Ep, y, v, diag):
+        """Update the running maxima of the relative drift of ``J`` and of ``H``."""
+        if kinds[c] == 2:
+            Eb = 0.5 * v * v + U(y)
+            de = abs(Eb - (E - Ep)) / E
+        else:
+            Ep_state = E - 0.5 * v * v - U(y)
+            if Ep_state > 0.0:
+                dj = abs(math.expm1(log_invariant(c, Ep_state, y) - logJ))
+                if dj > diag[D_JDRIFT]:
+                    diag[D_JDRIFT] = dj
+            de = abs(0.5 * v * v + U(y) + fast_energy(c, logJ, Ep, y) - E) / E
+        if de > diag[D_EDRIFT]:
+            diag[D_EDRIFT] = de
+
+    @numba.njit(cache=False)
+    def split(stage, y, s):
+        """Draw a component of ``stage`` with probability proportional to its volume."""
+        total = 0.0
+        for j in range(stage_comp.shape[1]):
+            cj = stage_comp[stage, j]
+            if cj >= 0:
+                total += volume(cj, y)
+        s, u = splitmix_next(s)
+        u *= total
+        acc = 0.0
+        last = -1
+        for j in range(stage_comp.shape[1]):
+            cj = stage_comp[stage, j]
+            if cj >= 0:
+                last = cj
+                acc += volume(cj, y)
+                if u < acc:
+                    return cj, s
+        return last, s
+
+    @numba.njit(cache=False)
+    def member(i, fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag):
+        y = fs[i, Y]
+        v = fs[i, V]
+        Ep = fs[i, EP]
+        logJ = fs[i, LOGJ]
+        H = fs[i, HAZ]
+        theta = fs[i, THETA]
+        label = fs[i, LABEL]
+        offset = fs[i, OFFSET]
+        c = ist[i, COMP]
+        stage = ist[i, STAGE]
+        cycle = ist[i, CYCLE]
+        s = rng[i]
+        t = t_start
+        n_out = len(t_out)
+        j = 0
+        while j < n_out and t_out[j] < t:
+            j += 1
+        while j < n_out:
+            if t_out[j] <= t:
+                oy[i, j] = y
+                ov[i, j] = v
+                oep[i, j] = Ep if kinds[c] == 2 else E - 0.5 * v * v - U(y)
+                oc[i, j] = c
+                j += 1
+                continue
+            t_target = t_out[j]
+            t_bound = np.inf
+            if has_schedule:
+                t_bound = (cycle + cum[stage + 1]) * period - offset
+                if t_bound < t_target:
+                    t_target = t_bound
+            r = cap_rule[c] if kinds[c] == 1 else -1
+            rc = rel_ctrl[c] if kinds[c] == 2 else -1
+            remaining = t_target - t
+            land = remaining <= 1.000001 * dt
+            h = remaining if land else dt
+            if h > 0.0:
+                yn, vn, Hn = step(c, r, logJ, Ep, y, v, H, h, proj)
+                count[i, N_STEP] += 1
+                ev = 0
+                if r >= 0 and Hn >= theta:
+                    ev = 1
+                elif rc >= 0 and control(rc, y) < label and control(rc, yn) >= label:
+                    ev = 2
+                if ev != 0:
+                    f_hi = (Hn - theta) if ev == 1 else control(rc, yn) - label
+                    hs, ok = locate(ev, c, r, logJ, Ep, y, v, H, h, f_hi, theta, label, rc, proj)
+                    if not ok:
+                        count[i, N_EVENT_FAIL] += 1
+                    if hs > 0.0:
+                        y, v, H = step(c, r, logJ, Ep, y, v, H, hs, proj)
+                    t += hs
+                    segment_drift(c, logJ, Ep, y, v, diag)
+                    if ev == 1:
+                        # capture: E_p frozen, bar moves freely until w returns here
+                        Ep = E - 0.5 * v * v - U(y)
+                        label = control(r, y)
+                        c = cap_target[r]
+                        count[i, N_CAPTURE] += 1
+                        if diag[D_FIRST_CAPTURE] < 0.0:
+                            diag[D_FIRST_CAPTURE] = t
+                        mm = abs(H - theta)
+                        if mm > diag[D_CAPTURE_MISMATCH]:
+                            diag[D_CAPTURE_MISMATCH] = mm
+                    else:
+                        mm = abs(control(rc, y) - label)
+                        if mm > diag[D_RELEASE_MISMATCH]:
+                            diag[D_RELEASE_MISMATCH] = mm
+                        c = rel_target[c]
+                        logJ = log_invariant(c, Ep, y)
+                        H = 0.0
+                        s, u = splitmix_next(s)
+                        theta = -math.log1p(-u)
+                        count[i, N_RELEASE] += 1
+                    continue
+                y, v, H = yn, vn, Hn
+                t = t_target if land else t + h
+            if land:
+                if has_schedule and t_target == t_bound:
+                    segment_drift(c, logJ, Ep, y, v, diag)
+                    stage += 1
+                    if stage == n_stage:
+                        stage = 0
+                        cycle += 1
+                    if kinds[c] != 2:
+                        Ep = E - 0.5 * v * v - U(y)
+                    c, s = split(stage, y, s)
+                    logJ = log_invariant(c, Ep, y)
+                    count[i, N_SPLIT] += 1
+        segment_drift(c, logJ, Ep, y, v, diag)
+        if kinds[c] != 2:
+            Ep = E - 0.5 * v * v - U(y)
+        fs[i, Y] = y
+        fs[i, V] = v
+        fs[i, EP] = Ep
+        fs[i, LOGJ] = logJ
+        fs[i, HAZ] = H
+        fs[i, THETA] = theta
+        fs[i, LABEL] = label
+        ist[i, COMP] = c
+        ist[i, STAGE] = stage
+        ist[i, CYCLE] = cycle
+        rng[i] = s
+
+    @numba.njit(parallel=True, cache=False)
+    def advance(fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag):
+        """Advance every member from ``t_start`` through ``t_out``; state updated in place."""
+        n = fs.shape[0]
+        for i in numba.prange(n):
+            member(i, fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag)
+
+    return Kernel(advance, accel, hazard, step, split, fast_energy, log_invariant)
+
+
+class Kernel(NamedTuple):
+    """``advance`` and the jitted pieces it is made of (tests call them directly)."""
+
+    advance: Callable
+    accel: Callable
+    hazard: Callable
+    step: Callable
+    split: Callable
+    fast_energy: Callable
+    log_invariant: Callable

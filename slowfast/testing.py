@@ -1,0 +1,125 @@
+"""What a plugin author imports to test a new system.
+
+* :func:`parameters` -- a hypothesis strategy of valid parameter dictionaries:
+  each parameter within a band around its default (clipped to its range), kept
+  only when the whole description validates with them.
+* :func:`states` -- slow states ``(y, v)`` on the energy surface with ``E_p > 0``.
+* :func:`check_identities` -- the identities of SPEC section 3 for one parameter
+  set (force from the invariant, probabilities, hazards); raises AssertionError.
+* :func:`check_invariant_along_flow` -- ``J`` constant along the averaged flow.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import sympy as sp
+from hypothesis import assume
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from .errors import ParameterError
+from .spec import System
+from .spec.symbols import E_p, J, v, y
+from .symbolic.derive import Derivation
+
+
+def parameters(system: System, spread: float = 0.3) -> st.SearchStrategy[dict[str, float]]:
+    """Valid parameter values of ``system`` within ``(1 +- spread) * default``."""
+
+    def one(p):
+        if p.default == 0.0:
+            lo, hi = -spread, spread
+        else:
+            lo, hi = sorted((p.default * (1 - spread), p.default * (1 + spread)))
+        lo, hi = max(lo, p.low), min(hi, p.high)
+        return st.floats(lo, hi, allow_nan=False, exclude_min=p.low_open and lo == p.low,
+                         exclude_max=p.high_open and hi == p.high)
+
+    raw = st.fixed_dictionaries({p.name: one(p) for p in system.parameters})
+
+    def valid(values):
+        try:
+            return system.resolve(values)
+        except ParameterError:
+            assume(False)
+
+    return raw.map(valid)
+
+
+def states(system: System, params: Mapping[str, float]) -> st.SearchStrategy[tuple[float, float]]:
+    """``(y, v)`` with ``v**2/2 + U(y) < E`` (strictly inside the energy surface)."""
+    lo, hi = system.reachable_range(params)
+    E = system.total_energy(params)
+    U = sp.lambdify(y, system.potential.subs({p.symbol: params[p.name]
+                                              for p in system.parameters}), "math")
+
+    def make(pair):
+        s, frac = pair
+        yy = lo + (hi - lo) * s
+        room = max(E - U(yy), 0.0)
+        return yy, math.sqrt(2.0 * room) * frac
+
+    return st.tuples(st.floats(0.02, 0.98), st.floats(-0.95, 0.95)).map(make)
+
+
+def _num(expr, system, params):
+    return expr.subs({p.symbol: params[p.name] for p in system.parameters})
+
+
+def force_from_invariant_residual(derivation: Derivation, name: str) -> sp.Expr:
+    """``F + dE_p/dy`` at fixed ``J`` (symbolic; zero when the law is consistent)."""
+    law = derivation.components[name]
+    d = sp.Integer(derivation.system.d)
+    Ep_of_J = (J / law.G) ** (2 / d)
+    res = -sp.diff(Ep_of_J, y) - law.force.subs(E_p, Ep_of_J)
+    if not law.G_closed:  # G' = G g for a tabulated G
+        res = res.subs(sp.Derivative(law.G, y), law.G * law.dlogG).doit()
+    return sp.simplify(res)
+
+
+def check_identities(system: System, params: Mapping[str, float],
+                     derivation: Derivation | None = None, points: int = 25) -> None:
+    """Probabilities in [0, 1] summing to 1 and hazards >= 0 on a grid of the reachable range."""
+    D = derivation or Derivation(system)
+    lo, hi = system.reachable_range(params)
+    ys = np.linspace(lo, hi, points)
+    for split in D.splits:
+        probs = np.array([[float(_num(p, system, params).subs(y, yy)) for yy in ys]
+                          for p in split.probabilities])
+        assert np.all(probs >= -1e-15) and np.all(probs <= 1 + 1e-15), split
+        assert np.allclose(probs.sum(axis=0), 1.0, atol=1e-13), split
+    for cap in D.captures:
+        h = sp.lambdify((y, v), _num(cap.hazard, system, params), "math")
+        for yy in ys:
+            for vv in (-1.0, 1.0):
+                assert h(yy, vv) >= 0.0
+
+
+def check_invariant_along_flow(system: System, params: Mapping[str, float], component: str,
+                               state: tuple[float, float], t_end: float = 5.0,
+                               derivation: Derivation | None = None, rtol: float = 1e-8) -> float:
+    """Integrate the averaged equation of ``component`` from ``state``; return max rel. J drift."""
+    D = derivation or Derivation(system)
+    law = D.components[component]
+    acc = sp.lambdify((y, v), _num(law.acceleration, system, params), "math")
+    Ep = sp.lambdify((y, v), _num(D.E_p_of_state, system, params), "math")
+    logG = D.log_G(component, params)
+    d = system.d
+    lo, hi = system.reachable_range(params)
+
+    def rhs(_t, s):
+        return [s[1], acc(s[0], s[1])]
+
+    sol = solve_ivp(rhs, (0.0, t_end), list(state), method="DOP853", rtol=1e-12, atol=1e-13,
+                    dense_output=False, max_step=t_end / 200)
+    assert sol.success, sol.message
+    ys, vs = sol.y
+    assert np.all((ys >= lo - 1e-9) & (ys <= hi + 1e-9))
+    logJ = np.array([0.5 * d * math.log(Ep(a, b)) for a, b in zip(ys, vs, strict=True)])
+    logJ = logJ + np.asarray(logG(ys), dtype=float)
+    drift = float(np.max(np.abs(np.expm1(logJ - logJ[0]))))
+    assert drift <= rtol, f"J drifts by {drift:.2e} along the {component} flow"
+    return drift

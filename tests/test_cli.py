@@ -1,0 +1,67 @@
+"""The command line: list, derive, and clean errors for user mistakes."""
+
+import json
+
+import pytest
+import sympy as sp
+
+from slowfast.cli import main
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_list(capsys):
+    code, out, _ = run(capsys, "list")
+    assert code == 0
+    for name in ("rob", "stadium", "mushroom"):
+        assert name in out
+
+
+def test_derive_json_rob(capsys):
+    code, out, _ = run(capsys, "derive", "rob", "--json")
+    assert code == 0
+    rep = json.loads(out)
+    h = sp.Symbol("h", real=True)
+    J_up = sp.sympify(rep["components"]["up"]["J"], locals={"h": h})
+    assert sp.simplify(J_up.subs(h, 2) - sp.sympify("sqrt(E_p)*(1 - y)")) == 0
+    assert set(rep["components"]["up"]) >= {"J", "force", "U_eff"}
+    assert rep["rules"][0]["type"] == "scheduled_split"
+    assert isinstance(rep["y_f"], float) and isinstance(rep["J_f"], float)
+
+
+def test_derive_json_mushroom_numeric_G(capsys):
+    code, out, _ = run(capsys, "derive", "mushroom", "--json")
+    rep = json.loads(out)
+    assert code == 0
+    assert rep["components"]["stem"]["G_closed"] is False
+    assert "tabulated" in rep["components"]["stem"]["G_numeric"]
+    assert rep["y_f"] == pytest.approx(-0.2445, abs=2e-4)
+    kinds = [r["type"] for r in rep["rules"]]
+    assert kinds == ["leaky_capture", "return_release"]
+
+
+def test_derive_latex(capsys):
+    code, out, _ = run(capsys, "derive", "stadium", "--latex")
+    assert code == 0 and "\\pi" in out
+
+
+@pytest.mark.parametrize("param, needle", [
+    ("k=-1", "parameter k = -1.0 is outside its allowed range (0, inf)"),
+    ("nope=1", "unknown parameter(s) nope"),
+    ("k", "KEY=VALUE"),
+    ("k=abc", "must be a number"),
+])
+def test_bad_param_exits_2_with_one_line(capsys, param, needle):
+    code, out, err = run(capsys, "derive", "rob", "--param", param)
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_unknown_system(capsys):
+    code, _, err = run(capsys, "derive", "nosuch")
+    assert code == 2 and "unknown system" in err

@@ -1,0 +1,95 @@
+"""Plugins come through entry points; broken ones are reported and skipped."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from slowfast.plugins import load
+
+GOOD = '''
+import sympy as sp
+from slowfast import hookimpl
+from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, y
+
+a, E = sp.symbols("a E", real=True)
+
+@hookimpl
+def slowfast_systems(register):
+    register(System(
+        name="piston", summary="a box split by a piston into two chambers", d=1,
+        parameters=(Parameter("a", 1.0, 0.5, 2.0), Parameter("E", 1.0, 0.1, 5.0)),
+        potential=4 * y**2, energy=E,
+        components=(Ergodic("left", a + y), Ergodic("right", a - y)),
+        rules=(Schedule(1, (Stage(1, ("left", "right")),)),),
+    ))
+'''
+BROKEN_IMPORT = "raise RuntimeError('this plugin is broken on purpose')\n"
+BROKEN_SYSTEM = '''
+from slowfast import hookimpl
+
+@hookimpl
+def slowfast_systems(register):
+    register("not a system")
+'''
+
+
+def make_dist(root, name, source):
+    """A package plus a .dist-info with an entry point: what `pip install` would leave."""
+    (root / f"{name}.py").write_text(textwrap.dedent(source))
+    info = root / f"{name}-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text(f"[slowfast.plugins]\n{name} = {name}\n")
+
+
+@pytest.fixture
+def outside(tmp_path, monkeypatch):
+    make_dist(tmp_path, "sf_piston", GOOD)
+    make_dist(tmp_path, "sf_broken_import", BROKEN_IMPORT)
+    make_dist(tmp_path, "sf_broken_system", BROKEN_SYSTEM)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return tmp_path
+
+
+def test_outside_plugin_loads_and_broken_ones_are_skipped(outside):
+    reg = load()
+    assert {"rob", "stadium", "mushroom", "piston"} <= set(reg.systems)
+    assert reg.origin["piston"] == "sf_piston"
+    assert "broken on purpose" in reg.failures["sf_broken_import"]
+    assert "not a slowfast System" in reg.failures["sf_broken_system"]
+
+
+def test_builtins_come_through_entry_points():
+    reg = load()
+    assert reg.origin == {"mushroom": "mushroom", "rob": "rob", "stadium": "stadium"}
+    assert not reg.failures
+
+
+def test_plugin_filter(outside, monkeypatch):
+    monkeypatch.setenv("SLOWFAST_PLUGINS", "sf_piston")
+    assert set(load().systems) == {"piston"}
+
+
+def cli(args, path):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(path), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run([sys.executable, "-m", "slowfast", *args], capture_output=True,
+                          text=True, env=env, timeout=300)
+
+
+def test_outside_plugin_in_cli(outside):
+    out = cli(["list"], outside)
+    assert out.returncode == 0, out.stderr
+    assert "piston" in out.stdout and "sf_piston" in out.stdout
+    assert "sf_broken_import" in out.stderr
+    der = cli(["derive", "piston", "--json"], outside)
+    assert der.returncode == 0, der.stderr
+    rep = json.loads(der.stdout)
+    import sympy as sp
+
+    J = sp.sympify(rep["components"]["left"]["J"])
+    assert sp.simplify(J - sp.sympify("sqrt(E_p)*(a + y)")) == 0
+    assert rep["y_f"] == pytest.approx(-rep["components"]["right"]["y_f"])
