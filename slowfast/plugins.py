@@ -92,7 +92,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
 
     for impl in pm.hook.slowfast_direct_kernels.get_hookimpls():
         try:
-            impl.function(register=lambda sname, kernel: reg.direct_kernels.__setitem__(sname, kernel))
+            impl.function(register=reg.direct_kernels.__setitem__)
         except Exception as exc:
             reg.failures[impl.plugin_name] = f"direct kernel hook: {type(exc).__name__}: {exc}"
     return reg

@@ -75,7 +75,8 @@ def test_plugin_filter(outside, monkeypatch):
 
 
 def cli(args, path):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(path), os.environ.get("PYTHONPATH", "")]))
+    path_var = os.pathsep.join([str(path), os.environ.get("PYTHONPATH", "")])
+    env = dict(os.environ, PYTHONPATH=path_var)
     return subprocess.run([sys.executable, "-m", "slowfast", *args], capture_output=True,
                           text=True, env=env, timeout=300)
 

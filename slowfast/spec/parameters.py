@@ -50,7 +50,8 @@ class Parameter:
             x = float(value)
         except (TypeError, ValueError):
             raise ParameterError(
-                f"parameter {self.name} = {value!r} is not a number; allowed range {self.range_text}"
+                f"parameter {self.name} = {value!r} is not a number; "
+                f"allowed range {self.range_text}"
             ) from None
         below = x <= self.low if self.low_open else x < self.low
         above = x >= self.high if self.high_open else x > self.high
@@ -61,7 +62,9 @@ class Parameter:
         return x
 
 
-def resolve(parameters: Iterable[Parameter], values: Mapping[str, float] | None) -> dict[str, float]:
+def resolve(
+    parameters: Iterable[Parameter], values: Mapping[str, float] | None
+) -> dict[str, float]:
     """Defaults overridden by ``values``, every value checked; unknown names are errors."""
     known = {p.name: p for p in parameters}
     values = dict(values or {})

@@ -130,7 +130,9 @@ class System:
             if isinstance(r, Schedule):
                 for c in r.components:
                     if c not in kinds:
-                        raise DescriptionError(f"{self.name}: schedule names unknown component {c!r}")
+                        raise DescriptionError(
+                            f"{self.name}: schedule names unknown component {c!r}"
+                        )
                     if kinds[c] is not Ergodic:
                         raise DescriptionError(
                             f"{self.name}: scheduled components must be Ergodic, {c!r} is not"

@@ -90,8 +90,9 @@ class Derivation:
             laws[c.name] = self._component(c, d, U)
         self.components: dict[str, ComponentLaw] = laws
         self.splits = self._splits()
-        self.captures = tuple(self._capture(r) for r in system.rules if isinstance(r, LeakyCapture))
-        self.releases = tuple(self._release(r) for r in system.rules if isinstance(r, ReturnRelease))
+        rules = system.rules
+        self.captures = tuple(self._capture(r) for r in rules if isinstance(r, LeakyCapture))
+        self.releases = tuple(self._release(r) for r in rules if isinstance(r, ReturnRelease))
 
     # ------------------------------------------------------------------ laws
     def _component(self, c, d, U) -> ComponentLaw:

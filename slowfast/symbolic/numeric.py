@@ -84,7 +84,9 @@ def switch(funcs: list[Callable], nargs: int) -> Callable:
 
 def hermite_njit(nodes: np.ndarray, values: np.ndarray, slopes: np.ndarray) -> Callable:
     """Jitted cubic Hermite interpolant (twin of :func:`.quadrature.hermite`)."""
-    nodes, values, slopes = (np.ascontiguousarray(a, dtype=np.float64) for a in (nodes, values, slopes))
+    nodes, values, slopes = (
+        np.ascontiguousarray(a, dtype=np.float64) for a in (nodes, values, slopes)
+    )
     n = len(nodes)
 
     @numba.njit

@@ -74,8 +74,8 @@ def kinks(expr: sp.Expr, y: sp.Symbol, lo: float, hi: float, samples: int = 2000
             if vals[j] == 0.0:
                 found.add(float(ys[j]))
             elif vals[j + 1] != 0.0:
-                found.add(float(optimize.brentq(lambda s: float(f(s)), ys[j], ys[j + 1],
-                                                xtol=1e-15)))
+                root = optimize.brentq(lambda s, f=f: float(f(s)), ys[j], ys[j + 1], xtol=1e-15)
+                found.add(float(root))
     return sorted(x for x in found if lo < x < hi)
 
 

@@ -71,7 +71,8 @@ def test_structural_errors():
     with pytest.raises(DescriptionError, match="no rule"):
         box(rules=())
     with pytest.raises(DescriptionError, match="to be Trapped"):
-        box(components=(Leaky("s", a, w, 1 + 0 * y), Ergodic("c", a)), rules=(LeakyCapture("s", "c"),))
+        box(components=(Leaky("s", a, w, 1 + 0 * y), Ergodic("c", a)),
+            rules=(LeakyCapture("s", "c"),))
     with pytest.raises(DescriptionError, match="identifier other than"):
         Parameter("y", 1.0)
     with pytest.raises(DescriptionError, match="sum to"):
