@@ -1,0 +1,10 @@
+"""Markov-switching model engine (SPEC 3): members hop between averaged laws.
+
+Public API: :class:`Model` / :func:`compile_model` (one compiled system),
+:class:`Conventions` (the options SPEC leaves open), :class:`ModelState`,
+:class:`Chunk`, and :func:`run_ensemble` (independent runs, rates).
+"""
+
+from .engine import Chunk, Conventions, Model, ModelState, compile_model
+
+__all__ = ["Chunk", "Conventions", "Model", "ModelState", "compile_model"]

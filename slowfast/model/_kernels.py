@@ -7,15 +7,17 @@ state at ``t_start`` through the output times ``t_out`` and writes into ``out``
 arrays. Nothing here knows which billiard it simulates.
 
 Integration (why this scheme): between events a member in a non-trapped component
-``c`` follows ``H = v**2/2 + U(y) + P_c(y)`` with ``P_c = (J/G_c(y))**(2/d)`` and ``J``
-fixed for the segment (the averaged equation of SPEC 3 on its invariant level);
-a trapped member follows ``H = v**2/2 + U(y)`` with ``E_p`` frozen. Each step is
-classical RK4 followed by one Newton projection of ``(y, v)`` onto the level
-``H = E`` (trapped: ``H = E - E_p``) along ``grad H``. ``J`` is a parameter of the
-segment, so it cannot drift; the projection removes the amplitude error, so the
-effective energy stays at ``E`` to round-off; what remains of the RK4 error is
-a phase error of order ``dt**4`` per unit time (measured by a convergence test).
-The capture hazard ``max(0, rho(y) v)`` is a third RK4 component.
+``c`` follows the averaged equation ``y'' = -U'(y) + (2/d) E_p g_c(y)`` with
+``E_p = E - v**2/2 - U(y)`` (total energy exact by construction; only ``g = G'/G``
+is needed, never the tabulated ``G``); a trapped member moves freely with ``E_p``
+frozen. Each step is classical RK4 followed by one Newton projection of ``(y, v)``
+along the gradient onto the segment's orbit: ``J(y, v) = J`` fixed at the
+segment's start (trapped: ``E_b`` fixed). That orbit is also the level
+``v**2/2 + U_eff(y; J) = E``, so ``J`` and the effective energy stay at their
+segment values to round-off, and what remains of the RK4 error is a phase error
+of order ``dt**4`` per unit time (measured by a convergence test). Projection
+costs one ``log G`` per step. The capture hazard ``max(0, rho(y) v)`` is a third
+RK4 component.
 
 Events are located to round-off by re-stepping from the step start with a
 shorter step (Illinois regula falsi on the step length): a capture when the
@@ -110,11 +112,11 @@ def build_kernel(laws):
         rel_ctrl[src] = cap_rule[tgt]
 
     @numba.njit(cache=False)
-    def accel(c, logJ, y):
+    def accel(c, Ep, y, v):
+        """``y''``: the averaged equation with ``E_p = E - v**2/2 - U`` (trapped: free bar)."""
         if kinds[c] == 2:
             return -dU(y)
-        P = math.exp(two_d * (logJ - logG(c, y)))
-        return -dU(y) + two_d * P * dlogG(c, y)
+        return -dU(y) + two_d * (E - 0.5 * v * v - U(y)) * dlogG(c, y)
 
     @numba.njit(cache=False)
     def hazard(r, y, v):
@@ -125,42 +127,55 @@ def build_kernel(laws):
 
     @numba.njit(cache=False)
     def fast_energy(c, logJ, Ep, y):
+        """``E_p`` on the segment's invariant level at ``y`` (trapped: the frozen value)."""
         if kinds[c] == 2:
             return Ep
         return math.exp(two_d * (logJ - logG(c, y)))
 
     @numba.njit(cache=False)
     def project(c, logJ, Ep, y, v):
-        """One Newton step of ``(y, v)`` onto ``v**2/2 + U + P_c = E`` along grad H."""
-        for _ in range(2):
-            P = fast_energy(c, logJ, Ep, y)
+        """Newton steps of ``(y, v)`` onto the segment's orbit, along the gradient.
+
+        The orbit is ``F = v**2/2 + U(y) + P(y) - E = 0`` with ``P = (J/G_c(y))**(2/d)``
+        (trapped: ``P = E_p`` frozen), i.e. ``J(y, v) = J``. ``F`` measures the error
+        in absolute energy, so the step is well conditioned even where ``E_p`` is
+        tiny (there the relative precision of ``J`` is limited to ``1e-16 E / E_p``).
+        A second step is taken only when the first residual is large.
+        """
+        for _it in range(3):
+            if kinds[c] == 2:
+                P = Ep
+                dP = 0.0
+            else:
+                P = math.exp(two_d * (logJ - logG(c, y)))
+                dP = -two_d * P * dlogG(c, y)
             res = 0.5 * v * v + U(y) + P - E
-            a = accel(c, logJ, y)  # = -dH/dy
-            g2 = a * a + v * v
+            fy = dU(y) + dP
+            g2 = fy * fy + v * v
             if g2 < 1e-300:
                 break
             lam = res / g2
-            y = y + lam * a
+            y = y - lam * fy
             v = v - lam * v
-            if abs(res) < 1e-15 * E:
+            if abs(res) < 1e-9 * E:
                 break
         return y, v
 
     @numba.njit(cache=False)
     def step(c, r, logJ, Ep, y, v, H, h, proj):
-        a1 = accel(c, logJ, y)
+        a1 = accel(c, Ep, y, v)
         q1 = hazard(r, y, v)
         y2 = y + 0.5 * h * v
         v2 = v + 0.5 * h * a1
-        a2 = accel(c, logJ, y2)
+        a2 = accel(c, Ep, y2, v2)
         q2 = hazard(r, y2, v2)
         y3 = y + 0.5 * h * v2
         v3 = v + 0.5 * h * a2
-        a3 = accel(c, logJ, y3)
+        a3 = accel(c, Ep, y3, v3)
         q3 = hazard(r, y3, v3)
         y4 = y + h * v3
         v4 = v + h * a3
-        a4 = accel(c, logJ, y4)
+        a4 = accel(c, Ep, y4, v4)
         q4 = hazard(r, y4, v4)
         yn = y + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
         vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
@@ -263,6 +278,7 @@ def build_kernel(laws):
         stage = ist[i, STAGE]
         cycle = ist[i, CYCLE]
         s = rng[i]
+        dg = diag[i]
         t = t_start
         n_out = len(t_out)
         j = 0
@@ -303,22 +319,22 @@ def build_kernel(laws):
                     if hs > 0.0:
                         y, v, H = step(c, r, logJ, Ep, y, v, H, hs, proj)
                     t += hs
-                    segment_drift(c, logJ, Ep, y, v, diag)
+                    segment_drift(c, logJ, Ep, y, v, dg)
                     if ev == 1:
                         # capture: E_p frozen, bar moves freely until w returns here
                         Ep = E - 0.5 * v * v - U(y)
                         label = control(r, y)
                         c = cap_target[r]
                         count[i, N_CAPTURE] += 1
-                        if diag[D_FIRST_CAPTURE] < 0.0:
-                            diag[D_FIRST_CAPTURE] = t
+                        if dg[D_FIRST_CAPTURE] < 0.0:
+                            dg[D_FIRST_CAPTURE] = t
                         mm = abs(H - theta)
-                        if mm > diag[D_CAPTURE_MISMATCH]:
-                            diag[D_CAPTURE_MISMATCH] = mm
+                        if mm > dg[D_CAPTURE_MISMATCH]:
+                            dg[D_CAPTURE_MISMATCH] = mm
                     else:
                         mm = abs(control(rc, y) - label)
-                        if mm > diag[D_RELEASE_MISMATCH]:
-                            diag[D_RELEASE_MISMATCH] = mm
+                        if mm > dg[D_RELEASE_MISMATCH]:
+                            dg[D_RELEASE_MISMATCH] = mm
                         c = rel_target[c]
                         logJ = log_invariant(c, Ep, y)
                         H = 0.0
@@ -328,19 +344,18 @@ def build_kernel(laws):
                     continue
                 y, v, H = yn, vn, Hn
                 t = t_target if land else t + h
-            if land:
-                if has_schedule and t_target == t_bound:
-                    segment_drift(c, logJ, Ep, y, v, diag)
-                    stage += 1
-                    if stage == n_stage:
-                        stage = 0
-                        cycle += 1
-                    if kinds[c] != 2:
-                        Ep = E - 0.5 * v * v - U(y)
-                    c, s = split(stage, y, s)
-                    logJ = log_invariant(c, Ep, y)
-                    count[i, N_SPLIT] += 1
-        segment_drift(c, logJ, Ep, y, v, diag)
+            if land and has_schedule and t_target == t_bound:
+                segment_drift(c, logJ, Ep, y, v, dg)
+                stage += 1
+                if stage == n_stage:
+                    stage = 0
+                    cycle += 1
+                if kinds[c] != 2:
+                    Ep = E - 0.5 * v * v - U(y)
+                c, s = split(stage, y, s)
+                logJ = log_invariant(c, Ep, y)
+                count[i, N_SPLIT] += 1
+        segment_drift(c, logJ, Ep, y, v, dg)
         if kinds[c] != 2:
             Ep = E - 0.5 * v * v - U(y)
         fs[i, Y] = y

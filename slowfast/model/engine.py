@@ -1,0 +1,326 @@
+"""The Markov-switching model of SPEC 3: an ensemble of piecewise-deterministic members.
+
+Each member carries its bar state ``(y, v)``, its component and that component's
+invariant ``J``; between events it follows the averaged law of its component
+(see :mod:`._kernels` for the integrator and event location). Everything comes
+from :func:`slowfast.symbolic.numeric.compile_laws`; no billiard is named here.
+
+What the initial state draws (SPEC 6), in order, from the run's Generator:
+
+1. the bar: :func:`slowfast.analysis.ensembles.bar_states` (energy
+   ``fraction * E`` on the ellipse, uniform phase), ``E_p = E - E_b``;
+2. the schedule phase (schedules only): ``phase="synchronised"`` puts every
+   member at the start of stage 0 at ``t = 0`` (all split at ``t = j * period``);
+   ``"random"`` gives each member an offset uniform in ``[0, period)``; a number
+   ``f`` in ``[0, 1)`` offsets every member by ``f * period``;
+3. the component, ``initial="volume"`` (default): among the components available
+   at the member's time 0 -- the active stage's components for a schedule, else
+   every component -- with probability proportional to its phase volume at
+   ``y(0)``; for a leaky component with a trapped partner, ``P(trapped) =
+   V_ell(w(y0)) / V(y0)`` and ``P(leaky) = V_c(y0) / V(y0)``. ``"equal"`` draws the
+   available components with equal probability; ``"chaotic"`` never starts a
+   member trapped (leaky systems; same as ``"volume"`` otherwise);
+4. release labels of members that start trapped: ``w_r`` with density
+   proportional to ``label_density(w) = -dV_ell/dw`` on ``(w(y0), w_max)``, ``w_max``
+   the largest control value over the reachable range (mushroom: ``h``), by
+   inverting the tabulated cumulative density; such a member is released when
+   ``w(y(t))`` reaches ``w_r``;
+5. an Exp(1) capture threshold per member and one 64-bit seed per member for the
+   in-kernel splitmix64 stream (splits, thresholds after releases).
+
+Everything is drawn from the Generator in bulk before the kernel runs, and the
+kernel's randomness is per member, so a seed gives the same numbers whatever
+``numba.get_num_threads()`` is.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+from ..analysis.ensembles import bar_states, check_fraction
+from ..analysis.samples import Samples
+from ..errors import ParameterError
+from ..spec import Leaky, System
+from ..spec.symbols import y as y_symbol
+from ..symbolic import codegen
+from ..symbolic.numeric import NumericLaws, compile_laws
+from . import _kernels as K  # noqa: N812 - column constants
+
+PHASES = ("synchronised", "random")
+INITIALS = ("volume", "equal", "chaotic")
+
+
+@dataclass(frozen=True)
+class Conventions:
+    """The choices SPEC leaves open, as options (see the module docstring).
+
+    ``dt`` is the RK4 step (``None``: the bar period ``2 pi / sqrt(U''(y_min))``
+    over :attr:`steps_per_period`); ``project`` keeps the projection onto the
+    invariant level on (switch it off only to measure the bare integrator).
+    """
+
+    phase: str | float = "synchronised"
+    initial: str = "volume"
+    dt: float | None = None
+    project: bool = True
+    steps_per_period: int = 40
+
+    def __post_init__(self) -> None:
+        if isinstance(self.phase, str) and self.phase not in PHASES:
+            try:
+                object.__setattr__(self, "phase", float(self.phase))
+            except ValueError:
+                raise ParameterError(
+                    f"phase {self.phase!r} must be one of {', '.join(PHASES)} or a "
+                    "number in [0, 1)") from None
+        if not isinstance(self.phase, str) and not 0.0 <= float(self.phase) < 1.0:
+            raise ParameterError(
+                f"phase = {self.phase} must lie in [0, 1) (fraction of the period)")
+        if self.initial not in INITIALS:
+            raise ParameterError(f"initial = {self.initial!r} must be one of {', '.join(INITIALS)}")
+        if self.dt is not None and not self.dt > 0:
+            raise ParameterError(f"dt = {self.dt} must be > 0")
+        if self.steps_per_period < 4:
+            raise ParameterError("steps_per_period must be >= 4")
+
+    def as_dict(self) -> dict[str, object]:
+        return {"phase": str(self.phase), "initial": self.initial,
+                "dt": -1.0 if self.dt is None else float(self.dt), "project": int(self.project),
+                "steps_per_period": self.steps_per_period}
+
+
+@dataclass
+class ModelState:
+    """Every member's state at time ``t`` (column layout in :mod:`._kernels`)."""
+
+    t: float
+    floats: np.ndarray  # (members, N_FLOAT)
+    ints: np.ndarray  # (members, N_INT)
+    rng: np.ndarray  # (members,) uint64
+    counts: np.ndarray = field(default=None)  # (members, N_COUNT) int64
+    diag: np.ndarray = field(default=None)  # (members, N_DIAG)
+
+    def __post_init__(self) -> None:
+        n = self.floats.shape[0]
+        if self.counts is None:
+            self.counts = np.zeros((n, K.N_COUNT), dtype=np.int64)
+        if self.diag is None:
+            self.diag = np.zeros((n, K.N_DIAG))
+            self.diag[:, K.D_FIRST_CAPTURE] = -1.0
+
+    @property
+    def members(self) -> int:
+        return self.floats.shape[0]
+
+    @property
+    def components(self) -> np.ndarray:
+        return self.ints[:, K.COMP]
+
+    def copy(self) -> ModelState:
+        return ModelState(self.t, self.floats.copy(), self.ints.copy(), self.rng.copy(),
+                          self.counts.copy(), self.diag.copy())
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Samples at the requested times plus each member's component there."""
+
+    samples: Samples
+    components: np.ndarray  # (members, n_t) int8
+
+
+class Model:
+    """The compiled model of one system at fixed parameters."""
+
+    def __init__(self, system: System, params: Mapping[str, float] | None = None,
+                 laws: NumericLaws | None = None):
+        self.system = system
+        self.laws = laws or compile_laws(system, params)
+        self.params = dict(self.laws.params)
+        self.kernel = K.build_kernel(self.laws)
+        self._omega = self._bar_frequency()
+        self._leaky = self._leaky_tables()
+
+    # ------------------------------------------------------------------ numbers
+    def _bar_frequency(self) -> float:
+        U = sp.lambdify(y_symbol, codegen.substitute(self.system.potential, self.params), "math")
+        lo, hi = self.laws.y_range
+        ys = np.linspace(lo, hi, 2001)
+        y0 = float(ys[np.argmin([U(s) for s in ys])])
+        eps = 1e-4 * (hi - lo)
+        k2 = (U(y0 + eps) - 2 * U(y0) + U(y0 - eps)) / eps**2
+        return math.sqrt(k2) if k2 > 0 else 2 * math.pi / (hi - lo)
+
+    @property
+    def bar_period(self) -> float:
+        """``2 pi / sqrt(U''(y_min))``: the small-oscillation period of the bar."""
+        return 2 * math.pi / self._omega
+
+    @property
+    def stiffness(self) -> float:
+        return self._omega**2
+
+    def default_dt(self, conventions: Conventions | None = None) -> float:
+        c = conventions or Conventions()
+        return float(c.dt) if c.dt is not None else self.bar_period / c.steps_per_period
+
+    def _leaky_tables(self) -> dict[int, dict[str, object]]:
+        """Per trapped component: its leaky partner, volumes and the label CDF table."""
+        out: dict[int, dict[str, object]] = {}
+        laws = self.laws
+        lo, hi = laws.y_range
+        ys = np.linspace(lo, hi, 20001)
+        for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target, strict=True)):
+            comp = self.system.components[src]
+            assert isinstance(comp, Leaky)
+            V = codegen.lambdify(comp.volume, (y_symbol,), self.params)
+            V_ell = codegen.lambdify(comp.lost_volume_of_y, (y_symbol,), self.params)
+            w_of_y = np.array([laws.control(r, s) for s in ys])
+            w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
+            entry: dict[str, object] = {"source": int(src), "rule": r, "V": V, "V_ell": V_ell,
+                                        "w_max": w_max}
+            if r < len(laws.label_density) and w_max > w_lo:
+                dens = laws.label_density[r]
+                wg = np.linspace(w_lo, w_max, 20001)
+                fg = np.array([max(0.0, float(dens(x))) for x in wg])
+                cdf = np.concatenate([[0.0], np.cumsum(0.5 * (fg[1:] + fg[:-1]) * np.diff(wg))])
+                entry["w_grid"], entry["cdf"] = wg, cdf
+            out[int(tgt)] = entry
+        return out
+
+    # ------------------------------------------------------------------ initial state
+    def initial_state(self, rng: np.random.Generator, fraction: float, members: int,
+                      conventions: Conventions | None = None) -> ModelState:
+        """Members at ``t = 0`` drawn as the module docstring says."""
+        conv = conventions or Conventions()
+        check_fraction(fraction)
+        if members < 1:
+            raise ParameterError(f"members = {members} must be >= 1")
+        laws = self.laws
+        E = laws.E
+        y, v = bar_states(rng, E, self.stiffness, fraction, members)
+        Ep = E - 0.5 * v**2 - np.array([laws.U(s) for s in y])
+        n_comp = len(laws.names)
+        fs = np.zeros((members, K.N_FLOAT))
+        ist = np.zeros((members, K.N_INT), dtype=np.int64)
+        fs[:, K.Y], fs[:, K.V], fs[:, K.EP] = y, v, Ep
+        comp = np.zeros(members, dtype=np.int64)
+        u = rng.uniform(size=members)
+        if laws.period > 0 and len(laws.stage_fractions):
+            P = laws.period
+            if conv.phase == "synchronised":
+                off = np.zeros(members)
+            elif conv.phase == "random":
+                off = rng.uniform(0.0, P, members)
+            else:
+                off = np.full(members, float(conv.phase) * P)
+            cum = np.concatenate([[0.0], np.cumsum(laws.stage_fractions)])
+            cum[-1] = 1.0
+            stage = np.clip(np.searchsorted(cum, off / P, side="right") - 1, 0,
+                            len(laws.stage_fractions) - 1)
+            fs[:, K.OFFSET] = off
+            ist[:, K.STAGE] = stage
+            for i in range(members):
+                cands = [c for c in laws.stage_components[stage[i]] if c >= 0]
+                wts = np.array([laws.volume(c, y[i]) if conv.initial == "volume" else 1.0
+                                for c in cands])
+                comp[i] = cands[min(int(np.searchsorted(np.cumsum(wts) / wts.sum(), u[i],
+                                                         side="right")), len(cands) - 1)]
+        else:
+            trapped = set(self._leaky)
+            free = [c for c in range(n_comp) if c not in trapped]
+            for i in range(members):
+                cands, wts = [], []
+                for c in free:
+                    cands.append(c)
+                    wts.append(laws.volume(c, y[i]) if conv.initial == "volume" else 1.0)
+                if conv.initial != "chaotic":
+                    for tc, e in self._leaky.items():
+                        cands.append(tc)
+                        wts.append(e["V_ell"](y[i]) if conv.initial == "volume" else 1.0)
+                wts = np.array(wts, dtype=float)
+                comp[i] = cands[min(int(np.searchsorted(np.cumsum(wts) / wts.sum(), u[i],
+                                                         side="right")), len(cands) - 1)]
+        # release labels of members that start trapped
+        u2 = rng.uniform(size=members)
+        for tc, e in self._leaky.items():
+            idx = np.nonzero(comp == tc)[0]
+            if len(idx) == 0:
+                continue
+            if "cdf" not in e:
+                raise ParameterError("a member starts trapped but the release rule has no labels")
+            w0 = np.array([laws.control(e["rule"], y[i]) for i in idx])
+            F0 = np.interp(w0, e["w_grid"], e["cdf"])
+            F = F0 + u2[idx] * (e["cdf"][-1] - F0)
+            fs[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
+        ist[:, K.COMP] = comp
+        kinds = laws.kinds
+        for i in range(members):
+            c = comp[i]
+            if kinds[c] != 2:
+                fs[i, K.LOGJ] = 0.5 * laws.d * math.log(Ep[i]) + laws.logG(c, y[i])
+        fs[:, K.THETA] = rng.exponential(1.0, members)
+        seeds = rng.integers(0, np.iinfo(np.uint64).max, size=members, dtype=np.uint64,
+                             endpoint=True)
+        return ModelState(0.0, fs, ist, seeds)
+
+    # ------------------------------------------------------------------ running
+    def advance(self, state: ModelState, t_out: Sequence[float] | np.ndarray,
+                conventions: Conventions | None = None) -> Chunk:
+        """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
+        conv = conventions or Conventions()
+        t_out = np.ascontiguousarray(t_out, dtype=np.float64)
+        if t_out.ndim != 1 or len(t_out) == 0 or np.any(np.diff(t_out) <= 0):
+            raise ParameterError("sample times must be a non-empty increasing sequence")
+        if t_out[0] < state.t:
+            raise ParameterError(
+                f"sample times start at {t_out[0]}, before the state's t = {state.t}")
+        n, n_t = state.members, len(t_out)
+        oy, ov, oep = (np.empty((n, n_t)) for _ in range(3))
+        oc = np.empty((n, n_t), dtype=np.int8)
+        dt = self.default_dt(conv)
+        t0 = time.perf_counter()
+        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out, dt,
+                            bool(conv.project), oy, ov, oep, oc, state.counts, state.diag)
+        wall = time.perf_counter() - t0
+        state.t = float(t_out[-1])
+        counts = state.counts.sum(axis=0)
+        counters = {"splits": int(counts[K.N_SPLIT]), "captures": int(counts[K.N_CAPTURE]),
+                    "releases": int(counts[K.N_RELEASE]), "steps": int(counts[K.N_STEP]),
+                    "event_failures": int(counts[K.N_EVENT_FAIL])}
+        diagnostics = {
+            "J_drift": state.diag[:, K.D_JDRIFT].copy(),
+            "energy_drift": state.diag[:, K.D_EDRIFT].copy(),
+            "release_mismatch": state.diag[:, K.D_RELEASE_MISMATCH].copy(),
+            "capture_mismatch": state.diag[:, K.D_CAPTURE_MISMATCH].copy(),
+            "first_capture_t": state.diag[:, K.D_FIRST_CAPTURE].copy(),
+            "wall_s": np.array([wall]),
+            "dt": np.array([dt]),
+        }
+        s = Samples(t_out, oy, ov, oep, self.laws.d, self.laws.E, counters, diagnostics)
+        return Chunk(s, oc)
+
+    def simulate(self, rng: np.random.Generator, fraction: float, members: int,
+                 t_out: Sequence[float] | np.ndarray,
+                 conventions: Conventions | None = None) -> Chunk:
+        """A fresh ensemble from :meth:`initial_state`, sampled at ``t_out``."""
+        state = self.initial_state(rng, fraction, members, conventions)
+        return self.advance(state, t_out, conventions)
+
+
+_CACHE: dict[tuple, Model] = {}
+
+
+def compile_model(system: System, params: Mapping[str, float] | None = None) -> Model:
+    """A :class:`Model` for ``system`` at ``params`` (compiled once per process)."""
+    resolved = system.resolve(params)
+    key = (system.name, id(system), tuple(sorted(resolved.items())))
+    if key not in _CACHE:
+        _CACHE[key] = Model(system, resolved)
+    return _CACHE[key]
