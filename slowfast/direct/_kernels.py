@@ -25,10 +25,10 @@ Contracts
   curvature separates (``f''(s) > 0``), the cubic bound with ``|f'''| <= |gamma| k
   sqrt(k y^2 + v^2)`` gives a longer safe step. Near a simple root the steps converge
   quadratically; the root is accepted when ``f <= TOL`` and the particle approaches.
-* Collision law (SPEC 5) in centre-of-mass form: with ``u = v_p - v_b`` and
-  ``V = (v_b + m v_p)/(1 + m)``, ``u -> -u`` and ``V`` is unchanged. Energy is
-  ``(1+m) V^2/2 + m u^2 / (2 (1+m))`` exactly, so round-off only adds an unbiased
-  error per collision (a random walk, not a trend; see the tests and benchmarks).
+* Collision law (SPEC 5) as an impulse on the relative velocity ``u = v_p - v_b``:
+  ``u -> -u`` to one unbiased rounding (see :func:`collide`), so the energy
+  ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
+  unbiased round-off per collision: a random walk, not a trend (tests, benchmark).
   Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` so a normal that is not
   exactly unit does not bias ``|v|``.
 
@@ -115,11 +115,18 @@ def advance_bar(Y, V, k, dt):
 
 @_jit
 def collide(vp, vb, m):
-    """SPEC 5 collision law via relative and centre-of-mass velocity; returns (v_p', v_b')."""
-    inv = 1.0 / (1.0 + m)
-    vcm = (vb + m * vp) * inv
+    """SPEC 5 collision law; returns ``(v_p', v_b')``.
+
+    Written as an impulse on the relative velocity ``u = v_p - v_b``:
+    ``v_b' = v_b + 2 m u/(1+m)``, ``v_p' = v_b' - u``. Then ``u' = -u`` holds up to one
+    unbiased rounding whatever the rounding of ``2m/(1+m)``; that constant's error
+    only perturbs the momentum, by a relative ``1e-16`` of the impulse. The textbook
+    form (or one dividing by ``1 + m`` twice) scales ``|u|`` by
+    ``(1+m) fl(1/(1+m))`` at every collision: a systematic energy trend.
+    """
     u = vp - vb
-    return vcm - u * inv, vcm + m * u * inv
+    vb2 = vb + (2.0 * m / (1.0 + m)) * u
+    return vb2 - u, vb2
 
 
 @_jit
