@@ -20,12 +20,11 @@ def bar_pos(Y, V, k, t):
 
 
 def first_bar_root(yp, vy, rest, side, Y, V, k, t_max, h):
-    """First ``t`` in ``(0, t_max)`` with ``side*(yp + vy t - rest - y_b(t)) = 0`` (scan + bisect)."""
+    """First t in (0, t_max) with ``side (yp + vy t - rest - y_b(t)) = 0`` (scan+bisect)."""
     def g(t):
         return side * (yp + vy * t - rest - bar_pos(Y, V, k, t)[0])
 
     t0 = 0.0
-    g0 = max(g(0.0), 0.0)
     n = int(math.ceil(t_max / h))
     for i in range(1, n + 1):
         t1 = min(i * h, t_max)
@@ -39,7 +38,7 @@ def first_bar_root(yp, vy, rest, side, Y, V, k, t_max, h):
                 else:
                     b = c
             return a
-        t0, g0 = t1, g1
+        t0 = t1
     return math.inf
 
 
