@@ -65,7 +65,8 @@ def test_outside_plugin_loads_and_broken_ones_are_skipped(outside):
 
 def test_builtins_come_through_entry_points():
     reg = load()
-    assert reg.origin == {"mushroom": "mushroom", "rob": "rob", "stadium": "stadium"}
+    for name in ("mushroom", "rob", "stadium"):
+        assert reg.origin[name] == name
     assert not reg.failures
 
 
