@@ -6,5 +6,7 @@ Public API: :class:`Model` / :func:`compile_model` (one compiled system),
 """
 
 from .engine import Chunk, Conventions, Model, ModelState, compile_model
+from .ensemble import default_sample_dt, model_for, run_ensemble
 
-__all__ = ["Chunk", "Conventions", "Model", "ModelState", "compile_model"]
+__all__ = ["Chunk", "Conventions", "Model", "ModelState", "compile_model", "default_sample_dt",
+           "model_for", "run_ensemble"]

@@ -1,0 +1,125 @@
+"""Independent runs of the model and their equilibration rates.
+
+Run ``i`` uses the ``i``-th generator of ``SeedSequence(seed).spawn(runs)``
+(:func:`slowfast.analysis.ensembles.run_generators`), so a seed fixes every number
+whatever the thread count. Members are advanced in chunks of sample times and
+reduced to ensemble curves at once, so memory does not grow with ``t_max``.
+With ``until_fit`` a run stops as soon as its fit window is complete (the first
+time ``ln|Delta KE(0)/Delta KE(t)|`` reaches the threshold) or at ``t_max``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from .. import __version__
+from ..analysis.ensembles import check_fraction, run_generators
+from ..analysis.observables import delta_ke, mean_bar_energy
+from ..analysis.rates import fit_rate, fit_window_end
+from ..analysis.results import RunSet, param_attrs
+from ..errors import ParameterError
+from .engine import Conventions, Model
+
+
+def default_sample_dt(model: Model) -> float:
+    """An eighth of the shortest period in play (bar, or schedule)."""
+    periods = [model.bar_period]
+    if model.laws.period > 0:
+        periods.append(model.laws.period)
+    return min(periods) / 8.0
+
+
+def run_ensemble(
+    model: Model,
+    fraction: float,
+    members: int,
+    runs: int,
+    t_max: float,
+    seed: int = 1,
+    conventions: Conventions | None = None,
+    sample_dt: float | None = None,
+    until_fit: bool = False,
+    threshold: float = 1.0,
+    fit_start: float = 0.0,
+    chunk_samples: int = 200,
+    progress: Callable[[int], None] | None = None,
+) -> RunSet:
+    """``runs`` independent ensembles of ``members``; rates by :func:`fit_rate`."""
+    check_fraction(fraction)
+    if members < 1:
+        raise ParameterError(f"--members = {members} must be >= 1")
+    if runs < 1:
+        raise ParameterError(f"--runs = {runs} must be >= 1")
+    if not t_max > 0:
+        raise ParameterError(f"--t-max = {t_max} must be > 0")
+    conv = conventions or Conventions()
+    dts = float(sample_dt) if sample_dt else default_sample_dt(model)
+    if not dts > 0:
+        raise ParameterError(f"sample spacing {dts} must be > 0")
+    n_t = int(np.floor(t_max / dts + 1e-9)) + 1
+    t_all = np.arange(n_t) * dts
+    curves = np.full((runs, n_t), np.nan)
+    ses = np.full((runs, n_t), np.nan)
+    ebs = np.full((runs, n_t), np.nan)
+    fits = []
+    steps = events = 0
+    max_j = max_e = 0.0
+    t0 = time.perf_counter()
+    member_time = 0.0
+    for r, rng in enumerate(run_generators(seed, runs)):
+        state = model.initial_state(rng, fraction, members, conv)
+        j = 0
+        while j < n_t:
+            k = min(n_t, j + chunk_samples)
+            ch = model.advance(state, t_all[j:k], conv)
+            dk = delta_ke(ch.samples)
+            curves[r, j:k], ses[r, j:k] = dk.value, dk.se
+            ebs[r, j:k] = mean_bar_energy(ch.samples)[0]
+            j = k
+            if until_fit and np.isfinite(
+                    fit_window_end(t_all[:j], curves[r, :j], threshold, fit_start)):
+                break
+        member_time += members * t_all[j - 1]
+        c = ch.samples.counters
+        steps += c["steps"]
+        events += c["captures"] + c["releases"] + c["splits"]
+        max_j = max(max_j, float(ch.samples.diagnostics["J_drift"].max()))
+        max_e = max(max_e, float(ch.samples.diagnostics["energy_drift"].max()))
+        fits.append(fit_rate(t_all[:j], curves[r, :j], threshold, fit_start))
+        if progress is not None:
+            progress(1)
+    wall = time.perf_counter() - t0
+    attrs: dict[str, object] = {
+        "system": model.system.name,
+        "method": "model",
+        "ensemble": float(fraction),
+        "members": int(members),
+        "runs": int(runs),
+        "seed": int(seed),
+        "t_max": float(t_max),
+        "until_fit": bool(until_fit),
+        "fit_start": float(fit_start),
+        "sample_dt": dts,
+        "dt": model.default_dt(conv),
+        **{f"convention_{k}": v for k, v in conv.as_dict().items()},
+        **param_attrs(model.params),
+        "version": __version__,
+        "wall_time_s": wall,
+        "member_time": member_time,
+        "steps": int(steps),
+        "events": int(events),
+        "max_J_drift": max_j,
+        "max_energy_drift": max_e,
+    }
+    return RunSet(t_all, curves, ses, ebs, fits, attrs, threshold)
+
+
+def model_for(name: str, params: Mapping[str, float] | None = None) -> Model:
+    """The compiled model of an installed system (``slowfast.plugins.load``)."""
+    from ..plugins import load
+    from .engine import compile_model
+
+    return compile_model(load().get(name), params)
