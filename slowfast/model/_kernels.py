@@ -65,7 +65,7 @@ _INV53 = 1.0 / 9007199254740992.0
 @numba.njit(cache=False)
 def splitmix_next(s):
     """One splitmix64 step: ``(new_state, uniform in [0, 1))``."""
-    s = s + _GOLDEN
+    s = np.uint64(s) + _GOLDEN
     z = s
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
