@@ -10,7 +10,7 @@ import pytest
 
 from slowfast.errors import ParameterError
 from slowfast.model import Conventions
-from slowfast.model import _kernels as K
+from slowfast.model import _kernels as K  # noqa: N812 - column constants
 
 from .naive import averaged_flow_with_hazard
 
@@ -109,8 +109,8 @@ def test_split_probabilities_match_volumes(models):
     comp = ch.components[:, 1:].ravel()
     y = ch.samples.y[:, 1:].ravel()
     assert set(np.unique(comp)) <= {up, down}
-    p = np.vectorize(lambda s: laws.volume(up, s))(y) / (
-        np.vectorize(lambda s: laws.volume(up, s))(y) + np.vectorize(lambda s: laws.volume(down, s))(y))
+    vol = np.vectorize(lambda c, s: laws.volume(int(c), float(s)))
+    p = vol(up, y) / (vol(up, y) + vol(down, y))
     np.testing.assert_allclose(p, (1 - y) / 2, rtol=1e-12)
     hit = (comp == up).astype(float)
     z = (hit - p).sum() / np.sqrt((p * (1 - p)).sum())
@@ -241,7 +241,7 @@ def _splitmix_many(seed, n):
 def test_splitmix_uniforms():
     u = _splitmix_many(np.array([12345], dtype=np.uint64), 20000)
     np.testing.assert_array_equal(u[:200], _splitmix_reference(12345, 200))
-    assert 0.0 <= u.min() and u.max() < 1.0
+    assert u.min() >= 0.0 and u.max() < 1.0
     assert abs(u.mean() - 0.5) < 0.01
 
 
