@@ -26,3 +26,9 @@ def slowfast_direct_kernels(register: Callable[[str, Callable], None]) -> None:
     The generic engine runs every table; a specialised kernel is an optional fast path
     with the same signature as :func:`slowfast.direct.engine.simulate`.
     """
+
+
+@hookspec
+def slowfast_experiments(register: Callable[[object], None]) -> None:
+    """Call ``register(experiment)`` with :class:`slowfast.spec.experiments.Experiment` objects:
+    published runs of your systems that ``slowfast reproduce`` should repeat."""

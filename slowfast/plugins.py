@@ -19,6 +19,7 @@ import pluggy
 from . import hookspecs
 from .errors import PluginError
 from .spec import System
+from .spec.experiments import Experiment
 
 ENTRY_POINT_GROUP = "slowfast.plugins"
 
@@ -30,6 +31,7 @@ class Registry:
     systems: dict[str, System] = field(default_factory=dict)
     origin: dict[str, str] = field(default_factory=dict)
     direct_kernels: dict[str, object] = field(default_factory=dict)
+    experiments: list[Experiment] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
 
     def get(self, name: str) -> System:
@@ -95,4 +97,14 @@ def load(extra: dict[str, object] | None = None) -> Registry:
             impl.function(register=reg.direct_kernels.__setitem__)
         except Exception as exc:
             reg.failures[impl.plugin_name] = f"direct kernel hook: {type(exc).__name__}: {exc}"
+    for impl in pm.hook.slowfast_experiments.get_hookimpls():
+        found_exp: list[Experiment] = []
+        try:
+            impl.function(register=found_exp.append)
+            for exp in found_exp:
+                if not isinstance(exp, Experiment) or exp.system not in reg.systems:
+                    raise PluginError(f"registered an invalid experiment {exp!r}")
+            reg.experiments.extend(found_exp)
+        except Exception as exc:
+            reg.failures[impl.plugin_name] = f"experiments hook: {type(exc).__name__}: {exc}"
     return reg

@@ -1,0 +1,62 @@
+"""Published experiments a plugin can declare, so ``slowfast reproduce`` can rerun them.
+
+An :class:`Experiment` says what to run for one system (ensembles, whether to run
+the model, which mass ratios for the direct simulation, ensemble sizes for a
+quick and a full reproduction, the level-set portrait) and which published
+numbers (:class:`Reference`) to put beside ours. References are only ever
+printed next to a measurement; nothing is computed from them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A published rate: ``method`` is ``"model"``, ``"direct"`` (at ``m``) or ``"limit"``
+    (the direct simulation's m -> 0 extrapolation)."""
+
+    method: str
+    ensemble: float
+    rate: float
+    err: float | None = None
+    m: float | None = None
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        if self.method not in ("model", "direct", "limit"):
+            raise ValueError(f"Reference.method {self.method!r} must be model, direct or limit")
+
+
+@dataclass(frozen=True)
+class Sizes:
+    members: int
+    runs: int
+    model_members: int
+    model_runs: int
+
+
+@dataclass(frozen=True)
+class Experiment:
+    system: str
+    t_max: float
+    full: Sizes
+    quick: Sizes
+    ensembles: tuple[float, ...] = (0.9, 0.1)
+    model: bool = True
+    masses: tuple[float, ...] = ()
+    quick_masses: tuple[float, ...] = ()
+    quick_t_max: float | None = None
+    model_t_max: float | None = None
+    extrapolate: bool = False
+    portrait_m: float | None = None
+    portrait_t: float = 10.0
+    references: tuple[Reference, ...] = field(default=())
+    note: str = ""
+
+    def sizes(self, quick: bool) -> Sizes:
+        return self.quick if quick else self.full
+
+    def mass_list(self, quick: bool) -> tuple[float, ...]:
+        return self.quick_masses if quick else self.masses
