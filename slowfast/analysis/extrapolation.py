@@ -1,0 +1,91 @@
+"""Rates against the mass ratio: the m -> 0 extrapolation and its functional form.
+
+The paper fits ``rate = c + b sqrt(m)`` and reads ``c`` as the m -> 0 rate. Whether
+the data prefer that to a power law ``A m**p`` that vanishes at m = 0 is a
+question the data may or may not decide, so :func:`compare_forms` fits both (and
+the three-parameter ``c + b m**p``) with the measured uncertainties and reports
+chi-square and AIC rather than a verdict.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+
+@dataclass(frozen=True)
+class FormFit:
+    name: str
+    params: dict[str, float]
+    errors: dict[str, float]
+    chi2: float
+    dof: int
+
+    @property
+    def aic(self) -> float:
+        return self.chi2 + 2 * len(self.params)
+
+    @property
+    def limit(self) -> float:
+        """The fitted rate at m = 0."""
+        return self.params.get("c", 0.0)
+
+    @property
+    def limit_se(self) -> float:
+        return self.errors.get("c", 0.0)
+
+
+def _errors(err: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    err = np.asarray(err, dtype=float)
+    floor = 1e-3 * max(float(np.nanmax(np.abs(rate))), 1e-300)
+    return np.where(np.isfinite(err) & (err > 0), err, floor)
+
+
+def linear_in_sqrt_m(m, rate, err) -> FormFit:
+    """Weighted least squares ``rate = c + b sqrt(m)``."""
+    m, rate = np.asarray(m, float), np.asarray(rate, float)
+    sig = _errors(err, rate)
+    X = np.column_stack([np.ones_like(m), np.sqrt(m)])
+    W = 1.0 / sig**2
+    cov = np.linalg.inv(X.T @ (X * W[:, None]))
+    beta = cov @ (X.T @ (W * rate))
+    chi2 = float((((rate - X @ beta) / sig) ** 2).sum())
+    dof = max(len(m) - 2, 0)
+    scale = chi2 / dof if dof > 0 and chi2 > dof else 1.0  # inflate when scatter exceeds errors
+    se = np.sqrt(np.diag(cov) * scale)
+    return FormFit("c + b sqrt(m)", {"c": float(beta[0]), "b": float(beta[1])},
+                   {"c": float(se[0]), "b": float(se[1])}, chi2, dof)
+
+
+def _curve(name, f, p0, m, rate, sig, keys) -> FormFit | None:
+    try:
+        popt, pcov = optimize.curve_fit(f, m, rate, p0=p0, sigma=sig, absolute_sigma=True,
+                                        maxfev=20000)
+    except (RuntimeError, ValueError, optimize.OptimizeWarning):
+        return None
+    chi2 = float((((rate - f(m, *popt)) / sig) ** 2).sum())
+    se = np.sqrt(np.clip(np.diag(pcov), 0, None))
+    return FormFit(name, dict(zip(keys, map(float, popt), strict=True)),
+                   dict(zip(keys, map(float, se), strict=True)), chi2, max(len(m) - len(keys), 0))
+
+
+def compare_forms(m, rate, err) -> list[FormFit]:
+    """``c + b sqrt(m)``, ``A m**p`` (zero at m = 0) and ``c + b m**p``; best AIC first."""
+    m, rate = np.asarray(m, float), np.asarray(rate, float)
+    sig = _errors(err, rate)
+    fits = [linear_in_sqrt_m(m, rate, err)]
+    if np.all(rate > 0):
+        slope, icpt = np.polyfit(np.log(m), np.log(rate), 1)
+        pw = _curve("A m**p", lambda x, A, p: A * x**p, (np.exp(icpt), slope), m, rate, sig,
+                    ("A", "p"))
+        if pw is not None:
+            fits.append(pw)
+    lin = fits[0].params
+    if len(m) > 3:
+        three = _curve("c + b m**p", lambda x, c, b, p: c + b * x**p, (lin["c"], lin["b"], 0.5),
+                       m, rate, sig, ("c", "b", "p"))
+        if three is not None:
+            fits.append(three)
+    return sorted(fits, key=lambda f: f.aic)

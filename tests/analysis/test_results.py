@@ -1,0 +1,63 @@
+"""RunSet summaries and the netCDF layout shared by the model and the direct simulation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from slowfast.analysis.ensembles import run_generators
+from slowfast.analysis.results import RunSet, param_attrs
+from slowfast.analysis.samples import Samples
+
+
+def _fake_runs(rates, n=400, seed=0):
+    out = []
+    t = np.linspace(0, 30, 301)
+    for r, rng in zip(rates, run_generators(seed, len(rates)), strict=True):
+        dke = 0.35 * np.exp(-r * t)
+        # members whose v**2/2 - E_p averages to dke
+        Ep = np.full((n, len(t)), 0.2)
+        v = np.sqrt(2 * (dke + 0.2))[None, :] * np.ones((n, 1))
+        v = v + rng.normal(0, 1e-6, v.shape)
+        out.append(Samples(t, np.zeros_like(v), v, Ep, 1, 1.0))
+    return out
+
+
+def test_runset_rates_and_summary():
+    rs = RunSet.from_samples(_fake_runs([0.1, 0.12, 0.11]),
+                             {"system": "rob", "method": "direct", "m": 1e-7, "seed": 4,
+                              **param_attrs({"k": 81.0})})
+    np.testing.assert_allclose(rs.rates, [0.1, 0.12, 0.11], rtol=1e-4)
+    assert rs.rate_mean == pytest.approx(0.11, rel=1e-4)
+    assert rs.rate_std == pytest.approx(0.01, rel=1e-3)
+    s = rs.summary()
+    json.dumps(s)
+    assert s["method"] == "direct" and s["m"] == 1e-7 and s["param_k"] == 81.0
+    assert len(s["rates"]) == 3 and len(s["fit_T"]) == 3
+
+
+def test_netcdf_roundtrip(tmp_path):
+    rs = RunSet.from_samples(_fake_runs([0.2, 0.3]), {"system": "rob", "method": "model",
+                                                     "until_fit": True, "note": None,
+                                                     "conventions": {"phase": "random"}})
+    path = tmp_path / "r.nc"
+    rs.to_netcdf(str(path))
+    ds = xr.open_dataset(path, engine="h5netcdf")
+    assert ds.sizes == {"run": 2, "t": 301}
+    np.testing.assert_allclose(ds["rate"].values, rs.rates)
+    np.testing.assert_allclose(ds["delta_ke"].values, rs.delta_ke)
+    assert ds.attrs["method"] == "model" and ds.attrs["until_fit"] == 1
+    assert json.loads(ds.attrs["conventions"]) == {"phase": "random"}
+    assert set(ds.data_vars) == {"delta_ke", "delta_ke_se", "mean_Eb", "rate", "rate_slope_se",
+                                 "fit_T", "fit_reached"}
+    ds.close()
+
+
+def test_unreached_runs_are_nan_not_dropped():
+    rs = RunSet.from_samples(_fake_runs([0.1, 0.001]))
+    assert np.isnan(rs.rates[1]) and not rs.reached[1]
+    assert rs.rate_mean == pytest.approx(0.1, rel=1e-4)
+    assert rs.summary()["rates"][1] is None
