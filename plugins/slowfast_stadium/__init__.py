@@ -28,3 +28,10 @@ SYSTEM = System(
 @hookimpl
 def slowfast_systems(register):
     register(SYSTEM)
+
+
+@hookimpl
+def slowfast_experiments(register):
+    from .experiments import EXPERIMENT
+
+    register(EXPERIMENT)

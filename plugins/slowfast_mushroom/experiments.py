@@ -1,0 +1,25 @@
+"""The paper's mushroom experiments (SPEC section 7)."""
+
+from slowfast.spec.experiments import Experiment, Reference, Sizes
+
+SOURCE = "Shah, Turaev, Gelfreich, Rom-Kedar, Equilibration of energy in slow-fast systems"
+
+EXPERIMENT = Experiment(
+    system="mushroom",
+    t_max=3000.0,
+    quick_t_max=1500.0,
+    model_t_max=8000.0,
+    full=Sizes(members=10000, runs=10, model_members=10000, model_runs=10),
+    quick=Sizes(members=300, runs=2, model_members=2000, model_runs=3),
+    masses=(1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6),
+    quick_masses=(1e-3, 3e-4),
+    extrapolate=True,
+    portrait_m=1e-8,
+    portrait_t=40.0,
+    references=(
+        Reference("model", 0.9, 0.00089, 0.00002, source=SOURCE),
+        Reference("model", 0.1, 0.00170, 0.00007, source=SOURCE),
+        Reference("limit", 0.9, 0.0013, source=SOURCE),
+        Reference("limit", 0.1, 0.0023, source=SOURCE),
+    ),
+)

@@ -1,0 +1,37 @@
+"""Stored per-run datasets -> one :class:`~slowfast.analysis.results.RunSet` per case."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import xarray as xr
+
+from ..analysis.rates import fit_rate
+from ..analysis.results import RunSet
+
+#: Attributes that differ between the runs of one case.
+_PER_RUN = {"run", "wall_time_s", "task_key", "task_kwargs", "max_energy_drift"}
+
+
+def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
+           fit_start: float = 0.0) -> RunSet:
+    """Runs of one (system, method, m, ensemble), in run order, with their rate fits."""
+    dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
+    if not dss:
+        raise ValueError("no runs to aggregate")
+    t = dss[0]["t"].values
+    curves = np.array([d["delta_ke"].values for d in dss])
+    ses = np.array([d["delta_ke_se"].values for d in dss])
+    ebs = np.array([d["mean_Eb"].values for d in dss])
+    fits = [fit_rate(t, c, threshold, fit_start) for c in curves]
+    attrs = {k: v for k, v in dss[0].attrs.items() if k not in _PER_RUN}
+    attrs["runs"] = len(dss)
+    attrs["wall_time_s"] = float(sum(d.attrs.get("wall_time_s", 0.0) for d in dss))
+    drifts = [d.attrs["max_energy_drift"] for d in dss if "max_energy_drift" in d.attrs]
+    if drifts:
+        attrs["max_energy_drift"] = float(max(drifts))
+    for key in attrs:
+        if key.startswith("count_"):
+            attrs[key] = int(sum(int(d.attrs.get(key, 0)) for d in dss))
+    return RunSet(t, curves, ses, ebs, fits, attrs, threshold)

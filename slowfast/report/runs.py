@@ -1,0 +1,154 @@
+"""One independent run of the model or of the direct simulation, as a sweep task.
+
+Run ``run`` of ``runs`` uses the ``run``-th generator of
+``SeedSequence(seed).spawn(runs)``, exactly as ``slowfast model`` does, so a run
+computed on any worker is the same numbers as the same run computed in-process.
+The result is reduced at once to ensemble curves (``delta_ke``, its standard
+error, ``mean_Eb``) so a task's output is small whatever the ensemble size; the
+direct simulation is advanced in member batches for the same reason.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__
+from ..analysis.ensembles import run_generators
+from ..analysis.results import param_attrs
+from ..analysis.samples import Samples
+from ..errors import ParameterError
+
+
+@functools.lru_cache(maxsize=16)
+def _system(name: str):
+    from ..plugins import load
+
+    return load().get(name)
+
+
+@functools.lru_cache(maxsize=16)
+def _model(name: str, params_json: str):
+    from ..model import compile_model
+
+    return compile_model(_system(name), json.loads(params_json))
+
+
+@functools.lru_cache(maxsize=16)
+def _table(name: str, params_json: str):
+    system = _system(name)
+    if system.table is None:
+        raise ParameterError(f"system {name!r} has no billiard table: no direct simulation")
+    params = system.resolve(json.loads(params_json))
+    return system.table(params), params
+
+
+def sample_times(name: str, params: Mapping[str, float], t_max: float,
+                 sample_dt: float | None) -> np.ndarray:
+    """The common grid of both methods: ``sample_dt`` or the model's default spacing."""
+    from ..model.ensemble import default_sample_dt
+
+    dts = float(sample_dt) if sample_dt else default_sample_dt(_model(name, _key(params)))
+    n_t = int(math.floor(t_max / dts + 1e-9)) + 1
+    return np.arange(n_t) * dts
+
+
+def _key(params: Mapping[str, float] | None) -> str:
+    return json.dumps(dict(sorted((params or {}).items())))
+
+
+class _Accumulator:
+    """Running sums over member batches of ``x = v**2/2 - E_p/d`` and ``E_b``."""
+
+    def __init__(self, n_t: int):
+        self.n = 0
+        self.sx = np.zeros(n_t)
+        self.sxx = np.zeros(n_t)
+        self.seb = np.zeros(n_t)
+
+    def add(self, s: Samples) -> None:
+        x = 0.5 * s.v**2 - s.E_p / s.d
+        self.n += x.shape[0]
+        self.sx += x.sum(axis=0)
+        self.sxx += (x * x).sum(axis=0)
+        self.seb += (s.E - s.E_p).sum(axis=0)
+
+    def curves(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        mean = self.sx / self.n
+        var = np.maximum(self.sxx / self.n - mean**2, 0.0) * self.n / max(self.n - 1, 1)
+        return mean, np.sqrt(var / self.n), self.seb / self.n
+
+
+def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
+    dke, se, eb = acc.curves()
+    return xr.Dataset(
+        {"delta_ke": ("t", dke), "delta_ke_se": ("t", se), "mean_Eb": ("t", eb)},
+        coords={"t": t}, attrs={k: v for k, v in attrs.items() if v is not None},
+    )
+
+
+def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
+              t_max: float, params: dict | None = None, sample_dt: float | None = None,
+              phase: str = "synchronised", initial: str = "volume", chunk: int = 200
+              ) -> xr.Dataset:
+    """Run ``run`` of the Markov-switching model (see the module docstring)."""
+    from ..model import Conventions
+
+    t0 = time.perf_counter()
+    model = _model(system, _key(params))
+    conv = Conventions(phase=phase, initial=initial)
+    t = sample_times(system, params or {}, t_max, sample_dt)
+    rng = run_generators(seed, runs)[run]
+    state = model.initial_state(rng, ensemble, members, conv)
+    acc = _Accumulator(len(t))
+    parts = []
+    for j in range(0, len(t), chunk):
+        part = _Accumulator(min(chunk, len(t) - j))
+        part.add(model.advance(state, t[j:j + chunk], conv).samples)
+        parts.append(part)
+    for name in ("sx", "sxx", "seb"):
+        setattr(acc, name, np.concatenate([getattr(p, name) for p in parts]))
+    acc.n = members
+    return _dataset(t, acc, _attrs("model", system, model.params, ensemble, members, run, runs,
+                                   seed, t_max, None, t0, convention_phase=str(phase),
+                                   convention_initial=initial))
+
+
+def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
+               seed: int, t_max: float, params: dict | None = None,
+               sample_dt: float | None = None, batch: int = 2000) -> xr.Dataset:
+    """Run ``run`` of the direct simulation at mass ratio ``m``."""
+    from ..direct.engine import initial_states, simulate
+
+    t0 = time.perf_counter()
+    table, p = _table(system, _key(params))
+    E = _system(system).total_energy(p)
+    t = sample_times(system, params or {}, t_max, sample_dt)
+    rng = run_generators(seed, runs)[run]
+    state = initial_states(table, m, E, ensemble, members, rng)
+    acc = _Accumulator(len(t))
+    counters: dict[str, int] = {}
+    drift = 0.0
+    for j in range(0, members, batch):
+        s = simulate(table, m, E, *(a[j:j + batch] for a in state), t)
+        acc.add(s)
+        for k, val in s.counters.items():
+            counters[k] = counters.get(k, 0) + int(val)
+        drift = max(drift, float(np.max(np.abs(s.diagnostics["max_energy_drift"]))))
+    return _dataset(t, acc, _attrs("direct", system, p, ensemble, members, run, runs, seed,
+                                   t_max, m, t0, max_energy_drift=drift,
+                                   **{f"count_{k}": v for k, v in counters.items()}))
+
+
+def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m, t0, **extra):
+    return {"wall_time_s": time.perf_counter() - t0, "method": method, "system": system, "ensemble": float(ensemble),
+            "members": int(members), "run": int(run), "runs": int(runs), "seed": int(seed),
+            "t_max": float(t_max), "m": None if m is None else float(m),
+            **param_attrs(params), "version": __version__, **extra}
