@@ -34,9 +34,11 @@ def _client(scheduler: str | None, workers: int) -> Iterator:
         with Client(scheduler) as client:
             yield client
         return
-    # one thread per worker process: the kernels use numba threads of their own
+    # one task at a time per worker process, and one numba thread each, so that
+    # `workers` processes share the cores without oversubscribing them
+    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=None, env=env) as cluster, Client(cluster) as client:
         yield client
 
 

@@ -1,0 +1,82 @@
+"""``slowfast reproduce``: every experiment the installed plugins declare, and a report.
+
+``--quick`` (the default) runs small ensembles and the cheaper masses so that the
+whole job finishes in minutes on two cores; ``--full`` uses the published
+ensemble sizes and every mass. Output in ``--out``: ``report.md`` with each
+number beside the published one, ``<system>_rates.json``, PNG figures
+(``Delta KE(t)`` overlays, rates against sqrt(m), level-set portraits) and the
+resumable run store ``store/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .. import __version__
+from .common import registry
+from .sweep_args import add_sweep_args, check_sweep_args
+
+
+def register(sub) -> None:
+    p = sub.add_parser("reproduce", help="rerun the published experiments; write a report")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true", help="small ensembles (default)")
+    size.add_argument("--full", action="store_true", help="the published ensemble sizes")
+    p.add_argument("--systems", default=None, help="comma-separated subset of systems")
+    p.add_argument("--no-portraits", action="store_true", help="skip the level-set portraits")
+    add_sweep_args(p, "reproduce-out")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..errors import ParameterError
+    from ..report import figures
+    from ..report.compare import run_cases, system_report
+    from ..report.markdown import write_report
+    from ..report.plan import experiment_cases
+    from ..report.portrait import bar_trajectories, invariant_grid
+
+    check_sweep_args(args)
+    quick = not args.full
+    reg = registry()
+    exps = reg.experiments
+    if args.systems:
+        wanted = {s.strip() for s in args.systems.split(",") if s.strip()}
+        unknown = wanted - {e.system for e in exps}
+        if unknown:
+            raise ParameterError(f"--systems: no experiments declared for {sorted(unknown)}; "
+                                 f"available: {sorted(e.system for e in exps)}")
+        exps = [e for e in exps if e.system in wanted]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    cases = [c for e in exps
+             for c in experiment_cases(e, quick, args.seed, reg.get(e.system).table is not None)]
+    results = run_cases(cases, out / "store", scheduler=args.scheduler, workers=args.workers,
+                        local=args.local, progress=not args.no_progress)
+    reports = []
+    for e in exps:
+        system = reg.get(e.system)
+        rep = system_report(system, results, out, e.references, e.extrapolate)
+        if e.note:
+            rep.notes.append(f"Expected: {e.note}.")
+        if e.portrait_m and system.table is not None and not args.no_portraits:
+            p = system.resolve()
+            traj = bar_trajectories(system, p, e.portrait_m, e.ensembles, e.portrait_t,
+                                    seed=args.seed)
+            rep.figures.append(figures.level_set_portrait(
+                invariant_grid(system, p), traj, out / f"{system.name}_level_sets.png",
+                f"{system.name}: direct bar trajectories, m = {e.portrait_m:g}, over level "
+                "lines of the piecewise invariants"))
+        reports.append(rep)
+    wall = time.perf_counter() - t0
+    pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}`, "
+           f"seed {args.seed}, wall time {wall:.0f} s. Rates are per unit time (the paper's "
+           "definition: minus the least-squares slope of ln|Delta KE| on [0, T]); "
+           "'rate × bar period' tests the SPEC 7 lead that some published rates are per bar "
+           "period. The published numbers are printed beside ours, never used."]
+    path = write_report(reports, out / "report.md", "Reproduction report", pre)
+    print(f"wrote {path} ({wall:.0f} s)")
+    return 0

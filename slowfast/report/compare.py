@@ -1,0 +1,156 @@
+"""Run a list of cases as one sweep, aggregate them, and write tables and figures.
+
+This is the engine behind ``slowfast compare`` and ``slowfast reproduce``; both go
+through :func:`run_cases` (dask sweep with a resumable store) and
+:func:`system_report` (rates, m -> 0 fits, figures, and the published numbers a
+plugin declared, side by side).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from ..analysis.extrapolation import FormFit, compare_forms
+from ..analysis.results import RunSet
+from ..spec import System
+from ..spec.experiments import Reference
+from ..spec.symbols import y as y_symbol
+from ..sweeps import Store, run_sweep
+from . import figures
+from .aggregate import runset
+from .plan import Case
+
+
+def run_cases(cases: Sequence[Case], store_dir: str | Path, *, scheduler: str | None = None,
+              workers: int = 2, local: bool = False, progress: bool = True,
+              threshold: float = 1.0) -> dict[Case, RunSet]:
+    """Compute every case's runs (finished runs in the store are reused)."""
+    store = Store(store_dir)
+    tasks = [t for c in cases for t in c.tasks()]
+    run_sweep(tasks, store, scheduler=scheduler, workers=workers, local=local,
+              progress=progress)
+    return {c: runset([store.get(t) for t in c.tasks()], threshold) for c in cases}
+
+
+def bar_period(system: System, params: dict) -> float:
+    """``2 pi / sqrt(U''(0))``: the unit of the SPEC 7 per-period lead."""
+    p = system.resolve(params)
+    k2 = float(sp.diff(system.potential, y_symbol, 2).subs(y_symbol, 0)
+               .subs({q.symbol: p[q.name] for q in system.parameters}))
+    return 2 * math.pi / math.sqrt(k2) if k2 > 0 else float("nan")
+
+
+def whole_run_slope(rs: RunSet) -> float:
+    """Minus the slope of ln|mean Delta KE| over the whole run (for unreached windows)."""
+    z = np.log(np.abs(np.nanmean(rs.delta_ke, axis=0)))
+    ok = np.isfinite(z)
+    return float(-np.polyfit(rs.t[ok], z[ok], 1)[0]) if ok.sum() > 2 else float("nan")
+
+
+@dataclass
+class Row:
+    method: str
+    m: float | None
+    ensemble: float
+    runs: int
+    members: int
+    rate: float
+    std: float
+    fit_T: float
+    reached: int
+    whole_slope: float
+    per_period: float
+    paper: Reference | None = None
+    wall_s: float = 0.0
+    drift: float | None = None
+
+    def as_dict(self) -> dict:
+        d = {k: v for k, v in self.__dict__.items() if k != "paper"}
+        if self.paper is not None:
+            d["paper_rate"], d["paper_err"] = self.paper.rate, self.paper.err
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                for k, v in d.items()}
+
+
+@dataclass
+class SystemReport:
+    system: str
+    rows: list[Row]
+    fits: dict[float, list[FormFit]] = field(default_factory=dict)
+    limits_paper: dict[float, Reference] = field(default_factory=dict)
+    figures: list[Path] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def _reference(refs: Sequence[Reference], method: str, ensemble: float, m: float | None):
+    for r in refs:
+        if r.method == method and abs(r.ensemble - ensemble) < 1e-12 and (
+                m is None or r.m is None or abs(r.m - m) <= 1e-12 * m):
+            return r
+    return None
+
+
+def system_report(system: System, results: dict[Case, RunSet], out_dir: str | Path,
+                  references: Sequence[Reference] = (), extrapolate: bool = True,
+                  params: dict | None = None) -> SystemReport:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    period = bar_period(system, params or {})
+    rep = SystemReport(system.name, [])
+    mine = {c: rs for c, rs in results.items() if c.system == system.name}
+    for c, rs in sorted(mine.items(), key=lambda kv: (kv[0].ensemble, kv[0].method,
+                                                      -(kv[0].m or 1.0))):
+        n_reached = int(np.sum(rs.reached))
+        rate = rs.rate_mean
+        rep.rows.append(Row(
+            c.method, c.m, c.ensemble, rs.delta_ke.shape[0], c.members, rate, rs.rate_std,
+            float(np.nanmean(rs.fit_T)) if n_reached else float("nan"), n_reached,
+            whole_run_slope(rs), rate * period,
+            _reference(references, c.method, c.ensemble, c.m),
+            float(rs.attrs.get("wall_time_s", 0.0)), rs.attrs.get("max_energy_drift")))
+    for ens in sorted({c.ensemble for c in mine}):
+        rss = [rs for c, rs in mine.items() if c.ensemble == ens]
+        rss.sort(key=lambda rs: (rs.attrs.get("method") != "model", -float(rs.attrs.get("m")
+                                                                          or 0)))
+        rep.figures.append(figures.delta_ke_overlay(
+            rss, out / f"{system.name}_delta_ke_Eb{ens:g}.png",
+            f"{system.name}: E_b(0) = {ens:g} E"))
+        ref = _reference(references, "limit", ens, None)
+        if ref is not None:
+            rep.limits_paper[ens] = ref
+    direct = [r for r in rep.rows if r.method == "direct"]
+    if extrapolate and len({r.m for r in direct}) >= 2:
+        points, best, model_pts = {}, {}, {}
+        for ens in sorted({r.ensemble for r in direct}):
+            rows = [r for r in direct if r.ensemble == ens]
+            usable = [r for r in rows if math.isfinite(r.rate)]
+            points[ens] = [(r.m, r.rate, r.std / math.sqrt(max(r.runs, 1))
+                            if math.isfinite(r.std) else float("nan")) for r in usable]
+            if len(usable) >= 2:
+                m_arr = np.array([p[0] for p in points[ens]])
+                forms = compare_forms(m_arr, np.array([p[1] for p in points[ens]]),
+                                      np.array([p[2] for p in points[ens]]))
+                rep.fits[ens] = forms
+                best[ens] = next(f for f in forms if f.name == "c + b sqrt(m)")
+            mrow = next((r for r in rep.rows if r.method == "model" and r.ensemble == ens),
+                        None)
+            if mrow is not None and math.isfinite(mrow.rate):
+                model_pts[ens] = (mrow.rate, mrow.std if math.isfinite(mrow.std) else 0.0)
+        rep.figures.append(figures.rates_vs_sqrt_m(
+            points, best, out / f"{system.name}_rates_vs_sqrt_m.png",
+            f"{system.name}: equilibration rate against sqrt(m)", model_pts,
+            {e: r.rate for e, r in rep.limits_paper.items()}))
+    (out / f"{system.name}_rates.json").write_text(json.dumps(
+        {"system": system.name, "rows": [r.as_dict() for r in rep.rows],
+         "bar_period": period,
+         "fits": {str(e): [{"form": f.name, "params": f.params, "errors": f.errors,
+                            "chi2": f.chi2, "dof": f.dof, "aic": f.aic} for f in fs]
+                  for e, fs in rep.fits.items()}}, indent=2))
+    return rep

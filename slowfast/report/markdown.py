@@ -1,0 +1,64 @@
+"""The Markdown report: each of our numbers beside the published one."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from .compare import SystemReport
+
+
+def _f(x, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "—"
+    return f"{x:.{digits}g}"
+
+
+def table(rep: SystemReport) -> list[str]:
+    lines = [
+        "| ensemble | method | m | runs × members | rate (per unit time) | fit T | "
+        "rate × bar period | paper | ours / paper |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rep.rows:
+        rate = f"{_f(r.rate, 4)} ± {_f(r.std, 2)}"
+        if r.reached < r.runs:
+            rate += f" ({r.reached}/{r.runs} reached T; whole-run slope {_f(r.whole_slope, 3)})"
+        paper = ratio = "—"
+        if r.paper is not None:
+            paper = _f(r.paper.rate, 4) + (f" ± {_f(r.paper.err, 2)}" if r.paper.err else "")
+            if math.isfinite(r.rate) and r.paper.rate:
+                ratio = f"{r.rate / r.paper.rate:.2f}"
+        m = "—" if r.m is None else f"{r.m:g}"
+        lines.append(f"| {r.ensemble:g} E | {r.method} | {m} | {r.runs} × {r.members} | {rate} "
+                     f"| {_f(r.fit_T)} | {_f(r.per_period, 3)} | {paper} | {ratio} |")
+    return lines
+
+
+def fits(rep: SystemReport) -> list[str]:
+    if not rep.fits:
+        return []
+    lines = ["", "m → 0 (direct simulation; errors are the spread over runs / sqrt(runs)):", "",
+             "| ensemble | form | parameters | rate at m = 0 | chi² / dof | AIC | paper m → 0 |",
+             "|---|---|---|---|---|---|---|"]
+    for ens, forms in sorted(rep.fits.items()):
+        ref = rep.limits_paper.get(ens)
+        for f in forms:
+            pars = ", ".join(f"{k} = {_f(v, 3)} ± {_f(f.errors[k], 2)}" for k, v in f.params.items())
+            lim = f"{_f(f.limit, 3)} ± {_f(f.limit_se, 2)}" if "c" in f.params else "0 (by form)"
+            lines.append(f"| {ens:g} E | {f.name} | {pars} | {lim} | {_f(f.chi2, 3)} / {f.dof} "
+                         f"| {_f(f.aic, 3)} | {_f(ref.rate, 3) if ref else '—'} |")
+    return lines
+
+
+def write_report(reports: Sequence[SystemReport], path: str | Path, title: str,
+                 preamble: Sequence[str] = ()) -> Path:
+    path = Path(path)
+    lines = [f"# {title}", "", *preamble, ""]
+    for rep in reports:
+        lines += [f"## {rep.system}", "", *table(rep), *fits(rep), ""]
+        lines += [f"![{fig.stem}]({fig.name})" for fig in rep.figures]
+        lines += ["", *rep.notes, ""]
+    path.write_text("\n".join(lines))
+    return path
