@@ -101,7 +101,7 @@ def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[
     if grid.get("free") is not None:
         ax.contour(Y, V, grid["free"], levels=10, colors="tab:green", linewidths=0.6)
         ax.plot([], [], color="tab:green", lw=0.8, label="free bar (E_b)")
-    for t, y, v, _eb in trajectories:
+    for _t, y, v, _eb in trajectories:
         ax.plot(y, v, color="k", lw=0.5)
     ax.set_xlabel("y (bar position)")
     ax.set_ylabel("v (bar velocity)")

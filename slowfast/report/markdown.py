@@ -45,7 +45,8 @@ def fits(rep: SystemReport) -> list[str]:
     for ens, forms in sorted(rep.fits.items()):
         ref = rep.limits_paper.get(ens)
         for f in forms:
-            pars = ", ".join(f"{k} = {_f(v, 3)} ± {_f(f.errors[k], 2)}" for k, v in f.params.items())
+            pars = ", ".join(f"{k} = {_f(v, 3)} ± {_f(f.errors[k], 2)}"
+                             for k, v in f.params.items())
             lim = f"{_f(f.limit, 3)} ± {_f(f.limit_se, 2)}" if "c" in f.params else "0 (by form)"
             lines.append(f"| {ens:g} E | {f.name} | {pars} | {lim} | {_f(f.chi2, 3)} / {f.dof} "
                          f"| {_f(f.aic, 3)} | {_f(ref.rate, 3) if ref else '—'} |")

@@ -147,8 +147,10 @@ def direct_run(system: str, m: float, ensemble: float, members: int, run: int, r
                                    **{f"count_{k}": v for k, v in counters.items()}))
 
 
-def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m, t0, **extra):
-    return {"wall_time_s": time.perf_counter() - t0, "method": method, "system": system, "ensemble": float(ensemble),
+def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m, t0,
+           **extra):
+    return {"wall_time_s": time.perf_counter() - t0, "method": method, "system": system,
+            "ensemble": float(ensemble),
             "members": int(members), "run": int(run), "runs": int(runs), "seed": int(seed),
             "t_max": float(t_max), "m": None if m is None else float(m),
             **param_attrs(params), "version": __version__, **extra}
