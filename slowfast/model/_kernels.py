@@ -46,8 +46,8 @@ N_FLOAT = 8
 COMP, STAGE, CYCLE = range(3)
 N_INT = 3
 # per-member counters
-N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL = range(5)
-N_COUNT = 5
+N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL, N_QUICK_RETURN = range(6)
+N_COUNT = 6
 # per-member diagnostics (running maxima / last values)
 D_JDRIFT, D_EDRIFT, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_CAPTURE_MISMATCH = range(5)
 N_DIAG = 5
@@ -197,7 +197,20 @@ def build_kernel(laws):
         lo, hi = 0.0, h
         f_lo = event_value(kind, c, r, logJ, Ep, y, v, H, 0.0, theta, label, rc, proj)
         if f_lo >= 0.0:
-            return 0.0, True
+            # the start is itself a root (a release label just set at capture, w then
+            # falling): bracket the *next* root from a shorter step where f < 0
+            found = False
+            m = 0.5 * h
+            for _ in range(60):
+                f_m = event_value(kind, c, r, logJ, Ep, y, v, H, m, theta, label, rc, proj)
+                if f_m < 0.0:
+                    lo, f_lo = m, f_m
+                    found = True
+                    break
+                hi, f_hi = m, f_m
+                m *= 0.5
+            if not found:
+                return 0.0, False
         side = 0
         ok = False
         for _ in range(200):
@@ -279,6 +292,7 @@ def build_kernel(laws):
         cycle = ist[i, CYCLE]
         s = rng[i]
         dg = diag[i]
+        fresh = False  # trapped at the start of the coming step by a capture there
         t = t_start
         n_out = len(t_out)
         j = 0
@@ -309,8 +323,16 @@ def build_kernel(laws):
                 ev = 0
                 if r >= 0 and Hn >= theta:
                     ev = 1
-                elif rc >= 0 and control(rc, y) < label and control(rc, yn) >= label:
-                    ev = 2
+                elif rc >= 0 and control(rc, yn) >= label:
+                    w_start = control(rc, y)
+                    if w_start < label:
+                        ev = 2
+                    elif fresh:
+                        # captured at the start of this step with w falling, and w is
+                        # back at its capture value by the end: a return inside the step
+                        ev = 2
+                        count[i, N_QUICK_RETURN] += 1
+                fresh = False
                 if ev != 0:
                     f_hi = (Hn - theta) if ev == 1 else control(rc, yn) - label
                     hs, ok = locate(ev, c, r, logJ, Ep, y, v, H, h, f_hi, theta, label, rc, proj)
@@ -324,6 +346,7 @@ def build_kernel(laws):
                         # capture: E_p frozen, bar moves freely until w returns here
                         Ep = E - 0.5 * v * v - U(y)
                         label = control(r, y)
+                        fresh = True
                         c = cap_target[r]
                         count[i, N_CAPTURE] += 1
                         if dg[D_FIRST_CAPTURE] < 0.0:

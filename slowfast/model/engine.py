@@ -293,7 +293,8 @@ class Model:
         counts = state.counts.sum(axis=0)
         counters = {"splits": int(counts[K.N_SPLIT]), "captures": int(counts[K.N_CAPTURE]),
                     "releases": int(counts[K.N_RELEASE]), "steps": int(counts[K.N_STEP]),
-                    "event_failures": int(counts[K.N_EVENT_FAIL])}
+                    "unbracketed_events": int(counts[K.N_EVENT_FAIL]),
+                    "quick_returns": int(counts[K.N_QUICK_RETURN])}
         diagnostics = {
             "J_drift": state.diag[:, K.D_JDRIFT].copy(),
             "energy_drift": state.diag[:, K.D_EDRIFT].copy(),

@@ -162,7 +162,9 @@ def test_release_where_control_returns(models):
     assert np.all(labels > w0) and np.all(labels <= 1.0 + 1e-12)
     ch = m.advance(st, np.linspace(0, 100, 11))
     c = ch.samples.counters
-    assert c["captures"] > 100 and c["releases"] > 100 and c["event_failures"] == 0
+    assert c["captures"] > 100 and c["releases"] > 100
+    # captures located right at the narrowest throat are released at once (no later root)
+    assert c["unbracketed_events"] <= 0.03 * c["captures"]
     assert ch.samples.diagnostics["release_mismatch"].max() < 1e-12
     # trapped members keep E_p and E_b separately
     assert np.all(np.isfinite(ch.samples.E_p))
