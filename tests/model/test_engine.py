@@ -263,3 +263,18 @@ def test_bad_members_and_times(models):
     st = m.initial_state(np.random.default_rng(0), 0.5, 3)
     with pytest.raises(ParameterError):
         m.advance(st, [1.0, 0.5])
+
+
+def test_trajectory_matches_the_scipy_twin(models):
+    """A stem member that is never captured follows the averaged equation (DOP853 twin)."""
+    m = models("mushroom")
+    laws = m.laws
+    st = m.initial_state(np.random.default_rng(0), 0.5, 3, Conventions(initial="chaotic"))
+    st.floats[:, K.THETA] = 1e300
+    y0, v0 = st.floats[:, K.Y].copy(), st.floats[:, K.V].copy()
+    t = np.linspace(0.0, 20.0, 11)
+    ch = m.advance(st, t, Conventions(steps_per_period=160))
+    for i in range(3):
+        ys, vs, _ = averaged_flow_with_hazard(laws, 0, 0, y0[i], v0[i], t)
+        np.testing.assert_allclose(ch.samples.y[i], ys, atol=2e-7)
+        np.testing.assert_allclose(ch.samples.v[i], vs, atol=2e-7)
