@@ -123,3 +123,92 @@ def check_invariant_along_flow(system: System, params: Mapping[str, float], comp
     drift = float(np.max(np.abs(np.expm1(logJ - logJ[0]))))
     assert drift <= rtol, f"J drifts by {drift:.2e} along the {component} flow"
     return drift
+
+
+# ---------------------------------------------------------------------- direct simulation
+def mean_free_path(table, y_b: float, n: int, t_run: float, rng: np.random.Generator):
+    """Mean free path with the bar frozen at ``y_b`` and Santalo's ``pi Area / Perimeter``.
+
+    ``n`` unit-speed particles, uniform in the free table and in direction; returns
+    ``(measured, santalo, samples)``.
+    """
+    from .direct.engine import simulate
+
+    yb = np.full(n, y_b)
+    px, py = table.sample_positions(rng, yb)
+    ang = rng.uniform(0, 2 * np.pi, n)
+    # frozen bar, unit speed: m only scales E_p
+    s = simulate(table, 0.5, 1.0, yb, np.zeros(n), px, py, np.cos(ang), np.sin(ang),
+                 np.array([0.0, t_run]), frozen=True)
+    c = s.counters
+    hits = c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+    return n * t_run / hits, math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b), s
+
+
+def check_direct(system: System, params: Mapping[str, float] | None = None,
+                 masses: tuple[float, ...] = (1e-4, 1e-2), members: int = 4,
+                 events: float = 2e5, seed: int = 0) -> int:
+    """Energy conserved (relative drift < 1e-10) and the particle inside the table.
+
+    Runs long enough for about ``events`` boundary events in all; returns their number.
+    """
+    from .direct.engine import run_ensemble
+
+    p = system.resolve(params)
+    table = system.table(p)
+    E = system.total_energy(p)
+    rng = np.random.default_rng(seed)
+    total = 0
+    for m in masses:
+        probe = run_ensemble(table, m, E, 0.5, members, 1.0, 2, rng)
+        c = probe.counters
+        rate = max(c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"], 1)
+        t_max = max(1.0, events / len(masses) / rate)
+        s = run_ensemble(table, m, E, float(rng.uniform(0.1, 0.9)), members, t_max, 5, rng)
+        c = s.counters
+        total += c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+        assert c.get("aborted_members", 0) == 0, f"m={m}: members aborted"
+        drift = float(np.abs(s.diagnostics["max_energy_drift"]).max())
+        assert drift < 1e-10, f"m={m}: relative energy drift {drift:.2e}"
+        viol = float(s.diagnostics["max_violation"].max())
+        assert viol < 1e-9, f"m={m}: the particle left the table by {viol:.2e}"
+        assert np.all(s.E_p >= 0)
+    return total
+
+
+def check_santalo(system: System, params: Mapping[str, float] | None = None,
+                  y_b: float = 0.0, n: int = 20000, t_run: float = 30.0,
+                  rel: float = 0.005, seed: int = 5) -> tuple[float, float]:
+    """Frozen-bar mean free path equals ``pi Area / Perimeter`` within ``rel`` (planar d=2)."""
+    p = system.resolve(params)
+    mfp, santalo, s = mean_free_path(system.table(p), y_b, n, t_run, np.random.default_rng(seed))
+    assert abs(mfp / santalo - 1) <= rel, f"mean free path {mfp:.5g} vs Santalo {santalo:.5g}"
+    assert s.diagnostics["max_violation"].max() < 1e-9
+    return mfp, santalo
+
+
+def check_system(system: System, params: Mapping[str, float] | None = None, *,
+                 states_per_component: int = 2, direct: bool = True, seed: int = 0) -> None:
+    """Everything a plugin gets for free, for one parameter set: SPEC 3 identities, ``J``
+    conserved along every averaged flow and, where the system has a table, the direct
+    simulation's energy conservation, containment and (for d = 2) Santalo's mean free path.
+    """
+    p = system.resolve(params)
+    D = Derivation(system)
+    for name in D.components:
+        res = force_from_invariant_residual(D, name)
+        assert res == 0, f"{name}: F + dE_p/dy = {res}, not 0"
+    check_identities(system, p, D)
+    lo, hi = system.reachable_range(p)
+    E = system.total_energy(p)
+    U = sp.lambdify(y, _num(system.potential, system, p), "math")
+    rng = np.random.default_rng(seed)
+    for name in D.forcing_components:
+        for _ in range(states_per_component):
+            yy = lo + (hi - lo) * rng.uniform(0.1, 0.9)
+            vv = math.sqrt(2 * max(E - U(yy), 0.0)) * rng.uniform(-0.9, 0.9)
+            check_invariant_along_flow(system, p, name, (yy, vv), t_end=3.0, derivation=D)
+    if direct and system.table is not None:
+        check_direct(system, p, seed=seed)
+        if system.d == 2:
+            check_santalo(system, p, y_b=0.5 * (lo + hi))
