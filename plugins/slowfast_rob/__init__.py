@@ -51,6 +51,18 @@ def slowfast_systems(register):
     register(SYSTEM)
 
 
+def _rob_kernel(*args):
+    # imported on first use: loading the plugin must not import numba
+    from .kernel import rob_kernel
+
+    rob_kernel(*args)
+
+
+@hookimpl
+def slowfast_direct_kernels(register):
+    register("rob", _rob_kernel)
+
+
 @hookimpl
 def slowfast_experiments(register):
     from .experiments import EXPERIMENT

@@ -2,7 +2,10 @@
 
 Rectangle ``[0, L] x [-h/2, h/2]``; a two-sided bar of length ``lam`` attached to
 the end wall ``x = 0`` at rest height 0. Only vertical motion exchanges energy
-(``d = 1``); the horizontal speed ``u_p`` never changes.
+(``d = 1``); the horizontal speed ``u_p`` never changes. The table asks for the
+ROB-specialised direct kernel ``"rob"`` (:mod:`slowfast_rob.kernel`, registered by
+this plugin's ``slowfast_direct_kernels`` hook); ``simulate(..., kernel="generic")``
+runs the generic one.
 """
 
 from __future__ import annotations
@@ -37,5 +40,5 @@ def build_table(params: Mapping[str, float]) -> Table:
         segments=segs, arcs=(), bar=Bar(0.0, lam, 0.0, two_sided=True), gaps=(), k=k, d=1,
         area_fn=lambda y_b: L * h,
         perimeter_fn=lambda y_b: 2.0 * (L + h) + 2.0 * lam,
-        horizontal_speed=u_p, y_range=(-h / 2, h / 2), name="rob", params=p,
+        horizontal_speed=u_p, y_range=(-h / 2, h / 2), name="rob", kernel="rob", params=p,
     )

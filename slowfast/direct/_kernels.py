@@ -81,7 +81,7 @@ STICK_DT = 1e-9  # sticking when the next bounce would come within this many bar
 MAX_ITER = 10_000
 
 INF = math.inf
-_jit = numba.njit(cache=False, fastmath=False, error_model="numpy")
+_jit = numba.njit(cache=False, fastmath={"contract"}, error_model="numpy")
 
 EV_NONE, EV_SEG, EV_ARC, EV_GAP, EV_BAR, EV_SEP, EV_EXIT = range(7)
 
@@ -92,15 +92,37 @@ def no_gap(y):
     return 0.0
 
 
+# Taylor coefficients of cos(w t) and sin(w t)/(w t) in x2 = k t^2 (Horner form, no divisions)
+_C1, _C2, _C3, _C4 = -1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0
+_C5, _C6, _C7 = -1.0 / 3628800.0, 1.0 / 479001600.0, -1.0 / 87178291200.0
+_S1, _S2, _S3, _S4 = -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0
+_S5, _S6, _S7 = -1.0 / 39916800.0, 1.0 / 6227020800.0, -1.0 / 1307674368000.0
+
+
 @_jit
 def rot(k, dt):
-    """``(cos(omega dt), sin(omega dt)/omega)`` for ``omega = sqrt(k)``, exact to round-off."""
+    """``(cos(omega dt), sin(omega dt)/omega)`` for ``omega = sqrt(k)``, exact to round-off.
+
+    ``x2 = k dt^2``: Taylor polynomials in Horner form whose degree follows ``x2`` (the
+    first omitted term is below ``1e-19`` relative in every branch, except
+    ``x2 < 1e-17`` where ``(1, dt)`` is ``(cos, sin/omega)`` rounded: ``x2^3/6!`` for
+    ``x2 < 1e-8``, ``x2^5/10!`` for ``x2 < 5e-3``, ``x2^8/16!`` for ``x2 < 0.09``), libm
+    beyond. Most calls are short steps between collisions, so the short branches pay.
+    """
     x2 = k * dt * dt
+    if x2 < 1e-8:
+        if x2 < 1e-17:
+            return 1.0, dt  # the omitted x2/2 is below half an ulp of 1
+        return 1.0 + x2 * (_C1 + x2 * _C2), dt * (1.0 + x2 * (_S1 + x2 * _S2))
+    if x2 < 5e-3:
+        c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
+        return c, s
     if x2 < 0.09:
-        c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (
-            1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0))))))
-        s = dt * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
-            1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0)))))))
+        c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * (_C4 + x2 * (
+            _C5 + x2 * (_C6 + x2 * _C7))))))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * (_S4 + x2 * (
+            _S5 + x2 * (_S6 + x2 * _S7)))))))
         return c, s
     w = math.sqrt(k)
     return math.cos(w * dt), math.sin(w * dt) / w
@@ -124,9 +146,21 @@ def collide(vp, vb, m):
     form (or one dividing by ``1 + m`` twice) scales ``|u|`` by
     ``(1+m) fl(1/(1+m))`` at every collision: a systematic energy trend.
     """
+    return collide_c(vp, vb, 2.0 * m / (1.0 + m))
+
+
+@_jit
+def collide_c(vp, vb, c):
+    """:func:`collide` with the constant ``c = 2 m/(1+m)`` computed once per member."""
     u = vp - vb
-    vb2 = vb + (2.0 * m / (1.0 + m)) * u
+    vb2 = vb + c * u
     return vb2 - u, vb2
+
+
+@_jit
+def bar_bounds(k, E2):
+    """``(M2, M3)``: bounds of ``|y_b''|`` and ``|y_b'''|`` when ``v_b^2 + k y_b^2 <= E2``."""
+    return math.sqrt(k * E2), k * math.sqrt(E2)
 
 
 @_jit
@@ -134,40 +168,80 @@ def first_root(alpha, beta, gamma, Y, V, k, t0, t1):
     """First root in ``[t0, t1)`` of ``f(t) = alpha + beta t + gamma y_b(t)``.
 
     ``y_b`` starts at ``(Y, V)`` at time 0. Returns ``(t, y_b(t), v_b(t), iterations)``
-    with ``t = inf`` if ``f`` stays positive on ``[t0, t1)``. Conservative advancement
-    (see module docstring): each step is a proven lower bound of the distance to the
-    first root.
+    with ``t = inf`` if ``f`` stays positive on ``[t0, t1)``. The bounds come from the
+    bar's own energy; see :func:`first_root_b`.
     """
-    E2 = k * Y * Y + V * V  # (max bar speed)^2 = k A^2
-    M = abs(gamma) * math.sqrt(k * E2)  # bound of |f''|
-    M3 = abs(gamma) * k * math.sqrt(E2)  # bound of |f'''|
+    M2, M3 = bar_bounds(k, k * Y * Y + V * V)
+    return first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1)
+
+
+@_jit
+def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
+    """:func:`first_root` given bounds ``M2 >= |y_b''|``, ``M3 >= |y_b'''|`` (any valid ones).
+
+    Conservative advancement (module docstring): from ``s`` with ``f, f' = fp,
+    f'' = f2`` known, every step is a proven lower bound of the distance to the first
+    root. Approaching (``fp < 0``): on ``[0, T]``, ``T = 2 f/|fp|``, Taylor with the
+    cubic remainder gives ``f(s + t) >= f + fp t - Mq t^2/2`` with
+    ``Mq = min(|gamma| M2, max(0, |gamma| M3 T/3 - f2))``; that quadratic's first root
+    is below ``f/|fp| < T``, so stepping to it (or, when it costs no accuracy, to
+    ``(f/|fp|)(1 - e)`` with ``e = Mq f/(2 fp^2)``, below that root because
+    ``sqrt(1 + 4e) <= 1 + 2e`` and ``1/(1 + e) >= 1 - e``: one division, no square
+    root) cannot jump over a root. The local ``Mq`` makes the first step land within
+    about ``M3 T^3`` of a fast particle's root, so a collision costs about two bar
+    evaluations. Receding
+    (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
+    curvature separates. The bar state is carried from step to step by rotation
+    increments.
+    """
+    ag = abs(gamma)
+    Mg = ag * M2
+    M3g = ag * M3
     s = t0
     if s > 0.0:
         Ys, Vs = advance_bar(Y, V, k, s)
     else:
         Ys, Vs = Y, V
     it = 0
+    ia = 0.0
     while it < MAX_ITER:
         it += 1
         f = alpha + beta * s + gamma * Ys
         fp = beta + gamma * Vs
         if f < 0.0:
             f = 0.0  # round-off: the particle touches the bar
-        if f <= TOL and fp < 0.0:
-            return s, Ys, Vs, it
-        if M == 0.0:
-            if fp >= 0.0:
-                return INF, Ys, Vs, it
-            step = f / (-fp)
-        else:
-            disc = math.sqrt(fp * fp + 2.0 * M * f)
-            if fp >= 0.0:
-                step = (fp + disc) / M
-                f2 = -gamma * k * Ys
-                if f2 > 0.0 and M3 > 0.0:
-                    step = max(step, 3.0 * f2 / M3)
+        if fp < 0.0:
+            if f <= TOL:
+                return s, Ys, Vs, it
+            a = -fp
+            r = a * ia
+            if abs(1.0 - r) < 1e-4:
+                # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
+                ia *= 2.0 - r
             else:
-                step = 2.0 * f / (disc - fp)
+                ia = 1.0 / a
+            lin = f * ia
+            if Mg == 0.0:
+                step = lin
+            else:
+                Mq = M3g * (2.0 / 3.0) * lin + gamma * k * Ys
+                if Mq > Mg:
+                    Mq = Mg
+                elif Mq < 0.0:
+                    Mq = 0.0
+                e = 0.5 * Mq * lin * ia
+                if e < 1e-4:
+                    # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e)
+                    step = lin * (1.0 - e)
+                else:
+                    step = 2.0 * f / (a + math.sqrt(a * a + 4.0 * e * a * a))
+        else:
+            if Mg == 0.0:
+                return INF, Ys, Vs, it
+            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
+            f2 = -gamma * k * Ys
+            if f2 > 0.0 and M3g > 0.0:
+                step = max(step, 3.0 * f2 / M3g)
         if s + step == s:
             # no representable progress: exact contact (f = f' = 0) with the bar
             # accelerating into the particle; report a touch, the engine decides
@@ -175,7 +249,7 @@ def first_root(alpha, beta, gamma, Y, V, k, t0, t1):
         s += step
         if s >= t1:
             return INF, Ys, Vs, it
-        Ys, Vs = advance_bar(Y, V, k, s)
+        Ys, Vs = advance_bar(Ys, Vs, k, step)
     return s, Ys, Vs, it
 
 
@@ -256,7 +330,9 @@ def reflect_arc(arcs, j, x, y, vx, vy):
 def _relocate(segs, arcs, x, y, vx, vy):
     """Repair round-off: push the particle back inside fixed walls; reflect if moving out.
 
-    Returns ``(x, y, vx, vy, violation, extra_wall_events, extra_arc_events)``.
+    Returns ``(x, y, vx, vy, violation, extra_wall_events, extra_arc_events)``. The
+    cheap distance test comes first, so a particle away from every wall (nearly all
+    calls) costs one dot product per segment and one squared radius per arc.
     """
     viol = 0.0
     nw = 0
@@ -264,28 +340,33 @@ def _relocate(segs, arcs, x, y, vx, vy):
     for i in range(segs.shape[0]):
         ax = segs[i, 0]
         ay = segs[i, 1]
-        p = ((x - ax) * (segs[i, 2] - ax) + (y - ay) * (segs[i, 3] - ay)) * segs[i, 7]
-        if p < 0.0 or p > 1.0:
-            continue
         nx = segs[i, 4]
         ny = segs[i, 5]
         dist = nx * (x - ax) + ny * (y - ay)
-        if dist < 1e-13:
-            if dist < 0.0:
-                viol = max(viol, -dist)
-                x -= dist * nx
-                y -= dist * ny
-            if nx * vx + ny * vy < 0.0:
-                vx, vy = reflect_seg(segs, i, vx, vy)
-                nw += 1
+        if dist >= 1e-13:
+            continue
+        p = ((x - ax) * (segs[i, 2] - ax) + (y - ay) * (segs[i, 3] - ay)) * segs[i, 7]
+        if p < 0.0 or p > 1.0:
+            continue
+        if dist < 0.0:
+            viol = max(viol, -dist)
+            x -= dist * nx
+            y -= dist * ny
+        if nx * vx + ny * vy < 0.0:
+            vx, vy = reflect_seg(segs, i, vx, vy)
+            nw += 1
     for j in range(arcs.shape[0]):
         qx = x - arcs[j, 0]
         qy = y - arcs[j, 1]
+        r = arcs[j, 2]
+        q2 = qx * qx + qy * qy
+        r_in = r * (1.0 - 1e-13)
+        if q2 <= r_in * r_in:
+            continue
         if not on_arc(arcs, j, qx, qy):
             continue
-        r = arcs[j, 2]
-        rr = math.sqrt(qx * qx + qy * qy)
-        if rr > r * (1.0 - 1e-13):
+        rr = math.sqrt(q2)
+        if rr > r_in:
             if rr > r:
                 viol = max(viol, rr - r)
                 x = arcs[j, 0] + qx * (r / rr)
@@ -322,7 +403,16 @@ def energy(Y, V, vx, vy, k, m, d):
 
 @_jit
 def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, diag):
-    """Event loop of member ``i``; writes ``out[:, i, :]``, ``counts[i]``, ``diag[i]``."""
+    """Event loop of member ``i``; writes ``out[:, i, :]``, ``counts[i]``, ``diag[i]``.
+
+    Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at time
+    ``t_ref`` and advanced (one rotation) only when an event needs it; the bounds of
+    ``y_b''``, ``y_b'''`` and the bar's reach ``A`` (``|y_b| <= A``) come once from the
+    member's conserved total energy (``v_b^2 + k y_b^2 <= 2 E``, 1e-9 margin for
+    round-off); and a particle whose straight path stays farther than ``A`` from the
+    bar's rest line cannot meet the bar, so neither the bar state nor a root search
+    is needed then.
+    """
     k = par[P_K]
     d = int(par[P_D])
     xmin = par[P_XMIN]
@@ -337,6 +427,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
     frozen = opt[1] > 0.5
     max_events = opt[2]
     m_law = 0.0 if frozen else m
+    cm = 2.0 * m_law / (1.0 + m_law)
     if frozen:
         k = 0.0
     ks = k / (1.0 + m)
@@ -355,15 +446,25 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
     if two and yp < rest + Y:
         side = -1.0
     E0, _ = energy(Y, V, vx, vy, k, m, d)
+    E2max = 2.0 * E0 * (1.0 + 1e-9)
+    M2, M3 = bar_bounds(k, E2max)
+    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
     maxdrift = 0.0
     minpy = yp
     viol = 0.0
     stuck = False
     skip_bar = False
     t = 0.0
+    t_ref = 0.0  # the bar state (Y, V) is at time t_ref <= t
     ig = 0
     nev = 0.0
-    ncnt = np.zeros(N_CNT, dtype=np.int64)
+    n_bar = 0
+    n_wall = 0
+    n_arc = 0
+    n_gap = 0
+    n_stick = 0
+    n_abort = 0
+    n_iter = 0
     while ig < n_t:
         kk = ks if stuck else k
         # ------------------------------------------------ next event
@@ -390,26 +491,38 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
             if not skip_bar:
                 t_in, t_out = _bar_range(x, vx, xmin, xmax, t_ev)
                 if t_in < t_out:
+                    h0 = yp + vy * t_in - rest
                     if t_in > 0.0 and two:
-                        Yi, _ = advance_bar(Y, V, k, t_in)
-                        side_new = 1.0 if yp + vy * t_in - rest - Yi >= 0.0 else -1.0
-                    tb, Yb, Vb, it = first_root(side_new * (yp - rest), side_new * vy,
-                                                -side_new, Y, V, k, t_in, t_out)
-                    ncnt[C_ITER] += it
-                    if tb < t_ev:
-                        t_ev = tb
-                        ev = EV_BAR
+                        if h0 > A:
+                            side_new = 1.0
+                        elif h0 < -A:
+                            side_new = -1.0
+                        else:
+                            Yi, _ = advance_bar(Y, V, k, t + t_in - t_ref)
+                            side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
+                    h0 *= side_new
+                    h1 = h0 + side_new * vy * (t_out - t_in) if vy != 0.0 else h0
+                    if h0 <= A or h1 <= A:
+                        if t_ref != t:
+                            Y, V = advance_bar(Y, V, k, t - t_ref)
+                            t_ref = t
+                        tb, Yb, Vb, it = first_root_b(side_new * (yp - rest), side_new * vy,
+                                                      -side_new, Y, V, k, M2, M3, t_in, t_out)
+                        n_iter += it
+                        if tb < t_ev:
+                            t_ev = tb
+                            ev = EV_BAR
             if has_gap and vy != 0.0:
                 tg = (gh - yp) / vy
                 if tg > 0.0 and tg < t_ev:
                     dx = abs(x + vx * tg - gc)
                     if dx <= gx:
-                        Yg, _ = advance_bar(Y, V, k, tg)
+                        Yg, _ = advance_bar(Y, V, k, t + tg - t_ref)
                         if dx >= hw(Yg):
                             t_ev = tg
                             ev = EV_GAP
         else:
-            # sticking episode: combined body, y_p = rest + Y
+            # sticking episode: combined body, y_p = rest + Y (the bar is kept at t)
             R = math.sqrt(Y * Y + V * V / ks)
             phi = math.atan2(Y, V / math.sqrt(ks))
             n_ = math.floor(phi / math.pi) + 1.0
@@ -434,16 +547,15 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                     if not ts > 0.0:
                         ts = INF
                 else:
-                    ts, _, _, it = first_root(al, be, ny, Y, V, ks, 0.0, t_ev)
-                    ncnt[C_ITER] += it
+                    ts, _, _, it = first_root_b(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
+                    n_iter += it
                 if ts < t_ev:
                     t_ev = ts
                     ev = EV_SEG
                     idx = s_i
         # ------------------------------------------------ samples up to the event
         while ig < n_t and t_grid[ig] <= t + t_ev:
-            dtg = t_grid[ig] - t
-            Yg, Vg = advance_bar(Y, V, kk, dtg)
+            Yg, Vg = advance_bar(Y, V, kk, t_grid[ig] - t_ref)
             vyg = Vg if stuck else vy
             Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
             out[0, i, ig] = Yg
@@ -459,7 +571,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
             break
         nev += 1.0
         if nev > max_events:
-            ncnt[C_ABORT] += 1
+            n_abort += 1
             for jg in range(ig, n_t):
                 out[0, i, jg] = np.nan
                 out[1, i, jg] = np.nan
@@ -474,8 +586,10 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
         if ev == EV_BAR and not stuck:
             Y = Yb
             V = Vb
-        else:
-            Y, V = advance_bar(Y, V, kk, t_ev)
+            t_ref = t
+        elif stuck:
+            Y, V = advance_bar(Y, V, kk, t - t_ref)
+            t_ref = t
         if stuck:
             yp = rest + Y
             vy = V
@@ -484,7 +598,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
         # ------------------------------------------------ apply it
         if stuck:
             if ev == EV_SEG:
-                ncnt[C_WALL] += 1
+                n_wall += 1
                 vx2, vy2 = reflect_seg(segs, idx, vx, V)
                 vx = vx2
                 if abs(vy2 - V) > 0.0:
@@ -497,15 +611,15 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                 # back to two bodies: v_b = v_p = V keeps (1+m) V^2/2 exactly
                 vy = vy if ev == EV_SEG else V
         elif ev == EV_SEG:
-            ncnt[C_WALL] += 1
+            n_wall += 1
             vx, vy = reflect_seg(segs, idx, vx, vy)
             skip_bar = False
         elif ev == EV_ARC:
-            ncnt[C_ARC] += 1
+            n_arc += 1
             vx, vy = reflect_arc(arcs, idx, x, yp, vx, vy)
             skip_bar = False
         elif ev == EV_GAP:
-            ncnt[C_GAP] += 1
+            n_gap += 1
             yp = gh
             vy = -vy
             skip_bar = False
@@ -513,8 +627,8 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
             yp = rest + Y
             u = vy - V
             if side * u < 0.0:
-                ncnt[C_BAR] += 1
-                vy, V = collide(vy, V, m_law)
+                n_bar += 1
+                vy, V = collide_c(vy, V, cm)
             u = vy - V
             a_push = -side * k * Y
             if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
@@ -525,15 +639,17 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                 V = vc
                 vy = vc
                 stuck = True
-                ncnt[C_STICK] += 1
+                n_stick += 1
         if not stuck:
             x, yp, vx, vy, vl, nw, na = _relocate(segs, arcs, x, yp, vx, vy)
-            ncnt[C_WALL] += nw
-            ncnt[C_ARC] += na
+            n_wall += nw
+            n_arc += na
             if vl > viol:
                 viol = vl
-            tin, tout = _bar_range(x, 0.0, xmin, xmax, 1.0)
-            if tin == 0.0:
+            if xmin <= x <= xmax and side * (yp - rest) <= A:
+                if t_ref != t:
+                    Y, V = advance_bar(Y, V, k, t - t_ref)
+                    t_ref = t
                 g = side * (yp - rest - Y)
                 if g < 0.0:
                     if -g > viol:
@@ -541,8 +657,13 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                     yp = rest + Y
         if yp < minpy:
             minpy = yp
-    for c in range(N_CNT):
-        counts[i, c] = ncnt[c]
+    counts[i, C_BAR] = n_bar
+    counts[i, C_WALL] = n_wall
+    counts[i, C_ARC] = n_arc
+    counts[i, C_GAP] = n_gap
+    counts[i, C_STICK] = n_stick
+    counts[i, C_ABORT] = n_abort
+    counts[i, C_ITER] = n_iter
     diag[i, D_MAXDRIFT] = maxdrift
     diag[i, D_MINPY] = minpy
     diag[i, D_VIOL] = viol

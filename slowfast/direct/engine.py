@@ -3,8 +3,11 @@
 Why this split (as in QuantEcon's Markov code): everything that can go wrong
 with user input is caught and explained here, in Python; the kernels in
 :mod:`._kernels` take plain arrays and trust them. Alternative kernels (e.g. one
-specialised to a table) are registered by name with :func:`register_kernel` and
-chosen by ``Table.kernel``; they must fill the same output arrays.
+specialised to a table) are registered by name with :func:`register_kernel`, or
+by a plugin's ``slowfast_direct_kernels`` hook (looked up the first time a name is
+not known, then cached), and chosen by ``Table.kernel`` or ``simulate(kernel=...)``;
+they must fill the same output arrays. ``kernel="generic"`` always forces the
+generic kernel, which runs every table.
 
 What :func:`run_ensemble` draws, in this order, from ``rng``:
 
@@ -49,6 +52,33 @@ def register_kernel(name: str, fn: KernelFn) -> None:
     KERNELS[name] = fn
 
 
+_PLUGINS_LOADED = False
+
+
+def _load_plugin_kernels() -> None:
+    """Add the kernels of the plugins' ``slowfast_direct_kernels`` hooks (once per process).
+
+    Explicitly registered kernels win over plugin ones of the same name.
+    """
+    global _PLUGINS_LOADED
+    if _PLUGINS_LOADED:
+        return
+    _PLUGINS_LOADED = True
+    from ..plugins import load
+
+    for name, fn in load().direct_kernels.items():
+        KERNELS.setdefault(name, fn)
+
+
+def get_kernel(name: str) -> KernelFn:
+    """The kernel registered as ``name``, looking at the plugins' hooks if needed."""
+    if name not in KERNELS:
+        _load_plugin_kernels()
+    if name not in KERNELS:
+        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)}")
+    return KERNELS[name]
+
+
 def check_mass(m: float) -> float:
     """The particle/bar mass ratio ``m`` must lie in (0, 1)."""
     if not (0.0 < m < 1.0):
@@ -81,7 +111,8 @@ def simulate(
     ``diagnostics["energy_drift"]``). ``frozen=True`` fixes the bar at ``y0``
     (infinitely heavy, no spring): collisions with it are specular; used for
     the billiard checks. The samples are the exact free motion evaluated at the
-    grid times, not the state at the nearest event.
+    grid times, not the state at the nearest event. ``kernel`` overrides
+    ``table.kernel``; ``"generic"`` forces the generic kernel.
     """
     m = check_mass(m)
     arrs = [np.ascontiguousarray(np.atleast_1d(np.asarray(a, float)))
@@ -107,9 +138,7 @@ def simulate(
             bad = int(np.flatnonzero(~ins)[0])
             raise ParameterError(f"member {bad}: particle ({arrs[2][bad]}, {arrs[3][bad]}) "
                                  f"is outside table {table.name} for y_b = {arrs[0][bad]}")
-    name = kernel or table.kernel or "generic"
-    if name not in KERNELS:
-        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)}")
+    fn = get_kernel(kernel or table.kernel or "generic")
     state0 = np.stack(arrs, axis=1)
     if frozen:
         state0[:, 1] = 0.0
@@ -117,7 +146,7 @@ def simulate(
     out = np.empty((3, n, t_grid.size))
     counts = np.zeros((n, kern.N_CNT), dtype=np.int64)
     diag = np.zeros((n, kern.N_DIAG))
-    KERNELS[name](table.pack(), opt, state0, t_grid, out, counts, diag)
+    fn(table.pack(), opt, state0, t_grid, out, counts, diag)
     tot = counts.sum(axis=0)
     counters = {nm: int(tot[j]) for j, nm in enumerate(kern.COUNTER_NAMES)}
     diagnostics = {nm: diag[:, j].copy() for j, nm in enumerate(kern.DIAG_NAMES)}
@@ -173,5 +202,5 @@ def run_ensemble(
     return simulate(table, m, E, *state, t, **kwargs)
 
 
-__all__ = ["KERNELS", "check_mass", "initial_states", "register_kernel", "run_ensemble",
-           "simulate"]
+__all__ = ["KERNELS", "check_mass", "get_kernel", "initial_states", "register_kernel",
+           "run_ensemble", "simulate"]

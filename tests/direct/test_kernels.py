@@ -65,6 +65,7 @@ def _g(t, yp, vy, Y, V, k):
     vy=st.one_of(st.floats(-2.0, 2.0), st.floats(-3e3, 3e3)),
 )
 @example(Y=0.0, V=-1.0, gap=1e-9, vy=-1.0)  # slow: relative speed vanishes at the root
+@example(Y=0.0, V=5.960464477539063e-08, gap=1e-9, vy=0.0)  # TOL/|g'| = 1.7e-5 in time
 @settings(max_examples=200, deadline=None)
 def test_bar_root_agrees_with_brute_force(Y, V, gap, vy):
     k, t1 = 81.0, 1.0
@@ -78,7 +79,9 @@ def test_bar_root_agrees_with_brute_force(Y, V, gap, vy):
         # never after the true first root, and the particle within TOL of the bar there
         assert t <= ref + 1e-9
         assert abs(_g(t, yp, vy, Y, V, k)) < 2 * kern.TOL
-        assert t == pytest.approx(ref, abs=1e-6)
+        # accepting at a gap <= TOL moves the time by up to TOL/|g'| (slow approach)
+        slope = abs(vy - naive.bar_pos(Y, V, k, ref)[1])
+        assert t == pytest.approx(ref, abs=1e-6 + 2 * kern.TOL / max(slope, 1e-300))
 
 
 @pytest.mark.parametrize("delta", [-1e-6, -1e-9, 1e-9, 1e-6])
