@@ -17,7 +17,7 @@ from ..errors import SlowfastError
 
 #: Subcommand modules, in the order ``--help`` lists them. Missing ones are skipped
 #: so that a partial checkout still runs.
-COMMANDS = ("list", "derive", "model", "direct", "compare", "reproduce")
+COMMANDS = ("list", "derive", "model", "direct", "compare", "reproduce", "scan")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -96,14 +96,14 @@ def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
 
 def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
               t_max: float, params: dict | None = None, sample_dt: float | None = None,
-              phase: str = "synchronised", initial: str = "volume", chunk: int = 200
-              ) -> xr.Dataset:
+              phase: str = "synchronised", initial: str = "volume", dt: float | None = None,
+              chunk: int = 200) -> xr.Dataset:
     """Run ``run`` of the Markov-switching model (see the module docstring)."""
     from ..model import Conventions
 
     t0 = time.perf_counter()
     model = _model(system, _key(params))
-    conv = Conventions(phase=phase, initial=initial)
+    conv = Conventions(phase=phase, initial=initial, dt=dt)
     t = sample_times(system, params or {}, t_max, sample_dt)
     rng = run_generators(seed, runs)[run]
     state = model.initial_state(rng, ensemble, members, conv)
@@ -118,7 +118,7 @@ def model_run(system: str, ensemble: float, members: int, run: int, runs: int, s
     acc.n = members
     return _dataset(t, acc, _attrs("model", system, model.params, ensemble, members, run, runs,
                                    seed, t_max, None, t0, convention_phase=str(phase),
-                                   convention_initial=initial))
+                                   convention_initial=initial, dt=model.default_dt(conv)))
 
 
 def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
