@@ -277,11 +277,10 @@ def seg_time(segs, i, x, y, vx, vy):
 @_jit
 def on_arc(arcs, j, qx, qy):
     """Is the direction ``q`` (from the centre) within arc ``j``'s angular range?"""
-    c0 = arcs[j, 3] * qy - arcs[j, 4] * qx  # cross(a0, q)
-    c1 = qx * arcs[j, 6] - qy * arcs[j, 5]  # cross(q, a1)
-    if arcs[j, 7] > 0.5:
-        return c0 >= 0.0 or c1 >= 0.0
-    return c0 >= 0.0 and c1 >= 0.0
+    c0 = arcs[j, 3] * qy - arcs[j, 4] * qx >= 0.0  # cross(a0, q)
+    c1 = qx * arcs[j, 6] - qy * arcs[j, 5] >= 0.0  # cross(q, a1)
+    big = arcs[j, 7] > 0.5
+    return (big & (c0 | c1)) | ((not big) & c0 & c1)
 
 
 @_jit
@@ -324,6 +323,28 @@ def reflect_arc(arcs, j, x, y, vx, vy):
     qy = y - arcs[j, 1]
     f = 2.0 * (qx * vx + qy * vy) / (qx * qx + qy * qy)
     return vx - f * qx, vy - f * qy
+
+
+@_jit
+def _near_wall(segs, arcs, x, y, skip_seg, skip_arc):
+    """Could :func:`_relocate` have anything to do? Branch-free, so cheap after every event.
+
+    The wall or arc just reflected from (``skip_seg``/``skip_arc``, ``-1`` for none) is
+    left out: the particle sits on it but moves inward, so its next hitting time is
+    found correctly even if round-off left it a few ulps outside; only a *second*
+    wall within ``1e-13`` (a corner hit) needs the repair.
+    """
+    near = False
+    for i in range(segs.shape[0]):
+        dist = segs[i, 4] * (x - segs[i, 0]) + segs[i, 5] * (y - segs[i, 1])
+        near = near | ((dist < 1e-13) & (i != skip_seg))
+    for j in range(arcs.shape[0]):
+        qx = x - arcs[j, 0]
+        qy = y - arcs[j, 1]
+        r_in = arcs[j, 2] * (1.0 - 1e-13)
+        out = qx * qx + qy * qy > r_in * r_in
+        near = near | (out & (j != skip_arc) & on_arc(arcs, j, qx, qy))
+    return near
 
 
 @_jit
@@ -409,9 +430,10 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
     ``t_ref`` and advanced (one rotation) only when an event needs it; the bounds of
     ``y_b''``, ``y_b'''`` and the bar's reach ``A`` (``|y_b| <= A``) come once from the
     member's conserved total energy (``v_b^2 + k y_b^2 <= 2 E``, 1e-9 margin for
-    round-off); and a particle whose straight path stays farther than ``A`` from the
-    bar's rest line cannot meet the bar, so neither the bar state nor a root search
-    is needed then.
+    round-off); a particle whose straight path stays farther than ``A`` from the
+    bar's rest line cannot meet the bar, and one on its side of the bar that moves
+    away from it faster than the bar's top speed ``sqrt(v_b^2 + k y_b^2)`` cannot be
+    caught, so neither the bar state nor a root search is needed then.
     """
     k = par[P_K]
     d = int(par[P_D])
@@ -488,7 +510,14 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                     t_ev = ta
                     ev = EV_ARC
                     idx = a_j
-            if not skip_bar:
+            # the bar matters only if the path enters the band |y - rest| <= A, and then
+            # only while the particle does not recede faster than the bar can move
+            hb0 = yp - rest
+            hb1 = hb0 + vy * t_ev if vy != 0.0 else hb0
+            reach = not ((hb0 > A and hb1 > A) or (hb0 < -A and hb1 < -A))
+            if two and not reach:
+                side = 1.0 if hb0 > 0.0 else -1.0  # wherever it is, it is on this side
+            if reach and not skip_bar:
                 t_in, t_out = _bar_range(x, vx, xmin, xmax, t_ev)
                 if t_in < t_out:
                     h0 = yp + vy * t_in - rest
@@ -502,7 +531,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                             side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
                     h0 *= side_new
                     h1 = h0 + side_new * vy * (t_out - t_in) if vy != 0.0 else h0
-                    if h0 <= A or h1 <= A:
+                    if (h0 <= A or h1 <= A) and not (side_new * vy > 0.0 and vy * vy > E2max):
                         if t_ref != t:
                             Y, V = advance_bar(Y, V, k, t - t_ref)
                             t_ref = t
@@ -641,11 +670,14 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                 stuck = True
                 n_stick += 1
         if not stuck:
-            x, yp, vx, vy, vl, nw, na = _relocate(segs, arcs, x, yp, vx, vy)
-            n_wall += nw
-            n_arc += na
-            if vl > viol:
-                viol = vl
+            skip_seg = idx if ev == EV_SEG else -1
+            skip_arc = idx if ev == EV_ARC else -1
+            if _near_wall(segs, arcs, x, yp, skip_seg, skip_arc):
+                x, yp, vx, vy, vl, nw, na = _relocate(segs, arcs, x, yp, vx, vy)
+                n_wall += nw
+                n_arc += na
+                if vl > viol:
+                    viol = vl
             if xmin <= x <= xmax and side * (yp - rest) <= A:
                 if t_ref != t:
                     Y, V = advance_bar(Y, V, k, t - t_ref)
