@@ -8,23 +8,31 @@ Contracts
 ---------
 * Every collision-time routine returns the first strictly positive time or
   ``inf``. Only the engine (:func:`_relocate`) repairs floating-point drift: after
-  each event it pushes a particle that round-off left outside a wall back onto
-  it, and reflects it there if it is still moving out (a simultaneous corner hit).
-  The single exception is the bar routine, which returns ``0`` when the particle
-  already touches the bar and moves into it (the engine then collides at once).
+  an event that leaves the particle within ``1e-13`` of a second wall (a corner;
+  :func:`_near_wall` tests that without branches) it pushes a particle that
+  round-off left outside a wall back onto it, and reflects it there if it is still
+  moving out (a simultaneous corner hit). The wall just reflected from needs no
+  repair: the particle moves inward from it. The single exception is the bar
+  routine, which returns ``0`` when the particle already touches the bar and moves
+  into it (the engine then collides at once).
 * The bar ``y_b`` is harmonic, ``y_b'' = -k y_b``, advanced exactly (rotation by
-  ``cos``/``sin(omega dt)/omega``; a degree-14 Taylor polynomial when
-  ``omega dt < 0.3``, which is exact to round-off and much cheaper than libm).
-* Bar collision times: :func:`first_root` finds the FIRST root of
+  ``cos``/``sin(omega dt)/omega``; Taylor polynomials of degree 2 to 14 by the size
+  of ``omega dt`` below 0.3, exact to round-off and much cheaper than libm, see
+  :func:`rot`). The generic loop advances it only when an event needs it.
+* Bar collision times: :func:`first_root_b` finds the FIRST root of
   ``f(t) = alpha + beta t + gamma y_b(t)`` (``f >= 0`` now) by conservative
-  advancement. With ``M = |gamma| k A`` a bound of ``|f''|`` (``A`` the bar's
-  amplitude), ``f(s + t) >= f(s) + f'(s) t - M t^2/2``; the first positive root of
-  that quadratic is a lower bound of the first root of ``f``, so stepping to it can
-  never jump over a root: no collision is missed, for slow particles, grazing hits
-  and corners alike, with no fixed time step. When ``f'(s) >= 0`` and the bar's
-  curvature separates (``f''(s) > 0``), the cubic bound with ``|f'''| <= |gamma| k
-  sqrt(k y^2 + v^2)`` gives a longer safe step. Near a simple root the steps converge
-  quadratically; the root is accepted when ``f <= TOL`` and the particle approaches.
+  advancement. With ``M`` a bound of ``|f''|`` (``|gamma| k A``, ``A`` a bound of the
+  bar's amplitude), ``f(s + t) >= f(s) + f'(s) t - M t^2/2``; the first positive root
+  of that quadratic is a lower bound of the first root of ``f``, so stepping to it
+  can never jump over a root: no collision is missed, for slow particles, grazing
+  hits and corners alike, with no fixed time step. With ``|f'''| <= |gamma| k
+  sqrt(k y^2 + v^2)`` a local curvature bound on the step's own interval is tighter
+  (approaching particles), and when ``f'(s) >= 0`` and the bar's curvature separates
+  (``f''(s) > 0``) the cubic bound gives a longer safe step. Near a simple root the
+  steps converge quadratically; the root is accepted when ``f <= TOL`` and the
+  particle approaches. The kernels take the bounds once per member from its
+  conserved total energy (``v_b^2 + k y_b^2 <= 2 E``), valid whatever the bar's
+  share; :func:`first_root` takes them from the bar's own energy.
 * Collision law (SPEC 5) as an impulse on the relative velocity ``u = v_p - v_b``:
   ``u -> -u`` to one unbiased rounding (see :func:`collide`), so the energy
   ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
@@ -233,8 +241,8 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
                 if e < 1e-4:
                     # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e)
                     step = lin * (1.0 - e)
-                else:
-                    step = 2.0 * f / (a + math.sqrt(a * a + 4.0 * e * a * a))
+                else:  # (e may have overflowed when the approach is very slow)
+                    step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
         else:
             if Mg == 0.0:
                 return INF, Ys, Vs, it

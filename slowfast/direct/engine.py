@@ -75,7 +75,9 @@ def get_kernel(name: str) -> KernelFn:
     if name not in KERNELS:
         _load_plugin_kernels()
     if name not in KERNELS:
-        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)}")
+        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)} "
+                             "(is the plugin that provides it installed? kernel='generic' "
+                             "runs any table)")
     return KERNELS[name]
 
 

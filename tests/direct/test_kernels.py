@@ -66,6 +66,8 @@ def _g(t, yp, vy, Y, V, k):
 )
 @example(Y=0.0, V=-1.0, gap=1e-9, vy=-1.0)  # slow: relative speed vanishes at the root
 @example(Y=0.0, V=5.960464477539063e-08, gap=1e-9, vy=0.0)  # TOL/|g'| = 1.7e-5 in time
+@example(Y=-0.125, V=4.110969925836243e-248, gap=0.125, vy=0.0)  # |f'| tiny: no false touch
+@example(Y=0.125, V=4.110969925836243e-248, gap=1.0, vy=0.0)
 @settings(max_examples=200, deadline=None)
 def test_bar_root_agrees_with_brute_force(Y, V, gap, vy):
     k, t1 = 81.0, 1.0
