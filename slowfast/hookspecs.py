@@ -21,10 +21,12 @@ def slowfast_systems(register: Callable[[object], None]) -> None:
 
 @hookspec
 def slowfast_direct_kernels(register: Callable[[str, Callable], None]) -> None:
-    """Call ``register(system_name, kernel)`` to offer a specialised direct-simulation kernel.
+    """Call ``register(kernel_name, kernel)`` to offer a specialised direct-simulation kernel.
 
-    The generic engine runs every table; a specialised kernel is an optional fast path
-    with the same signature as :func:`slowfast.direct.engine.simulate`.
+    A table selects it by setting ``Table.kernel = kernel_name``. The kernel takes
+    ``(packed, opt, state0, t_grid, out, counts, diag)`` and fills the same arrays as
+    the generic one (see :mod:`slowfast.direct.engine`); the generic kernel still
+    runs every table (``kernel="generic"``).
     """
 
 
