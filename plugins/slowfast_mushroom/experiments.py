@@ -8,7 +8,7 @@ EXPERIMENT = Experiment(
     system="mushroom",
     t_max=3000.0,
     quick_t_max=1500.0,
-    model_t_max=8000.0,
+    model_t_max=10000.0,
     full=Sizes(members=10000, runs=10, model_members=10000, model_runs=10),
     quick=Sizes(members=300, runs=2, model_members=2000, model_runs=3),
     masses=(1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6),

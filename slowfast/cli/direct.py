@@ -11,8 +11,13 @@ import sys
 
 from ..errors import ParameterError
 from .common import (
-    add_ensemble_args, add_system_args, check_ensemble_args, parse_params, print_json,
-    print_rates, registry,
+    add_ensemble_args,
+    add_system_args,
+    check_ensemble_args,
+    parse_params,
+    print_json,
+    print_rates,
+    registry,
 )
 
 

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from .. import __version__
-from .common import registry
+from .common import positive, registry
 from .sweep_args import add_sweep_args, check_sweep_args
 
 
@@ -26,6 +27,11 @@ def register(sub) -> None:
     size.add_argument("--full", action="store_true", help="the published ensemble sizes")
     p.add_argument("--systems", default=None, help="comma-separated subset of systems")
     p.add_argument("--no-portraits", action="store_true", help="skip the level-set portraits")
+    for name, what in (("members", "direct members per run"), ("runs", "direct runs per case"),
+                       ("model-members", "model members per run"),
+                       ("model-runs", "model runs per case")):
+        p.add_argument(f"--{name}", type=int, default=None,
+                       help=f"override the experiments' {what} (the report says so)")
     add_sweep_args(p, "reproduce-out")
     p.set_defaults(func=run)
 
@@ -52,7 +58,13 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    cases = [c for e in exps
+    overrides = {k: getattr(args, k) for k in ("members", "runs", "model_members", "model_runs")
+                 if getattr(args, k) is not None}
+    for k, v in overrides.items():
+        positive(f"--{k.replace('_', '-')}", v, integer=True)
+    sized = [replace(e, quick=replace(e.quick, **overrides), full=replace(e.full, **overrides))
+             for e in exps]
+    cases = [c for e in sized
              for c in experiment_cases(e, quick, args.seed, reg.get(e.system).table is not None)]
     results = run_cases(cases, out / "store", scheduler=args.scheduler, workers=args.workers,
                         local=args.local, progress=not args.no_progress)
@@ -72,7 +84,9 @@ def run(args: argparse.Namespace) -> int:
                 "lines of the piecewise invariants"))
         reports.append(rep)
     wall = time.perf_counter() - t0
-    pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}`, "
+    sizes = "".join(f" --{k.replace('_', '-')} {v}" for k, v in overrides.items())
+    pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}"
+           f"{sizes}`, "
            f"seed {args.seed}, wall time {wall:.0f} s. Rates are per unit time (the paper's "
            "definition: minus the least-squares slope of ln|Delta KE| on [0, T]); "
            "'rate × bar period' tests the SPEC 7 lead that some published rates are per bar "

@@ -34,8 +34,9 @@ def delta_ke_overlay(runsets: Sequence[RunSet], path: str | Path, title: str) ->
         line, = ax.plot(rs.t, mean, lw=1.2, label=f"{_label(rs)} ({rs.rate_mean:.3g}/t)")
         ax.fill_between(rs.t, np.maximum(mean - band, 1e-12), mean + band,
                         color=line.get_color(), alpha=0.25, lw=0)
-        T = np.nanmean(rs.fit_T)
-        if np.isfinite(T):
+        reached = rs.fit_T[np.isfinite(rs.fit_T)]
+        if reached.size:
+            T = float(reached.mean())
             ax.axvline(T, color=line.get_color(), ls=":", lw=0.8)
     ax.set_yscale("log")
     ax.set_xlabel("t")
