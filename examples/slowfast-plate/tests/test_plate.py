@@ -8,7 +8,11 @@ from slowfast.plugins import load
 from slowfast.spec import E_p, y
 from slowfast.symbolic import Derivation
 from slowfast.testing import (
-    check_identities, check_invariant_along_flow, force_from_invariant_residual, parameters, states,
+    check_identities,
+    check_invariant_along_flow,
+    force_from_invariant_residual,
+    parameters,
+    states,
 )
 
 SYSTEM = load().get("plate")
