@@ -9,16 +9,19 @@ import sympy as sp
 from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
 from slowfast import hookimpl
-from slowfast.spec import Leaky, LeakyCapture, Parameter, ReturnRelease, System, Trapped, w, y
+from slowfast.spec import (
+    Leaky,
+    LeakyCapture,
+    Parameter,
+    ReturnRelease,
+    System,
+    Trapped,
+    lazy_table,
+    w,
+    y,
+)
 
 from .throat import half_width
-
-
-def _table(params):
-    from .table import build_table
-
-    return build_table(params)
-
 
 lost_volume = 2 * sp.pi * h**2 * (sp.acos(w / h) - (w / h) * sp.sqrt(1 - (w / h) ** 2))
 
@@ -45,7 +48,7 @@ SYSTEM = System(
     ),
     rules=(LeakyCapture("stem", "cap"), ReturnRelease("cap", "stem")),
     constraints=CONSTRAINTS,
-    table=_table,
+    table=lazy_table(f"{__name__}.table"),
 )
 
 

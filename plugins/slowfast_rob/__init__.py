@@ -3,15 +3,9 @@
 import sympy as sp
 
 from slowfast import hookimpl
-from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, y
+from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, lazy_table, y
 
 L, h, lam, k, u_p, E = sp.symbols("L h lam k u_p E", real=True)
-
-
-def _table(params):
-    from .table import build_table
-
-    return build_table(params)
 
 
 SYSTEM = System(
@@ -42,7 +36,7 @@ SYSTEM = System(
             stages=(Stage(lam / L, ("up", "down")), Stage(1 - lam / L, ("free",))),
         ),
     ),
-    table=_table,
+    table=lazy_table(f"{__name__}.table"),
 )
 
 

@@ -1,16 +1,9 @@
 """Slanted half-stadium with a springy floor (SPEC 4.2): one ergodic component."""
 
 from slowfast import hookimpl
-from slowfast.spec import Ergodic, System, y
+from slowfast.spec import Ergodic, System, lazy_table, y
 
 from .geometry import CONSTRAINTS, PARAMETERS, E, k, volume
-
-
-def _table(params):
-    from .table import build_table
-
-    return build_table(params)
-
 
 SYSTEM = System(
     name="stadium",
@@ -21,7 +14,7 @@ SYSTEM = System(
     energy=E,
     components=(Ergodic("billiard", volume, "the whole table: one ergodic component"),),
     constraints=CONSTRAINTS,
-    table=_table,
+    table=lazy_table(f"{__name__}.table"),
 )
 
 

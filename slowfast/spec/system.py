@@ -9,6 +9,7 @@ declared :class:`Constraint` positive.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,6 +27,20 @@ from .symbols import y as y_symbol
 
 #: Points at which volumes and constraints are checked across the reachable range.
 _CHECK_POINTS = 2001
+
+
+def lazy_table(module: str) -> Callable[[Mapping[str, float]], Any]:
+    """``module.build_table``, imported on first use.
+
+    Descriptions load with every command; a billiard table pulls in the compiled
+    direct simulation, which only ``direct``/``compare``/``reproduce`` need.
+    """
+
+    def build(params: Mapping[str, float]) -> Any:
+        return importlib.import_module(module).build_table(params)
+
+    build.__qualname__ = build.__name__ = f"lazy_table({module!r})"
+    return build
 
 
 @dataclass(frozen=True)

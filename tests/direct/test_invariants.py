@@ -7,6 +7,7 @@ import pytest
 
 from slowfast.direct import initial_states, run_ensemble, simulate
 from slowfast.errors import ParameterError
+from slowfast.testing import mean_free_path
 
 
 def test_mass_and_inputs_are_validated(tables):
@@ -68,24 +69,11 @@ def test_million_collisions_conserve_energy_and_stay_inside(tables, name, t_max)
     assert total > 1e6
 
 
-def _free_path(table, y_b, n, t_run, rng):
-    yb = np.full(n, y_b)
-    px, py = table.sample_positions(rng, yb)
-    ang = rng.uniform(0, 2 * np.pi, n)
-    # frozen bar, unit speed: m = 1, E_p = 1/2 per member (m only scales E_p)
-    s = simulate(table, 0.5, 1.0, yb, np.zeros(n), px, py, np.cos(ang), np.sin(ang),
-                 np.array([0.0, t_run]), frozen=True)
-    c = s.counters
-    hits = c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
-    return n * t_run / hits, s
-
-
 @pytest.mark.parametrize("name", ["stadium", "mushroom"])
 def test_santalo_mean_free_path(tables, name):
     table = tables[name]
     y_b = -0.2436
-    mfp, s = _free_path(table, y_b, 40_000, 60.0, np.random.default_rng(5))
-    santalo = math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b)
+    mfp, santalo, s = mean_free_path(table, y_b, 40_000, 60.0, np.random.default_rng(5))
     assert mfp == pytest.approx(santalo, rel=0.005)
     assert s.diagnostics["max_violation"].max() < 1e-9
 
