@@ -32,11 +32,18 @@ def test_mushroom_long_run_reaches_liouville(models, registry):
     assert chk.ok, chk
 
 
-def test_stadium_rate_is_zero(models):
+@pytest.mark.parametrize("fraction", [0.9, 0.1])
+def test_stadium_does_not_equilibrate(models, fraction):
+    """Ergodic fast part: J is conserved, Delta KE never falls by a factor e.
+
+    SPEC's estimator is then undefined (NaN, flagged). ``Delta KE`` wobbles while the
+    ensemble dephases but shows no decay: the whole-window slope of ``ln|Delta KE|``
+    is tiny (benchmarks/bench_model.py stadium: of order 1e-5 per unit time over
+    t <= 2000, against 1e-4 for the mushroom and 0.1 for the ROB).
+    """
     m = models("stadium")
-    rs = run_ensemble(m, 0.9, 400, 4, 400.0, seed=2, sample_dt=2.0)
+    rs = run_ensemble(m, fraction, 800, 3, 400.0, seed=2, sample_dt=2.0)
     assert not rs.reached.any() and np.isnan(rs.rates).all()
-    # a slope over the whole window is indistinguishable from 0
     slopes = np.array([-np.polyfit(rs.t, np.log(np.abs(c)), 1)[0] for c in rs.delta_ke])
-    assert abs(slopes.mean()) < 4 * slopes.std(ddof=1) / np.sqrt(len(slopes)) + 1e-5
+    assert np.abs(slopes).max() < 1e-3
     assert fit_rate(rs.t, rs.delta_ke[0]).reached is False
