@@ -14,53 +14,35 @@ import argparse
 import sys
 
 from ..errors import ParameterError
-from .common import add_system_args, parse_params, print_json, registry
+from .common import (
+    add_ensemble_args,
+    add_system_args,
+    check_ensemble_args,
+    parse_params,
+    print_json,
+    print_rates,
+    registry,
+)
 
 
 def register(sub) -> None:
     p = sub.add_parser("model", help="simulate the Markov-switching model; equilibration rates")
     add_system_args(p)
-    p.add_argument("--ensemble", type=float, default=0.9,
-                   help="initial bar energy fraction E_b(0)/E, in (0, 1) (default 0.9)")
-    p.add_argument("--members", type=int, default=6000, help="members per run (>= 1)")
-    p.add_argument("--runs", type=int, default=10, help="independent runs (>= 1)")
-    p.add_argument("--t-max", type=float, default=60.0, help="end time (> 0)")
+    add_ensemble_args(p, members=6000, t_max=60.0)
     p.add_argument("--until-fit", action="store_true",
                    help="stop each run once its fit window is complete (at most --t-max)")
-    p.add_argument("--seed", type=int, default=1, help="root seed (SeedSequence)")
     p.add_argument("--phase", default="synchronised",
                    help="schedule phase: synchronised | random | a fraction of the period in [0,1)")
     p.add_argument("--initial", default="volume", choices=("volume", "equal", "chaotic"),
                    help="initial component draw (default: proportional to phase volume)")
     p.add_argument("--dt", type=float, default=None, help="RK4 step (default: bar period / 40)")
-    p.add_argument("--sample-dt", type=float, default=None,
-                   help="spacing of the Delta KE samples (default: shortest period / 8)")
-    p.add_argument("--threshold", type=float, default=1.0,
-                   help="fit window ends where ln|dKE(0)/dKE(T)| first reaches this (default 1)")
-    p.add_argument("--fit-start", type=float, default=0.0, help="start of the fit window")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--out", default=None, metavar="FILE.nc", help="write a netCDF file")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
 def _check(args: argparse.Namespace) -> None:
-    if not 0.0 < args.ensemble < 1.0:
-        raise ParameterError(f"--ensemble = {args.ensemble} must lie in (0, 1)")
-    if args.members < 1:
-        raise ParameterError(f"--members = {args.members} must be >= 1")
-    if args.runs < 1:
-        raise ParameterError(f"--runs = {args.runs} must be >= 1")
-    if not args.t_max > 0:
-        raise ParameterError(f"--t-max = {args.t_max} must be > 0")
+    check_ensemble_args(args)
     if args.dt is not None and not args.dt > 0:
         raise ParameterError(f"--dt = {args.dt} must be > 0")
-    if args.sample_dt is not None and not args.sample_dt > 0:
-        raise ParameterError(f"--sample-dt = {args.sample_dt} must be > 0")
-    if not args.threshold > 0:
-        raise ParameterError(f"--threshold = {args.threshold} must be > 0")
-    if args.fit_start < 0:
-        raise ParameterError(f"--fit-start = {args.fit_start} must be >= 0")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -88,13 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summary)
         return 0
-    print(f"{args.name}: model, E_b(0) = {args.ensemble} E, {args.runs} runs x {args.members} "
-          f"members, phase {conv.phase}, initial {conv.initial}, dt {model.default_dt(conv):.4g}")
-    for i, (r, T) in enumerate(zip(rs.rates, rs.fit_T, strict=True)):
-        note = "" if T == T else "  (threshold not reached: rate undefined)"
-        print(f"  run {i}: rate {r:.6g} per unit time, fit T = {T:.4g}{note}")
-    print(f"  rate = {rs.rate_mean:.6g} +- {rs.rate_std:.2g} per unit time "
-          f"(wall {rs.attrs['wall_time_s']:.1f} s)")
-    if args.out:
-        print(f"  wrote {args.out}")
+    print_rates(f"{args.name}: model, E_b(0) = {args.ensemble} E, {args.runs} runs x "
+                f"{args.members} members, phase {conv.phase}, initial {conv.initial}, "
+                f"dt {model.default_dt(conv):.4g}", rs, args.out)
     return 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,6 +31,48 @@ def default_sample_dt(model: Model) -> float:
     if model.laws.period > 0:
         periods.append(model.laws.period)
     return min(periods) / 8.0
+
+
+@dataclass(frozen=True)
+class RunCurves:
+    """One run reduced to ensemble curves on ``t_all[:samples]``, with its counts."""
+
+    delta_ke: np.ndarray
+    delta_ke_se: np.ndarray
+    mean_Eb: np.ndarray
+    samples: int
+    steps: int
+    events: int
+    max_J_drift: float
+    max_energy_drift: float
+
+
+def single_run(model: Model, rng: np.random.Generator, fraction: float, members: int,
+               t_all: np.ndarray, conv: Conventions, until_fit: bool = False,
+               threshold: float = 1.0, fit_start: float = 0.0,
+               chunk_samples: int = 200) -> RunCurves:
+    """Draw one ensemble from ``rng`` and advance it over ``t_all`` in chunks of samples.
+
+    With ``until_fit`` it stops after the chunk in which the fit window completes.
+    """
+    n_t = len(t_all)
+    dke, se, eb = np.empty(n_t), np.empty(n_t), np.empty(n_t)
+    state = model.initial_state(rng, fraction, members, conv)
+    j = 0
+    while j < n_t:
+        k = min(n_t, j + chunk_samples)
+        ch = model.advance(state, t_all[j:k], conv)
+        d = delta_ke(ch.samples)
+        dke[j:k], se[j:k] = d.value, d.se
+        eb[j:k] = mean_bar_energy(ch.samples)[0]
+        j = k
+        if until_fit and np.isfinite(fit_window_end(t_all[:j], dke[:j], threshold, fit_start)):
+            break
+    c = ch.samples.counters
+    return RunCurves(dke[:j], se[:j], eb[:j], j, int(c["steps"]),
+                     int(c["captures"] + c["releases"] + c["splits"]),
+                     float(ch.samples.diagnostics["J_drift"].max()),
+                     float(ch.samples.diagnostics["energy_drift"].max()))
 
 
 def run_ensemble(
@@ -70,24 +113,15 @@ def run_ensemble(
     t0 = time.perf_counter()
     member_time = 0.0
     for r, rng in enumerate(run_generators(seed, runs)):
-        state = model.initial_state(rng, fraction, members, conv)
-        j = 0
-        while j < n_t:
-            k = min(n_t, j + chunk_samples)
-            ch = model.advance(state, t_all[j:k], conv)
-            dk = delta_ke(ch.samples)
-            curves[r, j:k], ses[r, j:k] = dk.value, dk.se
-            ebs[r, j:k] = mean_bar_energy(ch.samples)[0]
-            j = k
-            if until_fit and np.isfinite(
-                    fit_window_end(t_all[:j], curves[r, :j], threshold, fit_start)):
-                break
+        one = single_run(model, rng, fraction, members, t_all, conv, until_fit, threshold,
+                         fit_start, chunk_samples)
+        j = one.samples
+        curves[r, :j], ses[r, :j], ebs[r, :j] = one.delta_ke, one.delta_ke_se, one.mean_Eb
         member_time += members * t_all[j - 1]
-        c = ch.samples.counters
-        steps += c["steps"]
-        events += c["captures"] + c["releases"] + c["splits"]
-        max_j = max(max_j, float(ch.samples.diagnostics["J_drift"].max()))
-        max_e = max(max_e, float(ch.samples.diagnostics["energy_drift"].max()))
+        steps += one.steps
+        events += one.events
+        max_j = max(max_j, one.max_J_drift)
+        max_e = max(max_e, one.max_energy_drift)
         fits.append(fit_rate(t_all[:j], curves[r, :j], threshold, fit_start))
         if progress is not None:
             progress(1)

@@ -20,11 +20,18 @@ def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
     dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
     if not dss:
         raise ValueError("no runs to aggregate")
-    t = dss[0]["t"].values
-    curves = np.array([d["delta_ke"].values for d in dss])
-    ses = np.array([d["delta_ke_se"].values for d in dss])
-    ebs = np.array([d["mean_Eb"].values for d in dss])
-    fits = [fit_rate(t, c, threshold, fit_start) for c in curves]
+    # runs that stopped early (model `until_fit`) are padded with NaN to the longest
+    t = max((d["t"].values for d in dss), key=len)
+
+    def stack(var):
+        out = np.full((len(dss), len(t)), np.nan)
+        for i, d in enumerate(dss):
+            out[i, : d.sizes["t"]] = d[var].values
+        return out
+
+    curves, ses, ebs = stack("delta_ke"), stack("delta_ke_se"), stack("mean_Eb")
+    fits = [fit_rate(t[np.isfinite(c)], c[np.isfinite(c)], threshold, fit_start)
+            for c in curves]
     attrs = {k: v for k, v in dss[0].attrs.items() if k not in _PER_RUN}
     attrs["runs"] = len(dss)
     attrs["wall_time_s"] = float(sum(d.attrs.get("wall_time_s", 0.0) for d in dss))

@@ -90,35 +90,32 @@ def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
     dke, se, eb = acc.curves()
     return xr.Dataset(
         {"delta_ke": ("t", dke), "delta_ke_se": ("t", se), "mean_Eb": ("t", eb)},
-        coords={"t": t}, attrs={k: v for k, v in attrs.items() if v is not None},
+        coords={"t": t}, attrs=attrs,
     )
 
 
 def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
               t_max: float, params: dict | None = None, sample_dt: float | None = None,
               phase: str = "synchronised", initial: str = "volume", dt: float | None = None,
-              chunk: int = 200) -> xr.Dataset:
-    """Run ``run`` of the Markov-switching model (see the module docstring)."""
+              until_fit: bool = False) -> xr.Dataset:
+    """Run ``run`` of the Markov-switching model, exactly as ``slowfast model`` runs it."""
     from ..model import Conventions
+    from ..model.ensemble import single_run
 
     t0 = time.perf_counter()
     model = _model(system, _key(params))
     conv = Conventions(phase=phase, initial=initial, dt=dt)
     t = sample_times(system, params or {}, t_max, sample_dt)
-    rng = run_generators(seed, runs)[run]
-    state = model.initial_state(rng, ensemble, members, conv)
-    acc = _Accumulator(len(t))
-    parts = []
-    for j in range(0, len(t), chunk):
-        part = _Accumulator(min(chunk, len(t) - j))
-        part.add(model.advance(state, t[j:j + chunk], conv).samples)
-        parts.append(part)
-    for name in ("sx", "sxx", "seb"):
-        setattr(acc, name, np.concatenate([getattr(p, name) for p in parts]))
-    acc.n = members
-    return _dataset(t, acc, _attrs("model", system, model.params, ensemble, members, run, runs,
-                                   seed, t_max, None, t0, convention_phase=str(phase),
-                                   convention_initial=initial, dt=model.default_dt(conv)))
+    one = single_run(model, run_generators(seed, runs)[run], ensemble, members, t, conv,
+                     until_fit)
+    t = t[:one.samples]
+    ds = xr.Dataset({"delta_ke": ("t", one.delta_ke), "delta_ke_se": ("t", one.delta_ke_se),
+                     "mean_Eb": ("t", one.mean_Eb)}, coords={"t": t})
+    ds.attrs.update(_attrs("model", system, model.params, ensemble, members, run, runs, seed,
+                           t_max, None, t0, convention_phase=str(phase),
+                           convention_initial=initial, dt=model.default_dt(conv),
+                           max_J_drift=one.max_J_drift))
+    return ds
 
 
 def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
@@ -152,5 +149,5 @@ def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m,
     return {"wall_time_s": time.perf_counter() - t0, "method": method, "system": system,
             "ensemble": float(ensemble),
             "members": int(members), "run": int(run), "runs": int(runs), "seed": int(seed),
-            "t_max": float(t_max), "m": None if m is None else float(m),
+            "t_max": float(t_max), **({} if m is None else {"m": float(m)}),
             **param_attrs(params), "version": __version__, **extra}
