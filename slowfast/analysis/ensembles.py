@@ -22,11 +22,23 @@ def check_fraction(fraction: float) -> float:
 
 
 def bar_states(
-    rng: np.random.Generator, E: float, k: float, fraction: float, n: int
+    rng: np.random.Generator, E: float, k: float, fraction: float, n: int,
+    phase: str | float = "uniform",
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` bar states ``(y, v)`` with ``E_b = fraction * E`` and uniform phase."""
+    """``n`` bar states ``(y, v)`` with ``E_b = fraction * E``.
+
+    ``phase="uniform"`` (SPEC 6) draws ``phi`` uniformly; a number fixes ``phi`` for
+    every member (``0``: at rest at the top, ``pi/2``: through 0 moving down), a
+    convention kept only to measure how much the published rates depend on it. The
+    same random numbers are consumed either way.
+    """
     E_b = check_fraction(fraction) * E
     phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    if phase != "uniform":
+        try:
+            phi = np.full(n, float(phase))
+        except ValueError:
+            raise ParameterError(f"bar phase {phase!r} must be 'uniform' or a number") from None
     return np.sqrt(2.0 * E_b / k) * np.cos(phi), -np.sqrt(2.0 * E_b) * np.sin(phi)
 
 

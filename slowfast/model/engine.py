@@ -8,7 +8,8 @@ from :func:`slowfast.symbolic.numeric.compile_laws`; no billiard is named here.
 What the initial state draws (SPEC 6), in order, from the run's Generator:
 
 1. the bar: :func:`slowfast.analysis.ensembles.bar_states` (energy
-   ``fraction * E`` on the ellipse, uniform phase), ``E_p = E - E_b``;
+   ``fraction * E`` on the ellipse, uniform phase unless ``bar_phase`` fixes it),
+   ``E_p = E - E_b``;
 2. the schedule phase (schedules only): ``phase="synchronised"`` puts every
    member at the start of stage 0 at ``t = 0`` (all split at ``t = j * period``);
    ``"random"`` gives each member an offset uniform in ``[0, period)``; a number
@@ -70,6 +71,7 @@ class Conventions:
     dt: float | None = None
     project: bool = True
     steps_per_period: int = 40
+    bar_phase: str | float = "uniform"
 
     def __post_init__(self) -> None:
         if isinstance(self.phase, str) and self.phase not in PHASES:
@@ -92,7 +94,7 @@ class Conventions:
     def as_dict(self) -> dict[str, object]:
         return {"phase": str(self.phase), "initial": self.initial,
                 "dt": -1.0 if self.dt is None else float(self.dt), "project": int(self.project),
-                "steps_per_period": self.steps_per_period}
+                "steps_per_period": self.steps_per_period, "bar_phase": str(self.bar_phase)}
 
 
 @dataclass
@@ -204,7 +206,7 @@ class Model:
             raise ParameterError(f"members = {members} must be >= 1")
         laws = self.laws
         E = laws.E
-        y, v = bar_states(rng, E, self.stiffness, fraction, members)
+        y, v = bar_states(rng, E, self.stiffness, fraction, members, conv.bar_phase)
         Ep = E - 0.5 * v**2 - np.array([laws.U(s) for s in y])
         n_comp = len(laws.names)
         fs = np.zeros((members, K.N_FLOAT))

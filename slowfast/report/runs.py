@@ -97,14 +97,14 @@ def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
 def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
               t_max: float, params: dict | None = None, sample_dt: float | None = None,
               phase: str = "synchronised", initial: str = "volume", dt: float | None = None,
-              until_fit: bool = False) -> xr.Dataset:
+              until_fit: bool = False, bar_phase: str | float = "uniform") -> xr.Dataset:
     """Run ``run`` of the Markov-switching model, exactly as ``slowfast model`` runs it."""
     from ..model import Conventions
     from ..model.ensemble import single_run
 
     t0 = time.perf_counter()
     model = _model(system, _key(params))
-    conv = Conventions(phase=phase, initial=initial, dt=dt)
+    conv = Conventions(phase=phase, initial=initial, dt=dt, bar_phase=bar_phase)
     t = sample_times(system, params or {}, t_max, sample_dt)
     one = single_run(model, run_generators(seed, runs)[run], ensemble, members, t, conv,
                      until_fit)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from ..errors import ParameterError
 from ..sweeps import Task
 
-MODEL_KEYS = ("phase", "initial", "dt")
+MODEL_KEYS = ("phase", "initial", "dt", "bar_phase")
 FIT_KEYS = ("threshold", "fit_start")
 
 
@@ -39,7 +39,7 @@ def variants(system, vary: dict[str, list[str]], ensembles) -> list[Variant]:
             raise ParameterError(f"--vary {key}: not a convention ({known}) nor a parameter "
                                  f"of {system.name} ({', '.join(sorted(names))})")
         for raw in values:
-            val: object = raw if key in ("phase", "initial") else float(raw)
+            val: object = raw if key in ("phase", "initial", "bar_phase") else float(raw)
             out += [Variant(key, val, e) for e in ensembles]
     return out
 
