@@ -18,6 +18,7 @@ nav:
       - Derivations: reference/symbolic.md
       - Analysis and sweeps: reference/analysis.md
       - Plugin testing kit: reference/testing.md
+  - Reproduction report: reproduction.md
   - Architecture: architecture.md
 hooks:
   - docs/hooks/cli_reference.py
