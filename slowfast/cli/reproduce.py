@@ -42,7 +42,8 @@ def run(args: argparse.Namespace) -> int:
     from ..report.compare import run_cases, system_report
     from ..report.markdown import write_report
     from ..report.plan import experiment_cases
-    from ..report.portrait import bar_trajectories, invariant_grid
+    from ..report.portrait import bar_trajectories, free_episodes, invariant_grid
+    from ..spec import LeakyCapture
 
     check_sweep_args(args)
     quick = not args.full
@@ -77,11 +78,14 @@ def run(args: argparse.Namespace) -> int:
         if e.portrait_m and system.table is not None and not args.no_portraits:
             p = system.resolve()
             traj = bar_trajectories(system, p, e.portrait_m, e.ensembles, e.portrait_t,
-                                    seed=args.seed)
+                                    n_t=int(max(4000, 100 * e.portrait_t)), seed=args.seed)
+            # captures show as free-bar episodes; only leaky systems have them
+            marks = ([free_episodes(t, eb) for t, _y, _v, eb in traj]
+                     if any(isinstance(r, LeakyCapture) for r in system.rules) else None)
             rep.figures.append(figures.level_set_portrait(
                 invariant_grid(system, p), traj, out / f"{system.name}_level_sets.png",
                 f"{system.name}: direct bar trajectories, m = {e.portrait_m:g}, over level "
-                "lines of the piecewise invariants"))
+                "lines of the piecewise invariants", marks))
         reports.append(rep)
     wall = time.perf_counter() - t0
     sizes = "".join(f" --{k.replace('_', '-')} {v}" for k, v in overrides.items())

@@ -90,8 +90,13 @@ def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]]
 
 
 def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[np.ndarray, ...]],
-                       path: str | Path, title: str) -> Path:
-    """Bar trajectories ``(t, y, v, E_b)`` over the level lines in ``grid`` (see portrait.py)."""
+                       path: str | Path, title: str,
+                       episodes: Sequence[Sequence[tuple[int, int]]] | None = None) -> Path:
+    """Bar trajectories ``(t, y, v, E_b)`` over the level lines in ``grid`` (see portrait.py).
+
+    ``episodes`` (per trajectory, sample intervals) marks captures (triangle up) and
+    releases (triangle down).
+    """
     fig = plt.figure(figsize=(9, 4.6))
     ax = fig.add_axes([0.07, 0.12, 0.55, 0.78])
     Y, V = grid["Y"], grid["V"]
@@ -102,8 +107,14 @@ def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[
     if grid.get("free") is not None:
         ax.contour(Y, V, grid["free"], levels=10, colors="tab:green", linewidths=0.6)
         ax.plot([], [], color="tab:green", lw=0.8, label="free bar (E_b)")
-    for _t, y, v, _eb in trajectories:
+    for n, (_t, y, v, _eb) in enumerate(trajectories):
         ax.plot(y, v, color="k", lw=0.5)
+        for a, b in (episodes[n] if episodes else ()):
+            ax.plot(y[a], v[a], "^", color="tab:orange", ms=5)
+            ax.plot(y[b], v[b], "v", color="tab:cyan", ms=5)
+    if episodes and any(episodes):
+        ax.plot([], [], "^", color="tab:orange", label="capture")
+        ax.plot([], [], "v", color="tab:cyan", label="release")
     ax.set_xlabel("y (bar position)")
     ax.set_ylabel("v (bar velocity)")
     ax.set_title(title, fontsize=10)

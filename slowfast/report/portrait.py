@@ -53,3 +53,22 @@ def bar_trajectories(system: System, params: Mapping[str, float], m: float,
         s = run_ensemble(table, m, E, f, 1, t_max, n_t, rng)
         out.append((s.t, s.y[0], s.v[0], E - s.E_p[0]))
     return out
+
+
+def free_episodes(t: np.ndarray, E_b: np.ndarray, rtol: float = 1e-7, min_len: int = 5
+                  ) -> list[tuple[int, int]]:
+    """Sample-index intervals where ``E_b`` stays constant: the bar moves freely.
+
+    In a leaky system that is a capture episode (the fast motion is trapped and
+    exerts no force); its first and last samples mark capture and release.
+    """
+    flat = np.abs(np.diff(E_b)) <= rtol * np.maximum(np.abs(E_b[1:]), 1e-300)
+    out, start = [], None
+    for i, f in enumerate(np.append(flat, False)):
+        if f and start is None:
+            start = i
+        elif not f and start is not None:
+            if i - start >= min_len:
+                out.append((start, i))
+            start = None
+    return out
