@@ -94,15 +94,7 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
     x0 = geo[G_X0]
     xb = geo[G_XB]
     x1 = geo[G_X1]
-    m = opt[0]
-    frozen = opt[1] > 0.5
-    max_events = opt[2]
-    m_law = 0.0 if frozen else m
-    cm = 2.0 * m_law / (1.0 + m_law)
-    if frozen:
-        k = 0.0
-    ks = k / (1.0 + m)
-    stick_dt = kern.STICK_DT * TWO_PI / math.sqrt(k) if k > 0.0 else 0.0
+    m, frozen, max_events, cm, k, ks, stick_dt = kern.member_constants(opt, k)
     n_t = t_grid.shape[0]
 
     Y = state0[i, 0]

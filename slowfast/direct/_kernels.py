@@ -95,6 +95,26 @@ EV_NONE, EV_SEG, EV_ARC, EV_GAP, EV_BAR, EV_SEP, EV_EXIT = range(7)
 
 
 @_jit
+def member_constants(opt, k):
+    """Per-run constants from ``opt = (m, frozen, max_events, ...)`` and the spring ``k``.
+
+    Returns ``(m, frozen, max_events, cm, k, ks, stick_dt)``: the collision-law
+    coefficient ``cm = 2 m / (1 + m)`` (0 with the bar frozen, which then has no
+    spring), the stiffness of particle and bar moving as one body ``k / (1 + m)``,
+    and the time scale below which bounces count as sticking.
+    """
+    m = opt[0]
+    frozen = opt[1] > 0.5
+    m_law = 0.0 if frozen else m
+    cm = 2.0 * m_law / (1.0 + m_law)
+    if frozen:
+        k = 0.0
+    ks = k / (1.0 + m)
+    stick_dt = STICK_DT * 2.0 * math.pi / math.sqrt(k) if k > 0.0 else 0.0
+    return m, frozen, opt[2], cm, k, ks, stick_dt
+
+
+@_jit
 def no_gap(y):
     """Half-width placeholder for tables without a gap (never called)."""
     return 0.0
@@ -453,15 +473,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
     gh = par[P_GH]
     gc = par[P_GC]
     gx = par[P_GX]
-    m = opt[0]
-    frozen = opt[1] > 0.5
-    max_events = opt[2]
-    m_law = 0.0 if frozen else m
-    cm = 2.0 * m_law / (1.0 + m_law)
-    if frozen:
-        k = 0.0
-    ks = k / (1.0 + m)
-    stick_dt = STICK_DT * 2.0 * math.pi / math.sqrt(k) if k > 0.0 else 0.0
+    m, frozen, max_events, cm, k, ks, stick_dt = member_constants(opt, k)
     nseg = segs.shape[0]
     narc = arcs.shape[0]
     n_t = t_grid.shape[0]
