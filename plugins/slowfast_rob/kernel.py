@@ -270,18 +270,9 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
         skip_bar = False
         # ------------------------------------------------ apply it
         if ev == EV_BAR:
-            u = vy - V
-            if side * u < 0.0:
-                n_bar += 1
-                vy, V = kern.collide_c(vy, V, cm)
-            u = vy - V
-            a_push = -side * k * Y
-            if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
-                ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
-                vc = (V + m * vy) / (1.0 + m)
-                vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
-                V = vc
-                vy = vc
+            vy, V, hit, stick = kern.bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen)
+            n_bar += hit
+            if stick:
                 stuck = True
                 n_stick += 1
         elif ev == EV_SEP:

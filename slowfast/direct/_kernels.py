@@ -186,6 +186,29 @@ def collide_c(vp, vb, c):
 
 
 @_jit
+def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
+    """The particle meets the bar: collide if approaching, then test for sticking.
+
+    Returns ``(vy, V, collided, stuck)``. Sticking (the bar accelerates into a
+    particle whose next bounce would come within ``stick_dt``) starts an episode in
+    which particle and bar move as one body of mass ``1 + m`` with the vertical
+    energy kept exactly.
+    """
+    collided = False
+    if side * (vy - V) < 0.0:
+        collided = True
+        vy, V = collide_c(vy, V, cm)
+    u = vy - V
+    a_push = -side * k * Y
+    if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
+        ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
+        vc = (V + m * vy) / (1.0 + m)
+        vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
+        return vc, vc, collided, True
+    return vy, V, collided, False
+
+
+@_jit
 def bar_bounds(k, E2):
     """``(M2, M3)``: bounds of ``|y_b''|`` and ``|y_b'''|`` when ``v_b^2 + k y_b^2 <= E2``."""
     return math.sqrt(k * E2), k * math.sqrt(E2)
@@ -674,19 +697,9 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
             skip_bar = False
         elif ev == EV_BAR:
             yp = rest + Y
-            u = vy - V
-            if side * u < 0.0:
-                n_bar += 1
-                vy, V = collide_c(vy, V, cm)
-            u = vy - V
-            a_push = -side * k * Y
-            if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
-                # sticking episode: one body of mass 1 + m, vertical energy kept
-                ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
-                vc = (V + m * vy) / (1.0 + m)
-                vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
-                V = vc
-                vy = vc
+            vy, V, hit, stick = bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen)
+            n_bar += hit
+            if stick:
                 stuck = True
                 n_stick += 1
         if not stuck:

@@ -15,6 +15,15 @@ from ..analysis.extrapolation import FormFit  # noqa: E402
 from ..analysis.results import RunSet  # noqa: E402
 
 
+def _save(fig, path: str | Path, dpi: int = 120, tight: bool = True) -> Path:
+    if tight:
+        fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def _label(rs: RunSet) -> str:
     a = rs.attrs
     if a.get("method") == "model":
@@ -43,11 +52,7 @@ def delta_ke_overlay(runsets: Sequence[RunSet], path: str | Path, title: str) ->
     ax.set_ylabel("|Delta KE|")
     ax.set_title(title)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]],
@@ -82,11 +87,7 @@ def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]]
     ax.set_title(title)
     ax.axhline(0, color="k", lw=0.5)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[np.ndarray, ...]],
@@ -124,7 +125,4 @@ def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[
         ax2.plot(t, eb, lw=0.7)
     ax2.set_xlabel("t")
     ax2.set_ylabel("E_b(t)")
-    path = Path(path)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi=130, tight=False)
