@@ -474,6 +474,101 @@ def energy(Y, V, vx, vy, k, m, d):
 
 
 @_jit
+def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
+    """Next event of a sticking episode: ``(t, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``.
+
+    Particle and bar move as one body at ``y_p = rest + y_b`` (bar state ``(Y, V)``
+    now, stiffness ``ks``): separation when ``y_b`` next crosses 0, leaving the bar's
+    ``[xmin, xmax]``, or reaching a fixed segment (found by :func:`first_root_b`).
+    """
+    R = math.sqrt(Y * Y + V * V / ks)
+    phi = math.atan2(Y, V / math.sqrt(ks))
+    n_ = math.floor(phi / math.pi) + 1.0
+    t_ev = (n_ * math.pi - phi) / math.sqrt(ks) if R > 0.0 else INF
+    ev = EV_SEP
+    idx = -1
+    n_iter = 0
+    if vx > 0.0:
+        te = (xmax - x) / vx
+    elif vx < 0.0:
+        te = (xmin - x) / vx
+    else:
+        te = INF
+    if te < t_ev:
+        t_ev = te
+        ev = EV_EXIT
+    for s_i in range(segs.shape[0]):
+        nx = segs[s_i, 4]
+        ny = segs[s_i, 5]
+        al = nx * (x - segs[s_i, 0]) + ny * (rest - segs[s_i, 1])
+        be = nx * vx
+        if ny == 0.0:
+            ts = al / (-be) if be < 0.0 else INF
+            if not ts > 0.0:
+                ts = INF
+        else:
+            ts, _, _, it = first_root_b(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
+            n_iter += it
+        if ts < t_ev:
+            t_ev = ts
+            ev = EV_SEG
+            idx = s_i
+    return t_ev, ev, idx, n_iter
+
+
+@_jit
+def sticking_end(segs, ev, idx, vx, V):
+    """Apply a sticking episode's event: ``(still stuck, skip the bar next, v_x, v_y)``.
+
+    A segment that only flips ``v_x`` keeps the particle on the bar; one that changes
+    ``v_y`` ends the episode. Separation and leaving the bar end it with
+    ``v_p = v_b = V``, which keeps ``(1 + m) V^2/2`` exactly.
+    """
+    if ev == EV_SEG:
+        vx2, vy2 = reflect_seg(segs, idx, vx, V)
+        if abs(vy2 - V) > 0.0:
+            return False, False, vx2, vy2
+        return True, False, vx2, V
+    return False, ev == EV_SEP, vx, V
+
+
+@_jit
+def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0,
+                   maxdrift, out, diag):
+    """Write ``out[:, i, ig...]`` for every grid time up to ``t_until``: ``(ig, maxdrift)``.
+
+    The bar moves freely from ``(Y, V)`` at ``t_ref`` (stiffness ``kk``); the particle's
+    velocity is ``(vx, vy)``, or the bar's while ``stuck``. The relative energy error
+    of each sample updates ``maxdrift``; the last grid time's signed error is kept.
+    """
+    n_t = t_grid.shape[0]
+    while ig < n_t and t_grid[ig] <= t_until:
+        Yg, Vg = advance_bar(Y, V, kk, t_grid[ig] - t_ref)
+        vyg = Vg if stuck else vy
+        Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
+        out[0, i, ig] = Yg
+        out[1, i, ig] = Vg
+        out[2, i, ig] = epg
+        dr = abs(Eg - E0) / E0
+        if dr > maxdrift:
+            maxdrift = dr
+        if ig == n_t - 1:
+            diag[i, D_DRIFT] = (Eg - E0) / E0
+        ig += 1
+    return ig, maxdrift
+
+
+@_jit
+def abort_samples(i, ig, out, diag):
+    """A member that exceeded ``max_events``: NaN from grid index ``ig`` on."""
+    for jg in range(ig, out.shape[2]):
+        out[0, i, jg] = np.nan
+        out[1, i, jg] = np.nan
+        out[2, i, jg] = np.nan
+    diag[i, D_DRIFT] = np.nan
+
+
+@_jit
 def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, diag):
     """Event loop of member ``i``; writes ``out[:, i, :]``, ``counts[i]``, ``diag[i]``.
 
@@ -594,61 +689,17 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                             t_ev = tg
                             ev = EV_GAP
         else:
-            # sticking episode: combined body, y_p = rest + Y (the bar is kept at t)
-            R = math.sqrt(Y * Y + V * V / ks)
-            phi = math.atan2(Y, V / math.sqrt(ks))
-            n_ = math.floor(phi / math.pi) + 1.0
-            t_ev = (n_ * math.pi - phi) / math.sqrt(ks) if R > 0.0 else INF
-            ev = EV_SEP
-            if vx > 0.0:
-                te = (xmax - x) / vx
-            elif vx < 0.0:
-                te = (xmin - x) / vx
-            else:
-                te = INF
-            if te < t_ev:
-                t_ev = te
-                ev = EV_EXIT
-            for s_i in range(nseg):
-                nx = segs[s_i, 4]
-                ny = segs[s_i, 5]
-                al = nx * (x - segs[s_i, 0]) + ny * (rest - segs[s_i, 1])
-                be = nx * vx
-                if ny == 0.0:
-                    ts = al / (-be) if be < 0.0 else INF
-                    if not ts > 0.0:
-                        ts = INF
-                else:
-                    ts, _, _, it = first_root_b(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
-                    n_iter += it
-                if ts < t_ev:
-                    t_ev = ts
-                    ev = EV_SEG
-                    idx = s_i
+            t_ev, ev, idx, it = sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3)
+            n_iter += it
         # ------------------------------------------------ samples up to the event
-        while ig < n_t and t_grid[ig] <= t + t_ev:
-            Yg, Vg = advance_bar(Y, V, kk, t_grid[ig] - t_ref)
-            vyg = Vg if stuck else vy
-            Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
-            out[0, i, ig] = Yg
-            out[1, i, ig] = Vg
-            out[2, i, ig] = epg
-            dr = abs(Eg - E0) / E0
-            if dr > maxdrift:
-                maxdrift = dr
-            if ig == n_t - 1:
-                diag[i, D_DRIFT] = (Eg - E0) / E0
-            ig += 1
+        ig, maxdrift = record_samples(i, t_grid, ig, t + t_ev, Y, V, t_ref, kk, stuck, vx, vy,
+                                      k, m, d, E0, maxdrift, out, diag)
         if ig >= n_t:
             break
         nev += 1.0
         if nev > max_events:
             n_abort += 1
-            for jg in range(ig, n_t):
-                out[0, i, jg] = np.nan
-                out[1, i, jg] = np.nan
-                out[2, i, jg] = np.nan
-            diag[i, D_DRIFT] = np.nan
+            abort_samples(i, ig, out, diag)
             break
         # ------------------------------------------------ advance to the event
         if two and t_in <= t_ev:
@@ -671,17 +722,7 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
         if stuck:
             if ev == EV_SEG:
                 n_wall += 1
-                vx2, vy2 = reflect_seg(segs, idx, vx, V)
-                vx = vx2
-                if abs(vy2 - V) > 0.0:
-                    stuck = False
-                    vy = vy2
-            else:  # separation or leaving the bar
-                stuck = False
-                skip_bar = ev == EV_SEP
-            if not stuck:
-                # back to two bodies: v_b = v_p = V keeps (1+m) V^2/2 exactly
-                vy = vy if ev == EV_SEG else V
+            stuck, skip_bar, vx, vy = sticking_end(segs, ev, idx, vx, V)
         elif ev == EV_SEG:
             n_wall += 1
             vx, vy = reflect_seg(segs, idx, vx, vy)
