@@ -6,6 +6,7 @@ with caustic radius above ``w`` cannot leave, so the cap holds the volume
 """
 
 import sympy as sp
+from slowfast_stadium import stem_cap_kernel
 from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
 from slowfast import hookimpl
@@ -55,6 +56,13 @@ SYSTEM = System(
 @hookimpl
 def slowfast_systems(register):
     register(SYSTEM)
+
+
+@hookimpl
+def slowfast_direct_kernels(register):
+    # the stadium plugin's kernel; registered here too so that the mushroom runs fast
+    # when only this plugin is enabled (SLOWFAST_PLUGINS)
+    register("stem-cap", stem_cap_kernel)
 
 
 @hookimpl

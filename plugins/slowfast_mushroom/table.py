@@ -4,6 +4,7 @@ The stadium of :mod:`slowfast_stadium.table` plus a thin wall along the cap's
 diameter (table height 0) that leaves the throat ``|x| < w(y_b)`` open. The wall
 slides along itself: a hit reflects ``v_y`` and exchanges no energy. ``w`` is
 compiled from the sympy expression :data:`slowfast_mushroom.throat.half_width`.
+Like the stadium, the table asks for the ``"stem-cap"`` direct kernel.
 """
 
 from __future__ import annotations
@@ -43,4 +44,4 @@ def build_table(params: Mapping[str, float]) -> Table:
 
     return Table(segments=segs, arcs=arcs, bar=bar, gaps=(SlidingGap(0.0, 0.0, h, hw),),
                  k=p["k"], d=2, area_fn=area, perimeter_fn=perimeter, y_range=yr,
-                 name="mushroom", params=p)
+                 name="mushroom", kernel="stem-cap", params=p)

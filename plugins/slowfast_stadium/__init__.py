@@ -23,6 +23,19 @@ def slowfast_systems(register):
     register(SYSTEM)
 
 
+def stem_cap_kernel(*args):
+    """The ``"stem-cap"`` direct kernel (:mod:`.kernel`), imported on first use."""
+    # loading the plugin must not import numba
+    from .kernel import stem_cap_kernel as kernel
+
+    kernel(*args)
+
+
+@hookimpl
+def slowfast_direct_kernels(register):
+    register("stem-cap", stem_cap_kernel)
+
+
 @hookimpl
 def slowfast_experiments(register):
     from .experiments import EXPERIMENT

@@ -5,7 +5,9 @@ side walls start at ``(+-h, 0)`` and lean inward (``tan_theta``) down to a closi
 floor below the deepest bar position ``-l0 - sqrt(2E/k)``; the bar is the moving
 stem floor at table height ``y_b - l0``, spanning ``[-h, h]`` (the side walls
 confine the particle). Free area ``pi h^2/2 + 2 h l - l^2 tan_theta`` with
-``l = l0 - y_b``, i.e. ``V(y)/(2 pi)``.
+``l = l0 - y_b``, i.e. ``V(y)/(2 pi)``. The table asks for the ``"stem-cap"``
+direct kernel (:mod:`slowfast_stadium.kernel`); ``kernel="generic"`` runs the
+generic one.
 """
 
 from __future__ import annotations
@@ -66,4 +68,4 @@ def build_table(params: Mapping[str, float]) -> Table:
     p = _params(params, DEFAULTS)
     segs, arcs, bar, area, perim, yr = stadium_parts(p)
     return Table(segments=segs, arcs=arcs, bar=bar, gaps=(), k=p["k"], d=2, area_fn=area,
-                 perimeter_fn=perim, y_range=yr, name="stadium", params=p)
+                 perimeter_fn=perim, y_range=yr, name="stadium", kernel="stem-cap", params=p)

@@ -13,10 +13,11 @@ from slowfast.direct import simulate
 from . import naive
 
 masses = st.floats(1e-12, 1 - 1e-9)
-vels = st.floats(-1e4, 1e4, allow_nan=False)
+vels = st.floats(-1e4, 1e4, allow_nan=False, allow_subnormal=False)
+TINY = 1e-290  # velocities this small underflow; no physical scale is near them
 
 
-@given(m=masses, vp=vels, vb=st.floats(-10, 10))
+@given(m=masses, vp=vels, vb=st.floats(-10, 10, allow_subnormal=False))
 @example(m=1e-9, vp=-3e4 + 1e-3, vb=1.0)
 @settings(max_examples=300, deadline=None)
 def test_collision_law_conserves_energy_and_momentum(m, vp, vb):
@@ -27,11 +28,11 @@ def test_collision_law_conserves_energy_and_momentum(m, vp, vb):
     assert abs(e1 - e0) <= 1e-14 * scale + 1e-300
     p0 = vb + m * vp
     p1 = vb2 + m * vp2
-    assert abs(p1 - p0) <= 1e-14 * (abs(vb) + m * abs(vp) + abs(vb2) + m * abs(vp2))
+    assert abs(p1 - p0) <= 1e-14 * (abs(vb) + m * abs(vp) + abs(vb2) + m * abs(vp2)) + TINY
     # and it is the textbook law
     ref_p, ref_b = naive.collide(vp, vb, m)
-    assert vp2 == pytest.approx(ref_p, rel=1e-12, abs=1e-12 * (abs(vp) + abs(vb)))
-    assert vb2 == pytest.approx(ref_b, rel=1e-12, abs=1e-12 * (abs(vp) + abs(vb)))
+    assert vp2 == pytest.approx(ref_p, rel=1e-12, abs=1e-12 * (abs(vp) + abs(vb)) + TINY)
+    assert vb2 == pytest.approx(ref_b, rel=1e-12, abs=1e-12 * (abs(vp) + abs(vb)) + TINY)
 
 
 def test_collision_round_off_is_a_random_walk():
