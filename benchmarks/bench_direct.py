@@ -3,8 +3,10 @@
 Run: ``PYTHONPATH=.:plugins python benchmarks/bench_direct.py`` (one thread; the
 figures are per core: process CPU time, which stays honest on a shared machine
 where wall time does not; wall time is printed too). Bar collisions and the other
-boundary events (walls, arcs, throat) are counted separately. The ROB runs twice:
-with the generic kernel and with its specialised one (``slowfast_rob.kernel``).
+boundary events (walls, arcs, throat) are counted separately. Every table runs
+twice: with the generic kernel and with its specialised one (``slowfast_rob.kernel``
+for the ROB, ``slowfast_stadium.kernel``'s stem-and-cap kernel for the stadium and
+the mushroom).
 The cost of a run of fixed length grows like ``m^-1/2`` (the particle's speed),
 which the m sweep shows.
 
@@ -17,6 +19,7 @@ of the members and prints the extrapolation, marked as such.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 
@@ -42,6 +45,35 @@ def measure(table, m, members, t_max, seed=1, kernel=None):
     other = c["wall_events"] + c["arc_events"] + c["gap_events"]
     drift = float(np.abs(s.diagnostics["max_energy_drift"]).max())
     return cpu, wall, c["bar_collisions"], other, drift
+
+
+@numba.njit(fastmath={"contract"})
+def _disk_chain(n, x, y, vx, vy):
+    """``n`` specular bounces in the unit disk: the least work one arc event can cost."""
+    a = vx * vx + vy * vy
+    ia = 1.0 / a
+    for _ in range(n):
+        b = x * vx + y * vy
+        c = x * x + y * y - 1.0
+        sq = math.sqrt(max(b * b - a * c, 0.0))
+        t = (sq - b) * ia if b <= 0.0 else -c / (b + sq)
+        x += vx * t
+        y += vy * t
+        f = 2.0 * (x * vx + y * vy) / (x * x + y * y)
+        vx -= f * x
+        vy -= f * y
+    return x, y
+
+
+def latency_floor() -> None:
+    """Time the bare disk chain: each event needs the last one's result (no overlap)."""
+    _disk_chain(10, 0.1, 0.2, 0.3, 0.7)
+    n = 20_000_000
+    c0 = time.process_time()
+    _disk_chain(n, 0.1, 0.2, 0.3, 0.7)
+    cpu = time.process_time() - c0
+    print(f"== latency floor: bare disk bounce chain (1 sqrt + 1 division per event, no "
+          f"branches to mispredict): {cpu / n * 1e9:.1f} ns/event = {n / cpu:.3g} events/s")
 
 
 def full_rob(fraction: float, threads: int) -> None:
@@ -79,8 +111,10 @@ def main() -> None:
         return
     numba.set_num_threads(1)
     tables = {"rob": rob({}), "stadium": stadium({}), "mushroom": mushroom({})}
-    runs = [("rob", "generic", 150.0), ("rob", "rob", 600.0), ("stadium", None, 300.0),
-            ("mushroom", None, 300.0)]
+    # (table, kernel, t_max): about 1 s of CPU each, so timer noise stays below 1 %
+    runs = [("rob", "generic", 600.0), ("rob", "rob", 3000.0), ("stadium", "generic", 1200.0),
+            ("stadium", "stem-cap", 1500.0), ("mushroom", "generic", 1200.0),
+            ("mushroom", "stem-cap", 1500.0)]
     print("== events per second per core (m = 1e-7, E_b(0) = 0.9, 8 members, CPU time)")
     for name, kernel, t_max in runs:
         cpu, wall, nb, no, drift = measure(tables[name], 1e-7, 8, t_max, kernel=kernel)
@@ -90,6 +124,8 @@ def main() -> None:
               f"|drift| max {drift:.1e}")
     print("== cost of a run of fixed length (t = 20, 4 members) against m")
     for name, kernel, _ in runs:
+        if kernel == "generic" and name != "rob":
+            continue
         rows = []
         for m in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
             cpu, _, nb, no, _ = measure(tables[name], m, 4, 20.0, kernel=kernel)
@@ -113,6 +149,7 @@ def main() -> None:
         cpu, _, nb, no, _ = measure(table, 1e-3, 1, 5.0, seed=2)
         print(f"{name:9s} python {dt_py:.3f} s vs compiled {cpu * 1e3:.3f} ms for {nb + no} "
               f"events ({dt_py / cpu:.0f}x)")
+    latency_floor()
     print(f"(threads: {numba.get_num_threads()}; expected slope -0.5 = m^-1/2)")
 
 
