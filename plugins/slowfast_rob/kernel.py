@@ -143,7 +143,6 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
     n_stick = 0
     n_abort = 0
     n_iter = 0
-    ia = 0.0  # reciprocal approach speed of the last return-leg search
     t_end = t_grid[n_t - 1]
     while ig < n_t:
         te = th - t
@@ -178,10 +177,8 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
                                                     min(t_w, te))
                     n_iter += it
                 if tb == INF and t_w < te:
-                    # back from the wall: the last return's approach speed is a good
-                    # guess of this one's, which saves the search a division
-                    tb, Yb, Vb, it, ia = kern.first_root_g(2.0 * Zw - z, -w, -side, Y, V, k,
-                                                           M2, M3, 0.0 if safe else t_w, te, ia)
+                    tb, Yb, Vb, it = kern.first_root_b(2.0 * Zw - z, -w, -side, Y, V, k, M2, M3,
+                                                    0.0 if safe else t_w, te)
                     n_iter += it
             elif not skip_bar:
                 tb, Yb, Vb, it = kern.first_root_b(z, w, -side, Y, V, k, M2, M3, 0.0, te)

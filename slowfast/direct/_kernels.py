@@ -228,13 +228,6 @@ def first_root(alpha, beta, gamma, Y, V, k, t0, t1):
 
 @_jit
 def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
-    """:func:`first_root_g` without a guess of the approach speed's reciprocal."""
-    s, Ys, Vs, it, _ = first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, 0.0)
-    return s, Ys, Vs, it
-
-
-@_jit
-def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
     """:func:`first_root` given bounds ``M2 >= |y_b''|``, ``M3 >= |y_b'''|`` (any valid ones).
 
     Conservative advancement (module docstring): from ``s`` with ``f, f' = fp,
@@ -250,12 +243,9 @@ def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
     evaluations. Receding
     (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
     curvature separates. The bar state is carried from step to step by rotation
-    increments.
-
-    ``ia`` is a guess of ``1/|f'|`` (0: none), e.g. the last search's when a particle
-    bounces back and forth: within ``1e-4`` relative of the approach speed it is
-    refined by Newton steps ``x (2 - a x)``, which never exceed ``1/a``, so the step
-    stays a lower bound. Returns ``(t, y_b(t), v_b(t), iterations, ia)``.
+    increments. When Taylor bounds at the new point prove the acceptance test
+    (``f <= TOL`` and approaching) the search returns without evaluating there, so a
+    fast particle's collision costs two iterations, not three.
     """
     ag = abs(gamma)
     Mg = ag * M2
@@ -266,6 +256,7 @@ def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
     else:
         Ys, Vs = Y, V
     it = 0
+    ia = 0.0
     while it < MAX_ITER:
         it += 1
         f = alpha + beta * s + gamma * Ys
@@ -275,7 +266,7 @@ def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
         accept = False
         if fp < 0.0:
             if f <= TOL:
-                return s, Ys, Vs, it, ia
+                return s, Ys, Vs, it
             a = -fp
             r = a * ia
             if abs(1.0 - r) < 1e-4:
@@ -303,7 +294,7 @@ def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
             accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
         else:
             if Mg == 0.0:
-                return INF, Ys, Vs, it, ia
+                return INF, Ys, Vs, it
             step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
             f2 = -gamma * k * Ys
             if f2 > 0.0 and M3g > 0.0:
@@ -311,14 +302,14 @@ def first_root_g(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1, ia):
         if s + step == s:
             # no representable progress: exact contact (f = f' = 0) with the bar
             # accelerating into the particle; report a touch, the engine decides
-            return s, Ys, Vs, it, ia
+            return s, Ys, Vs, it
         s += step
         if s >= t1:
-            return INF, Ys, Vs, it, ia
+            return INF, Ys, Vs, it
         Ys, Vs = advance_bar(Ys, Vs, k, step)
         if accept:
-            return s, Ys, Vs, it, ia
-    return s, Ys, Vs, it, ia
+            return s, Ys, Vs, it
+    return s, Ys, Vs, it
 
 
 @_jit
