@@ -16,8 +16,11 @@ segment's start (trapped: ``E_b`` fixed). That orbit is also the level
 ``v**2/2 + U_eff(y; J) = E``, so ``J`` and the effective energy stay at their
 segment values to round-off, and what remains of the RK4 error is a phase error
 of order ``dt**4`` per unit time (measured by a convergence test). Projection
-costs one ``log G`` per step. The capture hazard ``max(0, rho(y) v)`` is a third
-RK4 component.
+reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on the
+step's dependency chain). The capture hazard ``max(0, rho(y) v)`` is a third RK4
+component; each stage gets ``g`` and ``rho`` from one ``force_terms`` call, a read
+of the component's shared cubic table where :func:`compile_laws` built one (the
+whole step is a latency-bound chain, so one index computation per stage matters).
 
 Events are located to round-off by re-stepping from the step start with a
 shorter step (Illinois regula falsi on the step length): a capture when the
@@ -84,9 +87,9 @@ def build_kernel(laws):
     U = laws.U
     dU = laws.dU
     logG = laws.logG
-    dlogG = laws.dlogG
+    force_terms = laws.force_terms
+    level_terms = laws.level_terms
     volume = laws.volume
-    cap_density = laws.capture_density
     control = laws.control
     has_schedule = laws.period > 0.0 and len(laws.stage_fractions) > 0
     period = float(laws.period)
@@ -102,6 +105,9 @@ def build_kernel(laws):
     for r, src in enumerate(laws.capture_source):
         cap_rule[src] = r
     cap_target = np.asarray(laws.capture_target, dtype=np.int64)
+    laws_cap_source = np.asarray(laws.capture_source, dtype=np.int64)
+    if len(laws_cap_source) == 0:
+        laws_cap_source = np.zeros(1, dtype=np.int64)
     if len(cap_target) == 0:
         cap_target = np.zeros(1, dtype=np.int64)
     # per trapped component: (leaky target, capture rule providing its control)
@@ -112,18 +118,33 @@ def build_kernel(laws):
         rel_ctrl[src] = cap_rule[tgt]
 
     @numba.njit(cache=False)
-    def accel(c, Ep, y, v):
-        """``y''``: the averaged equation with ``E_p = E - v**2/2 - U`` (trapped: free bar)."""
+    def rhs(c, r, y, v):
+        """``(y'', hazard)``: the averaged equation with ``E_p = E - v**2/2 - U`` (trapped:
+        free bar) and ``max(0, rho(y) v)`` of capture rule ``r`` (0 for ``r < 0``).
+
+        ``g`` and ``rho`` come from one ``force_terms`` call (one table read, or one
+        closed form with shared subexpressions).
+        """
         if kinds[c] == 2:
-            return -dU(y)
-        return -dU(y) + two_d * (E - 0.5 * v * v - U(y)) * dlogG(c, y)
+            return -dU(y), 0.0
+        g, rho = force_terms(c, y)
+        a = -dU(y) + two_d * (E - 0.5 * v * v - U(y)) * g
+        if r < 0:
+            return a, 0.0
+        x = rho * v
+        return a, (x if x > 0.0 else 0.0)
+
+    @numba.njit(cache=False)
+    def accel(c, Ep, y, v):
+        """``y''`` alone (tests)."""
+        return rhs(c, -1, y, v)[0]
 
     @numba.njit(cache=False)
     def hazard(r, y, v):
+        """The capture hazard of rule ``r`` alone (tests)."""
         if r < 0:
             return 0.0
-        x = cap_density(r, y) * v
-        return x if x > 0.0 else 0.0
+        return rhs(laws_cap_source[r], r, y, v)[1]
 
     @numba.njit(cache=False)
     def fast_energy(c, logJ, Ep, y):
@@ -136,19 +157,22 @@ def build_kernel(laws):
     def project(c, logJ, Ep, y, v):
         """Newton steps of ``(y, v)`` onto the segment's orbit, along the gradient.
 
-        The orbit is ``F = v**2/2 + U(y) + P(y) - E = 0`` with ``P = (J/G_c(y))**(2/d)``
-        (trapped: ``P = E_p`` frozen), i.e. ``J(y, v) = J``. ``F`` measures the error
-        in absolute energy, so the step is well conditioned even where ``E_p`` is
-        tiny (there the relative precision of ``J`` is limited to ``1e-16 E / E_p``).
+        The orbit is ``F = v**2/2 + U(y) + P(y) - E = 0`` with
+        ``P = (J/G_c(y))**(2/d) = J**(2/d) Q(y)`` (trapped: ``P = E_p`` frozen), i.e.
+        ``J(y, v) = J``. ``F`` measures the error in absolute energy, so the step is
+        well conditioned even where ``E_p`` is tiny (there the relative precision of
+        ``J`` is limited to ``1e-16 E / E_p``).
         A second step is taken only when the first residual is large.
         """
+        Jp = math.exp(two_d * logJ)  # J**(2/d): independent of y, off the critical path
         for _it in range(3):
             if kinds[c] == 2:
                 P = Ep
                 dP = 0.0
             else:
-                P = math.exp(two_d * (logJ - logG(c, y)))
-                dP = -two_d * P * dlogG(c, y)
+                q, dq = level_terms(c, y)
+                P = Jp * q
+                dP = Jp * dq
             res = 0.5 * v * v + U(y) + P - E
             fy = dU(y) + dP
             g2 = fy * fy + v * v
@@ -163,20 +187,16 @@ def build_kernel(laws):
 
     @numba.njit(cache=False)
     def step(c, r, logJ, Ep, y, v, H, h, proj):
-        a1 = accel(c, Ep, y, v)
-        q1 = hazard(r, y, v)
+        a1, q1 = rhs(c, r, y, v)
         y2 = y + 0.5 * h * v
         v2 = v + 0.5 * h * a1
-        a2 = accel(c, Ep, y2, v2)
-        q2 = hazard(r, y2, v2)
+        a2, q2 = rhs(c, r, y2, v2)
         y3 = y + 0.5 * h * v2
         v3 = v + 0.5 * h * a2
-        a3 = accel(c, Ep, y3, v3)
-        q3 = hazard(r, y3, v3)
+        a3, q3 = rhs(c, r, y3, v3)
         y4 = y + h * v3
         v4 = v + h * a3
-        a4 = accel(c, Ep, y4, v4)
-        q4 = hazard(r, y4, v4)
+        a4, q4 = rhs(c, r, y4, v4)
         yn = y + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
         vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         Hn = H + h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4)

@@ -49,5 +49,29 @@ def njit(
     return out
 
 
+def njit_tuple(
+    exprs: Sequence[sp.Expr],
+    args: Sequence[sp.Symbol],
+    params: Mapping[str, float] | None = None,
+) -> numba.core.registry.CPUDispatcher:
+    """One jitted function returning the tuple of ``exprs``, common subexpressions shared.
 
-__all__ = ["lambdify", "njit", "substitute"]
+    Why: expressions evaluated at the same point (the force and the capture density
+    share the denominator ``V - V_ell(w(y))`` and ``w(y)``) then cost one evaluation.
+    """
+    es = [substitute(sp.sympify(e), params or {}) for e in exprs]
+    names = {a.name for a in args}
+    for e in es:
+        free = {s.name for s in e.free_symbols} - names
+        if free:
+            raise ValueError(
+                f"expression {e} still depends on {sorted(free)} after substituting parameters"
+            )
+    fn = sp.lambdify(tuple(args), tuple(es), modules="math", cse=True)
+    doc = f"{', '.join(a.name for a in args)} -> ({', '.join(sp.sstr(e) for e in es)})"
+    out = numba.njit(cache=False, fastmath=False)(fn)
+    out.__doc__ = doc
+    return out
+
+
+__all__ = ["lambdify", "njit", "njit_tuple", "substitute"]

@@ -1,0 +1,340 @@
+"""Several functions of ``y`` tabulated on one set of panels, read with one index.
+
+Why: a model kernel evaluates the force ``g = G'/G``, the capture density and
+``log G`` of a component at the same ``y`` several times per RK4 step. Where these
+are big closed forms (``Piecewise``/``Min``/``acos``/``sqrt``, a shared
+denominator) or, for ``log G``, already a table, one cubic per panel and per
+function, found by one index computation, is several times cheaper.
+
+Layout. ``[lo, hi]`` is cut into ``cells`` equal cells, so the cell of ``y`` is
+arithmetic (no binary search). Each cell is split at every breakpoint inside it
+(the kinks, where a ``Piecewise``/``Min`` switches: slopes may jump there, values
+must not) and then bisected where the measured error is too large, so panels are
+graded towards kinks where a function behaves like ``sqrt(distance)`` (the
+capture density where the throat reaches ``h``). A cell with one panel is read
+directly; a refined cell by bisection over its panels.
+
+Per panel a function's cubic passes through its closed-form values at four
+equally spaced points (ends included, so the table is continuous; slopes may
+jump at kinks as the functions do). Values only, because the derivative of such
+closed forms is often ``0 * inf`` where a ``Min`` is saturated (``w = h``: a
+``Heaviside`` times ``1/sqrt(1 - w**2)``), and the four-point cubic is as accurate
+as a Hermite one (error ``~ h**4 f'''' / 2000``). A panel is bisected while its
+probe error exceeds ``tol`` times the function's scale, unless the error is
+already within 8x of the closed form's own rounding (measured by moving ``y`` a
+few ulps) or the panel is at ``min_width``. Next to a ``sqrt`` kink the error
+therefore ends at about ``sqrt(min_width)`` times the function's scale, on a set
+of width ``min_width``. Integrals (``log G = integral_0^y g``) are Hermite cubics
+on the same panels: node values by 12-point Gauss-Legendre on every panel, exact
+slopes from the integrand (evaluated a few ulps inside each panel).
+
+Errors are measured, not assumed: :attr:`CubicTable.max_error` is the largest
+absolute difference from the closed form (integrals: from Gauss-Legendre on
+``[node, probe]``) over five probes in every final panel; ``scale`` is the
+largest ``|f|`` seen, so ``max_error / scale`` is the relative error reported.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
+_PROBES = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
+
+
+@dataclass(frozen=True)
+class CubicTable:
+    """Functions ``names`` as one cubic per panel: ``f = c0 + t (c1 + t (c2 + t c3))``.
+
+    ``t = y - nodes[i]`` on panel ``i``; ``coef`` is ``(panels, functions, 4)`` so a
+    panel's numbers for every function are adjacent in memory.
+    """
+
+    names: tuple[str, ...]
+    lo: float
+    hi: float
+    cells: int
+    first: np.ndarray  # (cells,) first panel of each cell
+    count: np.ndarray  # (cells,) panels in each cell
+    nodes: np.ndarray  # (panels + 1,)
+    coef: np.ndarray  # (panels, functions, 4)
+    max_error: tuple[float, ...]  # per function, absolute, over the probes
+    scale: tuple[float, ...]  # per function, max |f| over the probes
+
+    @property
+    def panels(self) -> int:
+        return len(self.nodes) - 1
+
+    @property
+    def max_rel_error(self) -> dict[str, float]:
+        """``max_error / scale`` per function name."""
+        return {n: e / s if s > 0 else e
+                for n, e, s in zip(self.names, self.max_error, self.scale, strict=True)}
+
+    def __call__(self, k: int, y: np.ndarray | float) -> np.ndarray:
+        """Function ``k`` at ``y`` (vectorised twin of the jitted reader)."""
+        y = np.asarray(y, dtype=float)
+        i = np.clip(np.searchsorted(self.nodes, y, side="right") - 1, 0, self.panels - 1)
+        t = y - self.nodes[i]
+        c = self.coef[i, k]
+        return c[..., 0] + t * (c[..., 1] + t * (c[..., 2] + t * c[..., 3]))
+
+
+def _hermite_coef(a, b, fa, fb, da, db):
+    """Monomial coefficients in ``t = y - a`` of the Hermite cubic on ``[a, b]``."""
+    h = (b - a)[..., None] if np.ndim(fa) > np.ndim(a) else b - a
+    delta = (fb - fa) / h
+    c2 = (3.0 * delta - 2.0 * da - db) / h
+    c3 = (da + db - 2.0 * delta) / (h * h)
+    return np.stack([fa, da, c2, c3], axis=-1)
+
+
+def _lagrange_coef(a, b, f0, f1, f2, f3):
+    """Monomial coefficients in ``t = y - a`` of the cubic through four equally spaced values."""
+    h = (b - a)[..., None] if np.ndim(f0) > np.ndim(a) else b - a
+    # in s = t / h on nodes 0, 1/3, 2/3, 1 (Newton divided differences, then expanded)
+    d1 = 3.0 * (f1 - f0)
+    d2 = 4.5 * (f2 - 2.0 * f1 + f0)
+    d3 = 4.5 * (f3 - 3.0 * f2 + 3.0 * f1 - f0)
+    # p(s) = f0 + d1 s + d2 s (s - 1/3) + d3 s (s - 1/3)(s - 2/3)
+    s1 = d1 - d2 / 3.0 + d3 * (2.0 / 9.0)
+    s2 = d2 - d3
+    s3 = d3
+    return np.stack([f0, s1 / h, s2 / (h * h), s3 / (h * h * h)], axis=-1)
+
+
+def _eval(coef, t):
+    return coef[..., 0] + t * (coef[..., 1] + t * (coef[..., 2] + t * coef[..., 3]))
+
+
+def _inside(a, b, ulps=4):
+    """Points a few ulps inside ``[a, b]`` from each end (one-sided slopes at kinks)."""
+    ai, bi = a.copy(), b.copy()
+    for _ in range(ulps):
+        ai = np.nextafter(ai, b)
+        bi = np.nextafter(bi, a)
+    return ai, bi
+
+
+def build_table(
+    names: Sequence[str],
+    funcs: Sequence[Callable[[np.ndarray], np.ndarray]],
+    lo: float,
+    hi: float,
+    breakpoints: Sequence[float] = (),
+    integrals: Sequence[tuple[str, int, float, float | None]] = (),
+    cells: int = 2048,
+    tol: float = 1e-13,
+    min_width: float | None = None,
+    max_rounds: int = 64,
+    max_panels: int = 1 << 18,
+) -> CubicTable:
+    """Tabulate ``funcs`` (numpy-vectorised) on shared panels of ``[lo, hi]``.
+
+    ``integrals`` adds ``(name, k, anchor, power)`` columns: ``I``, the integral of
+    function ``k`` from ``anchor`` (which becomes a breakpoint), or ``exp(power * I)``
+    when ``power`` is not None (``G**(-2/d)`` without an ``exp`` in the kernel).
+    A panel is bisected while any function's probe error exceeds ``tol * scale``
+    (see the module docstring for when it stops) and it is wider than
+    ``min_width`` (default ``1e-15 * max(|lo|, |hi|, hi - lo)``: below that ``y``
+    itself carries too few digits).
+    """
+    if not hi > lo:
+        raise ValueError(f"empty range [{lo}, {hi}]")
+    n_f = len(funcs)
+    if len(names) != n_f:
+        raise ValueError("names and funcs must have the same length")
+    if min_width is None:
+        min_width = 1e-15 * max(abs(lo), abs(hi), hi - lo)
+    width = (hi - lo) / cells
+    edges = lo + width * np.arange(cells + 1)
+    edges[-1] = hi
+    cuts = sorted({float(x) for x in breakpoints} | {float(x[2]) for x in integrals})
+    cuts = [x for x in cuts if lo < x < hi]
+
+    def F(k, x):
+        with np.errstate(all="ignore"):
+            return np.broadcast_to(np.asarray(funcs[k](x), dtype=float), np.shape(x))
+
+    # initial panels: the cells, split at the breakpoints inside them
+    a_list, b_list, c_list = [], [], []
+    for j in range(cells):
+        a, b = edges[j], edges[j + 1]
+        inner = [x for x in cuts if a < x < b and x - a > min_width and b - x > min_width]
+        pts = [a, *inner, b]
+        a_list += pts[:-1]
+        b_list += pts[1:]
+        c_list += [j] * (len(pts) - 1)
+    a = np.array(a_list)
+    b = np.array(b_list)
+    cell = np.array(c_list, dtype=np.int64)
+    probes = _PROBES
+
+    for _round in range(max_rounds + 1):
+        h = b - a
+        px = a[:, None] + h[:, None] * probes[None, :]
+        coefs, errs, scale = [], [], []
+        split = np.zeros(len(a), dtype=bool)
+        for k in range(n_f):
+            c = _lagrange_coef(a, b, F(k, a), F(k, a + h / 3.0), F(k, b - h / 3.0), F(k, b))
+            fx = F(k, px)
+            e = np.abs(_eval(c[:, None, :], px - a[:, None]) - fx)
+            e = np.where(np.isfinite(e), e, np.inf).max(axis=1)
+            # the closed form's own rounding: how much it moves over a few ulps of y
+            # (large where e.g. 1 - w**2 ~ eps sits under a sqrt); cutting below it is futile
+            noise = np.zeros(len(a))
+            step = px
+            for _ in range(3):
+                step = np.nextafter(step, np.inf)
+                noise = np.maximum(noise, np.abs(F(k, step) - fx).max(axis=1))
+            coefs.append(c)
+            errs.append(e)
+            fin = np.abs(fx[np.isfinite(fx)])
+            scale.append(float(fin.max()) if fin.size else 0.0)
+            need = (e > max(tol, 100 * np.finfo(float).eps) * max(scale[-1], 1e-300)) & (
+                e > 8.0 * noise)
+            split |= need
+        # integral columns (cumulative: they need the whole panel set) join the test
+        icols = []
+        for _name, k, anchor, power in integrals:
+            c, e, sc = _integral_column(F, k, a, b, anchor, power)
+            icols.append((c, e, sc))
+            split |= e > max(tol, 100 * np.finfo(float).eps) * max(sc, 1e-300)
+        split &= h > 2.0 * min_width
+        if not split.any() or _round == max_rounds or len(a) + split.sum() > max_panels:
+            break
+        mid = 0.5 * (a + b)
+        a = np.concatenate([a[~split], a[split], mid[split]])
+        b = np.concatenate([b[~split], mid[split], b[split]])
+        cell = np.concatenate([cell[~split], cell[split], cell[split]])
+        order = np.argsort(a, kind="stable")
+        a, b, cell = a[order], b[order], cell[order]
+
+    all_names = list(names)
+    max_err = [float(np.max(e)) for e in errs]
+    scales = list(scale)
+    for (name, _k, _anchor, _power), (c, e, sc) in zip(integrals, icols, strict=True):
+        coefs.append(c)
+        all_names.append(name)
+        max_err.append(float(np.max(e)))
+        scales.append(sc)
+
+    nodes = np.concatenate([a, b[-1:]])
+    coef = np.ascontiguousarray(np.stack(coefs, axis=1))
+    first = np.searchsorted(cell, np.arange(cells), side="left").astype(np.int64)
+    count = np.bincount(cell, minlength=cells).astype(np.int64)
+    return CubicTable(tuple(all_names), float(lo), float(hi), int(cells), first, count, nodes,
+                      coef, tuple(max_err), tuple(scales))
+
+
+def _integral_column(F, k, a, b, anchor, power=None):
+    """Hermite cubics of ``I = integral_anchor^y f_k`` (or ``exp(power I)``) on the panels.
+
+    Returns the coefficients, the measured absolute error per panel and the scale.
+    """
+    half = 0.5 * (b - a)
+    mid = 0.5 * (a + b)
+    pts = mid[:, None] + half[:, None] * _GL_X[None, :]
+    panel = (F(k, pts) * _GL_W[None, :]).sum(axis=1) * half
+    vals = np.concatenate([[0.0], np.cumsum(panel)])
+    nodes = np.concatenate([a, b[-1:]])
+    at = np.searchsorted(nodes, anchor)
+    if at < len(nodes) and nodes[at] == anchor:
+        vals = vals - vals[at]
+    else:  # anchor outside the range: integrate from it to lo first
+        vals = vals + _gl(F, k, anchor, nodes[0])
+    ai, bi = _inside(a, b)
+    da, db = F(k, ai), F(k, bi)
+    fa, fb = vals[:-1], vals[1:]
+    if power is not None:
+        fa, fb = np.exp(power * fa), np.exp(power * fb)
+        da, db = power * da * fa, power * db * fb
+    c = _hermite_coef(a, b, fa, fb, da, db)
+    px = a[:, None] + (b - a)[:, None] * _PROBES[None, :]
+    # exact: node value plus Gauss-Legendre over [a, probe]
+    hp = 0.5 * (px - a[:, None])
+    mp = 0.5 * (px + a[:, None])
+    q = (F(k, mp[..., None] + hp[..., None] * _GL_X) * _GL_W).sum(axis=-1) * hp
+    exact = vals[:-1, None] + q
+    if power is not None:
+        exact = np.exp(power * exact)
+    err = np.abs(_eval(c[:, None, :], px - a[:, None]) - exact).max(axis=1)
+    return c, err, float(np.max(np.abs(exact)))
+
+
+def _gl(F, k, x0, x1, n=64):
+    e = np.linspace(x0, x1, n + 1)
+    half = 0.5 * np.diff(e)
+    mid = 0.5 * (e[:-1] + e[1:])
+    return float(((F(k, mid[:, None] + half[:, None] * _GL_X) * _GL_W).sum(axis=1) * half).sum())
+
+
+def reader_njit(table: CubicTable, columns: Sequence[int]) -> Callable:
+    """A jitted ``f(y)`` returning the tuple of ``columns`` of ``table`` at ``y``.
+
+    One index computation serves every column (the point of sharing panels). A
+    cell holding a single panel is read from a copy of its cubics rewritten in the
+    cell coordinate ``s = (y - lo) cells / (hi - lo) - j``, so the common path is
+    one multiply, one truncation and one load, with no dependent load of a node
+    (this is a latency-bound chain inside RK4). Refined cells bisect over their
+    panels. Outside ``[lo, hi]`` the end cubics extrapolate.
+    """
+    lo = float(table.lo)
+    inv = table.cells / (table.hi - table.lo)
+    last_cell = float(table.cells - 1)
+    cols = list(columns)
+    n_col = len(cols)
+    pcoef = np.ascontiguousarray(table.coef[:, cols, :])
+    nodes = np.ascontiguousarray(table.nodes)
+    first = np.ascontiguousarray(table.first)
+    count = np.ascontiguousarray(table.count)
+    single = count == 1
+    slow = np.where(single, -1, np.arange(table.cells)).astype(np.int64)
+    ccoef = np.zeros((table.cells, n_col, 4))
+    w = 1.0 / inv
+    scale = np.array([1.0, w, w * w, w * w * w])
+    # t = y - node = s w up to an offset of an ulp or so (the cell edge as rounded)
+    ccoef[single] = pcoef[first[single]] * scale
+    ccoef = np.ascontiguousarray(ccoef)
+    fast = ", ".join(f"_poly(ccoef, j, {m}, s)" for m in range(n_col))
+    slow_vals = ", ".join(f"_poly(pcoef, i, {m}, t)" for m in range(n_col))
+    comma = "," if n_col == 1 else ""
+    src = f"""
+def read(y):
+    x = (y - lo) * inv
+    xf = min(max(x, 0.0), last_cell)
+    j = int(xf)
+    if slow[j] < 0:
+        s = x - float(j)
+        return ({fast}{comma})
+    i = first[j]
+    hi_i = i + count[j] - 1
+    # refined cell (kinks, graded panels): bisect over its panels' left ends
+    while i < hi_i:
+        m = (i + hi_i + 1) >> 1
+        if y >= nodes[m]:
+            i = m
+        else:
+            hi_i = m - 1
+    t = y - nodes[i]
+    return ({slow_vals}{comma})
+"""
+    scope = {"lo": lo, "inv": inv, "last_cell": last_cell, "first": first, "count": count,
+             "nodes": nodes, "pcoef": pcoef, "ccoef": ccoef, "slow": slow, "_poly": _poly,
+             "min": min, "max": max}
+    exec(src, scope)  # noqa: S102 - generated from our own template
+    return numba.njit(scope["read"])
+
+
+@numba.njit(inline="always")
+def _poly(coef, i, j, t):
+    """Estrin's form: two independent halves, then one multiply-add (shorter latency)."""
+    t2 = t * t
+    return (coef[i, j, 0] + t * coef[i, j, 1]) + t2 * (coef[i, j, 2] + t * coef[i, j, 3])
+
+
+__all__ = ["CubicTable", "build_table", "reader_njit"]
