@@ -34,15 +34,22 @@ def one(name, fraction, members, runs, t_max, until_fit=False, seed=1, conv=None
         threshold=1.0, fit_start=0.0, sample_dt=None):
     model = model_for(name)
     t0 = time.perf_counter()
+    c0 = time.process_time()
     rs = run_ensemble(model, fraction, members, runs, t_max, seed=seed, conventions=conv,
                       until_fit=until_fit, threshold=threshold, fit_start=fit_start,
                       sample_dt=sample_dt)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     mtu = rs.attrs["member_time"]
     out = {"system": name, "ensemble": fraction, "members": members, "runs": runs,
            "rates": rs.rates.tolist(), "rate_mean": rs.rate_mean, "rate_std": rs.rate_std,
            "fit_T": rs.fit_T.tolist(), "wall_s": wall, "member_time": mtu,
-           "mtu_per_s_per_core": mtu / wall / numba.get_num_threads(),
+           "cpu_s": cpu, "mtu_per_s_per_core": mtu / wall / numba.get_num_threads(),
+           "mtu_per_cpu_s": mtu / cpu,
+           # measured errors of the shared cubic tables the kernel reads (None: closed form)
+           "table_max_rel_error": {n: (t.max_rel_error if t is not None else None)
+                                   for n, t in zip(model.laws.names, model.laws.tables,
+                                                   strict=True)},
            "max_J_drift": rs.attrs["max_J_drift"], "dt": rs.attrs["dt"],
            "conventions": {k: v for k, v in rs.attrs.items() if k.startswith("convention_")},
            "threshold": threshold, "fit_start": fit_start}

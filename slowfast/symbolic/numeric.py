@@ -226,7 +226,11 @@ def compile_laws(system: System, params: Mapping[str, float] | None = None,
         r = rule_of.get(law.name)
         rho = caps[r].rate_density if r is not None else sp.Integer(0)
         force.append(codegen.njit_tuple([law.dlogG, rho], (y,), sub))
-        level.append(_q_closed(lg, jit(law.dlogG), -2.0 / system.d))
+        if law.G_closed:
+            q = law.G ** sp.Rational(-2, system.d)
+            level.append(codegen.njit_tuple([q, sp.diff(q, y)], (y,), sub))
+        else:
+            level.append(_q_closed(lg, jit(law.dlogG), -2.0 / system.d))
 
     sched = system.schedule
     if sched is not None:
