@@ -122,31 +122,33 @@ def main() -> None:
         print(f"{label:17s} {cpu:6.2f} s CPU ({wall:5.2f} wall)  bar {nb / cpu:9.3g}/s  "
               f"other boundary {no / cpu:9.3g}/s  all {(nb + no) / cpu:9.3g}/s  "
               f"|drift| max {drift:.1e}")
-    print("== cost of a run of fixed length (t = 20, 4 members) against m")
+    print("== cost of a run of fixed length (t = 200, 8 members) against m "
+          "(time slope fitted for m <= 1e-5, where the fixed cost per call is small)")
     for name, kernel, _ in runs:
         if kernel == "generic" and name != "rob":
             continue
         rows = []
         for m in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
-            cpu, _, nb, no, _ = measure(tables[name], m, 4, 20.0, kernel=kernel)
+            cpu, _, nb, no, _ = measure(tables[name], m, 8, 200.0, kernel=kernel)
             rows.append((m, cpu, nb + no))
         ms = np.array([r[0] for r in rows])
         ev = np.array([r[2] for r in rows], float)
         ts = np.array([r[1] for r in rows])
         slope_ev = np.polyfit(np.log(ms), np.log(ev), 1)[0]
-        slope_t = np.polyfit(np.log(ms[1:]), np.log(ts[1:]), 1)[0]
+        slope_t = np.polyfit(np.log(ms[2:]), np.log(ts[2:]), 1)[0]
         label = f"{name}/{kernel or 'generic'}"
         print(f"{label:17s} events ~ m^{slope_ev:.3f}, time ~ m^{slope_t:.3f}  " + "  ".join(
             f"m={m:.0e}: {t * 1e3:.1f} ms/{e:.2g} ev" for m, t, e in rows))
-    print("== plain Python event loop (tests/direct/naive.py, brute-force bar root), m = 1e-3")
+    print("== plain Python event loop (tests/direct/naive.py, brute-force bar root), m = 1e-3, "
+          "t = 20")
     for name in ("rob", "stadium"):
         table = tables[name]
         st = initial_states(table, 1e-3, 1.0, 0.9, 1, np.random.default_rng(2))
         state = tuple(float(a[0]) for a in st)
         t0 = time.process_time()
-        naive.run(table, 1e-3, state, 5.0, h=1e-4)
+        naive.run(table, 1e-3, state, 20.0, h=1e-4)
         dt_py = time.process_time() - t0
-        cpu, _, nb, no, _ = measure(table, 1e-3, 1, 5.0, seed=2)
+        cpu, _, nb, no, _ = measure(table, 1e-3, 1, 20.0, seed=2)
         print(f"{name:9s} python {dt_py:.3f} s vs compiled {cpu * 1e3:.3f} ms for {nb + no} "
               f"events ({dt_py / cpu:.0f}x)")
     latency_floor()
