@@ -19,6 +19,7 @@ nav:
       - Analysis and sweeps: reference/analysis.md
       - Plugin testing kit: reference/testing.md
   - Reproduction report: reproduction.md
+  - Performance: performance.md
   - Architecture: architecture.md
 hooks:
   - docs/hooks/cli_reference.py

@@ -181,7 +181,7 @@ def stem_cap_member(i, segs, arcs, geo, hw, opt, state0, t_grid, out, counts, di
             t_ev, ev, idx, it = kern.sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax,
                                                     M2, M3)
             n_iter += it
-        elif a > 0.0:
+        elif a > 0.0 or not cap:  # (at rest in the cap nothing can reach the particle)
             tl = INF  # reaching the diameter
             if cap != (vy > 0.0) and vy != 0.0:
                 tl = max(0.0, (cy - yp) / vy)

@@ -132,3 +132,15 @@ def test_members_the_shape_cannot_hold_run_generic(tables):
         assert a.counters[key] == b.counters[key], key
     np.testing.assert_allclose(b.y, a.y, atol=1e-8)
     np.testing.assert_allclose(b.E_p, a.E_p, atol=1e-8)
+
+
+def test_particle_at_rest_in_the_stem_is_hit_by_the_bar(tables):
+    table = tables["mushroom"]
+    y0, v0 = np.array([-0.5]), np.array([0.6])
+    px, py = np.array([0.1]), np.array([table.bar.rest_height - 0.5 + 0.3])
+    zero = np.zeros(1)
+    a, b = _both(table, 1e-2, (y0, v0, px, py, zero, zero), np.array([0.0, 2.0]))
+    assert b.counters["bar_collisions"] >= 1
+    for key in EVENTS:
+        assert a.counters[key] == b.counters[key], key
+    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
