@@ -17,15 +17,29 @@ segment's start (trapped: ``E_b`` fixed). That orbit is also the level
 segment values to round-off, and what remains of the RK4 error is a phase error
 of order ``dt**4`` per unit time (measured by a convergence test). Projection
 reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on the
-step's dependency chain). The capture hazard ``max(0, rho(y) v)`` is a third RK4
-component; each stage gets ``g`` and ``rho`` from one ``force_terms`` call, a read
-of the component's shared cubic table where :func:`compile_laws` built one (the
-whole step is a latency-bound chain, so one index computation per stage matters).
+step's dependency chain). Each stage gets ``g`` from one ``force_terms`` call, a
+read of the component's shared cubic table where :func:`compile_laws` built one
+(the whole step is a latency-bound chain, so one index computation per stage
+matters).
+
+The capture hazard is not integrated in time: ``max(0, rho(y) v) dt = max(0, rho
+dy)``, so over a stretch where ``y`` is monotone it is a difference of the
+tabulated integrals ``R+ = int max(0, rho) dy`` and ``R- = int max(0, -rho) dy``
+(``capture_integrals``), and a step that contains a turning point is split there
+(the turning point from the step's cubic Hermite path). Why: the hazard lives in
+the narrow band of ``y`` where the throat opens, which the bar crosses in about
+one step; integrating it as an RK4 component made the mushroom's rates depend on
+the step (measured: 0.9 E rate 1.31e-4 at 40 steps per bar period, 1.40e-4 at
+80, and the 24-step runs never reached the fit window).
 
 Events are located to round-off by re-stepping from the step start with a
 shorter step (Illinois regula falsi on the step length): a capture when the
 integrated hazard reaches the member's Exp(1) threshold, a release when the
-control ``w(y)`` climbs back to the member's label. Schedule boundaries and output
+control ``w(y)`` climbs back to the member's label. A release is looked for at
+the step's end and, when the step contains the bar's turning point, there too:
+a trapped orbit's largest ``w`` is often at its turning point, so labels just
+below it would otherwise be found only when a step happens to end near it
+(counted as ``turning_returns``). Schedule boundaries and output
 times are hit exactly by shortening the step that would pass them.
 
 Randomness: each member owns a splitmix64 stream (its 64-bit state is part of
@@ -49,8 +63,8 @@ N_FLOAT = 8
 COMP, STAGE, CYCLE = range(3)
 N_INT = 3
 # per-member counters
-N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL, N_QUICK_RETURN = range(6)
-N_COUNT = 6
+N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL, N_QUICK_RETURN, N_TURNING_RETURN = range(7)
+N_COUNT = 7
 # per-member diagnostics (running maxima / last values)
 D_JDRIFT, D_EDRIFT, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_CAPTURE_MISMATCH = range(5)
 N_DIAG = 5
@@ -89,6 +103,7 @@ def build_kernel(laws):
     logG = laws.logG
     force_terms = laws.force_terms
     level_terms = laws.level_terms
+    cap_int = laws.capture_integrals
     volume = laws.volume
     control = laws.control
     has_schedule = laws.period > 0.0 and len(laws.stage_fractions) > 0
@@ -186,22 +201,67 @@ def build_kernel(laws):
         return y, v
 
     @numba.njit(cache=False)
+    def turning_point(y0, v0, y1, v1, h):
+        """Where the cubic Hermite path through ``(y0, v0)``, ``(y1, v1)`` over ``h`` turns.
+
+        Called when ``v0`` and ``v1`` differ in sign: ``p'(s)`` is then a quadratic with
+        exactly one root in ``(0, 1)``. Returns ``(s, y(s))``; the path's error is
+        ``O(h**4)``, and the hazard near a turning point is small (``v`` is).
+        """
+        A = 6.0 * (y0 - y1) + 3.0 * h * (v0 + v1)
+        B = 6.0 * (y1 - y0) - h * (4.0 * v0 + 2.0 * v1)
+        C = h * v0
+        if abs(A) <= 1e-14 * (abs(B) + abs(C)):
+            sr = -C / B
+        else:
+            disc = max(B * B - 4.0 * A * C, 0.0)
+            q = -0.5 * (B + math.copysign(math.sqrt(disc), B))
+            sr = q / A
+            if not 0.0 <= sr <= 1.0:
+                sr = C / q
+        sr = min(max(sr, 0.0), 1.0)
+        s2 = sr * sr
+        s3 = s2 * sr
+        yt = ((2.0 * s3 - 3.0 * s2 + 1.0) * y0 + (s3 - 2.0 * s2 + sr) * h * v0
+              + (3.0 * s2 - 2.0 * s3) * y1 + (s3 - s2) * h * v1)
+        return sr, yt
+
+    @numba.njit(cache=False)
+    def hazard_path(r, y0, v0, y1, v1, h):
+        """Integrated capture hazard of rule ``r`` along the step's path in ``y``.
+
+        ``max(0, rho(y) v) dt = max(0, rho dy)``: on a monotone stretch it is a
+        difference of the tabulated integrals ``R+``/``R-``, exact whatever the step
+        (RK4 on the hazard under-resolves the narrow band where the throat opens).
+        """
+        if r < 0:
+            return 0.0
+        p0, m0 = cap_int(r, y0)
+        p1, m1 = cap_int(r, y1)
+        if v0 * v1 >= 0.0:
+            return max(0.0, p1 - p0) + max(0.0, m0 - m1)
+        _, yt = turning_point(y0, v0, y1, v1, h)
+        pt, mt = cap_int(r, yt)
+        return (max(0.0, pt - p0) + max(0.0, m0 - mt)
+                + max(0.0, p1 - pt) + max(0.0, mt - m1))
+
+    @numba.njit(cache=False)
     def step(c, r, logJ, Ep, y, v, H, h, proj):
-        a1, q1 = rhs(c, r, y, v)
+        a1, _ = rhs(c, -1, y, v)
         y2 = y + 0.5 * h * v
         v2 = v + 0.5 * h * a1
-        a2, q2 = rhs(c, r, y2, v2)
+        a2, _ = rhs(c, -1, y2, v2)
         y3 = y + 0.5 * h * v2
         v3 = v + 0.5 * h * a2
-        a3, q3 = rhs(c, r, y3, v3)
+        a3, _ = rhs(c, -1, y3, v3)
         y4 = y + h * v3
         v4 = v + h * a3
-        a4, q4 = rhs(c, r, y4, v4)
+        a4, _ = rhs(c, -1, y4, v4)
         yn = y + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
         vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        Hn = H + h / 6.0 * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
         if proj:
             yn, vn = project(c, logJ, Ep, yn, vn)
+        Hn = H + hazard_path(r, y, v, yn, vn, h)
         return yn, vn, Hn
 
     @numba.njit(cache=False)
@@ -341,6 +401,7 @@ def build_kernel(laws):
                 yn, vn, Hn = step(c, r, logJ, Ep, y, v, H, h, proj)
                 count[i, N_STEP] += 1
                 ev = 0
+                h_hi = h
                 if r >= 0 and Hn >= theta:
                     ev = 1
                 elif rc >= 0 and control(rc, yn) >= label:
@@ -352,10 +413,24 @@ def build_kernel(laws):
                         # back at its capture value by the end: a return inside the step
                         ev = 2
                         count[i, N_QUICK_RETURN] += 1
+                elif rc >= 0 and v * vn < 0.0 and control(rc, y) < label:
+                    # w may peak inside the step, at the bar's turning point: where a
+                    # trapped orbit's largest w is, so labels just below it sit there
+                    st, yt = turning_point(y, v, yn, vn, h)
+                    if st > 0.0 and control(rc, yt) >= label:
+                        # bracket on the integrated path itself (the cubic only hinted)
+                        ys, _, _ = step(c, r, logJ, Ep, y, v, H, st * h, proj)
+                        if control(rc, ys) >= label:
+                            ev = 2
+                            h_hi = st * h
+                            count[i, N_TURNING_RETURN] += 1
                 fresh = False
                 if ev != 0:
+                    if h_hi < h:
+                        yn, _, Hn = step(c, r, logJ, Ep, y, v, H, h_hi, proj)
                     f_hi = (Hn - theta) if ev == 1 else control(rc, yn) - label
-                    hs, ok = locate(ev, c, r, logJ, Ep, y, v, H, h, f_hi, theta, label, rc, proj)
+                    hs, ok = locate(ev, c, r, logJ, Ep, y, v, H, h_hi, f_hi, theta, label, rc,
+                                    proj)
                     if not ok:
                         count[i, N_EVENT_FAIL] += 1
                     if hs > 0.0:
@@ -420,7 +495,8 @@ def build_kernel(laws):
         for i in numba.prange(n):
             member(i, fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag)
 
-    return Kernel(advance, accel, hazard, step, split, fast_energy, log_invariant)
+    return Kernel(advance, accel, hazard, step, split, fast_energy, log_invariant,
+                  turning_point, hazard_path)
 
 
 class Kernel(NamedTuple):
@@ -433,3 +509,5 @@ class Kernel(NamedTuple):
     split: Callable
     fast_energy: Callable
     log_invariant: Callable
+    turning_point: Callable
+    hazard_path: Callable

@@ -296,7 +296,8 @@ class Model:
         counters = {"splits": int(counts[K.N_SPLIT]), "captures": int(counts[K.N_CAPTURE]),
                     "releases": int(counts[K.N_RELEASE]), "steps": int(counts[K.N_STEP]),
                     "unbracketed_events": int(counts[K.N_EVENT_FAIL]),
-                    "quick_returns": int(counts[K.N_QUICK_RETURN])}
+                    "quick_returns": int(counts[K.N_QUICK_RETURN]),
+                    "turning_returns": int(counts[K.N_TURNING_RETURN])}
         diagnostics = {
             "J_drift": state.diag[:, K.D_JDRIFT].copy(),
             "energy_drift": state.diag[:, K.D_EDRIFT].copy(),

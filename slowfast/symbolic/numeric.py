@@ -41,6 +41,10 @@ class NumericLaws:
     * ``dlogG(c, y)`` -- ``g = G'/G``; force ``F = (2/d) E_p g``;
     * ``logG(c, y)`` -- ``log G`` (closed form or tabulated, see ``G_closed``);
     * ``capture_density(r, y)`` -- hazard is ``max(0, capture_density * v)``;
+    * ``capture_integrals(r, y)`` -- ``(R+, R-)``, the integrals from ``y_range[0]``
+      of ``max(0, rho)`` and ``max(0, -rho)`` (``rho`` the capture density of rule
+      ``r``): the hazard over a monotone stretch of ``y`` from ``a`` to ``b`` is
+      ``max(0, R+(b) - R+(a)) + max(0, R-(a) - R-(b))``, a function of the path alone;
     * ``control(r, y)`` -- the control ``w(y)`` of rule ``r``'s leaky source;
     * ``force_terms(c, y)`` -- ``(g, rho)``: ``dlogG(c, y)`` and the capture density
       of the rule whose source is ``c`` (0 if none), from one evaluation;
@@ -83,6 +87,8 @@ class NumericLaws:
     force_terms: Callable | None = None
     level_terms: Callable | None = None
     tables: tuple[CubicTable | None, ...] = field(default=(), compare=False, repr=False)
+    capture_integrals: Callable | None = None
+    hazard_tables: tuple[CubicTable, ...] = field(default=(), compare=False, repr=False)
     derivation: Derivation | None = field(default=None, compare=False, repr=False)
 
     def index(self, name: str) -> int:
@@ -171,6 +177,27 @@ def component_table(D: Derivation, name: str, rho: object, params: Mapping[str, 
                        cells=cells, tol=tol)
 
 
+def hazard_table(D: Derivation, rule: int, params: Mapping[str, float],
+                 cells: int = 2048, tol: float = 1e-12) -> CubicTable:
+    """Columns ``max(0, rho)``, ``max(0, -rho)`` and their integrals ``R+``, ``R-``.
+
+    ``rho`` is the capture density of capture rule ``rule``; the integrals start at
+    the low end of the reachable range (padded by 1% as the component tables), and
+    the zeros of ``rho`` join the kinks as breakpoints (``max`` switches there).
+    """
+    system = D.system
+    lo, hi = system.reachable_range(params)
+    pad = 0.01 * (hi - lo)
+    lo, hi = lo - pad, hi + pad
+    rho = codegen.substitute(D.captures[rule].rate_density, dict(params))
+    exprs = [sp.Max(0, rho), sp.Max(0, -rho)]
+    funcs = [sp.lambdify(y, e, "numpy") for e in exprs]
+    kinks = sorted({k for e in exprs for k in quadrature.kinks(e, y, lo, hi)})
+    return build_table(("rho+", "rho-"), funcs, lo, hi, kinks,
+                       integrals=[("R+", 0, lo, None), ("R-", 1, lo, None)], cells=cells,
+                       tol=tol)
+
+
 def compile_laws(system: System, params: Mapping[str, float] | None = None,
                  derivation: Derivation | None = None, tables: str = "auto") -> NumericLaws:
     """Resolve ``params`` and build every numeric function the engines need.
@@ -245,6 +272,8 @@ def compile_laws(system: System, params: Mapping[str, float] | None = None,
 
     rels = D.releases
     cap_density = [jit(c.rate_density) for c in caps] or [numba.njit(_zero)]
+    haz_tables = tuple(hazard_table(D, r, p) for r in range(len(caps)))
+    cap_integrals = [reader_njit(t, (2, 3)) for t in haz_tables]
     controls = []
     for c in caps:
         controls.append(jit(system.component(c.source).control))
@@ -278,6 +307,8 @@ def compile_laws(system: System, params: Mapping[str, float] | None = None,
         release_source=np.array([names.index(r.source) for r in rels], dtype=np.int64),
         release_target=np.array([names.index(r.target) for r in rels], dtype=np.int64),
         capture_density=switch(cap_density, 1),
+        capture_integrals=switch(cap_integrals, 1, "(0.0, 0.0)"),
+        hazard_tables=haz_tables,
         control=switch(controls, 1),
         label_density=tuple(label),
         force_terms=switch(force, 1, "(0.0, 0.0)"),

@@ -151,6 +151,41 @@ def test_capture_survival_matches_the_hazard(models):
     assert ch.samples.diagnostics["capture_mismatch"].max() < 1e-10
 
 
+@pytest.mark.parametrize("spp", [16, 40, 160])
+def test_integrated_hazard_does_not_depend_on_the_step(models, spp):
+    """Along one chaotic-zone orbit, H(t) from the kernel's steps equals the DOP853 twin.
+
+    The hazard lives where the throat opens, a band of y the bar crosses in about one
+    step at the default step; it is integrated along the path in y, so even 16 steps
+    per bar period give it to the table's precision.
+    """
+    m = models("mushroom")
+    laws = m.laws
+    y0, v0 = 0.9, -0.7
+    Ep0 = laws.E - 0.5 * v0**2 - laws.U(y0)
+    logJ = 0.5 * laws.d * math.log(Ep0) + laws.logG(0, y0)
+    T = 12.0
+    n = int(round(T / (m.bar_period / spp)))
+    h = T / n
+    y, v, haz = y0, v0, 0.0
+    for _ in range(n):
+        y, v, haz = m.kernel.step(0, 0, logJ, Ep0, y, v, haz, h, True)
+    _, _, lam = averaged_flow_with_hazard(laws, 0, 0, y0, v0, np.array([0.0, T]))
+    assert lam[-1] > 0.2
+    assert haz == pytest.approx(lam[-1], rel=1e-7)  # measured: 1.1e-9 at every step size
+
+
+def test_turning_point_of_a_cubic_path(models):
+    m = models("mushroom")
+    # y(t) = 1 - (t - 0.3)**2 + 0.1 (t - 0.3)**3 on [0, 1]: a cubic, reproduced exactly
+    f = lambda t: 1 - (t - 0.3) ** 2 + 0.1 * (t - 0.3) ** 3  # noqa: E731
+    df = lambda t: -2 * (t - 0.3) + 0.3 * (t - 0.3) ** 2  # noqa: E731
+    s, yt = m.kernel.turning_point(f(0.0), df(0.0), f(1.0), df(1.0), 1.0)
+    # df = 0 at t - 0.3 = 0 (the other root, 2/0.3 + 0.3, lies outside the step)
+    assert s == pytest.approx(0.3, abs=1e-12)
+    assert yt == pytest.approx(1.0, abs=1e-12)
+
+
 def test_release_where_control_returns(models):
     m = models("mushroom")
     laws = m.laws
@@ -168,6 +203,36 @@ def test_release_where_control_returns(models):
     assert ch.samples.diagnostics["release_mismatch"].max() < 1e-12
     # trapped members keep E_p and E_b separately
     assert np.all(np.isfinite(ch.samples.E_p))
+
+
+def test_release_at_the_turning_point_on_the_first_pass(models):
+    """Labels just below the largest w of a trapped orbit: released where the bar turns.
+
+    The free bar y = -0.5 sin(t + 0.6435) turns at y = -0.5 (t = 0.9273), where w has
+    its largest value along the way, 0.7394; w exceeds labels 1e-5..1e-6 below it for
+    0.007..0.023 time units, far less than a step (0.157), so only the check at the
+    step's turning point can see it on this pass (a step end falls inside all five
+    windows with a chance of about 1e-4). Gaps much below 1e-6 stay below the
+    accuracy of the step's cubic path and may wait for a later pass.
+    """
+    m = models("mushroom")
+    laws = m.laws
+    cap = laws.index("cap")
+    gaps = np.array([1e-5, 5e-6, 3e-6, 2e-6, 1e-6])
+    n = len(gaps)
+    st = m.initial_state(np.random.default_rng(4), 0.5, n)
+    y0, v0 = -0.3, -0.4
+    st.floats[:, K.Y], st.floats[:, K.V] = y0, v0
+    st.floats[:, K.EP] = laws.E - 0.5 * v0**2 - laws.U(y0)
+    st.ints[:, K.COMP] = cap
+    w_turn = laws.control(0, -0.5)
+    st.floats[:, K.LABEL] = w_turn - gaps
+    st.floats[:, K.THETA] = 50.0  # no capture right after the release
+    ch = m.advance(st, np.array([0.5, 1.0]))
+    assert ch.samples.counters["releases"] == n
+    assert ch.samples.counters["turning_returns"] >= n - 1
+    assert np.all(ch.components[:, 0] == cap) and np.all(ch.components[:, 1] != cap)
+    assert ch.samples.diagnostics["release_mismatch"].max() < 1e-12
 
 
 def test_initial_trapped_fraction_is_the_lost_volume_share(models):
