@@ -35,7 +35,7 @@ def register(sub) -> None:
                    help="schedule phase: synchronised | random | a fraction of the period in [0,1)")
     p.add_argument("--initial", default="volume", choices=("volume", "equal", "chaotic"),
                    help="initial component draw (default: proportional to phase volume)")
-    p.add_argument("--dt", type=float, default=None, help="RK4 step (default: bar period / 40)")
+    p.add_argument("--dt", type=float, default=None, help="RK4 step (default: bar period / 24)")
     p.set_defaults(func=run)
 
 
