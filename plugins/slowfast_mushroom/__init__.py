@@ -6,7 +6,10 @@ with caustic radius above ``w`` cannot leave, so the cap holds the volume
 """
 
 import sympy as sp
-from slowfast_stadium import stem_cap_kernel
+
+# The stadium plugin's own hook, which registers its "stem-cap" direct kernel: named here
+# too, so the mushroom runs fast when only this plugin is enabled (SLOWFAST_PLUGINS).
+from slowfast_stadium import slowfast_direct_kernels  # noqa: F401
 from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
 from slowfast import hookimpl
@@ -56,13 +59,6 @@ SYSTEM = System(
 @hookimpl
 def slowfast_systems(register):
     register(SYSTEM)
-
-
-@hookimpl
-def slowfast_direct_kernels(register):
-    # the stadium plugin's kernel; registered here too so that the mushroom runs fast
-    # when only this plugin is enabled (SLOWFAST_PLUGINS)
-    register("stem-cap", stem_cap_kernel)
 
 
 @hookimpl

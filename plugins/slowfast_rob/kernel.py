@@ -97,12 +97,7 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
     m, frozen, max_events, cm, k, ks, stick_dt = kern.member_constants(opt, k)
     n_t = t_grid.shape[0]
 
-    Y = state0[i, 0]
-    V = 0.0 if frozen else state0[i, 1]
-    x = state0[i, 2]
-    yp = state0[i, 3]
-    vx = state0[i, 4]
-    vy = state0[i, 5]
+    Y, V, x, yp, vx, vy, E0, E2max, M2, M3, A = kern.member_start(i, state0, frozen, k, m, 1)
     u_h = abs(vx)
     leg_bar = (xb - x0) / u_h if u_h > 0.0 else INF
     leg_free = (x1 - xb) / u_h if u_h > 0.0 else INF
@@ -124,25 +119,13 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
         th = (x - xb) / u_h
         hk = H_ENTRY
     side = 1.0 if yp >= rest + Y else -1.0
-    E0, _ = kern.energy(Y, V, 0.0, vy, k, m, 1)
-    E2max = 2.0 * E0 * (1.0 + 1e-9)
-    M2, M3 = kern.bar_bounds(k, E2max)
-    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
     # the bar cannot reach either wall: the return-leg search may start at the collision
     safe = ytop - rest > A and rest - ybot > A
-    maxdrift = 0.0
-    minpy = yp
-    viol = 0.0
-    stuck = False
-    skip_bar = False
+    maxdrift, minpy, viol = 0.0, yp, 0.0
+    stuck = skip_bar = False
     t = 0.0
-    ig = 0
-    nev = 0.0
-    n_bar = 0
-    n_wall = 0
-    n_stick = 0
-    n_abort = 0
-    n_iter = 0
+    ig, nev = 0, 0.0
+    n_bar = n_wall = n_stick = n_abort = n_iter = 0
     t_end = t_grid[n_t - 1]
     while ig < n_t:
         te = th - t
@@ -301,15 +284,8 @@ def rob_member(i, geo, opt, state0, t_grid, out, counts, diag):
             th = t + leg_bar
         if yp < minpy:
             minpy = yp
-    counts[i, kern.C_BAR] = n_bar
-    counts[i, kern.C_WALL] = n_wall
-    counts[i, kern.C_STICK] = n_stick
-    counts[i, kern.C_ABORT] = n_abort
-    counts[i, kern.C_ITER] = n_iter
-    diag[i, kern.D_MAXDRIFT] = maxdrift
-    diag[i, kern.D_MINPY] = minpy
-    diag[i, kern.D_VIOL] = viol
-
+    kern.member_store(i, counts, diag, n_bar, n_wall, 0, 0, n_stick, n_abort, n_iter, maxdrift,
+                      minpy, viol)
 
 @numba.njit(cache=False, parallel=True)
 def rob_members(geo, opt, state0, t_grid, out, counts, diag):

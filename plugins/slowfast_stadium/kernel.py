@@ -138,44 +138,21 @@ def stem_cap_member(i, segs, arcs, geo, hw, opt, state0, t_grid, out, counts, di
     m, frozen, max_events, cm, k, ks, stick_dt = kern.member_constants(opt, k)
     n_t = t_grid.shape[0]
 
-    Y = state0[i, 0]
-    V = 0.0 if frozen else state0[i, 1]
-    x = state0[i, 2]
-    yp = state0[i, 3]
-    vx = state0[i, 4]
-    vy = state0[i, 5]
-    E0, _ = kern.energy(Y, V, vx, vy, k, m, 2)
-    E2max = 2.0 * E0 * (1.0 + 1e-9)
-    M2, M3 = kern.bar_bounds(k, E2max)
-    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
+    start = kern.member_start(i, state0, frozen, k, m, 2)
+    Y, V, x, yp, vx, vy, E0, E2max, M2, M3, A = start
     vbar = 0.0 if frozen else math.sqrt(E2max)  # bound of the bar's speed
     a = vx * vx + vy * vy
     inv_a = 1.0 / a if a > 0.0 else 0.0
     cap = yp > cy or (yp == cy and vy > 0.0)
-    maxdrift = 0.0
-    minpy = yp
-    viol = 0.0
-    stuck = False
-    skip_bar = False
-    t = 0.0
-    t_ref = 0.0  # the bar state (Y, V) is at time t_ref <= t
-    ig = 0
-    nev = 0.0
-    n_bar = 0
-    n_wall = 0
-    n_arc = 0
-    n_gap = 0
-    n_stick = 0
-    n_abort = 0
-    n_iter = 0
+    maxdrift, minpy, viol = 0.0, yp, 0.0
+    stuck = skip_bar = False
+    t = t_ref = 0.0  # the bar state (Y, V) is kept at time t_ref <= t
+    ig, nev = 0, 0.0
+    n_bar = n_wall = n_arc = n_gap = n_stick = n_abort = n_iter = 0
     while ig < n_t:
         kk = ks if stuck else k
         # ------------------------------------------------ next event
-        ev = EV_NONE
-        idx = -1
-        t_ev = INF
-        Yb = 0.0
-        Vb = 0.0
+        ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
         crossed = False
         if stuck:
             t_ev, ev, idx, it = kern.sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax,
@@ -299,17 +276,8 @@ def stem_cap_member(i, segs, arcs, geo, hw, opt, state0, t_grid, out, counts, di
                 yp = rest + Y
         if yp < minpy:
             minpy = yp
-    counts[i, kern.C_BAR] = n_bar
-    counts[i, kern.C_WALL] = n_wall
-    counts[i, kern.C_ARC] = n_arc
-    counts[i, kern.C_GAP] = n_gap
-    counts[i, kern.C_STICK] = n_stick
-    counts[i, kern.C_ABORT] = n_abort
-    counts[i, kern.C_ITER] = n_iter
-    diag[i, kern.D_MAXDRIFT] = maxdrift
-    diag[i, kern.D_MINPY] = minpy
-    diag[i, kern.D_VIOL] = viol
-
+    kern.member_store(i, counts, diag, n_bar, n_wall, n_arc, n_gap, n_stick, n_abort, n_iter,
+                      maxdrift, minpy, viol)
 
 @numba.njit(cache=False, parallel=True)
 def stem_cap_members(segs, arcs, geo, hw, opt, state0, t_grid, out, counts, diag):

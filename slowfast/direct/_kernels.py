@@ -577,6 +577,42 @@ def abort_samples(i, ig, out, diag):
 
 
 @_jit
+def member_start(i, state0, frozen, k, m, d):
+    """Member ``i``'s initial state and its conserved-energy bounds.
+
+    Returns ``(Y, V, x, y_p, v_x, v_y, E0, E2max, M2, M3, A)``: the bar (at rest if
+    frozen), the particle, the total energy, ``2 E`` with a 1e-9 margin for
+    round-off, the bounds of the bar's second and third derivatives and its reach
+    ``A`` (``|y_b| <= A``), all valid whatever share of the energy the bar holds.
+    """
+    Y = state0[i, 0]
+    V = 0.0 if frozen else state0[i, 1]
+    vx = state0[i, 4]
+    vy = state0[i, 5]
+    E0, _ = energy(Y, V, vx, vy, k, m, d)
+    E2max = 2.0 * E0 * (1.0 + 1e-9)
+    M2, M3 = bar_bounds(k, E2max)
+    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
+    return Y, V, state0[i, 2], state0[i, 3], vx, vy, E0, E2max, M2, M3, A
+
+
+@_jit
+def member_store(i, counts, diag, n_bar, n_wall, n_arc, n_gap, n_stick, n_abort, n_iter,
+                 maxdrift, minpy, viol):
+    """Write member ``i``'s counters and diagnostics (the ``C_*`` and ``D_*`` layouts)."""
+    counts[i, C_BAR] = n_bar
+    counts[i, C_WALL] = n_wall
+    counts[i, C_ARC] = n_arc
+    counts[i, C_GAP] = n_gap
+    counts[i, C_STICK] = n_stick
+    counts[i, C_ABORT] = n_abort
+    counts[i, C_ITER] = n_iter
+    diag[i, D_MAXDRIFT] = maxdrift
+    diag[i, D_MINPY] = minpy
+    diag[i, D_VIOL] = viol
+
+
+@_jit
 def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, diag):
     """Event loop of member ``i``; writes ``out[:, i, :]``, ``counts[i]``, ``diag[i]``.
 
@@ -604,43 +640,17 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
     narc = arcs.shape[0]
     n_t = t_grid.shape[0]
 
-    Y = state0[i, 0]
-    V = 0.0 if frozen else state0[i, 1]
-    x = state0[i, 2]
-    yp = state0[i, 3]
-    vx = state0[i, 4]
-    vy = state0[i, 5]
-    side = 1.0
-    if two and yp < rest + Y:
-        side = -1.0
-    E0, _ = energy(Y, V, vx, vy, k, m, d)
-    E2max = 2.0 * E0 * (1.0 + 1e-9)
-    M2, M3 = bar_bounds(k, E2max)
-    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
-    maxdrift = 0.0
-    minpy = yp
-    viol = 0.0
-    stuck = False
-    skip_bar = False
-    t = 0.0
-    t_ref = 0.0  # the bar state (Y, V) is at time t_ref <= t
-    ig = 0
-    nev = 0.0
-    n_bar = 0
-    n_wall = 0
-    n_arc = 0
-    n_gap = 0
-    n_stick = 0
-    n_abort = 0
-    n_iter = 0
+    Y, V, x, yp, vx, vy, E0, E2max, M2, M3, A = member_start(i, state0, frozen, k, m, d)
+    side = -1.0 if two and yp < rest + Y else 1.0
+    maxdrift, minpy, viol = 0.0, yp, 0.0
+    stuck = skip_bar = False
+    t = t_ref = 0.0  # the bar state (Y, V) is kept at time t_ref <= t
+    ig, nev = 0, 0.0
+    n_bar = n_wall = n_arc = n_gap = n_stick = n_abort = n_iter = 0
     while ig < n_t:
         kk = ks if stuck else k
         # ------------------------------------------------ next event
-        ev = EV_NONE
-        idx = -1
-        t_ev = INF
-        Yb = 0.0
-        Vb = 0.0
+        ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
         side_new = side
         t_in = INF
         if not stuck:
@@ -771,16 +781,8 @@ def simulate_member(i, segs, arcs, par, hw, opt, state0, t_grid, out, counts, di
                     yp = rest + Y
         if yp < minpy:
             minpy = yp
-    counts[i, C_BAR] = n_bar
-    counts[i, C_WALL] = n_wall
-    counts[i, C_ARC] = n_arc
-    counts[i, C_GAP] = n_gap
-    counts[i, C_STICK] = n_stick
-    counts[i, C_ABORT] = n_abort
-    counts[i, C_ITER] = n_iter
-    diag[i, D_MAXDRIFT] = maxdrift
-    diag[i, D_MINPY] = minpy
-    diag[i, D_VIOL] = viol
+    member_store(i, counts, diag, n_bar, n_wall, n_arc, n_gap, n_stick, n_abort, n_iter,
+                 maxdrift, minpy, viol)
 
 
 @numba.njit(cache=False, parallel=True)

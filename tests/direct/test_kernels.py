@@ -11,6 +11,7 @@ from slowfast.direct import _kernels as kern
 from slowfast.direct import simulate
 
 from . import naive
+from .kernel_checks import slow_states
 
 masses = st.floats(1e-12, 1 - 1e-9)
 vels = st.floats(-1e4, 1e4, allow_nan=False, allow_subnormal=False)
@@ -113,15 +114,9 @@ def test_grazing(delta, Ystar):
 def test_event_loop_agrees_with_slow_twin(tables, name, m):
     """Short random trajectories, slow particles included, final state compared."""
     table = tables[name]
-    rng = np.random.default_rng(7)
     n = 12
-    y0 = rng.uniform(-0.5, 0.5, n) * (0.15 if name == "rob" else 1.0)
-    v0 = rng.uniform(-0.5, 0.5, n)
-    px, py = table.sample_positions(rng, y0)
-    speed = rng.uniform(0.05, 3.0, n)  # comparable to the bar's speed
-    ang = rng.uniform(0, 2 * np.pi, n)
-    pvx = speed * np.cos(ang)
-    pvy = speed * np.sin(ang)
+    y0, v0, px, py, pvx, pvy = slow_states(table, np.random.default_rng(7), n,
+                                           y_scale=0.15 if name == "rob" else 1.0)
     if name == "rob":
         pvx = np.sign(pvx) * 0.7
     t_end = 2.0

@@ -10,12 +10,7 @@ from slowfast.direct.engine import get_kernel
 from slowfast.errors import ParameterError
 
 from . import naive
-
-
-def _both(table, m, state, t_grid, **kw):
-    a = simulate(table, m, 1.0, *state, t_grid, kernel="generic", **kw)
-    b = simulate(table, m, 1.0, *state, t_grid, **kw)
-    return a, b
+from .kernel_checks import assert_ensembles_agree, assert_same_run, both
 
 
 def test_rob_table_uses_the_plugin_kernel(tables):
@@ -26,7 +21,7 @@ def test_rob_table_uses_the_plugin_kernel(tables):
     assert get_kernel("rob") is not get_kernel("generic")
     # forcing the generic kernel runs a different loop (its own root iteration count)
     st = initial_states(tables["rob"], 1e-4, 1.0, 0.9, 4, np.random.default_rng(0))
-    a, b = _both(tables["rob"], 1e-4, st, np.array([0.0, 1.0]))
+    a, b = both(tables["rob"], 1e-4, st, np.array([0.0, 1.0]))
     assert a.counters["root_iterations"] != b.counters["root_iterations"]
 
 
@@ -44,13 +39,9 @@ def test_agrees_with_generic_on_short_runs(tables, m, fraction):
     table = tables["rob"]
     st = initial_states(table, m, 1.0, fraction, 60, np.random.default_rng(4))
     t_end = 0.6 * math.sqrt(m / 1e-3) + 0.02
-    a, b = _both(table, m, st, np.linspace(0.0, t_end, 7))
-    for key in ("bar_collisions", "wall_events", "sticking_episodes", "aborted_members"):
-        assert a.counters[key] == b.counters[key], key
+    a, b = both(table, m, st, np.linspace(0.0, t_end, 7))
     assert b.counters["bar_collisions"] > 100
-    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
-    np.testing.assert_allclose(b.v, a.v, atol=1e-8)
-    np.testing.assert_allclose(b.E_p, a.E_p, atol=1e-8)
+    assert_same_run(a, b)
 
 
 @pytest.mark.parametrize("m", [1e-2, 0.3])
@@ -65,12 +56,9 @@ def test_slow_particles_agree_with_generic_and_brute_force(tables, m):
     pvx = rng.choice([-0.7, 0.7], n)
     pvy = rng.uniform(-1.5, 1.5, n)
     st = (y0, v0, px, py, pvx, pvy)
-    a, b = _both(table, m, st, np.array([0.0, 1.0, 2.0]))  # ~n/2 bar hits per unit time
+    a, b = both(table, m, st, np.array([0.0, 1.0, 2.0]))  # ~n/2 bar hits per unit time
     assert b.counters["bar_collisions"] > 5
-    for key in ("bar_collisions", "wall_events", "sticking_episodes"):
-        assert a.counters[key] == b.counters[key], key
-    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
-    np.testing.assert_allclose(b.v, a.v, atol=1e-8)
+    assert_same_run(a, b, fields=("y", "v"))
     for i in range(0, n, 3):
         Y, V, ep = naive.run(table, m, tuple(float(s[i]) for s in st), 2.0, h=2e-4)
         assert b.y[i, -1] == pytest.approx(Y, abs=1e-6)
@@ -89,23 +77,17 @@ def test_sticking_matches_generic(tables):
     pvx = np.array([0.7, -0.7, 0.7])
     pvy = v0 - side * 1e-14
     st = (y0, v0, px, py, pvx, pvy)
-    a, b = _both(table, 1e-3, st, np.linspace(0.0, 3.0, 13), check_inside=False)
+    a, b = both(table, 1e-3, st, np.linspace(0.0, 3.0, 13), check_inside=False)
     assert b.counters["sticking_episodes"] >= 3
-    assert a.counters["sticking_episodes"] == b.counters["sticking_episodes"]
-    assert a.counters["bar_collisions"] == b.counters["bar_collisions"]
-    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
-    np.testing.assert_allclose(b.v, a.v, atol=1e-8)
-    np.testing.assert_allclose(b.E_p, a.E_p, atol=1e-8)
+    assert_same_run(a, b)
     assert np.abs(b.diagnostics["max_energy_drift"]).max() < 1e-12
 
 
 def test_frozen_bar_agrees_with_generic(tables):
     table = tables["rob"]
     st = list(initial_states(table, 1e-3, 1.0, 0.5, 40, np.random.default_rng(2)))
-    a, b = _both(table, 1e-3, st, np.array([0.0, 0.5, 1.0]), frozen=True)
-    for key in ("bar_collisions", "wall_events"):
-        assert a.counters[key] == b.counters[key], key
-    np.testing.assert_allclose(b.E_p, a.E_p, rtol=1e-12)
+    a, b = both(table, 1e-3, st, np.array([0.0, 0.5, 1.0]), frozen=True)
+    assert_same_run(a, b, fields=("E_p",), atol=1e-12)
     np.testing.assert_allclose(b.y, np.repeat(st[0][:, None], 3, axis=1))
 
 
@@ -118,34 +100,15 @@ def test_bar_on_the_right_wall_is_mirrored(tables):
               horizontal_speed=base.horizontal_speed, y_range=base.y_range, name="rob-right",
               kernel="rob")
     st = initial_states(t, 1e-4, 1.0, 0.9, 40, np.random.default_rng(6))
-    a, b = _both(t, 1e-4, st, np.linspace(0.0, 0.3, 4))
-    assert a.counters["bar_collisions"] == b.counters["bar_collisions"] > 100
-    np.testing.assert_allclose(b.y, a.y, atol=1e-8)
-    np.testing.assert_allclose(b.E_p, a.E_p, atol=1e-8)
+    a, b = both(t, 1e-4, st, np.linspace(0.0, 0.3, 4))
+    assert b.counters["bar_collisions"] > 100
+    assert_same_run(a, b, fields=("y", "E_p"))
 
 
 def test_delta_ke_statistically_equal(tables):
-    """Independent ensembles, one per kernel: Delta KE(t) agrees within its errors.
-
-    (With shared initial states the kernels agree member by member to ~1e-7 at t = 15,
-    m = 1e-4, which would make the comparison trivial.)
-    """
-    table = tables["rob"]
-    n = 1500
-    m = 1e-4
-    t_grid = np.linspace(0.0, 15.0, 4)
-    runs = []
-    for seed, kernel in ((12, "generic"), (13, None)):
-        st = initial_states(table, m, 1.0, 0.9, n, np.random.default_rng(seed))
-        s = simulate(table, m, 1.0, *st, t_grid, kernel=kernel)
-        assert s.counters["aborted_members"] == 0
-        runs.append(0.5 * s.v**2 - s.E_p)  # per member Delta KE, d = 1
-    a, b = runs
-    diff = a.mean(axis=0) - b.mean(axis=0)
-    se = np.sqrt(a.var(axis=0) / n + b.var(axis=0) / n)
-    assert np.all(np.abs(diff[1:]) < 4.5 * se[1:])
-    # the ensemble does move (otherwise the comparison says little)
-    assert abs(b.mean(axis=0)[-1] - b.mean(axis=0)[0]) > 5 * se[-1]
+    """Independent ensembles, one per kernel: Delta KE(t) agrees within its errors."""
+    assert_ensembles_agree(tables["rob"], 1e-4, 1500, np.linspace(0.0, 15.0, 4),
+                           lambda s: 0.5 * s.v**2 - s.E_p)  # per member Delta KE, d = 1
 
 
 def test_million_collisions_energy_and_inside(tables):
