@@ -1,0 +1,55 @@
+"""Persistent compile cache: jitted code, generated modules and slow results, per machine.
+
+* :func:`jit` -- ``numba.njit`` whose object code is cached across processes;
+* :func:`generated_module` / :func:`specialise` -- per-system code written as
+  real modules numba can cache (:mod:`.modules`);
+* :func:`memo` -- pickled results of sympy and quadrature work (:mod:`.memo`);
+* :func:`info` / :func:`clear` -- what ``slowfast cache info|clear`` print and do.
+
+Where: ``$SLOWFAST_CACHE_DIR``, else the platform's user cache folder
+(``platformdirs``); ``SLOWFAST_CACHE=0`` compiles everything in memory. Entries
+live in a folder per fingerprint of the slowfast and plugin sources and the
+compiler versions (:mod:`.location`), so a stale entry is never used.
+"""
+
+from __future__ import annotations
+
+import shutil
+from typing import Any
+
+from . import location
+from .jit import cache_stats, jit
+from .memo import describe, key, memo
+from .modules import generated_module, module_arrays, specialise
+from .notice import compiling
+from .state import warn_once
+
+
+def info() -> dict[str, Any]:
+    """Location, fingerprint and size of the cache, per generation and kind."""
+    root = location.root()
+    current = location.generation()
+    gens = []
+    for g in location.generations():
+        entry: dict[str, Any] = {"path": str(g), "current": g == current}
+        for sub in location.SUBDIRS:
+            n, b = location.size(g / sub)
+            entry[sub] = {"files": n, "bytes": b}
+        gens.append(entry)
+    files, size = location.size(root)
+    return {"root": str(root), "enabled": location.enabled(),
+            "fingerprint": location.fingerprint(), "current": str(current),
+            "generations": gens, "files": files, "bytes": size}
+
+
+def clear() -> dict[str, Any]:
+    """Remove every generation under the root; returns what was removed."""
+    before = info()
+    for g in location.generations():
+        shutil.rmtree(g, ignore_errors=True)
+    return {"root": before["root"], "removed_files": before["files"],
+            "removed_bytes": before["bytes"]}
+
+
+__all__ = ["cache_stats", "clear", "compiling", "describe", "generated_module", "info", "jit",
+           "key", "memo", "module_arrays", "specialise", "warn_once"]

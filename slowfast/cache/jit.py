@@ -1,0 +1,126 @@
+"""``jit``: numba's ``njit`` with slowfast's persistent, guarded cache.
+
+Every jitted function of slowfast (and of plugin kernels that use this
+decorator) compiles once per machine and per :func:`~.location.fingerprint`;
+later processes load the object code. Why not plain ``njit(cache=True)``:
+
+* the object code goes to this generation's ``numba`` folder (numba's own cache
+  sits beside the source, keyed on that one file, and would serve a kernel whose
+  callee in another file changed);
+* a cache entry that cannot be read (truncated, corrupt) is reported once,
+  removed, and the function compiles in memory; a cache that cannot be written
+  (read-only, full) is reported once and switched off for that function. Numba
+  itself would raise in both cases.
+
+Functions that take other jitted functions as *arguments* cannot be cached by
+numba (their type names the dispatcher object, which differs per process); pass
+such functions as module globals, e.g. in a generated module
+(:mod:`.modules`), or as first-class ``cfunc`` values.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import threading
+from collections.abc import Callable
+from typing import Any
+
+import numba
+
+from .state import directory, warn_once
+
+_lock = threading.Lock()
+#: every dispatcher made here, for ``slowfast cache info`` and tests
+DISPATCHERS: list[Any] = []
+
+
+def jit(fn: Callable | None = None, **options: Any) -> Any:
+    """``numba.njit(**options)`` with the persistent cache; usable bare or with options.
+
+    ``cache=False`` among the options compiles in memory only (for functions that
+    close over per-call data).
+    """
+    if fn is None:
+        return lambda f: jit(f, **options)
+    want = options.pop("cache", True)
+    where = directory("numba") if want else None
+    if where is None:
+        disp = numba.njit(**options)(fn)
+    else:
+        with _lock:
+            old = numba.config.CACHE_DIR
+            numba.config.CACHE_DIR = str(where)
+            try:
+                disp = numba.njit(cache=True, **options)(fn)
+            except RuntimeError as exc:  # no locator for this function's file
+                warn_once(f"cannot cache {fn.__qualname__}: {exc}")
+                disp = numba.njit(**options)(fn)
+            finally:
+                numba.config.CACHE_DIR = old
+        _guard(disp)
+    DISPATCHERS.append(disp)
+    return disp
+
+
+def _guard(disp: Any) -> None:
+    """Make a bad cache entry or an unwritable cache a warning, never an exception."""
+    cache = getattr(disp, "_cache", None)
+    if cache is None or not hasattr(cache, "load_overload"):
+        return
+    load, save = cache.load_overload, cache.save_overload
+    name = getattr(disp, "__qualname__", repr(disp))
+
+    def load_overload(sig, target_context):
+        try:
+            return load(sig, target_context)
+        except Exception as exc:
+            warn_once(f"ignoring an unreadable compile-cache entry for {name} "
+                      f"({type(exc).__name__}: {exc}); recompiling")
+            _remove_index(cache)
+            return None
+
+    def save_overload(sig, data):
+        try:
+            save(sig, data)
+        except Exception as exc:
+            warn_once(f"cannot write the compile cache for {name} "
+                      f"({type(exc).__name__}: {exc}); compiled in memory")
+            cache.disable()
+
+    cache.load_overload = load_overload
+    cache.save_overload = save_overload
+
+
+def _remove_index(cache: Any) -> None:
+    with contextlib.suppress(AttributeError, OSError):
+        os.unlink(cache._cache_file._index_path)
+
+
+def cache_stats(disp: Any) -> tuple[int, int]:
+    """``(hits, misses)`` of a dispatcher's persistent cache in this process."""
+    st = disp.stats
+    return sum(st.cache_hits.values()), sum(st.cache_misses.values())
+
+
+def index_path(disp: Any) -> str | None:
+    """Path of the numba index file of ``disp`` (None if it is not cached)."""
+    cache = getattr(disp, "_cache", None)
+    try:
+        return cache._cache_file._index_path
+    except AttributeError:
+        return None
+
+
+def is_warm(disp: Any) -> bool:
+    """Does ``disp`` have compiled code, in memory or in a fresh cache index?"""
+    if disp.signatures:
+        return True
+    cache = getattr(disp, "_cache", None)
+    try:
+        return bool(cache._cache_file._load_index())
+    except Exception:
+        return False
+
+
+__all__ = ["DISPATCHERS", "cache_stats", "index_path", "is_warm", "jit"]

@@ -1,0 +1,165 @@
+"""Where the compile cache lives, and the fingerprint that keeps it fresh.
+
+Layout::
+
+    <root>/                       $SLOWFAST_CACHE_DIR, else the platform's user cache dir
+        <generation>/             one per fingerprint (see :func:`fingerprint`)
+            numba/                numba's object code for every slowfast jitted function
+            modules/              generated source modules (laws of a system, kernels)
+            data/                 pickled symbolic and tabulated results
+
+Why a generation per fingerprint: numba checks a cached function against the
+stamp of its *own* source file only, so a change in a function it calls from
+another file (a kernel calling the root finder) would go unnoticed. The
+fingerprint hashes the source of slowfast and of every installed plugin package
+together with the numba, llvmlite, numpy and Python versions, so any change in
+any of them starts a fresh generation: a stale entry is never used. Older
+generations are pruned (:data:`KEEP_GENERATIONS` most recently used are kept).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import importlib.metadata
+import importlib.util
+import os
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+
+#: environment variable that moves the cache
+ENV_DIR = "SLOWFAST_CACHE_DIR"
+#: environment variable that switches the persistent cache off ("0", "off", "no")
+ENV_ENABLE = "SLOWFAST_CACHE"
+#: generations kept when a new one starts (the newest by last use)
+KEEP_GENERATIONS = 4
+_STAMP = "last-used"
+SUBDIRS = ("numba", "modules", "data")
+
+
+def root() -> Path:
+    """The cache's root directory (not created here)."""
+    env = os.environ.get(ENV_DIR)
+    if env:
+        return Path(env).expanduser()
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("slowfast", appauthor=False))
+
+
+def enabled() -> bool:
+    """False when ``SLOWFAST_CACHE`` says off (everything then compiles in memory)."""
+    return os.environ.get(ENV_ENABLE, "1").strip().lower() not in ("0", "off", "no", "false")
+
+
+def _package_dirs() -> list[Path]:
+    """Source folders whose code can end up in compiled kernels: slowfast and its plugins."""
+    dirs = [Path(__file__).resolve().parents[1]]
+    try:
+        eps = importlib.metadata.entry_points(group="slowfast.plugins")
+    except Exception:  # pragma: no cover - broken metadata: fingerprint slowfast alone
+        eps = ()
+    for ep in eps:
+        top = ep.value.split(":")[0].split(".")[0]
+        try:
+            spec = importlib.util.find_spec(top)
+        except (ImportError, ValueError):
+            continue
+        if spec is None:
+            continue
+        if spec.submodule_search_locations:
+            dirs.extend(Path(p).resolve() for p in spec.submodule_search_locations)
+        elif spec.origin and spec.origin.endswith(".py"):
+            dirs.append(Path(spec.origin).resolve())
+    seen: list[Path] = []
+    for d in dirs:
+        if d not in seen:
+            seen.append(d)
+    return seen
+
+
+@functools.lru_cache(maxsize=1)
+def fingerprint() -> str:
+    """Hash of every slowfast and plugin source file and of the compiler stack."""
+    import llvmlite
+    import numba
+    import numpy
+
+    h = hashlib.sha256()
+    for part in (sys.version, platform.machine(), numba.__version__, llvmlite.__version__,
+                 numpy.__version__):
+        h.update(part.encode())
+        h.update(b"\0")
+    for d in _package_dirs():
+        files = sorted(d.rglob("*.py")) if d.is_dir() else [d]
+        for f in files:
+            if "__pycache__" in f.parts:
+                continue
+            try:
+                data = f.read_bytes()
+            except OSError:
+                continue
+            h.update(f.name.encode())
+            h.update(hashlib.sha256(data).digest())
+    return h.hexdigest()
+
+
+def generation() -> Path:
+    """This fingerprint's folder (not created here)."""
+    return root() / fingerprint()[:16]
+
+
+def touch_generation(path: Path) -> None:
+    """Mark ``path`` as used now and prune the least recently used other generations."""
+    stamp = path / _STAMP
+    first = not stamp.exists()
+    stamp.write_text(f"{time.time():.0f}\n")
+    if first:
+        prune(keep=KEEP_GENERATIONS, current=path)
+
+
+def _last_used(gen: Path) -> float:
+    try:
+        return (gen / _STAMP).stat().st_mtime
+    except OSError:
+        return 0.0
+
+
+def generations() -> list[Path]:
+    """Every generation folder under the root, most recently used first."""
+    r = root()
+    if not r.is_dir():
+        return []
+    gens = [p for p in r.iterdir() if p.is_dir() and any((p / s).is_dir() for s in SUBDIRS)]
+    return sorted(gens, key=_last_used, reverse=True)
+
+
+def prune(keep: int, current: Path | None = None) -> list[Path]:
+    """Remove all but the ``keep`` most recently used generations (never ``current``)."""
+    removed = []
+    gens = [g for g in generations() if g != current]
+    for g in gens[max(keep - (current is not None), 0):]:
+        shutil.rmtree(g, ignore_errors=True)
+        removed.append(g)
+    return removed
+
+
+def size(path: Path) -> tuple[int, int]:
+    """``(files, bytes)`` under ``path``."""
+    n = b = 0
+    if not path.exists():
+        return 0, 0
+    for f in path.rglob("*"):
+        if f.is_file():
+            n += 1
+            with contextlib.suppress(OSError):
+                b += f.stat().st_size
+    return n, b
+
+
+__all__ = ["ENV_DIR", "ENV_ENABLE", "KEEP_GENERATIONS", "enabled", "fingerprint", "generation",
+           "generations", "prune", "root", "size", "touch_generation"]

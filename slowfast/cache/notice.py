@@ -1,0 +1,42 @@
+"""One status line before a compile, so a long first call is not a silent hang.
+
+:func:`compiling` wraps the first call of an entry point (the engines call it
+with a tiny warm-up input before any progress bar starts, so a bar's rate and
+ETA measure simulation, not compilation).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+import time
+from collections.abc import Iterable, Iterator
+from typing import Any
+
+from .jit import is_warm
+from .state import directory
+
+#: set False (``slowfast -q``) to silence the status lines
+ENABLED = True
+_announced: set[str] = set()
+
+
+@contextlib.contextmanager
+def compiling(what: str, dispatchers: Iterable[Any]) -> Iterator[bool]:
+    """Print ``compiling WHAT`` on stderr if any of ``dispatchers`` has no compiled code.
+
+    Yields whether a compile is expected. Each ``what`` is announced once per
+    process.
+    """
+    cold = any(not is_warm(d) for d in dispatchers)
+    if cold and ENABLED and what not in _announced:
+        _announced.add(what)
+        tail = "cached for next time" if directory("numba") is not None else "not cached"
+        print(f"slowfast: compiling {what} \N{EM DASH} {tail}", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    yield cold
+    if cold and ENABLED and time.perf_counter() - t0 > 1.0:
+        sys.stderr.flush()
+
+
+__all__ = ["ENABLED", "compiling"]
