@@ -35,11 +35,20 @@ class Registry:
     failures: dict[str, str] = field(default_factory=dict)
 
     def get(self, name: str) -> System:
+        """The system called ``name``; an unknown name says which plugins failed to load."""
         try:
             return self.systems[name]
         except KeyError:
-            known = ", ".join(sorted(self.systems)) or "none"
-            raise PluginError(f"unknown system {name!r}; installed systems: {known}") from None
+            pass
+        known = ", ".join(sorted(self.systems)) or "none"
+        if name in self.failures:  # the usual case: a plugin named after its system
+            raise PluginError(f"system {name!r} is unavailable: plugin {name!r} failed to "
+                              f"load: {self.failures[name]}; installed systems: {known}")
+        msg = f"unknown system {name!r}; installed systems: {known}"
+        if self.failures:
+            msg += "; plugins that failed to load (one of them may provide it): " + "; ".join(
+                f"{plugin}: {why}" for plugin, why in sorted(self.failures.items()))
+        raise PluginError(msg)
 
 
 def _entry_points() -> list[metadata.EntryPoint]:
@@ -63,9 +72,18 @@ def load(extra: dict[str, object] | None = None) -> Registry:
     reg = Registry()
     for ep in _entry_points():
         try:
-            pm.register(ep.load(), name=ep.name)
+            plugin = ep.load()
+            pm.register(plugin, name=ep.name)
         except Exception as exc:  # a broken plugin must not stop the others
-            reg.failures[ep.name] = f"failed to import {ep.value}: {type(exc).__name__}: {exc}"
+            reg.failures[ep.name] = _one_line(
+                f"failed to import {ep.value}: {type(exc).__name__}: {exc}")
+            continue
+        if not pm.get_hookcallers(plugin):
+            # Importing found something with the plugin's name but none of its hooks:
+            # almost always a same-named folder on sys.path (the working directory
+            # comes first for `python -m`) shadowing the installed package.
+            pm.unregister(plugin)
+            reg.failures[ep.name] = _shadowed(ep.value, plugin)
     for name, obj in (extra or {}).items():
         pm.register(obj, name=name)
 
@@ -90,13 +108,14 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                 reg.systems[system.name] = system
                 reg.origin[system.name] = name
         except Exception as exc:
-            reg.failures[name] = f"{type(exc).__name__}: {exc}"
+            reg.failures[name] = _one_line(f"{type(exc).__name__}: {exc}")
 
     for impl in pm.hook.slowfast_direct_kernels.get_hookimpls():
         try:
             impl.function(register=reg.direct_kernels.__setitem__)
         except Exception as exc:
-            reg.failures[impl.plugin_name] = f"direct kernel hook: {type(exc).__name__}: {exc}"
+            reg.failures[impl.plugin_name] = _one_line(
+                f"direct kernel hook: {type(exc).__name__}: {exc}")
     for impl in pm.hook.slowfast_experiments.get_hookimpls():
         found_exp: list[Experiment] = []
         try:
@@ -106,5 +125,20 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                     raise PluginError(f"registered an invalid experiment {exp!r}")
             reg.experiments.extend(found_exp)
         except Exception as exc:
-            reg.failures[impl.plugin_name] = f"experiments hook: {type(exc).__name__}: {exc}"
+            reg.failures[impl.plugin_name] = _one_line(
+                f"experiments hook: {type(exc).__name__}: {exc}")
     return reg
+
+
+def _one_line(text: str) -> str:
+    """Failures are printed one per line (``slowfast list``, error messages)."""
+    return " ".join(text.split())
+
+
+def _shadowed(target: str, plugin: object) -> str:
+    where = getattr(plugin, "__file__", None)
+    if where is None:  # a namespace package: a bare folder, no __init__.py
+        where = ", ".join(getattr(plugin, "__path__", [])) or "?"
+    return (f"{target} was imported from {where}, which defines no slowfast hooks: a "
+            f"same-named folder (in the working directory?) shadows the installed plugin; "
+            f"run slowfast from another directory or rename that folder")

@@ -55,7 +55,8 @@ class Parameter:
             ) from None
         below = x <= self.low if self.low_open else x < self.low
         above = x >= self.high if self.high_open else x > self.high
-        if math.isnan(x) or below or above:
+        # an infinite bound is open (range_text prints it so): inf itself is never a value
+        if not math.isfinite(x) or below or above:
             raise ParameterError(
                 f"parameter {self.name} = {value} is outside its allowed range {self.range_text}"
             )

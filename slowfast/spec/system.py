@@ -43,6 +43,12 @@ def lazy_table(module: str) -> Callable[[Mapping[str, float]], Any]:
     return build
 
 
+def _symbol_hint(name: str) -> str:
+    if name in (y_symbol.name, w_symbol.name):
+        return f"`from slowfast.spec import {name}` instead of a symbol of your own"
+    return f"sympy.Symbol({name!r}, real=True) (or Parameter.symbol)"
+
+
 @dataclass(frozen=True)
 class Constraint:
     """``expr`` (in ``y`` and parameters) must be positive wherever the bar can be."""
@@ -98,14 +104,24 @@ class System:
             raise DescriptionError(f"{self.name}: duplicate component names in {cnames}")
         if not self.components:
             raise DescriptionError(f"{self.name}: a system needs at least one component")
-        allowed = {s.name for s in (p.symbol for p in self.parameters)} | {y_symbol.name}
+        canonical = {p.name: p.symbol for p in self.parameters}
+        canonical.update({y_symbol.name: y_symbol, w_symbol.name: w_symbol})
         for where, expr in self._expressions():
-            extra = {s.name for s in expr.free_symbols} - allowed - {w_symbol.name}
+            extra = {s.name for s in expr.free_symbols} - set(canonical)
             if extra:
                 raise DescriptionError(
                     f"{self.name}: {where} uses unknown symbol(s) {sorted(extra)}; "
                     f"declare them as parameters"
                 )
+            # sympy tells Symbol('k') from Symbol('k', real=True): a symbol with the
+            # right name but other assumptions is never substituted, and would only
+            # fail much later as "Cannot convert expression to float"
+            for s in sorted(expr.free_symbols, key=lambda s: s.name):
+                if s != canonical[s.name]:
+                    raise DescriptionError(
+                        f"{self.name}: {where} uses the symbol {s.name!r} without the "
+                        f"system's assumptions; write {_symbol_hint(s.name)}"
+                    )
         self._check_rules()
 
     def _expressions(self):
