@@ -4,41 +4,111 @@ Workers compute *and* store (the store is a directory every worker can reach),
 so a finished task is on disk even if the client dies a moment later. A worker
 that dies mid-task is replaced by its nanny and the scheduler reruns the task
 elsewhere; because every task is deterministic (its seed is in its kwargs), the
-rerun writes the same file. One tqdm bar tracks the whole sweep.
+rerun writes the same numbers. One tqdm bar tracks the whole sweep.
+
+Faults end a sweep with one line, and a rerun resumes from the store: a full
+disk raises :class:`~.store.StoreError` (not retried: it would fail again); a
+scheduler that cannot be reached, or goes away mid-sweep, raises
+:class:`SchedulerError`; Ctrl-C raises ``KeyboardInterrupt`` in the client only
+(the local cluster's workers ignore SIGINT, so the terminal shows no tracebacks
+from them; they are stopped when the cluster closes).
 """
 
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
+import signal
+import threading
 from collections.abc import Iterator
 
 from tqdm.auto import tqdm
 
-from .store import Store
+from ..errors import SlowfastError
+from .store import Store, StoreError
 from .tasks import Task
 
 
-def compute_and_store(task: Task, root: str) -> str:
+class SchedulerError(SlowfastError):
+    """The dask scheduler cannot be reached, or was lost during a sweep."""
+
+
+def compute_and_store(task: Task, root: str) -> tuple[str, str | None]:
+    """``(key, None)`` once the task is stored, or ``(key, message)`` if storing failed."""
     store = Store(root)
     if not store.has(task):  # a rerun after a lost worker may find it done
-        store.put(task, task.run())
-    return task.key
+        try:
+            store.put(task, task.run())
+        except StoreError as exc:  # returned, not raised: dask would retry a full disk
+            return task.key, str(exc)
+    return task.key, None
 
 
 @contextlib.contextmanager
-def _client(scheduler: str | None, workers: int) -> Iterator:
+def _quiet_distributed() -> Iterator[None]:
+    """Silence distributed's loggers while a client whose scheduler is gone closes.
+
+    Its reconnect loop logs the refused connections as ERROR tracebacks; the
+    user gets our one-line :class:`SchedulerError` instead.
+    """
+    names = ["distributed"] + [n for n in logging.root.manager.loggerDict
+                               if n.startswith("distributed.")]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Start child processes with SIGINT ignored (the disposition survives exec).
+
+    A Ctrl-C reaches every process of the terminal's foreground group; without
+    this, each local worker would print its own KeyboardInterrupt traceback.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers can only be changed from the main thread
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iterator:
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        with Client(scheduler) as client:
+        try:
+            client = Client(scheduler, timeout=connect_timeout)
+        except (OSError, ValueError, TypeError) as exc:
+            why = (str(exc) or type(exc).__name__).splitlines()[0]
+            raise SchedulerError(f"cannot reach the dask scheduler at {scheduler!r}: "
+                                 f"{why}") from None
+        try:
             yield client
+        finally:
+            lost = client.status not in ("running", "newly-created")
+            with _quiet_distributed() if lost else contextlib.nullcontext():
+                client.close(timeout=connect_timeout)
         return
     # one task at a time per worker process, and one numba thread each, so that
     # `workers` processes share the cores without oversubscribing them
     env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, env=env) as cluster, Client(cluster) as client:
+    with _sigint_ignored():
+        # silence_logs=ERROR: a Ctrl-C closes workers mid-task, and each would log
+        # a WARNING about its cancelled task; errors (a killed worker) still show
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, env=env, silence_logs=logging.ERROR)
+    with cluster, Client(cluster) as client:
         yield client
 
 
@@ -51,33 +121,52 @@ def run_sweep(
     progress: bool = True,
     retries: int = 3,
     local: bool = False,
+    connect_timeout: float = 10.0,
 ) -> dict[str, str]:
     """Compute every task not yet in ``store``; return ``{key: "stored"|"cached"}``.
 
     ``local=True`` runs in this process without dask (same results, handy for
-    debugging and for a single-core machine).
+    debugging and for a single-core machine). Raises :class:`StoreError` if a
+    task cannot be written and :class:`SchedulerError` if the scheduler cannot be
+    reached within ``connect_timeout`` seconds or is lost; finished tasks stay
+    stored either way, so rerunning resumes.
     """
     store = store if isinstance(store, Store) else Store(store)
+    store.clean_partial()
     unique = list({t.key: t for t in tasks}.values())
-    status = {t.key: "cached" for t in unique if store.has(t)}
     todo = store.pending(unique)
+    waiting = {t.key for t in todo}
+    status = {t.key: "cached" for t in unique if t.key not in waiting}
     bar = tqdm(total=len(unique), initial=len(status), desc="sweep", unit="task",
                disable=not progress)
+
+    def done(key: str, error: str | None) -> None:
+        if error:
+            raise StoreError(error)
+        status[key] = "stored"
+        bar.update()
+
     try:
         if local or not todo:
             for t in todo:
-                compute_and_store(t, str(store.root))
-                status[t.key] = "stored"
-                bar.update()
+                done(*compute_and_store(t, str(store.root)))
             return status
-        from dask.distributed import as_completed
+        from dask.distributed import CancelledError, as_completed
 
-        with _client(scheduler, workers) as client:
+        with _client(scheduler, workers, connect_timeout) as client:
             futures = [client.submit(compute_and_store, t, str(store.root), key=f"task-{t.key}",
                                      retries=retries, pure=False) for t in todo]
-            for fut in as_completed(futures):
-                status[fut.result()] = "stored"
-                bar.update()
+            try:
+                for fut in as_completed(futures):
+                    done(*fut.result())
+            except (CancelledError, OSError):
+                if client.status in ("running", "newly-created"):
+                    raise  # a task's own error, not a lost scheduler
+                finished = sum(v == "stored" for v in status.values())
+                raise SchedulerError(
+                    f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep; "
+                    f"{finished} of {len(todo)} tasks finished and are kept in {store.root}: "
+                    "rerun (with a running scheduler) to resume") from None
         return status
     finally:
         bar.close()

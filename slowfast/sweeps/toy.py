@@ -3,11 +3,18 @@
 ``slowfast.sweeps.toy:draw`` sleeps ``delay`` seconds and returns ``n`` normal
 draws from ``SeedSequence(seed).spawn(runs)[run]``; with ``log`` set it appends
 its key to that file each time it actually computes, so tests can count reruns.
+
+``python -m slowfast.sweeps.toy STORE --tasks 8 --delay 0.5 [--local | --workers 2 |
+--scheduler ADDRESS]`` runs such a sweep and ends like the ``slowfast`` command
+(a sweep error: one line, exit 2; Ctrl-C: exit 130), so the fault tests can send
+real signals to a real process without paying for a compiled model.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
+import sys
 import time
 
 import numpy as np
@@ -23,3 +30,45 @@ def draw(seed: int, run: int, runs: int, n: int = 8, delay: float = 0.0,
         with open(log, "a") as fh:
             fh.write(f"{seed}-{run} {os.getpid()}\n")
     return xr.Dataset({"x": ("i", rng.standard_normal(n))}, attrs={"seed": seed, "run": run})
+
+
+def tasks(n_tasks: int, *, seed: int = 7, n: int = 16, delay: float = 0.0,
+          log: str | None = None) -> list:
+    from .tasks import Task
+
+    return [Task("slowfast.sweeps.toy:draw",
+                 dict(seed=seed, run=i, runs=n_tasks, n=n, delay=delay, log=log),
+                 label=f"toy{i}") for i in range(n_tasks)]
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..errors import SlowfastError
+    from .runner import run_sweep
+
+    p = argparse.ArgumentParser(prog="python -m slowfast.sweeps.toy")
+    p.add_argument("store")
+    p.add_argument("--tasks", type=int, default=8)
+    p.add_argument("--delay", type=float, default=0.5)
+    p.add_argument("--log", default=None)
+    p.add_argument("--local", action="store_true")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", default=None)
+    p.add_argument("--connect-timeout", type=float, default=10.0)
+    args = p.parse_args(argv)
+    try:
+        status = run_sweep(tasks(args.tasks, delay=args.delay, log=args.log), args.store,
+                           scheduler=args.scheduler, workers=args.workers, local=args.local,
+                           progress=False, connect_timeout=args.connect_timeout)
+    except SlowfastError as exc:
+        print(f"toy sweep: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("toy sweep: interrupted", file=sys.stderr)
+        return 130
+    values = list(status.values())
+    print(f"stored {values.count('stored')} cached {values.count('cached')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
