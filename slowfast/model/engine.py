@@ -42,14 +42,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy as sp
 
 from ..analysis.ensembles import bar_states, check_fraction
 from ..analysis.samples import Samples
 from ..errors import ParameterError
 from ..spec import Leaky, System
-from ..spec.symbols import y as y_symbol
-from ..symbolic import codegen
 from ..symbolic.numeric import NumericLaws, compile_laws
 from . import _kernels as K  # noqa: N812 - column constants
 
@@ -157,7 +154,7 @@ class Model:
 
     # ------------------------------------------------------------------ numbers
     def _bar_frequency(self) -> float:
-        U = sp.lambdify(y_symbol, codegen.substitute(self.system.potential, self.params), "math")
+        U = self.laws.U
         lo, hi = self.laws.y_range
         ys = np.linspace(lo, hi, 2001)
         y0 = float(ys[np.argmin([U(s) for s in ys])])
@@ -185,10 +182,8 @@ class Model:
         lo, hi = laws.y_range
         ys = np.linspace(lo, hi, 20001)
         for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target, strict=True)):
-            comp = self.system.components[src]
-            assert isinstance(comp, Leaky)
-            V = codegen.lambdify(comp.volume, (y_symbol,), self.params)
-            V_ell = codegen.lambdify(comp.lost_volume_of_y, (y_symbol,), self.params)
+            assert isinstance(self.system.components[src], Leaky)
+            V, V_ell = laws.source_volume[r], laws.lost_volume[r]
             w_of_y = np.array([laws.control(r, s) for s in ys])
             w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
             entry: dict[str, object] = {"source": int(src), "rule": r, "V": V, "V_ell": V_ell,

@@ -39,8 +39,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import numba
 import numpy as np
+
+from ..cache import jit
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
 _PROBES = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
@@ -273,15 +274,19 @@ def _gl(F, k, x0, x1, n=64):
     return float(((F(k, mid[:, None] + half[:, None] * _GL_X) * _GL_W).sum(axis=1) * half).sum())
 
 
-def reader_njit(table: CubicTable, columns: Sequence[int]) -> Callable:
-    """A jitted ``f(y)`` returning the tuple of ``columns`` of ``table`` at ``y``.
+def reader_source(name: str, table: CubicTable, columns: Sequence[int], prefix: str
+                  ) -> tuple[str, dict[str, np.ndarray]]:
+    """Source of a jitted ``name(y)`` returning the tuple of ``columns`` at ``y``, and its arrays.
 
+    The source refers to module globals ``{prefix}_ccoef`` etc. holding the returned
+    arrays (a generated module loads them; numba compiles them in as constants).
     One index computation serves every column (the point of sharing panels). A
     cell holding a single panel is read from a copy of its cubics rewritten in the
     cell coordinate ``s = (y - lo) cells / (hi - lo) - j``, so the common path is
     one multiply, one truncation and one load, with no dependent load of a node
     (this is a latency-bound chain inside RK4). Refined cells bisect over their
-    panels. Outside ``[lo, hi]`` the end cubics extrapolate.
+    panels. Outside ``[lo, hi]`` the end cubics extrapolate. The module needs
+    ``_poly`` from this module in its globals.
     """
     lo = float(table.lo)
     inv = table.cells / (table.hi - table.lo)
@@ -289,7 +294,6 @@ def reader_njit(table: CubicTable, columns: Sequence[int]) -> Callable:
     cols = list(columns)
     n_col = len(cols)
     pcoef = np.ascontiguousarray(table.coef[:, cols, :])
-    nodes = np.ascontiguousarray(table.nodes)
     first = np.ascontiguousarray(table.first)
     count = np.ascontiguousarray(table.count)
     single = count == 1
@@ -299,42 +303,71 @@ def reader_njit(table: CubicTable, columns: Sequence[int]) -> Callable:
     scale = np.array([1.0, w, w * w, w * w * w])
     # t = y - node = s w up to an offset of an ulp or so (the cell edge as rounded)
     ccoef[single] = pcoef[first[single]] * scale
-    ccoef = np.ascontiguousarray(ccoef)
-    fast = ", ".join(f"_poly(ccoef, j, {m}, s)" for m in range(n_col))
-    slow_vals = ", ".join(f"_poly(pcoef, i, {m}, t)" for m in range(n_col))
+    P = prefix
+    # the refined panels as one (panels, 4) array per column: numba embeds arrays up to
+    # 1 MB in the object code (cacheable) and refers to larger ones by address (not
+    # cacheable); the cell copies stay interleaved (one cache line per read)
+    fast = ", ".join(f"_poly({P}_ccoef, j, {m}, s)" for m in range(n_col))
+    slow_vals = ", ".join(f"_poly2({P}_p{m}, i, t)" for m in range(n_col))
     comma = "," if n_col == 1 else ""
     src = f"""
-def read(y):
-    x = (y - lo) * inv
-    xf = min(max(x, 0.0), last_cell)
+@jit
+def {name}(y):
+    x = (y - {lo!r}) * {inv!r}
+    xf = min(max(x, 0.0), {last_cell!r})
     j = int(xf)
-    if slow[j] < 0:
+    if {P}_slow[j] < 0:
         s = x - float(j)
         return ({fast}{comma})
-    i = first[j]
-    hi_i = i + count[j] - 1
+    i = {P}_first[j]
+    hi_i = i + {P}_count[j] - 1
     # refined cell (kinks, graded panels): bisect over its panels' left ends
     while i < hi_i:
         m = (i + hi_i + 1) >> 1
-        if y >= nodes[m]:
+        if y >= {P}_nodes[m]:
             i = m
         else:
             hi_i = m - 1
-    t = y - nodes[i]
+    t = y - {P}_nodes[i]
     return ({slow_vals}{comma})
 """
-    scope = {"lo": lo, "inv": inv, "last_cell": last_cell, "first": first, "count": count,
-             "nodes": nodes, "pcoef": pcoef, "ccoef": ccoef, "slow": slow, "_poly": _poly,
-             "min": min, "max": max}
-    exec(src, scope)  # noqa: S102 - generated from our own template
-    return numba.njit(scope["read"])
+    arrays = {f"{P}_first": first, f"{P}_count": count, f"{P}_nodes": np.ascontiguousarray(
+        table.nodes), f"{P}_slow": slow}
+    arrays[f"{P}_ccoef"] = np.ascontiguousarray(ccoef)
+    for m in range(n_col):
+        arrays[f"{P}_p{m}"] = np.ascontiguousarray(pcoef[:, m, :])
+    return src, arrays
 
 
-@numba.njit(inline="always")
+#: header of a module holding table readers (arrays bound as globals of the same names)
+READER_HEADER = ("from slowfast.cache import jit, module_arrays\n"
+                 "from slowfast.symbolic.tables import _poly, _poly2\n"
+                 "globals().update(module_arrays(__file__))\n")
+
+
+def reader_njit(table: CubicTable, columns: Sequence[int]) -> Callable:
+    """A cached jitted ``f(y)`` returning the tuple of ``columns`` of ``table`` at ``y``.
+
+    See :func:`reader_source`; compiled from a generated module of its own.
+    """
+    from ..cache import generated_module
+
+    src, arrays = reader_source("read", table, columns, "T")
+    return generated_module("table", READER_HEADER + src, arrays).read
+
+
+@jit(inline="always")
 def _poly(coef, i, j, t):
     """Estrin's form: two independent halves, then one multiply-add (shorter latency)."""
     t2 = t * t
     return (coef[i, j, 0] + t * coef[i, j, 1]) + t2 * (coef[i, j, 2] + t * coef[i, j, 3])
 
 
-__all__ = ["CubicTable", "build_table", "reader_njit"]
+@jit(inline="always")
+def _poly2(coef, i, t):
+    """:func:`_poly` of a ``(panels, 4)`` array."""
+    t2 = t * t
+    return (coef[i, 0] + t * coef[i, 1]) + t2 * (coef[i, 2] + t * coef[i, 3])
+
+
+__all__ = ["READER_HEADER", "CubicTable", "build_table", "reader_njit", "reader_source"]
