@@ -17,10 +17,27 @@ from .derive import Derivation
 
 
 def derivation_report(
-    system: System, params: Mapping[str, float] | None = None, latex: bool = False
+    system: System, params: Mapping[str, float] | None = None, latex: bool = False,
+    derivation: Derivation | None = None,
 ) -> dict[str, Any]:
+    """The derivation of ``system`` at ``params`` as data; ``derivation`` reuses one
+    already made (both the text and the LaTeX form of one derivation).
+
+    Without ``derivation`` the report is kept in the compile cache
+    (:func:`slowfast.cache.memo`): sympy's simplifications and the quadrature of
+    ``log G`` run once per description and parameter values.
+    """
     p = system.resolve(params)
-    D = Derivation(system)
+    if derivation is None:
+        from ..cache import memo
+
+        return memo("derivation-report", (system, p, latex),
+                    lambda: _report(system, p, latex, Derivation(system)))
+    return _report(system, p, latex, derivation)
+
+
+def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
+            ) -> dict[str, Any]:
     text = sp.latex if latex else sp.sstr
     comps: dict[str, Any] = {}
     for name, law in D.components.items():
