@@ -1,5 +1,11 @@
 """slowfast: slow-fast Hamiltonian systems whose fast part is not ergodic.
 
+The calls a notebook needs are here at the top level (:mod:`slowfast.api`):
+:func:`system`, :func:`derive`, :func:`model_runs`, :func:`direct_runs`,
+:func:`compare`, :func:`open_results`. They are imported on first use, so that
+``import slowfast`` (and every ``slowfast`` command) starts without loading numba,
+sympy, xarray or dask.
+
 Layers, in the order data flows through them:
 
 * :mod:`slowfast.spec` -- what a user writes: a frozen description of a system.
@@ -8,11 +14,34 @@ Layers, in the order data flows through them:
 * :mod:`slowfast.model` -- the Markov-switching model of the slow motion.
 * :mod:`slowfast.direct` -- event-driven simulation of the true mechanics.
 * :mod:`slowfast.analysis` -- ensembles, Delta KE, rates, equilibrium checks.
-* :mod:`slowfast.cli` -- the ``slowfast`` command.
+* :mod:`slowfast.api` -- the Python API above; :mod:`slowfast.cli` -- the ``slowfast``
+  command, a thin layer over it.
 """
 
-__version__ = "0.1.0"
+from __future__ import annotations
 
-from .hookspecs import hookimpl  # noqa: E402
+import importlib
+from typing import Any
 
-__all__ = ["__version__", "hookimpl"]
+from .hookspecs import hookimpl
+
+__version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
+
+#: Public names and the module that defines each; imported by :func:`__getattr__`.
+_LAZY = {name: "slowfast.api" for name in (
+    "BoundSystem", "Comparison", "Derived", "RunSet", "compare", "derive", "direct_runs",
+    "model_runs", "open_results", "system", "systems")}
+
+__all__ = ["__version__", "hookimpl", *sorted(_LAZY)]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # later lookups skip this function
+        return value
+    raise AttributeError(f"module 'slowfast' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

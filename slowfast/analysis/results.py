@@ -1,24 +1,54 @@
 """Rates over independent runs, and their storage as an xarray Dataset / netCDF.
 
-:class:`RunSet` is what both engines produce for one (system, ensemble, method):
-the ``Delta KE(t)`` curve of every run, its fitted rate and window end ``fit_T``,
-and attributes (system, method ``"model"``/``"direct"``, parameters as
-``param_<name>``, seed, members, conventions, package version, wall time; the
-direct simulation adds ``m``). The same keys come out of either method, so
-datasets can be concatenated or compared variable by variable.
+:class:`RunSet` is what every runner returns for one (system, ensemble, method) --
+:func:`slowfast.model_runs`, :func:`slowfast.direct_runs`, the sweeps behind
+``slowfast compare``: the ``Delta KE(t)`` curve of every run, its fitted rate and
+window end ``fit_T``, and provenance attributes (system, method ``"model"``/
+``"direct"``, parameters as ``param_<name>``, seed, members, conventions, package
+version, wall time; the direct simulation adds ``m``). The same keys come out of
+either method, so results can be concatenated or compared variable by variable.
+:meth:`RunSet.to_dataset` / :func:`open_results` go to and from xarray and netCDF
+without loss; every coordinate and variable carries ``units``.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .observables import delta_ke, mean_bar_energy
 from .rates import RateFit, fit_rate
 from .samples import Samples
+
+if TYPE_CHECKING:  # matplotlib and xarray are imported only when used
+    import xarray as xr
+    from matplotlib.axes import Axes
+
+#: Everything is in the system's own units: the bar's mass is 1 and lengths, energies
+#: and times are those of its parameters (SPEC 1). CF-style ``units`` strings.
+TIME, ENERGY, RATE = "time unit", "energy unit", "1 / time unit"
+
+#: ``name: (dims, long_name, units)`` of every variable :meth:`RunSet.to_dataset` writes.
+VARIABLES = {
+    "delta_ke": (("run", "t"), "Delta KE = <v**2/2> - <E_p>/d over the ensemble", ENERGY),
+    "delta_ke_se": (("run", "t"), "standard error of delta_ke over members", ENERGY),
+    "mean_Eb": (("run", "t"), "<E_b>, mean bar energy", ENERGY),
+    "rate": (("run",), "equilibration rate: minus the slope of ln|Delta KE| on [fit_start, "
+                       "fit_T]", RATE),
+    "rate_slope_se": (("run",), "OLS standard error of the slope", RATE),
+    "fit_T": (("run",), "end of the fit window (NaN: threshold not reached)", TIME),
+    "fit_reached": (("run",), "1 if the fit window was complete", "1"),
+    "fit_points": (("run",), "samples in the fit window", "1"),
+    "fit_intercept": (("run",), "intercept of the fit of ln|Delta KE / energy unit|", "1"),
+}
+_DERIVED_ATTRS = ("rate_mean", "rate_std", "fit_threshold", "fit_start", "units_convention")
+COORDS = {"run": ("independent run (its seed: SeedSequence(seed).spawn(runs)[run])", "1"),
+          "t": ("time", TIME)}
 
 
 @dataclass
@@ -32,6 +62,7 @@ class RunSet:
     fits: list[RateFit]
     attrs: dict[str, object] = field(default_factory=dict)
     threshold: float = 1.0
+    fit_start: float = 0.0
 
     @classmethod
     def from_samples(cls, runs: Sequence[Samples], attrs: Mapping[str, object] | None = None,
@@ -53,7 +84,34 @@ class RunSet:
     # ------------------------------------------------------------------ summaries
     @property
     def rates(self) -> np.ndarray:
+        """The fitted rate of every run (NaN where its fit window was not complete)."""
         return np.array([f.rate for f in self.fits])
+
+    @property
+    def rate(self) -> float:
+        """The rate: mean over the runs whose fit window completed (per unit time)."""
+        return self.rate_mean
+
+    @property
+    def rate_err(self) -> float:
+        """Standard error of :attr:`rate`: spread over runs / sqrt(number of runs)."""
+        n = int(np.isfinite(self.rates).sum())
+        return self.rate_std / np.sqrt(n) if n > 1 else float("nan")
+
+    @property
+    def method(self) -> str:
+        return str(self.attrs.get("method", ""))
+
+    @property
+    def system(self) -> str:
+        return str(self.attrs.get("system", ""))
+
+    @property
+    def label(self) -> str:
+        """``"model"`` or ``"direct m=1e-05"``: how figures name this result."""
+        if self.method == "direct" and "m" in self.attrs:
+            return f"direct m={float(self.attrs['m']):.0e}"
+        return self.method or "runs"
 
     @property
     def fit_T(self) -> np.ndarray:
@@ -86,33 +144,105 @@ class RunSet:
         )
         return out
 
+    def refit(self, threshold: float | None = None, fit_start: float | None = None) -> RunSet:
+        """The same curves with another fit window (SPEC 6: ``threshold``, ``fit_start``)."""
+        th = self.threshold if threshold is None else float(threshold)
+        t0 = self.fit_start if fit_start is None else float(fit_start)
+        fits = []
+        for c in self.delta_ke:
+            ok = np.isfinite(c)  # runs stopped early are NaN-padded
+            fits.append(fit_rate(self.t[ok], c[ok], th, t0))
+        return replace(self, fits=fits, threshold=th, fit_start=t0)
+
+    # ------------------------------------------------------------------ figures
+    def plot(self, ax: Axes | None = None, *, label: str | None = None,
+             band: bool = True) -> Axes:
+        """``|Delta KE|(t)`` averaged over runs, +- one standard error, on ``ax``.
+
+        Draws on ``ax`` (default: a new figure from ``matplotlib.pyplot``) and returns it;
+        the dotted line marks the mean end of the fit window.
+        """
+        from ..report.figures import plot_delta_ke
+
+        return plot_delta_ke([self], ax=ax, labels=None if label is None else [label],
+                             band=band)
+
+    def __repr__(self) -> str:
+        n = self.delta_ke.shape[0]
+        size = f"{n} run{'s' if n != 1 else ''} x {self.attrs.get('members', '?')} members"
+        ens = self.attrs.get("ensemble")
+        ens_text = f", E_b(0) = {float(ens):g} E" if ens is not None else ""
+        return (f"<RunSet {self.system or '?'} {self.label}{ens_text}, {size}: rate "
+                f"{self.rate:.4g} +- {self.rate_err:.2g} per unit time>")
+
     # ------------------------------------------------------------------ storage
-    def to_dataset(self):
-        """An :class:`xarray.Dataset` with dims ``run`` and ``t``."""
+    def to_dataset(self) -> xr.Dataset:
+        """An :class:`xarray.Dataset` with dims ``run`` and ``t``; units on everything."""
         import xarray as xr
 
-        runs = np.arange(len(self.fits))
+        values = {
+            "delta_ke": self.delta_ke, "delta_ke_se": self.delta_ke_se, "mean_Eb": self.mean_Eb,
+            "rate": self.rates, "rate_slope_se": np.array([f.slope_se for f in self.fits]),
+            "fit_T": self.fit_T, "fit_reached": self.reached.astype(np.int8),
+            "fit_points": np.array([f.points for f in self.fits], dtype=np.int64),
+            "fit_intercept": np.array([f.intercept for f in self.fits]),
+        }
+        data = {name: (dims, values[name], {"long_name": long, "units": units})
+                for name, (dims, long, units) in VARIABLES.items()}
+        coords = {"run": ("run", np.arange(len(self.fits)),
+                          {"long_name": COORDS["run"][0], "units": COORDS["run"][1]}),
+                  "t": ("t", self.t, {"long_name": COORDS["t"][0], "units": COORDS["t"][1]})}
         attrs = {k: _attr(v) for k, v in self.attrs.items()}
         attrs.update(rate_mean=self.rate_mean, rate_std=self.rate_std,
-                     fit_threshold=float(self.threshold))
-        return xr.Dataset(
-            {
-                "delta_ke": (("run", "t"), self.delta_ke,
-                             {"long_name": "<v**2/2> - <E_p>/d"}),
-                "delta_ke_se": (("run", "t"), self.delta_ke_se,
-                                {"long_name": "standard error of delta_ke"}),
-                "mean_Eb": (("run", "t"), self.mean_Eb, {"long_name": "<E_b>"}),
-                "rate": (("run",), self.rates, {"units": "1 / time unit"}),
-                "rate_slope_se": (("run",), np.array([f.slope_se for f in self.fits])),
-                "fit_T": (("run",), self.fit_T),
-                "fit_reached": (("run",), self.reached.astype(np.int8)),
-            },
-            coords={"run": runs, "t": self.t},
-            attrs=attrs,
-        )
+                     fit_threshold=float(self.threshold), fit_start=float(self.fit_start),
+                     units_convention="the system's own units: bar mass 1; lengths, energies "
+                                      "and times as its parameters give them")
+        return xr.Dataset(data, coords=coords, attrs=attrs)
 
-    def to_netcdf(self, path: str) -> None:
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> RunSet:
+        """The inverse of :meth:`to_dataset` (also reads one stored run, without ``run``)."""
+        if "delta_ke" not in ds or "t" not in ds.coords:
+            raise ValueError("not a slowfast result: a dataset needs delta_ke over t")
+        if "run" not in ds.dims:
+            ds = ds.expand_dims("run")
+        # what to_dataset derives or holds in fields is not provenance
+        attrs = {k: v for k, v in ds.attrs.items() if k not in _DERIVED_ATTRS}
+        threshold = float(ds.attrs.get("fit_threshold", 1.0))
+        fit_start = float(ds.attrs.get("fit_start", 0.0))
+        rs = cls(np.asarray(ds["t"].values, dtype=float),
+                 *(np.asarray(ds[v].transpose("run", "t").values, dtype=float)
+                   for v in ("delta_ke", "delta_ke_se", "mean_Eb")),
+                 fits=[], attrs=attrs, threshold=threshold, fit_start=fit_start)
+        if all(v in ds for v in ("rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se",
+                                 "fit_intercept")):
+            rs.fits = [RateFit(float(r), float(T), bool(ok), int(n), float(se), float(b))
+                       for r, T, ok, n, se, b in zip(*(ds[v].values for v in (
+                           "rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se",
+                           "fit_intercept")), strict=True)]
+            return rs
+        return rs.refit()  # older files and single stored runs: fit again, same numbers
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write :meth:`to_dataset` to ``path`` (netCDF 4 via h5netcdf); return the path."""
         self.to_dataset().to_netcdf(path, engine="h5netcdf")
+        return Path(path)
+
+
+def open_results(path: str | Path) -> RunSet:
+    """A :class:`RunSet` saved by :meth:`RunSet.to_netcdf` (``slowfast model --out``)."""
+    import xarray as xr
+
+    from ..errors import SlowfastError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SlowfastError(f"no results file at {path}")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return RunSet.from_dataset(ds.load())
+    except (OSError, ValueError) as exc:
+        raise SlowfastError(f"{path} is not a slowfast results file ({exc})") from None
 
 
 def _attr(value: object) -> object:

@@ -1,27 +1,66 @@
-"""The ``slowfast`` command: one small module per subcommand.
+"""The ``slowfast`` command: one small module per subcommand, each a thin layer over
+:mod:`slowfast.api`.
 
 Each subcommand module defines ``register(subparsers)`` (adds its parser and sets
 ``func``) and ``run(args) -> int``. User mistakes raise
 :class:`~slowfast.errors.SlowfastError`; :func:`main` prints them as one line and
-exits with status 2, without a traceback.
+exits with status 2, without a traceback, and so does a malformed command line.
+Every subcommand takes ``-q``/``-v``; messages other than results go to stderr.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from .. import __version__
 from ..errors import SlowfastError
+from .output import configure_logging
 
 #: Subcommand modules, in the order ``--help`` lists them. Missing ones are skipped
 #: so that a partial checkout still runs.
 COMMANDS = ("list", "derive", "model", "direct", "compare", "reproduce", "scan")
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Every option's help ends with its default, unless the text already gives it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        shown = "default" in text.lower() or "%(default)" in text
+        d = action.default  # identity: 0 and 0.0 are defaults worth showing, False is not
+        if (shown or not action.option_strings or d is None or d is False or d == []
+                or d is argparse.SUPPRESS):
+            return text
+        return text + " (default: %(default)s)"
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit status 2, like every other
+    user mistake (argparse's own prints the usage first)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):  # noqa: D102 - argparse's hook
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def _add_verbosity(p: argparse.ArgumentParser) -> None:
+    if "-q" in p._option_string_actions or "-v" in p._option_string_actions:
+        return  # a subcommand that defines its own
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="only results and errors: no progress bars, notes or warnings")
+    p.add_argument("-v", "--verbose", action="count", default=0,
+                   help="also timings and details on stderr (-vv: dask's own messages)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="slowfast",
         description="Slow-fast systems with non-ergodic fast parts: derive, model, simulate.",
     )
@@ -35,7 +74,19 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             raise
         module.register(sub)
+    for p in sub.choices.values():
+        _add_verbosity(p)
     return parser
+
+
+def _choose_agg() -> None:
+    """The command only writes PNG files: never a window, whatever the environment says."""
+    if "matplotlib" in sys.modules:
+        import matplotlib
+
+        matplotlib.use("Agg")
+    else:
+        os.environ["MPLBACKEND"] = "Agg"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,8 +95,13 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    _choose_agg()
+    configure_logging(quiet=getattr(args, "quiet", False), verbose=getattr(args, "verbose", 0))
+    from ..api._args import cli_flag, named_as
+
     try:
-        return int(args.func(args) or 0)
+        with named_as(cli_flag):  # library checks name --flags, not Python arguments
+            return int(args.func(args) or 0)
     except SlowfastError as exc:
         print(f"slowfast {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -55,5 +111,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"slowfast {args.command}: interrupted", file=sys.stderr)
         return 130
-
-

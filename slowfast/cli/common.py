@@ -1,14 +1,35 @@
-"""Argument helpers shared by the subcommands."""
+"""Argument helpers shared by the subcommands.
+
+Nothing heavy is imported here: ``slowfast --help`` must start at once.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
+import re
 import sys
-from typing import Any
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError
-from ..plugins import Registry, load
+from .output import add_progress_arg
+
+if TYPE_CHECKING:
+    from ..analysis.results import RunSet
+    from ..api import BoundSystem
+    from ..plugins import Registry
+
+log = logging.getLogger("slowfast")
+
+
+def describe(doc: str | None, paragraph: int = 1) -> str:
+    """A paragraph of a module docstring as ``--help`` text (no reST markup)."""
+    text = (doc or "").split("\n\n")[paragraph]
+    text = re.sub(r":\w+:`~?([^`]+)`", r"\1", text)
+    return text.replace("``", "")
 
 
 def parse_params(items: list[str] | None) -> dict[str, float]:
@@ -30,22 +51,27 @@ def add_system_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("name", help="system name (see `slowfast list`)")
     parser.add_argument(
         "--param", "-p", action="append", metavar="KEY=VALUE", default=[],
-        help="override a parameter (repeatable)",
+        help="override a parameter, checked against its range (repeatable; default: the "
+             "plugin's values, see `slowfast derive NAME`)",
     )
 
 
 def registry() -> Registry:
+    """The installed plugins; each one that failed to load is a warning on stderr."""
+    from ..api import registry as load
+
     reg = load()
     for plugin, why in reg.failures.items():
-        print(f"slowfast: warning: plugin {plugin!r} skipped: {why}", file=sys.stderr)
+        log.warning("plugin %r skipped: %s", plugin, why)
     return reg
 
 
-def positive(name: str, value: float, *, integer: bool = False) -> None:
-    if integer and (value != int(value) or value < 1):
-        raise ParameterError(f"{name} = {value} must be an integer >= 1")
-    if not value > 0:
-        raise ParameterError(f"{name} = {value} must be > 0")
+def bound_system(args: argparse.Namespace) -> BoundSystem:
+    """``NAME --param K=V ...`` as a :func:`slowfast.system`."""
+    from ..api import system
+
+    reg = registry()
+    return system(reg.get(args.name), **parse_params(getattr(args, "param", [])))
 
 
 def print_json(obj: Any) -> None:
@@ -53,42 +79,44 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def add_ensemble_args(p: argparse.ArgumentParser, *, members: int, t_max: float) -> None:
-    """Options every ensemble command shares (``model``, ``direct``)."""
-    p.add_argument("--ensemble", type=float, default=0.9,
-                   help="initial bar energy fraction E_b(0)/E, in (0, 1) (default 0.9)")
-    p.add_argument("--members", type=int, default=members, help="members per run (>= 1)")
-    p.add_argument("--runs", type=int, default=10, help="independent runs (>= 1)")
-    p.add_argument("--t-max", type=float, default=t_max, help="end time (> 0)")
-    p.add_argument("--seed", type=int, default=1, help="root seed (SeedSequence)")
+def add_ensemble_args(p: argparse.ArgumentParser, runner: Callable) -> None:
+    """Options every ensemble command shares (``model``, ``direct``); the defaults are the
+    Python API's (``runner`` is :func:`slowfast.model_runs` or ``direct_runs``)."""
+    from ..api.runs import defaults
+
+    d = defaults(runner)
+    p.add_argument("--ensemble", type=float, default=d["ensemble"],
+                   help="initial bar energy fraction E_b(0)/E, in (0, 1)")
+    p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 1)")
+    p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
+    p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
+    p.add_argument("--seed", type=int, default=d["seed"],
+                   help="root seed (>= 0); run r draws from SeedSequence(seed).spawn(runs)[r]")
     p.add_argument("--sample-dt", type=float, default=None,
                    help="spacing of the Delta KE samples (default: shortest period / 8)")
-    p.add_argument("--threshold", type=float, default=1.0,
-                   help="fit window ends where ln|dKE(0)/dKE(T)| first reaches this (default 1)")
-    p.add_argument("--fit-start", type=float, default=0.0, help="start of the fit window")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--out", default=None, metavar="FILE.nc", help="write a netCDF file")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--threshold", type=float, default=d["threshold"],
+                   help="the fit window ends where ln|dKE(0)/dKE(T)| first reaches this (> 0)")
+    p.add_argument("--fit-start", type=float, default=d["fit_start"],
+                   help="start of the fit window (>= 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.add_argument("--out", default=None, metavar="FILE.nc",
+                   help="also write every run's Delta KE(t) and fit to this netCDF file "
+                        "(read it back with slowfast.open_results; default: none)")
+    add_progress_arg(p)
 
 
-def check_ensemble_args(args: argparse.Namespace) -> None:
-    if not 0.0 < args.ensemble < 1.0:
-        raise ParameterError(f"--ensemble = {args.ensemble} must lie in (0, 1)")
-    if args.members < 1:
-        raise ParameterError(f"--members = {args.members} must be >= 1")
-    if args.runs < 1:
-        raise ParameterError(f"--runs = {args.runs} must be >= 1")
-    if not args.t_max > 0:
-        raise ParameterError(f"--t-max = {args.t_max} must be > 0")
-    if args.sample_dt is not None and not args.sample_dt > 0:
-        raise ParameterError(f"--sample-dt = {args.sample_dt} must be > 0")
-    if not args.threshold > 0:
-        raise ParameterError(f"--threshold = {args.threshold} must be > 0")
-    if args.fit_start < 0:
-        raise ParameterError(f"--fit-start = {args.fit_start} must be >= 0")
+def check_out_file(path: str | None) -> None:
+    """Refuse an ``--out`` file that could not be written *before* a long run."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.is_dir():
+        raise ParameterError(f"--out {path}: is a directory; --out names a file (FILE.nc)")
+    if not p.parent.is_dir():
+        raise ParameterError(f"--out {path}: directory {p.parent} does not exist")
 
 
-def print_rates(label: str, rs, out: str | None) -> None:
+def print_rates(label: str, rs: RunSet, out: str | None) -> None:
     """The human-readable summary of a RunSet."""
     print(label)
     for i, (r, T) in enumerate(zip(rs.rates, rs.fit_T, strict=True)):

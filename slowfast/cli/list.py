@@ -8,8 +8,10 @@ from .common import print_json, registry
 
 
 def register(sub) -> None:
-    p = sub.add_parser("list", help="list installed systems")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p = sub.add_parser("list", help="list installed systems",
+                       description="Installed systems (name, plugin, d, components) and the "
+                                   "plugins that failed to load, with the reason.")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
 

@@ -2,7 +2,7 @@
 
 ``--quick`` (the default) runs small ensembles and the cheaper masses so that the
 whole job finishes in minutes on two cores; ``--full`` uses the published
-ensemble sizes and every mass. Output in ``--out``: ``report.md`` with each
+ensemble sizes and every mass. Output in ``--out-dir``: ``report.md`` with each
 number beside the published one, ``<system>_rates.json``, PNG figures
 (``Delta KE(t)`` overlays, rates against sqrt(m), level-set portraits) and the
 resumable run store ``store/``.
@@ -16,22 +16,31 @@ from dataclasses import replace
 from pathlib import Path
 
 from .. import __version__
-from .common import positive, registry
-from .sweep_args import add_sweep_args, check_sweep_args
+from ..api import _args as A  # noqa: N812
+from ..api.runs import progress_enabled
+from .common import describe, registry
+from .output import progress
+from .sweep_args import add_sweep_args, cluster
 
 
 def register(sub) -> None:
-    p = sub.add_parser("reproduce", help="rerun the published experiments; write a report")
+    p = sub.add_parser("reproduce", help="rerun the published experiments; write a report",
+                       description=describe(__doc__, 1))
     size = p.add_mutually_exclusive_group()
-    size.add_argument("--quick", action="store_true", help="small ensembles (default)")
-    size.add_argument("--full", action="store_true", help="the published ensemble sizes")
-    p.add_argument("--systems", default=None, help="comma-separated subset of systems")
+    size.add_argument("--quick", action="store_true",
+                      help="small ensembles and the cheaper masses, minutes (the default)")
+    size.add_argument("--full", action="store_true",
+                      help="the published ensemble sizes and every mass (hours)")
+    p.add_argument("--systems", default=None, metavar="S1,S2",
+                   help="comma-separated subset of systems (default: every system with "
+                        "declared experiments)")
     p.add_argument("--no-portraits", action="store_true", help="skip the level-set portraits")
     for name, what in (("members", "direct members per run"), ("runs", "direct runs per case"),
                        ("model-members", "model members per run"),
                        ("model-runs", "model runs per case")):
         p.add_argument(f"--{name}", type=int, default=None,
-                       help=f"override the experiments' {what} (the report says so)")
+                       help=f"override the experiments' {what} (the report says so; "
+                            "default: the experiment's)")
     add_sweep_args(p, "reproduce-out")
     p.set_defaults(func=run)
 
@@ -45,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
     from ..report.portrait import bar_trajectories, free_episodes, invariant_grid
     from ..spec import LeakyCapture
 
-    check_sweep_args(args)
     quick = not args.full
     reg = registry()
     exps = reg.experiments
@@ -56,19 +64,20 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"--systems: no experiments declared for {sorted(unknown)}; "
                                  f"available: {sorted(e.system for e in exps)}")
         exps = [e for e in exps if e.system in wanted]
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(args.out_dir)
     t0 = time.perf_counter()
-    overrides = {k: getattr(args, k) for k in ("members", "runs", "model_members", "model_runs")
+    overrides = {k: A.integer(k, getattr(args, k))
+                 for k in ("members", "runs", "model_members", "model_runs")
                  if getattr(args, k) is not None}
-    for k, v in overrides.items():
-        positive(f"--{k.replace('_', '-')}", v, integer=True)
+    seed = A.integer("seed", args.seed, low=0)
     sized = [replace(e, quick=replace(e.quick, **overrides), full=replace(e.full, **overrides))
              for e in exps]
     cases = [c for e in sized
-             for c in experiment_cases(e, quick, args.seed, reg.get(e.system).table is not None)]
-    results = run_cases(cases, out / "store", scheduler=args.scheduler, workers=args.workers,
-                        local=args.local, progress=not args.no_progress)
+             for c in experiment_cases(e, quick, seed, reg.get(e.system).table is not None)]
+    with cluster(args) as scheduler:  # a bad --scheduler fails here, before any work
+        out.mkdir(parents=True, exist_ok=True)
+        results = run_cases(cases, out / "store", scheduler=scheduler, workers=args.workers,
+                            local=args.local, progress=progress_enabled(progress(args)))
     reports = []
     for e in exps:
         system = reg.get(e.system)
@@ -78,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         if e.portrait_m and system.table is not None and not args.no_portraits:
             p = system.resolve()
             traj = bar_trajectories(system, p, e.portrait_m, e.ensembles, e.portrait_t,
-                                    n_t=int(max(4000, 100 * e.portrait_t)), seed=args.seed)
+                                    n_t=int(max(4000, 100 * e.portrait_t)), seed=seed)
             # captures show as free-bar episodes; only leaky systems have them
             marks = ([free_episodes(t, eb) for t, _y, _v, eb in traj]
                      if any(isinstance(r, LeakyCapture) for r in system.rules) else None)
@@ -91,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     sizes = "".join(f" --{k.replace('_', '-')} {v}" for k, v in overrides.items())
     pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}"
            f"{sizes}`, "
-           f"seed {args.seed}, wall time {wall:.0f} s. Rates are per unit time (the paper's "
+           f"seed {seed}, wall time {wall:.0f} s. Rates are per unit time (the paper's "
            "definition: minus the least-squares slope of ln|Delta KE| on [0, T]); "
            "'rate × bar period' tests the SPEC 7 lead that some published rates are per bar "
            "period. The published numbers are printed beside ours, never used."]

@@ -1,7 +1,7 @@
 """``slowfast scan NAME --vary KEY=V1,V2``: what moves the model's equilibration rate.
 
-Prints (and writes to ``--out``) a table of rate mean +- spread per variant and
-ensemble; see :mod:`slowfast.report.scan`.
+Prints (and writes ``NAME_scan.json`` into ``--out-dir``) a table of rate mean +-
+spread per variant and ensemble; see :mod:`slowfast.report.scan`.
 """
 
 from __future__ import annotations
@@ -10,22 +10,28 @@ import argparse
 import json
 from pathlib import Path
 
+from ..api import _args as A  # noqa: N812
+from ..api.runs import progress_enabled
 from ..errors import ParameterError
-from .common import add_system_args, parse_params, positive, print_json, registry
-from .sweep_args import add_sweep_args, check_sweep_args, float_list
+from .common import add_system_args, describe, parse_params, print_json, registry
+from .output import progress
+from .sweep_args import add_sweep_args, check_values, cluster, float_list
 
 
 def register(sub) -> None:
-    p = sub.add_parser("scan", help="one-at-a-time sensitivity scan of the model's rate")
+    p = sub.add_parser("scan", help="one-at-a-time sensitivity scan of the model's rate",
+                       description=describe(__doc__, 0))
     add_system_args(p)
     p.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2",
-                   help="a convention (phase, initial, dt, threshold, fit_start) or a "
-                        "parameter, with the values to try (repeatable)")
-    p.add_argument("--ensembles", default="0.9,0.1", help="E_b(0)/E values")
-    p.add_argument("--members", type=int, default=3000)
-    p.add_argument("--runs", type=int, default=5)
-    p.add_argument("--t-max", type=float, default=60.0)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+                   help="a convention (phase, initial, dt, bar_phase, threshold, fit_start) "
+                        "or a parameter, with the values to try (repeatable; default: the "
+                        "baseline only)")
+    p.add_argument("--ensembles", default="0.9,0.1", metavar="F1,F2",
+                   help="E_b(0)/E values, each in (0, 1)")
+    p.add_argument("--members", type=int, default=3000, help="model members per run (>= 1)")
+    p.add_argument("--runs", type=int, default=5, help="runs per variant and ensemble (>= 1)")
+    p.add_argument("--t-max", type=float, default=60.0, help="end time (> 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     add_sweep_args(p, "scan-out")
     p.set_defaults(func=run)
 
@@ -35,10 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from ..report.scan import FIT_KEYS, variant_tasks, variants
     from ..sweeps import Store, run_sweep
 
-    check_sweep_args(args)
-    positive("--members", args.members, integer=True)
-    positive("--runs", args.runs, integer=True)
-    positive("--t-max", args.t_max)
+    members, runs = A.integer("members", args.members), A.integer("runs", args.runs)
+    t_max, seed = A.positive("t_max", args.t_max), A.integer("seed", args.seed, low=0)
     system = registry().get(args.name)
     params = parse_params(args.param)
     system.resolve(params)
@@ -47,15 +51,23 @@ def run(args: argparse.Namespace) -> int:
         key, sep, vals = item.partition("=")
         if not sep or not vals:
             raise ParameterError(f"--vary {item!r} must look like KEY=V1,V2")
-        vary[key.strip()] = [v.strip() for v in vals.split(",") if v.strip()]
-    ens = float_list(args.ensembles, "--ensembles", 0.0, 1.0)
+        key = key.strip()
+        vary[key] = [v.strip() for v in vals.split(",") if v.strip()]
+        for v in vary[key] if key not in ("phase", "initial", "bar_phase") else ():
+            try:
+                float(v)
+            except ValueError:
+                raise ParameterError(f"--vary {key}={v}: the value must be a number") from None
+    ens = float_list(args.ensembles, "--ensembles")
+    check_values("--ensembles", ens, 0.0, 1.0)
     vs = variants(system, vary, ens)
-    out = Path(args.out)
-    store = Store(out / "store")
-    plan = {v: variant_tasks(system.name, v, args.members, args.runs, args.t_max, args.seed,
-                             params) for v in vs}
-    run_sweep([t for ts in plan.values() for t in ts], store, scheduler=args.scheduler,
-              workers=args.workers, local=args.local, progress=not args.no_progress)
+    out = Path(args.out_dir)
+    plan = {v: variant_tasks(system.name, v, members, runs, t_max, seed, params) for v in vs}
+    with cluster(args) as scheduler:  # a bad --scheduler fails here, before any work
+        store = Store(out / "store")
+        run_sweep([t for ts in plan.values() for t in ts], store, scheduler=scheduler,
+                  workers=args.workers, local=args.local,
+                  progress=progress_enabled(progress(args)))
     rows = []
     for v, ts in plan.items():
         fit = {"threshold": 1.0, "fit_start": 0.0}
@@ -69,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"system": system.name, "rows": rows})
         return 0
-    print(f"{system.name}: model rate per unit time, {args.runs} runs x {args.members} members")
+    print(f"{system.name}: model rate per unit time, {runs} runs x {members} members")
     print(f"{'variant':28s} {'E_b(0)':>7s} {'rate':>10s} {'spread':>8s} {'fit T':>7s}")
     for r in rows:
         print(f"{r['variant']:28s} {r['ensemble']:7.2f} {r['rate_mean']:10.4g} "

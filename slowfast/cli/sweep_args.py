@@ -1,31 +1,64 @@
-"""Options of the commands that run sweeps (``compare``, ``reproduce``)."""
+"""Options of the commands that run sweeps (``compare``, ``reproduce``, ``scan``).
+
+They write a directory (``--out-dir``; ``--out`` is a file everywhere else, and here
+says so) and run on dask: a local cluster, an existing ``--scheduler`` (checked
+within ``--connect-timeout``), or this process with ``--local``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+from collections.abc import Iterator
 
 from ..errors import ParameterError
+from .output import add_progress_arg
+
+
+class _NotADirectoryOption(argparse.Action):
+    """``--out`` names a file in every command; a sweep's output is a directory."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.error(f"--out names a file in every slowfast command; the output directory "
+                     f"of this one is --out-dir {values}")
 
 
 def add_sweep_args(p: argparse.ArgumentParser, default_out: str) -> None:
-    p.add_argument("--out", default=default_out, help=f"output directory (default {default_out})")
+    p.add_argument("--out-dir", default=default_out, metavar="DIR",
+                   help="output directory: report, figures and the resumable run store "
+                        "DIR/store (created if missing)")
+    p.add_argument("--out", action=_NotADirectoryOption, help=argparse.SUPPRESS)
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="dask scheduler of an existing cluster (default: a local cluster)")
+                   help="address of an existing dask scheduler, tcp://HOST:PORT (default: "
+                        "start a local cluster)")
+    p.add_argument("--connect-timeout", type=float, default=10.0, metavar="SECONDS",
+                   help="give up on --scheduler after this many seconds")
+    p.add_argument("--dashboard", action="store_true",
+                   help="start the local cluster with its dask dashboard and print the link "
+                        "(an existing --scheduler's link is always printed)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                   help="local cluster worker processes (default: one per core)")
+                   help="local cluster worker processes (default: one per core, here "
+                        "%(default)s)")
     p.add_argument("--local", action="store_true",
                    help="run in this process, without dask (same results)")
-    p.add_argument("--seed", type=int, default=1, help="root seed (SeedSequence)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--seed", type=int, default=1, help="root seed (>= 0)")
+    add_progress_arg(p)
 
 
-def check_sweep_args(args: argparse.Namespace) -> None:
-    if args.workers < 1:
-        raise ParameterError(f"--workers = {args.workers} must be >= 1")
+@contextlib.contextmanager
+def cluster(args: argparse.Namespace) -> Iterator[str | None]:
+    """The scheduler address to hand to ``run_sweep`` (settled before any work)."""
+    from ..api.cluster import sweep_cluster
+
+    with sweep_cluster(args.scheduler, workers=args.workers, local=args.local,
+                       dashboard=args.dashboard,
+                       connect_timeout=args.connect_timeout) as found:
+        yield found.scheduler
 
 
-def float_list(text: str, name: str, low: float, high: float) -> tuple[float, ...]:
+def float_list(text: str, name: str) -> tuple[float, ...]:
+    """``"0.9,0.1"`` -> ``(0.9, 0.1)``; the ranges are the API's to check."""
     try:
         vals = tuple(float(x) for x in text.split(",") if x.strip())
     except ValueError:
@@ -33,7 +66,10 @@ def float_list(text: str, name: str, low: float, high: float) -> tuple[float, ..
                              f"got {text!r}") from None
     if not vals:
         raise ParameterError(f"{name} is empty")
-    for v in vals:
-        if not low < v < high:
-            raise ParameterError(f"{name} value {v} must lie in ({low:g}, {high:g})")
     return vals
+
+
+def check_values(name: str, values: tuple[float, ...], low: float, high: float) -> None:
+    for v in values:
+        if not low < v < high:
+            raise ParameterError(f"{name} = {v} must lie in ({low:g}, {high:g})")

@@ -1,70 +1,107 @@
-"""Figures: Delta KE overlays, rates against sqrt(m), level-set portraits (PNG, Agg)."""
+"""Figures: Delta KE overlays, rates against sqrt(m), level-set portraits.
+
+Two kinds of function:
+
+* ``plot_*`` draw on the matplotlib ``ax`` they are given (default: a new figure from
+  ``matplotlib.pyplot``, so notebooks show it inline) and return the axes they drew
+  on. Nothing here chooses a backend: that is the caller's business (the ``slowfast``
+  command uses Agg).
+* :func:`delta_ke_overlay`, :func:`rates_vs_sqrt_m` and :func:`level_set_portrait`
+  write the reports' PNG files: the same drawing on a :class:`matplotlib.figure.Figure`
+  made without pyplot (no global figure state, nothing to close, any backend).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-from ..analysis.extrapolation import FormFit  # noqa: E402
-from ..analysis.results import RunSet  # noqa: E402
+    from ..analysis.extrapolation import FormFit
+    from ..analysis.results import RunSet
+
+#: The portrait's colours, one per component's level lines.
+_LEVEL_COLORS = ("tab:blue", "tab:red", "tab:purple", "tab:orange")
 
 
-def _save(fig, path: str | Path, dpi: int = 120, tight: bool = True) -> Path:
+def _new_axes(ax: Axes | None, figsize: tuple[float, float] = (6.4, 4.2)) -> Axes:
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt  # only now: the user's backend, inline in notebooks
+
+    return plt.subplots(figsize=figsize)[1]
+
+
+def _figure(figsize: tuple[float, float]) -> Figure:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize)
+
+
+def _save(fig: Figure, path: str | Path, dpi: int = 120, tight: bool = True) -> Path:
     if tight:
         fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=dpi)
-    plt.close(fig)
     return path
 
 
-def _label(rs: RunSet) -> str:
-    a = rs.attrs
-    if a.get("method") == "model":
-        return "model"
-    return f"direct m={float(a['m']):.0e}"
+# ---------------------------------------------------------------------- drawing
+def plot_delta_ke(runsets: Sequence[RunSet], ax: Axes | None = None, *,
+                  labels: Sequence[str] | None = None, title: str | None = None,
+                  band: bool = True) -> Axes:
+    """``|<Delta KE>(t)|`` of every result, averaged over runs, on a log scale.
 
-
-def delta_ke_overlay(runsets: Sequence[RunSet], path: str | Path, title: str) -> Path:
-    """``|<Delta KE>(t)|`` of every case, averaged over runs; band = +- one SE over runs."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for rs in runsets:
+    The band is +- one standard error over runs (over members for a single run); the
+    dotted vertical line is the mean end of the fit window, where it was reached.
+    """
+    ax = _new_axes(ax)
+    lowest = np.inf
+    for i, rs in enumerate(runsets):
         curves = rs.delta_ke
         mean = np.abs(np.nanmean(curves, axis=0))
+        positive = mean[np.isfinite(mean) & (mean > 0)]
+        lowest = min(lowest, float(positive.min())) if positive.size else lowest
         n = max(int(np.sum(np.isfinite(curves[:, 0]))), 1)
-        band = np.nanstd(curves, axis=0, ddof=1) / np.sqrt(n) if n > 1 else \
-            np.nanmean(rs.delta_ke_se, axis=0)
-        line, = ax.plot(rs.t, mean, lw=1.2, label=f"{_label(rs)} ({rs.rate_mean:.3g}/t)")
-        ax.fill_between(rs.t, np.maximum(mean - band, 1e-12), mean + band,
-                        color=line.get_color(), alpha=0.25, lw=0)
+        spread = (np.nanstd(curves, axis=0, ddof=1) / np.sqrt(n) if n > 1
+                  else np.nanmean(rs.delta_ke_se, axis=0))
+        name = labels[i] if labels is not None else rs.label
+        line, = ax.plot(rs.t, mean, lw=1.2, label=f"{name} ({rs.rate_mean:.3g}/t)")
+        if band:
+            ax.fill_between(rs.t, np.maximum(mean - spread, 1e-12), mean + spread,
+                            color=line.get_color(), alpha=0.25, lw=0)
         reached = rs.fit_T[np.isfinite(rs.fit_T)]
         if reached.size:
-            T = float(reached.mean())
-            ax.axvline(T, color=line.get_color(), ls=":", lw=0.8)
+            ax.axvline(float(reached.mean()), color=line.get_color(), ls=":", lw=0.8)
     ax.set_yscale("log")
-    ax.set_xlabel("t")
-    ax.set_ylabel("|Delta KE|")
-    ax.set_title(title)
+    if np.isfinite(lowest):
+        # a band that reaches zero runs off the bottom instead of stretching the axis
+        ax.set_ylim(bottom=0.3 * lowest)
+    ax.set_xlabel("t (time unit)")
+    ax.set_ylabel("|Delta KE| (energy unit)")
+    if title:
+        ax.set_title(title)
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return ax
 
 
-def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]],
-                    fits: Mapping[float, FormFit | None], path: str | Path, title: str,
-                    model: Mapping[float, tuple[float, float]] | None = None,
-                    references: Mapping[float, float] | None = None) -> Path:
-    """Per ensemble: direct rates (m, mean, std) against sqrt(m) with the linear fit.
+def plot_rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]],
+                         fits: Mapping[float, FormFit | None], ax: Axes | None = None, *,
+                         model: Mapping[float, tuple[float, float]] | None = None,
+                         references: Mapping[float, float] | None = None,
+                         title: str | None = None) -> Axes:
+    """Per ensemble: direct rates ``(m, mean, error)`` against sqrt(m) with the linear fit.
 
-    ``model`` puts the model's rate at sqrt(m) = 0 (filled square), ``references``
-    the paper's extrapolated value there (open diamond).
+    ``model`` puts the model's rate ``(mean, error)`` at sqrt(m) = 0 (filled square),
+    ``references`` the paper's extrapolated value there (open diamond).
     """
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax = _new_axes(ax)
     for i, (ens, pts) in enumerate(sorted(points.items())):
         color = f"C{i}"
         pts = sorted(pts)
@@ -83,28 +120,30 @@ def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]]
             ax.plot([0], [references[ens]], "D", mfc="none", color=color, ms=8,
                     label=f"paper m->0, E_b(0)={ens:g}E")
     ax.set_xlabel("sqrt(m)")
-    ax.set_ylabel("equilibration rate (per unit time)")
-    ax.set_title(title)
+    ax.set_ylabel("equilibration rate (1 / time unit)")
+    if title:
+        ax.set_title(title)
     ax.axhline(0, color="k", lw=0.5)
     ax.legend(fontsize=7)
-    return _save(fig, path)
+    return ax
 
 
-def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[np.ndarray, ...]],
-                       path: str | Path, title: str,
-                       episodes: Sequence[Sequence[tuple[int, int]]] | None = None) -> Path:
-    """Bar trajectories ``(t, y, v, E_b)`` over the level lines in ``grid`` (see portrait.py).
+def plot_level_sets(grid: Mapping[str, object], trajectories: Sequence[tuple[np.ndarray, ...]],
+                    ax: Axes | None = None, *,
+                    episodes: Sequence[Sequence[tuple[int, int]]] | None = None,
+                    title: str | None = None) -> Axes:
+    """Bar trajectories ``(t, y, v, E_b)`` in the ``(y, v)`` plane over the level lines
+    of ``grid`` (:func:`slowfast.report.portrait.invariant_grid`).
 
     ``episodes`` (per trajectory, sample intervals) marks captures (triangle up) and
     releases (triangle down).
     """
-    fig = plt.figure(figsize=(9, 4.6))
-    ax = fig.add_axes([0.07, 0.12, 0.55, 0.78])
+    ax = _new_axes(ax, (6.0, 4.6))
     Y, V = grid["Y"], grid["V"]
-    colors = ["tab:blue", "tab:red", "tab:purple", "tab:orange"]
     for i, (name, Z) in enumerate(grid["invariants"].items()):
-        ax.contour(Y, V, Z, levels=14, colors=colors[i % len(colors)], linewidths=0.6)
-        ax.plot([], [], color=colors[i % len(colors)], lw=0.8, label=f"J_{name}")
+        color = _LEVEL_COLORS[i % len(_LEVEL_COLORS)]
+        ax.contour(Y, V, Z, levels=14, colors=color, linewidths=0.6)
+        ax.plot([], [], color=color, lw=0.8, label=f"J_{name}")
     if grid.get("free") is not None:
         ax.contour(Y, V, grid["free"], levels=10, colors="tab:green", linewidths=0.6)
         ax.plot([], [], color="tab:green", lw=0.8, label="free bar (E_b)")
@@ -118,11 +157,49 @@ def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[
         ax.plot([], [], "v", color="tab:cyan", label="release")
     ax.set_xlabel("y (bar position)")
     ax.set_ylabel("v (bar velocity)")
-    ax.set_title(title, fontsize=10)
+    if title:
+        ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
-    ax2 = fig.add_axes([0.7, 0.12, 0.27, 0.78])
+    return ax
+
+
+def plot_bar_energy(trajectories: Sequence[tuple[np.ndarray, ...]],
+                    ax: Axes | None = None) -> Axes:
+    """``E_b(t)`` of each trajectory ``(t, y, v, E_b)``."""
+    ax = _new_axes(ax, (4.0, 4.6))
     for t, _y, _v, eb in trajectories:
-        ax2.plot(t, eb, lw=0.7)
-    ax2.set_xlabel("t")
-    ax2.set_ylabel("E_b(t)")
+        ax.plot(t, eb, lw=0.7)
+    ax.set_xlabel("t (time unit)")
+    ax.set_ylabel("E_b(t) (energy unit)")
+    return ax
+
+
+# ---------------------------------------------------------------------- report files
+def delta_ke_overlay(runsets: Sequence[RunSet], path: str | Path, title: str) -> Path:
+    """Write :func:`plot_delta_ke` of ``runsets`` to the PNG file ``path``."""
+    fig = _figure((6.4, 4.2))
+    plot_delta_ke(runsets, fig.subplots(), title=title)
+    return _save(fig, path)
+
+
+def rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, float]]],
+                    fits: Mapping[float, FormFit | None], path: str | Path, title: str,
+                    model: Mapping[float, tuple[float, float]] | None = None,
+                    references: Mapping[float, float] | None = None) -> Path:
+    """Write :func:`plot_rates_vs_sqrt_m` to the PNG file ``path``."""
+    fig = _figure((6.4, 4.2))
+    plot_rates_vs_sqrt_m(points, fits, fig.subplots(), model=model, references=references,
+                         title=title)
+    return _save(fig, path)
+
+
+def level_set_portrait(grid: Mapping[str, object], trajectories: Sequence[tuple[np.ndarray, ...]],
+                       path: str | Path, title: str,
+                       episodes: Sequence[Sequence[tuple[int, int]]] | None = None) -> Path:
+    """Write the portrait (:func:`plot_level_sets`) beside ``E_b(t)`` (:func:`plot_bar_energy`)
+    to the PNG file ``path``."""
+    fig = _figure((9, 4.6))
+    plot_level_sets(grid, trajectories, fig.add_axes((0.07, 0.12, 0.55, 0.78)),
+                    episodes=episodes, title=title)
+    plot_bar_energy(trajectories, fig.add_axes((0.7, 0.12, 0.27, 0.78)))
     return _save(fig, path, dpi=130, tight=False)

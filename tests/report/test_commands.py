@@ -55,7 +55,7 @@ def test_compare_writes_table_and_figures(tmp_path, capsys):
     code, text, err = run(capsys, "compare", "rob", "--masses", "1e-4,1e-5", "--ensembles", "0.9",
                           "--members", "40", "--runs", "2", "--model-members", "100",
                           "--model-runs", "2", "--t-max", "12", "--local", "--no-progress",
-                          "--out", str(out))
+                          "--out-dir", str(out))
     assert code == 0, err
     rep = json.loads((out / "rob_rates.json").read_text())
     methods = {(r["method"], r["m"]) for r in rep["rows"]}
@@ -68,13 +68,13 @@ def test_compare_writes_table_and_figures(tmp_path, capsys):
     code, _, _ = run(capsys, "compare", "rob", "--masses", "1e-4,1e-5", "--ensembles", "0.9",
                      "--members", "40", "--runs", "2", "--model-members", "100",
                      "--model-runs", "2", "--t-max", "12", "--local", "--no-progress",
-                     "--out", str(out))
+                     "--out-dir", str(out))
     assert code == 0 and sorted(p.name for p in (out / "store").glob("*.nc")) == stored
 
 
 def test_compare_bad_masses(capsys):
     code, _, err = run(capsys, "compare", "rob", "--masses", "2", "--local")
-    assert code == 2 and "--masses value 2.0 must lie in (0, 1)" in err
+    assert code == 2 and "--masses = 2.0 must lie in (0, 1)" in err
 
 
 def test_reproduce_tiny(tmp_path, capsys, monkeypatch):
@@ -88,7 +88,7 @@ def test_reproduce_tiny(tmp_path, capsys, monkeypatch):
                        for e in reg.experiments if e.system == "rob"]
     monkeypatch.setattr(rp, "registry", lambda: reg)
     code, out, err = run(capsys, "reproduce", "--quick", "--local", "--no-progress",
-                         "--out", str(tmp_path))
+                         "--out-dir", str(tmp_path))
     assert code == 0, err
     text = (tmp_path / "report.md").read_text()
     assert "| 0.9 E | model |" in text and "0.0296" in text  # paper beside ours

@@ -1,0 +1,42 @@
+"""The Python API: the same calls the ``slowfast`` command makes, for notebooks and scripts.
+
+.. code-block:: python
+
+    import slowfast
+
+    rob = slowfast.system("rob", k=81)            # an installed system, parameters checked
+    print(slowfast.derive(rob))                    # invariants, forces, y_f, switching laws
+    model = slowfast.model_runs(rob, ensemble=0.9, members=200, runs=2, t_max=12)
+    direct = slowfast.direct_runs(rob, m=1e-4, ensemble=0.9, members=200, runs=2, t_max=12)
+    model.rate, direct.rate                        # per unit time, mean over runs
+    ax = model.plot(); direct.plot(ax=ax)          # |Delta KE|(t) of both
+
+Both runners return a :class:`~slowfast.analysis.results.RunSet` (xarray via
+``.to_dataset()``, netCDF via ``.to_netcdf()`` and :func:`open_results`);
+:func:`compare` runs every mass and ensemble of a comparison as one sweep. Every
+function here is re-exported at the top level (``slowfast.model_runs`` ...), and
+importing :mod:`slowfast` imports none of them until first use.
+"""
+
+from typing import Any
+
+from .cluster import Cluster, check_scheduler, sweep_cluster
+from .compare import Comparison, compare
+from .derive import Derived, derive
+from .runs import direct_runs, model_runs
+from .systems import BoundSystem, registry, system, systems
+
+__all__ = [
+    "BoundSystem", "Cluster", "Comparison", "Derived", "RunSet", "check_scheduler", "compare",
+    "derive", "direct_runs", "model_runs", "open_results", "registry", "sweep_cluster",
+    "system", "systems",
+]
+
+
+def __getattr__(name: str) -> Any:
+    # slowfast.analysis imports the numba-compiled parts on import: only when needed
+    if name in ("RunSet", "open_results"):
+        from ..analysis import results
+
+        return getattr(results, name)
+    raise AttributeError(f"module 'slowfast.api' has no attribute {name!r}")

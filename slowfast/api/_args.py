@@ -1,0 +1,85 @@
+"""Checks of the API's arguments, with messages that name the argument as the caller wrote it.
+
+In Python the argument is ``members``; under the ``slowfast`` command the same check
+must name ``--members``. The command sets :func:`named_as` once, so one check serves
+both and no library message ever names a flag the caller did not type.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Callable, Iterator
+from contextvars import ContextVar
+
+from ..errors import ParameterError
+
+_DISPLAY: ContextVar[Callable[[str], str] | None] = ContextVar("slowfast_arg_names",
+                                                                default=None)
+
+
+def cli_flag(arg: str) -> str:
+    """``t_max`` -> ``--t-max``: every API argument has the flag of the same name."""
+    return "--" + arg.replace("_", "-")
+
+
+@contextlib.contextmanager
+def named_as(display: Callable[[str], str]) -> Iterator[None]:
+    """Within the block, messages name argument ``a`` as ``display(a)``."""
+    token = _DISPLAY.set(display)
+    try:
+        yield
+    finally:
+        _DISPLAY.reset(token)
+
+
+def arg(name: str) -> str:
+    """How the caller spells argument ``name``."""
+    display = _DISPLAY.get()
+    return display(name) if display else name
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"{arg(name)} = {value} must be a number")
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{arg(name)} = {value!r} must be a number") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"{arg(name)} = {value} must be a finite number")
+    return x
+
+
+def integer(name: str, value: object, low: int = 1) -> int:
+    """An integer ``>= low``."""
+    try:
+        x = _number(name, value)
+    except ParameterError:
+        x = float("nan")
+    if not (x == x and x == int(x) and x >= low):
+        raise ParameterError(f"{arg(name)} = {value} must be an integer >= {low}")
+    return int(x)
+
+
+def positive(name: str, value: object) -> float:
+    """A finite number ``> 0``."""
+    x = _number(name, value)
+    if not x > 0:
+        raise ParameterError(f"{arg(name)} = {value} must be > 0")
+    return x
+
+
+def non_negative(name: str, value: object) -> float:
+    x = _number(name, value)
+    if x < 0:
+        raise ParameterError(f"{arg(name)} = {value} must be >= 0")
+    return x
+
+
+def open_interval(name: str, value: object, low: float, high: float) -> float:
+    """A number strictly between ``low`` and ``high``."""
+    x = _number(name, value)
+    if not low < x < high:
+        raise ParameterError(f"{arg(name)} = {value} must lie in ({low:g}, {high:g})")
+    return x

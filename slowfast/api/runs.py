@@ -1,0 +1,190 @@
+"""``model_runs`` and ``direct_runs``: independent runs of either method, one result type.
+
+Both loop over the runs with the same per-run functions the sweeps use
+(:func:`slowfast.report.runs.model_run` / :func:`~slowfast.report.runs.direct_run`):
+run ``r`` of ``runs`` draws from ``SeedSequence(seed).spawn(runs)[r]``, so a result
+here is the same numbers as the same run inside ``slowfast compare`` on any worker,
+and the model and the direct simulation of one seed start their bars from the same
+draws. The per-run datasets are gathered into a :class:`~slowfast.analysis.results.RunSet`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+import logging
+import sys
+import time
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING
+
+from ..errors import ParameterError
+from . import _args as A  # noqa: N812 - short: used on every line of the checks
+from .systems import BoundSystem, as_bound, installed
+
+if TYPE_CHECKING:
+    from ..analysis.results import RunSet
+    from ..spec import System
+
+log = logging.getLogger("slowfast.api")
+
+def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int,
+               sample_dt: float | None, threshold: float, fit_start: float) -> dict:
+    """The arguments both runners share, checked; messages name them as the caller did."""
+    out = {
+        "ensemble": A.open_interval("ensemble", ensemble, 0.0, 1.0),
+        "members": A.integer("members", members),
+        "runs": A.integer("runs", runs),
+        "t_max": A.positive("t_max", t_max),
+        "seed": A.integer("seed", seed, low=0),
+        "sample_dt": None if sample_dt is None else A.positive("sample_dt", sample_dt),
+        "threshold": A.positive("threshold", threshold),
+        "fit_start": A.non_negative("fit_start", fit_start),
+    }
+    if out["fit_start"] >= out["t_max"]:
+        raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
+                             f"{A.arg('t_max')} = {t_max}")
+    return out
+
+
+def progress_enabled(progress: bool | None) -> bool:
+    """``None``: a bar only when stderr is a terminal (never into a log file or a pipe)."""
+    if progress is None:
+        return bool(getattr(sys.stderr, "isatty", lambda: False)())
+    return bool(progress)
+
+
+@contextlib.contextmanager
+def _progress(total: int, desc: str, progress: bool | None) -> Iterator[Callable[[], None]]:
+    if not progress_enabled(progress):
+        yield lambda: None
+        return
+    from tqdm.auto import tqdm
+
+    with tqdm(total=total, desc=desc, unit="run", file=sys.stderr) as bar:
+        yield bar.update
+
+
+def _call(fn: Callable, name: str, **kwargs: object) -> str:
+    """The call that made a result, for its provenance (``attrs["call"]``): the arguments
+    that differ from their defaults."""
+    base = defaults(fn)
+    given = "".join(f", {k}={v!r}" for k, v in kwargs.items() if v != base.get(k))
+    return f"slowfast.{fn.__name__}({name!r}{given})"
+
+
+def _gather(datasets: list, checked: dict, call: str, t0: float) -> RunSet:
+    from ..report.aggregate import runset
+
+    rs = runset(datasets, checked["threshold"], checked["fit_start"])
+    rs.fit_start = checked["fit_start"]
+    rs.attrs.update(call=call, fit_start=checked["fit_start"],
+                    sample_dt=float(datasets[0]["t"].values[1] - datasets[0]["t"].values[0])
+                    if datasets[0].sizes["t"] > 1 else float("nan"),
+                    elapsed_s=time.perf_counter() - t0)
+    log.debug("%s: %d runs in %.1f s", call, len(datasets), time.perf_counter() - t0)
+    return rs
+
+
+def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
+               members: int = 6000, runs: int = 10, t_max: float = 60.0, seed: int = 1,
+               sample_dt: float | None = None, threshold: float = 1.0, fit_start: float = 0.0,
+               until_fit: bool = False, phase: str | float = "synchronised",
+               initial: str = "volume", dt: float | None = None,
+               bar_phase: str | float = "uniform", progress: bool | None = None) -> RunSet:
+    """``runs`` independent ensembles of the Markov-switching model (SPEC 3), with rates.
+
+    ``ensemble`` is ``E_b(0)/E``; ``sample_dt`` the spacing of the ``Delta KE`` samples
+    (default: an eighth of the shortest period); ``threshold``/``fit_start`` the fit
+    window (SPEC 6). ``until_fit`` stops each run once its window is complete (with the
+    default window; another window runs to ``t_max``, which gives the same rate).
+    ``phase``, ``initial``, ``dt``, ``bar_phase``: the conventions SPEC leaves open
+    (:class:`slowfast.model.Conventions`). ``progress``: a bar on stderr (default: only
+    on a terminal). The first call in a process compiles the model (numba).
+    """
+    bound = as_bound(system)
+    checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
+    if dt is not None:
+        A.positive("dt", dt)
+    _check_conventions(phase, initial, dt, bar_phase)
+    name = installed(bound)
+    from ..report.runs import model_run
+
+    # model_run stops on the default window; any other window needs the whole run
+    stop_early = bool(until_fit) and checked["threshold"] == 1.0 and checked["fit_start"] == 0
+    call = _call(model_runs, name, ensemble=ensemble, members=members, runs=runs, t_max=t_max,
+                 seed=seed, sample_dt=sample_dt, threshold=threshold, fit_start=fit_start,
+                 until_fit=until_fit, phase=phase, initial=initial, dt=dt, bar_phase=bar_phase)
+    t0 = time.perf_counter()
+    dss = []
+    with _progress(checked["runs"], f"model {name}", progress) as tick:
+        for r in range(checked["runs"]):
+            dss.append(model_run(name, checked["ensemble"], checked["members"], r,
+                                 checked["runs"], checked["seed"], checked["t_max"],
+                                 dict(bound.params), checked["sample_dt"], phase=phase,
+                                 initial=initial, dt=dt, until_fit=stop_early,
+                                 bar_phase=bar_phase))
+            tick()
+    rs = _gather(dss, checked, call, t0)
+    rs.attrs["until_fit"] = int(bool(until_fit))
+    return rs
+
+
+def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
+                ensemble: float = 0.9, members: int = 6000, runs: int = 10,
+                t_max: float = 60.0, seed: int = 1, sample_dt: float | None = None,
+                threshold: float = 1.0, fit_start: float = 0.0, batch: int = 2000,
+                progress: bool | None = None) -> RunSet:
+    """``runs`` independent ensembles of the direct event-driven simulation at mass ratio
+    ``m``; the same arguments, seeds, sample times and result as :func:`model_runs`.
+
+    ``batch`` members are simulated at once (memory). The result's attributes add the
+    event counts (``count_*``) and the worst relative energy drift.
+    """
+    bound = as_bound(system)
+    checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
+    mass = A.open_interval("m", m, 0.0, 1.0)
+    batch = A.integer("batch", batch)
+    if not bound.has_table:
+        raise ParameterError(f"system {bound.name!r} has no billiard table (System.table): "
+                             "it can only be modelled")
+    name = installed(bound)
+    from ..report.runs import direct_run
+
+    call = _call(direct_runs, name, m=m, ensemble=ensemble, members=members, runs=runs,
+                 t_max=t_max, seed=seed, sample_dt=sample_dt, threshold=threshold,
+                 fit_start=fit_start, batch=batch)
+    t0 = time.perf_counter()
+    dss = []
+    with _progress(checked["runs"], f"direct {name} m={mass:g}", progress) as tick:
+        for r in range(checked["runs"]):
+            dss.append(direct_run(name, mass, checked["ensemble"], checked["members"], r,
+                                  checked["runs"], checked["seed"], checked["t_max"],
+                                  dict(bound.params), checked["sample_dt"], batch))
+            tick()
+    return _gather(dss, checked, call, t0)
+
+
+def defaults(fn: Callable) -> dict[str, object]:
+    """The keyword defaults of ``fn``: the one source for the commands' ``--help`` too."""
+    return {k: p.default for k, p in inspect.signature(fn).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+def _check_conventions(phase, initial, dt, bar_phase) -> None:
+    """The model's own checks (:class:`~slowfast.model.Conventions`), before any compile."""
+    from ..model.engine import Conventions
+
+    try:
+        Conventions(phase=phase, initial=initial, dt=dt, bar_phase=bar_phase)
+    except ParameterError as exc:
+        which = next((a for a in ("phase", "initial", "dt") if str(exc).startswith(a)), None)
+        if which is not None and A.arg(which) != which:  # say which flag it was
+            raise ParameterError(f"{A.arg(which)}: {exc}") from None
+        raise
+    if bar_phase != "uniform":
+        try:
+            float(bar_phase)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{A.arg('bar_phase')} = {bar_phase!r} must be 'uniform' or "
+                                 "a number (the initial bar phase)") from None
