@@ -19,7 +19,7 @@ from typing import Any
 
 from . import location
 from .jit import cache_stats, jit
-from .memo import describe, key, memo
+from .memo import describe, key, memo, stored
 from .modules import generated_module, module_arrays, specialise
 from .notice import compiling
 from .state import warn_once
@@ -52,4 +52,4 @@ def clear() -> dict[str, Any]:
 
 
 __all__ = ["cache_stats", "clear", "compiling", "describe", "generated_module", "info", "jit",
-           "key", "memo", "module_arrays", "specialise", "warn_once"]
+           "key", "memo", "module_arrays", "specialise", "stored", "warn_once"]

@@ -54,12 +54,22 @@ def key(*parts: Any) -> str:
     return hashlib.sha256(describe(parts).encode()).hexdigest()[:32]
 
 
+def _path(kind: str, parts: tuple):
+    folder = directory("data")
+    return None if folder is None else folder / f"{kind}-{key(kind, *parts)}.pkl"
+
+
+def stored(kind: str, parts: tuple) -> bool:
+    """Is there an entry for ``kind`` and ``parts`` (not checked for corruption)?"""
+    path = _path(kind, parts)
+    return path is not None and path.is_file()
+
+
 def memo(kind: str, parts: tuple, build: Callable[[], T]) -> T:
     """``build()``, or its stored value for the same ``kind`` and ``parts``."""
-    folder = directory("data")
-    if folder is None:
+    path = _path(kind, parts)
+    if path is None:
         return build()
-    path = folder / f"{kind}-{key(kind, *parts)}.pkl"
     try:
         raw = path.read_bytes()
     except OSError:
@@ -82,4 +92,4 @@ def memo(kind: str, parts: tuple, build: Callable[[], T]) -> T:
     return value
 
 
-__all__ = ["describe", "key", "memo"]
+__all__ = ["describe", "key", "memo", "stored"]

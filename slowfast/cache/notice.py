@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import sys
-import time
 from collections.abc import Iterable, Iterator
 from typing import Any
 
@@ -22,21 +21,20 @@ _announced: set[str] = set()
 
 
 @contextlib.contextmanager
-def compiling(what: str, dispatchers: Iterable[Any]) -> Iterator[bool]:
-    """Print ``compiling WHAT`` on stderr if any of ``dispatchers`` has no compiled code.
+def compiling(what: str, dispatchers: Iterable[Any] = (), cold: bool = False
+              ) -> Iterator[bool]:
+    """Print ``compiling WHAT`` on stderr if ``cold`` or any of ``dispatchers`` is cold.
 
+    A dispatcher is cold when it has no compiled code in memory or in the cache.
     Yields whether a compile is expected. Each ``what`` is announced once per
     process.
     """
-    cold = any(not is_warm(d) for d in dispatchers)
+    cold = cold or any(not is_warm(d) for d in dispatchers)
     if cold and ENABLED and what not in _announced:
         _announced.add(what)
         tail = "cached for next time" if directory("numba") is not None else "not cached"
         print(f"slowfast: compiling {what} \N{EM DASH} {tail}", file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
     yield cold
-    if cold and ENABLED and time.perf_counter() - t0 > 1.0:
-        sys.stderr.flush()
 
 
 __all__ = ["ENABLED", "compiling"]

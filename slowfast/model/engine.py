@@ -311,6 +311,18 @@ class Model:
         s = Samples(t_out, oy, ov, oep, self.laws.d, self.laws.E, counters, diagnostics)
         return Chunk(s, oc)
 
+    def ensure_compiled(self) -> None:
+        """Compile (or load from the cache) the kernel now, with a status line if it is cold.
+
+        Called before any timed or progress-tracked work, so that a progress bar's
+        rate and ETA measure simulation and not the compiler.
+        """
+        from ..cache import compiling
+
+        with compiling(f"the {self.system.name} model", [self.kernel.advance]):
+            state = self.initial_state(np.random.default_rng(0), 0.5, 1)
+            self.advance(state, [state.t])
+
     def simulate(self, rng: np.random.Generator, fraction: float, members: int,
                  t_out: Sequence[float] | np.ndarray,
                  conventions: Conventions | None = None) -> Chunk:
@@ -327,5 +339,12 @@ def compile_model(system: System, params: Mapping[str, float] | None = None) -> 
     resolved = system.resolve(params)
     key = (system.name, id(system), tuple(sorted(resolved.items())))
     if key not in _CACHE:
-        _CACHE[key] = Model(system, resolved)
+        from ..cache import compiling
+        from ..symbolic.numeric import laws_cached
+
+        # the derivation and tables come before the kernel: one line for both
+        with compiling(f"the {system.name} model", cold=not laws_cached(system, resolved)):
+            model = Model(system, resolved)
+            model.ensure_compiled()
+        _CACHE[key] = model
     return _CACHE[key]

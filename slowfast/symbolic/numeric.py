@@ -205,6 +205,14 @@ def compile_laws(system: System, params: Mapping[str, float] | None = None,
     )
 
 
+def laws_cached(system: System, params: Mapping[str, float] | None = None,
+                tables: str = "auto") -> bool:
+    """Would :func:`compile_laws` find its laws module in the compile cache?"""
+    from ..cache import stored
+
+    return stored("laws", (system, system.resolve(params), tables))
+
+
 def _switch(name: str, parts: list[str], nargs: int, default: str = "0.0") -> str:
     """Source of ``name(i, *args)`` calling ``parts[i](*args)`` (``default`` otherwise)."""
     args = ", ".join(f"a{j}" for j in range(nargs))
@@ -379,4 +387,5 @@ def _log(expr):
     return sp.log(expr) if expr != 0 else sp.Integer(0)
 
 
-__all__ = ["TABLES", "NumericLaws", "compile_laws", "component_table", "laws_source", "v"]
+__all__ = ["TABLES", "NumericLaws", "compile_laws", "component_table", "laws_cached", "laws_source",
+           "v"]
