@@ -3,7 +3,7 @@
 * :func:`jit` -- ``numba.njit`` whose object code is cached across processes;
 * :func:`generated_module` / :func:`specialise` -- per-system code written as
   real modules numba can cache (:mod:`.modules`);
-* :func:`memo` -- pickled results of sympy and quadrature work (:mod:`.memo`);
+* :func:`memo` -- pickled results of sympy and quadrature work (:mod:`.results`);
 * :func:`info` / :func:`clear` -- what ``slowfast cache info|clear`` print and do.
 
 Where: ``$SLOWFAST_CACHE_DIR``, else the platform's user cache folder
@@ -19,9 +19,9 @@ from typing import Any
 
 from . import location
 from .jit import cache_stats, jit
-from .memo import describe, key, memo, stored
 from .modules import generated_module, module_arrays, specialise
 from .notice import compiling
+from .results import describe, key, memo, stored
 from .state import warn_once
 
 

@@ -76,7 +76,7 @@ def _guard(disp: Any) -> None:
             return load(sig, target_context)
         except Exception as exc:
             warn_once(f"ignoring an unreadable compile-cache entry for {name} "
-                      f"({type(exc).__name__}: {exc}); recompiling")
+                      f"({type(exc).__name__}: {exc}); recompiling", "unreadable entry")
             _remove_index(cache)
             return None
 
@@ -85,7 +85,7 @@ def _guard(disp: Any) -> None:
             save(sig, data)
         except Exception as exc:
             warn_once(f"cannot write the compile cache for {name} "
-                      f"({type(exc).__name__}: {exc}); compiled in memory")
+                      f"({type(exc).__name__}: {exc}); compiling in memory", "unwritable")
             cache.disable()
 
     cache.load_overload = load_overload

@@ -20,11 +20,12 @@ from . import location
 _warned: set[str] = set()
 
 
-def warn_once(message: str) -> None:
-    """One line on stderr, the first time ``message`` comes up in this process."""
-    if message in _warned:
+def warn_once(message: str, kind: str | None = None) -> None:
+    """One line on stderr, the first time ``kind`` (default: the message) comes up."""
+    kind = kind or message
+    if kind in _warned:
         return
-    _warned.add(message)
+    _warned.add(kind)
     print(f"slowfast: warning: {message}", file=sys.stderr)
 
 
