@@ -85,7 +85,7 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
 
 
 def _link(client) -> str | None:
-    try:
-        return client.dashboard_link
-    except Exception:  # a scheduler started without the dashboard (no bokeh)
+    """The scheduler's dashboard address, or None where it serves none."""
+    if "dashboard" not in client.scheduler_info().get("services", {}):
         return None
+    return client.dashboard_link
