@@ -91,12 +91,20 @@ def _choose_agg() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a malformed line (already one line)
+        return int(exc.code or 0)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
     _choose_agg()
-    configure_logging(quiet=getattr(args, "quiet", False), verbose=getattr(args, "verbose", 0))
+    quiet = getattr(args, "quiet", False)
+    configure_logging(quiet=quiet, verbose=getattr(args, "verbose", 0))
+    if quiet:  # the compile cache's "compiling ..." status lines
+        from ..cache import notice
+
+        notice.ENABLED = False
     from ..api._args import cli_flag, named_as
 
     try:
