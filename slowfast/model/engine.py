@@ -54,6 +54,17 @@ PHASES = ("synchronised", "random")
 INITIALS = ("volume", "equal", "chaotic")
 
 
+def bar_frequency(laws: NumericLaws) -> float:
+    """``sqrt(U''(y_min))`` from the laws' ``U`` (no kernel needed: direct runs use it too)."""
+    U = laws.U
+    lo, hi = laws.y_range
+    ys = np.linspace(lo, hi, 2001)
+    y0 = float(ys[np.argmin([U(s) for s in ys])])
+    eps = 1e-4 * (hi - lo)
+    k2 = (U(y0 + eps) - 2 * U(y0) + U(y0 - eps)) / eps**2
+    return math.sqrt(k2) if k2 > 0 else 2 * math.pi / (hi - lo)
+
+
 @dataclass(frozen=True)
 class Conventions:
     """The choices SPEC leaves open, as options (see the module docstring).
@@ -149,19 +160,10 @@ class Model:
         self.laws = laws or compile_laws(system, params)
         self.params = dict(self.laws.params)
         self.kernel = K.build_kernel(self.laws)
-        self._omega = self._bar_frequency()
+        self._omega = bar_frequency(self.laws)
         self._leaky = self._leaky_tables()
 
     # ------------------------------------------------------------------ numbers
-    def _bar_frequency(self) -> float:
-        U = self.laws.U
-        lo, hi = self.laws.y_range
-        ys = np.linspace(lo, hi, 2001)
-        y0 = float(ys[np.argmin([U(s) for s in ys])])
-        eps = 1e-4 * (hi - lo)
-        k2 = (U(y0 + eps) - 2 * U(y0) + U(y0 - eps)) / eps**2
-        return math.sqrt(k2) if k2 > 0 else 2 * math.pi / (hi - lo)
-
     @property
     def bar_period(self) -> float:
         """``2 pi / sqrt(U''(y_min))``: the small-oscillation period of the bar."""

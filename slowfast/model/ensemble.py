@@ -10,6 +10,7 @@ time ``ln|Delta KE(0)/Delta KE(t)|`` reaches the threshold) or at ``t_max``.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -22,14 +23,20 @@ from ..analysis.observables import delta_ke, mean_bar_energy
 from ..analysis.rates import fit_rate, fit_window_end
 from ..analysis.results import RunSet, param_attrs
 from ..errors import ParameterError
-from .engine import Conventions, Model
+from ..symbolic.numeric import NumericLaws
+from .engine import Conventions, Model, bar_frequency
 
 
-def default_sample_dt(model: Model) -> float:
-    """An eighth of the shortest period in play (bar, or schedule)."""
-    periods = [model.bar_period]
-    if model.laws.period > 0:
-        periods.append(model.laws.period)
+def default_sample_dt(model: Model | NumericLaws) -> float:
+    """An eighth of the shortest period in play (bar, or schedule).
+
+    Takes the laws alone too, so a direct run can use the model's grid without
+    loading the model's kernel.
+    """
+    laws = model.laws if isinstance(model, Model) else model
+    periods = [2 * math.pi / bar_frequency(laws)]
+    if laws.period > 0:
+        periods.append(laws.period)
     return min(periods) / 8.0
 
 

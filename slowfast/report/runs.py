@@ -42,6 +42,14 @@ def _model(name: str, params_json: str):
 
 
 @functools.lru_cache(maxsize=16)
+def _laws(name: str, params_json: str):
+    # the laws alone (no model kernel): what the sample grid of a direct run needs
+    from ..symbolic.numeric import compile_laws
+
+    return compile_laws(_system(name), json.loads(params_json))
+
+
+@functools.lru_cache(maxsize=16)
 def _table(name: str, params_json: str):
     system = _system(name)
     if system.table is None:
@@ -55,7 +63,7 @@ def sample_times(name: str, params: Mapping[str, float], t_max: float,
     """The common grid of both methods: ``sample_dt`` or the model's default spacing."""
     from ..model.ensemble import default_sample_dt
 
-    dts = float(sample_dt) if sample_dt else default_sample_dt(_model(name, _key(params)))
+    dts = float(sample_dt) if sample_dt else default_sample_dt(_laws(name, _key(params)))
     n_t = int(math.floor(t_max / dts + 1e-9)) + 1
     return np.arange(n_t) * dts
 

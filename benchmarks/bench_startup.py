@@ -1,0 +1,189 @@
+"""What the user waits for: whole commands in fresh processes, cold cache then warm.
+
+Run: ``python benchmarks/bench_startup.py [--baseline REV] [--json]``.
+
+Each command of issue #10's table runs twice in a fresh process with an empty
+compile cache of its own (``SLOWFAST_CACHE_DIR`` set to a temporary folder): the
+first call compiles (and fills the cache), the second is what every later call
+costs. Reported per call: wall time, and the CPU time of the process
+(``RUSAGE_CHILDREN``), which stays honest on a shared machine.
+
+``--baseline REV`` also times the same commands from git revision ``REV`` (e.g.
+``f7159a2``, before the cache), installed into a throw-away virtual environment
+(created once under ``--venvs``, default ``/tmp/slowfast-bench-venvs``); old and
+new calls alternate, so both see the same machine load.
+
+``--e2e`` adds the end-to-end throughput check: ``slowfast direct rob --m 1e-7
+--ensemble 0.9 --members 6000 --runs 1 --t-max 50 --json`` (warm), its bar
+collisions per process CPU-second, beside the kernel's own rate measured in a
+warm process on the same states (``--e2e-members`` scales it down).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import shlex
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMANDS = (
+    "derive mushroom --json",
+    "direct rob --m 1e-5 --members 8 --t-max 0.1",
+    "model rob --members 10 --t-max 1",
+    "direct mushroom --m 1e-5 --members 8 --t-max 0.1",
+    "model mushroom --members 10 --t-max 1",
+)
+
+
+def timed(argv: list[str], env: dict[str, str]) -> tuple[float, float, str]:
+    """``(wall_s, cpu_s, stdout)`` of one child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    out = subprocess.run(argv, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if out.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)} failed ({out.returncode}):\n{out.stderr[-2000:]}")
+    return wall, cpu, out.stdout
+
+
+def baseline_python(rev: str, venvs: Path) -> Path:
+    """A venv with slowfast at ``rev`` installed (made once)."""
+    target = venvs / rev
+    py = target / "bin" / "python"
+    if py.exists():
+        return py
+    src = venvs / f"{rev}-src"
+    if not src.exists():
+        src.mkdir(parents=True)
+        archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                                 capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(src)], input=archive, check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(target)], check=True)
+    extras = [f"-e{p}" for p in sorted(str(d) for d in (src / "examples").iterdir() if d.is_dir())]
+    subprocess.run([str(py), "-m", "pip", "install", "-q", "-e", str(src), *extras], check=True)
+    return py
+
+
+def slowfast_argv(python: Path | str, command: str) -> list[str]:
+    return [str(python), "-m", "slowfast", *shlex.split(command)]
+
+
+def startup(pythons: dict[str, str], reps: int) -> dict:
+    env0 = {**os.environ, "SLOWFAST_CACHE": "1"}
+    rows = {}
+    for command in COMMANDS:
+        rows[command] = {label: {"first": [], "second": []} for label in pythons}
+        for _ in range(reps):
+            for label, py in pythons.items():  # alternate old and new
+                with tempfile.TemporaryDirectory(prefix="sf-bench-cache-") as cache:
+                    env = {**env0, "SLOWFAST_CACHE_DIR": cache}
+                    for which in ("first", "second"):
+                        wall, cpu, _ = timed(slowfast_argv(py, command), env)
+                        rows[command][label][which].append({"wall_s": wall, "cpu_s": cpu})
+                        print(f"{label:8s} {which:6s} {wall:7.2f} s wall {cpu:7.2f} s cpu  "
+                              f"slowfast {command}", file=sys.stderr, flush=True)
+    return rows
+
+
+def e2e(python: str, members: int) -> dict:
+    """Whole-command bar collisions per CPU-second beside the kernel's own (warm)."""
+    command = (f"direct rob --m 1e-7 --ensemble 0.9 --members {members} --runs 1 "
+               "--t-max 50 --json")
+    env = {**os.environ, "SLOWFAST_CACHE": "1"}
+    timed(slowfast_argv(python, command.replace(f"--members {members}", "--members 2")
+                        .replace("--t-max 50", "--t-max 0.1")), env)  # warm the cache
+    wall, cpu, out = timed(slowfast_argv(python, command), env)
+    data = json.loads(out)
+    bar = _find(data, "bar_collisions")
+    kernel = subprocess.run([python, __file__, "--kernel-rate", str(members)], env=env,
+                            capture_output=True, text=True, check=True)
+    k = json.loads(kernel.stdout)
+    return {"command": f"slowfast {command}", "wall_s": wall, "cpu_s": cpu,
+            "bar_collisions": bar, "command_rate": bar / cpu, "kernel_rate": k["rate"],
+            "kernel_cpu_s": k["cpu_s"], "ratio": bar / cpu / k["rate"]}
+
+
+def _find(obj, key):
+    """The value of ``key`` anywhere in a JSON object (summed over lists of runs)."""
+    if isinstance(obj, dict):
+        if key in obj:
+            return obj[key]
+        for v in obj.values():
+            r = _find(v, key)
+            if r is not None:
+                return r
+    if isinstance(obj, list):
+        vals = [r for r in (_find(v, key) for v in obj) if r is not None]
+        return sum(vals) if vals else None
+    return None
+
+
+def kernel_rate(members: int) -> None:
+    """Bar collisions per CPU-second of the warm kernel alone, on the command's states."""
+    import numpy as np
+
+    from slowfast.analysis.ensembles import run_generators
+    from slowfast.direct.engine import initial_states, simulate
+    from slowfast.plugins import load
+
+    rob = load().get("rob")
+    p = rob.resolve({})
+    table = rob.table(p)
+    E = rob.total_energy(p)
+    state = initial_states(table, 1e-7, E, 0.9, members, run_generators(1, 1)[0])
+    t = np.linspace(0.0, 50.0, 401)
+    simulate(table, 1e-7, E, *(a[:2] for a in state), t[:2])  # compile / load
+    c0 = time.process_time()
+    s = simulate(table, 1e-7, E, *state, t)
+    cpu = time.process_time() - c0
+    print(json.dumps({"rate": s.counters["bar_collisions"] / cpu, "cpu_s": cpu}))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--baseline", metavar="REV", help="also time git revision REV")
+    ap.add_argument("--venvs", type=Path, default=Path("/tmp/slowfast-bench-venvs"))
+    ap.add_argument("--reps", type=int, default=1, help="repetitions per command (default 1)")
+    ap.add_argument("--e2e", action="store_true", help="add the end-to-end throughput check")
+    ap.add_argument("--e2e-members", type=int, default=6000)
+    ap.add_argument("--no-startup", action="store_true", help="skip the command table")
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--kernel-rate", type=int, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.kernel_rate:
+        kernel_rate(args.kernel_rate)
+        return
+    pythons = {"new": sys.executable}
+    if args.baseline:
+        pythons = {"old": str(baseline_python(args.baseline, args.venvs)), **pythons}
+    result: dict = {"python": sys.version.split()[0], "cpus": os.cpu_count()}
+    if not args.no_startup:
+        result["startup"] = startup(pythons, args.reps)
+    if args.e2e:
+        result["e2e"] = e2e(sys.executable, args.e2e_members)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return
+    for command, row in result.get("startup", {}).items():
+        cells = "  ".join(
+            f"{label}: first {min(r['wall_s'] for r in v['first']):6.2f} s, "
+            f"second {min(r['wall_s'] for r in v['second']):6.2f} s" for label, v in row.items())
+        print(f"slowfast {command:48s} {cells}")
+    if "e2e" in result:
+        e = result["e2e"]
+        print(f"{e['command']}: {e['bar_collisions']:.3g} bar collisions in {e['cpu_s']:.1f} s "
+              f"CPU = {e['command_rate']:.3g}/s; kernel alone {e['kernel_rate']:.3g}/s; "
+              f"ratio {e['ratio']:.1%}")
+
+
+if __name__ == "__main__":
+    main()
