@@ -6,18 +6,27 @@ theme:
   features: [navigation.sections, content.code.copy]
 nav:
   - Home: index.md
+  - Python quickstart: quickstart.md
   - Theory: theory.md
   - Tutorials:
+      - A first session (notebook): notebooks/first_session.ipynb
       - Rectangle with oscillating bar: tutorials/rob.md
       - Slanted stadium: tutorials/stadium.md
       - Slanted mushroom: tutorials/mushroom.md
   - Writing a plugin: plugins.md
   - Command line: reference/cli.md
   - API:
+      - Python API: reference/api.md
       - Descriptions: reference/spec.md
       - Derivations: reference/symbolic.md
-      - Analysis and sweeps: reference/analysis.md
+      - Model: reference/model.md
+      - Direct simulation: reference/direct.md
+      - Analysis: reference/analysis.md
+      - Comparisons, sweeps, figures: reference/report.md
+      - Plugins: reference/plugins.md
       - Plugin testing kit: reference/testing.md
+      - Compile cache: reference/cache.md
+  - Changelog: changelog.md
   - Reproduction report: reproduction.md
   - Performance: performance.md
   - Architecture: architecture.md
@@ -25,6 +34,11 @@ hooks:
   - docs/hooks/cli_reference.py
 plugins:
   - search
+  # notebooks are executed at every build: a notebook that fails fails the build
+  - mkdocs-jupyter:
+      execute: true
+      allow_errors: false
+      include: ["notebooks/*.ipynb"]
   - mkdocstrings:
       handlers:
         python:
@@ -42,5 +56,8 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
   - pymdownx.superfences
+  - pymdownx.snippets:  # docs/changelog.md is the repository's CHANGELOG.md
+      base_path: ["."]
+      check_paths: true
 extra_javascript:
   - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
