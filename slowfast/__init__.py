@@ -27,7 +27,9 @@ from .hookspecs import hookimpl
 
 __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
 
-#: Public names and the module that defines each; imported by :func:`__getattr__`.
+#: Public names and the module that defines each; imported by :func:`__getattr__`. A new
+#: runner (say ``drive_runs``, returning a RunSet like the other two) is added here and to
+#: ``slowfast.api.__all__``.
 _LAZY = {name: "slowfast.api" for name in (
     "BoundSystem", "Comparison", "Derived", "RunSet", "compare", "derive", "direct_runs",
     "model_runs", "open_results", "system", "systems")}

@@ -11,6 +11,7 @@ yields (``None``: its own local cluster, or this process with ``local``).
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import logging
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -81,6 +82,8 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
                       dashboard_address=":0", env=env) as cluster:
         link = cluster.dashboard_link
         log.info("dask dashboard of the local cluster: %s", link)
+        if importlib.util.find_spec("bokeh") is None:
+            log.info("the dashboard's pages need bokeh: pip install 'slowfast[dashboard]'")
         yield Cluster(cluster.scheduler_address, link)
 
 
