@@ -84,11 +84,20 @@ def _sigint_ignored() -> Iterator[None]:
 
 @contextlib.contextmanager
 def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iterator:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
+    from distributed.comm.addressing import parse_address, parse_host_port
 
     if scheduler:
         try:
-            client = Client(scheduler, timeout=connect_timeout)
+            # a malformed address is refused before a Client exists: a Client that
+            # fails to parse it is only collected at exit, printing a traceback then
+            scheme, location = parse_address(scheduler)
+            if scheme in ("tcp", "tls"):
+                parse_host_port(location)
+            # not the process's default client: a failed one would stay default, and
+            # xarray would then take its netCDF write locks from a scheduler that
+            # is not there (even for --local sweeps later in this process)
+            client = Client(scheduler, timeout=connect_timeout, set_as_default=False)
         except (OSError, ValueError, TypeError) as exc:
             why = (str(exc) or type(exc).__name__).splitlines()[0]
             raise SchedulerError(f"cannot reach the dask scheduler at {scheduler!r}: "
@@ -100,16 +109,26 @@ def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iter
             with _quiet_distributed() if lost else contextlib.nullcontext():
                 client.close(timeout=connect_timeout)
         return
-    # one task at a time per worker process, and one numba thread each, so that
-    # `workers` processes share the cores without oversubscribing them
+    with local_cluster(workers) as cluster, Client(cluster, set_as_default=False) as client:
+        yield client
+
+
+def local_cluster(workers: int, dashboard_address: str | None = None):
+    """The local dask cluster a sweep runs on (a ``LocalCluster``, usable with ``with``).
+
+    One task at a time per worker process and one numba thread each, so that
+    ``workers`` processes share the cores without oversubscribing them. Workers
+    start with SIGINT ignored: Ctrl-C stops the client, which closes the cluster.
+    """
+    from dask.distributed import LocalCluster
+
     env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     with _sigint_ignored():
         # silence_logs=ERROR: a Ctrl-C closes workers mid-task, and each would log
         # a WARNING about its cancelled task; errors (a killed worker) still show
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, env=env, silence_logs=logging.ERROR)
-    with cluster, Client(cluster) as client:
-        yield client
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=dashboard_address, env=env,
+                            silence_logs=logging.ERROR)
 
 
 def run_sweep(
@@ -157,7 +176,7 @@ def run_sweep(
             futures = [client.submit(compute_and_store, t, str(store.root), key=f"task-{t.key}",
                                      retries=retries, pure=False) for t in todo]
             try:
-                for fut in as_completed(futures):
+                for fut in as_completed(futures, loop=client.loop):
                     done(*fut.result())
             except (CancelledError, OSError):
                 if client.status in ("running", "newly-created"):

@@ -29,6 +29,7 @@ import socket
 import sys
 from pathlib import Path
 
+import dask
 import xarray as xr
 
 from ..errors import SlowfastError
@@ -42,12 +43,10 @@ class StoreError(SlowfastError):
     """A store directory cannot be created, written or read."""
 
 
-def _digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()[:_DIGITS]
+def _write_file(path: Path, data: bytes) -> None:
+    """Create ``path`` holding ``data``: the one place the store writes bytes."""
+    with open(path, "xb") as fh:
+        fh.write(data)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -141,9 +140,15 @@ class Store:
         """Write atomically under the checksum's name; a failed write leaves nothing."""
         key = task.key
         tmp = self.root / f".{key}.{socket.gethostname()}.{os.getpid()}.{secrets.token_hex(4)}.part"
+        # Serialised in memory, so the checksum needs no second read. Under a
+        # synchronous dask scheduler, because on a dask worker xarray would take its
+        # write lock from the scheduler: a round trip per file, and a hang or an
+        # error when the scheduler has gone away.
+        with dask.config.set(scheduler="synchronous"):
+            data = bytes(ds.to_netcdf(engine="h5netcdf"))
+        target = self.root / f"{key}.{hashlib.sha256(data).hexdigest()[:_DIGITS]}.nc"
         try:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-            target = self.root / f"{key}.{_digest(tmp)}.nc"
+            _write_file(tmp, data)
             os.replace(tmp, target)
         except OSError as exc:
             raise StoreError(f"cannot write task {key} to {self.root}: {_why(exc)} "

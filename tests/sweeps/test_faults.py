@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from slowfast.sweeps import Store, run_sweep, toy
+from slowfast.sweeps import store as store_module
 from slowfast.sweeps.runner import SchedulerError, compute_and_store
 from slowfast.sweeps.store import StoreError
 
@@ -99,18 +99,17 @@ def test_file_written_before_checksums_is_read_if_it_opens(tmp_path, capfd):
 
 def disk_full_after(monkeypatch, n_ok: int) -> None:
     """Let ``n_ok`` writes succeed, then fail like a full disk: half a file, then ENOSPC."""
-    real = xr.Dataset.to_netcdf
+    real = store_module._write_file
     calls = {"n": 0}
 
-    def writer(self, path, *args, **kwargs):
+    def writer(path, data):
         calls["n"] += 1
         if calls["n"] <= n_ok:
-            return real(self, path, *args, **kwargs)
-        real(self, path, *args, **kwargs)
-        Path(path).write_bytes(Path(path).read_bytes()[:500])
+            return real(path, data)
+        real(path, data[: len(data) // 2])
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", writer)
+    monkeypatch.setattr(store_module, "_write_file", writer)
 
 
 def test_full_disk_leaves_no_partial_file_and_one_line(tmp_path, monkeypatch, reference):
@@ -209,7 +208,7 @@ def free_port() -> int:
 
 
 class Cluster:
-    """A dask scheduler and one worker, as separate processes (killable)."""
+    """A dask scheduler and one worker (no nanny), as separate processes (killable)."""
 
     def __init__(self):
         port = free_port()
@@ -220,18 +219,14 @@ class Cluster:
              "--port", str(port), "--no-dashboard"], **quiet)
         self.worker = subprocess.Popen(
             [sys.executable, "-m", "distributed.cli.dask_worker", self.address,
-             "--nworkers", "1", "--nthreads", "1", "--no-dashboard"], **quiet)
+             "--nthreads", "1", "--no-nanny", "--no-dashboard"], **quiet)
 
     def close(self):
+        # killed, not terminated: a graceful close waits seconds for the dead scheduler
         for p in (self.worker, self.scheduler):
             if p.poll() is None:
-                p.terminate()
-        for p in (self.worker, self.scheduler):
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
                 p.kill()
-                p.wait()
+            p.wait(timeout=30)
 
 
 @pytest.fixture
