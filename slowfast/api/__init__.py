@@ -23,13 +23,14 @@ from typing import Any
 from .cluster import Cluster, check_scheduler, sweep_cluster
 from .compare import Comparison, compare
 from .derive import Derived, derive
+from .driven import drive_runs, drive_theory
 from .runs import direct_runs, model_runs
 from .systems import BoundSystem, registry, system, systems
 
 __all__ = [
     "BoundSystem", "Cluster", "Comparison", "Derived", "RunSet", "check_scheduler", "compare",
-    "derive", "direct_runs", "model_runs", "open_results", "registry", "sweep_cluster",
-    "system", "systems",
+    "derive", "direct_runs", "drive_runs", "drive_theory", "model_runs", "open_results",
+    "registry", "sweep_cluster", "system", "systems",
 ]
 
 

@@ -1,0 +1,165 @@
+"""``drive_runs`` and ``drive_theory``: a system whose slow variable follows a prescribed ``y(t)``.
+
+.. code-block:: python
+
+    import slowfast
+
+    th = slowfast.drive_theory("rob", motion="0.1*sin(9*t)")      # SPEC 9: 0.03263
+    runs = slowfast.drive_runs("rob", motion="0.1*sin(9*t)", members=2000, runs=10)
+    runs.log_energy_rate, runs.log_energy_rate_err, th.log_energy_rate
+    runs.plot()                                                   # <ln E_p/E_p(0)>(t)
+
+The motion is a sympy expression in ``t`` (a string, a sympy expression, or
+:func:`slowfast.driven.motion`), with values for any other symbol as
+``motion_values`` and an optional ``period`` (else derived by sympy). Runs use the
+seeds of the springy runners (run ``r`` draws from ``SeedSequence(seed).spawn(runs)[r]``)
+and return a :class:`~slowfast.driven.results.DriveSet` (rates ``log_energy_rate``,
+``mean_energy_rate``, ``variance_rate``, each with ``_std`` over runs and ``_err``;
+xarray/netCDF; figures). ``method="direct"`` (with ``epsilon``) is reserved for the
+direct simulation of a driven wall, which is not available yet.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
+from ..errors import ParameterError
+from . import _args as A  # noqa: N812
+from .runs import _call, _progress
+from .systems import BoundSystem, as_bound, installed
+
+if TYPE_CHECKING:
+    from ..driven.motion import Motion
+    from ..driven.results import DriveSet, DriveTheory
+    from ..spec import System
+
+METHODS = ("model", "direct", "theory")
+
+
+def _motion(motion: object, period: float | None,
+            motion_values: Mapping[str, float] | None) -> Motion:
+    from ..driven.motion import motion as make
+
+    if motion is None:
+        raise ParameterError(f"{A.arg('motion')} is required: y(t) as an expression in t, "
+                             "e.g. '0.1*sin(9*t)'")
+    if period is not None:
+        A.positive("period", period)
+    return make(motion, period, **dict(motion_values or {}))
+
+
+def check_epsilon(method: str, epsilon: float | None) -> float | None:
+    """``epsilon`` in (0, 1), and only for the direct simulation."""
+    if method not in METHODS:
+        raise ParameterError(f"{A.arg('method')} = {method!r} must be one of "
+                             f"{', '.join(METHODS)}")
+    if epsilon is None:
+        return None
+    eps = A.open_interval("epsilon", epsilon, 0.0, 1.0)
+    if method != "direct":
+        raise ParameterError(f"{A.arg('epsilon')} applies to the direct simulation only (the "
+                             f"{method} is the epsilon -> 0 limit)")
+    return eps
+
+
+def drive_theory(system: BoundSystem | System | str, *, motion: object = None,
+                 period: float | None = None,
+                 motion_values: Mapping[str, float] | None = None) -> DriveTheory:
+    """The growth rates in closed form (:mod:`slowfast.driven.theory`): systems with
+    scheduled switches (phase average over the motion's period, and its small-amplitude
+    expansion) and systems with no switches (0). Leaky systems raise a one-line
+    :class:`~slowfast.errors.ParameterError` (no closed form: use :func:`drive_runs`)."""
+    from ..driven.theory import theory
+
+    bound = as_bound(system)
+    mot = _motion(motion, period, motion_values)
+    t0 = time.perf_counter()
+    th = theory(bound.spec, mot, bound.params)
+    th.attrs["elapsed_s"] = time.perf_counter() - t0
+    th.attrs["call"] = f"slowfast.drive_theory({bound.name!r}, motion={mot.text!r})"
+    return th
+
+
+def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
+               method: str = "model", epsilon: float | None = None, members: int = 2000,
+               runs: int = 10, t_max: float = 200.0, seed: int = 1,
+               period: float | None = None, motion_values: Mapping[str, float] | None = None,
+               sample_dt: float | None = None, fit_start: float = 0.0,
+               fit_end: float | None = None, phase: str | float = "random",
+               initial: str = "volume", snapshots: int = 5,
+               progress: bool | None = None) -> DriveSet:
+    """``runs`` independent ensembles of ``members`` driven by ``motion`` up to ``t_max``.
+
+    ``method="model"``: the Markov-switching model on the prescribed path
+    (:mod:`slowfast.driven.engine`). ``sample_dt``: spacing of the curves (default
+    an eighth of the shortest period, at most 4000 samples). The rates are OLS
+    slopes on ``[fit_start, fit_end]`` (default: the whole run). ``phase``,
+    ``initial``: the model's conventions (:class:`slowfast.driven.engine.DriveConventions`).
+    ``snapshots``: how many times (evenly spread, the last at ``t_max``) keep every
+    member's ``ln E_p`` (histograms).
+    """
+    eps = check_epsilon(method, epsilon)
+    if method == "theory":
+        raise ParameterError(f"{A.arg('method')} theory: use drive_theory (no runs)")
+    bound = as_bound(system)
+    members = A.integer("members", members, low=2)
+    runs = A.integer("runs", runs)
+    t_max = A.positive("t_max", t_max)
+    seed = A.integer("seed", seed, low=0)
+    fit_start = A.non_negative("fit_start", fit_start)
+    if fit_start >= t_max:
+        raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
+                             f"{A.arg('t_max')} = {t_max}")
+    if fit_end is not None and not A.positive("fit_end", fit_end) > fit_start:
+        raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must be above "
+                             f"{A.arg('fit_start')} = {fit_start}")
+    if sample_dt is not None:
+        A.positive("sample_dt", sample_dt)
+        if sample_dt >= t_max:
+            raise ParameterError(f"{A.arg('sample_dt')} = {sample_dt} must be below "
+                                 f"{A.arg('t_max')} = {t_max}")
+    snapshots = A.integer("snapshots", snapshots, low=0)
+    _check_conventions(phase, initial)
+    mot = _motion(motion, period, motion_values)
+    lo, hi = bound.reachable_range()
+    mot.check(lo, hi, bound.name, t_max)
+    if method == "direct":
+        raise ParameterError(
+            f"{A.arg('method')} direct: the direct simulation of a driven wall is not yet "
+            f"available (it is being built on the new direct-kernel toolkit); use "
+            f"{A.arg('method')} model or theory"
+            + (f" (epsilon {eps:g} was accepted)" if eps is not None else ""))
+    name = installed(bound)
+    from ..driven.results import drive_set
+    from ..driven.runs import model_run_of
+
+    call = _call(drive_runs, name, motion=mot.text, method=method, members=members, runs=runs,
+                 t_max=t_max, seed=seed, period=period, sample_dt=sample_dt,
+                 fit_start=fit_start, fit_end=fit_end, phase=phase, initial=initial)
+    t0 = time.perf_counter()
+    dss = []
+    with _progress(runs, f"drive {name} model", progress) as tick:
+        for r in range(runs):
+            dss.append(model_run_of(bound.spec, mot, members, r, runs, seed, t_max,
+                                    dict(bound.params), sample_dt, phase, initial, snapshots))
+            tick()
+    rs = drive_set(dss, fit_start, fit_end)
+    rs.attrs.update(call=call, elapsed_s=time.perf_counter() - t0)
+    return rs
+
+
+def _check_conventions(phase, initial) -> None:
+    from ..driven.engine import DriveConventions
+
+    try:
+        DriveConventions(phase=phase, initial=initial)
+    except ParameterError as exc:
+        which = next((a for a in ("phase", "initial") if str(exc).startswith(a)), None)
+        if which is not None and A.arg(which) != which:
+            raise ParameterError(f"{A.arg(which)}: {exc}") from None
+        raise
+
+
+__all__ = ["METHODS", "check_epsilon", "drive_runs", "drive_theory"]

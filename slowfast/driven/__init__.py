@@ -1,0 +1,16 @@
+"""Driven walls (SPEC 9): the slow variable's motion ``y(t)`` is prescribed.
+
+* :mod:`.motion` -- :func:`motion`, a checked ``y(t)`` (sympy expression in ``t``);
+* :mod:`.engine` -- the Markov-switching model on the prescribed path
+  (:class:`~.engine.DrivenModel`, kernel template :mod:`.model_template`);
+* :mod:`.theory` -- the growth rates in closed form where the switches are scheduled;
+* :mod:`.results` -- :class:`~.results.DriveSet` (runs of the model, later of the
+  direct simulation) and :class:`~.results.DriveTheory`;
+* :mod:`.runs` -- one run as a dataset, and the runners behind ``slowfast drive``.
+
+Nothing here imports numba until a model is built.
+"""
+
+from .motion import Motion, motion
+
+__all__ = ["Motion", "motion"]

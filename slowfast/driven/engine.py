@@ -1,0 +1,345 @@
+"""The Markov-switching model with the slow motion prescribed (SPEC 9): ``DrivenModel``.
+
+The same components and rules as the springy model (:mod:`slowfast.model`), the
+same generated laws module, but ``y = y(t)`` is given, so a member carries only
+``ln E_p``, its component, ``ln J``, its capture hazard and threshold, its
+release label and its schedule phase; the kernel (:mod:`.model_template`, bound
+to the laws and to the motion) locates every event on the prescribed path.
+Nothing here names a billiard.
+
+What the initial state draws, in order, from the run's Generator:
+
+1. the schedule phase (schedules only): ``phase="random"`` (the default) gives
+   each member an offset uniform in ``[0, period)`` -- the direct simulation's
+   particle starts at a uniform horizontal position, so its schedule phase is
+   uniform; ``"synchronised"`` puts every member at the start of stage 0 at
+   ``t = 0``; a number ``f`` in ``[0, 1)`` offsets every member by ``f * period``;
+2. the component, ``initial="volume"`` (default): among the components available
+   at time 0 (the active stage's for a schedule, else all) with probability
+   proportional to phase volume at ``y(0)``; a leaky component and its trapped
+   partner with ``V_c(y0)/V(y0)`` and ``V_ell(w(y0))/V(y0)``; ``"chaotic"`` never
+   starts a member trapped;
+3. release labels of members that start trapped: density ``-dV_ell/dw`` on
+   ``(w(y0), w_max)`` (``w_max`` the largest control over the reachable range,
+   the springy model's choice; labels above the motion's largest ``w`` are never
+   released), by inverting the tabulated cumulative density;
+4. an Exp(1) capture threshold per member and one 64-bit seed per member for the
+   in-kernel splitmix64 stream (splits, thresholds after releases).
+
+Every member starts with ``E_p(0) = E_p0`` (default: the system's energy ``E``);
+the model is scale-free (``J`` is homogeneous in ``E_p``), so results are given
+as ``ln(E_p / E_p(0))``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+from scipy import optimize
+
+from ..errors import ParameterError
+from ..spec import Leaky, System
+from ..spec.symbols import y as y_symbol
+from ..symbolic.numeric import NumericLaws, compile_laws
+from . import _layout as K  # noqa: N812 - column constants
+from .motion import Motion
+
+PHASES = ("random", "synchronised")
+INITIALS = ("volume", "chaotic")
+
+
+@dataclass(frozen=True)
+class DriveConventions:
+    """The choices the description leaves open (see the module docstring)."""
+
+    phase: str | float = "random"
+    initial: str = "volume"
+    E_p0: float | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.phase, str) and self.phase not in PHASES:
+            try:
+                object.__setattr__(self, "phase", float(self.phase))
+            except ValueError:
+                raise ParameterError(f"phase {self.phase!r} must be one of {', '.join(PHASES)} "
+                                     "or a number in [0, 1)") from None
+        if not isinstance(self.phase, str) and not 0.0 <= float(self.phase) < 1.0:
+            raise ParameterError(f"phase = {self.phase} must lie in [0, 1) (fraction of the "
+                                 "schedule period)")
+        if self.initial not in INITIALS:
+            raise ParameterError(f"initial = {self.initial!r} must be one of "
+                                 f"{', '.join(INITIALS)}")
+        if self.E_p0 is not None and not (math.isfinite(self.E_p0) and self.E_p0 > 0):
+            raise ParameterError(f"E_p0 = {self.E_p0} must be a finite number > 0")
+
+    def as_dict(self) -> dict[str, object]:
+        return {"phase": str(self.phase), "initial": self.initial}
+
+
+@dataclass
+class DriveState:
+    """Every member's state at time ``t`` (column layout in :mod:`._layout`)."""
+
+    t: float
+    floats: np.ndarray
+    ints: np.ndarray
+    rng: np.ndarray
+    lnE0: float
+    counts: np.ndarray = field(default=None)
+    diag: np.ndarray = field(default=None)
+
+    def __post_init__(self) -> None:
+        n = self.floats.shape[0]
+        if self.counts is None:
+            self.counts = np.zeros((n, K.N_COUNT), dtype=np.int64)
+        if self.diag is None:
+            self.diag = np.zeros((n, K.N_DIAG))
+            self.diag[:, K.D_FIRST_CAPTURE] = -1.0
+            self.diag[:, K.D_FIRST_RELEASE] = -1.0
+
+    @property
+    def members(self) -> int:
+        return self.floats.shape[0]
+
+
+@dataclass(frozen=True)
+class DriveChunk:
+    """``ln(E_p/E_p(0))`` and the component of every member at the times ``t``."""
+
+    t: np.ndarray
+    log_energy: np.ndarray  # (members, n_t)
+    components: np.ndarray  # (members, n_t) int8
+    counters: dict[str, int]
+    wall_s: float
+
+
+def control_turns(system: System, laws: NumericLaws) -> list[float]:
+    """Values of ``y`` in the reachable range where a control ``w(y)`` changes direction.
+
+    Found on a grid of the jitted control, refined by a bounded minimisation (or
+    maximisation), and snapped to a kink of the control's expression (a
+    Piecewise or Min switch, from :func:`slowfast.symbolic.quadrature.kinks`)
+    when one lies within 1e-7.
+    """
+    from ..symbolic import codegen
+    from ..symbolic.quadrature import kinks
+
+    lo, hi = laws.y_range
+    ys = np.linspace(lo, hi, 20001)
+    out: list[float] = []
+    for r, src in enumerate(laws.capture_source):
+        comp = system.components[int(src)]
+        assert isinstance(comp, Leaky)
+        expr = codegen.substitute(comp.control, laws.params)
+        exact = kinks(expr, y_symbol, lo, hi) if isinstance(expr, sp.Expr) else []
+        w = np.array([laws.control(r, s) for s in ys])
+        dw = np.sign(np.diff(w))
+        last, last_i = 0.0, -1
+        for i, sgn in enumerate(dw):
+            if sgn == 0:
+                continue
+            if last != 0 and sgn != last:
+                a, b = ys[max(last_i, 0)], ys[min(i + 1, len(ys) - 1)]
+                sign = 1.0 if last < 0 else -1.0  # a minimum after a fall
+                res = optimize.minimize_scalar(lambda s, r=r, sign=sign: sign * laws.control(r, s),
+                                               bounds=(a, b), method="bounded",
+                                               options={"xatol": 1e-13})
+                yc = float(res.x)
+                near = [k for k in exact if abs(k - yc) < 1e-7]
+                out.append(near[0] if near else yc)
+            last, last_i = sgn, i
+    return sorted(set(out))
+
+
+def path_breaks(system: System, laws: NumericLaws, motion: Motion,
+                t_max: float | None) -> tuple[np.ndarray, float]:
+    """``(breaks, period)``: the times the kernel splits the path at (``y`` turns, or
+    crosses a control's turning value), in ``[0, period)`` for a periodic motion, else
+    absolute times on ``[0, t_max]`` with ``period = 0``."""
+    times = list(motion.turning_times(t_max))
+    for yc in control_turns(system, laws):
+        times += list(motion.crossing_times(yc, t_max))
+    breaks = np.unique(np.asarray(times, dtype=np.float64))
+    return np.ascontiguousarray(breaks), float(motion.period or 0.0)
+
+
+def build_kernel(laws: NumericLaws, motion: Motion):
+    """:mod:`.model_template` bound to the system's laws module and the motion's module."""
+    from ..cache import specialise
+
+    mod = specialise("slowfast.driven.model_template",
+                     {"laws": laws.module.__name__, "motion": motion.module().__name__},
+                     stem=f"driven_{laws.system.name.replace('-', '_')}")
+    return mod
+
+
+class DrivenModel:
+    """The compiled driven model of one system at fixed parameters, for one motion.
+
+    ``t_max`` is needed for an aperiodic motion (the checks and the path's breaks
+    cover ``[0, t_max]``); a periodic motion is checked over one period.
+    """
+
+    def __init__(self, system: System, motion: Motion, params: Mapping[str, float] | None = None,
+                 t_max: float | None = None, laws: NumericLaws | None = None):
+        self.system = system
+        self.laws = laws or compile_laws(system, params)
+        self.params = dict(self.laws.params)
+        lo, hi = self.laws.y_range
+        motion.check(lo, hi, system.name, t_max)
+        self.motion = motion
+        self.t_max = t_max
+        self.breaks, self.mperiod = path_breaks(system, self.laws, motion, t_max)
+        self.kernel = build_kernel(self.laws, motion)
+        self._leaky = self._leaky_tables()
+
+    @property
+    def schedule_period(self) -> float:
+        return float(self.laws.period)
+
+    def _leaky_tables(self) -> dict[int, dict[str, object]]:
+        out: dict[int, dict[str, object]] = {}
+        laws = self.laws
+        lo, hi = laws.y_range
+        ys = np.linspace(lo, hi, 20001)
+        for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target,
+                                           strict=True)):
+            w_of_y = np.array([laws.control(r, s) for s in ys])
+            w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
+            entry: dict[str, object] = {"source": int(src), "rule": r,
+                                        "V": laws.source_volume[r], "V_ell": laws.lost_volume[r],
+                                        "w_max": w_max}
+            if r < len(laws.label_density) and w_max > w_lo:
+                dens = laws.label_density[r]
+                wg = np.linspace(w_lo, w_max, 20001)
+                fg = np.array([max(0.0, float(dens(x))) for x in wg])
+                cdf = np.concatenate([[0.0], np.cumsum(0.5 * (fg[1:] + fg[:-1]) * np.diff(wg))])
+                entry["w_grid"], entry["cdf"] = wg, cdf
+            out[int(tgt)] = entry
+        return out
+
+    # ------------------------------------------------------------------ initial state
+    def initial_state(self, rng: np.random.Generator, members: int,
+                      conventions: DriveConventions | None = None) -> DriveState:
+        conv = conventions or DriveConventions()
+        if members < 1:
+            raise ParameterError(f"members = {members} must be >= 1")
+        laws = self.laws
+        E0 = float(conv.E_p0) if conv.E_p0 is not None else float(laws.E)
+        y0 = float(self.motion.y(0.0))
+        fs = np.zeros((members, K.N_FLOAT))
+        ist = np.zeros((members, K.N_INT), dtype=np.int64)
+        fs[:, K.LNEP] = math.log(E0)
+        comp = np.zeros(members, dtype=np.int64)
+        u = rng.uniform(size=members)
+        n_comp = len(laws.names)
+        if laws.period > 0 and len(laws.stage_fractions):
+            P = laws.period
+            if conv.phase == "random":
+                off = rng.uniform(0.0, P, members)
+            elif conv.phase == "synchronised":
+                off = np.zeros(members)
+            else:
+                off = np.full(members, float(conv.phase) * P)
+            cum = np.concatenate([[0.0], np.cumsum(laws.stage_fractions)])
+            cum[-1] = 1.0
+            stage = np.clip(np.searchsorted(cum, off / P, side="right") - 1, 0,
+                            len(laws.stage_fractions) - 1)
+            fs[:, K.OFFSET] = off
+            ist[:, K.STAGE] = stage
+            for st in np.unique(stage):
+                cands = [int(c) for c in laws.stage_components[st] if c >= 0]
+                wts = np.array([laws.volume(c, y0) for c in cands])
+                idx = np.nonzero(stage == st)[0]
+                pick = np.searchsorted(np.cumsum(wts) / wts.sum(), u[idx], side="right")
+                comp[idx] = np.array(cands)[np.minimum(pick, len(cands) - 1)]
+        else:
+            trapped = set(self._leaky)
+            cands = [c for c in range(n_comp) if c not in trapped]
+            wts = [laws.volume(c, y0) for c in cands]
+            if conv.initial == "volume":
+                for tc, e in self._leaky.items():
+                    cands.append(tc)
+                    wts.append(e["V_ell"](y0))
+            w = np.array(wts, dtype=float)
+            pick = np.searchsorted(np.cumsum(w) / w.sum(), u, side="right")
+            comp = np.array(cands)[np.minimum(pick, len(cands) - 1)]
+        u2 = rng.uniform(size=members)
+        for tc, e in self._leaky.items():
+            idx = np.nonzero(comp == tc)[0]
+            if len(idx) == 0:
+                continue
+            if "cdf" not in e:
+                raise ParameterError("a member starts trapped but the release rule has no labels")
+            w0 = laws.control(e["rule"], y0)
+            F0 = np.interp(w0, e["w_grid"], e["cdf"])
+            F = F0 + u2[idx] * (e["cdf"][-1] - F0)
+            fs[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
+        ist[:, K.COMP] = comp
+        for c in range(n_comp):
+            if laws.kinds[c] != 2:
+                sel = comp == c
+                fs[sel, K.LOGJ] = 0.5 * laws.d * math.log(E0) + laws.logG(c, y0)
+        fs[:, K.THETA] = rng.exponential(1.0, members)
+        seeds = rng.integers(0, np.iinfo(np.uint64).max, size=members, dtype=np.uint64,
+                             endpoint=True)
+        return DriveState(0.0, fs, ist, seeds, math.log(E0))
+
+    # ------------------------------------------------------------------ running
+    def advance(self, state: DriveState, t_out: Sequence[float] | np.ndarray) -> DriveChunk:
+        """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
+        t_out = np.ascontiguousarray(t_out, dtype=np.float64)
+        if t_out.ndim != 1 or len(t_out) == 0 or np.any(np.diff(t_out) <= 0):
+            raise ParameterError("sample times must be a non-empty increasing sequence")
+        if t_out[0] < state.t:
+            raise ParameterError(f"sample times start at {t_out[0]}, before the state's "
+                                 f"t = {state.t}")
+        if self.mperiod <= 0 and self.t_max is not None and t_out[-1] > self.t_max * (1 + 1e-12):
+            raise ParameterError(f"the aperiodic motion was checked up to t = {self.t_max}, "
+                                 f"not {t_out[-1]}")
+        n, n_t = state.members, len(t_out)
+        oln = np.empty((n, n_t))
+        oc = np.empty((n, n_t), dtype=np.int8)
+        t0 = time.perf_counter()
+        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out,
+                            self.breaks, self.mperiod, self.motion.constants, oln, oc,
+                            state.counts, state.diag)
+        wall = time.perf_counter() - t0
+        state.t = float(t_out[-1])
+        tot = state.counts.sum(axis=0)
+        counters = {name: int(tot[k]) for k, name in enumerate(K.COUNTERS)}
+        return DriveChunk(t_out, oln - state.lnE0, oc, counters, wall)
+
+    def ensure_compiled(self) -> None:
+        """Compile (or load from the cache) the kernel now, with a status line if cold."""
+        from ..cache import compiling
+
+        with compiling(f"the driven {self.system.name} model", [self.kernel.advance]):
+            state = self.initial_state(np.random.default_rng(0), 1)
+            self.advance(state, [0.0])
+
+
+_CACHE: dict[tuple, DrivenModel] = {}
+
+
+def compile_driven(system: System, motion: Motion, params: Mapping[str, float] | None = None,
+                   t_max: float | None = None) -> DrivenModel:
+    """A :class:`DrivenModel` (built once per process per system, parameters and motion)."""
+    resolved = system.resolve(params)
+    key = (system.name, id(system), tuple(sorted(resolved.items())), sp.srepr(motion.expr),
+           motion.period, None if motion.period is not None else t_max)
+    if key not in _CACHE:
+        from ..cache import compiling
+        from ..symbolic.numeric import laws_cached
+
+        with compiling(f"the {system.name} laws", cold=not laws_cached(system, resolved)):
+            laws = compile_laws(system, resolved)
+        model = DrivenModel(system, motion, resolved, t_max, laws)
+        model.ensure_compiled()
+        _CACHE[key] = model
+    return _CACHE[key]

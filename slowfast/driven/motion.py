@@ -1,0 +1,411 @@
+"""A prescribed slow motion ``y(t)``: what a driven run is given, not part of any plugin.
+
+A :class:`Motion` is a sympy expression in the time symbol :data:`slowfast.spec.t`
+with every other symbol given a value (``motion("A*sin(Omega*t)", A=0.1, Omega=9)``
+or ``motion("0.1*sin(9*t)")``). Its period is derived by sympy
+(:func:`sympy.periodicity`) or given, and a given or derived period is checked
+numerically (``y(t + P) = y(t)`` on a grid). A motion is checked against a
+system by :meth:`Motion.check`: real and finite with a finite derivative, and
+inside the open reachable range of the system's slow variable (``U(y) < E``),
+the interval on which :meth:`slowfast.spec.System.resolve` has checked every
+component's volume, lost volume and table constraint and on which the laws are
+tabulated -- so the table stays a table while the wall moves.
+
+Every check raises a one-line :class:`~slowfast.errors.ParameterError` naming
+the motion (``--motion`` under the command) and the allowed range.
+
+What the engines get from a motion: numpy functions ``y``, ``dy`` (and ``d2y``),
+and :meth:`Motion.module`, a generated module (compile cache) with the jitted
+``y_of_t(t)``, ``dy_of_t(t)``, ``d2y_of_t(t)`` that kernel templates bind with
+``import motion  # slowfast: bind`` (never passed as arguments);
+:meth:`Motion.turning_times` and :meth:`Motion.crossing_times` (where ``y(t)``
+changes direction or crosses a given level) and :meth:`Motion.max_speed` (the
+largest wall speed, from which the direct simulation's ``epsilon`` sets the
+particle's initial speed).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import sympy as sp
+from scipy import optimize
+
+from ..errors import ParameterError
+from ..spec.symbols import t as t_symbol
+
+#: grid points per period (or per unit time for an aperiodic motion, at least 4096 in all)
+GRID_PER_PERIOD = 4096
+#: a given or derived period must reproduce y to this (relative to the motion's size)
+PERIOD_TOL = 1e-9
+
+
+def _arg(name: str) -> str:
+    from ..api._args import arg
+
+    return arg(name)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+@dataclass(frozen=True)
+class Motion:
+    """``y(t)`` with numbers only; ``period`` ``None`` when it is not periodic (or sympy
+    cannot tell and none was given)."""
+
+    expr: sp.Expr
+    text: str
+    period: float | None = None
+    period_source: str = ""  # "derived" | "given" | ""
+    values: dict[str, float] = field(default_factory=dict, compare=False)
+
+    # ------------------------------------------------------------------ numbers
+    @cached_property
+    def _funcs(self) -> tuple[Any, Any, Any]:
+        d1 = sp.diff(self.expr, t_symbol)
+        d2 = sp.diff(d1, t_symbol)
+        return tuple(_vectorised(e) for e in (self.expr, d1, d2))
+
+    def y(self, t: np.ndarray | float) -> np.ndarray:
+        return self._funcs[0](t)
+
+    def dy(self, t: np.ndarray | float) -> np.ndarray:
+        return self._funcs[1](t)
+
+    def d2y(self, t: np.ndarray | float) -> np.ndarray:
+        return self._funcs[2](t)
+
+    @property
+    def periodic(self) -> bool:
+        return self.period is not None
+
+    def span(self, t_max: float | None = None) -> tuple[float, float]:
+        """The times a check covers: one period, else ``[0, t_max]``."""
+        if self.period is not None:
+            return 0.0, float(self.period)
+        if t_max is None:
+            raise ParameterError(f"{_arg('motion')} y(t) = {self.text} is not periodic (no "
+                                 "period derived or given): give a period, or a t_max to "
+                                 "check it over")
+        return 0.0, float(t_max)
+
+    def grid(self, t_max: float | None = None) -> np.ndarray:
+        a, b = self.span(t_max)
+        n = GRID_PER_PERIOD + 1 if self.period is not None else max(
+            GRID_PER_PERIOD + 1, int(math.ceil((b - a) * 200)) + 1)
+        return np.linspace(a, b, n)
+
+    def turning_times(self, t_max: float | None = None) -> np.ndarray:
+        """Times in the span where ``y'`` changes sign (sorted; refined to round-off).
+
+        Periodic motions: in ``[0, P)``, a turning point at ``t = 0`` included.
+        """
+        return self._roots(self.dy, t_max)
+
+    def crossing_times(self, level: float, t_max: float | None = None) -> np.ndarray:
+        """Times in the span where ``y(t) - level`` changes sign (as :meth:`turning_times`)."""
+        return self._roots(lambda s: self.y(s) - level, t_max)
+
+    def _roots(self, f, t_max: float | None) -> np.ndarray:
+        ts = self.grid(t_max)
+        if self.period is None:
+            return _sign_changes(f, ts)
+        P = float(self.period)
+        h = ts[1] - ts[0]
+        # one grid cell before 0, so that a root at t = 0 (= P) is bracketed once
+        roots = np.mod(_sign_changes(f, np.concatenate([[-h], ts[:-1]])), P)
+        roots[roots > P * (1.0 - 1e-13)] = 0.0  # a root at P is the root at 0
+        return np.unique(roots)
+        return roots
+
+    def extremes(self, t_max: float | None = None) -> tuple[tuple[float, float],
+                                                             tuple[float, float]]:
+        """``((t_min, y_min), (t_max, y_max))`` over the span (grid, ends and turning points)."""
+        ts = np.concatenate([self.grid(t_max), self.turning_times(t_max)])
+        ys = self.y(ts)
+        i, j = int(np.argmin(ys)), int(np.argmax(ys))
+        return (float(ts[i]), float(ys[i])), (float(ts[j]), float(ys[j]))
+
+    def max_speed(self, t_max: float | None = None) -> float:
+        """``max |y'(t)|`` over the span (grid maximum refined by a bounded search)."""
+        ts = self.grid(t_max)
+        sp_ = np.abs(self.dy(ts))
+        i = int(np.argmax(sp_))
+        lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
+        best = float(sp_[i])
+        if hi > lo:
+            res = optimize.minimize_scalar(lambda s: -abs(float(self.dy(s))), bounds=(lo, hi),
+                                           method="bounded", options={"xatol": 1e-13})
+            best = max(best, -float(res.fun))
+        return best
+
+    def mean(self) -> float:
+        """Time average over one period (periodic motions only)."""
+        P = self.need_period("its mean")
+        from scipy import integrate
+
+        val, _ = integrate.quad(lambda s: float(self.y(s)), 0.0, P, limit=400,
+                                epsabs=1e-14, epsrel=1e-13)
+        size = float(np.max(np.abs(self.y(self.grid()))))
+        return 0.0 if abs(val / P) < 1e-13 * max(size, 1e-300) else val / P
+
+    def need_period(self, what: str) -> float:
+        """The period, or a one-line error saying that ``what`` needs one."""
+        if self.period is None:
+            raise ParameterError(
+                f"{_arg('motion')} y(t) = {self.text} is not periodic (sympy finds no period "
+                f"and none was given), but {what} needs a period; give one with "
+                f"{_arg('period')} if it has one")
+        return float(self.period)
+
+    # ------------------------------------------------------------------ checks
+    def check(self, lo: float, hi: float, where: str, t_max: float | None = None) -> None:
+        """Real, finite, differentiable, and strictly inside ``(lo, hi)`` over the span.
+
+        ``where`` names the system in the message (``"rob"``).
+        """
+        ts = self.grid(t_max)
+        with np.errstate(all="ignore"):
+            ys = self.y(ts)
+            vs = self.dy(ts)
+        for name, vals in (("y(t)", ys), ("y'(t)", vs)):
+            bad = ~np.isfinite(vals)
+            if bad.any():
+                t_bad = float(ts[np.argmax(bad)])
+                raise ParameterError(
+                    f"{_arg('motion')} y(t) = {self.text}: {name} is not a finite real number "
+                    f"at t = {_fmt(t_bad)}; a motion must be finite and differentiable")
+        (t_lo, y_lo), (t_hi, y_hi) = self.extremes(t_max)
+        for t_at, y_at in ((t_hi, y_hi), (t_lo, y_lo)):
+            if not lo < y_at < hi:
+                raise ParameterError(
+                    f"{_arg('motion')} y(t) = {self.text} reaches y = {_fmt(y_at)} at t = "
+                    f"{_fmt(t_at)}, outside the allowed range ({_fmt(lo)}, {_fmt(hi)}) of "
+                    f"{where} (its reachable range U(y) < E, where every component's volume "
+                    "and the table are checked)")
+
+    @cached_property
+    def structure(self) -> tuple[sp.Expr, tuple[sp.Symbol, ...], np.ndarray]:
+        """``(expr, symbols, values)``: ``y(t)`` with every float constant replaced by a
+        symbol ``p<i>`` (in the order they appear), and those constants' values.
+
+        The generated module is made from the structure alone, so motions that differ
+        only in their float constants (``0.05*sin(9*t)``, ``0.1*sin(9*t)``) share one
+        module and one compiled kernel; the values travel as an array argument.
+        """
+        floats = list(dict.fromkeys(a for a in sp.preorder_traversal(self.expr)
+                                    if isinstance(a, sp.Float)))
+        syms = tuple(sp.Symbol(f"p{i}", real=True) for i in range(len(floats)))
+        struct = self.expr.xreplace(dict(zip(floats, syms, strict=True)))
+        return struct, syms, np.array([float(f) for f in floats], dtype=np.float64)
+
+    @property
+    def constants(self) -> np.ndarray:
+        """The values of :attr:`structure`'s symbols: the array kernels pass as ``mp``."""
+        return np.ascontiguousarray(self.structure[2])
+
+    def module(self):
+        """The generated module of jitted ``y_of_t(t, mp)``, ``dy_of_t(t, mp)``,
+        ``d2y_of_t(t, mp)`` (``mp`` = :attr:`constants`), made from :attr:`structure`."""
+        from ..cache import generated_module
+        from ..symbolic import codegen
+
+        struct, syms, _ = self.structure
+        args = (t_symbol, *syms)
+        d1 = sp.diff(struct, t_symbol)
+        unpack = ", ".join(f"mp[{i}]" for i in range(len(syms)))
+        unpack = f", {unpack}" if unpack else ""
+        src = []
+        for name, e in (("y_of_t", struct), ("dy_of_t", d1), ("d2y_of_t", sp.diff(d1, t_symbol))):
+            src.append(codegen.function_source(f"_{name}", e, args))
+            src.append(f"@jit\ndef {name}(t, mp):\n    return _{name}(t{unpack})\n")
+        header = (f'"""Prescribed motion y(t) = {sp.sstr(struct)} (constants p_i passed as '
+                  'mp).\n\nGenerated by slowfast.driven.motion; do not edit.\n"""\n')
+        return generated_module("motion", header + codegen.MODULE_HEADER
+                                + f"\nN_CONSTANTS = {len(syms)}\n\n" + "\n".join(src))
+
+    def as_dict(self) -> dict[str, object]:
+        return {"motion": self.text, "motion_expr": sp.sstr(self.expr),
+                "motion_period": float("nan") if self.period is None else float(self.period),
+                "motion_period_source": self.period_source or "none",
+                **{f"motion_{k}": float(v) for k, v in self.values.items()}}
+
+    def scaled(self, s: float, about: float) -> Motion:
+        """``about + s (y(t) - about)``: the same shape with its deviation scaled by ``s``."""
+        e = sp.Float(about) + sp.Float(s) * (self.expr - sp.Float(about))
+        return Motion(e, f"{about:g} + {s:g}*(({self.text}) - {about:g})", self.period,
+                      self.period_source, dict(self.values))
+
+    def __str__(self) -> str:
+        per = "" if self.period is None else f", period {self.period:.6g}"
+        return f"y(t) = {self.text}{per}"
+
+
+def _vectorised(expr: sp.Expr):
+    f = sp.lambdify(t_symbol, expr, "numpy")
+
+    def g(t):
+        arr = np.asarray(t, dtype=float)
+        with np.errstate(all="ignore"):
+            out = np.asarray(f(arr))
+        if np.iscomplexobj(out):
+            out = np.where(np.abs(out.imag) > 0, np.nan, out.real)
+        return np.broadcast_to(out.astype(float), arr.shape).copy() if arr.shape else float(out)
+
+    return g
+
+
+def _sign_changes(f, ts: np.ndarray) -> np.ndarray:
+    """Roots (by bisection to round-off) of sign changes of ``f`` between grid points,
+    zeros on the grid kept as they are; stretches where ``f`` is 0 do not count."""
+    vals = np.asarray(f(ts), dtype=float)
+    s = np.sign(vals)
+    out: list[float] = []
+    last, last_i = 0.0, -1
+    for i, si in enumerate(s):
+        if si == 0:
+            continue
+        if last != 0 and si != last:
+            a, b = ts[last_i], ts[i]
+            if last_i < i - 1:  # zeros in between: the change is inside that stretch
+                out.append(float(0.5 * (ts[last_i + 1] + ts[i - 1])))
+            else:
+                out.append(_bisect_sign(f, a, b, last))
+        last, last_i = si, i
+    return np.array(sorted(out))
+
+
+def _bisect_sign(f, a: float, b: float, sa: float) -> float:
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        if m <= a or m >= b:
+            break
+        fm = float(f(m))
+        if fm == 0.0:
+            return m
+        if np.sign(fm) == sa:
+            a = m
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def _parse(text: str | sp.Expr) -> sp.Expr:
+    if isinstance(text, sp.Basic):
+        expr = text
+    else:
+        if not isinstance(text, str) or not text.strip():
+            raise ParameterError(f"{_arg('motion')} = {text!r} must be an expression in t, "
+                                 "e.g. '0.1*sin(9*t)'")
+        try:
+            expr = sp.sympify(text, locals={"t": t_symbol})
+        except (sp.SympifyError, SyntaxError, TypeError, ValueError, AttributeError):
+            raise ParameterError(f"{_arg('motion')} = {text!r} is not an expression in t "
+                                 "(sympy cannot parse it)") from None
+    if not isinstance(expr, sp.Expr):
+        raise ParameterError(f"{_arg('motion')} = {text!r} is not an expression in t")
+    # a symbol named t but without real=True (sympy.Symbol('t')) is the time all the same
+    ts = [s for s in expr.free_symbols if s.name == "t" and s != t_symbol]
+    return expr.subs({s: t_symbol for s in ts})
+
+
+def motion(text: str | sp.Expr | Motion, period: float | None = None,
+           **values: float) -> Motion:
+    """A checked :class:`Motion` from an expression in ``t`` and values for its other
+    symbols; ``period`` overrides sympy's (checked numerically either way)."""
+    if isinstance(text, Motion):
+        if values:
+            raise ParameterError(f"{_arg('motion')}: values {sorted(values)} given for a "
+                                 "Motion that has none left to set")
+        if period is None or (text.period is not None and abs(period - text.period) == 0):
+            return text
+        return motion(text.expr, period, **text.values)
+    raw = _parse(text)
+    shown = text if isinstance(text, str) else sp.sstr(text)
+    names = {s.name: s for s in raw.free_symbols}
+    unused = sorted(set(values) - set(names))
+    if unused:
+        raise ParameterError(f"{_arg('motion')} y(t) = {shown}: value(s) given for "
+                             f"{', '.join(unused)}, which the expression does not use")
+    nums: dict[str, float] = {}
+    for k, v in values.items():
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{_arg('motion')} parameter {k} = {v!r} must be a "
+                                 "number") from None
+        if not math.isfinite(x):
+            raise ParameterError(f"{_arg('motion')} parameter {k} = {v} must be finite")
+        nums[k] = x
+    expr = raw.subs({names[k]: sp.Float(v) if not float(v).is_integer() else sp.Integer(int(v))
+                     for k, v in nums.items()})
+    extra = sorted(s.name for s in expr.free_symbols if s != t_symbol)
+    if extra:
+        raise ParameterError(
+            f"{_arg('motion')} y(t) = {shown} uses unknown symbol(s) {', '.join(extra)}; a "
+            "motion is a function of t alone (give the others values, e.g. A=0.1)")
+    if t_symbol not in expr.free_symbols:
+        raise ParameterError(f"{_arg('motion')} y(t) = {shown} does not depend on t: "
+                             "nothing moves the wall")
+    if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan):
+        raise ParameterError(f"{_arg('motion')} y(t) = {shown} is not finite")
+    if period is not None:
+        try:
+            P = float(period)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{_arg('period')} = {period!r} must be a number") from None
+        if not (math.isfinite(P) and P > 0):
+            raise ParameterError(f"{_arg('period')} = {period} must be a finite number > 0")
+        source = "given"
+    else:
+        P, source = _derived_period(expr), "derived"
+        if P is None:
+            source = ""
+    m = Motion(expr, shown, P, source, nums)
+    if P is not None:
+        _check_period(m, P, source)
+    return m
+
+
+def _derived_period(expr: sp.Expr) -> float | None:
+    try:
+        per = sp.periodicity(expr, t_symbol)
+    except (NotImplementedError, ValueError, TypeError, RecursionError):
+        return None
+    if per is None or per == 0:
+        return None
+    try:
+        P = float(per)
+    except (TypeError, ValueError):
+        return None
+    return P if math.isfinite(P) and P > 0 else None
+
+
+def _check_period(m: Motion, P: float, source: str) -> None:
+    ts = np.linspace(0.0, P, GRID_PER_PERIOD + 1)
+    with np.errstate(all="ignore"):
+        a, b = m.y(ts), m.y(ts + P)
+    scale = 1.0 + float(np.nanmax(np.abs(a))) if np.isfinite(a).any() else 1.0
+    diff = np.abs(a - b)
+    if not np.all(np.isfinite(diff)):
+        return  # the finiteness check (Motion.check) says where
+    worst = int(np.argmax(diff))
+    if diff[worst] > PERIOD_TOL * scale:
+        raise ParameterError(
+            f"{_arg('motion')} y(t) = {m.text} is not periodic with the {source} "
+            f"{_arg('period') if source == 'given' else 'period'} {_fmt(P)}: y(t + P) - y(t) "
+            f"= {diff[worst]:.3g} at t = {_fmt(float(ts[worst]))}")
+
+
+def describe_values(values: Mapping[str, float]) -> str:
+    return ", ".join(f"{k}={v:g}" for k, v in values.items())
+
+
+__all__ = ["Motion", "motion"]

@@ -1,0 +1,441 @@
+"""Results of driven runs: :class:`DriveSet` (model or direct runs) and :class:`DriveTheory`.
+
+A :class:`DriveSet` is to driven runs what :class:`~slowfast.analysis.results.RunSet`
+is to springy ones: the curves of every run on a common time grid, fitted rates
+per run, their mean and spread over runs, provenance attributes, xarray/netCDF
+round trip (:meth:`DriveSet.to_dataset`, :func:`open_drive_results`) and
+figures. The curves of a run, over the members *in the average* at each time:
+
+* ``mean_log_energy`` -- ``<ln(E_p/E_p(0))>``; its slope is the growth rate
+  ``log_energy_rate`` (SPEC 9's ``lambda``);
+* ``log_mean_energy`` -- ``ln <E_p/E_p(0)>``; slope ``mean_energy_rate``;
+* ``var_log_energy`` -- the variance of ``ln E_p``; slope ``variance_rate``
+  (``sigma**2``); ``skew_log_energy``, ``kurt_log_energy`` (excess) -- measured, so
+  that the geometric-Brownian picture is tested, not assumed;
+* ``members_in_average`` -- how many members each average holds.
+
+**Stroboscopic fits**: for a periodic motion the default sample grid contains
+every multiple of the motion's period, and the fits use only those samples
+(``fit_stride``): the curves' periodic part (``E_p`` follows ``G(y(t))``) then
+drops out exactly, instead of biasing the slope by its amplitude over ``t_max``.
+
+The fit window of ``ln <E_p>`` ends earlier, where ``Var(ln E_p)`` first exceeds
+``ln(1 + members)`` (:func:`mean_estimate_end`): past it the sample mean of a
+finite ensemble is carried by its few largest members and falls below ``<E_p>``
+(measured for the ROB in docs/driven.md).
+
+**The stopping rule's contract** (for the direct simulation, whose cost grows
+with ``E_p``): a member that stops (reaches ``E_p/E_p(0) >= stop_ratio``) hands
+back NaN from then on and leaves the averages. The fit window of a run then ends
+at the last sample time at which *every* member is still in the average
+(:func:`full_ensemble_end`), so no fitted point comes from a survivor ensemble
+biased by the rule; ``fit_end`` records where each window ended. The model never
+stops a member.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..analysis.results import _attr, _jsonable
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.axes import Axes
+
+RATE = "1 / time unit"
+TIME = "time unit"
+CURVES = {
+    "mean_log_energy": "<ln(E_p/E_p(0))> over the members in the average",
+    "log_mean_energy": "ln <E_p/E_p(0)> over the members in the average",
+    "var_log_energy": "variance of ln E_p over the members in the average",
+    "skew_log_energy": "skewness of ln E_p",
+    "kurt_log_energy": "excess kurtosis of ln E_p",
+}
+RATES = {
+    "log_energy_rate": ("mean_log_energy", "slope of <ln E_p> on the fit window"),
+    "mean_energy_rate": ("log_mean_energy", "slope of ln <E_p> on the fit window"),
+    "variance_rate": ("var_log_energy", "slope of Var(ln E_p) on the fit window"),
+}
+
+
+# ---------------------------------------------------------------------- reductions
+def reduce_log_energy(log_energy: np.ndarray) -> dict[str, np.ndarray]:
+    """Ensemble curves of ``ln(E_p/E_p(0))`` (members x times; NaN: not in the average)."""
+    from ._reduce import reduce_columns
+
+    x = np.ascontiguousarray(log_energy, dtype=np.float64)
+    n_t = x.shape[1]
+    out = {k: np.empty(n_t) for k in CURVES}
+    count = np.empty(n_t, dtype=np.int64)
+    reduce_columns(x, out["mean_log_energy"], out["log_mean_energy"], out["var_log_energy"],
+                   out["skew_log_energy"], out["kurt_log_energy"], count)
+    out["members_in_average"] = count
+    return out
+
+
+def full_ensemble_end(t: np.ndarray, in_average: np.ndarray, members: int) -> float:
+    """The last sample time up to which every one of ``members`` is in the average."""
+    short = np.nonzero(np.asarray(in_average) < members)[0]
+    if len(short) == 0:
+        return float(t[-1])
+    if short[0] == 0:
+        return float("nan")
+    return float(t[short[0] - 1])
+
+
+def mean_estimate_end(t: np.ndarray, var_log: np.ndarray, in_average: np.ndarray) -> float:
+    """The last sample time before ``Var(ln E_p)`` first exceeds ``ln(1 + n)`` (``n`` the
+    members in the average): beyond it the sample mean of ``E_p`` no longer estimates
+    ``<E_p>``. For a lognormal ``E_p`` with ``Var(ln E_p) = s**2`` the relative standard
+    error of the mean of ``n`` members is ``sqrt((exp(s**2) - 1) / n)``; the rule stops
+    the fit of ``ln <E_p>`` where that error reaches 1."""
+    with np.errstate(invalid="ignore"):
+        over = np.nonzero(~(np.asarray(var_log) <= np.log1p(np.asarray(in_average))))[0]
+    if len(over) == 0:
+        return float(t[-1])
+    return float(t[over[0] - 1]) if over[0] > 0 else float("nan")
+
+
+@dataclass(frozen=True)
+class SlopeFit:
+    slope: float
+    se: float
+    points: int
+
+
+def fit_slope(t: np.ndarray, z: np.ndarray, start: float, end: float) -> SlopeFit:
+    """OLS slope of ``z`` against ``t`` on ``[start, end]`` and its standard error."""
+    sel = (t >= start) & (t <= end) & np.isfinite(z)
+    x, y = t[sel], z[sel]
+    n = len(x)
+    if n < 3:
+        return SlopeFit(float("nan"), float("nan"), n)
+    xm = x.mean()
+    sxx = float(((x - xm) ** 2).sum())
+    slope = float(((x - xm) * (y - y.mean())).sum() / sxx)
+    resid = y - (y.mean() + slope * (x - xm))
+    return SlopeFit(slope, float(np.sqrt((resid**2).sum() / (n - 2) / sxx)), n)
+
+
+# ---------------------------------------------------------------------- DriveSet
+@dataclass
+class DriveSet:
+    """Curves of ``runs`` driven runs on a common grid ``t``; rates fitted per run."""
+
+    t: np.ndarray
+    curves: dict[str, np.ndarray]  # name -> (runs, n_t); CURVES + members_in_average
+    snapshot_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    snapshots: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))  # run, snap, member
+    attrs: dict[str, object] = field(default_factory=dict)
+    fit_start: float = 0.0
+    fit_end: float | None = None
+    fits: dict[str, list[SlopeFit]] = field(default_factory=dict)
+    fit_stride: int = 1
+    windows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # start, end, mean end
+
+    def __post_init__(self) -> None:
+        if not self.fits:
+            self._fit()
+
+    # ------------------------------------------------------------------ fitting
+    @property
+    def members(self) -> int:
+        return int(self.attrs.get("members", int(np.nanmax(self.curves["members_in_average"]))))
+
+    def _fit(self) -> None:
+        runs = self.curves["mean_log_energy"].shape[0]
+        wins = np.full((runs, 3), np.nan)
+        fits: dict[str, list[SlopeFit]] = {k: [] for k in RATES}
+        for r in range(runs):
+            end = full_ensemble_end(self.t, self.curves["members_in_average"][r], self.members)
+            if self.fit_end is not None:
+                end = min(end, float(self.fit_end))
+            end_mean = min(end, mean_estimate_end(self.t, self.curves["var_log_energy"][r],
+                                                  self.curves["members_in_average"][r]))
+            wins[r] = self.fit_start, end, end_mean
+            k = max(int(self.fit_stride), 1)
+            for key, (curve, _) in RATES.items():
+                e = end_mean if key == "mean_energy_rate" else end
+                fits[key].append(fit_slope(self.t[::k], self.curves[curve][r][::k],
+                                           self.fit_start, e)
+                                 if e == e else SlopeFit(float("nan"), float("nan"), 0))
+        self.fits, self.windows = fits, wins
+
+    def refit(self, fit_start: float | None = None, fit_end: float | None = None) -> DriveSet:
+        """The same curves with another fit window (``fit_end`` is still capped where the
+        ensemble stops being whole)."""
+        return replace(self, fit_start=self.fit_start if fit_start is None else float(fit_start),
+                       fit_end=self.fit_end if fit_end is None else float(fit_end), fits={})
+
+    # ------------------------------------------------------------------ summaries
+    def rates_of(self, key: str) -> np.ndarray:
+        return np.array([f.slope for f in self.fits[key]])
+
+    def _mean(self, key: str) -> float:
+        r = self.rates_of(key)
+        return float(np.nanmean(r)) if np.isfinite(r).any() else float("nan")
+
+    def _std(self, key: str) -> float:
+        r = self.rates_of(key)
+        r = r[np.isfinite(r)]
+        return float(r.std(ddof=1)) if len(r) > 1 else float("nan")
+
+    def _err(self, key: str) -> float:
+        n = int(np.isfinite(self.rates_of(key)).sum())
+        return self._std(key) / math.sqrt(n) if n > 1 else float("nan")
+
+    log_energy_rate = property(lambda self: self._mean("log_energy_rate"),
+                               doc="Mean over runs of the slope of <ln E_p> (per unit time).")
+    log_energy_rate_std = property(lambda self: self._std("log_energy_rate"))
+    log_energy_rate_err = property(lambda self: self._err("log_energy_rate"))
+    mean_energy_rate = property(lambda self: self._mean("mean_energy_rate"),
+                                doc="Mean over runs of the slope of ln <E_p>.")
+    mean_energy_rate_std = property(lambda self: self._std("mean_energy_rate"))
+    mean_energy_rate_err = property(lambda self: self._err("mean_energy_rate"))
+    variance_rate = property(lambda self: self._mean("variance_rate"),
+                             doc="Mean over runs of the slope of Var(ln E_p).")
+    variance_rate_std = property(lambda self: self._std("variance_rate"))
+    variance_rate_err = property(lambda self: self._err("variance_rate"))
+
+    @property
+    def rate(self) -> float:
+        """The growth rate: :attr:`log_energy_rate`."""
+        return self.log_energy_rate
+
+    @property
+    def rate_err(self) -> float:
+        return self.log_energy_rate_err
+
+    @property
+    def method(self) -> str:
+        return str(self.attrs.get("method", ""))
+
+    @property
+    def system(self) -> str:
+        return str(self.attrs.get("system", ""))
+
+    @property
+    def label(self) -> str:
+        if self.method == "direct" and "epsilon" in self.attrs:
+            return f"direct eps={float(self.attrs['epsilon']):.0e}"
+        return self.method or "runs"
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready: attributes, the three rates (mean, ``_std`` over runs, ``_err``),
+        the per-run rates and fit windows."""
+        out: dict[str, object] = {k: _jsonable(v) for k, v in self.attrs.items()}
+        for key in RATES:
+            out[key] = _jsonable(self._mean(key))
+            out[f"{key}_std"] = _jsonable(self._std(key))
+            out[f"{key}_err"] = _jsonable(self._err(key))
+            out[f"{key}s"] = [_jsonable(x) for x in self.rates_of(key)]
+        out["fit_start"] = float(self.fit_start)
+        out["fit_stride"] = int(self.fit_stride)
+        out["fit_end"] = [_jsonable(x) for x in self.windows[:, 1]]
+        out["mean_fit_end"] = [_jsonable(x) for x in self.windows[:, 2]]
+        return out
+
+    def __repr__(self) -> str:
+        n = self.curves["mean_log_energy"].shape[0]
+        return (f"<DriveSet {self.system or '?'} {self.label}, {n} run{'s' if n != 1 else ''} x "
+                f"{self.attrs.get('members', '?')} members, {self.attrs.get('motion', '')}: "
+                f"log_energy_rate {self.log_energy_rate:.4g} +- {self.log_energy_rate_err:.2g}, "
+                f"mean_energy_rate {self.mean_energy_rate:.4g} +- "
+                f"{self.mean_energy_rate_err:.2g} per unit time>")
+
+    # ------------------------------------------------------------------ figures
+    def plot(self, ax: Axes | None = None, *, curve: str = "mean_log_energy",
+             label: str | None = None, band: bool = True) -> Axes:
+        """A curve (default ``<ln(E_p/E_p(0))>``) averaged over runs, +- one standard error
+        over runs; returns ``ax``."""
+        if ax is None:
+            import matplotlib.pyplot as plt
+
+            ax = plt.figure().add_subplot()
+        c = self.curves[curve]
+        mean = np.nanmean(c, axis=0)
+        (line,) = ax.plot(self.t, mean, label=label or self.label, lw=1.2)
+        if band and c.shape[0] > 1:
+            se = np.nanstd(c, axis=0, ddof=1) / np.sqrt(c.shape[0])
+            ax.fill_between(self.t, mean - se, mean + se, color=line.get_color(), alpha=0.25,
+                            lw=0)
+        ax.set_xlabel("t")
+        ax.set_ylabel(CURVES.get(curve, curve).split(" over")[0])
+        return ax
+
+    # ------------------------------------------------------------------ storage
+    def to_dataset(self) -> xr.Dataset:
+        import xarray as xr
+
+        runs = self.curves["mean_log_energy"].shape[0]
+        data = {name: (("run", "t"), self.curves[name], {"long_name": long, "units": "1"})
+                for name, long in CURVES.items()}
+        data["members_in_average"] = (("run", "t"), self.curves["members_in_average"],
+                                      {"long_name": "members in the averages (not stopped)",
+                                       "units": "1"})
+        for key, (_, long) in RATES.items():
+            data[key] = (("run",), self.rates_of(key), {"long_name": long, "units": RATE})
+            data[f"{key}_se"] = (("run",), np.array([f.se for f in self.fits[key]]),
+                                 {"long_name": f"OLS standard error of the {key}",
+                                  "units": RATE})
+        data["fit_end"] = (("run",), self.windows[:, 1],
+                           {"long_name": "end of the fit window (whole ensemble up to here)",
+                            "units": TIME})
+        data["mean_fit_end"] = (("run",), self.windows[:, 2],
+                                {"long_name": "end of the fit window of ln <E_p> (Var ln E_p "
+                                              "<= ln(1 + members) up to here)", "units": TIME})
+        coords = {"run": ("run", np.arange(runs), {"long_name": "independent run", "units": "1"}),
+                  "t": ("t", self.t, {"long_name": "time", "units": TIME})}
+        if self.snapshots.size:
+            data["snapshot_log_energy"] = (
+                ("run", "snapshot", "member"), self.snapshots,
+                {"long_name": "ln(E_p/E_p(0)) of every member at the snapshot times "
+                              "(NaN: not in the average)", "units": "1"})
+            coords["snapshot"] = ("snapshot", self.snapshot_t,
+                                  {"long_name": "snapshot time", "units": TIME})
+        attrs = {k: _attr(v) for k, v in self.attrs.items()}
+        attrs.update(kind="slowfast driven runs", fit_start=float(self.fit_start),
+                     fit_stride=int(self.fit_stride),
+                     fit_end_requested=-1.0 if self.fit_end is None else float(self.fit_end),
+                     units_convention="the system's own units; energies relative to E_p(0)")
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> DriveSet:
+        if "mean_log_energy" not in ds or "t" not in ds.coords:
+            raise ValueError("not a slowfast driven result: needs mean_log_energy over t")
+        if "run" not in ds.dims:
+            ds = ds.expand_dims("run")
+        curves = {k: np.asarray(ds[k].transpose("run", "t").values, dtype=float)
+                  for k in CURVES}
+        curves["members_in_average"] = np.asarray(
+            ds["members_in_average"].transpose("run", "t").values, dtype=np.int64)
+        skip = {"kind", "fit_start", "fit_end_requested", "units_convention", "fit_stride"}
+        attrs = {k: v for k, v in ds.attrs.items() if k not in skip}
+        fe = float(ds.attrs.get("fit_end_requested", -1.0))
+        snap_t, snaps = np.zeros(0), np.zeros((0, 0, 0))
+        if "snapshot_log_energy" in ds:
+            snap_t = np.asarray(ds["snapshot"].values, dtype=float)
+            snaps = np.asarray(ds["snapshot_log_energy"].transpose("run", "snapshot",
+                                                                   "member").values)
+        return cls(np.asarray(ds["t"].values, dtype=float), curves, snap_t, snaps, attrs,
+                   float(ds.attrs.get("fit_start", 0.0)), None if fe < 0 else fe,
+                   fit_stride=int(ds.attrs.get("fit_stride", 1)))
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        self.to_dataset().to_netcdf(path, engine="h5netcdf")
+        return Path(path)
+
+
+def drive_set(datasets: Iterable[xr.Dataset], fit_start: float = 0.0,
+              fit_end: float | None = None) -> DriveSet:
+    """One-run datasets (:func:`slowfast.driven.runs.model_run`, or a direct run with the
+    same variables) -> a :class:`DriveSet`, in run order."""
+    dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
+    if not dss:
+        raise ValueError("no runs to aggregate")
+    t = dss[0]["t"].values
+    for d in dss:
+        if d.sizes["t"] != len(t) or not np.allclose(d["t"].values, t):
+            raise ValueError("every run must be sampled on the same times")
+    curves = {k: np.stack([d[k].values for d in dss]) for k in (*CURVES, "members_in_average")}
+    snap_t, snaps = np.zeros(0), np.zeros((0, 0, 0))
+    if "snapshot_log_energy" in dss[0]:
+        snap_t = dss[0]["snapshot"].values
+        snaps = np.stack([d["snapshot_log_energy"].values for d in dss])
+    per_run = {"run", "wall_time_s", "kernel_time_s", "task_key", "task_kwargs"}
+    attrs = {k: v for k, v in dss[0].attrs.items() if k not in per_run}
+    attrs["runs"] = len(dss)
+    for key in ("wall_time_s", "kernel_time_s"):
+        attrs[key] = float(sum(float(d.attrs.get(key, 0.0)) for d in dss))
+    for key in [k for k in attrs if k.startswith("max_")]:
+        attrs[key] = float(max(float(d.attrs.get(key, 0.0)) for d in dss))
+    for key in attrs:
+        if key.startswith("count_"):
+            attrs[key] = int(sum(int(d.attrs.get(key, 0)) for d in dss))
+    return DriveSet(np.asarray(t, dtype=float), curves, snap_t, snaps, attrs, float(fit_start),
+                    fit_end, fit_stride=int(dss[0].attrs.get("fit_stride", 1)))
+
+
+def open_drive_results(path: str | Path) -> DriveSet:
+    """A :class:`DriveSet` saved by :meth:`DriveSet.to_netcdf` (``slowfast drive --out``)."""
+    import xarray as xr
+
+    from ..errors import SlowfastError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SlowfastError(f"no results file at {path}")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return DriveSet.from_dataset(ds.load())
+    except (OSError, ValueError) as exc:
+        raise SlowfastError(f"{path} is not a slowfast driven results file ({exc})") from None
+
+
+# ---------------------------------------------------------------------- theory
+@dataclass
+class DriveTheory:
+    """The growth rates where they have a closed form (:func:`slowfast.driven.theory.theory`).
+
+    ``closed_form`` is False for systems with leaky switches (none is computed then).
+    ``small_amplitude`` holds the second-order expansion in the motion's amplitude
+    (``y = ybar + s (y(t) - ybar)``, ``s = 1`` the given motion).
+    """
+
+    log_energy_rate: float
+    mean_energy_rate: float
+    variance_rate: float
+    attrs: dict[str, object] = field(default_factory=dict)
+    small_amplitude: dict[str, object] = field(default_factory=dict)
+    quadrature_error: float = 0.0
+    notes: Sequence[str] = ()
+
+    @property
+    def rate(self) -> float:
+        return self.log_energy_rate
+
+    @property
+    def method(self) -> str:
+        return "theory"
+
+    @property
+    def system(self) -> str:
+        return str(self.attrs.get("system", ""))
+
+    label = "theory"
+
+    def summary(self) -> dict[str, object]:
+        out: dict[str, object] = {k: _jsonable(v) for k, v in self.attrs.items()}
+        out.update(method="theory", log_energy_rate=_jsonable(self.log_energy_rate),
+                   log_energy_rate_std=None, mean_energy_rate=_jsonable(self.mean_energy_rate),
+                   mean_energy_rate_std=None, variance_rate=_jsonable(self.variance_rate),
+                   variance_rate_std=None, quadrature_error=_jsonable(self.quadrature_error),
+                   small_amplitude=_jsonable(dict(self.small_amplitude)),
+                   notes=list(self.notes))
+        return out
+
+    def to_json(self, path: str | Path) -> Path:
+        Path(path).write_text(json.dumps(self.summary(), indent=2) + "\n")
+        return Path(path)
+
+    def __repr__(self) -> str:
+        return (f"<DriveTheory {self.system} {self.attrs.get('motion', '')}: log_energy_rate "
+                f"{self.log_energy_rate:.6g}, mean_energy_rate {self.mean_energy_rate:.6g}, "
+                f"variance_rate {self.variance_rate:.6g} per unit time>")
+
+
+def attrs_of(params: Mapping[str, float]) -> dict[str, float]:
+    return {f"param_{k}": float(v) for k, v in params.items()}
+
+
+__all__ = ["CURVES", "RATES", "DriveSet", "DriveTheory", "SlopeFit", "drive_set", "fit_slope",
+           "full_ensemble_end", "open_drive_results", "reduce_log_energy"]

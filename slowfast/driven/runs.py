@@ -1,0 +1,141 @@
+"""One driven run as a dataset, and the sample grid every driven method shares.
+
+Run ``run`` of ``runs`` draws from ``SeedSequence(seed).spawn(runs)[run]``
+(:func:`slowfast.analysis.ensembles.run_generators`), as every springy run does, so a
+run is the same numbers in-process or on a sweep worker. A run is reduced at once
+to ensemble curves (:func:`slowfast.driven.results.reduce_log_energy`) plus the
+members' ``ln(E_p/E_p(0))`` at a few snapshot times, so its output is small
+whatever the ensemble size; :func:`slowfast.driven.results.drive_set` gathers runs.
+
+A direct driven run should return a dataset with the same variables and
+attributes (``method="direct"``, ``epsilon``, ``stop_ratio``), members that
+stopped as NaN from then on.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from collections.abc import Mapping
+
+import numpy as np
+
+from .. import __version__
+from ..analysis.ensembles import run_generators
+from ._layout import D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH
+from .motion import Motion
+from .motion import motion as make_motion
+from .results import CURVES, reduce_log_energy
+
+#: at most this many sample times per run (default spacing)
+MAX_SAMPLES = 4000
+
+
+def default_sample_dt(motion: Motion, schedule_period: float, t_max: float
+                      ) -> tuple[float, int]:
+    """``(sample_dt, fit_stride)``: about an eighth of the shortest period in play (motion,
+    schedule), at most :data:`MAX_SAMPLES` samples over ``t_max``; for a periodic motion
+    ``sample_dt`` is ``P/k`` or a multiple of ``P``, so every ``fit_stride``-th sample is a
+    multiple of the motion's period ``P`` (the fits use those)."""
+    periods = [p for p in (motion.period, schedule_period) if p]
+    want = min(periods) / 8.0 if periods else t_max / 1000.0
+    want = max(want, t_max / MAX_SAMPLES)
+    P = motion.period
+    if not P:
+        return want, 1
+    if want < P:
+        k = int(math.floor(P / want))
+        if (t_max / (P / k)) > MAX_SAMPLES:
+            k = max(1, k - 1)
+        return P / k, k
+    return P * math.ceil(want / P), 1
+
+
+def sample_times(t_max: float, sample_dt: float) -> np.ndarray:
+    n_t = int(math.floor(t_max / sample_dt + 1e-9)) + 1
+    return np.arange(n_t) * sample_dt
+
+
+def snapshot_indices(n_t: int, snapshots: int) -> np.ndarray:
+    """``snapshots`` sample indices spread evenly over the run, the last one at its end."""
+    if snapshots <= 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.unique(np.round(np.linspace(0, n_t - 1, snapshots + 1)[1:]).astype(np.int64))
+
+
+@functools.lru_cache(maxsize=16)
+def _system(name: str):
+    from ..plugins import load
+
+    return load().get(name)
+
+
+def model_run_of(system, mot: Motion, members: int, run: int, runs: int, seed: int,
+                 t_max: float, params: Mapping[str, float] | None = None,
+                 sample_dt: float | None = None, phase: str | float = "random",
+                 initial: str = "volume", snapshots: int = 5, E_p0: float | None = None,
+                 chunk_samples: int = 200):
+    """Run ``run`` of the driven model of ``system`` (a :class:`~slowfast.spec.System`)."""
+    import xarray as xr
+
+    from .engine import DriveConventions, compile_driven
+
+    t0 = time.perf_counter()
+    conv = DriveConventions(phase=phase, initial=initial, E_p0=E_p0)
+    model = compile_driven(system, mot, params, t_max)
+    if sample_dt:
+        dts, stride = float(sample_dt), 1
+    else:
+        dts, stride = default_sample_dt(mot, model.schedule_period, t_max)
+    t = sample_times(t_max, dts)
+    n_t = len(t)
+    snap = snapshot_indices(n_t, snapshots)
+    state = model.initial_state(run_generators(seed, runs)[run], members, conv)
+    curves = {k: np.empty(n_t) for k in CURVES}
+    curves["members_in_average"] = np.empty(n_t, dtype=np.int64)
+    snaps = np.empty((len(snap), members))
+    counters: dict[str, int] = {}
+    kernel_s = 0.0
+    j = 0
+    while j < n_t:
+        k = min(n_t, j + chunk_samples)
+        ch = model.advance(state, t[j:k])
+        kernel_s += ch.wall_s
+        red = reduce_log_energy(ch.log_energy)
+        for name, arr in red.items():
+            curves[name][j:k] = arr
+        for si, idx in enumerate(snap):
+            if j <= idx < k:
+                snaps[si] = ch.log_energy[:, idx - j]
+        counters = ch.counters
+        j = k
+    data = {name: ("t", curves[name]) for name in (*CURVES, "members_in_average")}
+    data["snapshot_log_energy"] = (("snapshot", "member"), snaps)
+    ds = xr.Dataset(data, coords={"t": t, "snapshot": t[snap]})
+    ds.attrs.update(
+        system=system.name, method="model", **mot.as_dict(), members=int(members),
+        run=int(run), runs=int(runs), seed=int(seed), t_max=float(t_max), sample_dt=dts,
+        fit_stride=int(stride),
+        convention_phase=str(conv.phase), convention_initial=conv.initial,
+        E_p0=float(math.exp(state.lnE0)), schedule_period=model.schedule_period,
+        **{f"param_{k}": float(v) for k, v in model.params.items()}, version=__version__,
+        wall_time_s=time.perf_counter() - t0, kernel_time_s=kernel_s,
+        max_capture_mismatch=float(state.diag[:, D_CAPTURE_MISMATCH].max()),
+        max_release_mismatch=float(state.diag[:, D_RELEASE_MISMATCH].max()),
+        **{f"count_{k}": int(v) for k, v in counters.items()})
+    return ds
+
+
+def model_run(system: str, motion: str, members: int, run: int, runs: int, seed: int,
+              t_max: float, params: dict | None = None, period: float | None = None,
+              motion_values: dict | None = None, sample_dt: float | None = None,
+              phase: str | float = "random", initial: str = "volume", snapshots: int = 5):
+    """:func:`model_run_of` for an installed system by name (what sweep workers call)."""
+    mot = make_motion(motion, period, **(motion_values or {}))
+    return model_run_of(_system(system), mot, members, run, runs, seed, t_max, params,
+                        sample_dt, phase, initial, snapshots)
+
+
+__all__ = ["MAX_SAMPLES", "default_sample_dt", "model_run", "model_run_of", "sample_times",
+           "snapshot_indices"]
