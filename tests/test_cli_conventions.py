@@ -45,7 +45,9 @@ def test_every_option_has_help_and_states_its_default():
                 continue
             where = f"slowfast {name} {action.option_strings[0]}"
             assert action.help and len(action.help) > 8, where
-            if not isinstance(action, flags):
+            # required options have no default; repeatable ones start empty
+            if (not isinstance(action, flags) and not action.required
+                    and not (isinstance(action, argparse._AppendAction) and not action.default)):
                 text = formatter._get_help_string(action) % {"default": action.default}
                 assert "default" in text.lower(), where
 
@@ -135,6 +137,15 @@ def test_bad_or_unreachable_scheduler_is_one_line_within_the_timeout(capsys, add
     code, _, err = run(capsys, *COMPARE_TINY, "--scheduler", address, "--connect-timeout", "1")
     assert code == 2 and one_line(err) and needle in err
     assert time.perf_counter() - t0 < 20  # was: 30 s and a 63-line traceback
+
+
+@pytest.mark.parametrize("command", [["reproduce", "--systems", "rob"],
+                                     ["scan", "rob", "--runs", "1", "--members", "10"]])
+def test_every_sweep_command_checks_its_scheduler_first(capsys, command, tmp_path):
+    code, _, err = run(capsys, *command, "--scheduler", "notanaddress",
+                       "--out-dir", str(tmp_path))
+    assert code == 2 and one_line(err) and "'notanaddress' is not a dask scheduler" in err
+    assert not (tmp_path / "store").exists()  # nothing ran
 
 
 def test_dashboard_link_of_an_existing_scheduler(capsys, tmp_path):
