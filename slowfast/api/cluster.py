@@ -38,13 +38,22 @@ def check_scheduler(address: str, connect_timeout: float = 10.0) -> str | None:
     """
     timeout = A.positive("connect_timeout", connect_timeout)
     from dask.distributed import Client
+    from distributed.comm.addressing import parse_address, parse_host_port
 
     try:
-        with Client(address, timeout=timeout) as client:
-            return _link(client)
-    except ValueError as exc:  # dask's address parser: "missing port number in ..."
+        # parsed before a Client exists: a Client that fails to parse an address is
+        # only collected at exit, and prints a traceback then
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:  # "missing port number in ..."
         raise ParameterError(f"{A.arg('scheduler')} {address!r} is not a dask scheduler "
                              f"address ({exc}); expected tcp://HOST:PORT") from None
+    try:
+        # never the process's default client: a failed one would stay default, and
+        # xarray would take its netCDF locks from it (see slowfast.sweeps.runner)
+        with Client(address, timeout=timeout, set_as_default=False) as client:
+            return _link(client)
     except (OSError, TimeoutError) as exc:
         raise ParameterError(f"{A.arg('scheduler')} {address}: no dask scheduler answered "
                              f"within {timeout:g} s ({A.arg('connect_timeout')}): "
@@ -73,13 +82,11 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
     if not dashboard:
         yield Cluster(None)  # run_sweep starts (and stops) its own local cluster
         return
-    from dask.distributed import LocalCluster
+    from ..sweeps.runner import local_cluster
 
-    # As run_sweep's own cluster (one task per worker process, one numba thread each),
-    # plus a dashboard on a free port; run_sweep then connects to it by address.
-    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=":0", env=env) as cluster:
+    # run_sweep's own kind of cluster, with a dashboard on a free port; run_sweep then
+    # connects to it by address
+    with local_cluster(workers, dashboard_address=":0") as cluster:
         link = cluster.dashboard_link
         log.info("dask dashboard of the local cluster: %s", link)
         if importlib.util.find_spec("bokeh") is None:
