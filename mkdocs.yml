@@ -21,6 +21,7 @@ nav:
       - Derivations: reference/symbolic.md
       - Model: reference/model.md
       - Direct simulation: reference/direct.md
+      - Driven walls: reference/driven.md
       - Analysis: reference/analysis.md
       - Comparisons, sweeps, figures: reference/report.md
       - Plugins: reference/plugins.md

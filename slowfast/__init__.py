@@ -32,7 +32,7 @@ __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
 #: ``slowfast.api.__all__``.
 _LAZY = {name: "slowfast.api" for name in (
     "BoundSystem", "Comparison", "Derived", "RunSet", "compare", "derive", "direct_runs",
-    "model_runs", "open_results", "system", "systems")}
+    "drive_runs", "drive_theory", "model_runs", "open_results", "system", "systems")}
 
 __all__ = ["__version__", "hookimpl", *sorted(_LAZY)]
 

@@ -13,7 +13,7 @@ import slowfast
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 #: Packages still being written by their owners, whose reference page comes with them.
-NOT_YET = {"slowfast.driven", "slowfast.api.driven"}
+NOT_YET: set[str] = set()
 
 
 def documented() -> set[str]:

@@ -43,7 +43,8 @@ def register(sub) -> None:
                    help="theory (closed form), model (Markov-switching model on the path), "
                         "direct (not yet available)")
     p.add_argument("--epsilon", type=float, default=None,
-                   help="direct only: largest wall speed / initial particle speed, in (0, 1)")
+                   help="direct only: largest wall speed / initial particle speed, in (0, 1) "
+                        "(default: none; theory and model are the epsilon -> 0 limit)")
     p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 2)")
     p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
     p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
@@ -64,7 +65,8 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.add_argument("--out", default=None, metavar="FILE",
                    help="also write the result: netCDF for runs (read back with "
-                        "slowfast.driven.results.open_drive_results), JSON for the theory")
+                        "slowfast.driven.results.open_drive_results), JSON for the theory "
+                        "(default: none)")
     add_progress_arg(p)
     p.set_defaults(func=run)
 
