@@ -52,7 +52,8 @@ def test_netcdf_roundtrip(tmp_path):
     assert ds.attrs["method"] == "model" and ds.attrs["until_fit"] == 1
     assert json.loads(ds.attrs["conventions"]) == {"phase": "random"}
     assert set(ds.data_vars) == {"delta_ke", "delta_ke_se", "mean_Eb", "rate", "rate_slope_se",
-                                 "fit_T", "fit_reached"}
+                                 "fit_T", "fit_reached", "fit_points", "fit_intercept"}
+    assert all(ds[v].attrs["units"] for v in [*ds.data_vars, *ds.coords])
     ds.close()
 
 
