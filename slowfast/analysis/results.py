@@ -229,6 +229,18 @@ class RunSet:
         return Path(path)
 
 
+def add_units(ds: xr.Dataset) -> xr.Dataset:
+    """``long_name`` and ``units`` on every variable and coordinate of ``ds`` that
+    :data:`VARIABLES`/:data:`COORDS` know (a stored single run, too); returns ``ds``."""
+    for name in ds.variables:
+        spec = VARIABLES.get(name)
+        long, units = (spec[1], spec[2]) if spec else COORDS.get(name, (None, None))
+        if units is not None:
+            ds[name].attrs.setdefault("long_name", long)
+            ds[name].attrs["units"] = units
+    return ds
+
+
 def open_results(path: str | Path) -> RunSet:
     """A :class:`RunSet` saved by :meth:`RunSet.to_netcdf` (``slowfast model --out``)."""
     import xarray as xr

@@ -62,3 +62,15 @@ def test_unreached_runs_are_nan_not_dropped():
     assert np.isnan(rs.rates[1]) and not rs.reached[1]
     assert rs.rate_mean == pytest.approx(0.1, rel=1e-4)
     assert rs.summary()["rates"][1] is None
+
+
+def test_add_units_marks_a_stored_single_run():
+    from slowfast.analysis.results import add_units
+
+    one = xr.Dataset({"delta_ke": ("t", np.zeros(3)), "delta_ke_se": ("t", np.zeros(3)),
+                      "mean_Eb": ("t", np.ones(3)), "other": ("t", np.ones(3))},
+                     coords={"t": np.arange(3.0)})
+    add_units(one)
+    assert one["t"].attrs["units"] == "time unit"
+    assert one["mean_Eb"].attrs["units"] == "energy unit"
+    assert "units" not in one["other"].attrs  # unknown variables are left alone
