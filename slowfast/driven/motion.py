@@ -147,14 +147,13 @@ class Motion:
         return best
 
     def mean(self) -> float:
-        """Time average over one period (periodic motions only)."""
+        """Time average over one period (periodic motions only): the mean over a uniform
+        grid of the period, exact for trigonometric polynomials of degree below 4096 and
+        spectrally accurate for smooth periodic motions."""
         P = self.need_period("its mean")
-        from scipy import integrate
-
-        val, _ = integrate.quad(lambda s: float(self.y(s)), 0.0, P, limit=400,
-                                epsabs=1e-14, epsrel=1e-13)
-        size = float(np.max(np.abs(self.y(self.grid()))))
-        return 0.0 if abs(val / P) < 1e-13 * max(size, 1e-300) else val / P
+        ys = self.y(np.linspace(0.0, P, 4 * GRID_PER_PERIOD, endpoint=False))
+        val = float(np.mean(ys))
+        return 0.0 if abs(val) < 1e-13 * max(float(np.max(np.abs(ys))), 1e-300) else val
 
     def need_period(self, what: str) -> float:
         """The period, or a one-line error saying that ``what`` needs one."""

@@ -43,6 +43,7 @@ the releases on the capture point; there is no closed form here, and
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -111,8 +112,15 @@ def _lambdify(expr: sp.Expr):
     return sp.lambdify((Y_IN, Y_OUT), expr, "math")
 
 
+def _quad(f, a: float, b: float) -> tuple[float, float]:
+    """``scipy.integrate.quad`` whose round-off warning is kept as the error estimate."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)
+        return integrate.quad(f, a, b, **QUAD)
+
+
 def _phase_average(f, P: float) -> tuple[float, float]:
-    val, err = integrate.quad(f, 0.0, P, **QUAD)
+    val, err = _quad(f, 0.0, P)
     return val / P, err / P
 
 
@@ -131,7 +139,9 @@ def theory(system: System, motion: Motion, params: Mapping[str, float] | None = 
             f"{system.name}: no closed-form growth rate: its switches are leaky captures "
             "(a hazard along the path) and releases where the control returns, not a "
             "schedule; use the model (method model)")
-    motion.check(lo, hi, system.name)  # periodic or not: the span needs no t_max below
+    # a long-time rate: the motion must repeat (and is then checked over one period)
+    P_m = motion.need_period("the theory (a phase average over the motion's period)")
+    motion.check(lo, hi, system.name)
     attrs: dict[str, object] = {"system": system.name, **motion.as_dict(),
                                 **{f"param_{k}": float(v) for k, v in p.items()}}
     sched = system.schedule
@@ -142,7 +152,6 @@ def theory(system: System, motion: Motion, params: Mapping[str, float] | None = 
         zero = {"order": 2, "log_energy_rate": 0.0, "mean_energy_rate": 0.0,
                 "variance_rate": 0.0}
         return DriveTheory(0.0, 0.0, 0.0, attrs, zero, 0.0, notes)
-    P_m = motion.need_period("the theory (a phase average over the motion's period)")
     gains = stage_gains(system, p, derivation)
     P_s = float(codegen.substitute(sched.period, p))
     fns = [(_lambdify(g.mean), _lambdify(g.second), _lambdify(g.mgf), g) for g in gains]
@@ -183,8 +192,7 @@ def autocorrelation(motion: Motion, mean: float, lag: float) -> float:
     """``C(lag) = <u(t) u(t + lag)>`` over one period, ``u = y - mean``."""
     P = motion.need_period("the autocorrelation")
     y = motion.y
-    val, _ = integrate.quad(lambda s: (float(y(s)) - mean) * (float(y(s + lag)) - mean), 0.0, P,
-                            **QUAD)
+    val, _ = _quad(lambda s: (float(y(s)) - mean) * (float(y(s + lag)) - mean), 0.0, P)
     return val / P
 
 

@@ -1,0 +1,80 @@
+"""``slowfast drive``: the issue's must-show commands and one-line errors (exit 2)."""
+
+import json
+
+import pytest
+
+from slowfast.cli import main
+from slowfast.driven.results import open_drive_results
+
+
+def run(capsys, *args):
+    code = main(["drive", *args])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_theory_json_is_spec9(capsys, tmp_path):
+    code, out, err = run(capsys, "rob", "--motion", "0.1*sin(9*t)", "--method", "theory",
+                         "--json", "--out", str(tmp_path / "th.json"))
+    assert code == 0, err
+    d = json.loads(out)
+    assert abs(d["log_energy_rate"] - 0.03263) < 1e-4
+    assert d["mean_energy_rate"] > d["log_energy_rate"] > 0
+    assert d["log_energy_rate_std"] is None and d["method"] == "theory"
+    assert json.loads((tmp_path / "th.json").read_text())["log_energy_rate"] == \
+        d["log_energy_rate"]
+
+
+def test_motion_param_and_text_output(capsys):
+    code, out, err = run(capsys, "rob", "--motion", "A*sin(Omega*t)", "--motion-param", "A=0.1",
+                         "--motion-param", "Omega=9", "--method", "theory")
+    assert code == 0, err
+    assert "log_energy_rate   = 0.0326288" in out
+
+
+def test_model_json_keys_and_netcdf(capsys, tmp_path):
+    path = tmp_path / "rob.nc"
+    code, out, err = run(capsys, "rob", "--motion", "0.1*sin(9*t)", "--method", "model",
+                         "--members", "100", "--runs", "2", "--t-max", "20", "--json",
+                         "--no-progress", "--out", str(path))
+    assert code == 0, err
+    d = json.loads(out)
+    for key in ("log_energy_rate", "log_energy_rate_std", "mean_energy_rate",
+                "mean_energy_rate_std", "variance_rate", "variance_rate_std", "parameters"):
+        assert key in d
+    assert d["method"] == "model" and d["runs"] == 2 and d["members"] == 100
+    assert "epsilon" not in d
+    back = open_drive_results(path)
+    assert back.log_energy_rate == pytest.approx(d["log_energy_rate"], rel=1e-12)
+    assert back.snapshots.shape == (2, 5, 100)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["rob", "--motion", "0.5*sin(9*t)", "--method", "model"],
+     "--motion y(t) = 0.5*sin(9*t) reaches y = 0.5 at t = 0.174533, outside the allowed range "
+     "(-0.157135, 0.157135) of rob"),
+    (["rob", "--motion", "0.1*sin(t**2)", "--method", "theory"],
+     "is not periodic (sympy finds no period and none was given), but the theory"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--period", "1", "--method", "theory"],
+     "is not periodic with the given --period 1"),
+    (["rob", "--motion", "A*sin(9*t)", "--method", "theory"],
+     "uses unknown symbol(s) A; a motion is a function of t alone"),
+    (["rob", "--motion", "0.1*sin(9*y)", "--method", "model"], "unknown symbol(s) y"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon", "1.5"],
+     "--epsilon = 1.5 must lie in (0, 1)"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon", "0"],
+     "--epsilon = 0.0 must lie in (0, 1)"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "model", "--epsilon", "0.01"],
+     "--epsilon applies to the direct simulation only"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon", "1e-3"],
+     "--method direct: the direct simulation of a driven wall is not yet available"),
+    (["mushroom", "--motion", "sin(t)", "--method", "theory"],
+     "mushroom: no closed-form growth rate"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--members", "1"], "--members = 1 must be an integer"),
+])
+def test_bad_input_is_one_line_exit_2(capsys, args, message):
+    code, out, err = run(capsys, *args)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("slowfast drive: error: ")
+    assert message in err, err
