@@ -101,6 +101,14 @@ def test_both_runners_return_the_same_type_with_provenance(model, direct):
     assert model.mean_Eb[:, 0] == pytest.approx(direct.mean_Eb[:, 0], rel=1e-12)
 
 
+def test_diagnostics_are_the_worst_over_runs(rob, model):
+    from slowfast.report.runs import model_run
+
+    per_run = [model_run("rob", 0.9, 40, r, 2, 5, 12.0, dict(rob.params)).attrs["max_J_drift"]
+               for r in range(2)]
+    assert model.attrs["max_J_drift"] == max(per_run)
+
+
 def test_same_seed_same_numbers(rob, model):
     again = slowfast.model_runs(rob, **TINY)
     np.testing.assert_array_equal(again.delta_ke, model.delta_ke)

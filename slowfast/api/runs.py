@@ -78,6 +78,9 @@ def _gather(datasets: list, checked: dict, call: str, t0: float) -> RunSet:
 
     rs = runset(datasets, checked["threshold"], checked["fit_start"])
     rs.fit_start = checked["fit_start"]
+    for key in {k for d in datasets for k in d.attrs if k.startswith("max_")}:
+        # worst over the runs, not the first run's (runset keeps run 0's attributes)
+        rs.attrs[key] = float(max(d.attrs.get(key, float("-inf")) for d in datasets))
     rs.attrs.update(call=call, fit_start=checked["fit_start"],
                     sample_dt=float(datasets[0]["t"].values[1] - datasets[0]["t"].values[0])
                     if datasets[0].sizes["t"] > 1 else float("nan"),
