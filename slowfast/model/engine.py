@@ -55,14 +55,8 @@ INITIALS = ("volume", "equal", "chaotic")
 
 
 def bar_frequency(laws: NumericLaws) -> float:
-    """``sqrt(U''(y_min))`` from the laws' ``U`` (no kernel needed: direct runs use it too)."""
-    U = laws.U
-    lo, hi = laws.y_range
-    ys = np.linspace(lo, hi, 2001)
-    y0 = float(ys[np.argmin([U(s) for s in ys])])
-    eps = 1e-4 * (hi - lo)
-    k2 = (U(y0 + eps) - 2 * U(y0) + U(y0 - eps)) / eps**2
-    return math.sqrt(k2) if k2 > 0 else 2 * math.pi / (hi - lo)
+    """``sqrt(U''(y_min))``: the bar's small-oscillation frequency (computed with the laws)."""
+    return float(laws.module.META["bar_frequency"])
 
 
 @dataclass(frozen=True)

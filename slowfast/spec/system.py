@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
-from scipy import optimize
 
 from ..errors import DescriptionError, ParameterError
 from .components import Component, Ergodic, Leaky, Trapped
@@ -27,6 +26,8 @@ from .symbols import y as y_symbol
 
 #: Points at which volumes and constraints are checked across the reachable range.
 _CHECK_POINTS = 2001
+#: (system, parameter values) whose check passed in this process
+_CHECKED: dict[tuple, bool] = {}
 
 
 def lazy_table(module: str) -> Callable[[Mapping[str, float]], Any]:
@@ -202,16 +203,27 @@ class System:
 
     # ------------------------------------------------------------------ numbers
     def resolve(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
-        """Parameter values (defaults filled in), checked against ranges and the physics."""
+        """Parameter values (defaults filled in), checked against ranges and the physics.
+
+        A check that passed is remembered (in this process, and in the compile cache
+        for later ones): commands resolve the same values several times.
+        """
         params = resolve(self.parameters, values)
-        self.check_values(params)
-        return params
+        key = (self, tuple(sorted(params.items())))
+        if key not in _CHECKED:
+            from ..cache import memo
+
+            memo("checked-values", key, lambda: self.check_values(params) or True)
+            _CHECKED[key] = True
+        return dict(params)
 
     def total_energy(self, params: Mapping[str, float]) -> float:
         return float(self._num(self.energy, params))
 
     def reachable_range(self, params: Mapping[str, float]) -> tuple[float, float]:
         """The interval where ``U(y) <= E``: every position the slow variable can reach."""
+        from scipy import optimize
+
         U = sp.lambdify(y_symbol, self._subs(self.potential, params), "math")
         E = self.total_energy(params)
         res = optimize.minimize_scalar(U, bracket=(-1.0, 0.0, 1.0))

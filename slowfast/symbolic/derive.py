@@ -18,11 +18,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 import sympy as sp
-from scipy import optimize
 
 from ..spec import Ergodic, Leaky, LeakyCapture, ReturnRelease, System, Trapped
 from ..spec.symbols import E_p, J, v, w, y
@@ -80,7 +78,16 @@ class Derivation:
     """All derived laws of one system (symbolic; parameters stay symbols)."""
 
     def __init__(self, system: System):
+        from ..cache import memo
+
         self.system = system
+        # the laws depend on the description alone: kept in the compile cache
+        # (sympy's simplifications are most of a cold `slowfast derive`)
+        (self.U, self.E_p_of_state, self.components, self.splits, self.captures,
+         self.releases, self._forcing) = memo("derivation", (system,), self._derive)
+
+    def _derive(self) -> tuple:
+        system = self.system
         d = sp.Integer(system.d)
         U = system.potential
         self.U = U
@@ -89,10 +96,12 @@ class Derivation:
         for c in system.components:
             laws[c.name] = self._component(c, d, U)
         self.components: dict[str, ComponentLaw] = laws
-        self.splits = self._splits()
+        splits = self._splits()
         rules = system.rules
-        self.captures = tuple(self._capture(r) for r in rules if isinstance(r, LeakyCapture))
-        self.releases = tuple(self._release(r) for r in rules if isinstance(r, ReturnRelease))
+        captures = tuple(self._capture(r) for r in rules if isinstance(r, LeakyCapture))
+        releases = tuple(self._release(r) for r in rules if isinstance(r, ReturnRelease))
+        forcing = tuple(n for n, law in laws.items() if law.exerts_force)
+        return U, self.E_p_of_state, laws, splits, captures, releases, forcing
 
     # ------------------------------------------------------------------ laws
     def _component(self, c, d, U) -> ComponentLaw:
@@ -174,13 +183,16 @@ class Derivation:
         # d ln J / dy = -(d/2) U'/(E - U) + g runs from +inf at lo to -inf at hi
         f = lambda s: -0.5 * d * dU(s) / (E - U(s)) + g(s)  # noqa: E731
         eps = 1e-9 * (hi - lo)
+        from scipy import optimize
+
         y_f = optimize.brentq(f, lo + eps, hi - eps, xtol=1e-14, rtol=1e-14)
         logG = float(self.log_G(name, params)(np.asarray(y_f)))
         return float(y_f), float((E - U(y_f)) ** (d / 2) * np.exp(logG))
 
-    @cached_property
+    @property
     def forcing_components(self) -> tuple[str, ...]:
-        return tuple(n for n, law in self.components.items() if law.exerts_force)
+        """Components whose ``g = G'/G`` is not identically 0 (they exert a force)."""
+        return self._forcing
 
 
 def _integrate_log(g: sp.Expr, name: str) -> tuple[sp.Expr, bool]:

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
-from scipy import integrate, optimize
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
 
@@ -63,6 +62,8 @@ def kink_functions(expr: sp.Expr) -> list[sp.Expr]:
 
 def kinks(expr: sp.Expr, y: sp.Symbol, lo: float, hi: float, samples: int = 20001) -> list[float]:
     """Zeros in ``(lo, hi)`` of every :func:`kink_functions` entry (numeric ``expr``)."""
+    from scipy import optimize
+
     ys = np.linspace(lo, hi, samples)
     found: set[float] = set()
     for k in kink_functions(expr):
@@ -87,6 +88,8 @@ def tabulate(
     panels: int = 4000,
 ) -> LogGTable:
     """Tabulate ``log G = integral_0^y g`` on ``[lo, hi]`` (``lo < 0 < hi`` not required)."""
+    from scipy import integrate
+
     edges = sorted({lo, hi, 0.0, *breakpoints} if lo < 0.0 < hi else {lo, hi, *breakpoints})
     pieces = []
     width = hi - lo

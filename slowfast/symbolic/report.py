@@ -27,13 +27,12 @@ def derivation_report(
     (:func:`slowfast.cache.memo`): sympy's simplifications and the quadrature of
     ``log G`` run once per description and parameter values.
     """
-    p = system.resolve(params)
-    if derivation is None:
-        from ..cache import memo
+    from ..cache import memo
 
-        return memo("derivation-report", (system, p, latex),
-                    lambda: _report(system, p, latex, Derivation(system)))
-    return _report(system, p, latex, derivation)
+    p = system.resolve(params)
+    # a derivation is a function of the description alone, so the key need not name it
+    return memo("derivation-report", (system, p, latex),
+                lambda: _report(system, p, latex, derivation or Derivation(system)))
 
 
 def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
@@ -56,7 +55,7 @@ def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
                 f"no closed form: log G tabulated by Gauss-Legendre panels on {len(tab.nodes)} "
                 f"nodes, measured max relative error of G {tab.max_rel_error:.1e}"
             )
-        if law.exerts_force:
+        if name in D.forcing_components:
             y_f, J_f = D.equilibrium(name, p)
             entry["y_f"], entry["J_f"] = y_f, J_f
         comps[name] = entry
