@@ -1,6 +1,6 @@
 """The paper's mushroom experiments (SPEC section 7)."""
 
-from slowfast.spec.experiments import Experiment, Reference, Sizes
+from slowfast.spec.experiments import Drive, Experiment, Reference, Sizes
 
 SOURCE = "Shah, Turaev, Gelfreich, Rom-Kedar, Equilibration of energy in slow-fast systems"
 
@@ -22,4 +22,9 @@ EXPERIMENT = Experiment(
         Reference("limit", 0.9, 0.0013, source=SOURCE),
         Reference("limit", 0.1, 0.0023, source=SOURCE),
     ),
+    # SPEC 9: y = sin(t), the springy bar's frequency (k = 1) and an amplitude between the
+    # two springy ensembles' (0.45 and 1.34) that sweeps the whole throat range
+    # [-0.95, -0.02], so every period closes and reopens the throat
+    driven=(Drive("sin(t)", t_max=20000.0, quick_t_max=2000.0,
+                  note="mushroom, y = sin(t): leaky, no closed form; the model's rate"),),
 )

@@ -1,6 +1,6 @@
 """The paper's ROB experiments and its published rates (SPEC section 7)."""
 
-from slowfast.spec.experiments import Experiment, Reference, Sizes
+from slowfast.spec.experiments import Drive, Experiment, Reference, Sizes
 
 SOURCE = "Shah, Turaev, Gelfreich, Rom-Kedar, Equilibration of energy in slow-fast systems"
 
@@ -22,4 +22,13 @@ EXPERIMENT = Experiment(
         Reference("direct", 0.1, 0.0862, 0.0076, m=1e-5, source=SOURCE),
     ),
     note="rates should not depend on m",
+    # SPEC 9: the bar moved as y = A sin(9 t) (its springy frequency); A = 0.149 is the
+    # springy bar's amplitude for E_b(0) = 0.9 E
+    driven=(
+        Drive("0.05*sin(9*t)", t_max=400.0, quick_t_max=100.0),
+        Drive("0.1*sin(9*t)", t_max=200.0, quick_t_max=60.0, reference=0.03263,
+              reference_source="SPEC 9 (closed form)"),
+        Drive("0.149*sin(9*t)", t_max=100.0, quick_t_max=40.0,
+              note="rob, A = 0.149: the springy ROB's bar amplitude for E_b(0) = 0.9 E"),
+    ),
 )

@@ -1,6 +1,6 @@
 """The paper's stadium experiment (SPEC section 7): direct rates against sqrt(m)."""
 
-from slowfast.spec.experiments import Experiment, Reference, Sizes
+from slowfast.spec.experiments import Drive, Experiment, Reference, Sizes
 
 SOURCE = "Shah, Turaev, Gelfreich, Rom-Kedar, Equilibration of energy in slow-fast systems"
 
@@ -19,4 +19,7 @@ EXPERIMENT = Experiment(
         Reference("limit", 0.1, -0.000003, source=SOURCE),
     ),
     note="ergodic: the model keeps J and does not equilibrate; the direct rate -> 0 as m -> 0",
+    # SPEC 9: the mushroom's motion; one ergodic component, so no growth in the adiabatic limit
+    driven=(Drive("sin(t)", t_max=2000.0, members=200, runs=2, quick_members=50,
+                  quick_t_max=200.0),),
 )

@@ -35,6 +35,8 @@ def register(sub) -> None:
                    help="comma-separated subset of systems (default: every system with "
                         "declared experiments)")
     p.add_argument("--no-portraits", action="store_true", help="skip the level-set portraits")
+    p.add_argument("--no-driven", action="store_true",
+                   help="skip the driven-wall experiments (SPEC 9) the plugins declare")
     for name, what in (("members", "direct members per run"), ("runs", "direct runs per case"),
                        ("model-members", "model members per run"),
                        ("model-runs", "model runs per case")):
@@ -46,6 +48,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..driven.report import driven_section
     from ..errors import ParameterError
     from ..report import figures
     from ..report.compare import run_cases, system_report
@@ -96,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
                 f"{system.name}: direct bar trajectories, m = {e.portrait_m:g}, over level "
                 "lines of the piecewise invariants", marks))
         reports.append(rep)
+    driven = [] if args.no_driven else driven_section(exps, quick, seed, out,
+                                                      progress_enabled(progress(args)))
     wall = time.perf_counter() - t0
     sizes = "".join(f" --{k.replace('_', '-')} {v}" for k, v in overrides.items())
     pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}"
@@ -105,5 +110,7 @@ def run(args: argparse.Namespace) -> int:
            "'rate × bar period' tests the SPEC 7 lead that some published rates are per bar "
            "period. The published numbers are printed beside ours, never used."]
     path = write_report(reports, out / "report.md", "Reproduction report", pre)
+    if driven:
+        path.write_text(path.read_text() + "\n".join(driven) + "\n")
     print(f"wrote {path} ({wall:.0f} s)")
     return 0

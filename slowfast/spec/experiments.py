@@ -5,6 +5,10 @@ the model, which mass ratios for the direct simulation, ensemble sizes for a
 quick and a full reproduction, the level-set portrait) and which published
 numbers (:class:`Reference`) to put beside ours. References are only ever
 printed next to a measurement; nothing is computed from them.
+
+:class:`Drive` declares a driven experiment of the same system (SPEC 9: the slow
+variable follows a prescribed ``y(t)``); an :class:`Experiment` lists them in
+``driven`` and ``slowfast reproduce`` runs them (:mod:`slowfast.driven.report`).
 """
 
 from __future__ import annotations
@@ -38,6 +42,38 @@ class Sizes:
 
 
 @dataclass(frozen=True)
+class Drive:
+    """A driven experiment: the system with its slow variable moved as ``motion`` (an
+    expression in ``t``). ``methods`` among ``"theory"``, ``"model"`` (``"direct"`` when
+    the driven direct simulation exists); ``members``/``runs`` per size; ``reference`` a
+    published or closed-form ``log_energy_rate`` printed beside ours (never used)."""
+
+    motion: str
+    t_max: float
+    members: int = 2000
+    runs: int = 10
+    quick_members: int = 300
+    quick_runs: int = 2
+    quick_t_max: float | None = None
+    methods: tuple[str, ...] = ("theory", "model")
+    period: float | None = None
+    reference: float | None = None
+    reference_source: str = ""
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        bad = set(self.methods) - {"theory", "model", "direct"}
+        if bad:
+            raise ValueError(f"Drive.methods {sorted(bad)}: must be theory, model or direct")
+
+    def sizes(self, quick: bool) -> tuple[int, int, float]:
+        """``(members, runs, t_max)``."""
+        if quick:
+            return self.quick_members, self.quick_runs, self.quick_t_max or self.t_max
+        return self.members, self.runs, self.t_max
+
+
+@dataclass(frozen=True)
 class Experiment:
     system: str
     t_max: float
@@ -54,6 +90,7 @@ class Experiment:
     portrait_t: float = 10.0
     references: tuple[Reference, ...] = field(default=())
     note: str = ""
+    driven: tuple[Drive, ...] = ()
 
     def sizes(self, quick: bool) -> Sizes:
         return self.quick if quick else self.full
