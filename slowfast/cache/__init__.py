@@ -18,11 +18,23 @@ import shutil
 from typing import Any
 
 from . import location
-from .jit import cache_stats, jit
-from .modules import generated_module, module_arrays, specialise
-from .notice import compiling
-from .results import describe, key, memo, stored
-from .state import warn_once
+
+#: public names and the submodule each comes from (imported on first use: numba loads
+#: only when something is compiled, so ``slowfast list`` never pays for it)
+_LAZY = {"jit": "compiled", "cache_stats": "compiled", "describe": "results", "key": "results",
+         "memo": "results", "stored": "results", "generated_module": "modules",
+         "module_arrays": "modules", "specialise": "modules", "compiling": "notice",
+         "warn_once": "state"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def info() -> dict[str, Any]:

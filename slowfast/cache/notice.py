@@ -12,7 +12,6 @@ import sys
 from collections.abc import Iterable, Iterator
 from typing import Any
 
-from .jit import is_warm
 from .state import directory
 
 #: set False (``slowfast -q``) to silence the status lines
@@ -29,6 +28,8 @@ def compiling(what: str, dispatchers: Iterable[Any] = (), cold: bool = False
     Yields whether a compile is expected. Each ``what`` is announced once per
     process.
     """
+    from .compiled import is_warm
+
     cold = cold or any(not is_warm(d) for d in dispatchers)
     if cold and ENABLED and what not in _announced:
         _announced.add(what)

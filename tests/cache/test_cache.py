@@ -22,7 +22,7 @@ from slowfast.cache import location, results, state
 PROBE = textwrap.dedent("""
     import json, sys
     from slowfast.cache import generated_module, jit, cache_stats
-    from slowfast.cache.jit import DISPATCHERS
+    from slowfast.cache.compiled import DISPATCHERS
     scale = float(sys.argv[1])
     src = f'''
     from slowfast.cache import jit

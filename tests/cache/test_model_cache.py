@@ -16,7 +16,7 @@ RUN = textwrap.dedent("""
     from slowfast.model import compile_model
     from slowfast.symbolic import derive, numeric
     from slowfast.cache import cache_stats
-    from slowfast.cache.jit import DISPATCHERS
+    from slowfast.cache.compiled import DISPATCHERS
     calls = []
     real = derive.Derivation.__init__
     def counting(self, *a, **k):
