@@ -8,6 +8,8 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
 from slowfast.cache import location
 
 RUN = textwrap.dedent("""
@@ -67,8 +69,10 @@ def test_another_parameter_value_is_another_laws_module(tmp_path, monkeypatch):
         assert laws_cached(rob, {"k": 81.0}) and not laws_cached(rob, {"k": 49.0})
         b = compile_laws(rob, {"k": 49.0})
         assert a.module.__name__ != b.module.__name__
-        assert {**b.module.META, "E": a.module.META["E"],
-                                 "y_range": a.module.META["y_range"]} == a.module.META
+        changed = {k for k in a.module.META if a.module.META[k] != b.module.META[k]}
+        assert changed == {"y_range", "bar_frequency"}
+        assert a.module.META["bar_frequency"] == pytest.approx(9.0)
+        assert b.module.META["bar_frequency"] == pytest.approx(7.0)
     finally:
         monkeypatch.delenv(location.ENV_DIR)
         state.reset()
