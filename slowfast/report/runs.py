@@ -22,7 +22,7 @@ import xarray as xr
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
-from ..analysis.results import param_attrs
+from ..analysis.results import add_units, param_attrs
 from ..analysis.samples import Samples
 from ..errors import ParameterError
 
@@ -96,10 +96,10 @@ class _Accumulator:
 
 def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
     dke, se, eb = acc.curves()
-    return xr.Dataset(
+    return add_units(xr.Dataset(
         {"delta_ke": ("t", dke), "delta_ke_se": ("t", se), "mean_Eb": ("t", eb)},
         coords={"t": t}, attrs=attrs,
-    )
+    ))
 
 
 def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
@@ -123,7 +123,7 @@ def model_run(system: str, ensemble: float, members: int, run: int, runs: int, s
                            t_max, None, t0, convention_phase=str(phase),
                            convention_initial=initial, dt=model.default_dt(conv),
                            max_J_drift=one.max_J_drift))
-    return ds
+    return add_units(ds)
 
 
 def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
