@@ -13,8 +13,15 @@ def register(sub) -> None:
                                    "kept per machine so later commands start at once. "
                                    "Location: $SLOWFAST_CACHE_DIR, else the platform's user "
                                    "cache folder; SLOWFAST_CACHE=0 switches it off.")
-    p.add_argument("action", choices=("info", "clear"),
-                   help="info: location, fingerprint and size; clear: remove every entry")
+    p.add_argument("action", choices=("info", "clear", "warm"),
+                   help="info: location, fingerprint and size; clear: remove every entry; "
+                        "warm: compile the model and direct kernels of SYSTEMS now")
+    p.add_argument("systems", nargs="*", metavar="SYSTEMS",
+                   help="with warm: system names (default: every installed system)")
+    p.add_argument("--jobs", "-j", type=int, default=1,
+                   help="with warm: systems compiled at a time, each in its own process")
+    p.add_argument("--no-model", action="store_true", help="with warm: skip the models")
+    p.add_argument("--no-direct", action="store_true", help="with warm: skip the direct kernels")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
@@ -25,7 +32,12 @@ def _mb(n: int) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from .. import cache
+    from ..errors import ParameterError
 
+    if args.systems and args.action != "warm":
+        raise ParameterError(f"cache {args.action} takes no system names")
+    if args.action == "warm":
+        return _warm(args)
     if args.action == "clear":
         out = cache.clear()
         if args.json:
@@ -53,3 +65,27 @@ def run(args: argparse.Namespace) -> int:
     if not out["generations"]:
         print("  (empty)")
     return 0
+
+
+def _warm(args: argparse.Namespace) -> int:
+    from ..cache.warm import warm
+    from ..errors import ParameterError
+    from .common import registry
+
+    if args.jobs < 1:
+        raise ParameterError(f"--jobs = {args.jobs} must be an integer >= 1")
+    known = sorted(registry().systems)
+    names = args.systems or known
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ParameterError(f"unknown system(s) {unknown}; installed: {', '.join(known)}")
+    out = warm(names, jobs=args.jobs, model=not args.no_model, direct=not args.no_direct)
+    if args.json:
+        json.dump(out, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        for name, parts in out.items():
+            what = ", ".join(f"{k} {v:.1f} s" if isinstance(v, float) else f"{k}: {v}"
+                             for k, v in parts.items())
+            print(f"{name}: {what or 'nothing to compile'}")
+    return 1 if any("error" in parts for parts in out.values()) else 0

@@ -1,0 +1,76 @@
+"""Compile every kernel a system needs, ahead of use (``slowfast cache warm``).
+
+Why: the first command on a machine, a fresh CI run, or the workers of a sweep
+would each compile the same kernels; warming first does it once, with the
+systems spread over processes, so everything later only loads. What a system
+needs: its model (laws, derivation, kernel) and, if it has a billiard table, its
+direct kernel(s) at the default parameter values.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+
+
+def warm_system(name: str, model: bool = True, direct: bool = True) -> dict[str, float]:
+    """Compile (or load) the model and the direct kernel of system ``name`` in this process.
+
+    Returns the seconds each part took.
+    """
+    import numpy as np
+
+    from ..plugins import load
+
+    system = load().get(name)
+    params = system.resolve({})
+    out: dict[str, float] = {}
+    if model:
+        from ..model import compile_model
+
+        t0 = time.perf_counter()
+        compile_model(system, params)
+        out["model"] = time.perf_counter() - t0
+    if direct and system.table is not None:
+        from ..analysis.ensembles import run_generators
+        from ..direct.engine import initial_states, simulate
+
+        t0 = time.perf_counter()
+        table = system.table(params)
+        E = system.total_energy(params)
+        state = initial_states(table, 1e-5, E, 0.5, 2, run_generators(0, 1)[0])
+        simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]))
+        out["direct"] = time.perf_counter() - t0
+    return out
+
+
+def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True
+         ) -> dict[str, dict[str, float]]:
+    """:func:`warm_system` for every name, ``jobs`` systems at a time in fresh processes.
+
+    With ``jobs == 1`` everything runs in this process. A system that fails to
+    compile is reported as ``{"error": message}``, the others go on.
+    """
+    if jobs <= 1:
+        return {n: warm_system(n, model, direct) for n in names}
+
+    def one(name: str) -> tuple[str, dict]:
+        flags = [] if model else ["--no-model"]
+        flags += [] if direct else ["--no-direct"]
+        proc = subprocess.run([sys.executable, "-m", "slowfast", "cache", "warm", name,
+                               *flags, "--json", "-q"], capture_output=True, text=True)
+        if proc.returncode != 0:
+            lines = (proc.stderr.strip() or "failed").splitlines()
+            return name, {"error": lines[-1]}
+        import json
+
+        return name, json.loads(proc.stdout)[name]
+
+    with cf.ThreadPoolExecutor(max_workers=jobs) as ex:
+        return dict(ex.map(one, names))
+
+
+__all__ = ["warm", "warm_system"]
