@@ -13,6 +13,23 @@ settings.register_profile("explore", derandomize=False, max_examples=2000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_configure(config):
+    """Under pytest-xdist, compile every installed system's kernels once before the workers
+    start (one process per system, as many at a time as there are workers), so workers
+    load them from the compile cache instead of compiling the same kernels side by side.
+    """
+    if hasattr(config, "workerinput") or os.environ.get("SLOWFAST_CACHE", "1") == "0":
+        return
+    workers = getattr(config.option, "numprocesses", None)
+    if workers in (None, 0) or config.option.collectonly:
+        return
+    from slowfast.cache.warm import warm
+
+    jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
+    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)))
+
+
 @pytest.fixture(scope="session")
 def registry():
     return load()
