@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 from collections.abc import Callable, Iterator
 from contextvars import ContextVar
 
@@ -16,6 +17,18 @@ from ..errors import ParameterError
 
 _DISPLAY: ContextVar[Callable[[str], str] | None] = ContextVar("slowfast_arg_names",
                                                                 default=None)
+
+
+#: Upper ends of the arguments that have one, checked by :func:`integer` and
+#: :func:`positive` under these names: past them a run cannot fit in memory or end
+#: (or a local cluster would drown the machine), so the value is a typo, not a wish.
+LIMITS: dict[str, float] = {
+    "members": 10**8, "model_members": 10**8, "runs": 10**5, "model_runs": 10**5,
+    "t_max": 1e9, "model_t_max": 1e9, "connect_timeout": 86400.0,
+    "workers": 4 * (os.cpu_count() or 1),
+}
+#: Most samples one curve may have (``t_max / sample_dt``): 80 MB per curve.
+MAX_SAMPLES = 10**7
 
 
 def cli_flag(arg: str) -> str:
@@ -51,22 +64,32 @@ def _number(name: str, value: object) -> float:
     return x
 
 
-def integer(name: str, value: object, low: int = 1) -> int:
-    """An integer ``>= low``."""
-    try:
-        x = _number(name, value)
-    except ParameterError:
-        x = float("nan")
+def integer(name: str, value: object, low: int = 1, high: int | None = None) -> int:
+    """An integer ``>= low`` (and ``<= high``, by default ``LIMITS[name]`` if any)."""
+    high = LIMITS.get(name) if high is None else high
+    if isinstance(value, int) and not isinstance(value, bool):
+        x: float = value  # exact: a float would round 10**21 and overflow later
+    else:
+        try:
+            x = _number(name, value)
+        except ParameterError:
+            x = float("nan")
     if not (x == x and x == int(x) and x >= low):
         raise ParameterError(f"{arg(name)} = {value} must be an integer >= {low}")
+    if high is not None and x > high:
+        raise ParameterError(f"{arg(name)} = {value} must be an integer in "
+                             f"[{low}, {int(high)}]")
     return int(x)
 
 
-def positive(name: str, value: object) -> float:
-    """A finite number ``> 0``."""
+def positive(name: str, value: object, high: float | None = None) -> float:
+    """A finite number ``> 0`` (and ``<= high``, by default ``LIMITS[name]`` if any)."""
     x = _number(name, value)
+    high = LIMITS.get(name) if high is None else high
     if not x > 0:
         raise ParameterError(f"{arg(name)} = {value} must be > 0")
+    if high is not None and x > high:
+        raise ParameterError(f"{arg(name)} = {value} must lie in (0, {high:g}]")
     return x
 
 

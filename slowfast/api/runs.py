@@ -44,6 +44,14 @@ def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int
     if out["fit_start"] >= out["t_max"]:
         raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
                              f"{A.arg('t_max')} = {t_max}")
+    if out["sample_dt"] is not None:
+        if out["sample_dt"] >= out["t_max"]:
+            raise ParameterError(f"{A.arg('sample_dt')} = {sample_dt} must be below "
+                                 f"{A.arg('t_max')} = {t_max} (at least two samples)")
+        if out["t_max"] / out["sample_dt"] > A.MAX_SAMPLES:
+            raise ParameterError(f"{A.arg('t_max')} / {A.arg('sample_dt')} = "
+                                 f"{out['t_max'] / out['sample_dt']:.3g} samples, more than "
+                                 f"{A.MAX_SAMPLES:g}: use a larger {A.arg('sample_dt')}")
     return out
 
 
@@ -108,7 +116,7 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
     bound = as_bound(system)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
     if dt is not None:
-        A.positive("dt", dt)
+        A.positive("dt", dt, high=checked["t_max"])
     _check_conventions(phase, initial, dt, bar_phase)
     name = installed(bound)
     from ..report.runs import model_run

@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     system = bound_system(args)
     out = Path(args.out_dir)
     cmp = compare(
-        system, masses=float_list(args.masses, "--masses") if args.masses else None,
+        system, masses=float_list(args.masses, "--masses") if args.masses is not None else None,
         ensembles=float_list(args.ensembles, "--ensembles"), members=args.members,
         runs=args.runs, model_members=args.model_members, model_runs=args.model_runs,
         t_max=args.t_max, model_t_max=args.model_t_max, seed=args.seed, store=out / "store",

@@ -60,8 +60,10 @@ def run(args: argparse.Namespace) -> int:
     quick = not args.full
     reg = registry()
     exps = reg.experiments
-    if args.systems:
+    if args.systems is not None:
         wanted = {s.strip() for s in args.systems.split(",") if s.strip()}
+        if not wanted:
+            raise ParameterError(f"--systems {args.systems!r} names no system")
         unknown = wanted - {e.system for e in exps}
         if unknown:
             raise ParameterError(f"--systems: no experiments declared for {sorted(unknown)}; "

@@ -61,6 +61,8 @@ def run(args: argparse.Namespace) -> int:
     ens = float_list(args.ensembles, "--ensembles")
     check_values("--ensembles", ens, 0.0, 1.0)
     vs = variants(system, vary, ens)
+    for v in vs:  # each value checked now: a bad one would fail only after a compile
+        _check_variant(system, params, v, t_max)
     out = Path(args.out_dir)
     plan = {v: variant_tasks(system.name, v, members, runs, t_max, seed, params) for v in vs}
     with cluster(args) as scheduler:  # a bad --scheduler fails here, before any work
@@ -87,3 +89,27 @@ def run(args: argparse.Namespace) -> int:
         print(f"{r['variant']:28s} {r['ensemble']:7.2f} {r['rate_mean']:10.4g} "
               f"{r['rate_std']:8.2g} {r['fit_T']:7.3g}")
     return 0
+
+
+def _check_variant(system, params: dict, v, t_max: float) -> None:
+    from ..api.runs import _check_conventions
+    from ..report.scan import FIT_KEYS, MODEL_KEYS
+
+    if not v.key:
+        return
+    conv: dict = {"phase": "synchronised", "initial": "volume", "dt": None,
+                  "bar_phase": "uniform"}
+    try:
+        if v.key in MODEL_KEYS:
+            conv[v.key] = v.value
+            if v.key == "dt":
+                A.positive("dt", v.value, high=t_max)
+            _check_conventions(**conv)
+        elif v.key == "threshold":
+            A.positive("threshold", v.value)
+        elif v.key == "fit_start" and not 0 <= A.non_negative("fit_start", v.value) < t_max:
+            raise ParameterError(f"must be below --t-max = {t_max:g}")
+        elif v.key not in FIT_KEYS:
+            system.resolve({**params, v.key: v.value})
+    except ParameterError as exc:
+        raise ParameterError(f"--vary {v.key}={v.value}: {exc}") from None

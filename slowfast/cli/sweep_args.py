@@ -11,6 +11,7 @@ import argparse
 import contextlib
 import os
 from collections.abc import Iterator
+from pathlib import Path
 
 from ..errors import ParameterError
 from .output import add_progress_arg
@@ -24,12 +25,34 @@ class _NotADirectoryOption(argparse.Action):
                      f"of this one is --out-dir {values}")
 
 
+def _out_dir(text: str) -> str:
+    """A directory that exists or can be made: refused at parse time, before any work."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the output directory must not be empty")
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} exists and is not a directory")
+    for parent in path.absolute().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise argparse.ArgumentTypeError(f"{text}: {parent} is not a directory")
+            break
+    return text
+
+
+def _scheduler(text: str) -> str:
+    if not text.strip():  # would silently mean "no scheduler": a local cluster
+        raise argparse.ArgumentTypeError("the scheduler address must not be empty "
+                                         "(leave --scheduler out for a local cluster)")
+    return text
+
+
 def add_sweep_args(p: argparse.ArgumentParser, default_out: str) -> None:
-    p.add_argument("--out-dir", default=default_out, metavar="DIR",
+    p.add_argument("--out-dir", type=_out_dir, default=default_out, metavar="DIR",
                    help="output directory: report, figures and the resumable run store "
                         "DIR/store (created if missing)")
     p.add_argument("--out", action=_NotADirectoryOption, help=argparse.SUPPRESS)
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+    p.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
                    help="address of an existing dask scheduler, tcp://HOST:PORT (default: "
                         "start a local cluster)")
     p.add_argument("--connect-timeout", type=float, default=10.0, metavar="SECONDS",

@@ -61,9 +61,14 @@ def _table(name: str, params_json: str):
 def sample_times(name: str, params: Mapping[str, float], t_max: float,
                  sample_dt: float | None) -> np.ndarray:
     """The common grid of both methods: ``sample_dt`` or the model's default spacing."""
+    from ..api import _args as A  # noqa: N812
     from ..model.ensemble import default_sample_dt
 
     dts = float(sample_dt) if sample_dt else default_sample_dt(_laws(name, _key(params)))
+    if t_max / dts > A.MAX_SAMPLES:  # before np.arange tries to allocate them
+        raise ParameterError(f"{A.arg('t_max')} = {t_max:g} is {t_max / dts:.3g} samples of "
+                             f"{dts:.3g}, more than {A.MAX_SAMPLES:g}: use a larger "
+                             f"{A.arg('sample_dt')}")
     n_t = int(math.floor(t_max / dts + 1e-9)) + 1
     return np.arange(n_t) * dts
 
