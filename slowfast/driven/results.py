@@ -253,19 +253,24 @@ class DriveSet:
 
     # ------------------------------------------------------------------ figures
     def plot(self, ax: Axes | None = None, *, curve: str = "mean_log_energy",
-             label: str | None = None, band: bool = True) -> Axes:
+             label: str | None = None, band: bool = True, stroboscopic: bool = False,
+             **line: object) -> Axes:
         """A curve (default ``<ln(E_p/E_p(0))>``) averaged over runs, +- one standard error
-        over runs; returns ``ax``."""
+        over runs; ``stroboscopic`` draws only the samples the fits use (multiples of the
+        motion's period); returns ``ax``."""
         if ax is None:
             import matplotlib.pyplot as plt
 
             ax = plt.figure().add_subplot()
-        c = self.curves[curve]
+        k = max(int(self.fit_stride), 1) if stroboscopic else 1
+        c = self.curves[curve][:, ::k]
+        t = self.t[::k]
         mean = np.nanmean(c, axis=0)
-        (line,) = ax.plot(self.t, mean, label=label or self.label, lw=1.2)
+        line.setdefault("lw", 1.2)
+        (drawn,) = ax.plot(t, mean, label=label or self.label, **line)
         if band and c.shape[0] > 1:
             se = np.nanstd(c, axis=0, ddof=1) / np.sqrt(c.shape[0])
-            ax.fill_between(self.t, mean - se, mean + se, color=line.get_color(), alpha=0.25,
+            ax.fill_between(t, mean - se, mean + se, color=drawn.get_color(), alpha=0.25,
                             lw=0)
         ax.set_xlabel("t")
         ax.set_ylabel(CURVES.get(curve, curve).split(" over")[0])
