@@ -1,13 +1,14 @@
 """Direct simulation API: validate, draw, allocate, then call a compiled kernel.
 
 Why this split (as in QuantEcon's Markov code): everything that can go wrong
-with user input is caught and explained here, in Python; the kernels in
-:mod:`._kernels` take plain arrays and trust them. Alternative kernels (e.g. one
-specialised to a table) are registered by name with :func:`register_kernel`, or
-by a plugin's ``slowfast_direct_kernels`` hook (looked up the first time a name is
-not known, then cached), and chosen by ``Table.kernel`` or ``simulate(kernel=...)``;
-they must fill the same output arrays. ``kernel="generic"`` always forces the
-generic kernel, which runs every table.
+with user input is caught and explained here, in Python; the kernels
+(:mod:`slowfast.direct.toolkit`) take plain arrays and records and trust them.
+Alternative kernels (e.g. one specialised to a table) are registered by name with
+:func:`register_kernel`, or by a plugin's ``slowfast_direct_kernels`` hook (looked
+up the first time a name is not known, then cached), and chosen by
+``Table.kernel`` or ``simulate(kernel=...)``; they must fill the same output
+arrays. ``kernel="generic"`` always forces the generic kernel, which runs every
+table.
 
 What :func:`run_ensemble` draws, in this order, from ``rng``:
 
@@ -30,19 +31,17 @@ import numpy as np
 from ..analysis.ensembles import bar_states, check_fraction
 from ..analysis.samples import Samples
 from ..errors import ParameterError
-from . import _kernels as kern
-from .geometry import PackedTable, Table
+from .geometry import Table
+from .toolkit import COUNTERS, DIAGNOSTICS, Options, generic_kernel, new_tally
 
-#: Kernel signature: ``fn(packed, opt, state0, t_grid, out, counts, diag) -> None``.
+#: Kernel signature: ``fn(packed, opt, state0, t_grid, out, tally) -> None`` with
+#: ``packed`` a :class:`~slowfast.direct.geometry.PackedTable`, ``opt`` the
+#: :class:`~slowfast.direct.toolkit.Options`, ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``,
+#: ``out[0|1|2, i, j] = y_b, v_b, E_p`` at ``t_grid[j]`` and ``tally`` the members'
+#: :data:`~slowfast.direct.toolkit.TALLY` records.
 KernelFn = Callable[..., None]
 
-
-def _generic(packed: PackedTable, opt, state0, t_grid, out, counts, diag) -> None:
-    kern.run_members(packed.segs, packed.arcs, packed.par, packed.half_width, opt, state0,
-                  t_grid, out, counts, diag)
-
-
-KERNELS: dict[str, KernelFn] = {"generic": _generic}
+KERNELS: dict[str, KernelFn] = {"generic": generic_kernel}
 
 
 def register_kernel(name: str, fn: KernelFn) -> None:
@@ -144,15 +143,14 @@ def simulate(
     state0 = np.stack(arrs, axis=1)
     if frozen:
         state0[:, 1] = 0.0
-    opt = np.array([m, 1.0 if frozen else 0.0, float(max_events), 0.0])
+    opt = Options(m, bool(frozen), float(max_events))
     out = np.empty((3, n, t_grid.size))
-    counts = np.zeros((n, kern.N_CNT), dtype=np.int64)
-    diag = np.zeros((n, kern.N_DIAG))
-    fn(table.pack(), opt, state0, t_grid, out, counts, diag)
-    tot = counts.sum(axis=0)
-    counters = {nm: int(tot[j]) for j, nm in enumerate(kern.COUNTER_NAMES)}
-    diagnostics = {nm: diag[:, j].copy() for j, nm in enumerate(kern.DIAG_NAMES)}
-    diagnostics["events_per_member"] = counts[:, :4].sum(axis=1).astype(float)
+    tally = new_tally(n)
+    fn(table.pack(), opt, state0, t_grid, out, tally)
+    counters = {nm: int(tally[f].sum()) for nm, f in COUNTERS.items()}
+    diagnostics = {nm: tally[f].copy() for nm, f in DIAGNOSTICS.items()}
+    diagnostics["events_per_member"] = (tally["bar"] + tally["wall"] + tally["arc"]
+                                        + tally["gap"]).astype(float)
     return Samples(t=t_grid, y=out[0], v=out[1], E_p=out[2], d=table.d, E=float(E),
                    counters=counters, diagnostics=diagnostics)
 

@@ -1,9 +1,11 @@
-"""Tables as data: fixed walls, one moving bar, sliding gaps (SPEC section 5).
+"""Tables as data: fixed walls, disks, one moving bar, sliding gaps (SPEC section 5).
 
-Why data and not code: the event loop in :mod:`._kernels` is compiled once and
-then runs any table, so a table must reduce to plain float arrays. The classes
-here are frozen and validate in their constructors (as DynamicalBilliards.jl's
-obstacles do); :meth:`Table.pack` turns them into the arrays the kernels read.
+Why data and not code: the generic kernel (:mod:`slowfast.direct.toolkit`) is
+compiled once and then runs any table, so a table must reduce to plain arrays and
+numbers. The classes here are frozen and validate in their constructors (as
+DynamicalBilliards.jl's obstacles do); :meth:`Table.pack` turns them into the
+structured arrays the kernels read (:data:`~slowfast.direct.toolkit.records.SEGMENT`,
+``ARC``, ``DISK``).
 
 Conventions
 -----------
@@ -11,6 +13,10 @@ Conventions
   direction of travel (counter-clockwise boundary); reflection is specular.
 * :class:`Arc`: circle of centre ``(cx, cy)`` and radius ``r`` from angle
   ``theta0`` counter-clockwise to ``theta1``; the particle moves inside it.
+* :class:`Disk`: a fixed disk of centre ``(cx, cy)`` and radius ``r`` inside the
+  table; the particle bounces off it from outside (a dispersing scatterer, as in
+  Sinai's billiard). Disks must lie strictly inside the walls and out of the bar's
+  reach (checked when the table's ``y_range`` is finite).
 * :class:`Bar`: horizontal segment ``x_min <= x <= x_max`` at table height
   ``rest_height + y_b(t)``; ``y_b`` is the harmonic slow variable. One-sided bars
   are a floor (the particle is above); two-sided bars are a slit (ROB).
@@ -23,7 +29,7 @@ Inside test (used by the sampler and the tests): parity of the crossings of a
 horizontal ray towards ``+x`` with the segments and arcs, which must therefore
 form a closed curve (horizontal segments never count, so a closing floor below
 the bar's deepest position is harmless), and, for a one-sided bar, being above
-the bar.
+the bar, and being outside every disk.
 """
 
 from __future__ import annotations
@@ -36,13 +42,20 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["Arc", "Bar", "Segment", "SlidingGap", "Table", "PackedTable"]
+__all__ = ["Arc", "Bar", "Disk", "PackedTable", "Segment", "SlidingGap", "Table"]
 
 
 def _finite(name: str, *vals: float) -> None:
     for v in vals:
         if not math.isfinite(v):
             raise ParameterError(f"{name}: all coordinates must be finite, got {vals}")
+
+
+def _segment_distance(s: Segment, x: float, y: float) -> float:
+    """Distance from ``(x, y)`` to segment ``s``."""
+    dx, dy = s.x1 - s.x0, s.y1 - s.y0
+    p = min(1.0, max(0.0, ((x - s.x0) * dx + (y - s.y0) * dy) / (dx * dx + dy * dy)))
+    return math.hypot(x - s.x0 - p * dx, y - s.y0 - p * dy)
 
 
 @dataclass(frozen=True)
@@ -88,6 +101,28 @@ class Arc:
 
 
 @dataclass(frozen=True)
+class Disk:
+    """Fixed disk, particle outside: a dispersing (convex) scatterer."""
+
+    cx: float
+    cy: float
+    r: float
+
+    def __post_init__(self) -> None:
+        _finite("Disk", self.cx, self.cy, self.r)
+        if self.r <= 0:
+            raise ParameterError(f"Disk radius must be > 0, got {self.r}")
+
+    @property
+    def length(self) -> float:
+        return 2.0 * math.pi * self.r
+
+    @property
+    def area(self) -> float:
+        return math.pi * self.r * self.r
+
+
+@dataclass(frozen=True)
 class Bar:
     """The moving wall: horizontal, at height ``rest_height + y_b(t)``."""
 
@@ -106,8 +141,10 @@ class Bar:
 class SlidingGap:
     """Thin horizontal wall with an opening ``|x - center| < half_width(y_b)``.
 
-    ``half_width`` must be a numba-jitted function of the bar position alone
-    (e.g. from :func:`slowfast.symbolic.codegen.njit`).
+    ``half_width`` must be a numba-jitted function of the bar position alone,
+    defined at module level (e.g. from :func:`slowfast.symbolic.codegen.njit`): the
+    kernels import it by name, so the compiled kernel can be cached
+    (:func:`slowfast.direct.toolkit.table_module`).
     """
 
     height: float
@@ -125,12 +162,21 @@ class SlidingGap:
 
 @dataclass(frozen=True)
 class PackedTable:
-    """Plain arrays for the kernels (layout documented in :mod:`._kernels`)."""
+    """What the kernels read: wall arrays (structured, see
+    :mod:`slowfast.direct.toolkit.records`) and the table's named parts.
+
+    Each kernel turns it into its own table record (e.g.
+    :func:`slowfast.direct.toolkit.generic_table`), or says what does not fit.
+    """
 
     segs: np.ndarray
     arcs: np.ndarray
-    par: np.ndarray
-    half_width: Callable[[float], float]
+    disks: np.ndarray
+    k: float
+    d: int
+    bar: Bar
+    gap: SlidingGap | None
+    name: str = "table"
 
 
 @dataclass(frozen=True)
@@ -141,10 +187,12 @@ class Table:
     ``horizontal_speed`` never changes (ROB; ``E_p = m v_y**2/2``); ``d = 2`` means
     ``E_p = m |v|**2/2``. ``area_fn(y_b)`` and ``perimeter_fn(y_b)`` give the free
     area and the boundary length (interior walls counted on both sides, the gap's
-    wall for the opening ``half_width(y_b)``), used by the ensemble sampler checks
-    and by the Santalo test. ``y_range`` bounds the bar positions the geometry
-    supports; ``kernel`` names an alternative registered kernel (see
-    :func:`slowfast.direct.engine.register_kernel`), ``None`` for the generic one.
+    wall for the opening ``half_width(y_b)``, disks by their circumference), used
+    by the ensemble sampler checks and by the Santalo test. ``y_range`` bounds the
+    bar positions the geometry supports; ``kernel`` names an alternative registered
+    kernel (see :func:`slowfast.direct.engine.register_kernel`), ``None`` for the
+    generic one. ``disks`` are fixed scatterers the particle bounces off from
+    outside.
     """
 
     segments: tuple[Segment, ...]
@@ -160,6 +208,7 @@ class Table:
     name: str = "table"
     kernel: str | None = None
     params: dict = field(default_factory=dict)
+    disks: tuple[Disk, ...] = ()
 
     def __post_init__(self) -> None:
         if self.d not in (1, 2):
@@ -175,19 +224,48 @@ class Table:
         object.__setattr__(self, "segments", tuple(self.segments))
         object.__setattr__(self, "arcs", tuple(self.arcs))
         object.__setattr__(self, "gaps", tuple(self.gaps))
+        object.__setattr__(self, "disks", tuple(self.disks))
+        self._check_disks()
+
+    def _check_disks(self) -> None:
+        """Disks inside the walls, apart, and out of the bar's reach (sticking assumes it)."""
+        if not self.disks:
+            return
+        lo, hi = self.y_range
+        rest, b = self.bar.rest_height, self.bar
+        ang = np.linspace(0.0, 2.0 * math.pi, 256, endpoint=False)
+        for i, c in enumerate(self.disks):
+            # the rim inside the walls and no segment closer than r to the centre
+            rim = self._inside_walls(c.cx + c.r * np.cos(ang), c.cy + c.r * np.sin(ang))
+            near = [s for s in self.segments if _segment_distance(s, c.cx, c.cy) <= c.r]
+            if not rim.all() or near:
+                raise ParameterError(f"disk {i} {c} is not strictly inside the table's walls")
+            for j, o in enumerate(self.disks[:i]):
+                if math.hypot(c.cx - o.cx, c.cy - o.cy) <= c.r + o.r:
+                    raise ParameterError(f"disks {j} and {i} overlap or touch")
+            if not (math.isfinite(lo) and math.isfinite(hi)):
+                continue
+            over = b.x_min < c.cx + c.r and c.cx - c.r < b.x_max
+            if b.two_sided:
+                hits = over and c.cy - c.r < rest + hi and c.cy + c.r > rest + lo
+            else:
+                hits = over and c.cy - c.r <= rest + hi
+            if hits:
+                raise ParameterError(f"disk {i} {c} is within the bar's reach "
+                                     f"(bar heights {rest + lo} .. {rest + hi})")
 
     # ------------------------------------------------------------------ packing
     def pack(self) -> PackedTable:
-        """Arrays for the kernels.
+        """Structured wall arrays and the named parts, for the kernels.
 
-        ``segs[i] = (ax, ay, bx, by, nx, ny, 2/(n.n), 1/|b-a|^2)`` with ``n`` the
-        inward normal (left of ``a -> b``); ``arcs[j] = (cx, cy, r, a0x, a0y, a1x,
-        a1y, big)`` with ``a0, a1`` unit vectors to the end points and ``big = 1``
-        when the arc spans more than pi; ``par`` see ``_kernels.P_*``.
+        ``segs``: end points, the unit inward normal ``n`` (left of ``a -> b``),
+        ``2/(n.n)`` and ``1/|b - a|^2``; ``arcs``: centre, radius, unit vectors to the
+        end points and ``big`` (spans more than pi); ``disks``: centre, radius (see
+        :mod:`slowfast.direct.toolkit.records`).
         """
-        from . import _kernels as kern
+        from .toolkit.records import ARC, DISK, SEGMENT
 
-        segs = np.zeros((len(self.segments), 8))
+        segs = np.zeros(len(self.segments), SEGMENT)
         for i, s in enumerate(self.segments):
             dx, dy = s.x1 - s.x0, s.y1 - s.y0
             nx, ny = -dy, dx
@@ -195,34 +273,30 @@ class Table:
             nx, ny = nx / nrm, ny / nrm
             segs[i] = (s.x0, s.y0, s.x1, s.y1, nx, ny, 2.0 / (nx * nx + ny * ny),
                        1.0 / (dx * dx + dy * dy))
-        arcs = np.zeros((len(self.arcs), 8))
+        arcs = np.zeros(len(self.arcs), ARC)
         for j, a in enumerate(self.arcs):
             arcs[j] = (a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
-                       math.cos(a.theta1), math.sin(a.theta1),
-                       1.0 if a.theta1 - a.theta0 > math.pi else 0.0)
-        par = np.zeros(kern.N_PAR)
-        par[kern.P_K] = self.k
-        par[kern.P_D] = self.d
-        par[kern.P_XMIN] = self.bar.x_min
-        par[kern.P_XMAX] = self.bar.x_max
-        par[kern.P_REST] = self.bar.rest_height
-        par[kern.P_TWO] = 1.0 if self.bar.two_sided else 0.0
-        if self.gaps:
-            g = self.gaps[0]
-            par[kern.P_HASGAP] = 1.0
-            par[kern.P_GH] = g.height
-            par[kern.P_GC] = g.center
-            par[kern.P_GX] = g.extent
-            hw = g.half_width
-        else:
-            hw = kern.no_gap
-        return PackedTable(segs, arcs, par, hw)
+                       math.cos(a.theta1), math.sin(a.theta1), a.theta1 - a.theta0 > math.pi)
+        disks = np.zeros(len(self.disks), DISK)
+        for j, c in enumerate(self.disks):
+            disks[j] = (c.cx, c.cy, c.r)
+        return PackedTable(segs, arcs, disks, float(self.k), int(self.d), self.bar,
+                           self.gaps[0] if self.gaps else None, self.name)
 
     # ------------------------------------------------------------- inside test
     def inside(self, x: np.ndarray, y: np.ndarray, y_b: float | np.ndarray) -> np.ndarray:
         """Boolean mask: points inside the free table for bar position(s) ``y_b``."""
         x = np.asarray(x, float)
         y = np.asarray(y, float)
+        inside = self._inside_walls(x, y)
+        for c in self.disks:
+            inside &= (x - c.cx) ** 2 + (y - c.cy) ** 2 > c.r * c.r
+        if not self.bar.two_sided:
+            inside &= y > self.bar.rest_height + y_b
+        return inside
+
+    def _inside_walls(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Parity of the crossings with the segments and arcs (no disks, no bar)."""
         cross = np.zeros(x.shape, dtype=np.int64)
         for s in self.segments:
             if s.y0 == s.y1:
@@ -240,10 +314,7 @@ class Table:
                 th = np.mod(np.arctan2(dy, sgn * dx) - a.theta0, 2 * math.pi)
                 on_arc = th <= (a.theta1 - a.theta0)
                 cross += ok & on_arc & (xs > x)
-        inside = (cross % 2) == 1
-        if not self.bar.two_sided:
-            inside &= y > self.bar.rest_height + y_b
-        return inside
+        return (cross % 2) == 1
 
     def bounding_box(self) -> tuple[float, float, float, float]:
         xs = [c for s in self.segments for c in (s.x0, s.x1)]

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from slowfast.direct import _kernels as kern
 from slowfast.direct import simulate
+from slowfast.direct import toolkit as kern
 
 from . import naive
 from .kernel_checks import slow_states

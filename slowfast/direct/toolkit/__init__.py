@@ -1,0 +1,116 @@
+"""The direct-simulation kernel toolkit: one event loop, named records, shared numerics.
+
+Every direct kernel -- the generic one, the plugins' specialised ones, yours --
+runs the same compiled event loop (:mod:`.loop`). The loop owns what all of them
+share: per-run and per-member constants, the samples on the time grid (the exact
+free motion between events, the energy drift), the event limit, counters and
+diagnostics, and the parallel loop over members. A kernel supplies only what is
+special to its tables, as four jitted *hooks* in one module::
+
+    setup(tab, run, mem, P) -> S                           # the kernel's own state
+    next_event(tab, run, mem, P, S, tally) -> (ev, P, S)   # when, and what, comes next
+    apply(tab, run, mem, P, S, ev, tally) -> (P, S)        # move there and apply it
+    finish(tab, run, mem, P, S, ev, tally, t_end) -> None  # the last, partial stretch
+
+``tab`` is the kernel's table record (a named tuple of numbers, at least ``k`` and ``d``),
+``run`` a :class:`Run`, ``mem`` a :class:`Member`, ``P`` the shared :class:`Motion`,
+``S`` and ``ev`` the kernel's own named tuples (``ev.dt``: the time to the event),
+``tally`` the member's :data:`TALLY` record (``tally.wall += 1``). Hooks return new
+records (named tuples are immutable and stay in registers). The physics is shared:
+:mod:`.numerics` (bar motion, the conservative root search, the collision law,
+walls, arcs, disks, corner repair, sticking episodes) -- use it and a kernel's
+contract is the generic kernel's.
+
+:func:`compile_kernel` binds a hooks module into the loop and caches the compiled
+code across processes; :func:`run_kernel` runs it. A kernel that reads the table's
+walls (``table.SEGS``, ``table.ARCS``, ``table.DISKS``) or calls its functions
+(``table.half_width``, the gap) puts ``import table  # slowfast: bind`` in its hooks
+module, which is then a template: copied with that line bound to the table's
+module (:func:`table_module`), never imported as itself (so it uses absolute
+imports, and its Python side lives in another module). The Python side validates
+the table and builds the record, raising :class:`~slowfast.errors.ParameterError`
+that names what does not fit. See ``docs/toolkit.md`` for a worked example.
+"""
+
+from .driver import (
+    HOOKS,
+    LOOP,
+    NO_GAP,
+    KernelFn,
+    bind_names,
+    compile_kernel,
+    run_kernel,
+    split_members,
+    table_module,
+)
+from .numerics import (
+    INF,
+    MAX_ITER,
+    NEAR,
+    STICK_DT,
+    TOL,
+    abort_samples,
+    advance_bar,
+    arc_time,
+    bar_bounds,
+    bar_hit,
+    bar_range,
+    collide,
+    collide_c,
+    disk_time,
+    energy,
+    first_root,
+    first_root_b,
+    member_start,
+    near_wall,
+    on_arc,
+    record_samples,
+    reflect_arc,
+    reflect_circle,
+    reflect_disk,
+    reflect_seg,
+    relocate,
+    rot,
+    run_constants,
+    seg_time,
+    separation_time,
+    sticking_end,
+    sticking_event,
+)
+from .records import (
+    ARC,
+    BOUNDARY,
+    COUNTERS,
+    DIAGNOSTICS,
+    DISK,
+    EV_ARC,
+    EV_BAR,
+    EV_DISK,
+    EV_EXIT,
+    EV_GAP,
+    EV_NONE,
+    EV_SEG,
+    EV_SEP,
+    EV_USER,
+    SEGMENT,
+    TALLY,
+    Member,
+    Motion,
+    Options,
+    Run,
+    new_tally,
+)
+from .tables import GENERIC, GenericTable, generic_kernel, generic_table
+
+__all__ = [
+    "ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "EV_ARC", "EV_BAR", "EV_DISK",
+    "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC", "HOOKS", "INF",
+    "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
+    "GenericTable", "KernelFn", "Member", "Motion", "Options", "Run", "abort_samples",
+    "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_range", "bind_names", "collide",
+    "collide_c", "compile_kernel", "disk_time", "energy", "first_root", "first_root_b",
+    "generic_kernel", "generic_table", "member_start", "near_wall", "new_tally", "on_arc",
+    "record_samples", "reflect_arc", "reflect_circle", "reflect_disk", "reflect_seg",
+    "relocate", "rot", "run_constants", "run_kernel", "seg_time", "separation_time",
+    "split_members", "sticking_end", "sticking_event", "table_module",
+]

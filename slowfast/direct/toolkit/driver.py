@@ -1,0 +1,182 @@
+"""Compiling and running toolkit kernels (Python side).
+
+A kernel is a *hooks module* (``setup``, ``next_event``, ``apply``, ``finish``; see
+:mod:`slowfast.direct.toolkit`). :func:`compile_kernel` binds it into the shared
+event loop :mod:`.loop` with :func:`slowfast.cache.specialise`, so the hooks are
+module globals numba inlines, and the compiled loop is cached across processes.
+A hooks module that reads the table's walls or calls its functions has the line
+``import table  # slowfast: bind`` and is itself specialised first, with the module
+:func:`table_module` makes for the table: its wall arrays ``SEGS``, ``ARCS``,
+``DISKS`` (numba compiles module-level arrays in as constants) and ``half_width``
+(the sliding gap's function, or a stub). Why constants rather than arguments: an
+array that travels inside a record through inlined hooks is reference-counted at
+every event (two atomic operations per array), which measurably slowed the generic
+kernel (``docs/toolkit.md``). The price is one compile per table (cached).
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import math
+import re
+import sys
+import textwrap
+import types
+from collections.abc import Callable, Mapping
+
+import numpy as np
+
+from ...cache import compiling, generated_module, specialise
+from ...cache.modules import template_source
+from ...errors import ParameterError
+
+#: the event-loop template every kernel is bound into
+LOOP = "slowfast.direct.toolkit.loop"
+#: ``half_width`` of a table without a sliding gap
+NO_GAP = "slowfast.direct.toolkit.no_gap"
+#: the functions a hooks module must define
+HOOKS = ("setup", "next_event", "apply", "finish")
+
+_BIND = re.compile(r"^\s*import\s+(\w+)\s*#\s*slowfast:\s*bind\s*$", re.MULTILINE)
+_KERNELS: dict[tuple, types.ModuleType] = {}
+_TABLE_FNS: dict[int, tuple[object, str]] = {}
+
+#: A direct kernel as the engine calls it: ``fn(packed, opt, state0, t_grid, out, tally)``.
+KernelFn = Callable[..., None]
+
+
+def bind_names(module: str) -> set[str]:
+    """The names module ``module`` leaves to be bound (``import NAME  # slowfast: bind``)."""
+    return set(_BIND.findall(template_source(module)))
+
+
+def compile_kernel(hooks: str, table: str | None = None,
+                   bindings: Mapping[str, str] | None = None) -> types.ModuleType:
+    """The event loop bound to the hooks module ``hooks``: a module with ``run_members``.
+
+    ``table`` (a module name, from :func:`table_module`) is bound as ``table`` if the
+    hooks module asks for it; ``bindings`` gives any other names it binds. Memoised
+    per process; the compiled code is cached across processes (the generated modules
+    are named by a hash of their text and data, so a changed hooks module or table
+    never reuses old code).
+    """
+    key = (hooks, table, tuple(sorted((bindings or {}).items())))
+    hit = _KERNELS.get(key)
+    if hit is not None:
+        return hit
+    names = bind_names(hooks)
+    given = {**({"table": table} if table else {}), **(bindings or {})}
+    missing = names - set(given)
+    if missing:
+        raise ValueError(f"hooks module {hooks} binds {sorted(missing)}: pass the table's "
+                         "module (table_module) or the other names in bindings")
+    # a template is copied with its names bound; a plain hooks module is used as it is
+    bound = specialise(hooks, {n: given[n] for n in names}).__name__ if names else hooks
+    mod = importlib.import_module(bound)
+    absent = [h for h in HOOKS if not hasattr(mod, h)]
+    if absent:
+        raise ValueError(f"hooks module {hooks} does not define {absent} (needs {list(HOOKS)})")
+    loop = specialise(LOOP, {"kernel": bound}, stem="loop_" + hooks.rsplit(".", 1)[-1])
+    _KERNELS[key] = loop
+    return loop
+
+
+def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
+               out: np.ndarray, tally: np.ndarray, table: str | None = None,
+               name: str | None = None) -> None:
+    """Run every member of ``state0`` with the kernel ``hooks`` on table record ``tab``
+    (and the table's module ``table``, if the hooks bind it).
+
+    A cold kernel (not compiled in this process or the cache) is announced with one
+    status line on stderr before it compiles (:func:`slowfast.cache.compiling`), which
+    calls it ``name`` (the kernel's registered name; default: the hooks module).
+    """
+    entry = compile_kernel(hooks, table).run_members
+    with compiling(f"the {name or hooks} direct kernel", [entry]):
+        entry(tab, opt, state0, t_grid, out, tally)
+
+
+def split_members(ok: np.ndarray, fast: Callable, slow: Callable, state0: np.ndarray,
+                  out: np.ndarray, tally: np.ndarray) -> None:
+    """Members where ``ok`` run with ``fast(state0, out, tally)``, the others with ``slow``.
+
+    For a specialised kernel whose shape cannot hold some members (e.g. a bar whose
+    energy lets it reach a wall the kernel assumes out of reach): they run with the
+    generic kernel, the rest fast.
+    """
+    if ok.all():
+        fast(state0, out, tally)
+        return
+    for mask, fn in ((ok, fast), (~ok, slow)):
+        idx = np.flatnonzero(mask)
+        if len(idx) == 0:
+            continue
+        o, tl = out[:, idx], tally[idx]
+        fn(np.ascontiguousarray(state0[idx]), o, tl)
+        out[:, idx], tally[idx] = o, tl
+
+
+# ---------------------------------------------------------------------- the table's module
+_HEADER = ('"""The walls and functions of one table, bound into direct kernels (generated by '
+           'slowfast.direct.toolkit; do not edit)."""\n\n'
+           "from slowfast.cache import module_arrays\n\n"
+           "globals().update(module_arrays(__file__))  # SEGS, ARCS, DISKS\n")
+
+
+def table_module(packed) -> str:
+    """Name of the module a kernel binds as ``table`` for the packed table ``packed``.
+
+    A generated module holding the wall arrays ``SEGS``, ``ARCS``, ``DISKS`` (the
+    structured arrays of :meth:`~slowfast.direct.geometry.Table.pack`) and
+    ``half_width``: the sliding gap's function, imported from where it is defined
+    when it is a module-level jitted function (as
+    :func:`slowfast.symbolic.codegen.njit` makes), else its source copied (a
+    ``sympy.lambdify`` function of ``math`` names); without a gap, a stub. A
+    function that is neither cannot be compiled into a cached kernel:
+    :class:`ParameterError`.
+    """
+    gap = packed.gap
+    if gap is None:
+        fn = f"from {NO_GAP} import half_width  # noqa: E402, F401\n"
+    else:
+        hw = gap.half_width
+        hit = _TABLE_FNS.get(id(hw))
+        if hit is None or hit[0] is not hw:
+            hit = (hw, _half_width_source(hw))
+            _TABLE_FNS[id(hw)] = hit
+        fn = hit[1]
+    arrays = {"SEGS": packed.segs, "ARCS": packed.arcs, "DISKS": packed.disks}
+    return generated_module("table", _HEADER + fn, arrays).__name__
+
+
+def _half_width_source(hw) -> str:
+    py = getattr(hw, "py_func", None)
+    if py is None:
+        raise ParameterError("SlidingGap.half_width must be a numba-jitted function")
+    mod, name = getattr(py, "__module__", None), py.__name__
+    if mod and "<" not in py.__qualname__ and getattr(sys.modules.get(mod), name, None) is hw:
+        return f"from {mod} import {name} as half_width  # noqa: E402, F401\n"
+    try:
+        src = textwrap.dedent(inspect.getsource(py))
+    except (OSError, TypeError) as exc:
+        raise ParameterError(_NOT_BINDABLE) from exc
+    lines = [ln for ln in src.splitlines() if not ln.lstrip().startswith("@")]
+    body = re.sub(r"^def\s+\w+\(", "def half_width(", "\n".join(lines), count=1)
+    text = ("from math import *  # noqa: E402, F403 - sympy's math printer\n"
+            "from slowfast.cache import jit  # noqa: E402\n\n\n@jit\n" + body + "\n")
+    # a copy is only right if it computes the same: check it in plain Python
+    ns: dict = {}
+    exec(compile(text.replace("@jit\n", ""), "<half_width>", "exec"), ns)  # noqa: S102
+    for yy in np.linspace(-3.0, 3.0, 25):
+        a, b = ns["half_width"](float(yy)), py(float(yy))
+        if not (a == b or (math.isnan(a) and math.isnan(b))):
+            raise ParameterError(_NOT_BINDABLE)
+    return text
+
+
+_NOT_BINDABLE = ("SlidingGap.half_width must be a jitted function defined at module level "
+                 "(e.g. slowfast.symbolic.codegen.njit) so that kernels can import it")
+
+__all__ = ["HOOKS", "LOOP", "NO_GAP", "KernelFn", "bind_names", "compile_kernel", "run_kernel",
+           "split_members", "table_module"]

@@ -1,0 +1,215 @@
+"""Hooks of the generic kernel: every wall of every table after every event (a template).
+
+Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the
+table's wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its
+functions of the bar position, e.g. the gap's ``half_width``), then bound into
+:mod:`.loop`; never imported as itself. Its table record is
+:class:`slowfast.direct.toolkit.tables.GenericTable`.
+
+Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at time ``t_ref``
+and advanced (one rotation) only when an event needs it; the bounds of ``y_b''``,
+``y_b'''`` and the bar's reach ``A`` (``|y_b| <= A``) come once from the member's
+conserved total energy; a particle whose straight path stays farther than ``A``
+from the bar's rest line cannot meet the bar, and one on its side of the bar that
+moves away from it faster than the bar's top speed ``sqrt(v_b^2 + k y_b^2)``
+cannot be caught, so neither the bar state nor a root search is needed then.
+"""
+
+from collections import namedtuple
+
+import table  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct.toolkit import numerics as nm
+from slowfast.direct.toolkit.numerics import INF
+from slowfast.direct.toolkit.records import (
+    EV_ARC,
+    EV_BAR,
+    EV_DISK,
+    EV_GAP,
+    EV_NONE,
+    EV_SEG,
+    Motion,
+)
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+_hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+#: The generic kernel's own state: which side of a two-sided bar the particle is on.
+State = namedtuple("State", "side")
+#: The next event: ``dt`` from now, its kind and wall, the bar state at a bar collision,
+#: and the bar side the path is on when it enters the bar's span (at ``t_in``).
+Event = namedtuple("Event", "dt kind index Yb Vb side_new t_in")
+
+
+@_hook
+def setup(tab, run, mem, P):
+    """The particle's side of a two-sided bar (+1 above)."""
+    return State(-1.0 if tab.two and P.y < tab.rest + P.Y else 1.0)
+
+
+@_hook
+def finish(tab, run, mem, P, S, ev, tally, t_end):
+    """Nothing is counted after the last sample."""
+    return
+
+
+@_hook
+def next_event(tab, run, mem, P, S, tally):
+    """Earliest of every wall, arc, disk, the gap and the bar (or a sticking episode's event)."""
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
+    side = S.side
+    rest = tab.rest
+    two = tab.two
+    k = run.k
+    A = mem.A
+    ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
+    side_new = side
+    t_in = INF
+    if not stuck:
+        for s_i in range(table.SEGS.shape[0]):
+            ts = nm.seg_time(table.SEGS, s_i, x, yp, vx, vy)
+            if ts < t_ev:
+                t_ev = ts
+                ev = EV_SEG
+                idx = s_i
+        for a_j in range(table.ARCS.shape[0]):
+            ta = nm.arc_time(table.ARCS, a_j, x, yp, vx, vy)
+            if ta < t_ev:
+                t_ev = ta
+                ev = EV_ARC
+                idx = a_j
+        for d_j in range(table.DISKS.shape[0]):
+            td = nm.disk_time(table.DISKS, d_j, x, yp, vx, vy)
+            if td < t_ev:
+                t_ev = td
+                ev = EV_DISK
+                idx = d_j
+        # the bar matters only if the path enters the band |y - rest| <= A, and then
+        # only while the particle does not recede faster than the bar can move
+        hb0 = yp - rest
+        hb1 = hb0 + vy * t_ev if vy != 0.0 else hb0
+        reach = not ((hb0 > A and hb1 > A) or (hb0 < -A and hb1 < -A))
+        if two and not reach:
+            side = 1.0 if hb0 > 0.0 else -1.0  # wherever it is, it is on this side
+        if reach and not skip_bar:
+            t_in, t_out = nm.bar_range(x, vx, tab.xmin, tab.xmax, t_ev)
+            if t_in < t_out:
+                h0 = yp + vy * t_in - rest
+                if t_in > 0.0 and two:
+                    if h0 > A:
+                        side_new = 1.0
+                    elif h0 < -A:
+                        side_new = -1.0
+                    else:
+                        Yi, _ = nm.advance_bar(Y, V, k, t + t_in - t_ref)
+                        side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
+                h0 *= side_new
+                h1 = h0 + side_new * vy * (t_out - t_in) if vy != 0.0 else h0
+                if (h0 <= A or h1 <= A) and not (side_new * vy > 0.0 and vy * vy > mem.E2max):
+                    if t_ref != t:
+                        Y, V = nm.advance_bar(Y, V, k, t - t_ref)
+                        t_ref = t
+                    tb, Yb, Vb, it = nm.first_root_b(side_new * (yp - rest), side_new * vy,
+                                                     -side_new, Y, V, k, mem.M2, mem.M3, t_in,
+                                                     t_out)
+                    tally.iters += it
+                    if tb < t_ev:
+                        t_ev = tb
+                        ev = EV_BAR
+        if tab.has_gap and vy != 0.0:
+            tg = (tab.gh - yp) / vy
+            if tg > 0.0 and tg < t_ev:
+                dx = abs(x + vx * tg - tab.gc)
+                if dx <= tab.gx:
+                    Yg, _ = nm.advance_bar(Y, V, k, t + tg - t_ref)
+                    if dx >= table.half_width(Yg):
+                        t_ev = tg
+                        ev = EV_GAP
+    else:
+        t_ev, ev, idx, it = nm.sticking_event(table.SEGS, x, vx, Y, V, run.ks, rest, tab.xmin,
+                                              tab.xmax, mem.M2, mem.M3)
+        tally.iters += it
+    return (Event(t_ev, ev, idx, Yb, Vb, side_new, t_in),
+            Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side))
+
+
+@_hook
+def apply(tab, run, mem, P, S, ev, tally):
+    """Move to the event, apply it, repair corners and round-off at the bar."""
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
+    side = S.side
+    rest = tab.rest
+    k = run.k
+    kk = run.ks if stuck else k
+    t_ev = ev.dt
+    kind = ev.kind
+    idx = ev.index
+    # ------------------------------------------------ advance to the event
+    if tab.two and ev.t_in <= t_ev:
+        side = ev.side_new
+    t += t_ev
+    x += vx * t_ev
+    if kind == EV_BAR and not stuck:
+        Y = ev.Yb
+        V = ev.Vb
+        t_ref = t
+    elif stuck:
+        Y, V = nm.advance_bar(Y, V, kk, t - t_ref)
+        t_ref = t
+    if stuck:
+        yp = rest + Y
+        vy = V
+    else:
+        yp += vy * t_ev
+    # ------------------------------------------------ apply it
+    if stuck:
+        if kind == EV_SEG:
+            tally.wall += 1
+        stuck, skip_bar, vx, vy = nm.sticking_end(table.SEGS, kind, idx, vx, V)
+    elif kind == EV_SEG:
+        tally.wall += 1
+        vx, vy = nm.reflect_seg(table.SEGS, idx, vx, vy)
+        skip_bar = False
+    elif kind == EV_ARC:
+        tally.arc += 1
+        vx, vy = nm.reflect_arc(table.ARCS, idx, x, yp, vx, vy)
+        skip_bar = False
+    elif kind == EV_DISK:
+        tally.arc += 1  # disks count as circular walls
+        vx, vy = nm.reflect_disk(table.DISKS, idx, x, yp, vx, vy)
+        skip_bar = False
+    elif kind == EV_GAP:
+        tally.gap += 1
+        yp = tab.gh
+        vy = -vy
+        skip_bar = False
+    elif kind == EV_BAR:
+        yp = rest + Y
+        vy, V, hit, stick = nm.bar_hit(vy, V, Y, side, k, run.m, run.cm, run.stick_dt,
+                                       run.frozen)
+        tally.bar += hit
+        if stick:
+            stuck = True
+            tally.stick += 1
+    if not stuck:
+        skip_seg = idx if kind == EV_SEG else -1
+        skip_arc = idx if kind == EV_ARC else -1
+        skip_disk = idx if kind == EV_DISK else -1
+        segs, arcs, disks = table.SEGS, table.ARCS, table.DISKS
+        if nm.near_wall(segs, arcs, disks, x, yp, skip_seg, skip_arc, skip_disk):
+            x, yp, vx, vy, vl, nw, na = nm.relocate(segs, arcs, disks, x, yp, vx, vy)
+            tally.wall += nw
+            tally.arc += na
+            if vl > tally.max_violation:
+                tally.max_violation = vl
+        if tab.xmin <= x <= tab.xmax and side * (yp - rest) <= mem.A:
+            if t_ref != t:
+                Y, V = nm.advance_bar(Y, V, k, t - t_ref)
+                t_ref = t
+            g = side * (yp - rest - Y)
+            if g < 0.0:
+                if -g > tally.max_violation:
+                    tally.max_violation = -g
+                yp = rest + Y
+    return Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side)

@@ -1,0 +1,665 @@
+"""Compiled numerics every direct kernel shares: bar motion, root search, collisions, walls.
+
+All functions are jitted (:func:`slowfast.cache.jit`, cached across processes) and
+take plain scalars, :mod:`.records` named tuples and structured arrays, so a kernel
+calls them as globals and numba inlines them.
+
+Contracts
+---------
+* Every collision-time routine returns the first strictly positive time or
+  ``inf``. Only :func:`relocate` repairs floating-point drift: after an event that
+  leaves the particle within ``1e-13`` of a second wall (a corner; :func:`near_wall`
+  tests that without branches) it pushes a particle that round-off left outside a
+  wall (or inside a disk) back onto it, and reflects it there if it is still moving
+  out (a simultaneous corner hit). The wall just reflected from needs no repair:
+  the particle moves away from it. The single exception is the bar routine, which
+  returns ``0`` when the particle already touches the bar and moves into it (the
+  kernel then collides at once).
+* The bar ``y_b`` is harmonic, ``y_b'' = -k y_b``, advanced exactly (rotation by
+  ``cos``/``sin(omega dt)/omega``; Taylor polynomials of degree 2 to 14 by the size
+  of ``omega dt`` below 0.3, exact to round-off and much cheaper than libm, see
+  :func:`rot`). The bar's motion enters only through :func:`advance_bar`,
+  :func:`bar_bounds` and :func:`first_root_b`.
+* Bar collision times: :func:`first_root_b` finds the FIRST root of
+  ``f(t) = alpha + beta t + gamma y_b(t)`` (``f >= 0`` now) by conservative
+  advancement. With ``M`` a bound of ``|f''|`` (``|gamma| k A``, ``A`` a bound of the
+  bar's amplitude), ``f(s + t) >= f(s) + f'(s) t - M t^2/2``; the first positive root
+  of that quadratic is a lower bound of the first root of ``f``, so stepping to it
+  can never jump over a root: no collision is missed, for slow particles, grazing
+  hits and corners alike, with no fixed time step. With ``|f'''| <= |gamma| k
+  sqrt(k y^2 + v^2)`` a local curvature bound on the step's own interval is tighter
+  (approaching particles), and when ``f'(s) >= 0`` and the bar's curvature separates
+  (``f''(s) > 0``) the cubic bound gives a longer safe step. Near a simple root the
+  steps converge quadratically; the root is accepted when ``f <= TOL`` and the
+  particle approaches. Kernels take the bounds once per member from its conserved
+  total energy (``v_b^2 + k y_b^2 <= 2 E``, :func:`member_start`), valid whatever the
+  bar's share; :func:`first_root` takes them from the bar's own energy.
+* Collision law (SPEC 5) as an impulse on the relative velocity ``u = v_p - v_b``:
+  ``u -> -u`` to one unbiased rounding (see :func:`collide`), so the energy
+  ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
+  unbiased round-off per collision: a random walk, not a trend (tests, benchmark).
+  Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` so a normal that is not
+  exactly unit does not bias ``|v|``.
+
+Sticking (chattering)
+---------------------
+A particle on a bar that accelerates into it, with relative speed ``u`` so small
+that the next bounce would come within ``STICK_DT`` bar periods, would make
+unboundedly many collisions in finite time. :func:`bar_hit` then starts a
+*sticking episode*: particle and bar move together as one body of mass ``1 + m`` on
+the spring (``omega^2 = k/(1+m)``); the common vertical velocity is chosen so the
+vertical energy ``v_b^2/2 + m v_p^2/2`` is kept exactly (the neglected ``m u^2`` is
+below ``1e-17``). The episode ends when the contact force vanishes (``y_b`` crosses
+0, :func:`separation_time`: the bar starts to decelerate, and from then on
+``f(t) = v t - y_b(t)`` is positive for all ``t > 0``, so no bar search is needed
+until another event), when the particle's horizontal motion takes it off the bar,
+or at a fixed wall whose reflection changes ``v_y`` (a wall that only flips ``v_x``
+keeps it stuck): :func:`sticking_event`, :func:`sticking_end`. During an episode
+fixed segments are found with the same conservative root finder (the particle's
+height follows the bar); arcs, disks and gaps must be out of the bar's reach
+(:class:`~slowfast.direct.geometry.Table` checks disks).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...cache import jit
+from .records import EV_EXIT, EV_SEG, EV_SEP, Member, Motion, Run
+
+TOL = 1e-12  # accept a bar root when the gap is below this (table lengths are O(1))
+STICK_DT = 1e-9  # sticking when the next bounce would come within this many bar periods
+MAX_ITER = 10_000
+NEAR = 1e-13  # a second wall this close after an event is a corner: relocate repairs it
+INF = math.inf
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+#: for the few helpers the event loop calls once per event: inlined in numba's IR, because
+#: LLVM keeps large callees out of line and the call then passes the records through memory
+_inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+
+# ---------------------------------------------------------------------- set-up
+@_jit
+def run_constants(opt, k):
+    """:class:`~.records.Run` from :class:`~.records.Options` ``opt`` and the spring ``k``.
+
+    ``cm = 2 m/(1 + m)`` of the collision law is 0 with the bar frozen, which then has
+    no spring; ``ks = k/(1 + m)`` is the stiffness of particle and bar moving as one
+    body, ``stick_dt`` the time scale below which bounces count as sticking.
+    """
+    m = opt.m
+    frozen = opt.frozen
+    m_law = 0.0 if frozen else m
+    cm = 2.0 * m_law / (1.0 + m_law)
+    if frozen:
+        k = 0.0
+    ks = k / (1.0 + m)
+    stick_dt = STICK_DT * 2.0 * math.pi / math.sqrt(k) if k > 0.0 else 0.0
+    return Run(m, frozen, opt.max_events, cm, k, ks, stick_dt)
+
+
+@_jit
+def member_start(i, state0, run, d):
+    """Member ``i``'s :class:`~.records.Motion` at ``t = 0`` and its :class:`~.records.Member`.
+
+    ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``; the bar is at rest if frozen. The
+    bounds come from the total energy (``2 E`` with a 1e-9 margin for round-off):
+    the bar's second and third derivatives and its reach ``A`` (``|y_b| <= A``).
+    """
+    k = run.k
+    Y = state0[i, 0]
+    V = 0.0 if run.frozen else state0[i, 1]
+    vx = state0[i, 4]
+    vy = state0[i, 5]
+    E0, _ = energy(Y, V, vx, vy, k, run.m, d)
+    E2max = 2.0 * E0 * (1.0 + 1e-9)
+    M2, M3 = bar_bounds(k, E2max)
+    A = math.sqrt(E2max / k) * (1.0 + 1e-12) if k > 0.0 else abs(Y)
+    P = Motion(0.0, 0.0, Y, V, state0[i, 2], state0[i, 3], vx, vy, False, False)
+    return P, Member(E0, E2max, M2, M3, A)
+
+
+# Taylor coefficients of cos(w t) and sin(w t)/(w t) in x2 = k t^2 (Horner form, no divisions)
+_C1, _C2, _C3, _C4 = -1.0 / 2.0, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0
+_C5, _C6, _C7 = -1.0 / 3628800.0, 1.0 / 479001600.0, -1.0 / 87178291200.0
+_S1, _S2, _S3, _S4 = -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0
+_S5, _S6, _S7 = -1.0 / 39916800.0, 1.0 / 6227020800.0, -1.0 / 1307674368000.0
+
+
+# ---------------------------------------------------------------------- the bar
+@_jit
+def rot(k, dt):
+    """``(cos(omega dt), sin(omega dt)/omega)`` for ``omega = sqrt(k)``, exact to round-off.
+
+    ``x2 = k dt^2``: Taylor polynomials in Horner form whose degree follows ``x2`` (the
+    first omitted term is below ``1e-19`` relative in every branch, except
+    ``x2 < 1e-17`` where ``(1, dt)`` is ``(cos, sin/omega)`` rounded: ``x2^3/6!`` for
+    ``x2 < 1e-8``, ``x2^5/10!`` for ``x2 < 5e-3``, ``x2^8/16!`` for ``x2 < 0.09``), libm
+    beyond. Most calls are short steps between collisions, so the short branches pay.
+    """
+    x2 = k * dt * dt
+    if x2 < 1e-8:
+        if x2 < 1e-17:
+            return 1.0, dt  # the omitted x2/2 is below half an ulp of 1
+        return 1.0 + x2 * (_C1 + x2 * _C2), dt * (1.0 + x2 * (_S1 + x2 * _S2))
+    if x2 < 5e-3:
+        c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
+        return c, s
+    if x2 < 0.09:
+        c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * (_C4 + x2 * (
+            _C5 + x2 * (_C6 + x2 * _C7))))))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * (_S4 + x2 * (
+            _S5 + x2 * (_S6 + x2 * _S7)))))))
+        return c, s
+    w = math.sqrt(k)
+    return math.cos(w * dt), math.sin(w * dt) / w
+
+
+@_jit
+def advance_bar(Y, V, k, dt):
+    """Exact harmonic motion ``Y'' = -k Y`` over ``dt``."""
+    c, s = rot(k, dt)
+    return Y * c + V * s, V * c - k * Y * s
+
+
+@_jit
+def collide(vp, vb, m):
+    """SPEC 5 collision law; returns ``(v_p', v_b')``.
+
+    Written as an impulse on the relative velocity ``u = v_p - v_b``:
+    ``v_b' = v_b + 2 m u/(1+m)``, ``v_p' = v_b' - u``. Then ``u' = -u`` holds up to one
+    unbiased rounding whatever the rounding of ``2m/(1+m)``; that constant's error
+    only perturbs the momentum, by a relative ``1e-16`` of the impulse. The textbook
+    form (or one dividing by ``1 + m`` twice) scales ``|u|`` by
+    ``(1+m) fl(1/(1+m))`` at every collision: a systematic energy trend.
+    """
+    return collide_c(vp, vb, 2.0 * m / (1.0 + m))
+
+
+@_jit
+def collide_c(vp, vb, c):
+    """:func:`collide` with the constant ``c = 2 m/(1+m)`` computed once per member."""
+    u = vp - vb
+    vb2 = vb + c * u
+    return vb2 - u, vb2
+
+
+@_jit
+def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
+    """The particle meets the bar: collide if approaching, then test for sticking.
+
+    Returns ``(vy, V, collided, stuck)``. Sticking (the bar accelerates into a
+    particle whose next bounce would come within ``stick_dt``) starts an episode in
+    which particle and bar move as one body of mass ``1 + m`` with the vertical
+    energy kept exactly.
+    """
+    collided = False
+    if side * (vy - V) < 0.0:
+        collided = True
+        vy, V = collide_c(vy, V, cm)
+    u = vy - V
+    a_push = -side * k * Y
+    if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
+        ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
+        vc = (V + m * vy) / (1.0 + m)
+        vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
+        return vc, vc, collided, True
+    return vy, V, collided, False
+
+
+@_jit
+def bar_bounds(k, E2):
+    """``(M2, M3)``: bounds of ``|y_b''|`` and ``|y_b'''|`` when ``v_b^2 + k y_b^2 <= E2``."""
+    return math.sqrt(k * E2), k * math.sqrt(E2)
+
+
+@_jit
+def first_root(alpha, beta, gamma, Y, V, k, t0, t1):
+    """First root in ``[t0, t1)`` of ``f(t) = alpha + beta t + gamma y_b(t)``.
+
+    ``y_b`` starts at ``(Y, V)`` at time 0. Returns ``(t, y_b(t), v_b(t), iterations)``
+    with ``t = inf`` if ``f`` stays positive on ``[t0, t1)``. The bounds come from the
+    bar's own energy; see :func:`first_root_b`.
+    """
+    M2, M3 = bar_bounds(k, k * Y * Y + V * V)
+    return first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1)
+
+
+@_jit
+def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
+    """:func:`first_root` given bounds ``M2 >= |y_b''|``, ``M3 >= |y_b'''|`` (any valid ones).
+
+    Conservative advancement (module docstring): from ``s`` with ``f, f' = fp,
+    f'' = f2`` known, every step is a proven lower bound of the distance to the first
+    root. Approaching (``fp < 0``): on ``[0, T]``, ``T = 2 f/|fp|``, Taylor with the
+    cubic remainder gives ``f(s + t) >= f + fp t - Mq t^2/2`` with
+    ``Mq = min(|gamma| M2, max(0, |gamma| M3 T/3 - f2))``; that quadratic's first root
+    is below ``f/|fp| < T``, so stepping to it (or, when it costs no accuracy, to
+    ``(f/|fp|)(1 - e)`` with ``e = Mq f/(2 fp^2)``, below that root because
+    ``sqrt(1 + 4e) <= 1 + 2e`` and ``1/(1 + e) >= 1 - e``: one division, no square
+    root) cannot jump over a root. The local ``Mq`` makes the first step land within
+    about ``M3 T^3`` of a fast particle's root, so a collision costs about two bar
+    evaluations. Receding
+    (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
+    curvature separates. The bar state is carried from step to step by rotation
+    increments. When Taylor bounds at the new point prove the acceptance test
+    (``f <= TOL`` and approaching) the search returns without evaluating there, so a
+    fast particle's collision costs two iterations, not three.
+    """
+    ag = abs(gamma)
+    Mg = ag * M2
+    M3g = ag * M3
+    s = t0
+    if s > 0.0:
+        Ys, Vs = advance_bar(Y, V, k, s)
+    else:
+        Ys, Vs = Y, V
+    it = 0
+    ia = 0.0
+    while it < MAX_ITER:
+        it += 1
+        f = alpha + beta * s + gamma * Ys
+        fp = beta + gamma * Vs
+        if f < 0.0:
+            f = 0.0  # round-off: the particle touches the bar
+        accept = False
+        if fp < 0.0:
+            if f <= TOL:
+                return s, Ys, Vs, it
+            a = -fp
+            r = a * ia
+            if abs(1.0 - r) < 1e-4:
+                # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
+                ia *= 2.0 - r
+            else:
+                ia = 1.0 / a
+            lin = f * ia
+            if Mg == 0.0:
+                step = lin
+            else:
+                Mq = M3g * (2.0 / 3.0) * lin + gamma * k * Ys
+                if Mq > Mg:
+                    Mq = Mg
+                elif Mq < 0.0:
+                    Mq = 0.0
+                e = 0.5 * Mq * lin * ia
+                if e < 1e-4:
+                    # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e)
+                    step = lin * (1.0 - e)
+                else:  # (e may have overflowed when the approach is very slow)
+                    step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
+            # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when
+            # these prove the acceptance test, the next evaluation is not needed
+            accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
+        else:
+            if Mg == 0.0:
+                return INF, Ys, Vs, it
+            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
+            f2 = -gamma * k * Ys
+            if f2 > 0.0 and M3g > 0.0:
+                step = max(step, 3.0 * f2 / M3g)
+        if s + step == s:
+            # no representable progress: exact contact (f = f' = 0) with the bar
+            # accelerating into the particle; report a touch, the engine decides
+            return s, Ys, Vs, it
+        s += step
+        if s >= t1:
+            return INF, Ys, Vs, it
+        Ys, Vs = advance_bar(Ys, Vs, k, step)
+        if accept:
+            return s, Ys, Vs, it
+    return s, Ys, Vs, it
+
+
+@_jit
+def bar_range(x, vx, xmin, xmax, window):
+    """Interval ``[t_in, t_out)`` within ``[0, window)`` in which ``xmin <= x(t) <= xmax``."""
+    if vx > 0.0:
+        ta = (xmin - x) / vx
+        tb = (xmax - x) / vx
+    elif vx < 0.0:
+        ta = (xmax - x) / vx
+        tb = (xmin - x) / vx
+    else:
+        if xmin <= x <= xmax:
+            return 0.0, window
+        return INF, INF
+    return max(ta, 0.0), min(tb, window)
+
+
+@_jit
+def energy(Y, V, vx, vy, k, m, d):
+    """``(E, E_p)``: total energy and the particle's share (``d = 1``: vertical motion only)."""
+    ep = 0.5 * m * vy * vy
+    if d == 2:
+        ep += 0.5 * m * vx * vx
+    return 0.5 * V * V + 0.5 * k * Y * Y + ep, ep
+
+
+# ---------------------------------------------------------------------- fixed walls
+@_jit
+def seg_time(segs, i, x, y, vx, vy):
+    """First strictly positive hitting time of segment ``i`` (approach from inside) or inf."""
+    s = segs[i]
+    nx = s.nx
+    ny = s.ny
+    vn = nx * vx + ny * vy
+    if vn >= 0.0:
+        return INF
+    ax = s.ax
+    ay = s.ay
+    t = (nx * (x - ax) + ny * (y - ay)) / (-vn)
+    if not t > 0.0:
+        return INF
+    hx = x + vx * t - ax
+    hy = y + vy * t - ay
+    p = (hx * (s.bx - ax) + hy * (s.by - ay)) * s.inv_len2
+    if p < 0.0 or p > 1.0:
+        return INF
+    return t
+
+
+@_jit
+def on_arc(arcs, j, qx, qy):
+    """Is the direction ``q`` (from the centre) within arc ``j``'s angular range?"""
+    a = arcs[j]
+    c0 = a.a0x * qy - a.a0y * qx >= 0.0  # cross(a0, q)
+    c1 = qx * a.a1y - qy * a.a1x >= 0.0  # cross(q, a1)
+    big = a.big
+    return (big & (c0 | c1)) | ((not big) & c0 & c1)
+
+
+@_jit
+def arc_time(arcs, j, x, y, vx, vy):
+    """First strictly positive time the particle reaches arc ``j`` from inside, or inf."""
+    qx = x - arcs[j].cx
+    qy = y - arcs[j].cy
+    r = arcs[j].r
+    a = vx * vx + vy * vy
+    if a == 0.0:
+        return INF
+    b = qx * vx + qy * vy
+    c = qx * qx + qy * qy - r * r
+    disc = b * b - a * c
+    if disc < 0.0:
+        return INF
+    sq = math.sqrt(disc)
+    if b <= 0.0:
+        t = (sq - b) / a
+    elif c < 0.0:
+        t = -c / (b + sq)
+    else:
+        return INF
+    if not t > 0.0:
+        return INF
+    if not on_arc(arcs, j, qx + vx * t, qy + vy * t):
+        return INF
+    return t
+
+
+@_jit
+def disk_time(disks, j, x, y, vx, vy):
+    """First strictly positive time the particle reaches disk ``j`` from outside, or inf.
+
+    The smaller root of ``|q + v t|^2 = r^2`` (``q`` from the centre) in its
+    cancellation-free form ``c/(-b + sqrt(b^2 - a c))``; only an approaching path
+    (``b = q.v < 0``) can hit. A particle that round-off left inside the disk gets
+    ``t <= 0``, hence inf: :func:`relocate` repairs it.
+    """
+    qx = x - disks[j].cx
+    qy = y - disks[j].cy
+    b = qx * vx + qy * vy
+    if b >= 0.0:
+        return INF
+    r = disks[j].r
+    a = vx * vx + vy * vy
+    c = qx * qx + qy * qy - r * r
+    disc = b * b - a * c
+    if disc < 0.0:
+        return INF
+    t = c / (math.sqrt(disc) - b)
+    if not t > 0.0:
+        return INF
+    return t
+
+
+@_jit
+def reflect_seg(segs, i, vx, vy):
+    """Specular reflection at segment ``i``."""
+    s = segs[i]
+    f = (s.nx * vx + s.ny * vy) * s.two_nn
+    return vx - f * s.nx, vy - f * s.ny
+
+
+@_jit
+def reflect_circle(cx, cy, x, y, vx, vy):
+    """Specular reflection at the point ``(x, y)`` of a circle of centre ``(cx, cy)``."""
+    qx = x - cx
+    qy = y - cy
+    f = 2.0 * (qx * vx + qy * vy) / (qx * qx + qy * qy)
+    return vx - f * qx, vy - f * qy
+
+
+@_jit
+def reflect_arc(arcs, j, x, y, vx, vy):
+    """Specular reflection at arc ``j``."""
+    return reflect_circle(arcs[j].cx, arcs[j].cy, x, y, vx, vy)
+
+
+@_jit
+def reflect_disk(disks, j, x, y, vx, vy):
+    """Specular reflection at disk ``j``."""
+    return reflect_circle(disks[j].cx, disks[j].cy, x, y, vx, vy)
+
+
+@_jit
+def near_wall(segs, arcs, disks, x, y, skip_seg, skip_arc, skip_disk):
+    """Could :func:`relocate` have anything to do? Branch-free, so cheap after every event.
+
+    The wall just reflected from (``skip_*``, ``-1`` for none) is left out: the
+    particle sits on it but moves away from it, so its next hitting time is found
+    correctly even if round-off left it a few ulps outside; only a *second* wall
+    within ``NEAR`` (a corner hit) needs the repair.
+    """
+    near = False
+    for i in range(segs.shape[0]):
+        dist = segs[i].nx * (x - segs[i].ax) + segs[i].ny * (y - segs[i].ay)
+        near = near | ((dist < NEAR) & (i != skip_seg))
+    for j in range(arcs.shape[0]):
+        qx = x - arcs[j].cx
+        qy = y - arcs[j].cy
+        r_in = arcs[j].r * (1.0 - NEAR)
+        out = qx * qx + qy * qy > r_in * r_in
+        near = near | (out & (j != skip_arc) & on_arc(arcs, j, qx, qy))
+    for j in range(disks.shape[0]):
+        qx = x - disks[j].cx
+        qy = y - disks[j].cy
+        r_out = disks[j].r * (1.0 + NEAR)
+        near = near | ((qx * qx + qy * qy < r_out * r_out) & (j != skip_disk))
+    return near
+
+
+@_jit
+def relocate(segs, arcs, disks, x, y, vx, vy):
+    """Repair round-off: push the particle back inside fixed walls; reflect if moving out.
+
+    Returns ``(x, y, vx, vy, violation, extra_wall_events, extra_circle_events)``
+    (arcs and disks count together). The cheap distance test comes first, so a
+    particle away from every wall (nearly all calls) costs one dot product per
+    segment and one squared radius per arc or disk.
+    """
+    viol = 0.0
+    nw = 0
+    na = 0
+    for i in range(segs.shape[0]):
+        s = segs[i]
+        ax = s.ax
+        ay = s.ay
+        nx = s.nx
+        ny = s.ny
+        dist = nx * (x - ax) + ny * (y - ay)
+        if dist >= NEAR:
+            continue
+        p = ((x - ax) * (s.bx - ax) + (y - ay) * (s.by - ay)) * s.inv_len2
+        if p < 0.0 or p > 1.0:
+            continue
+        if dist < 0.0:
+            viol = max(viol, -dist)
+            x -= dist * nx
+            y -= dist * ny
+        if nx * vx + ny * vy < 0.0:
+            vx, vy = reflect_seg(segs, i, vx, vy)
+            nw += 1
+    for j in range(arcs.shape[0]):
+        qx = x - arcs[j].cx
+        qy = y - arcs[j].cy
+        r = arcs[j].r
+        q2 = qx * qx + qy * qy
+        r_in = r * (1.0 - NEAR)
+        if q2 <= r_in * r_in:
+            continue
+        if not on_arc(arcs, j, qx, qy):
+            continue
+        rr = math.sqrt(q2)
+        if rr > r_in:
+            if rr > r:
+                viol = max(viol, rr - r)
+                x = arcs[j].cx + qx * (r / rr)
+                y = arcs[j].cy + qy * (r / rr)
+            if qx * vx + qy * vy > 0.0:
+                vx, vy = reflect_arc(arcs, j, x, y, vx, vy)
+                na += 1
+    for j in range(disks.shape[0]):
+        qx = x - disks[j].cx
+        qy = y - disks[j].cy
+        r = disks[j].r
+        q2 = qx * qx + qy * qy
+        r_out = r * (1.0 + NEAR)
+        if q2 >= r_out * r_out:
+            continue
+        rr = math.sqrt(q2)
+        if rr < r:
+            viol = max(viol, r - rr)
+            if rr > 0.0:
+                x = disks[j].cx + qx * (r / rr)
+                y = disks[j].cy + qy * (r / rr)
+        if qx * vx + qy * vy < 0.0:
+            vx, vy = reflect_disk(disks, j, x, y, vx, vy)
+            na += 1
+    return x, y, vx, vy, viol, nw, na
+
+
+# ---------------------------------------------------------------------- sticking episodes
+@_jit
+def separation_time(Y, V, ks):
+    """Time until ``y_b`` next crosses 0 on the spring ``ks`` (the contact force vanishes)."""
+    R = math.sqrt(Y * Y + V * V / ks)
+    phi = math.atan2(Y, V / math.sqrt(ks))
+    n_ = math.floor(phi / math.pi) + 1.0
+    return (n_ * math.pi - phi) / math.sqrt(ks) if R > 0.0 else INF
+
+
+@_jit
+def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
+    """Next event of a sticking episode: ``(t, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``.
+
+    Particle and bar move as one body at ``y_p = rest + y_b`` (bar state ``(Y, V)``
+    now, stiffness ``ks``): separation when ``y_b`` next crosses 0, leaving the bar's
+    ``[xmin, xmax]``, or reaching a fixed segment (found by :func:`first_root_b`).
+    """
+    t_ev = separation_time(Y, V, ks)
+    ev = EV_SEP
+    idx = -1
+    n_iter = 0
+    if vx > 0.0:
+        te = (xmax - x) / vx
+    elif vx < 0.0:
+        te = (xmin - x) / vx
+    else:
+        te = INF
+    if te < t_ev:
+        t_ev = te
+        ev = EV_EXIT
+    for s_i in range(segs.shape[0]):
+        nx = segs[s_i].nx
+        ny = segs[s_i].ny
+        al = nx * (x - segs[s_i].ax) + ny * (rest - segs[s_i].ay)
+        be = nx * vx
+        if ny == 0.0:
+            ts = al / (-be) if be < 0.0 else INF
+            if not ts > 0.0:
+                ts = INF
+        else:
+            ts, _, _, it = first_root_b(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
+            n_iter += it
+        if ts < t_ev:
+            t_ev = ts
+            ev = EV_SEG
+            idx = s_i
+    return t_ev, ev, idx, n_iter
+
+
+@_jit
+def sticking_end(segs, ev, idx, vx, V):
+    """Apply a sticking episode's event: ``(still stuck, skip the bar next, v_x, v_y)``.
+
+    A segment that only flips ``v_x`` keeps the particle on the bar; one that changes
+    ``v_y`` ends the episode. Separation and leaving the bar end it with
+    ``v_p = v_b = V``, which keeps ``(1 + m) V^2/2`` exactly.
+    """
+    if ev == EV_SEG:
+        vx2, vy2 = reflect_seg(segs, idx, vx, V)
+        if abs(vy2 - V) > 0.0:
+            return False, False, vx2, vy2
+        return True, False, vx2, V
+    return False, ev == EV_SEP, vx, V
+
+
+# ---------------------------------------------------------------------- samples
+@_jit
+def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0,
+                   maxdrift, out, tally):
+    """Write ``out[:, i, ig...]`` for every grid time up to ``t_until``: ``(ig, maxdrift)``.
+
+    The bar moves freely from ``(Y, V)`` at ``t_ref`` (stiffness ``kk``); the particle's
+    velocity is ``(vx, vy)``, or the bar's while ``stuck``. The relative energy error
+    of each sample updates ``maxdrift``; the last grid time's signed error goes to
+    ``tally.drift``.
+    """
+    n_t = t_grid.shape[0]
+    while ig < n_t and t_grid[ig] <= t_until:
+        Yg, Vg = advance_bar(Y, V, kk, t_grid[ig] - t_ref)
+        vyg = Vg if stuck else vy
+        Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
+        out[0, i, ig] = Yg
+        out[1, i, ig] = Vg
+        out[2, i, ig] = epg
+        dr = abs(Eg - E0) / E0
+        if dr > maxdrift:
+            maxdrift = dr
+        if ig == n_t - 1:
+            tally.drift = (Eg - E0) / E0
+        ig += 1
+    return ig, maxdrift
+
+
+@_jit
+def abort_samples(i, ig, out, tally):
+    """A member that exceeded ``max_events``: NaN from grid index ``ig`` on."""
+    for jg in range(ig, out.shape[2]):
+        out[0, i, jg] = np.nan
+        out[1, i, jg] = np.nan
+        out[2, i, jg] = np.nan
+    tally.drift = np.nan
+
+
+__all__ = ["INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples", "advance_bar",
+           "arc_time", "bar_bounds", "bar_hit", "bar_range", "collide", "collide_c",
+           "disk_time", "energy", "first_root", "first_root_b", "member_start", "near_wall",
+           "on_arc", "record_samples", "reflect_arc", "reflect_circle", "reflect_disk",
+           "reflect_seg", "relocate", "rot", "run_constants", "seg_time", "separation_time",
+           "sticking_end", "sticking_event"]

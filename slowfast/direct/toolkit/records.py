@@ -1,0 +1,99 @@
+"""Named records of the direct-simulation toolkit: what every kernel reads and writes.
+
+Why named tuples for the state and numpy structured arrays for what lives in memory
+(measured, ``benchmarks/bench_direct.py --records``): a member's events form one
+dependency chain, so its state must stay in registers. Named tuples of scalars
+returned from jitted functions do (after inlining they are plain SSA values: a
+disk-bounce chain costs the same with its state in a named tuple as in loose
+scalars), while a numba record (an element of a structured array) is memory, and
+the chain then pays a store and a load per event (+5 % on that chain). Jitclasses
+cannot be cached by numba at all. Named tuples cannot be changed in place: a hook
+unpacks the record, works on scalars and returns a new one.
+
+What is memory anyway is a structured array: the walls (:data:`SEGMENT`,
+:data:`ARC`, :data:`DISK`, one row per wall, read by field name) and the per-member
+:data:`TALLY` (counters and diagnostics, updated off the dependency chain).
+
+Records
+-------
+:class:`Options`
+    what a run is asked for (``m``, ``frozen``, ``max_events``), built by the API.
+:class:`Run`
+    per-run constants derived from it and the spring (:func:`~.numerics.run_constants`).
+:class:`Member`
+    per-member bounds from the conserved energy (:func:`~.numerics.member_start`).
+:class:`Motion`
+    the member's shared dynamic state: time, the bar (kept at time ``t_ref``), the
+    particle, and the sticking flags. Every kernel carries it; the loop reads it to
+    record samples.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+#: What a run asks for: mass ratio, frozen bar (infinitely heavy, no spring), event limit.
+Options = namedtuple("Options", "m frozen max_events")
+
+#: Per-run constants: ``cm = 2 m/(1 + m)`` of the collision law (0 with the bar frozen),
+#: the spring ``k`` (0 when frozen), ``ks = k/(1 + m)`` of particle and bar stuck together,
+#: and ``stick_dt``, the time below which the next bounce counts as sticking.
+Run = namedtuple("Run", "m frozen max_events cm k ks stick_dt")
+
+#: Per-member constants from the conserved total energy ``E0``: ``E2max = 2 E0`` with a
+#: 1e-9 margin, bounds ``M2 >= |y_b''|`` and ``M3 >= |y_b'''|``, and the bar's reach
+#: ``A >= |y_b|`` -- valid whatever share of the energy the bar holds.
+Member = namedtuple("Member", "E0 E2max M2 M3 A")
+
+#: A member's shared dynamic state. ``(Y, V)`` is the bar at time ``t_ref <= t`` (kernels
+#: advance it lazily, only when an event needs it); ``(x, y, vx, vy)`` the particle at
+#: ``t``; ``stuck`` during a sticking episode (the particle rides the bar, ``vy = V``);
+#: ``skip_bar`` right after an episode ends at separation (no bar search needed).
+Motion = namedtuple("Motion", "t t_ref Y V x y vx vy stuck skip_bar")
+
+# ---------------------------------------------------------------------- wall tables
+#: Fixed straight walls: end points ``a -> b``, unit inward normal ``n`` (the table is on
+#: the left of ``a -> b``), ``two_nn = 2/(n.n)`` and ``inv_len2 = 1/|b - a|^2``.
+SEGMENT = np.dtype([("ax", "f8"), ("ay", "f8"), ("bx", "f8"), ("by", "f8"), ("nx", "f8"),
+                    ("ny", "f8"), ("two_nn", "f8"), ("inv_len2", "f8")], align=True)
+#: Circular arcs seen from inside: centre, radius, unit vectors ``a0``/``a1`` to the end
+#: points (counter-clockwise from ``a0``), ``big`` when the arc spans more than pi.
+ARC = np.dtype([("cx", "f8"), ("cy", "f8"), ("r", "f8"), ("a0x", "f8"), ("a0y", "f8"),
+                ("a1x", "f8"), ("a1y", "f8"), ("big", "?")], align=True)
+#: Fixed disks seen from outside (dispersing scatterers): centre and radius.
+DISK = np.dtype([("cx", "f8"), ("cy", "f8"), ("r", "f8")], align=True)
+
+# ---------------------------------------------------------------------- per member
+#: Counters and diagnostics of one member. Disks count as ``arc`` events (both are
+#: circular walls), so every sum of boundary events stays ``bar + wall + arc + gap``.
+TALLY = np.dtype([
+    ("bar", "i8"), ("wall", "i8"), ("arc", "i8"), ("gap", "i8"), ("stick", "i8"),
+    ("abort", "i8"), ("iters", "i8"),
+    ("drift", "f8"), ("max_drift", "f8"), ("min_y", "f8"), ("max_violation", "f8"),
+], align=True)
+#: public counter name -> :data:`TALLY` field
+COUNTERS = {"bar_collisions": "bar", "wall_events": "wall", "arc_events": "arc",
+            "gap_events": "gap", "sticking_episodes": "stick", "aborted_members": "abort",
+            "root_iterations": "iters"}
+#: public diagnostic name -> :data:`TALLY` field
+DIAGNOSTICS = {"energy_drift": "drift", "max_energy_drift": "max_drift",
+               "min_particle_height": "min_y", "max_violation": "max_violation"}
+#: the counters that are boundary events
+BOUNDARY = ("bar", "wall", "arc", "gap")
+
+# ---------------------------------------------------------------------- event kinds
+#: Event kinds shared by the kernels (a kernel may add its own above ``EV_USER``).
+EV_NONE, EV_SEG, EV_ARC, EV_GAP, EV_BAR, EV_SEP, EV_EXIT, EV_DISK = range(8)
+EV_USER = 16
+
+
+def new_tally(n: int) -> np.ndarray:
+    """Zeroed :data:`TALLY` records for ``n`` members."""
+    return np.zeros(n, TALLY)
+
+
+__all__ = ["ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "EV_ARC", "EV_BAR", "EV_DISK",
+           "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "Member", "Motion",
+           "Options", "Run", "SEGMENT", "TALLY", "new_tally"]

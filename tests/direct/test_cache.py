@@ -1,0 +1,67 @@
+"""Compiled direct kernels are cached across processes, and keyed by what they bind."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+from slowfast.direct import toolkit
+
+# A tiny mushroom run (its own "stem-cap" kernel with the throat bound in), then the
+# persistent-cache statistics of every jitted function of this process.
+SCRIPT = textwrap.dedent("""
+    import json
+    import numpy as np
+    from slowfast.cache import cache_stats
+    from slowfast.cache.compiled import DISPATCHERS
+    from slowfast.direct import run_ensemble, toolkit
+    from slowfast_mushroom.table import build_table
+
+    table = build_table({})
+    s = run_ensemble(table, 1e-5, 1.0, 0.9, 8, 0.1, 3, np.random.default_rng(0))
+    assert s.counters["bar_collisions"] + s.counters["arc_events"] > 0
+    loop = toolkit.compile_kernel("slowfast_stadium.kernel_hooks",
+                                  toolkit.table_module(table.pack()))
+    stats = {f"{d.py_func.__module__}.{d.__name__}": cache_stats(d) for d in DISPATCHERS}
+    print(json.dumps({"entry": cache_stats(loop.run_members), "all": stats}))
+""")
+
+
+def _run(env):
+    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True,
+                         text=True, timeout=600, check=False)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_second_process_loads_the_kernel_from_the_cache(tmp_path):
+    env = {**os.environ, "SLOWFAST_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("SLOWFAST_CACHE", None)
+    first = _run(env)
+    assert first["entry"][1] >= 1  # compiled (a miss), and stored
+    second = _run(env)
+    assert second["entry"][0] >= 1 and second["entry"][1] == 0
+    # nothing at all was compiled the second time: no kernel, hook or helper missed
+    missed = {name: hm for name, hm in second["all"].items() if hm[1] > 0}
+    assert not missed
+
+
+def test_the_table_module_keys_the_compiled_kernel(tables):
+    """A changed throat (or wall) is another generated module, hence another cache entry."""
+    from slowfast_mushroom.table import build_table
+
+    a = toolkit.table_module(tables["mushroom"].pack())
+    b = toolkit.table_module(build_table({"w_min": 0.6}).pack())
+    assert a != b and toolkit.table_module(tables["mushroom"].pack()) == a
+    assert toolkit.table_module(tables["stadium"].pack()) != a
+    ka = toolkit.compile_kernel("slowfast_stadium.kernel_hooks", a)
+    kb = toolkit.compile_kernel("slowfast_stadium.kernel_hooks", b)
+    assert ka.__name__ != kb.__name__
+    # the bound throat is the table's own function
+    hw = tables["mushroom"].gaps[0].half_width
+    mod = __import__(a, fromlist=["half_width"])
+    for yy in np.linspace(-1.0, 1.0, 9):
+        assert mod.half_width(yy) == hw(yy)
