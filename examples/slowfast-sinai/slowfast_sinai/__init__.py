@@ -1,0 +1,71 @@
+"""A Sinai-type springy billiard: a box with a springy floor and a fixed disk inside (d = 2).
+
+The particle moves in the box ``|x| < a`` below the ceiling ``y = top``; the floor is a
+bar of mass 1 on a spring (``U = k y**2/2``) at height ``y - l0``, spanning the box.
+A fixed disk of radius ``r`` centred at ``(0, cy)``, above the bar's reach, scatters
+the particle from outside: it is *dispersing*, and the table is ergodic for every bar
+position (Sinai's billiard with one flat side moving). One ergodic component, of phase
+volume ``V(y) = 2 pi (2 a (top + l0 - y) - pi r**2)`` (``2 pi`` times the free area), so
+``J = E_p V(y)`` is the adiabatic invariant, the averaged model does not equilibrate,
+and the direct simulation's equilibration rate should vanish as ``m -> 0``.
+
+The plugin is written only against slowfast's public interfaces: the description
+(:mod:`slowfast.spec`), the table (:mod:`slowfast.direct`, with a
+:class:`~slowfast.direct.Disk`) and its own direct kernel ``"box-disk"`` on the kernel
+toolkit (:mod:`slowfast.direct.toolkit`, see :mod:`.kernel`).
+"""
+
+import sympy as sp
+
+from slowfast import hookimpl
+from slowfast.spec import Constraint, Ergodic, Parameter, System, lazy_table, y
+
+a, top, l0, r, cy, k, E = sp.symbols("a top l0 r cy k E", real=True)
+
+#: ``2 pi`` times the free area: the box above the bar minus the disk
+volume = 2 * sp.pi * (2 * a * (top + l0 - y) - sp.pi * r**2)
+
+SYSTEM = System(
+    name="sinai",
+    summary="box with a springy floor and a fixed disk the particle bounces off "
+    "(dispersing, ergodic, d=2)",
+    d=2,
+    parameters=(
+        Parameter("a", 1.0, 0.0, float("inf"), "half-width of the box", low_open=True),
+        Parameter("top", 1.0, 0.0, float("inf"), "height of the ceiling", low_open=True),
+        Parameter("l0", 1.0, 0.0, float("inf"), "depth of the floor at bar rest",
+                  low_open=True),
+        Parameter("r", 0.5, 0.0, float("inf"), "radius of the disk", low_open=True),
+        Parameter("cy", 0.4, -float("inf"), float("inf"), "height of the disk's centre"),
+        Parameter("k", 4.0, 0.0, float("inf"), "spring constant", low_open=True),
+        Parameter("E", 1.0, 0.0, float("inf"), "total energy", low_open=True),
+    ),
+    potential=k * y**2 / 2,
+    energy=E,
+    components=(Ergodic("billiard", volume, "the whole table: one ergodic component"),),
+    constraints=(
+        Constraint(cy - r - (y - l0), "gap between the bar and the disk (the disk must stay "
+                   "out of the bar's reach)"),
+        Constraint(top - cy - r, "gap between the disk and the ceiling"),
+        Constraint(a - r, "gap between the disk and the side walls"),
+    ),
+    table=lazy_table(f"{__name__}.table"),
+)
+
+
+@hookimpl
+def slowfast_systems(register):
+    register(SYSTEM)
+
+
+def box_disk_kernel(*args):
+    """The ``"box-disk"`` direct kernel (:mod:`.kernel`), imported on first use."""
+    # loading the plugin must not import numba
+    from .kernel import box_disk_kernel as kernel
+
+    kernel(*args)
+
+
+@hookimpl
+def slowfast_direct_kernels(register):
+    register("box-disk", box_disk_kernel)

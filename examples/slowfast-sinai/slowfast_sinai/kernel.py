@@ -1,0 +1,118 @@
+"""The ``"box-disk"`` direct kernel: a box with a springy floor and one disk inside.
+
+Written on slowfast's public kernel toolkit (:mod:`slowfast.direct.toolkit`) and
+nothing else. The kernel's *hooks* (``setup``, ``next_event``, ``apply``, ``finish``)
+are in ``kernel_hooks.py``, a template the toolkit binds with the table's walls and
+then into its shared event loop; this module holds the table record, the shape
+check and the entry point :func:`box_disk_kernel` that the plugin registers.
+
+What is special about the shape, and why it is faster than the generic kernel:
+
+* the side walls and the ceiling are axis-parallel, so their hitting times are one
+  division each, and a reflection flips one velocity component exactly;
+* there is one disk (:func:`slowfast.direct.toolkit.disk_time`, one square root);
+* the bar is the floor and spans the box, so it is searched over the whole flight
+  (:func:`slowfast.direct.toolkit.first_root_b`, the conservative root search), and
+  only when the path comes within the bar's reach;
+* corners exist only where the side walls meet the ceiling and the bar, so the
+  corner repair (:func:`slowfast.direct.toolkit.relocate`) runs only there.
+
+Everything else -- the collision law and sticking episodes, samples, counters,
+energy bookkeeping -- is the toolkit's, so the kernel makes the same events as the
+generic one from the same states (this plugin's tests check it).
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from slowfast.direct import toolkit as tk
+from slowfast.errors import ParameterError
+
+#: the hooks module (a template, bound with the table's module)
+HOOKS = "slowfast_sinai.kernel_hooks"
+
+#: The table record: spring ``k``, ``d = 2``, the bar's rest height, the side walls
+#: ``xl < xr``, the ceiling ``top`` and the disk (centre ``(cx, cy)``, radius ``r``).
+BoxDiskTable = namedtuple("BoxDiskTable", "k d rest xl xr top cx cy r")
+
+
+def box_disk_table(packed) -> BoxDiskTable:
+    """The kernel's record of a packed box-with-disk table, or :class:`ParameterError`
+    naming what does not fit.
+
+    The shape: ``d = 2``; a one-sided bar (the floor) spanning exactly between a left
+    and a right vertical wall; a horizontal ceiling between them; one disk; no arcs or
+    gaps. Other walls (a closing floor) must lie below the bar's reach, which
+    :func:`box_disk_kernel` checks per member.
+    """
+    segs, bar = packed.segs, packed.bar
+    why = None
+    if packed.d != 2:
+        why = "d != 2"
+    elif bar.two_sided:
+        why = "its bar is two-sided"
+    elif packed.arcs.shape[0] or packed.gap is not None:
+        why = "it has arcs or a sliding gap"
+    elif packed.disks.shape[0] != 1:
+        why = "it does not have exactly one disk"
+    else:
+        xl, xr = bar.x_min, bar.x_max
+
+        def find(test) -> int:
+            hits = [i for i, s in enumerate(segs) if test(s)]
+            return hits[0] if len(hits) == 1 else -1
+
+        left = find(lambda s: s["ax"] == s["bx"] == xl and s["ay"] > s["by"])
+        right = find(lambda s: s["ax"] == s["bx"] == xr and s["ay"] < s["by"])
+        ceiling = find(lambda s: s["ay"] == s["by"] and s["ax"] == xr and s["bx"] == xl)
+        if min(left, right) < 0:
+            why = "the bar does not span exactly between a left and a right vertical wall"
+        elif ceiling < 0:
+            why = "no horizontal ceiling joins the side walls"
+        else:
+            top = float(segs["ay"][ceiling])
+            if not (segs["by"][right] == top and segs["ay"][left] == top):
+                why = "the side walls do not end at the ceiling"
+            elif not (min(segs["ay"][right], segs["by"][left]) < bar.rest_height):
+                why = "the side walls do not reach below the bar"
+            else:
+                d = packed.disks[0]
+                return BoxDiskTable(float(packed.k), 2,
+                                    float(bar.rest_height), float(xl), float(xr), top,
+                                    float(d["cx"]), float(d["cy"]), float(d["r"]))
+    raise ParameterError(f"the 'box-disk' direct kernel needs a box with a springy floor and "
+                         f"one disk: {why}; use kernel='generic'")
+
+
+def box_disk_kernel(packed, opt, state0: np.ndarray, t_grid: np.ndarray, out: np.ndarray,
+                    tally: np.ndarray) -> None:
+    """Direct kernel ``"box-disk"``: fills ``out`` and ``tally`` as the generic one does.
+
+    A member whose energy would let the bar reach the disk or sink to the closing
+    floor (far from the table's design energy) runs with the generic kernel.
+    """
+    tab = box_disk_table(packed)
+    Y, V, vx, vy = state0[:, 0], state0[:, 1], state0[:, 4], state0[:, 5]
+    E2 = (V**2 + tab.k * Y**2 + opt.m * (vx**2 + vy**2)) * (1.0 + 1e-9)
+    reach = np.sqrt(E2 / tab.k) * (1.0 + 1e-9)
+    walls = {i for i, s in enumerate(packed.segs)
+             if s["ax"] == s["bx"] or (s["ay"] == s["by"] == tab.top)}
+    floor = max((max(s["ay"], s["by"]) for i, s in enumerate(packed.segs) if i not in walls),
+                default=-np.inf)
+    ok = (tab.rest + reach < tab.cy - tab.r) & (tab.rest - reach > floor)
+
+    mod = tk.table_module(packed)
+
+    def fast(st, o, tl):
+        tk.run_kernel(HOOKS, tab, opt, st, t_grid, o, tl, mod, name="box-disk")
+
+    def slow(st, o, tl):
+        tk.generic_kernel(packed, opt, st, t_grid, o, tl)
+
+    tk.split_members(ok, fast, slow, state0, out, tally)
+
+
+__all__ = ["HOOKS", "BoxDiskTable", "box_disk_kernel", "box_disk_table"]
