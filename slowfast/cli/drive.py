@@ -80,7 +80,21 @@ def _motion_values(items: list[str]) -> dict[str, float]:
         raise ParameterError(str(exc).replace("--param", "--motion-param")) from None
 
 
+def _flag(name: str) -> str:
+    """How the command spells an API argument (``motion_values`` is ``--motion-param``)."""
+    from ..api._args import cli_flag
+
+    return "--motion-param" if name == "motion_values" else cli_flag(name)
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..api._args import named_as
+
+    with named_as(_flag):
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     api.check_epsilon(args.method, args.epsilon)
     check_out_file(args.out)
     system = bound_system(args)

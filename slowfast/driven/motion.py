@@ -349,7 +349,8 @@ def motion(text: str | sp.Expr | Motion, period: float | None = None,
     if extra:
         raise ParameterError(
             f"{_arg('motion')} y(t) = {shown} uses unknown symbol(s) {', '.join(extra)}; a "
-            "motion is a function of t alone (give the others values, e.g. A=0.1)")
+            f"motion is a function of t alone (give the others values with "
+            f"{_arg('motion_values')}, e.g. {extra[0]}=0.1)")
     if t_symbol not in expr.free_symbols:
         raise ParameterError(f"{_arg('motion')} y(t) = {shown} does not depend on t: "
                              "nothing moves the wall")

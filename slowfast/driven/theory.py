@@ -51,6 +51,7 @@ import numpy as np
 import sympy as sp
 from scipy import integrate
 
+from ..api._args import arg
 from ..errors import ParameterError
 from ..spec import LeakyCapture, ReturnRelease, System
 from ..spec.symbols import y as y_symbol
@@ -138,7 +139,7 @@ def theory(system: System, motion: Motion, params: Mapping[str, float] | None = 
         raise NoClosedFormError(
             f"{system.name}: no closed-form growth rate: its switches are leaky captures "
             "(a hazard along the path) and releases where the control returns, not a "
-            "schedule; use the model (method model)")
+            f"schedule; use the model ({arg('method')} model)")
     # a long-time rate: the motion must repeat (and is then checked over one period)
     P_m = motion.need_period("the theory (a phase average over the motion's period)")
     motion.check(lo, hi, system.name)
