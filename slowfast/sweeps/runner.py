@@ -171,6 +171,7 @@ def run_sweep(
                 done(*compute_and_store(t, str(store.root)))
             return status
         from dask.distributed import CancelledError, as_completed
+        from distributed.comm.core import CommClosedError
 
         with _client(scheduler, workers, connect_timeout) as client:
             futures = [client.submit(compute_and_store, t, str(store.root), key=f"task-{t.key}",
@@ -178,9 +179,13 @@ def run_sweep(
             try:
                 for fut in as_completed(futures, loop=client.loop):
                     done(*fut.result())
-            except (CancelledError, OSError):
-                if client.status in ("running", "newly-created"):
-                    raise  # a task's own error, not a lost scheduler
+            except (CancelledError, OSError) as exc:
+                # the client notices a dead scheduler a moment after a result fetch
+                # fails, so a closed comm counts as lost even while it says "running"
+                lost = (isinstance(exc, CommClosedError)
+                        or client.status not in ("running", "newly-created"))
+                if not lost:
+                    raise  # a task's own error
                 finished = sum(v == "stored" for v in status.values())
                 raise SchedulerError(
                     f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep; "

@@ -245,7 +245,7 @@ def test_dead_scheduler_is_one_line_and_sweep_resumes_on_a_new_one(tmp_path, clu
     wait_for(lambda: len(list(root.glob("*.nc"))) >= 2, "two finished tasks")
     first.scheduler.kill()
     rc, _, err = finish(proc)
-    assert rc == 2
+    assert rc == 2, err
     lines = err.splitlines()
     assert len(lines) == 1 and "lost the dask scheduler" in lines[0]
     assert first.address in lines[0] and "rerun" in lines[0]
