@@ -35,8 +35,11 @@ from pathlib import Path
 ENV_DIR = "SLOWFAST_CACHE_DIR"
 #: environment variable that switches the persistent cache off ("0", "off", "no")
 ENV_ENABLE = "SLOWFAST_CACHE"
-#: generations kept when a new one starts (the newest by last use)
+#: generations kept when a new one starts (the newest by last use)...
 KEEP_GENERATIONS = 4
+#: ...and none used within this many seconds is ever removed (a long sweep, or another
+#: checkout, may still be using it; tests start processes with other plugin sets)
+MIN_IDLE_S = 7 * 24 * 3600.0
 _STAMP = "last-used"
 SUBDIRS = ("numba", "modules", "data")
 
@@ -138,11 +141,16 @@ def generations() -> list[Path]:
     return sorted(gens, key=_last_used, reverse=True)
 
 
-def prune(keep: int, current: Path | None = None) -> list[Path]:
-    """Remove all but the ``keep`` most recently used generations (never ``current``)."""
+def prune(keep: int, current: Path | None = None, min_idle_s: float = MIN_IDLE_S
+          ) -> list[Path]:
+    """Remove generations beyond the ``keep`` most recently used that have been idle for
+    ``min_idle_s`` (never ``current``)."""
     removed = []
+    now = time.time()
     gens = [g for g in generations() if g != current]
     for g in gens[max(keep - (current is not None), 0):]:
+        if now - _last_used(g) < min_idle_s:
+            continue
         shutil.rmtree(g, ignore_errors=True)
         removed.append(g)
     return removed

@@ -68,6 +68,8 @@ def atomic_write(path: Path, data: bytes) -> None:
     of the same content (two processes compiling the same entry) both succeed and
     leave one valid file. A failure (full disk) removes the temporary file.
     """
+    # the folder may have been cleared meanwhile (`slowfast cache clear` during a sweep)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
         with os.fdopen(fd, "wb") as f:

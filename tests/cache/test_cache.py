@@ -215,3 +215,22 @@ def test_info_and_clear(tmp_path, monkeypatch):
     finally:
         monkeypatch.delenv(location.ENV_DIR)
         state.reset()
+
+
+def test_pruning_keeps_recently_used_generations(tmp_path, monkeypatch):
+    monkeypatch.setenv(location.ENV_DIR, str(tmp_path))
+    gens = []
+    for i in range(6):
+        g = tmp_path / f"gen{i}"
+        (g / "data").mkdir(parents=True)
+        (g / "last-used").write_text("0\n")
+        os.utime(g / "last-used", (1000.0 * (i + 1),) * 2)  # long ago, gen5 newest
+        gens.append(g)
+    os.utime(gens[2] / "last-used")  # gen2 used just now: kept, and counts among the 2
+    removed = location.prune(keep=2, current=gens[3])  # current: kept whatever its age
+    assert sorted(p.name for p in removed) == ["gen0", "gen1", "gen4", "gen5"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gen2", "gen3"]
+    (gens[1] / "data").mkdir(parents=True)
+    (gens[1] / "last-used").write_text("0\n")  # used now: beyond keep, but never pruned
+    assert [p.name for p in location.prune(keep=1)] == ["gen3"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gen1", "gen2"]
