@@ -103,7 +103,7 @@ def e2e(python: str, members: int) -> dict:
                         .replace("--t-max 50", "--t-max 0.1")), env)  # warm the cache
     wall, cpu, out = timed(slowfast_argv(python, command), env)
     data = json.loads(out)
-    bar = _find(data, "bar_collisions")
+    bar = _find(data, "count_bar_collisions")
     kernel = subprocess.run([python, __file__, "--kernel-rate", str(members)], env=env,
                             capture_output=True, text=True, check=True)
     k = json.loads(kernel.stdout)
