@@ -50,6 +50,20 @@ def _motion(motion: object, period: float | None,
     return make(motion, period, **dict(motion_values or {}))
 
 
+def check_stop_ratio(method: str, stop_ratio: float | None) -> float | None:
+    """``stop_ratio`` (direct only): a member stops when ``E_p/E_p(0)`` reaches it (> 1)."""
+    if stop_ratio is None:
+        return None
+    x = A.positive("stop_ratio", stop_ratio)
+    if not x > 1.0:
+        raise ParameterError(f"{A.arg('stop_ratio')} = {stop_ratio} must be > 1 (a ratio "
+                             "E_p/E_p(0) at which a direct member stops)")
+    if method != "direct":
+        raise ParameterError(f"{A.arg('stop_ratio')} applies to the direct simulation only "
+                             f"(the {method} never stops a member)")
+    return x
+
+
 def check_epsilon(method: str, epsilon: float | None) -> float | None:
     """``epsilon`` in (0, 1), and only for the direct simulation."""
     if method not in METHODS:
@@ -89,7 +103,7 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
                sample_dt: float | None = None, fit_start: float = 0.0,
                fit_end: float | None = None, phase: str | float = "random",
                initial: str = "volume", snapshots: int = 5,
-               progress: bool | None = None) -> DriveSet:
+               stop_ratio: float | None = None, progress: bool | None = None) -> DriveSet:
     """``runs`` independent ensembles of ``members`` driven by ``motion`` up to ``t_max``.
 
     ``method="model"``: the Markov-switching model on the prescribed path
@@ -98,9 +112,11 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     slopes on ``[fit_start, fit_end]`` (default: the whole run). ``phase``,
     ``initial``: the model's conventions (:class:`slowfast.driven.engine.DriveConventions`).
     ``snapshots``: how many times (evenly spread, the last at ``t_max``) keep every
-    member's ``ln E_p`` (histograms).
+    member's ``ln E_p`` (histograms). ``epsilon`` and ``stop_ratio`` (a member stops when
+    ``E_p/E_p(0)`` reaches it) are for ``method="direct"`` only.
     """
     eps = check_epsilon(method, epsilon)
+    stop = check_stop_ratio(method, stop_ratio)
     if method == "theory":
         raise ParameterError(f"{A.arg('method')} theory: use drive_theory (no runs)")
     bound = as_bound(system)
@@ -130,7 +146,8 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
             f"{A.arg('method')} direct: the direct simulation of a driven wall is not yet "
             f"available (it is being built on the new direct-kernel toolkit); use "
             f"{A.arg('method')} model or theory"
-            + (f" (epsilon {eps:g} was accepted)" if eps is not None else ""))
+            + (f" (epsilon {eps:g} was accepted)" if eps is not None else "")
+            + (f" (stop ratio {stop:g} was accepted)" if stop is not None else ""))
     name = installed(bound)
     from ..driven.results import drive_set
     from ..driven.runs import model_run_of

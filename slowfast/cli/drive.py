@@ -45,6 +45,9 @@ def register(sub) -> None:
     p.add_argument("--epsilon", type=float, default=None,
                    help="direct only: largest wall speed / initial particle speed, in (0, 1) "
                         "(default: none; theory and model are the epsilon -> 0 limit)")
+    p.add_argument("--stop-ratio", type=float, default=None,
+                   help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; "
+                        "default: the direct simulation's)")
     p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 2)")
     p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
     p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
@@ -96,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     api.check_epsilon(args.method, args.epsilon)
+    api.check_stop_ratio(args.method, args.stop_ratio)
     check_out_file(args.out)
     system = bound_system(args)
     values = _motion_values(args.motion_param)
@@ -123,7 +127,8 @@ def _run(args: argparse.Namespace) -> int:
                         members=args.members, runs=args.runs, t_max=args.t_max, seed=args.seed,
                         period=args.period, motion_values=values, sample_dt=args.sample_dt,
                         fit_start=args.fit_start, fit_end=args.fit_end, phase=args.phase,
-                        initial=args.initial, progress=progress(args))
+                        initial=args.initial, stop_ratio=args.stop_ratio,
+                        progress=progress(args))
     if args.out:
         rs.to_netcdf(args.out)
     summary = rs.summary()

@@ -9,7 +9,9 @@ whatever the ensemble size; :func:`slowfast.driven.results.drive_set` gathers ru
 
 A direct driven run should return a dataset with the same variables and
 attributes (``method="direct"``, ``epsilon``, ``stop_ratio``), members that
-stopped as NaN from then on.
+stopped as NaN from then on: :func:`run_dataset` makes one from every member's
+``ln(E_p/E_p(0))`` on the sample grid (:func:`default_sample_dt`, :func:`sample_times`),
+and :func:`particle_speed` turns ``epsilon`` into the particle's initial speed.
 """
 
 from __future__ import annotations
@@ -62,6 +64,38 @@ def snapshot_indices(n_t: int, snapshots: int) -> np.ndarray:
     if snapshots <= 0:
         return np.zeros(0, dtype=np.int64)
     return np.unique(np.round(np.linspace(0, n_t - 1, snapshots + 1)[1:]).astype(np.int64))
+
+
+def particle_speed(motion: Motion, epsilon: float, t_max: float | None = None) -> float:
+    """The particle's initial speed for the direct simulation: ``epsilon`` is the largest
+    wall speed over the particle's speed at ``t = 0`` (SPEC 9), so ``max|y'| / epsilon``
+    (the largest speed over one period, or over ``[0, t_max]`` for an aperiodic motion)."""
+    return motion.max_speed(t_max) / float(epsilon)
+
+
+def run_dataset(t: np.ndarray, log_energy: np.ndarray, snapshots: int = 5,
+                attrs: Mapping[str, object] | None = None):
+    """One run's dataset from every member's ``ln(E_p/E_p(0))`` at the times ``t``
+    (members x times; NaN once a member has stopped): the curves of
+    :func:`slowfast.driven.results.reduce_log_energy`, the snapshots, and ``attrs`` (which
+    must hold ``system``, ``method``, ``run`` and ``members``; a direct run adds
+    ``epsilon`` and ``stop_ratio``). What :func:`slowfast.driven.results.drive_set` gathers."""
+    import xarray as xr
+
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(log_energy, dtype=float)
+    if x.ndim != 2 or x.shape[1] != len(t):
+        raise ValueError(f"log_energy must be (members, {len(t)}), got {x.shape}")
+    red = reduce_log_energy(x)
+    snap = snapshot_indices(len(t), snapshots)
+    data = {name: ("t", red[name]) for name in (*CURVES, "members_in_average")}
+    data["snapshot_log_energy"] = (("snapshot", "member"), x[:, snap].T)
+    ds = xr.Dataset(data, coords={"t": t, "snapshot": t[snap]})
+    ds.attrs.update(dict(attrs or {}))
+    missing = {"system", "method", "run", "members"} - set(ds.attrs)
+    if missing:
+        raise ValueError(f"run_dataset: attrs lack {sorted(missing)}")
+    return ds
 
 
 @functools.lru_cache(maxsize=16)
@@ -137,5 +171,5 @@ def model_run(system: str, motion: str, members: int, run: int, runs: int, seed:
                         sample_dt, phase, initial, snapshots)
 
 
-__all__ = ["MAX_SAMPLES", "default_sample_dt", "model_run", "model_run_of", "sample_times",
-           "snapshot_indices"]
+__all__ = ["MAX_SAMPLES", "default_sample_dt", "model_run", "model_run_of", "particle_speed",
+           "run_dataset", "sample_times", "snapshot_indices"]

@@ -78,3 +78,11 @@ def test_bad_input_is_one_line_exit_2(capsys, args, message):
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("slowfast drive: error: ")
     assert message in err, err
+
+
+def test_stop_ratio_is_direct_only(capsys):
+    code, _, err = run(capsys, "rob", "--motion", "0.1*sin(9*t)", "--stop-ratio", "100")
+    assert code == 2 and "--stop-ratio applies to the direct simulation only" in err
+    code, _, err = run(capsys, "rob", "--motion", "0.1*sin(9*t)", "--method", "direct",
+                       "--stop-ratio", "0.5")
+    assert code == 2 and "--stop-ratio = 0.5 must be > 1" in err
