@@ -109,8 +109,20 @@ def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iter
             with _quiet_distributed() if lost else contextlib.nullcontext():
                 client.close(timeout=connect_timeout)
         return
-    with local_cluster(workers) as cluster, Client(cluster, set_as_default=False) as client:
+    cluster = local_cluster(workers)
+    client = Client(cluster, set_as_default=False)
+    interrupted = False
+    try:
         yield client
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
+    finally:
+        # after Ctrl-C the in-process scheduler logs the results it could not send
+        # to the departing client as ERRORs; "interrupted" says it all
+        with _quiet_distributed() if interrupted else contextlib.nullcontext():
+            client.close()
+            cluster.close()
 
 
 def local_cluster(workers: int, dashboard_address: str | None = None):
