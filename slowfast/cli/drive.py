@@ -54,8 +54,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=d["seed"],
                    help="root seed (>= 0); run r draws from SeedSequence(seed).spawn(runs)[r]")
     p.add_argument("--sample-dt", type=float, default=None,
-                   help="spacing of the curves (default: shortest period / 8, at most 4000 "
-                        "samples)")
+                   help="spacing of the curves (default: about the shortest period / 8, "
+                        "on a grid through every multiple of the motion's period, which the "
+                        "fits use; at most 4000 samples)")
     p.add_argument("--fit-start", type=float, default=d["fit_start"],
                    help="start of the fit window (>= 0)")
     p.add_argument("--fit-end", type=float, default=None,
