@@ -67,11 +67,10 @@ def test_tasks_cover_both_methods():
     assert methods == ["direct_run", "model_run"] and len(TASKS) == 6
 
 
-# Each worker process compiles the model and direct kernels (10-25 s apiece on 2 busy
-# cores) until the persistent compile cache serves them; 2 and 4 workers are `slow`
-# until then, 1 worker (another process, another numba thread count) runs always.
-@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.slow),
-                                     pytest.param(4, marks=pytest.mark.slow)])
+# Worker processes load the kernels from the compile cache (7-8 s per sweep of 1 or 2
+# workers on 2 busy cores; 10-25 s per process when the cache is cold); 4 workers on
+# 2 cores took 20 s warm, so that case is `slow`.
+@pytest.mark.parametrize("workers", [1, 2, pytest.param(4, marks=pytest.mark.slow)])
 def test_dask_workers_give_the_local_numbers(tmp_path, local_store, workers):
     store = Store(tmp_path)
     status = run_sweep(TASKS, store, workers=workers, progress=False)
