@@ -17,7 +17,8 @@ the motion (``--motion`` under the command) and the allowed range.
 What the engines get from a motion: numpy functions ``y``, ``dy`` (and ``d2y``),
 and :meth:`Motion.module`, a generated module (compile cache) with the jitted
 ``y_of_t(t)``, ``dy_of_t(t)``, ``d2y_of_t(t)`` that kernel templates bind with
-``import motion  # slowfast: bind`` (never passed as arguments);
+``import motion  # slowfast: bind`` (never passed as arguments; ``d3y_of_t`` too, and
+the constants ``mp`` as an array argument);
 :meth:`Motion.turning_times` and :meth:`Motion.crossing_times` (where ``y(t)``
 changes direction or crosses a given level) and :meth:`Motion.max_speed` (the
 largest wall speed, from which the direct simulation's ``epsilon`` sets the
@@ -135,13 +136,21 @@ class Motion:
 
     def max_speed(self, t_max: float | None = None) -> float:
         """``max |y'(t)|`` over the span (grid maximum refined by a bounded search)."""
+        return self.derivative_bound(1, t_max)
+
+    def derivative_bound(self, order: int, t_max: float | None = None) -> float:
+        """``max |d^order y / dt^order|`` over the span (one period, else ``[0, t_max]``):
+        the grid maximum refined by a bounded search around it. Direct kernels bound the
+        wall's speed and acceleration with these (conservative root searches)."""
+        e = sp.diff(self.expr, t_symbol, order) if order > 0 else self.expr
+        f = self._funcs[order] if order <= 2 else _vectorised(e)
         ts = self.grid(t_max)
-        sp_ = np.abs(self.dy(ts))
-        i = int(np.argmax(sp_))
+        vals = np.abs(f(ts))
+        i = int(np.argmax(vals))
         lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]
-        best = float(sp_[i])
+        best = float(vals[i])
         if hi > lo:
-            res = optimize.minimize_scalar(lambda s: -abs(float(self.dy(s))), bounds=(lo, hi),
+            res = optimize.minimize_scalar(lambda s: -abs(float(f(s))), bounds=(lo, hi),
                                            method="bounded", options={"xatol": 1e-13})
             best = max(best, -float(res.fun))
         return best
@@ -212,7 +221,8 @@ class Motion:
 
     def module(self):
         """The generated module of jitted ``y_of_t(t, mp)``, ``dy_of_t(t, mp)``,
-        ``d2y_of_t(t, mp)`` (``mp`` = :attr:`constants`), made from :attr:`structure`."""
+        ``d2y_of_t(t, mp)``, ``d3y_of_t(t, mp)`` (``mp`` = :attr:`constants`), made from
+        :attr:`structure`."""
         from ..cache import generated_module
         from ..symbolic import codegen
 
@@ -222,7 +232,9 @@ class Motion:
         unpack = ", ".join(f"mp[{i}]" for i in range(len(syms)))
         unpack = f", {unpack}" if unpack else ""
         src = []
-        for name, e in (("y_of_t", struct), ("dy_of_t", d1), ("d2y_of_t", sp.diff(d1, t_symbol))):
+        d2 = sp.diff(d1, t_symbol)
+        for name, e in (("y_of_t", struct), ("dy_of_t", d1), ("d2y_of_t", d2),
+                        ("d3y_of_t", sp.diff(d2, t_symbol))):
             src.append(codegen.function_source(f"_{name}", e, args))
             src.append(f"@jit\ndef {name}(t, mp):\n    return _{name}(t{unpack})\n")
         header = (f'"""Prescribed motion y(t) = {sp.sstr(struct)} (constants p_i passed as '

@@ -73,3 +73,12 @@ def test_aperiodic_motion_needs_a_period_only_where_asked():
 def test_sympy_expression_and_plain_symbol_t():
     m = motion(sp.Rational(1, 10) * sp.sin(9 * sp.Symbol("t")))
     assert m.period == pytest.approx(2 * math.pi / 9)
+
+
+def test_derivative_bounds_and_module():
+    m = motion("0.1*sin(9*t)")
+    for k, want in ((0, 0.1), (1, 0.9), (2, 8.1), (3, 72.9)):
+        assert m.derivative_bound(k) == pytest.approx(want, rel=1e-10)
+    mod = m.module()
+    assert mod.d3y_of_t(0.0, m.constants) == pytest.approx(-72.9, rel=1e-12)
+    assert mod.y_of_t(0.1, m.constants) == pytest.approx(0.1 * math.sin(0.9), rel=1e-14)
