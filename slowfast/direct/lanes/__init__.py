@@ -1,0 +1,132 @@
+"""Lock-step lanes: a direct-simulation driver of the kernel toolkit (issue 14).
+
+One member's events form a dependency chain, so a core running one member at a time
+mostly waits on latency (``docs/performance.md``). The lanes driver
+(:mod:`.loop`) advances ``K`` members per thread side by side, their state in a small
+structure-of-arrays block (:mod:`.block`), so that the common event of every lane is
+computed by one branch-free loop over the lanes that the compiler vectorises. Any
+other event of a lane -- sticking, corner repairs, a search that needs more
+iterations, samples -- is done by the kernel's own scalar hooks, one event, and the
+lane comes back: the members make the scalar kernel's events.
+
+A kernel gets lanes by supplying a *lane hooks* module beside its toolkit hooks
+(``NF``, ``store``, ``load``, ``step``; see :mod:`.loop`): this package has them for
+``rob`` (:mod:`.rob`) and ``stem-cap`` (:mod:`.stem_cap`). :func:`lanes_kernel` gives
+the lanes version of a registered kernel, with the scalar kernel's signature.
+"""
+
+from __future__ import annotations
+
+import importlib
+import types
+from collections.abc import Callable
+
+import numba
+import numpy as np
+
+from ...cache import compiling, generated_module, specialise
+from ...errors import ParameterError
+from ..toolkit import bind_names
+
+#: the lanes driver template
+LOOP = "slowfast.direct.lanes.loop"
+#: lane widths the driver is compiled for
+WIDTHS = (4, 8, 16)
+#: the default lane width (measured: ``benchmarks/bench_lanes.py --widths``)
+DEFAULT_WIDTH = 8
+
+_LOOPS: dict[tuple, types.ModuleType] = {}
+#: last run's occupancy statistics: rounds, lane events, scalar events, tail events
+LAST_STATS = np.zeros(4)
+
+
+def width_module(K: int) -> str:
+    """Name of the generated module that holds the lane width ``K`` (bound as ``width``)."""
+    if K not in WIDTHS:
+        raise ParameterError(f"lane width must be one of {WIDTHS}, got {K}")
+    return generated_module("lane_width", f'"""Lane width of the lanes driver."""\n\nK = {K}\n'
+                            ).__name__
+
+
+def _bind(module: str, given: dict[str, str]) -> str:
+    names = bind_names(module)
+    missing = names - set(given)
+    if missing:
+        raise ValueError(f"module {module} binds {sorted(missing)}")
+    return specialise(module, {n: given[n] for n in names}).__name__ if names else module
+
+
+def compile_lanes(hooks: str, lane_hooks: str, K: int = DEFAULT_WIDTH,
+                  table: str | None = None) -> types.ModuleType:
+    """The lanes driver bound to the scalar ``hooks``, the ``lane_hooks`` and width ``K``.
+
+    ``table`` (from :func:`slowfast.direct.toolkit.table_module`) is bound as ``table``
+    where a hooks module asks for it. Memoised per process, cached across processes.
+    """
+    key = (hooks, lane_hooks, K, table)
+    hit = _LOOPS.get(key)
+    if hit is not None:
+        return hit
+    given = {"width": width_module(K), **({"table": table} if table else {})}
+    bound_hooks = _bind(hooks, given)
+    bound_lanes = _bind(lane_hooks, given)
+    importlib.import_module(bound_lanes)
+    loop = specialise(LOOP, {"kernel": bound_hooks, "lanes": bound_lanes,
+                             "width": given["width"]},
+                      stem="lanes_" + lane_hooks.rsplit(".", 1)[-1])
+    _LOOPS[key] = loop
+    return loop
+
+
+def run_lanes(hooks: str, lane_hooks: str, tab: tuple, opt: tuple, state0: np.ndarray,
+              t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray, K: int = DEFAULT_WIDTH,
+              table: str | None = None, name: str | None = None) -> np.ndarray:
+    """Run every member of ``state0`` through the lanes driver (as ``run_kernel`` does).
+
+    Returns the occupancy statistics ``(rounds, lane events, scalar events, tail
+    events)`` summed over the threads' chunks (also kept in :data:`LAST_STATS`).
+    """
+    n = state0.shape[0]
+    chunks = max(1, min(numba.get_num_threads(), n // (2 * K)))
+    stats = np.zeros((chunks, 4))
+    entry = compile_lanes(hooks, lane_hooks, K, table).run_members
+    with compiling(f"the {name or hooks} lanes kernel (K = {K})", [entry]):
+        entry(tab, opt, state0, t_grid, out, tally, stats)
+    LAST_STATS[:] = stats.sum(axis=0)
+    return LAST_STATS.copy()
+
+
+# ---------------------------------------------------------------------- the kernels
+def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -> None:
+    """The ``rob`` kernel in lanes: fills ``out`` and ``tally`` as it does."""
+    from slowfast_rob.kernel import HOOKS, rob_table
+
+    tab, mirrored = rob_table(packed)
+    if mirrored:
+        state0 = state0.copy()
+        state0[:, 2] = tab.x0 + tab.x1 - state0[:, 2]
+        state0[:, 4] = -state0[:, 4]
+    run_lanes(HOOKS, "slowfast.direct.lanes.rob", tab, opt, state0, t_grid, out, tally, K,
+              name="rob")
+
+
+#: kernel name -> its lanes version ``fn(packed, opt, state0, t_grid, out, tally, K)``
+LANE_KERNELS: dict[str, Callable] = {"rob": rob_lanes}
+
+
+def lanes_kernel(name: str, K: int = DEFAULT_WIDTH) -> Callable:
+    """The lanes version of the direct kernel ``name`` with the scalar kernels' signature."""
+    fn = LANE_KERNELS.get(name)
+    if fn is None:
+        raise ParameterError(f"no lanes version of the direct kernel {name!r} (lanes exist "
+                             f"for {sorted(LANE_KERNELS)}); use lanes=None")
+    width_module(K)
+
+    def kernel(packed, opt, state0, t_grid, out, tally):
+        fn(packed, opt, state0, t_grid, out, tally, K)
+
+    return kernel
+
+
+__all__ = ["DEFAULT_WIDTH", "LANE_KERNELS", "LAST_STATS", "LOOP", "WIDTHS", "compile_lanes",
+           "lanes_kernel", "rob_lanes", "run_lanes", "width_module"]

@@ -1,0 +1,197 @@
+"""The lanes driver: K members per thread in lock-step lanes (a template, compiled per kernel).
+
+Never imported as itself. :func:`slowfast.direct.lanes.compile_lanes` copies it with
+``kernel`` bound to a toolkit kernel's (scalar) hooks module, ``lanes`` to that
+kernel's lane hooks and ``width`` to a module holding the lane width ``K``. The lane
+hooks module defines::
+
+    NF                          # fields of the block (the driver's N_DRIVER first)
+    store(tab, run, mem, P, S, B, j)   # a member's scalar state into lane j
+    load(tab, run, B, j) -> (mem, P, S)
+    step(tab, run, B)           # one event of every lane it can do; sets F_OK per lane
+
+Each round, ``lanes.step`` advances every lane whose next event is the common case by
+one event, vectorised across the lanes, and flags the others (``F_OK = 0``); then each
+flagged lane does exactly one iteration of the toolkit's event loop
+(:mod:`slowfast.direct.toolkit.loop`) with the scalar hooks -- the same
+``next_event``, samples, finish, event limit, ``apply`` and lowest height -- and comes
+back. So every member makes the events the scalar kernel makes, in the same order, and
+no lane waits for another: a lane that leaves is served at once, and a member that
+ends is replaced by the next one. When fewer than half the lanes still hold members
+(the last members of the chunk), they finish in the scalar loop.
+
+Members are split into one chunk per thread (``numba.prange``); ``stats[c]`` gets the
+chunk's ``(rounds, lane events, scalar events, tail events)``.
+"""
+
+import kernel  # slowfast: bind
+import lanes  # slowfast: bind
+import numba
+import numpy as np
+import width  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct.lanes import block as bk
+from slowfast.direct.toolkit import numerics as nm
+
+K = width.K
+NF = lanes.NF
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+_inl = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+
+@_inl
+def scalar_event(i, tab, run, mem, P, S, t_grid, ig, nev, maxdrift, out, rec):
+    """One iteration of the toolkit's loop for member ``i``: ``(P, S, ig, nev, maxdrift, end)``."""
+    n_t = t_grid.shape[0]
+    kk = run.ks if P.stuck else run.k
+    ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
+    ig, maxdrift = nm.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref, kk,
+                                     P.stuck, P.vx, P.vy, run.k, run.m, tab.d, mem.E0,
+                                     maxdrift, out, rec)
+    if ig >= n_t:
+        kernel.finish(tab, run, mem, P, S, ev, rec, t_grid[n_t - 1])
+        return P, S, ig, nev, maxdrift, True
+    nev += 1.0
+    if nev > run.max_events:
+        rec.abort += 1
+        nm.abort_samples(i, ig, out, rec)
+        return P, S, ig, nev, maxdrift, True
+    P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
+    if P.y < rec.min_y:
+        rec.min_y = P.y
+    return P, S, ig, nev, maxdrift, False
+
+
+@_jit
+def serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+    """Lane ``j``'s next event with the scalar hooks; True when its member has ended."""
+    i = slot[j]
+    rec = tally[i]
+    mem, P, S = lanes.load(tab, run, B, j)
+    rec.min_y = B[bk.F_MINY * K + j]
+    P, S, ig, nev, md, end = scalar_event(i, tab, run, mem, P, S, t_grid, igs[j],
+                                          B[bk.F_NEV * K + j], drift[j], out, rec)
+    lanes.store(tab, run, mem, P, S, B, j)
+    igs[j] = ig
+    drift[j] = md
+    B[bk.F_NEV * K + j] = nev
+    B[bk.F_MINY * K + j] = rec.min_y
+    if not end:
+        B[bk.F_TG * K + j] = t_grid[ig]
+    return end
+
+
+@_jit
+def start(j, i, tab, run, B, slot, igs, drift, state0, t_grid, tally):
+    """Member ``i`` into lane ``j`` (the loop's per-member start)."""
+    P, mem = nm.member_start(i, state0, run, tab.d)
+    S = kernel.setup(tab, run, mem, P)
+    lanes.store(tab, run, mem, P, S, B, j)
+    slot[j] = i
+    igs[j] = 0
+    drift[j] = 0.0
+    B[bk.F_LIVE * K + j] = 1.0
+    B[bk.F_TG * K + j] = t_grid[0]
+    B[bk.F_NEV * K + j] = 0.0
+    B[bk.F_MINY * K + j] = P.y
+    for f in (bk.F_BAR, bk.F_WALL, bk.F_ARC, bk.F_GAP, bk.F_ITERS):
+        B[f * K + j] = 0.0
+
+
+@_jit
+def end(j, B, slot, drift, tally):
+    """Lane ``j``'s member has ended: its counters into its tally; the lane is free."""
+    rec = tally[slot[j]]
+    rec.bar += int(B[bk.F_BAR * K + j])
+    rec.wall += int(B[bk.F_WALL * K + j])
+    rec.arc += int(B[bk.F_ARC * K + j])
+    rec.gap += int(B[bk.F_GAP * K + j])
+    rec.iters += int(B[bk.F_ITERS * K + j])
+    rec.min_y = B[bk.F_MINY * K + j]
+    rec.max_drift = drift[j]
+    slot[j] = -1
+    B[bk.F_LIVE * K + j] = 0.0
+
+
+@_jit
+def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
+    """Members ``lo .. hi - 1`` through ``K`` lanes; ``stats`` (rounds, lane, scalar, tail)."""
+    run = nm.run_constants(opt, tab.k)
+    B = np.zeros(NF * K)
+    slot = np.full(K, -1, np.int64)
+    igs = np.zeros(K, np.int64)
+    drift = np.zeros(K)
+    nxt = lo
+    live = 0
+    for j in range(K):
+        if nxt < hi:
+            start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid, tally)
+            nxt += 1
+            live += 1
+    rounds = 0
+    n_scalar = 0
+    n_tail = 0
+    while live > 0:
+        if nxt >= hi and 2 * live < K:
+            # the chunk's last members: lanes would run mostly idle, finish them in turn
+            for j in range(K):
+                if slot[j] >= 0:
+                    while not serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                        n_tail += 1
+                    n_tail += 1
+                    end(j, B, slot, drift, tally)
+            break
+        rounds += 1
+        lanes.step(tab, run, B)
+        for j in range(K):
+            if B[bk.F_OK * K + j] == 0.0 and slot[j] >= 0:
+                n_scalar += 1
+                if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                    end(j, B, slot, drift, tally)
+                    if nxt < hi:
+                        start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid, tally)
+                        nxt += 1
+                    else:
+                        live -= 1
+    lane_ev = 0.0
+    for j in range(K):
+        lane_ev += B[bk.F_LANE_EV * K + j]
+    stats[0] += rounds
+    stats[1] += lane_ev
+    stats[2] += n_scalar
+    stats[3] += n_tail
+
+
+@jit(parallel=True)
+def run_members(tab, opt, state0, t_grid, out, tally, stats):
+    """One chunk of members per row of ``stats`` (``numba.prange``)."""
+    n = state0.shape[0]
+    n_chunks = stats.shape[0]
+    for c in numba.prange(n_chunks):
+        run_chunk(tab, opt, state0, t_grid, out, tally, c * n // n_chunks,
+                  (c + 1) * n // n_chunks, stats[c])
+
+
+@_jit
+def check_step(tab, opt, B, t_grid, out, tally):
+    """For tests: one ``lanes.step`` of block ``B`` beside the scalar hooks' event from a copy.
+
+    Lanes are members ``0 .. K-1`` of ``out``/``tally`` (``t_grid`` beyond the event so no
+    samples). Returns ``(ok, fields after the step, fields after the scalar event)``; for
+    every lane with ``ok`` the two must be equal.
+    """
+    run = nm.run_constants(opt, tab.k)
+    B2 = B.copy()
+    lanes.step(tab, run, B)
+    slot = np.arange(K)
+    igs = np.zeros(K, np.int64)
+    drift = np.zeros(K)
+    ok = np.zeros(K, np.bool_)
+    for j in range(K):
+        ok[j] = B[bk.F_OK * K + j] != 0.0
+        if ok[j]:
+            serve(j, tab, run, B2, slot, igs, drift, t_grid, out, tally)
+            B2[bk.F_OK * K + j] = 1.0
+    return ok, B, B2

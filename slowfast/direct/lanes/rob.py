@@ -1,0 +1,162 @@
+"""Lane hooks of the ROB's ``rob`` kernel (a template: bound with the lane width ``width``).
+
+Bound by :func:`slowfast.direct.lanes.compile_lanes` into the lanes driver
+(:mod:`slowfast.direct.lanes.loop`) beside the scalar hooks ``slowfast_rob.kernel``;
+never imported as itself. The block holds the scalar kernel's whole state
+(:class:`~slowfast.direct.toolkit.Motion`, ``slowfast_rob.kernel.RobState`` and the
+member's :class:`~slowfast.direct.toolkit.Member`), so :func:`load` and :func:`store`
+move a member between the block and the scalar hooks without losing anything.
+
+:func:`step` does, for every lane at once, the event that makes nearly all of the
+ROB's loop iterations: beside the bar, not sticking, a fast particle whose next event
+is a bar collision (with the wall bounce on the way folded in). It is the scalar
+``next_event`` + ``apply`` of that case, operation for operation, with every branch
+a select: the return-leg root search runs a fixed :data:`ITERS` iterations of
+:func:`slowfast.direct.lanes.block.root_iter` (the scalar routine's conservative
+steps and acceptance test). A lane whose event is anything else -- a horizontal
+event, a sticking episode, a catch-up search, a search that needs more iterations,
+a sample, the event limit -- is left as it was and flagged; the driver does that
+event with the scalar hooks.
+"""
+
+import width  # slowfast: bind
+from slowfast_rob.kernel import RobState
+
+from slowfast.cache import jit
+from slowfast.direct.lanes import block as bk
+from slowfast.direct.lanes.block import INF
+from slowfast.direct.toolkit import Member, Motion
+
+K = width.K
+#: root-search iterations the step runs (a fast particle's collision takes 2)
+ITERS = 2
+
+_hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+_step = jit(fastmath={"contract"}, error_model="numpy")
+
+(T, Y_, V_, X, YP, VX, VY, STUCK, SKIP, TH, HK, INBAR, SIDE, LEGB, LEGF, SAFE,
+ E0, E2, M2, M3, A) = range(bk.N_DRIVER, bk.N_DRIVER + 21)
+#: fields of the block (driver's and the kernel's)
+NF = bk.N_DRIVER + 21
+
+
+@_hook
+def store(tab, run, mem, P, S, B, j):
+    """Write member state ``(mem, P, S)`` into lane ``j``."""
+    B[T * K + j] = P.t
+    B[Y_ * K + j] = P.Y
+    B[V_ * K + j] = P.V
+    B[X * K + j] = P.x
+    B[YP * K + j] = P.y
+    B[VX * K + j] = P.vx
+    B[VY * K + j] = P.vy
+    B[STUCK * K + j] = 1.0 if P.stuck else 0.0
+    B[SKIP * K + j] = 1.0 if P.skip_bar else 0.0
+    B[TH * K + j] = S.th
+    B[HK * K + j] = S.hk
+    B[INBAR * K + j] = 1.0 if S.in_bar else 0.0
+    B[SIDE * K + j] = S.side
+    B[LEGB * K + j] = S.leg_bar
+    B[LEGF * K + j] = S.leg_free
+    B[SAFE * K + j] = 1.0 if S.safe else 0.0
+    B[E0 * K + j] = mem.E0
+    B[E2 * K + j] = mem.E2max
+    B[M2 * K + j] = mem.M2
+    B[M3 * K + j] = mem.M3
+    B[A * K + j] = mem.A
+
+
+@_hook
+def load(tab, run, B, j):
+    """Lane ``j``'s member state ``(mem, P, S)``."""
+    t = B[T * K + j]
+    P = Motion(t, t, B[Y_ * K + j], B[V_ * K + j], B[X * K + j], B[YP * K + j],
+               B[VX * K + j], B[VY * K + j], B[STUCK * K + j] != 0.0, B[SKIP * K + j] != 0.0)
+    S = RobState(B[TH * K + j], int(B[HK * K + j]), B[INBAR * K + j] != 0.0, B[SIDE * K + j],
+                 B[LEGB * K + j], B[LEGF * K + j], B[SAFE * K + j] != 0.0)
+    mem = Member(B[E0 * K + j], B[E2 * K + j], B[M2 * K + j], B[M3 * K + j], B[A * K + j])
+    return mem, P, S
+
+
+@_step
+def step(tab, run, B):
+    """One bar collision of every lane that is in the common case (module docstring)."""
+    k = run.k
+    rest = tab.rest
+    ybot = tab.ybot
+    ytop = tab.ytop
+    cm = run.cm
+    stick_dt = run.stick_dt
+    frozen = run.frozen
+    max_ev = run.max_events
+    for j in range(K):
+        t = B[T * K + j]
+        Y = B[Y_ * K + j]
+        V = B[V_ * K + j]
+        yp = B[YP * K + j]
+        vy = B[VY * K + j]
+        side = B[SIDE * K + j]
+        skip = B[SKIP * K + j] != 0.0
+        E2max = B[E2 * K + j]
+        tg = B[bk.F_TG * K + j]
+        nev = B[bk.F_NEV * K + j]
+        miny = B[bk.F_MINY * K + j]
+        ok = ((B[bk.F_LIVE * K + j] != 0.0) & (B[INBAR * K + j] != 0.0)
+              & (B[STUCK * K + j] == 0.0))
+        # ---------------------------------------------- next_event, the common case
+        te = B[TH * K + j] - t
+        Zw = (ytop - rest) if side > 0.0 else (rest - ybot)
+        z = side * (yp - rest)
+        w = side * vy
+        away = w > 0.0
+        tw_a = (Zw - z) / w
+        t_w = tw_a if away else INF
+        ok = ok & (not (away & (not skip) & (w * w <= E2max)))  # a catch-up search
+        ok = ok & (not (away & (not (t_w < te))))  # the wall comes after the horizontal event
+        ok = ok & (away | (not skip))  # no search at all
+        alpha = (2.0 * Zw - z) if away else z
+        beta = -w if away else w
+        gamma = -side
+        t0 = t_w if (away & (B[SAFE * K + j] == 0.0)) else 0.0
+        ag = abs(gamma)
+        Mg = ag * B[M2 * K + j]
+        M3g = ag * B[M3 * K + j]
+        Ys, Vs, out = bk.root_start(Y, V, k, t0)
+        done = False
+        res = INF
+        s = t0
+        ia = 0.0
+        it = 0.0
+        done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
+            True, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, te)
+        for _ in range(ITERS - 1):
+            done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
+                False, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, te)
+        tb = res
+        ok = ok & done & (not out) & (tb < te) & (t + tb < tg) & (not (nev + 1.0 > max_ev))
+        # ---------------------------------------------- apply: the bar, the wall on the way
+        t_n = t + tb
+        yp_n = rest + Ys
+        wallhit = t_w <= tb
+        vy1 = -vy if wallhit else vy
+        if wallhit & (side < 0.0) & (ybot < miny):
+            miny = ybot
+        vy2, V2, hit, sticks = bk.lane_bar_hit(vy1, Vs, Ys, side, k, cm, stick_dt, frozen)
+        ok = ok & (not sticks)
+        if yp_n < miny:
+            miny = yp_n
+        # ---------------------------------------------- commit where ok
+        B[bk.F_OK * K + j] = 1.0 if ok else 0.0
+        B[T * K + j] = t_n if ok else t
+        B[Y_ * K + j] = Ys if ok else Y
+        B[V_ * K + j] = V2 if ok else V
+        B[YP * K + j] = yp_n if ok else yp
+        B[VY * K + j] = vy2 if ok else vy
+        B[SKIP * K + j] = 0.0 if ok else B[SKIP * K + j]
+        B[bk.F_MINY * K + j] = miny if ok else B[bk.F_MINY * K + j]
+        one = 1.0 if ok else 0.0
+        B[bk.F_NEV * K + j] = nev + one
+        B[bk.F_LANE_EV * K + j] += one
+        B[bk.F_BAR * K + j] += one if hit else 0.0
+        B[bk.F_WALL * K + j] += one if wallhit else 0.0
+        B[bk.F_ITERS * K + j] += it if ok else 0.0
