@@ -10,8 +10,9 @@ length grows like ``m^-1/2`` (the particle's speed), which the m sweep shows.
 
 ``--baseline REV`` compares kernels across revisions in one run: it exports ``REV``
 (``git archive``) to a temporary folder and times the same rows with that tree and
-with the current one, alternately, each in a fresh process (``--rounds`` times),
-and prints the medians side by side with their ratio. Only the public API is used
+with the current one, alternately, each in a fresh process (``--rounds`` times,
+``--repeats`` timed runs per row and process), and prints the medians side by side
+with their ratio. Only the public API is used
 (``run_ensemble(..., kernel=...)`` and the plugins' tables), so any revision runs.
 
 ``--records`` times the record layouts the toolkit chose between on the shortest
@@ -72,25 +73,28 @@ def measure(table, m, members, t_max, seed=1, kernel=None):
 
 
 # ---------------------------------------------------------------------- old beside new
-def worker(rows: list[tuple[str, str, float]], scale: float) -> None:
-    """One fresh process: time ``rows`` with whatever slowfast is on the path; JSON out."""
+def worker(rows: list[tuple[str, str, float]], scale: float, repeats: int) -> None:
+    """One fresh process: time ``rows`` (``repeats`` times each) with whatever slowfast is
+    on the path; JSON out."""
     numba.set_num_threads(1)
     tabs = tables()
     res = {}
     for name, kernel, t_max in rows:
-        cpu, wall, nb, no, drift = measure(tabs[name], 1e-7, 8, t_max * scale, kernel=kernel)
-        res[f"{name}/{kernel}"] = {"cpu": cpu, "wall": wall, "bar": nb, "other": no,
-                                   "drift": drift}
+        res[f"{name}/{kernel}"] = runs = []
+        for _ in range(repeats):
+            cpu, wall, nb, no, drift = measure(tabs[name], 1e-7, 8, t_max * scale,
+                                               kernel=kernel)
+            runs.append({"cpu": cpu, "wall": wall, "bar": nb, "other": no, "drift": drift})
     print(json.dumps(res))
 
 
-def _run_worker(tree: Path, rows: str, scale: float) -> dict:
+def _run_worker(tree: Path, rows: str, scale: float, repeats: int) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = f"{tree}{os.pathsep}{tree / 'plugins'}"
     # outside plugins built for the current tree may not load on an old one
     env["SLOWFAST_PLUGINS"] = "rob,stadium,mushroom"
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", rows, "--scale",
-           str(scale)]
+           str(scale), "--repeats", str(repeats)]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         raise SystemExit(f"worker on {tree} failed:\n{out.stderr[-3000:]}")
@@ -98,7 +102,7 @@ def _run_worker(tree: Path, rows: str, scale: float) -> dict:
 
 
 def baseline(rev: str, rounds: int, rows_arg: str, scale: float, as_json: bool,
-             old_tree: str | None = None) -> None:
+             old_tree: str | None = None, repeats: int = 2) -> None:
     """Old (``rev``, or the folder ``old_tree``) and new (this tree) kernels, alternately,
     each in a fresh process."""
     rows = [r for r in ROWS if f"{r[0]}/{r[1]}" in rows_arg.split(",")]
@@ -115,15 +119,16 @@ def baseline(rev: str, rounds: int, rows_arg: str, scale: float, as_json: bool,
         for r in range(rounds):
             for label, tree in (("old", old), ("new", ROOT)) if r % 2 == 0 else (
                     ("new", ROOT), ("old", old)):
-                runs[label].append(_run_worker(tree, rows_s, scale))
+                runs[label].append(_run_worker(tree, rows_s, scale, repeats))
                 print(f"round {r + 1}/{rounds}: {label} done", file=sys.stderr, flush=True)
     table = {}
     for name, kernel, _ in rows:
         key = f"{name}/{kernel}"
         entry = {}
         for label in ("old", "new"):
-            bar = [d[key]["bar"] / d[key]["cpu"] for d in runs[label]]
-            allev = [(d[key]["bar"] + d[key]["other"]) / d[key]["cpu"] for d in runs[label]]
+            one = [r for d in runs[label] for r in d[key]]
+            bar = [r["bar"] / r["cpu"] for r in one]
+            allev = [(r["bar"] + r["other"]) / r["cpu"] for r in one]
             entry[label] = {"bar_per_s": statistics.median(bar),
                             "events_per_s": statistics.median(allev),
                             "bar_per_s_all": bar, "events_per_s_all": allev}
@@ -131,10 +136,11 @@ def baseline(rev: str, rounds: int, rows_arg: str, scale: float, as_json: bool,
         entry["ratio_events"] = entry["new"]["events_per_s"] / entry["old"]["events_per_s"]
         table[key] = entry
     if as_json:
-        print(json.dumps({"baseline": rev, "rounds": rounds, "rows": table}))
+        print(json.dumps({"baseline": rev, "rounds": rounds, "repeats": repeats, "rows": table}))
         return
     print(f"== old ({rev}) beside new (this tree): m = 1e-7, E_b(0) = 0.9, 8 members, one "
-          f"thread, CPU time; medians of {rounds} fresh processes each, alternating")
+          f"thread, CPU time; medians of {rounds} fresh processes x {repeats} runs each, "
+          "old and new processes alternating")
     print(f"{'table/kernel':18s} {'bar/s old':>10s} {'bar/s new':>10s} {'ratio':>6s}   "
           f"{'events/s old':>12s} {'events/s new':>12s} {'ratio':>6s}")
     for key, e in table.items():
@@ -407,6 +413,8 @@ def main() -> None:
                     help="--baseline: use this source folder as the old tree instead of git")
     ap.add_argument("--rounds", type=int, default=3,
                     help="fresh processes per tree for --baseline (default 3)")
+    ap.add_argument("--repeats", type=int, default=2,
+                    help="--baseline: timed runs per row in each process (default 2)")
     ap.add_argument("--rows", default=",".join(f"{n}/{k}" for n, k, _ in ROWS),
                     help="table/kernel rows for --baseline (comma-separated)")
     ap.add_argument("--scale", type=float, default=1.0,
@@ -417,9 +425,10 @@ def main() -> None:
     args = ap.parse_args()
     if args.worker is not None:
         want = args.worker.split(",")
-        worker([r for r in ROWS if f"{r[0]}/{r[1]}" in want], args.scale)
+        worker([r for r in ROWS if f"{r[0]}/{r[1]}" in want], args.scale, args.repeats)
     elif args.baseline:
-        baseline(args.baseline, args.rounds, args.rows, args.scale, args.json, args.old_tree)
+        baseline(args.baseline, args.rounds, args.rows, args.scale, args.json, args.old_tree,
+                 args.repeats)
     elif args.records:
         numba.set_num_threads(1)
         records(args.rounds + 2)
