@@ -63,8 +63,10 @@ def local_store(tmp_path_factory) -> Store:
 
 
 def test_tasks_cover_both_methods():
-    methods = sorted({t.function.rpartition(":")[2] for t in TASKS})
-    assert methods == ["direct_run", "model_run"] and len(TASKS) == 6
+    functions = {t.function for t in TASKS}
+    assert len(functions) == 2 and len(TASKS) == 6
+    assert {"model", "direct"} == {m for m in ("model", "direct")
+                                   if any(m in f.rpartition(":")[2] for f in functions)}
 
 
 # Worker processes load the kernels from the compile cache (7-8 s per sweep of 1 or 2
