@@ -128,9 +128,10 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     if fit_start >= t_max:
         raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
                              f"{A.arg('t_max')} = {t_max}")
-    if fit_end is not None and not A.positive("fit_end", fit_end) > fit_start:
-        raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must be above "
-                             f"{A.arg('fit_start')} = {fit_start}")
+    if fit_end is not None and not fit_start < A.positive("fit_end", fit_end) <= t_max:
+        raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must lie in "
+                             f"({A.arg('fit_start')} = {fit_start:g}, {A.arg('t_max')} = "
+                             f"{t_max:g}]")
     if sample_dt is not None:
         A.positive("sample_dt", sample_dt)
         if sample_dt >= t_max:

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 from scipy import optimize
+from sympy.core.function import AppliedUndef
 
 from ..errors import ParameterError
 from ..spec.symbols import t as t_symbol
@@ -260,7 +261,11 @@ class Motion:
 
 
 def _vectorised(expr: sp.Expr):
-    f = sp.lambdify(t_symbol, expr, "numpy")
+    try:
+        f = sp.lambdify(t_symbol, expr, "numpy")
+    except Exception as exc:  # sympy cannot print it as numpy code
+        raise ParameterError(f"{_arg('motion')} y(t) = {sp.sstr(expr)} cannot be evaluated "
+                             f"numerically ({type(exc).__name__})") from None
 
     def g(t):
         arr = np.asarray(t, dtype=float)
@@ -363,6 +368,11 @@ def motion(text: str | sp.Expr | Motion, period: float | None = None,
             f"{_arg('motion')} y(t) = {shown} uses unknown symbol(s) {', '.join(extra)}; a "
             f"motion is a function of t alone (give the others values with "
             f"{_arg('motion_values')}, e.g. {extra[0]}=0.1)")
+    undefined = sorted({type(f).__name__ for f in expr.atoms(AppliedUndef)})
+    if undefined:
+        raise ParameterError(
+            f"{_arg('motion')} y(t) = {shown} uses unknown function(s) {', '.join(undefined)}; "
+            "use sympy's functions (sin, cos, exp, Abs, Piecewise, ...)")
     if t_symbol not in expr.free_symbols:
         raise ParameterError(f"{_arg('motion')} y(t) = {shown} does not depend on t: "
                              "nothing moves the wall")

@@ -72,6 +72,8 @@ def test_model_json_keys_and_netcdf(capsys, tmp_path):
     (["mushroom", "--motion", "sin(t)", "--method", "theory"],
      "mushroom: no closed-form growth rate"),
     (["rob", "--motion", "0.1*sin(9*t)", "--members", "1"], "--members = 1 must be an integer"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--fit-end", "1e300"],
+     "--fit-end = 1e+300 must lie in (--fit-start = 0, --t-max = 200]"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, message):
     code, out, err = run(capsys, *args)

@@ -42,6 +42,7 @@ def test_structure_shares_modules_across_float_constants():
     ("0.1*sin(9*t)", {"B": 1.0}, r"value\(s\) given for B, which the expression does not use"),
     ("0.1", {}, "does not depend on t"),
     ("sin(", {}, "is not an expression in t"),
+    ("no_such_function(t)", {}, r"uses unknown function\(s\) no_such_function"),
     ("", {}, "must be an expression in t"),
 ])
 def test_bad_motions_are_one_line(text, values, match):
