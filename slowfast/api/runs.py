@@ -119,7 +119,7 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
         A.positive("dt", dt, high=checked["t_max"])
     _check_conventions(phase, initial, dt, bar_phase)
     name = installed(bound)
-    from ..report.runs import model_run
+    from ..report.runs import model_curves
 
     # model_run stops on the default window; any other window needs the whole run
     stop_early = bool(until_fit) and checked["threshold"] == 1.0 and checked["fit_start"] == 0
@@ -130,7 +130,7 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
     dss = []
     with _progress(checked["runs"], f"model {name}", progress) as tick:
         for r in range(checked["runs"]):
-            dss.append(model_run(name, checked["ensemble"], checked["members"], r,
+            dss.append(model_curves(name, checked["ensemble"], checked["members"], r,
                                  checked["runs"], checked["seed"], checked["t_max"],
                                  dict(bound.params), checked["sample_dt"], phase=phase,
                                  initial=initial, dt=dt, until_fit=stop_early,
@@ -160,7 +160,7 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
         raise ParameterError(f"system {bound.name!r} has no billiard table (System.table): "
                              "it can only be modelled")
     name = installed(bound)
-    from ..report.runs import direct_run
+    from ..report.runs import direct_curves
 
     call = _call(direct_runs, name, m=m, ensemble=ensemble, members=members, runs=runs,
                  t_max=t_max, seed=seed, sample_dt=sample_dt, threshold=threshold,
@@ -169,7 +169,7 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     dss = []
     with _progress(checked["runs"], f"direct {name} m={mass:g}", progress) as tick:
         for r in range(checked["runs"]):
-            dss.append(direct_run(name, mass, checked["ensemble"], checked["members"], r,
+            dss.append(direct_curves(name, mass, checked["ensemble"], checked["members"], r,
                                   checked["runs"], checked["seed"], checked["t_max"],
                                   dict(bound.params), checked["sample_dt"], batch))
             tick()

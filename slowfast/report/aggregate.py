@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from ..analysis.rates import fit_rate
 from ..analysis.results import RunSet
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: Attributes that differ between the runs of one case.
 _PER_RUN = {"run", "wall_time_s", "task_key", "task_kwargs", "max_energy_drift"}
@@ -16,7 +19,11 @@ _PER_RUN = {"run", "wall_time_s", "task_key", "task_kwargs", "max_energy_drift"}
 
 def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
            fit_start: float = 0.0) -> RunSet:
-    """Runs of one (system, method, m, ensemble), in run order, with their rate fits."""
+    """Runs of one (system, method, m, ensemble), in run order, with their rate fits.
+
+    ``datasets`` are stored runs, or :class:`~slowfast.report.runs.RunCurves` (which read
+    the same way).
+    """
     dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
     if not dss:
         raise ValueError("no runs to aggregate")

@@ -18,7 +18,6 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import xarray as xr
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
@@ -99,18 +98,68 @@ class _Accumulator:
         return mean, np.sqrt(var / self.n), self.seb / self.n
 
 
-def _dataset(t, acc: _Accumulator, attrs: dict[str, Any]) -> xr.Dataset:
-    dke, se, eb = acc.curves()
-    return add_units(xr.Dataset(
-        {"delta_ke": ("t", dke), "delta_ke_se": ("t", se), "mean_Eb": ("t", eb)},
-        coords={"t": t}, attrs=attrs,
-    ))
+class _Values:
+    __slots__ = ("values",)
+
+    def __init__(self, values: np.ndarray):
+        self.values = values
+
+
+class RunCurves:
+    """One run's curves on ``t`` and its attributes: what its Dataset holds, without xarray.
+
+    Why: a command that runs in-process (``slowfast model``, ``direct``) never needs
+    xarray (with pandas and dask.array, about a second of start-up) unless it saves.
+    Reads like the Dataset (``attrs``, ``sizes["t"]``, ``curves["delta_ke"].values``);
+    :meth:`to_dataset` is the stored form (units on everything).
+    """
+
+    NAMES = ("delta_ke", "delta_ke_se", "mean_Eb")
+
+    def __init__(self, t: np.ndarray, delta_ke: np.ndarray, delta_ke_se: np.ndarray,
+                 mean_Eb: np.ndarray, attrs: dict[str, Any]):
+        self.t = np.asarray(t, dtype=float)
+        self.data = {"delta_ke": np.asarray(delta_ke), "delta_ke_se": np.asarray(delta_ke_se),
+                     "mean_Eb": np.asarray(mean_Eb)}
+        self.attrs = dict(attrs)
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        return {"t": len(self.t)}
+
+    def __getitem__(self, name: str) -> _Values:
+        return _Values(self.t if name == "t" else self.data[name])
+
+    def to_dataset(self):
+        """The run as an :class:`xarray.Dataset` (the sweep store's task file)."""
+        import xarray as xr
+
+        return add_units(xr.Dataset({k: ("t", v) for k, v in self.data.items()},
+                                    coords={"t": self.t}, attrs=dict(self.attrs)))
 
 
 def model_run(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
               t_max: float, params: dict | None = None, sample_dt: float | None = None,
               phase: str = "synchronised", initial: str = "volume", dt: float | None = None,
-              until_fit: bool = False, bar_phase: str | float = "uniform") -> xr.Dataset:
+              until_fit: bool = False, bar_phase: str | float = "uniform"):
+    """Run ``run`` of the Markov-switching model as an ``xarray.Dataset`` (a sweep task)."""
+    return model_curves(system, ensemble, members, run, runs, seed, t_max, params, sample_dt,
+                        phase, initial, dt, until_fit, bar_phase).to_dataset()
+
+
+def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
+               seed: int, t_max: float, params: dict | None = None,
+               sample_dt: float | None = None, batch: int = 2000):
+    """Run ``run`` of the direct simulation at mass ratio ``m`` as an ``xarray.Dataset``."""
+    return direct_curves(system, m, ensemble, members, run, runs, seed, t_max, params,
+                         sample_dt, batch).to_dataset()
+
+
+def model_curves(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
+                 t_max: float, params: dict | None = None, sample_dt: float | None = None,
+                 phase: str = "synchronised", initial: str = "volume",
+                 dt: float | None = None, until_fit: bool = False,
+                 bar_phase: str | float = "uniform") -> RunCurves:
     """Run ``run`` of the Markov-switching model, exactly as ``slowfast model`` runs it."""
     from ..model import Conventions
     from ..model.ensemble import single_run
@@ -122,18 +171,15 @@ def model_run(system: str, ensemble: float, members: int, run: int, runs: int, s
     one = single_run(model, run_generators(seed, runs)[run], ensemble, members, t, conv,
                      until_fit)
     t = t[:one.samples]
-    ds = xr.Dataset({"delta_ke": ("t", one.delta_ke), "delta_ke_se": ("t", one.delta_ke_se),
-                     "mean_Eb": ("t", one.mean_Eb)}, coords={"t": t})
-    ds.attrs.update(_attrs("model", system, model.params, ensemble, members, run, runs, seed,
-                           t_max, None, t0, convention_phase=str(phase),
-                           convention_initial=initial, dt=model.default_dt(conv),
-                           max_J_drift=one.max_J_drift))
-    return add_units(ds)
+    return RunCurves(t, one.delta_ke, one.delta_ke_se, one.mean_Eb, _attrs(
+        "model", system, model.params, ensemble, members, run, runs, seed, t_max, None, t0,
+        convention_phase=str(phase), convention_initial=initial, dt=model.default_dt(conv),
+        max_J_drift=one.max_J_drift))
 
 
-def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
-               seed: int, t_max: float, params: dict | None = None,
-               sample_dt: float | None = None, batch: int = 2000) -> xr.Dataset:
+def direct_curves(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
+                  seed: int, t_max: float, params: dict | None = None,
+                  sample_dt: float | None = None, batch: int = 2000) -> RunCurves:
     """Run ``run`` of the direct simulation at mass ratio ``m``."""
     from ..direct.engine import initial_states, simulate
 
@@ -152,9 +198,10 @@ def direct_run(system: str, m: float, ensemble: float, members: int, run: int, r
         for k, val in s.counters.items():
             counters[k] = counters.get(k, 0) + int(val)
         drift = max(drift, float(np.max(np.abs(s.diagnostics["max_energy_drift"]))))
-    return _dataset(t, acc, _attrs("direct", system, p, ensemble, members, run, runs, seed,
-                                   t_max, m, t0, max_energy_drift=drift,
-                                   **{f"count_{k}": v for k, v in counters.items()}))
+    dke, se, eb = acc.curves()
+    return RunCurves(t, dke, se, eb, _attrs("direct", system, p, ensemble, members, run, runs,
+                                            seed, t_max, m, t0, max_energy_drift=drift,
+                                            **{f"count_{k}": v for k, v in counters.items()}))
 
 
 def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m, t0,
