@@ -13,7 +13,10 @@ nav:
       - Rectangle with oscillating bar: tutorials/rob.md
       - Slanted stadium: tutorials/stadium.md
       - Slanted mushroom: tutorials/mushroom.md
+      - "Example plugin: a Sinai-type springy billiard": tutorials/sinai.md
+      - Driven walls (Fermi acceleration): driven.md
   - Writing a plugin: plugins.md
+  - Writing a direct kernel (toolkit): toolkit.md
   - Command line: reference/cli.md
   - API:
       - Python API: reference/api.md
@@ -29,6 +32,7 @@ nav:
       - Compile cache: reference/cache.md
   - Changelog: changelog.md
   - Reproduction report: reproduction.md
+  - Reliability: reliability.md
   - Performance: performance.md
   - Architecture: architecture.md
 hooks:
