@@ -63,13 +63,7 @@ VALID: dict[str, dict[str, str]] = {
 
 #: Cases that fail today in code still being written by its owner (reported to them);
 #: xfail, not strict, so the summary shows them until they are fixed.
-KNOWN_OPEN: dict[tuple[str, str, str], str] = {
-    ("drive", "--motion", "no_such_function(t)"):
-        "drive (issue #12, in progress): an undefined function reaches sympy's NumPy "
-        "printer (PrintMethodNotImplementedError traceback)",
-    ("drive", "--fit-end", "huge"):
-        "drive (issue #12, in progress): --fit-end is checked only after the compile",
-}
+KNOWN_OPEN: dict[tuple[str, str, str], str] = {}
 
 #: Bad values of the options that take text, by destination. ``{file}`` is an existing
 #: file that slowfast did not write, ``{dir}`` an existing directory, ``{closed}`` a
