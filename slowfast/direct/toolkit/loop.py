@@ -18,6 +18,7 @@ event limit (abort), the lowest particle height and the parallel loop over membe
 
 import kernel  # slowfast: bind
 import numba
+import numpy as np
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit import numerics as nm
@@ -32,7 +33,7 @@ def member(i, tab, opt, state0, t_grid, out, tally):
     rec = tally[i]
     rec.min_y = P.y
     n_t = t_grid.shape[0]
-    ig = 0
+    ig = np.int64(0)  # (a literal 0 would compile record_samples twice)
     nev = 0.0
     maxdrift = 0.0
     while ig < n_t:
@@ -59,4 +60,6 @@ def member(i, tab, opt, state0, t_grid, out, tally):
 def run_members(tab, opt, state0, t_grid, out, tally):
     """All members in parallel (``numba.prange``); see :func:`member`."""
     for i in numba.prange(state0.shape[0]):
-        member(i, tab, opt, state0, t_grid, out, tally)
+        # one index type: prange's is uint64 inside the parallel loop and int64 when
+        # typed first, and each would compile the whole member loop
+        member(np.int64(i), tab, opt, state0, t_grid, out, tally)
