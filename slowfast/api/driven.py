@@ -15,8 +15,9 @@ The motion is a sympy expression in ``t`` (a string, a sympy expression, or
 seeds of the springy runners (run ``r`` draws from ``SeedSequence(seed).spawn(runs)[r]``)
 and return a :class:`~slowfast.driven.results.DriveSet` (rates ``log_energy_rate``,
 ``mean_energy_rate``, ``variance_rate``, each with ``_std`` over runs and ``_err``;
-xarray/netCDF; figures). ``method="direct"`` (with ``epsilon``) is reserved for the
-direct simulation of a driven wall, which is not available yet.
+xarray/netCDF; figures). ``method="direct"`` (with ``epsilon``, and optionally
+``stop_ratio``) runs the direct simulation of the driven wall on the system's table
+(:mod:`slowfast.driven.direct`), with the same result type.
 """
 
 from __future__ import annotations
@@ -107,10 +108,14 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     """``runs`` independent ensembles of ``members`` driven by ``motion`` up to ``t_max``.
 
     ``method="model"``: the Markov-switching model on the prescribed path
-    (:mod:`slowfast.driven.engine`). ``sample_dt``: spacing of the curves (default
-    an eighth of the shortest period, at most 4000 samples). The rates are OLS
-    slopes on ``[fit_start, fit_end]`` (default: the whole run). ``phase``,
-    ``initial``: the model's conventions (:class:`slowfast.driven.engine.DriveConventions`).
+    (:mod:`slowfast.driven.engine`). ``method="direct"``: the direct simulation of the
+    table with its bar moved as prescribed (:mod:`slowfast.driven.direct`), particle
+    speed ``max|y'|/epsilon``; a member stops when ``E_p/E_p(0)`` reaches ``stop_ratio``
+    (default ``e^18``) and each run's fit window ends before the first stop.
+    ``sample_dt``: spacing of the curves (default an eighth of the shortest period, at
+    most 4000 samples). The rates are OLS slopes on ``[fit_start, fit_end]`` (default:
+    the whole run). ``phase``, ``initial``: the model's conventions
+    (:class:`slowfast.driven.engine.DriveConventions`).
     ``snapshots``: how many times (evenly spread, the last at ``t_max``) keep every
     member's ``ln E_p`` (histograms). ``epsilon`` and ``stop_ratio`` (a member stops when
     ``E_p/E_p(0)`` reaches it) are for ``method="direct"`` only.
@@ -142,27 +147,44 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     mot = _motion(motion, period, motion_values)
     lo, hi = bound.reachable_range()
     mot.check(lo, hi, bound.name, t_max)
-    if method == "direct":
-        raise ParameterError(
-            f"{A.arg('method')} direct: the direct simulation of a driven wall is not yet "
-            f"available (it is being built on the new direct-kernel toolkit); use "
-            f"{A.arg('method')} model or theory"
-            + (f" (epsilon {eps:g} was accepted)" if eps is not None else "")
-            + (f" (stop ratio {stop:g} was accepted)" if stop is not None else ""))
+    if method == "direct" and eps is None:
+        raise ParameterError(f"{A.arg('method')} direct needs {A.arg('epsilon')}: the largest "
+                             "wall speed over the particle's initial speed, in (0, 1) (e.g. "
+                             "0.01)")
     name = installed(bound)
     from ..driven.results import drive_set
-    from ..driven.runs import model_run_of
 
-    call = _call(drive_runs, name, motion=mot.text, method=method, members=members, runs=runs,
-                 t_max=t_max, seed=seed, period=period, sample_dt=sample_dt,
-                 fit_start=fit_start, fit_end=fit_end, phase=phase, initial=initial)
+    call = _call(drive_runs, name, motion=mot.text, method=method, epsilon=eps,
+                 members=members, runs=runs, t_max=t_max, seed=seed, period=period,
+                 sample_dt=sample_dt, fit_start=fit_start, fit_end=fit_end, phase=phase,
+                 initial=initial, stop_ratio=stop)
     t0 = time.perf_counter()
     dss = []
-    with _progress(runs, f"drive {name} model", progress) as tick:
-        for r in range(runs):
-            dss.append(model_run_of(bound.spec, mot, members, r, runs, seed, t_max,
-                                    dict(bound.params), sample_dt, phase, initial, snapshots))
-            tick()
+    if method == "direct":
+        if not bound.has_table:
+            raise ParameterError(f"system {name!r} has no billiard table (System.table): "
+                                 f"its driven wall can only be modelled ({A.arg('method')} "
+                                 "model or theory)")
+        if phase != "random" or initial != "volume":
+            raise ParameterError(f"{A.arg('phase')} and {A.arg('initial')} are the model's "
+                                 "conventions; the direct simulation draws its particles "
+                                 "uniformly in the table")
+        from ..driven.direct import direct_run_of
+
+        with _progress(runs, f"drive {name} direct", progress) as tick:
+            for r in range(runs):
+                dss.append(direct_run_of(bound.spec, mot, eps, members, r, runs, seed, t_max,
+                                         dict(bound.params), sample_dt, stop, snapshots))
+                tick()
+    else:
+        from ..driven.runs import model_run_of
+
+        with _progress(runs, f"drive {name} model", progress) as tick:
+            for r in range(runs):
+                dss.append(model_run_of(bound.spec, mot, members, r, runs, seed, t_max,
+                                        dict(bound.params), sample_dt, phase, initial,
+                                        snapshots))
+                tick()
     rs = drive_set(dss, fit_start, fit_end)
     rs.attrs.update(call=call, elapsed_s=time.perf_counter() - t0)
     return rs

@@ -6,8 +6,10 @@ is derived by sympy or given with --period). ``--method theory`` prints the
 growth rates in closed form where the switches are scheduled (SPEC 9),
 ``--method model`` runs the Markov-switching model on the prescribed path and
 fits the slopes of <ln E_p>, ln <E_p> and Var(ln E_p) in every run,
-``--method direct`` (with --epsilon) is the direct simulation of a driven wall
-(not yet available). This is slowfast.drive_runs / slowfast.drive_theory.
+``--method direct`` (with --epsilon) is the direct simulation of the table with its
+bar moved as prescribed (exact collisions with the moving wall, v_n -> 2 v_wall - v_n);
+a direct member stops when E_p/E_p(0) reaches --stop-ratio, and each run's fits end
+before its first stop. This is slowfast.drive_runs / slowfast.drive_theory.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from .output import add_progress_arg, progress
 def register(sub) -> None:
     d = defaults(api.drive_runs)
     p = sub.add_parser("drive", help="growth of the fast energy under a prescribed slow "
-                                     "motion (theory, model)",
+                                     "motion (theory, model, direct)",
                        description=describe(__doc__, 1))
     add_system_args(p)
     p.add_argument("--motion", required=True, metavar="EXPR",
@@ -41,13 +43,15 @@ def register(sub) -> None:
                    help="the motion's period (default: derived by sympy, and checked)")
     p.add_argument("--method", default=d["method"], choices=api.METHODS,
                    help="theory (closed form), model (Markov-switching model on the path), "
-                        "direct (not yet available)")
+                        "direct (the table with its bar moved as prescribed; needs --epsilon)")
     p.add_argument("--epsilon", type=float, default=None,
-                   help="direct only: largest wall speed / initial particle speed, in (0, 1) "
-                        "(default: none; theory and model are the epsilon -> 0 limit)")
+                   help="direct only (and required there): largest wall speed / initial "
+                        "particle speed, in (0, 1); theory and model are the epsilon -> 0 "
+                        "limit")
     p.add_argument("--stop-ratio", type=float, default=None,
                    help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; "
-                        "default: the direct simulation's)")
+                        "default: e^18 = 6.6e7); each run's fit window ends before its first "
+                        "stop")
     p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 2)")
     p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
     p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
@@ -140,6 +144,13 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{system.name}: driven {rs.method}, y(t) = {rs.attrs['motion']}, {args.runs} runs x "
           f"{args.members} members, t_max {args.t_max:g}, fit window [{rs.fit_start:g}, "
           f"{float(rs.windows[:, 1].min()):g}]")
+    if rs.method == "direct":
+        print(f"  epsilon {float(rs.attrs['epsilon']):g} (particle speed "
+              f"{float(rs.attrs['particle_speed']):.6g}), stop ratio "
+              f"{float(rs.attrs['stop_ratio']):.3g}: {int(rs.attrs['count_stopped_members'])} "
+              f"members stopped, {int(rs.attrs['count_bar_collisions'])} wall collisions, "
+              f"kernel {rs.attrs['kernel']}, largest bookkeeping error "
+              f"{float(rs.attrs['max_bookkeeping_error']):.2g}")
     for i in range(len(rs.rates_of("log_energy_rate"))):
         print(f"  run {i}: " + ", ".join(f"{k} {rs.rates_of(k)[i]:.5g}"
                                           for k in ("log_energy_rate", "mean_energy_rate",
