@@ -24,9 +24,10 @@ def slowfast_direct_kernels(register: Callable[[str, Callable], None]) -> None:
     """Call ``register(kernel_name, kernel)`` to offer a specialised direct-simulation kernel.
 
     A table selects it by setting ``Table.kernel = kernel_name``. The kernel takes
-    ``(packed, opt, state0, t_grid, out, counts, diag)`` and fills the same arrays as
-    the generic one (see :mod:`slowfast.direct.engine`); the generic kernel still
-    runs every table (``kernel="generic"``).
+    ``(packed, opt, state0, t_grid, out, tally)`` and fills the same arrays as the
+    generic one (see :mod:`slowfast.direct.engine` and the kernel toolkit,
+    :mod:`slowfast.direct.toolkit`); the generic kernel still runs every table
+    (``kernel="generic"``).
     """
 
 

@@ -4,7 +4,7 @@ Why: the first command on a machine, a fresh CI run, or the workers of a sweep
 would each compile the same kernels; warming first does it once, with the
 systems spread over processes, so everything later only loads. What a system
 needs: its model (laws, derivation, kernel) and, if it has a billiard table, its
-direct kernel(s) at the default parameter values.
+direct kernel and the generic one, at the default parameter values.
 """
 
 from __future__ import annotations
@@ -38,12 +38,14 @@ def warm_system(name: str, model: bool = True, direct: bool = True) -> dict[str,
         from ..analysis.ensembles import run_generators
         from ..direct.engine import initial_states, simulate
 
-        t0 = time.perf_counter()
         table = system.table(params)
         E = system.total_energy(params)
         state = initial_states(table, 1e-5, E, 0.5, 2, run_generators(0, 1)[0])
-        simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]))
-        out["direct"] = time.perf_counter() - t0
+        # the table's own kernel, and the generic one (tests and checks run both)
+        for kernel in dict.fromkeys((table.kernel or "generic", "generic")):
+            t0 = time.perf_counter()
+            simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]), kernel=kernel)
+            out[f"direct {kernel}"] = time.perf_counter() - t0
     return out
 
 
