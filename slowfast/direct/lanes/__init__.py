@@ -69,7 +69,7 @@ def compile_lanes(hooks: str, lane_hooks: str, K: int = DEFAULT_WIDTH,
         return hit
     given = {"width": width_module(K), **({"table": table} if table else {})}
     bound_hooks = _bind(hooks, given)
-    bound_lanes = _bind(lane_hooks, given)
+    bound_lanes = _bind(lane_hooks, {**given, "kernel": bound_hooks})
     importlib.import_module(bound_lanes)
     loop = specialise(LOOP, {"kernel": bound_hooks, "lanes": bound_lanes,
                              "width": given["width"]},
@@ -110,8 +110,36 @@ def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -
               name="rob")
 
 
+def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -> None:
+    """The ``stem-cap`` kernel in lanes (stadium, mushroom): fills ``out`` and ``tally`` as
+    it does; members it hands to the generic kernel still go there."""
+    from slowfast_stadium.kernel import HOOKS, stem_cap_table
+
+    from .. import toolkit as tk
+
+    tab = stem_cap_table(packed)
+    k, rest, cy = tab.k, tab.rest, tab.cy
+    Y, V, vx, vy = state0[:, 0], state0[:, 1], state0[:, 4], state0[:, 5]
+    E2 = (V**2 + k * Y**2 + opt.m * (vx**2 + vy**2)) * (1.0 + 1e-9)
+    reach = np.sqrt(E2 / k) * (1.0 + 1e-9) if k > 0 else np.abs(Y)
+    others = [j for j in range(packed.segs.shape[0]) if j not in (tab.w0, tab.w1)]
+    top_other = max((max(packed.segs["ay"][j], packed.segs["by"][j]) for j in others),
+                    default=-np.inf)
+    ok = (rest + reach < cy) & (rest - reach > top_other)
+    mod = tk.table_module(packed)
+
+    def fast(st, o, tl):
+        run_lanes(HOOKS, "slowfast.direct.lanes.stem_cap", tab, opt, st, t_grid, o, tl, K,
+                  mod, name="stem-cap")
+
+    def slow(st, o, tl):
+        tk.generic_kernel(packed, opt, st, t_grid, o, tl)
+
+    tk.split_members(ok, fast, slow, state0, out, tally)
+
+
 #: kernel name -> its lanes version ``fn(packed, opt, state0, t_grid, out, tally, K)``
-LANE_KERNELS: dict[str, Callable] = {"rob": rob_lanes}
+LANE_KERNELS: dict[str, Callable] = {"rob": rob_lanes, "stem-cap": stem_cap_lanes}
 
 
 def lanes_kernel(name: str, K: int = DEFAULT_WIDTH) -> Callable:
@@ -129,4 +157,4 @@ def lanes_kernel(name: str, K: int = DEFAULT_WIDTH) -> Callable:
 
 
 __all__ = ["DEFAULT_WIDTH", "LANE_KERNELS", "LAST_STATS", "LOOP", "WIDTHS", "compile_lanes",
-           "lanes_kernel", "rob_lanes", "run_lanes", "width_module"]
+           "lanes_kernel", "rob_lanes", "run_lanes", "stem_cap_lanes", "width_module"]

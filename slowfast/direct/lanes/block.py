@@ -51,8 +51,10 @@ F_MINY = 4
 F_BAR, F_WALL, F_ARC, F_GAP, F_ITERS = 5, 6, 7, 8, 9
 #: events done by the step (lane occupancy statistics)
 F_LANE_EV = 10
+#: largest round-off violation the step repaired (flushed into the tally's)
+F_VIOL = 11
 #: fields the driver owns; a kernel's fields start here
-N_DRIVER = 11
+N_DRIVER = 12
 
 _lane = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
@@ -75,24 +77,52 @@ def fma(typingctx, a, b, c):
     return sig, codegen
 
 
+#: vector width asked of LLVM for the lane steps (bits): see :func:`vector_width`
+VECTOR_BITS = 512
+
+
+@intrinsic
+def vector_width(typingctx):
+    """Ask LLVM to vectorise the calling function with :data:`VECTOR_BITS`-bit vectors.
+
+    Sets the function attribute ``"prefer-vector-width"`` (what clang's
+    ``-mprefer-vector-width`` sets) on the function being compiled, and only on it. On
+    CPUs with AVX-512 LLVM's own choice is 256 bits (it avoids 512-bit instructions
+    because of the clock reductions they caused on older Xeons); the lane steps are
+    throughput-bound and measured faster with 512 (``benchmarks/bench_lanes.py
+    --widths``). Where the CPU has no 512-bit vectors the attribute changes nothing.
+    llvmlite only accepts the attributes it knows by name, so the string attribute is
+    added to the set directly.
+    """
+
+    def codegen(context, builder, signature, args):
+        attrs = builder.function.attributes
+        set.add(attrs, f'"prefer-vector-width"="{VECTOR_BITS}"')
+        return context.get_dummy_value()
+
+    return types.none(), codegen
+
+
 @_lane
 def lane_rot(k, dt):
     """:func:`~slowfast.direct.toolkit.rot` for ``k dt^2 < 5e-3``: ``(c, s, out)``.
 
-    Both short Taylor branches are computed and the right one selected, so the result
-    is bitwise the scalar one; ``out`` when ``k dt^2 >= 5e-3`` (or NaN), where the
-    scalar routine takes a longer polynomial or libm.
+    One Horner chain of degree 4 whose two top coefficients are 0 where the scalar
+    routine takes its degree-2 branch (``fma(x, 0, c) = c`` exactly, so the chain is
+    then the degree-2 one, bit for bit); ``(1, dt)`` below ``1e-17``. ``out`` when
+    ``k dt^2 >= 5e-3`` (or NaN), where the scalar routine takes a longer polynomial or
+    libm.
     """
     x2 = k * dt * dt
-    c2 = 1.0 + x2 * (_C1 + x2 * _C2)
-    s2 = dt * (1.0 + x2 * (_S1 + x2 * _S2))
-    c4 = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
-    s4 = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
-    tiny = x2 < 1e-17
     short = x2 < 1e-8
-    c = 1.0 if tiny else (c2 if short else c4)
-    s = dt if tiny else (s2 if short else s4)
-    return c, s, not (x2 < 5e-3)
+    c3 = 0.0 if short else _C3
+    c4 = 0.0 if short else _C4
+    s3 = 0.0 if short else _S3
+    s4 = 0.0 if short else _S4
+    c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (c3 + x2 * c4)))
+    s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (s3 + x2 * s4))))
+    tiny = x2 < 1e-17
+    return (1.0 if tiny else c), (dt if tiny else s), not (x2 < 5e-3)
 
 
 @_lane
@@ -212,5 +242,6 @@ def lane_bar_hit(vy, V, Y, side, k, cm, stick_dt, frozen):
 
 
 __all__ = ["F_ARC", "F_BAR", "F_GAP", "F_ITERS", "F_LANE_EV", "F_LIVE", "F_MINY", "F_NEV",
-           "F_OK", "F_TG", "F_WALL", "INF", "N_DRIVER", "lane_advance", "lane_bar_hit",
-           "lane_collide", "lane_rot", "root_iter", "root_start"]
+           "F_OK", "F_TG", "F_VIOL", "F_WALL", "INF", "N_DRIVER", "VECTOR_BITS", "fma",
+           "lane_advance", "lane_bar_hit", "lane_collide", "lane_rot", "root_iter", "root_start",
+           "vector_width"]

@@ -96,7 +96,7 @@ def start(j, i, tab, run, B, slot, igs, drift, state0, t_grid, tally):
     B[bk.F_TG * K + j] = t_grid[0]
     B[bk.F_NEV * K + j] = 0.0
     B[bk.F_MINY * K + j] = P.y
-    for f in (bk.F_BAR, bk.F_WALL, bk.F_ARC, bk.F_GAP, bk.F_ITERS):
+    for f in (bk.F_BAR, bk.F_WALL, bk.F_ARC, bk.F_GAP, bk.F_ITERS, bk.F_VIOL):
         B[f * K + j] = 0.0
 
 
@@ -110,6 +110,8 @@ def end(j, B, slot, drift, tally):
     rec.gap += int(B[bk.F_GAP * K + j])
     rec.iters += int(B[bk.F_ITERS * K + j])
     rec.min_y = B[bk.F_MINY * K + j]
+    if B[bk.F_VIOL * K + j] > rec.max_violation:
+        rec.max_violation = B[bk.F_VIOL * K + j]
     rec.max_drift = drift[j]
     slot[j] = -1
     B[bk.F_LIVE * K + j] = 0.0
@@ -176,11 +178,13 @@ def run_members(tab, opt, state0, t_grid, out, tally, stats):
 
 @_jit
 def check_step(tab, opt, B, t_grid, out, tally):
-    """For tests: one ``lanes.step`` of block ``B`` beside the scalar hooks' event from a copy.
+    """For tests: one ``lanes.step`` of block ``B`` beside the scalar hooks' event.
 
-    Lanes are members ``0 .. K-1`` of ``out``/``tally`` (``t_grid`` beyond the event so no
-    samples). Returns ``(ok, fields after the step, fields after the scalar event)``; for
-    every lane with ``ok`` the two must be equal.
+    Lane ``j`` holds member ``j`` of ``out``/``tally`` (``t_grid`` beyond the events so no
+    samples). Returns ``(ok, B after the step, B after one scalar event of every lane)``:
+    where ``ok``, the two must hold the same state (the counters differ by design: the
+    step counts in the block, the scalar hooks in ``tally``). Continue from the third
+    to walk members along the scalar kernel's path.
     """
     run = nm.run_constants(opt, tab.k)
     B2 = B.copy()
@@ -191,7 +195,6 @@ def check_step(tab, opt, B, t_grid, out, tally):
     ok = np.zeros(K, np.bool_)
     for j in range(K):
         ok[j] = B[bk.F_OK * K + j] != 0.0
-        if ok[j]:
-            serve(j, tab, run, B2, slot, igs, drift, t_grid, out, tally)
-            B2[bk.F_OK * K + j] = 1.0
+        serve(j, tab, run, B2, slot, igs, drift, t_grid, out, tally)
+        B2[bk.F_OK * K + j] = B[bk.F_OK * K + j]
     return ok, B, B2

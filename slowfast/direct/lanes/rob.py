@@ -1,4 +1,5 @@
-"""Lane hooks of the ROB's ``rob`` kernel (a template: bound with the lane width ``width``).
+"""Lane hooks of the ROB's ``rob`` kernel (a template: bound with the scalar hooks ``kernel``
+and the lane width ``width``).
 
 Bound by :func:`slowfast.direct.lanes.compile_lanes` into the lanes driver
 (:mod:`slowfast.direct.lanes.loop`) beside the scalar hooks ``slowfast_rob.kernel``;
@@ -19,8 +20,8 @@ a sample, the event limit -- is left as it was and flagged; the driver does that
 event with the scalar hooks.
 """
 
+import kernel  # slowfast: bind
 import width  # slowfast: bind
-from slowfast_rob.kernel import RobState
 
 from slowfast.cache import jit
 from slowfast.direct.lanes import block as bk
@@ -72,7 +73,7 @@ def load(tab, run, B, j):
     t = B[T * K + j]
     P = Motion(t, t, B[Y_ * K + j], B[V_ * K + j], B[X * K + j], B[YP * K + j],
                B[VX * K + j], B[VY * K + j], B[STUCK * K + j] != 0.0, B[SKIP * K + j] != 0.0)
-    S = RobState(B[TH * K + j], int(B[HK * K + j]), B[INBAR * K + j] != 0.0, B[SIDE * K + j],
+    S = kernel.RobState(B[TH * K + j], int(B[HK * K + j]), B[INBAR * K + j] != 0.0, B[SIDE * K + j],
                  B[LEGB * K + j], B[LEGF * K + j], B[SAFE * K + j] != 0.0)
     mem = Member(B[E0 * K + j], B[E2 * K + j], B[M2 * K + j], B[M3 * K + j], B[A * K + j])
     return mem, P, S
@@ -81,6 +82,7 @@ def load(tab, run, B, j):
 @_step
 def step(tab, run, B):
     """One bar collision of every lane that is in the common case (module docstring)."""
+    bk.vector_width()
     k = run.k
     rest = tab.rest
     ybot = tab.ybot
