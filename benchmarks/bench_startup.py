@@ -129,23 +129,25 @@ def _find(obj, key):
 
 def kernel_rate(members: int) -> None:
     """Bar collisions per CPU-second of the warm kernel alone, on the command's states."""
-    import numpy as np
-
     from slowfast.analysis.ensembles import run_generators
     from slowfast.direct.engine import initial_states, simulate
     from slowfast.plugins import load
+    from slowfast.report.runs import sample_times
 
     rob = load().get("rob")
     p = rob.resolve({})
     table = rob.table(p)
     E = rob.total_energy(p)
     state = initial_states(table, 1e-7, E, 0.9, members, run_generators(1, 1)[0])
-    t = np.linspace(0.0, 50.0, 401)
+    t = sample_times("rob", {}, 50.0, None)  # the command's grid
     simulate(table, 1e-7, E, *(a[:2] for a in state), t[:2])  # compile / load
     c0 = time.process_time()
-    s = simulate(table, 1e-7, E, *state, t)
+    bar = 0
+    for j in range(0, members, 2000):  # the command's batches
+        s = simulate(table, 1e-7, E, *(a[j:j + 2000] for a in state), t)
+        bar += s.counters["bar_collisions"]
     cpu = time.process_time() - c0
-    print(json.dumps({"rate": s.counters["bar_collisions"] / cpu, "cpu_s": cpu}))
+    print(json.dumps({"rate": bar / cpu, "cpu_s": cpu}))
 
 
 def main() -> None:
