@@ -52,9 +52,17 @@ def _rob_kernel(*args):
     rob_kernel(*args)
 
 
+def _rob_driven_kernel(*args):
+    # the driven-wall kernel (SPEC 9), found by slowfast.direct.toolkit.driven.driven_kernel
+    from .driven import rob_driven_kernel
+
+    rob_driven_kernel(*args)
+
+
 @hookimpl
 def slowfast_direct_kernels(register):
     register("rob", _rob_kernel)
+    register("rob:driven", _rob_driven_kernel)
 
 
 @hookimpl

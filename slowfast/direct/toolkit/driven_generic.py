@@ -37,18 +37,20 @@ from slowfast.direct.toolkit.records import (
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
-#: Per member: the particle's side of a two-sided bar, the current phase time, and the
-#: time before which no bar search is needed after a separation.
-State = namedtuple("State", "side tau t_free")
-#: The next event: ``dt``, kind, wall; the wall's state at a bar collision (``y .. y'''``,
+#: Per member: the particle's side of a two-sided bar, the current phase time, the
+#: time before which no bar search is needed after a separation, and the wall cache
+#: (:mod:`slowfast.direct.toolkit.driven_wall`).
+State = namedtuple("State", "side tau t_free wc")
+#: The next event: ``dt``, kind, wall; the wall's state at a bar collision (``y, y', y''``,
 #: ``A2`` known to ``eA``); the side the path is on when it enters the bar's span at ``t_in``.
-Event = namedtuple("Event", "dt kind index Yb Vb Ab Jb eA side_new t_in")
+Event = namedtuple("Event", "dt kind index Yb Vb Ab eA side_new t_in")
 
 
 @_hook
 def setup(tab, run, mem, P):
     """The particle's side of a two-sided bar (+1 above); phase time 0."""
-    return State(-1.0 if tab.two and P.y < tab.rest + P.Y else 1.0, 0.0, -INF)
+    return State(-1.0 if tab.two and P.y < tab.rest + P.Y else 1.0, 0.0, -INF,
+                 wall.start(0.0, run))
 
 
 @_hook
@@ -61,20 +63,19 @@ def finish(tab, run, mem, P, S, ev, tally, t_end):
 def energy_at(tab, run, mem, P, S, t_s):
     """``(E_p, pending work)`` at time ``t_s`` of a particle riding the wall."""
     return wall.stuck_energy(tab.d, P.vx, P.vy, wall.phase(S.tau, t_s - P.t, run.period),
-                             run.mp)
+                             run)
 
 
 @_hook
 def next_event(tab, run, mem, P, S, tally):
     """Earliest of every wall, arc, disk, the gap and the bar (or a ride's event)."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
-    side, tau, t_free = S
+    side, tau, t_free, wc = S
     rest = tab.rest
     two = tab.two
     A = mem.A
-    mp = run.mp
     ev, idx, t_ev = EV_NONE, -1, INF
-    Yb, Vb, Ab, Jb, eA = 0.0, 0.0, 0.0, 0.0, 0.0
+    Yb, Vb, Ab, eA = 0.0, 0.0, 0.0, 0.0
     side_new = side
     t_in = INF
     if not stuck:
@@ -111,7 +112,7 @@ def next_event(tab, run, mem, P, S, tally):
                     elif h0 < -A:
                         side_new = -1.0
                     else:
-                        Yi = wall.y_at(wall.phase(tau, t_in, run.period), mp)
+                        wc, Yi = wall.y_at(wc, wall.phase(tau, t_in, run.period), run)
                         side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
                 z0 = side_new * h0
                 w = side_new * vy
@@ -123,10 +124,9 @@ def next_event(tab, run, mem, P, S, tally):
                     if t_free - t > s0:
                         s0 = t_free - t
                     if s0 < t_out:
-                        tb, Yb, Vb, Ab, Jb, eA, it = wall.first_root(
+                        tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
                             side_new * (yp - rest), side_new * vy, -side_new, tau, s0, t_out,
-                            False, 0.0, 0.0, 0.0, 0.0, 0.0, mem.M2, mem.M3, mem.M4, mem.vmax,
-                            mp)
+                            False, 0.0, 0.0, 0.0, 0.0, wc, run)
                         tally.iters += it
                         if tb < t_ev:
                             t_ev = tb
@@ -138,26 +138,26 @@ def next_event(tab, run, mem, P, S, tally):
                 if dx <= tab.gx and dx >= tab.w_lo:
                     closed = dx >= tab.w_hi
                     if not closed:
-                        Yg = wall.y_at(wall.phase(tau, tg, run.period), mp)
+                        wc, Yg = wall.y_at(wc, wall.phase(tau, tg, run.period), run)
                         closed = dx >= table.half_width(Yg)
                     if closed:
                         t_ev = tg
                         ev = EV_GAP
     else:
-        t_ev, ev, idx, it = wall.stick_event(table.SEGS, x, vx, tau, rest, tab.xmin, tab.xmax,
-                                             side, mem.M2, mem.M3, mem.M4, mem.vmax, mp)
+        t_ev, ev, idx, it, wc = wall.stick_event(table.SEGS, x, vx, tau, rest, tab.xmin,
+                                                 tab.xmax, side, wc, run)
         tally.iters += it
-    return (Event(t_ev, ev, idx, Yb, Vb, Ab, Jb, eA, side_new, t_in),
-            Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side, tau, t_free))
+    return (Event(t_ev, ev, idx, Yb, Vb, Ab, eA, side_new, t_in),
+            Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
+            State(side, tau, t_free, wc))
 
 
 @_hook
 def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event, apply it, repair corners and round-off at the bar."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
-    side, tau, t_free = S
+    side, tau, t_free, wc = S
     rest = tab.rest
-    mp = run.mp
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
@@ -168,7 +168,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     tau = wall.phase(tau, t_ev, run.period)
     x += vx * t_ev
     if stuck:
-        Y, V, A2, J3 = wall.at(tau, mp)
+        Y, V, A2, J3 = wall.exact(tau, run)
         t_ref = tau
         yp = rest + Y
         tally.work += 0.5 * (V * V - vy * vy)
@@ -198,6 +198,7 @@ def apply(tab, run, mem, P, S, ev, tally):
             V = ev.Vb
             t_ref = tau
             yp = rest + Y
+            wc = wall.hop(wc, tau, Y, V, run)
             vy, work, hit, stick = wall.hit(vy, V, ev.Ab, side, run.stick_dt)
             tally.work += work
             tally.bar += hit
@@ -220,11 +221,12 @@ def apply(tab, run, mem, P, S, ev, tally):
         if kind != EV_BAR and tab.xmin <= x <= tab.xmax and side * (yp - rest) <= mem.A \
                 and not (tau >= t_ref
                          and side * (yp - rest - Y) > mem.vmax * (tau - t_ref) + NEAR):
-            Y, V, _, _ = wall.at(tau, mp)
+            wc, Y, V, _, _ = wall.at(wc, tau, run)
             t_ref = tau
             g = side * (yp - rest - Y)
             if g < 0.0:
                 if -g > tally.max_violation:
                     tally.max_violation = -g
                 yp = rest + Y
-    return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side, tau, t_free))
+    return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
+            State(side, tau, t_free, wc))

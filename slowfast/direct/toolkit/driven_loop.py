@@ -60,7 +60,7 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
     """
     run = DrivenRun(r0.period, wall.constants(mparr), r0.max_events, r0.stop_ratio,
                     r0.stick_dt, r0.Y0, r0.V0, r0.M2, r0.M3, r0.M4, r0.A, r0.vmax, r0.ylo,
-                    r0.yhi)
+                    r0.yhi, r0.wr, r0.weA, r0.wk, r0.wa)
     d = tab.d
     vx0 = state0[i, 2]
     vy0 = state0[i, 3]

@@ -32,10 +32,12 @@ import numpy as np
 #: Per run (shared by every member): the motion's period (0: aperiodic) and constants
 #: ``mp`` (a tuple of floats, :attr:`slowfast.driven.motion.Motion.constants`), the event
 #: limit, the stopping ratio (``E_p/E_p(0)``; 0: none), ``stick_dt`` (bounces closer than
-#: this count as sticking), the wall at ``t = 0`` (``Y0, V0``), the wall's bounds and its
-#: range ``[ylo, yhi]``.
+#: this count as sticking), the wall at ``t = 0`` (``Y0, V0``), the wall's bounds, its
+#: range ``[ylo, yhi]``, the wall cache's radius ``wr`` (-1: no cache) and second
+#: derivative error bound ``weA``, and for a harmonic motion (``y'' = -k (y - a)``) its
+#: ``wk = k`` and ``wa = a`` (:mod:`slowfast.direct.toolkit.driven_wall`).
 DrivenRun = namedtuple("DrivenRun", "period mp max_events stop_ratio stick_dt Y0 V0 "
-                                    "M2 M3 M4 A vmax ylo yhi")
+                                    "M2 M3 M4 A vmax ylo yhi wr weA wk wa")
 #: Per member: ``E0 = E_p(0)``, ``E2max = vmax^2`` (with a 1e-9 margin: a particle receding
 #: faster than this is never caught), the wall's bounds (as in :class:`DrivenRun`), and the
 #: energy at which the member stops (``inf``: never). Field names shared with the springy

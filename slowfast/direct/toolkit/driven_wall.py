@@ -3,11 +3,21 @@
 :func:`slowfast.direct.toolkit.driven.wall_module` copies this module with the line
 ``import wallfn  # slowfast: bind`` bound to a generated module of the prescribed
 motion ``y(t)`` (:func:`slowfast.direct.toolkit.driven.motion_functions`):
-``w4(tau, mp) -> (y, y', y'', y''')`` and ``w1(tau, mp) -> y``, with the common
-subexpressions shared (``sin(9 t)`` is computed once for ``y`` and ``y''``). Driven
-hooks bind the result as ``wall``. ``mp`` is the motion's constants as a tuple (it
-stays in registers); ``tau`` is the *phase time*, the absolute time reduced modulo the
-motion's period (:func:`phase`), so the wall is evaluated to ``ulp(P)``.
+``rebase(tau, mp)``, the Taylor coefficients ``y^(k)(tau)/k!``, ``k <= N_TAYLOR``, with
+the common subexpressions shared (``sin(9 t)`` and ``cos(9 t)`` once for all of them),
+and ``poly``/``poly_y``, that polynomial and its first two derivatives. Driven hooks
+bind the result as ``wall``. ``mp`` is the motion's constants as a tuple (it stays in
+registers); ``tau`` is the *phase time*, the absolute time reduced modulo the motion's
+period (:func:`phase`), so the wall is evaluated to ``ulp(P)``, not ``ulp(t)``.
+
+**The wall cache.** A member carries ``wc = (tau_b, c_0, ..., c_N)``, the wall's Taylor
+polynomial about a phase time ``tau_b``. Within the radius ``run.wr`` of ``tau_b`` the
+polynomial gives ``y`` and ``y'`` exact to round-off (the remainder
+``M_{N+1} r^{N+1-k}/(N+1-k)!`` below ``2^-53`` of ``max|y|``, ``max|y'|``; ``y''`` within
+``run.weA``, which the root finder adds to its bounds), for a few multiply-adds instead
+of the motion's ``sin``/``cos``; farther away :func:`at` evaluates the motion and moves
+the cache there. Events move forward in time, so a fast particle's collisions mostly
+fall within the radius of the last evaluation.
 
 Contracts (those of :mod:`slowfast.direct.toolkit.numerics`, for a prescribed wall):
 
@@ -16,11 +26,10 @@ Contracts (those of :mod:`slowfast.direct.toolkit.numerics`, for a prescribed wa
   the first root, from ``|f''| <= |gamma| M2`` globally and the cubic remainder with
   ``|f'''| <= |gamma| M3`` on the step's own interval (the bounds of the motion,
   :meth:`slowfast.driven.motion.Motion.derivative_bound`). No collision is missed,
-  slow particles and grazing hits included. The wall is evaluated at every step; at
-  the accepted root, when the last step ``h`` is so short that the Taylor polynomial of
-  degree 3 from the last evaluation is exact to round-off (``M4 h^3/6`` below
-  ``2^-53 vmax``), it is used instead of a last evaluation (a fast particle's collision
-  then costs one or two evaluations of the motion).
+  slow particles and grazing hits included. At the accepted root, when the last step
+  ``h`` is so short that the degree-2 Taylor polynomial from the last evaluation is
+  exact to round-off (``M3 h^2/2`` below ``2^-53 vmax``), it is used instead of another
+  evaluation.
 * :func:`hit`: the wall does not recoil; ``v -> 2 V - v`` if approaching, and the work
   done is the impulse times the wall's velocity, ``2 V (V - v)``, computed apart from
   the new velocity (so that bookkeeping tests the velocities). A particle left resting
@@ -51,15 +60,48 @@ def constants(mparr):
 
 
 @_jit
-def at(tau, mp):
-    """``(y, y', y'', y''')`` at phase time ``tau``."""
-    return wallfn.w4(tau, mp)
+def start(tau, run):
+    """A fresh wall cache at phase time ``tau``."""
+    return wallfn.rebase(tau, run.mp)
 
 
 @_jit
-def y_at(tau, mp):
-    """``y`` at phase time ``tau``."""
-    return wallfn.w1(tau, mp)
+def at(wc, tau, run):
+    """``(wc, y, y', y'', eA)`` at phase time ``tau``: from the cache ``wc`` when
+    ``tau`` is within its radius ``run.wr`` (``y''`` then known to ``eA = run.weA``), else
+    from the motion itself, which also moves the cache to ``tau``."""
+    h = tau - wc[0]
+    if abs(h) <= run.wr:
+        Y, V, A2 = wallfn.poly(wc, h, run.wk, run.wa)
+        return wc, Y, V, A2, run.weA
+    wc = wallfn.rebase(tau, run.mp)
+    return wc, wc[1], wc[2], 2.0 * wc[3], 0.0
+
+
+@_jit
+def hop(wc, tau, Y, V, run):
+    """The cache moved to ``tau``, where the wall is at ``(Y, V)`` (just evaluated from the
+    cache): for a harmonic motion, whose advance from any state is exact, so that the next
+    evaluations are short steps; re-anchored on the motion itself every
+    ``MAX_HOPS`` moves (the error stays within a few ulps). Other caches stay as they are."""
+    return wallfn.hop(wc, tau, Y, V, run.mp)
+
+
+@_jit
+def exact(tau, run):
+    """``(y, y', y'', y''')`` at phase time ``tau`` from the motion itself (no cache)."""
+    c = wallfn.rebase(tau, run.mp)
+    return c[1], c[2], 2.0 * c[3], 6.0 * c[4]
+
+
+@_jit
+def y_at(wc, tau, run):
+    """``(wc, y)`` at phase time ``tau`` (see :func:`at`)."""
+    h = tau - wc[0]
+    if abs(h) <= run.wr:
+        return wc, wallfn.poly_y(wc, h, run.wk, run.wa)
+    wc = wallfn.rebase(tau, run.mp)
+    return wc, wc[1]
 
 
 @_jit
@@ -74,26 +116,25 @@ def phase(tau, dt, period):
 
 
 @_jit
-def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, J3, eA, M2, M3, M4, vmax,
-               mp):
+def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run):
     """First root in ``[s0, s1)`` of ``f(s) = alpha + beta s + gamma y(tau0 + s)``.
 
-    ``have``: ``(Y, V, A2, J3)`` are ``y .. y'''`` at ``tau0 + s0`` already (``A2`` known to
-    ``eA``), else they are evaluated. Returns ``(s, Y, V, A2, J3, eA, iterations)`` at the
-    root (``s = inf``, the last values, if ``f`` stays positive on ``[s0, s1)``);
-    ``f >= 0`` at ``s0`` is assumed (round-off below 0 counts as touching). See the module
-    docstring; the steps are those of :func:`slowfast.direct.toolkit.first_root_b` with
-    the wall's own curvature ``gamma y''`` in place of the spring's.
+    ``have``: ``(Y, V, A2)`` are ``y, y', y''`` at ``tau0 + s0`` already (``A2`` known to
+    ``eA``), else they are evaluated. Returns ``(s, Y, V, A2, eA, iterations, wc)`` at
+    the root (``s = inf``, the last values, if ``f`` stays positive on ``[s0, s1)``);
+    ``f >= 0`` at ``s0`` is assumed (round-off below 0 counts as touching). The steps are
+    those of :func:`slowfast.direct.toolkit.first_root_b` with the wall's own curvature
+    ``gamma y''`` in place of the spring's (module docstring).
     """
     ag = abs(gamma)
-    Mg = ag * M2
-    M3g = ag * M3
+    Mg = ag * run.M2
+    M3g = ag * run.M3
     s = s0
     if not have:
-        Y, V, A2, J3 = wallfn.w4(tau0 + s, mp)
-        eA = 0.0
+        wc, Y, V, A2, eA = at(wc, tau0 + s, run)
     fresh = not have  # (Y .. J3) evaluated in this search, so Taylor may extend them
     it = 0
+    ia = 0.0
     while it < MAX_ITER:
         it += 1
         f = alpha + beta * s + gamma * Y
@@ -104,9 +145,15 @@ def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, J3, eA, M2, M3,
         accept = False
         if fp < 0.0:
             if f <= TOL:
-                return s, Y, V, A2, J3, eA, it
+                return s, Y, V, A2, eA, it, wc
             a = -fp
-            lin = f / a
+            r = a * ia
+            if abs(1.0 - r) < 1e-4:
+                # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
+                ia *= 2.0 - r
+            else:
+                ia = 1.0 / a
+            lin = f * ia
             if Mg == 0.0:
                 step = lin
             else:
@@ -116,7 +163,7 @@ def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, J3, eA, M2, M3,
                     Mq = Mg
                 elif Mq < 0.0:
                     Mq = 0.0
-                e = 0.5 * Mq * lin / a
+                e = 0.5 * Mq * lin * ia
                 if e < 1e-4:
                     step = lin * (1.0 - e)
                 else:
@@ -125,31 +172,30 @@ def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, J3, eA, M2, M3,
             accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
         else:
             if Mg == 0.0:
-                return INF, Y, V, A2, J3, eA, it
+                return INF, Y, V, A2, eA, it, wc
             step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
             f2s = f2 - ag * eA
             if f2s > 0.0 and M3g > 0.0:
                 step = max(step, 3.0 * f2s / M3g)
         if s + step == s:
             # no representable progress: exact contact; report a touch, the kernel decides
-            return s, Y, V, A2, J3, eA, it
+            return s, Y, V, A2, eA, it, wc
         s += step
         if s >= s1:
-            return INF, Y, V, A2, J3, eA, it
+            return INF, Y, V, A2, eA, it, wc
         h = step
-        if accept and fresh and M4 * h * h * h <= TAYLOR * vmax:
-            # degree-3 Taylor from the last evaluation: y to M4 h^4/24, y' to M4 h^3/6
-            Y = Y + h * (V + h * (0.5 * A2 + h * (J3 * (1.0 / 6.0))))
-            V = V + h * (A2 + 0.5 * h * J3)
-            A2 = A2 + h * J3
-            eA = eA + 0.5 * M4 * h * h
-            return s, Y, V, A2, J3, eA, it
-        Y, V, A2, J3 = wallfn.w4(tau0 + s, mp)
-        eA = 0.0
+        if accept and fresh and run.M3 * h * h <= 2.0 * TAYLOR * run.vmax \
+                and h * eA <= TAYLOR * run.vmax:
+            # degree-2 Taylor from the last evaluation: y to M3 h^3/6, y' to M3 h^2/2
+            Y = Y + h * (V + 0.5 * h * A2)
+            V = V + h * A2
+            eA = eA + run.M3 * h
+            return s, Y, V, A2, eA, it, wc
+        wc, Y, V, A2, eA = at(wc, tau0 + s, run)
         fresh = True
         if accept:
-            return s, Y, V, A2, J3, eA, it
-    return s, Y, V, A2, J3, eA, it
+            return s, Y, V, A2, eA, it, wc
+    return s, Y, V, A2, eA, it, wc
 
 
 @_jit
@@ -183,14 +229,16 @@ def free_time(J3, M4):
 
 
 @_jit
-def separation(side, tau0, s1, M4, M2, mp):
+def separation(side, tau0, s1, run):
     """First ``s`` in ``(0, s1)`` where the wall's acceleration towards the particle,
     ``g = side y''``, reaches 0 (a stuck particle separates there), by conservative
-    advancement with ``|g''| <= M4``. Returns ``(s, Y, V, A2, J3, iterations)``
-    (``s = inf`` if none before ``s1``)."""
+    advancement with ``|g''| <= M4`` (the motion evaluated at every step). Returns
+    ``(s, Y, V, A2, J3, iterations)`` (``s = inf`` if none before ``s1``)."""
+    M4 = run.M4
     s = 0.0
-    Y, V, A2, J3 = wallfn.w4(tau0, mp)
-    tol = TOL * max(M2, 1e-300)
+    c = wallfn.rebase(tau0, run.mp)
+    Y, V, A2, J3 = c[1], c[2], 2.0 * c[3], 6.0 * c[4]
+    tol = TOL * max(run.M2, 1e-300)
     it = 0
     while it < MAX_ITER:
         it += 1
@@ -211,14 +259,15 @@ def separation(side, tau0, s1, M4, M2, mp):
         s += step
         if s >= s1:
             return INF, Y, V, A2, J3, it
-        Y, V, A2, J3 = wallfn.w4(tau0 + s, mp)
+        c = wallfn.rebase(tau0 + s, run.mp)
+        Y, V, A2, J3 = c[1], c[2], 2.0 * c[3], 6.0 * c[4]
     return s, Y, V, A2, J3, it
 
 
 @_jit
-def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, M2, M3, M4, vmax, mp):
+def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
     """Next event of a particle riding the wall (at ``rest + y``, moving with ``vx``):
-    ``(s, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``: separation
+    ``(s, EV_SEP | EV_EXIT | EV_SEG, segment, iterations, wc)``: separation
     (:func:`separation`), leaving the wall's span ``[xmin, xmax]``, or a fixed segment
     (found by :func:`first_root` on the ridden path)."""
     te = INF
@@ -226,7 +275,7 @@ def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, M2, M3, M4, vmax, mp):
         te = (xmax - x) / vx
     elif vx < 0.0:
         te = (xmin - x) / vx
-    t_ev, _, _, _, _, n_iter = separation(side, tau, te, M4, M2, mp)
+    t_ev, _, _, _, _, n_iter = separation(side, tau, te, run)
     ev = EV_SEP
     if not t_ev < te:
         t_ev = te
@@ -242,14 +291,14 @@ def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, M2, M3, M4, vmax, mp):
             if not ts > 0.0:
                 ts = INF
         else:
-            ts, _, _, _, _, _, it = first_root(al, be, ny, tau, 0.0, t_ev, False, 0.0, 0.0,
-                                               0.0, 0.0, 0.0, M2, M3, M4, vmax, mp)
+            ts, _, _, _, _, it, wc = first_root(al, be, ny, tau, 0.0, t_ev, False, 0.0, 0.0,
+                                                0.0, 0.0, wc, run)
             n_iter += it
         if ts < t_ev:
             t_ev = ts
             ev = EV_SEG
             idx = s_i
-    return t_ev, ev, idx, n_iter
+    return t_ev, ev, idx, n_iter, wc
 
 
 @_jit
@@ -272,10 +321,11 @@ def stick_end(segs, ev, idx, vx, V):
 
 
 @_jit
-def stuck_energy(d, vx, vy, tau, mp):
+def stuck_energy(d, vx, vy, tau, run):
     """``(E_p, pending work)`` of a particle riding the wall at phase time ``tau`` (``vy``:
     its velocity at the ride's last event, up to which the work is booked)."""
-    _, V, _, _ = wallfn.w4(tau, mp)
+    c = wallfn.rebase(tau, run.mp)
+    V = c[2]
     e = 0.5 * V * V
     if d == 2:
         e += 0.5 * vx * vx

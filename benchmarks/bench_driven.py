@@ -1,0 +1,132 @@
+"""Driven-wall direct simulation speed beside the springy kernels on the same tables.
+
+Run: ``PYTHONPATH=.:plugins python benchmarks/bench_driven.py [--repeats N] [--json]``.
+One thread (``numba.set_num_threads(1)``); figures per core from process CPU time,
+which stays honest on a shared machine (wall time printed too). Each table runs with
+
+* the springy kernels (``slowfast.direct.run_ensemble``, m = 1e-7, E_b(0) = 0.9 E: a
+  particle about 1000 times faster than the bar), generic and specialised;
+* the driven kernels (:func:`slowfast.direct.toolkit.driven.simulate_driven`, the
+  plugin's motion at epsilon = 1e-3: the same speed ratio), generic and specialised
+  (``rob:driven`` for the ROB; the stadium and the mushroom have none and run the generic
+  driven kernel).
+
+Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
+separately; rows are interleaved ``--repeats`` times and the medians reported (single
+runs on the shared 2-core machine scatter by 5-20 %). A driven run's energy grows, so
+its rows use many members over a short time rather than few over a long one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+
+import numba
+import numpy as np
+
+#: (table, "springy" | "driven", kernel, members, t_max): about 1 s of CPU each
+ROWS = [
+    ("rob", "springy", "generic", 8, 600.0), ("rob", "springy", "rob", 8, 3000.0),
+    ("rob", "driven", "generic", 400, 40.0), ("rob", "driven", "rob", 2000, 40.0),
+    ("stadium", "springy", "generic", 8, 1200.0), ("stadium", "springy", "stem-cap", 8, 1500.0),
+    ("stadium", "driven", "generic", 64, 250.0),
+    ("mushroom", "springy", "generic", 8, 1200.0),
+    ("mushroom", "springy", "stem-cap", 8, 1500.0),
+    ("mushroom", "driven", "generic", 64, 250.0),
+]
+MOTIONS = {"rob": "0.1*sin(9*t)", "stadium": "sin(t)", "mushroom": "sin(t)"}
+M_SPRINGY = 1e-7
+EPSILON = 1e-3
+
+
+def _tables() -> dict:
+    from slowfast.api.systems import system
+
+    return {name: system(name).table() for name in MOTIONS}
+
+
+def springy(table, kernel: str, members: int, t_max: float) -> tuple[float, float, int, int]:
+    """``(cpu_s, wall_s, bar collisions, all boundary events)`` of a springy run."""
+    from slowfast.direct import run_ensemble
+
+    run_ensemble(table, M_SPRINGY, 1.0, 0.9, 1, 1e-3, 2, np.random.default_rng(0),
+                 kernel=kernel)  # compile
+    w0, c0 = time.perf_counter(), time.process_time()
+    s = run_ensemble(table, M_SPRINGY, 1.0, 0.9, members, t_max, 11,
+                     np.random.default_rng(1), kernel=kernel)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    c = s.counters
+    return cpu, wall, c["bar_collisions"], (c["bar_collisions"] + c["wall_events"]
+                                            + c["arc_events"] + c["gap_events"])
+
+
+def driven(table, name: str, kernel: str, members: int, t_max: float
+           ) -> tuple[float, float, int, int]:
+    """The same for a driven run (the plugin's motion, epsilon = :data:`EPSILON`)."""
+    from slowfast.direct.toolkit.driven import simulate_driven
+    from slowfast.driven.direct import initial_states
+    from slowfast.driven.motion import motion
+
+    mot = motion(MOTIONS[name])
+    k = "generic" if kernel == "generic" else None
+    st = initial_states(table, mot, EPSILON, 1, np.random.default_rng(0))
+    simulate_driven(table, mot, st, np.array([0.0, 1e-3]), kernel=k)  # compile
+    st = initial_states(table, mot, EPSILON, members, np.random.default_rng(1))
+    t = np.linspace(0.0, t_max, 11)
+    w0, c0 = time.perf_counter(), time.process_time()
+    _, _, c, diag, used = simulate_driven(table, mot, st, t, kernel=k)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    if kernel != "generic" and used == "generic":
+        raise SystemExit(f"{name}: no specialised driven kernel is registered")
+    return cpu, wall, c["bar_collisions"], (c["bar_collisions"] + c["wall_events"]
+                                            + c["arc_events"] + c["gap_events"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved timed runs per row")
+    ap.add_argument("--tables", default="rob,stadium,mushroom")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    numba.set_num_threads(1)
+    tabs = _tables()
+    want = set(args.tables.split(","))
+    rows = [r for r in ROWS if r[0] in want]
+    runs: dict[tuple, list] = {r: [] for r in rows}
+    for _ in range(args.repeats):
+        for r in rows:
+            name, regime, kernel, members, t_max = r
+            fn = springy if regime == "springy" else driven
+            a = (tabs[name], kernel, members, t_max) if regime == "springy" else (
+                tabs[name], name, kernel, members, t_max)
+            runs[r].append(fn(*a))
+    out = []
+    for r, res in runs.items():
+        name, regime, kernel, members, t_max = r
+        cpu = [x[0] for x in res]
+        out.append({"table": name, "regime": regime, "kernel": kernel, "members": members,
+                    "t_max": t_max, "cpu_s": statistics.median(cpu),
+                    "wall_s": statistics.median(x[1] for x in res),
+                    "bar_per_s": statistics.median(x[2] / x[0] for x in res),
+                    "events_per_s": statistics.median(x[3] / x[0] for x in res),
+                    "bar_collisions": res[0][2], "events": res[0][3]})
+    if args.json:
+        json.dump({"rows": out, "repeats": args.repeats, "threads": 1,
+                   "m_springy": M_SPRINGY, "epsilon": EPSILON}, sys.stdout, indent=1)
+        print()
+        return
+    print(f"one thread, process CPU time, medians of {args.repeats} interleaved runs; springy "
+          f"m = {M_SPRINGY:g}, E_b(0) = 0.9 E; driven epsilon = {EPSILON:g}")
+    print(f"{'table':9s} {'regime':8s} {'kernel':9s} {'bar coll./s':>12s} {'events/s':>10s} "
+          f"{'cpu s':>6s}")
+    for o in out:
+        print(f"{o['table']:9s} {o['regime']:8s} {o['kernel']:9s} {o['bar_per_s']:12.3g} "
+              f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,265 @@
+"""Hooks of the ROB's driven kernel (a toolkit template; see :mod:`slowfast_rob.driven`).
+
+Bound by :func:`slowfast.direct.toolkit.driven.compile_driven` with ``wall`` (the
+prescribed motion's numerics) and then into the driven event loop; never imported as
+itself. Its table record is :class:`slowfast_rob.kernel.RobTable` (the springy
+kernel's, same shape check).
+
+The springy ``rob`` kernel's scheme with the bar's motion prescribed: the horizontal
+motion is a fixed schedule (four legs per period), away from the bar the vertical
+motion is folded between the fixed walls (bounces counted, not stepped through), and
+beside the bar one root search per collision finds the next collision after the wall
+on the way: ``f(s) = (2 Z - z_0) - w s - side y(tau + s)``, searched from the collision
+itself with the wall's state there (no evaluation at the start), so a fast particle's
+collision and wall hit cost about one evaluation of the motion
+(:func:`wall.first_root`). ``P.t_ref`` is the phase time of the cached wall state
+``(P.Y, P.V)``; ``S.have`` says it is the wall's state now (right after a collision).
+"""
+
+from collections import namedtuple
+
+import wall  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, NEAR, Motion
+from slowfast_rob.kernel import EV_HOR, H_ENTRY, H_EXIT, H_WALL0, H_WALL1, fold
+
+_hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+#: Per member: the springy kernel's horizontal schedule and chamber (``th``, ``hk``,
+#: ``in_bar``, ``side``, the legs, ``safe``: the wall never reaches the fixed walls), the
+#: current phase time ``tau``, the time before which no wall search is needed after a
+#: separation, the wall's ``y''``, ``y'''`` now (``Ac`` known to ``eA``) when ``have``, and
+#: the wall cache (:mod:`slowfast.direct.toolkit.driven_wall`).
+RobDState = namedtuple("RobDState", "th hk in_bar side leg_bar leg_free safe tau t_free have "
+                                    "Ac eA wc")
+#: The next event and the wall's state there; the chamber's wall ``Zw`` on the way
+#: (reached after ``t_w``) with the mirrored height ``z`` and speed ``w`` it was found from.
+RobDEvent = namedtuple("RobDEvent", "dt kind Yb Vb Ab eA t_w Zw z w")
+
+
+@_hook
+def setup(tab, run, mem, P):
+    """The horizontal schedule from the start and the chamber's side."""
+    x0, xb, x1 = tab.x0, tab.xb, tab.x1
+    x = P.x
+    vx = P.vx
+    u_h = abs(vx)
+    leg_bar = (xb - x0) / u_h if u_h > 0.0 else INF
+    leg_free = (x1 - xb) / u_h if u_h > 0.0 else INF
+    in_bar = x <= xb
+    if u_h == 0.0:
+        th = INF
+        hk = H_WALL0
+    elif in_bar:
+        if vx < 0.0:
+            th = (x - x0) / u_h
+            hk = H_WALL0
+        else:
+            th = (xb - x) / u_h
+            hk = H_EXIT
+    elif vx > 0.0:
+        th = (x1 - x) / u_h
+        hk = H_WALL1
+    else:
+        th = (x - xb) / u_h
+        hk = H_ENTRY
+    side = 1.0 if P.y >= tab.rest + P.Y else -1.0
+    safe = tab.ytop - tab.rest > mem.A and tab.rest - tab.ybot > mem.A
+    return RobDState(th, hk, in_bar, side, leg_bar, leg_free, safe, 0.0, -INF, False, 0.0, 0.0,
+                     wall.start(0.0, run))
+
+
+@_hook
+def energy_at(tab, run, mem, P, S, t_s):
+    """``(E_p, pending work)`` at ``t_s`` of a particle riding the bar."""
+    return wall.stuck_energy(1, P.vx, P.vy, wall.phase(S.tau, t_s - P.t, run.period), run)
+
+
+@_hook
+def next_event(tab, run, mem, P, S, tally):
+    """The bar (one root search per collision and wall hit) or the next horizontal event."""
+    t, _, Y, V, _, yp, _, vy, stuck, _ = P
+    te = S.th - t
+    side = S.side
+    tau = S.tau
+    wc = S.wc
+    t_w = INF
+    Zw = 0.0
+    z = 0.0
+    w = 0.0
+    Yb, Vb, Ab, eA = 0.0, 0.0, 0.0, 0.0
+    if stuck:
+        tsep, _, _, _, _, it = wall.separation(side, tau, te, run)
+        tally.iters += it
+        if tsep < te:
+            ev = EV_SEP
+            t_ev = tsep
+        else:
+            ev = EV_HOR
+            t_ev = te
+    elif S.in_bar:
+        Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
+        z = side * (yp - tab.rest)
+        w = side * vy
+        s_free = S.t_free - t
+        tb = INF
+        if w > 0.0:
+            t_w = (Zw - z) / w
+            if w * w <= mem.E2max:
+                # slow: the bar may catch the particle before the wall
+                s0 = max(0.0, s_free)
+                s1 = min(t_w, te)
+                if s0 < s1:
+                    tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
+                        z, w, -side, tau, s0, s1, S.have and s0 == 0.0, Y, V, S.Ac,
+                        S.eA, wc, run)
+                    tally.iters += it
+            if tb == INF and t_w < te:
+                s0 = max(0.0 if S.safe else t_w, s_free)
+                if s0 < te:
+                    tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
+                        2.0 * Zw - z, -w, -side, tau, s0, te, S.have and s0 == 0.0, Y, V,
+                        S.Ac, S.eA, wc, run)
+                    tally.iters += it
+        else:
+            s0 = max(0.0, s_free)
+            have = S.have and s0 == 0.0
+            if not have and z > mem.A:
+                s0 = max(s0, (z - mem.A) / (-w)) if w < 0.0 else INF  # where it enters reach
+            if s0 < te:
+                tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
+                    z, w, -side, tau, s0, te, have, Y, V, S.Ac, S.eA, wc, run)
+                tally.iters += it
+        if tb < te:
+            ev = EV_BAR
+            t_ev = tb
+        else:
+            ev = EV_HOR
+            t_ev = te
+    else:
+        ev = EV_HOR
+        t_ev = te
+    return (RobDEvent(t_ev, ev, Yb, Vb, Ab, eA, t_w, Zw, z, w), P,
+            RobDState(S.th, S.hk, S.in_bar, side, S.leg_bar, S.leg_free, S.safe, tau, S.t_free,
+                      S.have, S.Ac, S.eA, wc))
+
+
+@_hook
+def finish(tab, run, mem, P, S, ev, tally, t_end):
+    """Count the boundary hits of the last stretch that come before ``t_end``."""
+    if P.stuck:
+        return
+    if S.in_bar:
+        if P.t + ev.t_w <= t_end:
+            tally.wall += 1
+    else:
+        _, _, nb, _ = fold(P.y, P.vy, t_end - P.t, tab.ybot, tab.ytop)
+        tally.wall += nb
+
+
+@_hook
+def apply(tab, run, mem, P, S, ev, tally):
+    """Move to the event (walls folded in) and apply it."""
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
+    th, hk, in_bar, side, leg_bar, leg_free, safe, tau, t_free, have, Ac, eA, wc = S
+    rest, ybot, ytop = tab.rest, tab.ybot, tab.ytop
+    t_ev = ev.dt
+    kind = ev.kind
+    # ------------------------------------------------ advance to the event
+    if kind == EV_HOR:
+        tau = wall.phase(tau, th - t, run.period)
+        t = th
+    else:
+        tau = wall.phase(tau, t_ev, run.period)
+        t += t_ev
+    have = False
+    if kind == EV_BAR:
+        Y = ev.Yb
+        V = ev.Vb
+        t_ref = tau
+        yp = rest + Y
+        if ev.t_w <= t_ev:  # the wall on the way back
+            tally.wall += 1
+            vy = -vy
+            if side < 0.0 and ybot < tally.min_y:
+                tally.min_y = ybot
+        vy, work, hit, stick = wall.hit(vy, V, ev.Ab, side, run.stick_dt)
+        tally.work += work
+        tally.bar += hit
+        if stick:
+            stuck = True
+            tally.stick += 1
+        have = True
+        Ac = ev.Ab
+        eA = ev.eA
+        wc = wall.hop(wc, tau, Y, V, run)
+    elif stuck:
+        Y, V, Ac, J3 = wall.exact(tau, run)
+        eA = 0.0
+        t_ref = tau
+        have = True
+        yp = rest + Y
+        tally.work += 0.5 * (V * V - vy * vy)
+        vy = V
+        if kind == EV_SEP:
+            stuck = False
+            t_free = t + wall.free_time(J3, mem.M4)
+    elif in_bar:
+        Zw = ev.Zw
+        if ev.t_w <= t_ev:
+            tally.wall += 1
+            vy = -vy
+            zn = 2.0 * Zw - ev.z - ev.w * t_ev
+            if side < 0.0 and ybot < tally.min_y:
+                tally.min_y = ybot
+        else:
+            zn = ev.z + ev.w * t_ev
+        if zn > Zw:
+            tally.max_violation = max(tally.max_violation, zn - Zw)
+            zn = Zw
+        # behind the wall by round-off? the cached wall state bounds it unless it may
+        # have moved that far
+        if not (tau >= t_ref and zn - side * Y > mem.vmax * (tau - t_ref) + NEAR):
+            wc, Y, V, Ac, eA = wall.at(wc, tau, run)
+            t_ref = tau
+            have = True
+            g = zn - side * Y
+            if g < 0.0:
+                tally.max_violation = max(tally.max_violation, -g)
+                zn = side * Y
+        yp = rest + side * zn
+    else:
+        yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
+        tally.wall += nb
+        if bottom and ybot < tally.min_y:
+            tally.min_y = ybot
+    skip_bar = False
+    # ------------------------------------------------ the horizontal schedule
+    if kind == EV_HOR:
+        if hk == H_WALL0:
+            tally.wall += 1
+            hk = H_EXIT
+            th = t + leg_bar
+        elif hk == H_EXIT:
+            stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
+            in_bar = False
+            hk = H_WALL1
+            th = t + leg_free
+        elif hk == H_WALL1:
+            tally.wall += 1
+            hk = H_ENTRY
+            th = t + leg_free
+        else:
+            in_bar = True
+            h = yp - rest
+            if not (tau >= t_ref and abs(h - Y) > mem.vmax * (tau - t_ref)):
+                wc, Y, V, Ac, eA = wall.at(wc, tau, run)
+                t_ref = tau
+                have = True
+            side = 1.0 if h - Y >= 0.0 else -1.0
+            hk = H_WALL0
+            th = t + leg_bar
+    return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
+            RobDState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, t_free, have, Ac, eA,
+                      wc))
