@@ -88,7 +88,7 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
             w = rec.work + dw
             out[0, i, ig] = e
             out[1, i, ig] = w
-            b = abs(e - E0 - w) / e
+            b = abs(e - E0 - w) / max(e, E0)
             if b > book:
                 book = b
             ig += 1

@@ -294,7 +294,7 @@ def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
             ts, _, _, _, _, it, wc = first_root(al, be, ny, tau, 0.0, t_ev, False, 0.0, 0.0,
                                                 0.0, 0.0, wc, run)
             n_iter += it
-        if ts < t_ev:
+        if ts <= t_ev and ts < INF:  # a wall at the span's end comes first: it may only flip vx
             t_ev = ts
             ev = EV_SEG
             idx = s_i
