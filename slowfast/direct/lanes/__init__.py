@@ -34,18 +34,27 @@ LOOP = "slowfast.direct.lanes.loop"
 WIDTHS = (4, 8, 16)
 #: the default lane width (measured: ``benchmarks/bench_lanes.py --widths``)
 DEFAULT_WIDTH = 8
+#: vector widths (bits) the lane steps may be compiled for, and the default (measured)
+VECTOR_BITS = (256, 512)
+DEFAULT_BITS = 512
 
 _LOOPS: dict[tuple, types.ModuleType] = {}
-#: last run's occupancy statistics: rounds, lane events, scalar events, tail events
+#: last run's statistics: rounds, events done by the step, by the scalar hooks (one event
+#: each), in the scalar loop (stretches where the lanes would idle, and the chunks' tails)
 LAST_STATS = np.zeros(4)
 
 
-def width_module(K: int) -> str:
-    """Name of the generated module that holds the lane width ``K`` (bound as ``width``)."""
+def width_module(K: int, bits: int = DEFAULT_BITS) -> str:
+    """Name of the generated module bound as ``width``: the lane width ``K`` and the
+    vector width ``BITS`` the lane steps ask of LLVM."""
     if K not in WIDTHS:
-        raise ParameterError(f"lane width must be one of {WIDTHS}, got {K}")
-    return generated_module("lane_width", f'"""Lane width of the lanes driver."""\n\nK = {K}\n'
-                            ).__name__
+        raise ParameterError(f"lane width must be one of {WIDTHS}, got {K!r}")
+    if bits not in VECTOR_BITS:
+        raise ParameterError(f"vector width must be one of {VECTOR_BITS} bits, got {bits!r}")
+    text = (f'"""Lane and vector widths of the lanes driver."""\n\n'
+            f"from slowfast.direct.lanes.block import PREFER_{bits} as prefer_vectors  # noqa: F401"
+            f"\n\nK = {K}\nBITS = {bits}\n")
+    return generated_module("lane_width", text).__name__
 
 
 def _bind(module: str, given: dict[str, str]) -> str:
@@ -57,17 +66,18 @@ def _bind(module: str, given: dict[str, str]) -> str:
 
 
 def compile_lanes(hooks: str, lane_hooks: str, K: int = DEFAULT_WIDTH,
-                  table: str | None = None) -> types.ModuleType:
-    """The lanes driver bound to the scalar ``hooks``, the ``lane_hooks`` and width ``K``.
+                  table: str | None = None, bits: int = DEFAULT_BITS) -> types.ModuleType:
+    """The lanes driver bound to the scalar ``hooks``, the ``lane_hooks``, lane width ``K``
+    and vector width ``bits``.
 
     ``table`` (from :func:`slowfast.direct.toolkit.table_module`) is bound as ``table``
     where a hooks module asks for it. Memoised per process, cached across processes.
     """
-    key = (hooks, lane_hooks, K, table)
+    key = (hooks, lane_hooks, K, table, bits)
     hit = _LOOPS.get(key)
     if hit is not None:
         return hit
-    given = {"width": width_module(K), **({"table": table} if table else {})}
+    given = {"width": width_module(K, bits), **({"table": table} if table else {})}
     bound_hooks = _bind(hooks, given)
     bound_lanes = _bind(lane_hooks, {**given, "kernel": bound_hooks})
     importlib.import_module(bound_lanes)
@@ -80,16 +90,18 @@ def compile_lanes(hooks: str, lane_hooks: str, K: int = DEFAULT_WIDTH,
 
 def run_lanes(hooks: str, lane_hooks: str, tab: tuple, opt: tuple, state0: np.ndarray,
               t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray, K: int = DEFAULT_WIDTH,
-              table: str | None = None, name: str | None = None) -> np.ndarray:
+              table: str | None = None, name: str | None = None,
+              bits: int = DEFAULT_BITS) -> np.ndarray:
     """Run every member of ``state0`` through the lanes driver (as ``run_kernel`` does).
 
-    Returns the occupancy statistics ``(rounds, lane events, scalar events, tail
-    events)`` summed over the threads' chunks (also kept in :data:`LAST_STATS`).
+    Returns the statistics ``(rounds, events done by the step, by the scalar hooks one
+    at a time, in the scalar loop)`` summed over the threads' chunks (also kept in
+    :data:`LAST_STATS`).
     """
     n = state0.shape[0]
     chunks = max(1, min(numba.get_num_threads(), n // (2 * K)))
     stats = np.zeros((chunks, 4))
-    entry = compile_lanes(hooks, lane_hooks, K, table).run_members
+    entry = compile_lanes(hooks, lane_hooks, K, table, bits).run_members
     with compiling(f"the {name or hooks} lanes kernel (K = {K})", [entry]):
         entry(tab, opt, state0, t_grid, out, tally, stats)
     LAST_STATS[:] = stats.sum(axis=0)
@@ -97,7 +109,24 @@ def run_lanes(hooks: str, lane_hooks: str, tab: tuple, opt: tuple, state0: np.nd
 
 
 # ---------------------------------------------------------------------- the kernels
-def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -> None:
+def rob_parts(packed):
+    """``(scalar hooks, lane hooks, table record, table module)`` of the ROB's lanes."""
+    from slowfast_rob.kernel import HOOKS, rob_table
+
+    return HOOKS, "slowfast.direct.lanes.rob", rob_table(packed)[0], None
+
+
+def stem_cap_parts(packed):
+    """``(scalar hooks, lane hooks, table record, table module)`` of the stem-cap lanes."""
+    from slowfast_stadium.kernel import HOOKS, stem_cap_table
+
+    from ..toolkit import table_module
+
+    return HOOKS, "slowfast.direct.lanes.stem_cap", stem_cap_table(packed), table_module(packed)
+
+
+def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH,
+              bits: int = DEFAULT_BITS) -> None:
     """The ``rob`` kernel in lanes: fills ``out`` and ``tally`` as it does."""
     from slowfast_rob.kernel import HOOKS, rob_table
 
@@ -107,10 +136,11 @@ def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -
         state0[:, 2] = tab.x0 + tab.x1 - state0[:, 2]
         state0[:, 4] = -state0[:, 4]
     run_lanes(HOOKS, "slowfast.direct.lanes.rob", tab, opt, state0, t_grid, out, tally, K,
-              name="rob")
+              name="rob", bits=bits)
 
 
-def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH) -> None:
+def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH,
+                   bits: int = DEFAULT_BITS) -> None:
     """The ``stem-cap`` kernel in lanes (stadium, mushroom): fills ``out`` and ``tally`` as
     it does; members it hands to the generic kernel still go there."""
     from slowfast_stadium.kernel import HOOKS, stem_cap_table
@@ -130,7 +160,7 @@ def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WID
 
     def fast(st, o, tl):
         run_lanes(HOOKS, "slowfast.direct.lanes.stem_cap", tab, opt, st, t_grid, o, tl, K,
-                  mod, name="stem-cap")
+                  mod, name="stem-cap", bits=bits)
 
     def slow(st, o, tl):
         tk.generic_kernel(packed, opt, st, t_grid, o, tl)
@@ -138,23 +168,26 @@ def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WID
     tk.split_members(ok, fast, slow, state0, out, tally)
 
 
-#: kernel name -> its lanes version ``fn(packed, opt, state0, t_grid, out, tally, K)``
+#: kernel name -> its lanes version ``fn(packed, opt, state0, t_grid, out, tally, K, bits)``
 LANE_KERNELS: dict[str, Callable] = {"rob": rob_lanes, "stem-cap": stem_cap_lanes}
+#: kernel name -> ``parts(packed)``: its hooks, lane hooks, record and table module (checks)
+LANE_PARTS: dict[str, Callable] = {"rob": rob_parts, "stem-cap": stem_cap_parts}
 
 
-def lanes_kernel(name: str, K: int = DEFAULT_WIDTH) -> Callable:
+def lanes_kernel(name: str, K: int = DEFAULT_WIDTH, bits: int = DEFAULT_BITS) -> Callable:
     """The lanes version of the direct kernel ``name`` with the scalar kernels' signature."""
     fn = LANE_KERNELS.get(name)
     if fn is None:
         raise ParameterError(f"no lanes version of the direct kernel {name!r} (lanes exist "
                              f"for {sorted(LANE_KERNELS)}); use lanes=None")
-    width_module(K)
+    width_module(K, bits)
 
     def kernel(packed, opt, state0, t_grid, out, tally):
-        fn(packed, opt, state0, t_grid, out, tally, K)
+        fn(packed, opt, state0, t_grid, out, tally, K, bits)
 
     return kernel
 
 
-__all__ = ["DEFAULT_WIDTH", "LANE_KERNELS", "LAST_STATS", "LOOP", "WIDTHS", "compile_lanes",
-           "lanes_kernel", "rob_lanes", "run_lanes", "stem_cap_lanes", "width_module"]
+__all__ = ["DEFAULT_BITS", "DEFAULT_WIDTH", "LANE_KERNELS", "LANE_PARTS", "LAST_STATS", "LOOP",
+           "VECTOR_BITS", "WIDTHS", "compile_lanes", "lanes_kernel", "rob_lanes", "rob_parts",
+           "run_lanes", "stem_cap_lanes", "stem_cap_parts", "width_module"]

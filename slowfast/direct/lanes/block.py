@@ -1,4 +1,4 @@
-"""The lane block and the lane forms of the toolkit's numerics (branch-free, vectorisable).
+"""The lane block and lane forms of the toolkit numerics that do not vectorise as written.
 
 A lanes kernel keeps ``K`` members' state in one ``float64`` array ``B`` laid out as
 structure of arrays: field ``f`` of lane ``j`` is ``B[f * K + j]`` (``K`` and the field
@@ -9,16 +9,30 @@ as ``float64`` too (exact up to 2**53), so one array holds everything.
 The fields ``0 .. N_DRIVER - 1`` belong to the driver (:mod:`.loop`); a kernel's own
 fields follow from ``N_DRIVER`` on.
 
-The functions below compute exactly what their scalar counterparts in
-:mod:`slowfast.direct.toolkit.numerics` compute (same operations in the same order),
-but every branch is a select, so a loop over lanes that calls them (inlined) is
-vectorised; cases the lane form does not cover are reported as ``out`` (the lane then
-leaves for the scalar hooks for that event).
+Lane steps call the toolkit's own functions wherever LLVM can turn their branches into
+selects (wall times, reflections, the collision law: :mod:`slowfast.direct.toolkit`),
+so they compute what the scalar hooks compute. Two cannot be used as written and have
+lane forms here, which repeat the toolkit's operations in the same order:
+
+* the bar rotation, whose degree switches by the step's size and ends in libm
+  (:func:`lane_rot_m1`, :func:`lane_advance`: the two short branches, ``out`` beyond);
+* the conservative root search, a loop (:func:`root_start`, :func:`root_iter`: one
+  iteration of every lane, run a fixed number of times; ``out`` for the branches the
+  lane form lacks).
+
+A lane whose event needs something the lane form does not cover is reported ``out``
+and the driver does that event with the scalar hooks. What ``fastmath={"contract"}``
+leaves to LLVM (which products it fuses into FMAs) depends on the surrounding code, so
+a lane form and the scalar hooks agree to an ulp or two, not always bit for bit
+(:func:`slowfast.direct.lanes.checks.walk` measures both). A change of
+:func:`slowfast.direct.toolkit.rot_m1`, :func:`~slowfast.direct.toolkit.advance_bar` or
+:func:`~slowfast.direct.toolkit.first_root_b` must be repeated here.
 """
 
 from __future__ import annotations
 
-from llvmlite import ir
+import math
+
 from numba import types
 from numba.extending import intrinsic
 
@@ -28,10 +42,16 @@ from ..toolkit.numerics import (
     _C2,
     _C3,
     _C4,
+    _C5,
+    _C6,
+    _C7,
     _S1,
     _S2,
     _S3,
     _S4,
+    _S5,
+    _S6,
+    _S7,
     INF,
     TOL,
 )
@@ -59,90 +79,100 @@ N_DRIVER = 12
 _lane = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 
-@intrinsic
-def fma(typingctx, a, b, c):
-    """``a b + c`` with one rounding (``llvm.fma``; vectorised like any other operation).
+def _prefer_vectors(bits: int):
+    """An intrinsic ``f()`` that asks LLVM to vectorise its caller with ``bits``-bit vectors.
 
-    Where LLVM is free to contract (``fastmath={"contract"}``) it picks which product of
-    ``x y + u v`` to fuse by the shape of the surrounding code, so a lane form and its
-    scalar routine can round differently; an explicit ``fma`` fixes the choice.
-    """
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        f64 = ir.DoubleType()
-        fn = builder.module.declare_intrinsic("llvm.fma", [f64], ir.FunctionType(f64, [f64] * 3))
-        return builder.call(fn, args)
-
-    return sig, codegen
-
-
-#: vector width asked of LLVM for the lane steps (bits): see :func:`vector_width`
-VECTOR_BITS = 512
-
-
-@intrinsic
-def vector_width(typingctx):
-    """Ask LLVM to vectorise the calling function with :data:`VECTOR_BITS`-bit vectors.
-
-    Sets the function attribute ``"prefer-vector-width"`` (what clang's
+    It sets the function attribute ``"prefer-vector-width"`` (what clang's
     ``-mprefer-vector-width`` sets) on the function being compiled, and only on it. On
     CPUs with AVX-512 LLVM's own choice is 256 bits (it avoids 512-bit instructions
     because of the clock reductions they caused on older Xeons); the lane steps are
     throughput-bound and measured faster with 512 (``benchmarks/bench_lanes.py
     --widths``). Where the CPU has no 512-bit vectors the attribute changes nothing.
     llvmlite only accepts the attributes it knows by name, so the string attribute is
-    added to the set directly.
+    added to the set directly. The lane hooks call ``width.prefer_vectors()``: the
+    generated ``width`` module imports one of :data:`PREFER_256`, :data:`PREFER_512`.
+    """
+
+    def prefer(typingctx):
+        def codegen(context, builder, signature, args):
+            set.add(builder.function.attributes, f'"prefer-vector-width"="{bits}"')
+            return context.get_dummy_value()
+
+        return types.none(), codegen
+
+    prefer.__name__ = f"prefer_{bits}"
+    return intrinsic(prefer)
+
+
+@intrinsic
+def no_inline(typingctx):
+    """Mark the calling function ``noinline`` for LLVM.
+
+    Why: with ``fastmath={"contract"}`` LLVM decides per compiled context which products
+    it fuses into FMAs, so the same scalar hooks can round differently inlined into two
+    callers. The driver's scalar service and the lane steps are marked ``noinline``: each
+    has one compiled body whoever calls it (the driver, or the checks that compare the
+    two bit for bit). Both are large, so the call costs nothing measurable.
     """
 
     def codegen(context, builder, signature, args):
-        attrs = builder.function.attributes
-        set.add(attrs, f'"prefer-vector-width"="{VECTOR_BITS}"')
+        builder.function.attributes.add("noinline")
         return context.get_dummy_value()
 
     return types.none(), codegen
 
 
-@_lane
-def lane_rot(k, dt):
-    """:func:`~slowfast.direct.toolkit.rot` for ``k dt^2 < 5e-3``: ``(c, s, out)``.
+#: the lane steps compiled with 256-bit vectors (LLVM's choice on AVX-512 CPUs)
+PREFER_256 = _prefer_vectors(256)
+#: the lane steps compiled with 512-bit vectors
+PREFER_512 = _prefer_vectors(512)
 
-    One Horner chain of degree 4 whose two top coefficients are 0 where the scalar
-    routine takes its degree-2 branch (``fma(x, 0, c) = c`` exactly, so the chain is
-    then the degree-2 one, bit for bit); ``(1, dt)`` below ``1e-17``. ``out`` when
-    ``k dt^2 >= 5e-3`` (or NaN), where the scalar routine takes a longer polynomial or
-    libm.
+
+@_lane
+def lane_rot_m1(k, dt, long):
+    """:func:`~slowfast.direct.toolkit.rot_m1` in lane form: ``(c - 1, s, out)``.
+
+    One Horner chain whose top coefficients are 0 where the scalar routine takes a
+    shorter branch (``x 0 + c = c`` exactly, so the chain is then that branch's): degree
+    2 below ``k dt^2 = 1e-8``, 4 below ``5e-3`` and, if ``long`` (a constant), 7 below
+    ``0.09``. ``out`` beyond (or NaN), where the scalar routine takes libm. Short steps
+    (a search's refinement) need no degree 7: without it the chain is 3 FMAs shorter.
     """
     x2 = k * dt * dt
     short = x2 < 1e-8
+    mid = x2 < 5e-3
     c3 = 0.0 if short else _C3
     c4 = 0.0 if short else _C4
     s3 = 0.0 if short else _S3
     s4 = 0.0 if short else _S4
-    c = 1.0 + x2 * (_C1 + x2 * (_C2 + x2 * (c3 + x2 * c4)))
+    if long:
+        c5 = 0.0 if mid else _C5
+        c6 = 0.0 if mid else _C6
+        c7 = 0.0 if mid else _C7
+        s5 = 0.0 if mid else _S5
+        s6 = 0.0 if mid else _S6
+        s7 = 0.0 if mid else _S7
+        cm = x2 * (_C1 + x2 * (_C2 + x2 * (c3 + x2 * (c4 + x2 * (c5 + x2 * (c6 + x2 * c7))))))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (s3 + x2 * (s4 + x2 * (
+            s5 + x2 * (s6 + x2 * s7)))))))
+        return cm, s, not (x2 < 0.09)
+    cm = x2 * (_C1 + x2 * (_C2 + x2 * (c3 + x2 * c4)))
     s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (s3 + x2 * s4))))
-    tiny = x2 < 1e-17
-    return (1.0 if tiny else c), (dt if tiny else s), not (x2 < 5e-3)
+    return cm, s, not mid
 
 
 @_lane
-def lane_advance(Y, V, k, dt):
-    """:func:`~slowfast.direct.toolkit.advance_bar` in lane form: ``(Y, V, out)``."""
-    c, s, out = lane_rot(k, dt)
-    # the scalar routine's code contracts this as fma(V, s, Y c); a free choice in the
-    # lanes' code fuses the other product (checked bit for bit by the tests, with
-    # :func:`slowfast.direct.lanes.loop.check_step`)
-    Yn = fma(V, s, Y * c)
-    Vn = V * c - k * Y * s
-    # where the scalar rotation returns (1, dt) its products by 1 fold away: the same here
-    tiny = k * dt * dt < 1e-17
-    return (Y + V * dt) if tiny else Yn, (V - k * Y * dt) if tiny else Vn, out
+def lane_advance(Y, V, k, dt, long):
+    """:func:`~slowfast.direct.toolkit.advance_bar` in lane form: ``(Y, V, out)``; ``long``
+    as for :func:`lane_rot_m1`."""
+    cm, s, out = lane_rot_m1(k, dt, long)
+    return Y + (Y * cm + V * s), V + (V * cm - k * Y * s), out
 
 
 @_lane
 def root_start(Y, V, k, t0):
     """The bar at the search's start ``t0`` (as :func:`first_root_b` does): ``(Y, V, out)``."""
-    Ya, Va, out = lane_advance(Y, V, k, t0)
+    Ya, Va, out = lane_advance(Y, V, k, t0, False)
     pos = t0 > 0.0
     return (Ya if pos else Y), (Va if pos else V), pos & out
 
@@ -157,7 +187,8 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
     reciprocal is a division); later iterations take the scalar routine's Newton update
     of the reciprocal, and a lane whose reciprocal needs a fresh division goes ``out``,
     as does one moving away from the bar (``f' >= 0``), one whose step needs the
-    square-root form, and one whose bar step needs a long rotation. Every other case
+    square-root form (a slow approach) after the first iteration, and one whose bar
+    step needs a long rotation. Every other case
     is the scalar routine's, with the same operations: the step is a proven lower bound
     of the distance to the first root.
     """
@@ -184,14 +215,21 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
         Mq = 0.0
     e = 0.5 * Mq * lin * ia_n
     zero = Mg == 0.0
-    step = lin if zero else lin * (1.0 - e)
+    if first:
+        # the square-root form (a slow approach): first iterations only
+        step_q = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
+        step = lin if zero else (lin * (1.0 - e) if e < 1e-4 else step_q)
+        sqrt_ok = True
+    else:
+        step = lin if zero else lin * (1.0 - e)
+        sqrt_ok = False
     accept = (f - a * step + 0.5 * Mg * step * step <= TOL) & (a > Mg * step)
     s_n = s + step
     stall = s_n == s
     past = s_n >= t1
-    Yn, Vn, far = lane_advance(Ys, Vs, k, step)
+    Yn, Vn, far = lane_advance(Ys, Vs, k, step, False)
     # a lane leaves when the scalar routine would take a branch the lane form lacks
-    bad = (not appr) | ((not hit0) & ((not newton) | ((not zero) & (not e < 1e-4))
+    bad = (not appr) | ((not hit0) & ((not newton) | ((not zero) & (not sqrt_ok) & (not e < 1e-4))
                                       | ((not stall) & (not past) & far)))
     out_n = out | (act & bad)
     go = act & (not bad)
@@ -216,32 +254,6 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
     return done_n, res_n, s_o, Y_o, V_o, ia_o, it_o, out_n
 
 
-@_lane
-def lane_collide(vp, vb, c):
-    """:func:`~slowfast.direct.toolkit.collide_c`."""
-    u = vp - vb
-    vb2 = vb + c * u
-    return vb2 - u, vb2
-
-
-@_lane
-def lane_bar_hit(vy, V, Y, side, k, cm, stick_dt, frozen):
-    """:func:`~slowfast.direct.toolkit.bar_hit` without the sticking branch.
-
-    ``(vy, V, collided, sticks)``: a lane that ``sticks`` leaves (the scalar hooks start
-    the episode).
-    """
-    collided = side * (vy - V) < 0.0
-    vy2, V2 = lane_collide(vy, V, cm)
-    vy_o = vy2 if collided else vy
-    V_o = V2 if collided else V
-    u = vy_o - V_o
-    a_push = -side * k * Y
-    sticks = (not frozen) & (a_push > 0.0) & (2.0 * side * u <= a_push * stick_dt)
-    return vy_o, V_o, collided, sticks
-
-
 __all__ = ["F_ARC", "F_BAR", "F_GAP", "F_ITERS", "F_LANE_EV", "F_LIVE", "F_MINY", "F_NEV",
-           "F_OK", "F_TG", "F_VIOL", "F_WALL", "INF", "N_DRIVER", "VECTOR_BITS", "fma",
-           "lane_advance", "lane_bar_hit", "lane_collide", "lane_rot", "root_iter", "root_start",
-           "vector_width"]
+           "F_OK", "F_TG", "F_VIOL", "F_WALL", "INF", "N_DRIVER", "PREFER_256", "PREFER_512",
+           "lane_advance", "lane_rot_m1", "no_inline", "root_iter", "root_start"]

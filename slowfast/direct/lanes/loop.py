@@ -17,11 +17,17 @@ flagged lane does exactly one iteration of the toolkit's event loop
 ``next_event``, samples, finish, event limit, ``apply`` and lowest height -- and comes
 back. So every member makes the events the scalar kernel makes, in the same order, and
 no lane waits for another: a lane that leaves is served at once, and a member that
-ends is replaced by the next one. When fewer than half the lanes still hold members
-(the last members of the chunk), they finish in the scalar loop.
+ends is replaced by the next one.
+
+Lanes never run with most slots idle: the step's share of the events is measured over
+every :data:`WINDOW` rounds, and where it is below :data:`MIN_SHARE` (large masses,
+where the "rare" branches are common) the members run the scalar loop for a stretch
+and the lanes are tried again later; when fewer than half the lanes still hold members
+(the chunk's last ones), they finish in the scalar loop.
 
 Members are split into one chunk per thread (``numba.prange``); ``stats[c]`` gets the
-chunk's ``(rounds, lane events, scalar events, tail events)``.
+chunk's ``(rounds, events done by the step, by the scalar hooks for one event, in the
+scalar loop)``.
 """
 
 import kernel  # slowfast: bind
@@ -84,6 +90,35 @@ def serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
 
 
 @_jit
+def serve_many(j, n, tab, run, B, slot, igs, drift, t_grid, out, tally):
+    """Up to ``n`` events of lane ``j``'s member in the scalar loop (its state in registers,
+    as in the toolkit's loop): ``(events, ended)``."""
+    i = slot[j]
+    rec = tally[i]
+    mem, P, S = lanes.load(tab, run, B, j)
+    rec.min_y = B[bk.F_MINY * K + j]
+    ig = igs[j]
+    nev = B[bk.F_NEV * K + j]
+    md = drift[j]
+    done = 0
+    end = False
+    while done < n:
+        P, S, ig, nev, md, end = scalar_event(i, tab, run, mem, P, S, t_grid, ig, nev, md,
+                                              out, rec)
+        done += 1
+        if end:
+            break
+    lanes.store(tab, run, mem, P, S, B, j)
+    igs[j] = ig
+    drift[j] = md
+    B[bk.F_NEV * K + j] = nev
+    B[bk.F_MINY * K + j] = rec.min_y
+    if not end:
+        B[bk.F_TG * K + j] = t_grid[ig]
+    return done, end
+
+
+@_jit
 def start(j, i, tab, run, B, slot, igs, drift, state0, t_grid, tally):
     """Member ``i`` into lane ``j`` (the loop's per-member start)."""
     P, mem = nm.member_start(i, state0, run, tab.d)
@@ -117,9 +152,31 @@ def end(j, B, slot, drift, tally):
     B[bk.F_LIVE * K + j] = 0.0
 
 
+#: rounds over which the step's share of the events is measured
+WINDOW = 256
+#: below this share of the slots' events, the chunk runs the scalar loop for a stretch.
+#: Break-even: with the step costing ``s`` scalar events per slot and an event served by
+#: the scalar hooks ``r`` (loading and storing the lane), the lanes win where the share
+#: exceeds ``(s + r)/(1 + r)``; measured ``s`` = 0.3 (ROB) to 0.4 (mushroom), ``r`` about
+#: 1.5 (``benchmarks/bench_lanes.py``, 2-core VM): 0.72 to 0.76.
+MIN_SHARE = 0.8
+#: events per lane of the first scalar stretch (doubled while the lanes keep failing)
+STRETCH = 2048
+MAX_STRETCH = 1 << 20
+
+
 @_jit
 def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
-    """Members ``lo .. hi - 1`` through ``K`` lanes; ``stats`` (rounds, lane, scalar, tail)."""
+    """Members ``lo .. hi - 1`` through ``K`` lanes.
+
+    ``stats`` += (rounds, events done by the step, by the scalar hooks for one event, in
+    the scalar loop). Every :data:`WINDOW` rounds the step's share of the events is
+    checked; below :data:`MIN_SHARE` (most slots would idle in the step: large masses,
+    where the rare branches are common) the lanes' members run the scalar loop for a
+    stretch of events, and the lanes are tried again, the stretch doubling while they
+    keep failing. The chunk's last members, once fewer than half the lanes hold one,
+    finish in the scalar loop.
+    """
     run = nm.run_constants(opt, tab.k)
     B = np.zeros(NF * K)
     slot = np.full(K, -1, np.int64)
@@ -134,36 +191,65 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
             live += 1
     rounds = 0
     n_scalar = 0
-    n_tail = 0
+    n_loop = 0
+    w_rounds = 0
+    w_lane = 0.0
+    w_slots = 0.0
+    stretch = STRETCH
     while live > 0:
-        if nxt >= hi and 2 * live < K:
-            # the chunk's last members: lanes would run mostly idle, finish them in turn
-            for j in range(K):
-                if slot[j] >= 0:
-                    while not serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
-                        n_tail += 1
-                    n_tail += 1
-                    end(j, B, slot, drift, tally)
-            break
+        tail = nxt >= hi and 2 * live < K
+        if tail or w_rounds == WINDOW:
+            if tail or w_lane < MIN_SHARE * w_slots:
+                # scalar stretch (or the tail): each lane's member in the scalar loop
+                n_ev = MAX_STRETCH * 64 if tail else stretch
+                for j in range(K):
+                    left = n_ev
+                    while slot[j] >= 0 and left > 0:
+                        done, ended = serve_many(j, left, tab, run, B, slot, igs, drift,
+                                                 t_grid, out, tally)
+                        n_loop += done
+                        left -= done
+                        if ended:
+                            end(j, B, slot, drift, tally)
+                            if nxt < hi:
+                                start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid,
+                                      tally)
+                                nxt += 1
+                            else:
+                                live -= 1
+                if not tail:
+                    stretch = min(2 * stretch, MAX_STRETCH)
+            else:
+                stretch = STRETCH
+            w_rounds = 0
+            w_lane = 0.0
+            w_slots = 0.0
+            continue
         rounds += 1
+        w_rounds += 1
         lanes.step(tab, run, B)
         for j in range(K):
-            if B[bk.F_OK * K + j] == 0.0 and slot[j] >= 0:
-                n_scalar += 1
-                if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
-                    end(j, B, slot, drift, tally)
-                    if nxt < hi:
-                        start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid, tally)
-                        nxt += 1
-                    else:
-                        live -= 1
+            if slot[j] >= 0:
+                w_slots += 1.0
+                if B[bk.F_OK * K + j] != 0.0:
+                    w_lane += 1.0
+                else:
+                    n_scalar += 1
+                    if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                        end(j, B, slot, drift, tally)
+                        if nxt < hi:
+                            start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid,
+                                  tally)
+                            nxt += 1
+                        else:
+                            live -= 1
     lane_ev = 0.0
     for j in range(K):
         lane_ev += B[bk.F_LANE_EV * K + j]
     stats[0] += rounds
     stats[1] += lane_ev
     stats[2] += n_scalar
-    stats[3] += n_tail
+    stats[3] += n_loop
 
 
 @jit(parallel=True)

@@ -11,19 +11,20 @@ move a member between the block and the scalar hooks without losing anything.
 :func:`step` does, for every lane at once, the event that makes nearly all of the
 ROB's loop iterations: beside the bar, not sticking, a fast particle whose next event
 is a bar collision (with the wall bounce on the way folded in). It is the scalar
-``next_event`` + ``apply`` of that case, operation for operation, with every branch
-a select: the return-leg root search runs a fixed :data:`ITERS` iterations of
-:func:`slowfast.direct.lanes.block.root_iter` (the scalar routine's conservative
-steps and acceptance test). A lane whose event is anything else -- a horizontal
-event, a sticking episode, a catch-up search, a search that needs more iterations,
-a sample, the event limit -- is left as it was and flagged; the driver does that
-event with the scalar hooks.
+``next_event`` + ``apply`` of that case with every branch a select (the collision law
+is the toolkit's :func:`~slowfast.direct.toolkit.bar_hit`); the return-leg root search
+runs a fixed :data:`ITERS` iterations of :func:`slowfast.direct.lanes.block.root_iter`
+(the scalar routine's conservative steps and acceptance test). A lane whose event is
+anything else -- a horizontal event, a sticking episode, a catch-up search, a search
+that needs more iterations, a sample, the event limit -- is left as it was and
+flagged; the driver does that event with the scalar hooks.
 """
 
 import kernel  # slowfast: bind
 import width  # slowfast: bind
 
 from slowfast.cache import jit
+from slowfast.direct import toolkit as tk
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.lanes.block import INF
 from slowfast.direct.toolkit import Member, Motion
@@ -82,11 +83,12 @@ def load(tab, run, B, j):
 @_step
 def step(tab, run, B):
     """One bar collision of every lane that is in the common case (module docstring)."""
-    bk.vector_width()
+    width.prefer_vectors()
     k = run.k
     rest = tab.rest
     ybot = tab.ybot
     ytop = tab.ytop
+    m = run.m
     cm = run.cm
     stick_dt = run.stick_dt
     frozen = run.frozen
@@ -143,7 +145,7 @@ def step(tab, run, B):
         vy1 = -vy if wallhit else vy
         if wallhit & (side < 0.0) & (ybot < miny):
             miny = ybot
-        vy2, V2, hit, sticks = bk.lane_bar_hit(vy1, Vs, Ys, side, k, cm, stick_dt, frozen)
+        vy2, V2, hit, sticks = tk.bar_hit(vy1, Vs, Ys, side, k, m, cm, stick_dt, frozen)
         ok = ok & (not sticks)
         if yp_n < miny:
             miny = yp_n

@@ -8,22 +8,24 @@ holds the scalar kernel's whole state (``Motion``, its ``State`` and the ``Membe
 :func:`step` does every lane's next boundary event when it is one of the kernel's
 common ones: an arc bounce in the cap, the closed throat (a gap event), a stem wall
 or the bar, including a path that passes through the open throat into the other
-piece. It is the scalar ``next_event`` + ``apply`` of those cases, operation for
-operation, every branch a select: both pieces' candidate times are computed for
-every lane and the lane's own chosen (masked minimum), the bar's root search runs a
-fixed :data:`ITERS` iterations of :func:`slowfast.direct.lanes.block.root_iter`, and
-the event is applied by masks. A lane leaves for the scalar hooks (one event) for a
-sticking episode, a corner repair, a particle at rest, a bar rotation longer than
-``k dt^2 = 5e-3``, a search that needs more iterations, a sample or the event limit.
+piece. It is the scalar ``next_event`` + ``apply`` of those cases with every branch a
+select, calling the same functions (the kernel's ``arc_exit``, the toolkit's wall
+times, reflections and collision law, the table's throat): both pieces' candidate
+times are computed for every lane and the lane's own chosen (masked minimum), the
+bar's root search runs a fixed :data:`ITERS` iterations of
+:func:`slowfast.direct.lanes.block.root_iter`, and the event is applied by masks. A
+lane leaves for the scalar hooks (one event) for a sticking episode, a corner repair,
+a particle at rest, a bar rotation longer than ``k dt^2 = 5e-3``, a search that needs
+more iterations or the square-root form of its step, the bar's end clamp that needs
+the bar moved, a sample or the event limit.
 """
-
-import math
 
 import kernel  # slowfast: bind
 import table  # slowfast: bind
 import width  # slowfast: bind
 
 from slowfast.cache import jit
+from slowfast.direct import toolkit as tk
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.lanes.block import INF
 from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG, Member, Motion
@@ -78,38 +80,12 @@ def load(tab, run, B, j):
     return mem, P, S
 
 
-@_hook
-def arc_exit(qx, qy, vx, vy, a, inv_a, r2):
-    """``slowfast_stadium.kernel_hooks.arc_exit``, both branches computed."""
-    b = qx * vx + qy * vy
-    c = qx * qx + qy * qy - r2
-    disc = b * b - a * c
-    if disc < 0.0:
-        disc = 0.0
-    sq = math.sqrt(disc)
-    t_in = (sq - b) * inv_a
-    t_out = -c / (b + sq)
-    t_out = t_out if t_out > 0.0 else INF
-    return t_in if b <= 0.0 else t_out
-
-
-@_hook
-def seg_time(ax, ay, bx, by, nx, ny, il2, x, y, vx, vy):
-    """:func:`slowfast.direct.toolkit.seg_time` of one segment, branch-free."""
-    vn = nx * vx + ny * vy
-    t = (nx * (x - ax) + ny * (y - ay)) / (-vn)
-    hx = x + vx * t - ax
-    hy = y + vy * t - ay
-    p = (hx * (bx - ax) + hy * (by - ay)) * il2
-    bad = (vn >= 0.0) | (not t > 0.0) | (p < 0.0) | (p > 1.0)
-    return INF if bad else t
-
-
 @_step
 def step(tab, run, B):
     """One boundary event of every lane that is in a common case (module docstring)."""
-    bk.vector_width()
+    width.prefer_vectors()
     k = run.k
+    m = run.m
     cm = run.cm
     stick_dt = run.stick_dt
     frozen = run.frozen
@@ -123,12 +99,9 @@ def step(tab, run, B):
     rest = tab.rest
     w0 = tab.w0
     w1 = tab.w1
-    s0 = table.SEGS[w0]
-    s1 = table.SEGS[w1]
-    a0x, a0y, b0x, b0y, n0x, n0y, tn0, il0 = s0.ax, s0.ay, s0.bx, s0.by, s0.nx, s0.ny, \
-        s0.two_nn, s0.inv_len2
-    a1x, a1y, b1x, b1y, n1x, n1y, tn1, il1 = s1.ax, s1.ay, s1.bx, s1.by, s1.nx, s1.ny, \
-        s1.two_nn, s1.inv_len2
+    segs = table.SEGS
+    n0x, n0y, a0x, a0y = segs[w0].nx, segs[w0].ny, segs[w0].ax, segs[w0].ay
+    n1x, n1y, a1x, a1y = segs[w1].nx, segs[w1].ny, segs[w1].ax, segs[w1].ay
     for j in range(K):
         t = B[T * K + j]
         t_ref = B[TREF * K + j]
@@ -155,12 +128,12 @@ def step(tab, run, B):
         tlq = max(0.0, (cy - yp) / vy)
         if (cap != (vy > 0.0)) & (vy != 0.0):
             tl = tlq
-        ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+        ta = kernel.arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
         # the stem's boundary: from the diameter on (coming down from the cap) or up to it
         t_from = tl if cap else 0.0
         t_until = INF if cap else tl
-        tw = seg_time(a0x, a0y, b0x, b0y, n0x, n0y, il0, x, yp, vx, vy)
-        tw1 = seg_time(a1x, a1y, b1x, b1y, n1x, n1y, il1, x, yp, vx, vy)
+        tw = tk.seg_time(segs, w0, x, yp, vx, vy)
+        tw1 = tk.seg_time(segs, w1, x, yp, vx, vy)
         first_w0 = not (tw1 < tw)
         if tw1 < tw:
             tw = tw1
@@ -171,7 +144,7 @@ def step(tab, run, B):
         z_low = z0 if vy >= 0.0 else (z0 + vy * t_lim if t_lim < INF else -INF)
         search = (not skip) & (z_low <= reach) & (not ((vy > 0.0) & (vy * vy > E2max)))
         # the bar now (the scalar hooks advance it lazily, when a search needs it)
-        Ya, Va, out_a = bk.lane_advance(Y, V, k, t - t_ref)
+        Ya, Va, out_a = bk.lane_advance(Y, V, k, t - t_ref, False)
         fresh = t_ref != t
         Y0 = Ya if fresh else Y
         V0 = Va if fresh else V
@@ -201,7 +174,7 @@ def step(tab, run, B):
         Yt = Y if cap else Yss
         Vt = V if cap else Vss
         trt = t_ref if cap else tref_s
-        Yl, _, out_l = bk.lane_advance(Yt, Vt, k, t + tl - trt)
+        Yl, _, out_l = bk.lane_advance(Yt, Vt, k, t + tl - trt, False)
         closed = has_gap & (abs(x + vx * tl - gc) >= table.half_width(Yl))
         # choose
         arc_first = ta <= tl
@@ -236,22 +209,16 @@ def step(tab, run, B):
         tref2 = t_n if is_bar else tref1
         yp_n = yp + vy * t_ev
         cap_n = (not cap) if crossed else cap
-        # a wall
-        nx = n0x if first_w0 else n1x
-        ny = n0y if first_w0 else n1y
-        tn = tn0 if first_w0 else tn1
-        fw = (nx * vx + ny * vy) * tn
-        vx_w = bk.fma(-fw, nx, vx)
-        vy_w = bk.fma(-fw, ny, vy)
+        # a wall (both: the lane's own is selected)
+        vx_0, vy_0 = tk.reflect_seg(segs, w0, vx, vy)
+        vx_1, vy_1 = tk.reflect_seg(segs, w1, vx, vy)
+        vx_w = vx_0 if first_w0 else vx_1
+        vy_w = vy_0 if first_w0 else vy_1
         # the arc
-        qx = x_n - cx
-        qy = yp_n - cy
-        fa = 2.0 * (qx * vx + qy * vy) / (qx * qx + qy * qy)
-        vx_a = bk.fma(-fa, qx, vx)
-        vy_a = bk.fma(-fa, qy, vy)
+        vx_a, vy_a = tk.reflect_circle(cx, cy, x_n, yp_n, vx, vy)
         # the bar
         yp_b = rest + Y2
-        vy_b, V_b, hit, sticks = bk.lane_bar_hit(vy, V2, Y2, 1.0, k, cm, stick_dt, frozen)
+        vy_b, V_b, hit, sticks = tk.bar_hit(vy, V2, Y2, 1.0, k, m, cm, stick_dt, frozen)
         a_b = vx * vx + vy_b * vy_b
         inv_b = 1.0 / a_b if a_b > 0.0 else 0.0
         d0 = n0x * (x_n - a0x) + n0y * (yp_b - a0y)
@@ -283,12 +250,11 @@ def step(tab, run, B):
         skip_n = skip & is_bar
         # round-off at the bar's ends may leave the particle a hair below it
         low = (not cap_n) & (yp_n - rest - Y2 <= vbar * (t_n - tref2) + CORNER)
-        Yc, Vc, out_c = bk.lane_advance(Y2, V2, k, t_n - tref2)
-        move = low & (tref2 != t_n)
-        Y3 = Yc if move else Y2
-        V3 = Vc if move else V2
-        tref3 = t_n if move else tref2
-        ok = ok & (not (move & out_c))
+        # (the bar then needs advancing: rare, 0.1 % of the mushroom's events, so scalar)
+        ok = ok & (not (low & (tref2 != t_n)))
+        Y3 = Y2
+        V3 = V2
+        tref3 = tref2
         g = yp_n - rest - Y3
         viol = B[bk.F_VIOL * K + j]
         if low & (g < 0.0):
