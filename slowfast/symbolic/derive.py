@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import sympy as sp
@@ -84,7 +85,7 @@ class Derivation:
         # the laws depend on the description alone: kept in the compile cache
         # (sympy's simplifications are most of a cold `slowfast derive`)
         (self.U, self.E_p_of_state, self.components, self.splits, self.captures,
-         self.releases, self._forcing) = memo("derivation", (system,), self._derive)
+         self.releases) = memo("derivation", (system,), self._derive)
 
     def _derive(self) -> tuple:
         system = self.system
@@ -100,8 +101,7 @@ class Derivation:
         rules = system.rules
         captures = tuple(self._capture(r) for r in rules if isinstance(r, LeakyCapture))
         releases = tuple(self._release(r) for r in rules if isinstance(r, ReturnRelease))
-        forcing = tuple(n for n, law in laws.items() if law.exerts_force)
-        return U, self.E_p_of_state, laws, splits, captures, releases, forcing
+        return U, self.E_p_of_state, laws, splits, captures, releases
 
     # ------------------------------------------------------------------ laws
     def _component(self, c, d, U) -> ComponentLaw:
@@ -189,10 +189,17 @@ class Derivation:
         logG = float(self.log_G(name, params)(np.asarray(y_f)))
         return float(y_f), float((E - U(y_f)) ** (d / 2) * np.exp(logG))
 
-    @property
+    @cached_property
     def forcing_components(self) -> tuple[str, ...]:
-        """Components whose ``g = G'/G`` is not identically 0 (they exert a force)."""
-        return self._forcing
+        """Components whose ``g = G'/G`` is not identically 0 (they exert a force).
+
+        Computed on demand (``sympy.simplify`` of every ``g``: seconds for the mushroom,
+        which the model never needs) and kept in the compile cache.
+        """
+        from ..cache import memo
+
+        return memo("forcing", (self.system,), lambda: tuple(
+            n for n, law in self.components.items() if law.exerts_force))
 
 
 def _integrate_log(g: sp.Expr, name: str) -> tuple[sp.Expr, bool]:
