@@ -103,6 +103,7 @@ def simulate(
     max_events: float = 1e15,
     check_inside: bool = True,
     kernel: str | None = None,
+    lanes: int | None = None,
 ) -> Samples:
     """Exact event-driven motion of independent members, sampled at ``t_grid``.
 
@@ -113,7 +114,9 @@ def simulate(
     (infinitely heavy, no spring): collisions with it are specular; used for
     the billiard checks. The samples are the exact free motion evaluated at the
     grid times, not the state at the nearest event. ``kernel`` overrides
-    ``table.kernel``; ``"generic"`` forces the generic kernel.
+    ``table.kernel``; ``"generic"`` forces the generic kernel. ``lanes=K`` (4, 8 or 16)
+    runs the kernel's lock-step lanes version (:mod:`slowfast.direct.lanes`; the same
+    events, ``K`` members per thread side by side), where it has one.
     """
     m = check_mass(m)
     arrs = [np.ascontiguousarray(np.atleast_1d(np.asarray(a, float)))
@@ -139,7 +142,12 @@ def simulate(
             bad = int(np.flatnonzero(~ins)[0])
             raise ParameterError(f"member {bad}: particle ({arrs[2][bad]}, {arrs[3][bad]}) "
                                  f"is outside table {table.name} for y_b = {arrs[0][bad]}")
-    fn = get_kernel(kernel or table.kernel or "generic")
+    if lanes is None:
+        fn = get_kernel(kernel or table.kernel or "generic")
+    else:
+        from .lanes import lanes_kernel
+
+        fn = lanes_kernel(kernel or table.kernel or "generic", lanes)
     state0 = np.stack(arrs, axis=1)
     if frozen:
         state0[:, 1] = 0.0
