@@ -8,8 +8,7 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
   particle about 1000 times faster than the bar), generic and specialised;
 * the driven kernels (:func:`slowfast.direct.toolkit.driven.simulate_driven`, the
   plugin's motion at epsilon = 1e-3: the same speed ratio), generic and specialised
-  (``rob:driven`` for the ROB; the stadium and the mushroom have none and run the generic
-  driven kernel).
+  (``rob:driven`` for the ROB, ``stem-cap:driven`` for the stadium and the mushroom).
 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
 separately; rows are interleaved ``--repeats`` times and the medians reported (single
@@ -33,10 +32,10 @@ ROWS = [
     ("rob", "springy", "generic", 8, 600.0), ("rob", "springy", "rob", 8, 3000.0),
     ("rob", "driven", "generic", 400, 40.0), ("rob", "driven", "rob", 2000, 40.0),
     ("stadium", "springy", "generic", 8, 1200.0), ("stadium", "springy", "stem-cap", 8, 1500.0),
-    ("stadium", "driven", "generic", 64, 250.0),
+    ("stadium", "driven", "generic", 64, 250.0), ("stadium", "driven", "stem-cap", 64, 300.0),
     ("mushroom", "springy", "generic", 8, 1200.0),
     ("mushroom", "springy", "stem-cap", 8, 1500.0),
-    ("mushroom", "driven", "generic", 64, 250.0),
+    ("mushroom", "driven", "generic", 64, 250.0), ("mushroom", "driven", "stem-cap", 64, 300.0),
 ]
 MOTIONS = {"rob": "0.1*sin(9*t)", "stadium": "sin(t)", "mushroom": "sin(t)"}
 M_SPRINGY = 1e-7

@@ -31,9 +31,18 @@ def stem_cap_kernel(*args):
     kernel(*args)
 
 
+def stem_cap_driven_kernel(*args):
+    """The ``"stem-cap:driven"`` kernel of a driven floor (SPEC 9, :mod:`.driven`), found by
+    slowfast.direct.toolkit.driven.driven_kernel; imported on first use."""
+    from .driven import stem_cap_driven_kernel as kernel
+
+    kernel(*args)
+
+
 @hookimpl
 def slowfast_direct_kernels(register):
     register("stem-cap", stem_cap_kernel)
+    register("stem-cap:driven", stem_cap_driven_kernel)
 
 
 @hookimpl

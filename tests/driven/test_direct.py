@@ -104,7 +104,7 @@ def naive_driven(table, mot, state, t_grid, h=2e-4):
             if lo > 0 and bar.two_sided:
                 s_side = 1.0 if y + vy * lo >= bar.rest_height + yb(t + lo) else -1.0
 
-            def g(s, s_side=s_side):
+            def g(s, s_side=s_side, y=y, vy=vy, t=t):
                 return s_side * (y + vy * s - bar.rest_height - yb(t + s))
 
             s0, tb = lo, math.inf
@@ -171,13 +171,15 @@ def test_rob_kernel_matches_the_naive_twin():
     assert diag["max_violation"].max() == 0.0
 
 
-def test_generic_kernel_matches_the_naive_twin_on_the_mushroom():
+@pytest.mark.parametrize("kernel, expected", [
+    (None, "stem-cap:driven"), pytest.param("generic", "generic", marks=pytest.mark.slow)])
+def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):
     """The throat opens and closes with y(t) = sin t; walls, arc, gap and floor."""
     mot = motion("sin(t)")
     table, st = _states("mushroom", mot, 0.2, 3)
     t = np.linspace(0.0, 6.0, 7)
-    E, W, counts, diag, name = simulate_driven(table, mot, st, t)
-    assert name == "generic"
+    E, W, counts, diag, name = simulate_driven(table, mot, st, t, kernel=kernel)
+    assert name == expected
     n_bar = 0
     for i in range(len(st)):
         e_ref, nb = naive_driven(table, mot, st[i], t, h=1e-3)
@@ -215,6 +217,22 @@ def test_rob_kernel_makes_the_generic_kernels_events():
     for key in ("bar_collisions", "wall_events", "sticking_episodes"):
         assert cg[key] == cr[key], key
     np.testing.assert_allclose(Er, Eg, rtol=1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["mushroom", "stadium"])
+def test_stem_cap_kernel_makes_the_generic_kernels_events(name):
+    """From the same states (slow particles, over a period: the throat closes and opens)."""
+    mot = motion("sin(t)")
+    table, st = _states(name, mot, 0.3, 64, seed=4)
+    t = np.linspace(0.0, 6.0, 11)
+    Eg, _, cg, _, ng = simulate_driven(table, mot, st, t, kernel="generic")
+    Es, _, cs, _, ns = simulate_driven(table, mot, st, t)
+    assert (ng, ns) == ("generic", "stem-cap:driven")
+    for key in ("bar_collisions", "wall_events", "arc_events", "gap_events"):
+        assert cg[key] == cs[key], key
+    assert cs["bar_collisions"] > 100 and (name == "stadium" or cs["gap_events"] > 0)
+    np.testing.assert_allclose(Es, Eg, rtol=1e-9)
 
 
 @pytest.mark.slow

@@ -1,0 +1,263 @@
+"""Runs and figures of the driven *direct* simulation in docs/driven.md (issue 12, item 4).
+
+Parts (``python docs/driven/direct_driven.py PART [PART ...]``):
+
+``rob``       ROB, y = 0.1 sin 9t: epsilon = 1e-2, 3e-3, 1e-3, 3e-4, 1e-4 (10 x 240, t <= 100)
+``mushroom``  mushroom, y = sin t: epsilon = 1e-2, 3e-3, 1e-3 (10 x 200, t <= 4000), and the
+              model on the same window (10 x 2000)
+``stadium``   stadium, y = sin t: epsilon = 3e-2, 1e-2, 3e-3, 1e-3 (10 x 100, t <= 2000)
+``figures``   <ln E_p>(t) of model and direct, rates against epsilon with the epsilon -> 0
+              fits (from the stored results)
+
+Every run uses seed 1 and the default sample grid and stopping ratio (e^18) unless said.
+Results (rates, errors, fit windows, counters, CPU and wall times) go to
+``docs/driven/direct_*.json``; curves to ``docs/driven/direct_*.nc`` (not committed). One
+numba thread (``SLOWFAST_DIRECT_THREADS``, default 1): the machine is shared.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROB = dict(system="rob", motion="0.1*sin(9*t)", members=240, runs=10, t_max=100.0,
+           epsilons=(1e-2, 3e-3, 1e-3, 3e-4, 1e-4))
+MUSHROOM = dict(system="mushroom", motion="sin(t)", members=200, runs=10, t_max=4000.0,
+                epsilons=(1e-2, 3e-3, 1e-3))
+STADIUM = dict(system="stadium", motion="sin(t)", members=100, runs=10, t_max=2000.0,
+               epsilons=(3e-2, 1e-2, 3e-3, 1e-3))
+KEYS = ("log_energy_rate", "mean_energy_rate", "variance_rate")
+
+
+def _row(rs, wall: float, cpu: float) -> dict:
+    a = rs.attrs
+    row = {k: rs.summary()[k] for k in (*KEYS, *(f"{k}_err" for k in KEYS),
+                                          *(f"{k}_std" for k in KEYS))}
+    row.update(epsilon=a.get("epsilon"), members=int(a["members"]), runs=int(a["runs"]),
+               t_max=float(a["t_max"]), stop_ratio=a.get("stop_ratio"),
+               fit_end_min=float(np.nanmin(rs.windows[:, 1])),
+               fit_end_max=float(np.nanmax(rs.windows[:, 1])),
+               kernel=a.get("kernel", ""), wall_s=wall, cpu_s=cpu,
+               **{k: int(v) for k, v in a.items() if k.startswith("count_")},
+               **{k: float(v) for k, v in a.items() if k.startswith("max_")})
+    return row
+
+
+def scan(spec: dict, tag: str, epsilons=None, model: bool = False) -> list[dict]:
+    import slowfast
+
+    rows = []
+    path = HERE / f"direct_{tag}.json"
+    for eps in epsilons or spec["epsilons"]:
+        t0, c0 = time.perf_counter(), time.process_time()
+        rs = slowfast.drive_runs(spec["system"], motion=spec["motion"], method="direct",
+                                 epsilon=eps, members=spec["members"], runs=spec["runs"],
+                                 t_max=spec["t_max"], seed=1, progress=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        rs.to_netcdf(HERE / f"direct_{tag}_eps{eps:g}.nc")
+        rows.append(_row(rs, wall, cpu))
+        print(f"{tag} eps {eps:g}: lambda {rs.log_energy_rate:.6g} +- "
+              f"{rs.log_energy_rate_err:.2g}, mu {rs.mean_energy_rate:.6g}, "
+              f"sigma2 {rs.variance_rate:.6g}, fit end {rows[-1]['fit_end_min']:g}, "
+              f"{rows[-1]['count_bar_collisions']:.3g} wall collisions, "
+              f"wall {wall:.0f} s, cpu {cpu:.0f} s",
+              flush=True)
+        path.write_text(json.dumps({"spec": {k: v for k, v in spec.items()}, "rows": rows},
+                                   indent=1) + "\n")
+    if model:
+        t0, c0 = time.perf_counter(), time.process_time()
+        rs = slowfast.drive_runs(spec["system"], motion=spec["motion"], method="model",
+                                 members=2000, runs=10, t_max=spec["t_max"], seed=1,
+                                 progress=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        rs.to_netcdf(HERE / f"direct_{tag}_model.nc")
+        m = _row(rs, wall, cpu)
+        print(f"{tag} model: lambda {rs.log_energy_rate:.6g} +- {rs.log_energy_rate_err:.2g}",
+              flush=True)
+        path.write_text(json.dumps({"spec": spec, "rows": rows, "model": m}, indent=1) + "\n")
+    return rows
+
+
+# ---------------------------------------------------------------------- fits and figures
+def fit_limit(eps: np.ndarray, rate: np.ndarray, err: np.ndarray, power: float | None = None
+              ) -> dict:
+    """Weighted least squares ``rate = c + b eps^p`` (``p`` given, or the best of a grid by
+    chi^2): ``c`` the epsilon -> 0 limit, with its standard error."""
+    def lin(p):
+        X = np.stack([np.ones_like(eps), eps ** p], axis=1)
+        w = 1.0 / err
+        coef, *_ = np.linalg.lstsq(X * w[:, None], rate * w, rcond=None)
+        cov = np.linalg.inv((X * w[:, None]).T @ (X * w[:, None]))
+        chi2 = float(np.sum(((X @ coef - rate) * w) ** 2))
+        return coef, cov, chi2
+
+    if power is None:
+        grid = np.linspace(0.25, 2.0, 36)
+        power = float(grid[int(np.argmin([lin(p)[2] for p in grid]))])
+    coef, cov, chi2 = lin(power)
+    return {"c": float(coef[0]), "c_err": float(math.sqrt(cov[0, 0])), "b": float(coef[1]),
+            "b_err": float(math.sqrt(cov[1, 1])), "p": power, "chi2": chi2,
+            "dof": int(len(eps) - 2)}
+
+
+def fit_power(eps: np.ndarray, rate: np.ndarray, err: np.ndarray) -> dict:
+    """``rate = b eps^p`` (a rate that vanishes as epsilon -> 0): weighted fit of ln rate."""
+    ok = rate > 0
+    x, yv, w = np.log(eps[ok]), np.log(rate[ok]), rate[ok] / err[ok]
+    X = np.stack([np.ones_like(x), x], axis=1)
+    coef, *_ = np.linalg.lstsq(X * w[:, None], yv * w, rcond=None)
+    cov = np.linalg.inv((X * w[:, None]).T @ (X * w[:, None]))
+    return {"b": float(math.exp(coef[0])), "p": float(coef[1]),
+            "p_err": float(math.sqrt(cov[1, 1])), "points": int(ok.sum())}
+
+
+def figures() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from slowfast.driven.results import open_drive_results
+
+    theory = 0.032628765679374255
+    out = {}
+    # ROB: rate against epsilon, and <ln E_p>(t)
+    d = json.loads((HERE / "direct_rob.json").read_text())
+    rows = d["rows"]
+    eps = np.array([r["epsilon"] for r in rows])
+    lam = np.array([r["log_energy_rate"] for r in rows])
+    err = np.array([r["log_energy_rate_err"] for r in rows])
+    out["rob"] = {"free": fit_limit(eps, lam, err), "linear": fit_limit(eps, lam, err, 1.0)}
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+    ax = axs[0]
+    ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
+    ax.axhline(theory, color="k", ls="--", lw=0.8, label="theory 0.03263")
+    e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
+    for key, ls in (("free", "-"), ("linear", ":")):
+        f = out["rob"][key]
+        ax.plot(e_f, f["c"] + f["b"] * e_f ** f["p"], ls, lw=0.9,
+                label=f"fit c + b eps^{f['p']:.2g}: c = {f['c']:.5f} ± {f['c_err']:.5f}")
+    ax.set_xscale("log")
+    ax.set_xlabel("epsilon")
+    ax.set_ylabel("log_energy_rate")
+    ax.set_title("ROB, y = 0.1 sin 9t: direct rate against epsilon")
+    ax.legend(fontsize=7)
+    ax = axs[1]
+    model = HERE / "rob_A0.1.nc"
+    if model.exists():
+        m = open_drive_results(model)
+        m.plot(ax=ax, label="model (10 x 2000)", color="k")
+    for e in (1e-2, 1e-3, 1e-4):
+        p = HERE / f"direct_rob_eps{e:g}.nc"
+        if p.exists():
+            open_drive_results(p).plot(ax=ax, label=f"direct eps = {e:g}")
+    t = np.linspace(0, 100, 2)
+    ax.plot(t, theory * t, "k--", lw=0.8, label="theory lambda t")
+    ax.set_xlim(0, 100)
+    ax.set_title("<ln E_p/E_p(0)>(t)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(HERE / "direct_rob.png", dpi=110)
+    plt.close(fig)
+
+    # mushroom: model and direct curves, rate against epsilon
+    p = HERE / "direct_mushroom.json"
+    if p.exists():
+        d = json.loads(p.read_text())
+        rows = d["rows"]
+        eps = np.array([r["epsilon"] for r in rows])
+        lam = np.array([r["log_energy_rate"] for r in rows])
+        err = np.array([r["log_energy_rate_err"] for r in rows])
+        if len(rows) >= 3:
+            out["mushroom"] = {"linear": fit_limit(eps, lam, err, 1.0),
+                               "sqrt": fit_limit(eps, lam, err, 0.5)}
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        ax = axs[0]
+        ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
+        if "model" in d:
+            mm, me = d["model"]["log_energy_rate"], d["model"]["log_energy_rate_err"]
+            ax.axhspan(mm - 2 * me, mm + 2 * me, color="k", alpha=0.15,
+                       label=f"model {mm:.4g} ± 2 s.e.")
+        for key, ls in (("linear", ":"), ("sqrt", "-")):
+            if key in out.get("mushroom", {}):
+                f = out["mushroom"][key]
+                e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
+                ax.plot(e_f, f["c"] + f["b"] * e_f ** f["p"], ls, lw=0.9,
+                        label=f"c + b eps^{f['p']:g}: c = {f['c']:.4g} ± {f['c_err']:.2g}")
+        ax.set_xscale("log")
+        ax.set_xlabel("epsilon")
+        ax.set_ylabel("log_energy_rate")
+        ax.set_title("mushroom, y = sin t")
+        ax.legend(fontsize=7)
+        ax = axs[1]
+        if (HERE / "direct_mushroom_model.nc").exists():
+            open_drive_results(HERE / "direct_mushroom_model.nc").plot(
+                ax=ax, label="model (10 x 2000)", color="k", stroboscopic=True)
+        for e in eps:
+            q = HERE / f"direct_mushroom_eps{e:g}.nc"
+            if q.exists():
+                open_drive_results(q).plot(ax=ax, label=f"direct eps = {e:g}",
+                                           stroboscopic=True)
+        ax.set_title("<ln E_p/E_p(0)>(t), at multiples of the period")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(HERE / "direct_mushroom.png", dpi=110)
+        plt.close(fig)
+
+    # stadium: the rate's epsilon scaling
+    p = HERE / "direct_stadium.json"
+    if p.exists():
+        d = json.loads(p.read_text())
+        rows = d["rows"]
+        eps = np.array([r["epsilon"] for r in rows])
+        lam = np.array([r["log_energy_rate"] for r in rows])
+        err = np.array([r["log_energy_rate_err"] for r in rows])
+        out["stadium"] = {"power": fit_power(eps, lam, err),
+                          "limit_linear": fit_limit(eps, lam, err, 1.0)}
+        f = out["stadium"]["power"]
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
+        e_f = np.geomspace(eps.min() / 3, eps.max() * 1.5, 100)
+        ax.plot(e_f, f["b"] * e_f ** f["p"], "-", lw=0.9,
+                label=f"b eps^p: p = {f['p']:.2f} ± {f['p_err']:.2f}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("epsilon")
+        ax.set_ylabel("log_energy_rate")
+        ax.set_title("stadium, y = sin t: the rate -> 0 as epsilon -> 0")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(HERE / "direct_stadium.png", dpi=110)
+        plt.close(fig)
+    (HERE / "direct_fits.json").write_text(json.dumps(out, indent=1) + "\n")
+    print(json.dumps(out, indent=1))
+
+
+def main(parts: list[str]) -> None:
+    import numba
+
+    numba.set_num_threads(int(os.environ.get("SLOWFAST_DIRECT_THREADS", "1")))
+    for part in parts:
+        t0 = time.perf_counter()
+        if part == "rob":
+            scan(ROB, "rob")
+        elif part == "mushroom":
+            scan(MUSHROOM, "mushroom", model=True)
+        elif part == "stadium":
+            scan(STADIUM, "stadium")
+        elif part == "figures":
+            figures()
+        else:
+            raise SystemExit(f"unknown part {part!r}")
+        print(f"[{part}: {time.perf_counter() - t0:.0f} s]", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or ["rob", "mushroom", "stadium", "figures"])
