@@ -26,5 +26,9 @@ EXPERIMENT = Experiment(
     # two springy ensembles' (0.45 and 1.34) that sweeps the whole throat range
     # [-0.95, -0.02], so every period closes and reopens the throat
     driven=(Drive("sin(t)", t_max=20000.0, quick_t_max=2000.0,
-                  note="mushroom, y = sin(t): leaky, no closed form; the model's rate"),),
+                  methods=("theory", "model", "direct"), epsilon=1e-3,
+                  direct=(200, 10, 2000.0), quick_direct=(20, 2, 200.0),
+                  note="mushroom, y = sin(t): leaky, no closed form; the model's rate; the "
+                       "direct rate at epsilon = 1e-3 is still well above it (the finite-"
+                       "epsilon part, see docs/driven.md for the epsilon -> 0 fit)"),),
 )

@@ -78,14 +78,27 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
             row.errors = {k: getattr(rs, f"{k}_err") for k in RATE_KEYS}
             results.append(rs)
         else:
-            row.note = "the direct simulation of a driven wall is not yet available"
+            members, runs, t_max = drive.direct_sizes(quick)
+            rs = drive_runs(system, motion=drive.motion, method="direct",
+                            epsilon=drive.epsilon, stop_ratio=drive.stop_ratio,
+                            members=members, runs=runs, t_max=t_max, seed=seed,
+                            period=drive.period, progress=progress)
+            rs.to_netcdf(out / f"{system}_driven_{index}_direct.nc")
+            row.members, row.runs, row.t_max = members, runs, t_max
+            row.rates = {k: getattr(rs, k) for k in RATE_KEYS}
+            row.errors = {k: getattr(rs, f"{k}_err") for k in RATE_KEYS}
+            row.note = (f"epsilon {drive.epsilon:g}, stop ratio {float(rs.attrs['stop_ratio']):.3g}"
+                        f" ({int(rs.attrs['count_stopped_members'])} stopped; fits end at "
+                        f"t = {float(rs.windows[:, 1].min()):g} or later)")
+            results.append(rs)
         row.wall_s = time.perf_counter() - t0
         rows.append(row)
     return rows, results
 
 
 def figure(system: str, drives: Sequence[tuple[Drive, list]], path: Path) -> Path:
-    """``<ln(E_p/E_p(0))>(t)`` of every model result, with the theory's ``lambda t`` dashed."""
+    """``<ln(E_p/E_p(0))>(t)`` of every model and direct result, with the theory's ``lambda t``
+    dashed."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -98,7 +111,7 @@ def figure(system: str, drives: Sequence[tuple[Drive, list]], path: Path) -> Pat
         th = next((r for r in results if isinstance(r, DriveTheory)), None)
         for rs in results:
             if isinstance(rs, DriveSet):
-                ax = rs.plot(ax=ax, label=f"model, y = {drive.motion}")
+                ax = rs.plot(ax=ax, label=f"{rs.label}, y = {drive.motion}")
                 if th is not None:
                     ax.plot(rs.t, th.log_energy_rate * rs.t, "k--", lw=0.8)
     ax.plot([], [], "k--", lw=0.8, label="theory: lambda t")
@@ -152,8 +165,10 @@ def driven_section(experiments: Sequence[Experiment], quick: bool, seed: int, ou
     lines = ["## Driven walls (SPEC 9)", "",
              "The slow variable follows the prescribed motion (infinitely heavy bar); rates "
              "per unit time: slopes of <ln E_p>, ln <E_p> and Var(ln E_p), mean ± standard "
-             "error over runs (model), closed form where the switches are scheduled "
-             "(theory). See docs/driven.md.", "", *table(rows), ""]
+             "error over runs (model, and direct: the table with its bar moved as "
+             "prescribed, at the epsilon noted, each run's fits ending before its first "
+             "stopped member), closed form where the switches are scheduled (theory). See "
+             "docs/driven.md.", "", *table(rows), ""]
     lines += [f"![{p.stem}]({p.name})" for p in figures]
     notes = [d.note for e in experiments for d in e.driven if d.note]
     lines += ["", *(f"- {n}" for n in notes), ""]

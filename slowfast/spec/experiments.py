@@ -44,9 +44,12 @@ class Sizes:
 @dataclass(frozen=True)
 class Drive:
     """A driven experiment: the system with its slow variable moved as ``motion`` (an
-    expression in ``t``). ``methods`` among ``"theory"``, ``"model"`` (``"direct"`` when
-    the driven direct simulation exists); ``members``/``runs`` per size; ``reference`` a
-    published or closed-form ``log_energy_rate`` printed beside ours (never used)."""
+    expression in ``t``). ``methods`` among ``"theory"``, ``"model"``, ``"direct"``;
+    ``members``/``runs`` per size; ``reference`` a published or closed-form
+    ``log_energy_rate`` printed beside ours (never used). The direct simulation runs at
+    ``epsilon`` (largest wall speed / initial particle speed) with ``stop_ratio``
+    (``None``: the direct simulation's default) and its own sizes, ``direct`` and
+    ``quick_direct`` = ``(members, runs, t_max)`` (``t_max`` ``None``: the model's)."""
 
     motion: str
     t_max: float
@@ -60,17 +63,28 @@ class Drive:
     reference: float | None = None
     reference_source: str = ""
     note: str = ""
+    epsilon: float = 1e-2
+    stop_ratio: float | None = None
+    direct: tuple[int, int, float | None] = (200, 4, None)
+    quick_direct: tuple[int, int, float | None] = (20, 2, None)
 
     def __post_init__(self) -> None:
         bad = set(self.methods) - {"theory", "model", "direct"}
         if bad:
             raise ValueError(f"Drive.methods {sorted(bad)}: must be theory, model or direct")
+        if not 0.0 < self.epsilon < 1.0:
+            raise ValueError(f"Drive.epsilon {self.epsilon} must lie in (0, 1)")
 
     def sizes(self, quick: bool) -> tuple[int, int, float]:
         """``(members, runs, t_max)``."""
         if quick:
             return self.quick_members, self.quick_runs, self.quick_t_max or self.t_max
         return self.members, self.runs, self.t_max
+
+    def direct_sizes(self, quick: bool) -> tuple[int, int, float]:
+        """``(members, runs, t_max)`` of the direct simulation."""
+        members, runs, t_max = self.quick_direct if quick else self.direct
+        return members, runs, t_max or self.sizes(quick)[2]
 
 
 @dataclass(frozen=True)
