@@ -39,6 +39,8 @@ BASE: dict[str, list[str]] = {
     "cache": ["info"],
     "drive": ["rob", "--motion", "0.1*sin(9*t)", "--method", "model", "--members", "2",
               "--runs", "1", "--t-max", "0.5"],
+    "stress": ["rob", "--collisions", "1e4", "--tables", "1", "--members", "2", "--out-dir",
+               "stress-out"],
 }
 
 #: Options that only act with another choice get that base instead.
@@ -84,6 +86,8 @@ BAD_TEXT: dict[str, list[str]] = {
     "out": ["", "{dir}", "{dir}/no-such-dir/x.nc", "{file}/x.nc"],
     "out_dir": ["", "{file}", "{file}/sub"],
     "scheduler": ["", "notanaddress", "tcp://:x", "tcp://127.0.0.1:{closed}"],
+    # slowfast direct --replay: a file that does not exist, a directory, one that is not ours
+    "replay": ["", "{dir}/no-such-file.json", "{dir}", "{file}"],
 }
 
 #: Other words that name an option in a message: a parameter by its own name, a

@@ -21,7 +21,8 @@ from .output import configure_logging
 
 #: Subcommand modules, in the order ``--help`` lists them. Missing ones are skipped
 #: so that a partial checkout still runs.
-COMMANDS = ("list", "derive", "model", "direct", "compare", "reproduce", "scan", "cache", "drive")
+COMMANDS = ("list", "derive", "model", "direct", "compare", "reproduce", "scan", "cache", "drive",
+            "stress")
 
 
 class HelpFormatter(argparse.HelpFormatter):

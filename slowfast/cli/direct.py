@@ -20,6 +20,7 @@ from .common import (
     print_rates,
 )
 from .output import progress
+from .stress import ReplayAction
 
 
 def register(sub) -> None:
@@ -31,6 +32,9 @@ def register(sub) -> None:
     add_ensemble_args(p, api_runs.direct_runs)
     p.add_argument("--batch", type=int, default=d["batch"],
                    help="members simulated at once (memory; >= 1)")
+    p.add_argument("--replay", action=ReplayAction, help="rerun a `slowfast stress` "
+                   "reproducer to its failing event instead (NAME and the other options are "
+                   "not needed); exit 1 if it fails again")
     p.set_defaults(func=run)
 
 

@@ -1,0 +1,196 @@
+"""``slowfast stress [SYSTEMS]``: fuzz the direct simulation with every invariant checked.
+
+Random tables from each system's parameter ranges, masses log-uniform in [1e-9, 1e-2],
+initial states weighted towards grazing hits, corners, the ends of the bar, the
+throat's edges, particles at rest or riding the bar and bars at their turning points;
+every kernel of each table (its own and the generic one) in a checking build that
+tests, after every event, that the particle is inside the table and on its side of the
+bar (also anywhere between events), that time does not go back, that nothing is NaN,
+and that the energy stays within its round-off bound. Counts go to OUT/stress.json
+after every case (run again to continue); each failing member writes a reproducer
+that `slowfast direct --replay FILE` reruns to the failing event. Exit status 1 if any
+invariant was violated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from ..errors import ParameterError
+from .common import describe, print_json, registry
+
+#: most collisions one command may be asked for (about a week on one core)
+MAX_COLLISIONS = 1e13
+
+
+def _systems(words: list[str], reg) -> tuple[str, ...]:
+    from ..direct.stress.campaign import fuzzable
+
+    known = fuzzable(reg)
+    if not words:
+        return tuple(known)
+    names = []
+    for word in words:
+        parts = [w.strip() for w in word.split(",")]
+        if not any(parts):
+            raise ParameterError(f"system list {word!r} names no system")
+        for w in parts:
+            if not w:
+                continue
+            if w not in reg.systems:
+                raise ParameterError(f"unknown system {w!r}; known: "
+                                     f"{', '.join(sorted(reg.systems))}")
+            if w not in known:
+                raise ParameterError(f"system {w!r} has no direct-simulation table to fuzz")
+            if w not in names:
+                names.append(w)
+    return tuple(names)
+
+
+def _check_out_dir(path: str) -> Path:
+    if not path.strip():
+        raise ParameterError("--out-dir is empty")
+    p = Path(path)
+    for parent in (p, *p.parents):
+        if parent.exists() and not parent.is_dir():
+            raise ParameterError(f"--out-dir {path}: {parent} is a file, not a directory")
+    return p
+
+
+def register(sub) -> None:
+    p = sub.add_parser("stress", help="fuzz the direct simulation, every invariant checked",
+                       description=describe(__doc__, 1))
+    p.add_argument("systems", nargs="*", metavar="SYSTEM",
+                   help="systems to fuzz (default: every installed system with a table)")
+    p.add_argument("--collisions", type=float, default=1e7,
+                   help="bar collisions to reach in all (the last case is finished)")
+    p.add_argument("--seed", type=int, default=0, help="campaign seed (>= 0)")
+    p.add_argument("--tables", type=int, default=8,
+                   help="random tables per system (each one compiles its checking builds)")
+    p.add_argument("--members", type=int, default=16,
+                   help="members per case and kernel, each with its own mass and state")
+    p.add_argument("--out-dir", default="slowfast-stress", metavar="DIR",
+                   help="checkpoint DIR/stress.json and reproducers DIR/reproducers/")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def _check(args) -> None:
+    c = args.collisions
+    if not (math.isfinite(c) and 1.0 <= c <= MAX_COLLISIONS):
+        raise ParameterError(f"--collisions = {c} must be a number in [1, {MAX_COLLISIONS:g}]")
+    if args.seed < 0:
+        raise ParameterError(f"--seed = {args.seed} must be >= 0")
+    if not 1 <= args.tables <= 1000:
+        raise ParameterError(f"--tables = {args.tables} must be an integer in [1, 1000]")
+    if not 1 <= args.members <= 100_000:
+        raise ParameterError(f"--members = {args.members} must be an integer in [1, 100000]")
+
+
+def run(args: argparse.Namespace) -> int:
+    _check(args)
+    out = _check_out_dir(args.out_dir)
+    reg = registry()
+    systems = _systems(args.systems, reg)
+    if not systems:
+        raise ParameterError("no installed system has a direct-simulation table")
+    import numba
+
+    from ..direct.stress.campaign import Campaign, markdown_table, run_campaign
+
+    numba.set_num_threads(1)  # one member at a time: one core
+    c = Campaign(systems, args.collisions, seed=args.seed, tables=args.tables,
+                 members=args.members)
+    quiet = args.quiet
+
+    def log(msg):
+        if not quiet:
+            print(f"slowfast stress: {msg}", file=sys.stderr, flush=True)
+
+    def progress(s):
+        log(f"case {s['cases_done']}: {s['bar_collisions']:.3e} of {c.collisions:.3e} bar "
+            f"collisions, {s['violations']} violations, {s['wall_s']:.0f} s")
+
+    summary = run_campaign(c, out, reg, progress=progress, log=log)
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"slowfast stress: {', '.join(systems)}, seed {args.seed}: "
+              f"{summary['bar_collisions']:.3e} bar collisions, {summary['events']:.3e} "
+              f"boundary events, {summary['violations']} violations "
+              f"({summary['wall_s']:.0f} s; {out / 'stress.json'})")
+        print(markdown_table(summary), end="")
+        for path in summary["reproducers"]:
+            print(f"  reproducer: {path}  (slowfast direct --replay {path})")
+    return 1 if summary["violations"] else 0
+
+
+class ReplayAction(argparse.Action):
+    """``slowfast direct --replay FILE``: rerun a stress reproducer to its failing event.
+
+    Runs while the command line is read (like ``--version``), so the file replaces the
+    system and every other option. Exit status 1 if the violation happens again, 0 if
+    not, 2 for a file that is not a reproducer.
+    """
+
+    def __init__(self, option_strings, dest, **kwargs):
+        kwargs.setdefault("metavar", "FILE")
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ..errors import SlowfastError
+
+        try:
+            code = replay_file(values)
+        except SlowfastError as exc:
+            print(f"slowfast direct: error: {exc}", file=sys.stderr)
+            parser.exit(2)
+        except KeyboardInterrupt:
+            print("slowfast direct: interrupted", file=sys.stderr)
+            parser.exit(130)
+        parser.exit(code)
+
+
+def replay_file(path: str) -> int:
+    from ..direct.stress.replay import load_reproducer
+
+    rep = load_reproducer(path)
+    reg = registry()
+    if rep["system"] not in reg.systems:
+        raise ParameterError(f"--replay {path}: system {rep['system']!r} is not installed")
+    from ..direct.stress.records import MEANING
+    from ..direct.stress.replay import replay
+
+    res, again = replay(rep, reg)
+    v = rep["violation"]
+    print(f"reproducer {path}: {rep['system']} {rep['params']}")
+    print(f"  kernel {rep['kernel']} (ran {res.kernel}), m = {rep['m']:.6g}, "
+          f"state {rep.get('kind', '?')} {rep['state']}")
+    print(f"  recorded: {v.get('kind')} at event {rep['event_index']} "
+          f"(value {v.get('value')}): {MEANING.get(v.get('kind'), '')}")
+    if res.trace:
+        print("  the last events (counters after each):")
+        print("    event            t                  x                   y              "
+              "v_y              y_b              v_b   what")
+        prev = None
+        for row in res.trace:
+            what = "" if prev is None else "+".join(
+                f for f in ("bar", "wall", "arc", "gap", "stick") if row[f] != prev[f])
+            print(f"    {int(row['event']):>6} {row['t']:.17g} {row['x']:.17g} {row['y']:.17g} "
+                  f"{row['vy']:.10g} {row['y_b']:.17g} {row['v_b']:.10g} {what}"
+                  f"{' stuck' if row['stuck'] else ''}")
+            prev = row
+    found = res.checks["first_kind"]
+    if again:
+        print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
+              f"{res.checks['first_value']}): reproduced")
+        return 1
+    if found:
+        print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
+              f"{res.checks['first_value']}): a different failure")
+        return 1
+    print(f"  replayed to event {int(res.checks['events'])}: no violation (fixed)")
+    return 0

@@ -1,0 +1,286 @@
+"""Compiled checks of the direct simulation's invariants (compiled once for every table).
+
+These take the table's wall arrays as arguments (the check hooks pass the bound
+table module's constants), so they compile once per machine, not once per table;
+only the thin check hooks (:mod:`.hooks`) are compiled with each kernel.
+
+* :func:`inside_walls` / :func:`outside_depth`: the parity test of
+  :meth:`slowfast.direct.geometry.Table.inside` (segments and arcs; outside every
+  disk), and for a point that fails it, its distance to the nearest wall -- so a
+  particle sitting on a wall (every event is on one) measures ~1e-16, not "outside".
+* :func:`bar_scan`: a *validated* lower bound of the gap between particle and bar
+  over an interval, by an algorithm independent of the kernels' root search
+  (:func:`slowfast.direct.toolkit.first_root_b`): adaptive bisection with the bound
+  ``f(t) >= min(f(u), f(w), f(u) + f'(u) h/2 - M h^2/8, f(w) - f'(w) h/2 - M h^2/8)``
+  on ``[u, w]`` (``h = w - u``, ``|f''| <= M``): from each end a Taylor bound with the
+  curvature's bound holds on the half next to it. An interval is accepted once the
+  bound is above ``-tol``; a point below ``-tol`` is a crossing, however briefly the
+  particle was across (a grazing miss included).
+* :func:`flight`: the independent propagation of one flight between two events: the
+  straight path from the state after an event, reflected at every fixed wall on the
+  way (the toolkit's wall times and corner repair; a kernel may fold walls into one
+  event, as the ROB kernel folds the vertical bounces), with :func:`bar_scan` on every
+  piece that runs over the bar's span, and the first crossing of the gap's line.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ...cache import jit
+from ..toolkit import numerics as nm
+
+INF = math.inf
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+
+
+@_jit
+def inside_walls(segs, arcs, x, y):
+    """Parity of the crossings of the ray towards +x with the segments and arcs."""
+    cross = 0
+    for i in range(segs.shape[0]):
+        y0 = segs[i].ay
+        y1 = segs[i].by
+        if y0 == y1:
+            continue
+        lo = min(y0, y1)
+        hi = max(y0, y1)
+        if y >= lo and y < hi:
+            xs = segs[i].ax + (y - y0) * (segs[i].bx - segs[i].ax) / (y1 - y0)
+            if xs > x:
+                cross += 1
+    for j in range(arcs.shape[0]):
+        dy = y - arcs[j].cy
+        r = arcs[j].r
+        if abs(dy) < r:
+            dx = math.sqrt(r * r - dy * dy)
+            for sgn in (1.0, -1.0):
+                if arcs[j].cx + sgn * dx > x and nm.on_arc(arcs, j, sgn * dx, dy):
+                    cross += 1
+    return cross % 2 == 1
+
+
+@_jit
+def wall_distance(segs, arcs, disks, x, y):
+    """Distance from ``(x, y)`` to the nearest segment, arc or disk."""
+    best = INF
+    for i in range(segs.shape[0]):
+        ax = segs[i].ax
+        ay = segs[i].ay
+        dx = segs[i].bx - ax
+        dy = segs[i].by - ay
+        p = ((x - ax) * dx + (y - ay) * dy) * segs[i].inv_len2
+        p = min(1.0, max(0.0, p))
+        best = min(best, math.hypot(x - ax - p * dx, y - ay - p * dy))
+    for j in range(arcs.shape[0]):
+        qx = x - arcs[j].cx
+        qy = y - arcs[j].cy
+        r = arcs[j].r
+        if nm.on_arc(arcs, j, qx, qy):
+            best = min(best, abs(math.hypot(qx, qy) - r))
+        else:  # the nearer end point
+            e0 = math.hypot(qx - r * arcs[j].a0x, qy - r * arcs[j].a0y)
+            e1 = math.hypot(qx - r * arcs[j].a1x, qy - r * arcs[j].a1y)
+            best = min(best, e0, e1)
+    for j in range(disks.shape[0]):
+        best = min(best, abs(math.hypot(x - disks[j].cx, y - disks[j].cy) - disks[j].r))
+    return best
+
+
+@_jit
+def outside_depth(segs, arcs, disks, x, y):
+    """0 inside the table (parity, outside every disk); else the distance to the nearest wall."""
+    ins = inside_walls(segs, arcs, x, y)
+    for j in range(disks.shape[0]):
+        qx = x - disks[j].cx
+        qy = y - disks[j].cy
+        if qx * qx + qy * qy < disks[j].r * disks[j].r:
+            ins = False
+    if ins:
+        return 0.0
+    return wall_distance(segs, arcs, disks, x, y)
+
+
+@_jit
+def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
+    """Validated minimum of ``f(t) = side (a0 + b0 t - y_b(t))`` on ``[ta, tb]``.
+
+    ``y_b`` starts at ``(Y0, V0)`` at ``t = 0`` (harmonic, ``k``); ``M >= |y_b''|``.
+    Returns ``(f_min, iterations, unresolved)``: the least value of ``f`` evaluated,
+    which is below ``-tol`` if and only if the scan found a crossing (it stops there),
+    and ``unresolved = 1`` if the bound could not be brought above ``-tol`` within
+    ``max_iter`` evaluations or a relative time step of 1e-15 (never observed at the
+    campaign's tolerance; counted). The local bound of ``|f''|`` on ``[u, w]`` is
+    ``k (|y_b(u)| + |v_b(u)| h) + k M h^2/2`` when that is below ``M``.
+    """
+    Yu, Vu = nm.advance_bar(Y0, V0, k, ta)
+    fu = side * (a0 + b0 * ta - Yu)
+    fpu = side * (b0 - Vu)
+    fmin = fu
+    if fu < -tol:
+        return fmin, 1, 0
+    u = ta
+    h = tb - ta
+    it = 0
+    hmin = 1e-15 * max(1.0, abs(tb))
+    while u < tb:
+        if it >= max_iter:
+            return fmin, it, 1
+        it += 1
+        w = u + h
+        if w >= tb:
+            w = tb
+        hh = w - u
+        Yw, Vw = nm.advance_bar(Y0, V0, k, w)
+        fw = side * (a0 + b0 * w - Yw)
+        fpw = side * (b0 - Vw)
+        if fw < fmin:
+            fmin = fw
+        if fw < -tol:
+            return fmin, it, 0
+        Ml = k * (abs(Yu) + abs(Vu) * hh + 0.5 * M * hh * hh)
+        if Ml > M:
+            Ml = M
+        q = 0.125 * Ml * hh * hh
+        lb = min(fu, fw, fu + 0.5 * fpu * hh - q, fw - 0.5 * fpw * hh - q)
+        if lb >= -tol or hh <= hmin:
+            if lb < -tol:
+                return fmin, it, 1
+            u = w
+            fu = fw
+            fpu = fpw
+            Yu = Yw
+            Vu = Vw
+            h = 2.0 * hh
+        else:
+            h = 0.5 * hh
+    return fmin, it, 0
+
+
+@_jit
+def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, vx, vy,
+           Y0, V0, k, M2, A, side, side_ok, T, tol, tol_x, check_bar, max_refl, max_iter):
+    """Propagate one flight of duration ``T`` through the fixed walls, checking the bar.
+
+    From ``(x, y)`` with velocity ``(vx, vy)`` and the bar at ``(Y0, V0)``, straight
+    between fixed walls, reflected at each (corner repair as the generic kernel's).
+    Each piece that runs over the bar's span (shrunk by ``tol_x`` at both ends, where
+    "beside the bar" is a matter of round-off) is scanned (:func:`bar_scan`) on the
+    particle's side of the bar; for a two-sided bar the side is taken where the path
+    enters the span (undetermined, and not judged, when the particle is within ``tol``
+    of the bar's line there). ``check_bar`` False: no bar or gap checks (a sticking
+    episode's horizontal motion).
+
+    Returns ``(x, y, vx, vy, side, side_ok, reflections, f_min, scan_iterations,
+    unresolved, ambiguous, t_gap, x_gap, y_b_gap, capped)``: the state at ``T``; the
+    least bar gap met (``inf`` if none was scanned); the first crossing of the gap's
+    line more than ``tol_x`` from both ends of the flight (``t_gap = -1`` if none), with
+    the bar's position then; ``capped`` if ``max_refl`` reflections did not reach ``T``.
+    """
+    s = 0.0
+    s_lo = 0.0  # the time reached is s + s_lo (compensated: a ROB leg folds thousands of walls)
+    n_refl = 0
+    f_min = INF
+    its = 0
+    unres = 0
+    amb = 0
+    t_gap = -1.0
+    x_gap = 0.0
+    yb_gap = 0.0
+    speed = math.sqrt(vx * vx + vy * vy)
+    lo = xmin + tol_x
+    hi = xmax - tol_x
+    if nm.near_wall(segs, arcs, disks, x, y, -1, -1, -1):
+        # a shadow that reached a wall exactly at the last event (d = 1: its own x)
+        x, y, vx, vy, _, _, _ = nm.relocate(segs, arcs, disks, x, y, vx, vy)
+    while True:
+        tw = INF
+        kind = 0
+        idx = -1
+        for i in range(segs.shape[0]):
+            ts = nm.seg_time(segs, i, x, y, vx, vy)
+            if ts < tw:
+                tw = ts
+                kind = 1
+                idx = i
+        for j in range(arcs.shape[0]):
+            ta_ = nm.arc_time(arcs, j, x, y, vx, vy)
+            if ta_ < tw:
+                tw = ta_
+                kind = 2
+                idx = j
+        for j in range(disks.shape[0]):
+            td = nm.disk_time(disks, j, x, y, vx, vy)
+            if td < tw:
+                tw = td
+                kind = 3
+                idx = j
+        rem = (T - s) - s_lo
+        last = tw >= rem
+        dtp = rem if last else tw
+        if check_bar:
+            # ---------------------------------------------- the bar on this piece
+            ta, tb = nm.bar_range(x, vx, lo, hi, dtp)
+            if ta < tb:
+                if two and (ta > 0.0 or not side_ok):
+                    Ya, _ = nm.advance_bar(Y0, V0, k, s + ta)
+                    g = y + vy * ta - rest - Ya
+                    if abs(g) > tol:
+                        side = 1.0 if g > 0.0 else -1.0
+                        side_ok = True
+                    else:
+                        side_ok = False
+                        amb += 1
+                if side_ok or not two:
+                    sd = side if two else 1.0
+                    za = sd * (y + vy * ta - rest)
+                    zb = sd * (y + vy * tb - rest)
+                    if not (za > A + tol and zb > A + tol):  # within the bar's reach
+                        Ys, Vs = nm.advance_bar(Y0, V0, k, s)
+                        fm, it, un = bar_scan(y - rest, vy, sd, Ys, Vs, k, M2, ta, tb, tol,
+                                              max_iter)
+                        its += it
+                        unres += un
+                        if fm < f_min:
+                            f_min = fm
+            # ---------------------------------------------- the gap's line
+            if has_gap and vy != 0.0 and t_gap < 0.0:
+                tg = (gh - y) / vy
+                if tg > 0.0 and tg < dtp:
+                    away_start = (s + tg) * speed > tol_x
+                    away_end = (rem - tg) * speed > tol_x
+                    xc = x + vx * tg
+                    if away_start and away_end and abs(xc - gc) <= gx:
+                        t_gap = s + tg
+                        x_gap = xc
+                        yb_gap, _ = nm.advance_bar(Y0, V0, k, s + tg)
+        if last:
+            x += vx * dtp
+            y += vy * dtp
+            return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap,
+                    yb_gap, False)
+        # ---------------------------------------------- reflect at the wall
+        x += vx * tw
+        y += vy * tw
+        s2 = s + tw
+        bb = s2 - s
+        s_lo += (s - (s2 - bb)) + (tw - bb)
+        s = s2
+        if kind == 1:
+            vx, vy = nm.reflect_seg(segs, idx, vx, vy)
+        elif kind == 2:
+            vx, vy = nm.reflect_arc(arcs, idx, x, y, vx, vy)
+        else:
+            vx, vy = nm.reflect_disk(disks, idx, x, y, vx, vy)
+        n_refl += 1
+        sk_s = idx if kind == 1 else -1
+        sk_a = idx if kind == 2 else -1
+        sk_d = idx if kind == 3 else -1
+        if nm.near_wall(segs, arcs, disks, x, y, sk_s, sk_a, sk_d):
+            x, y, vx, vy, _, _, _ = nm.relocate(segs, arcs, disks, x, y, vx, vy)
+        if n_refl >= max_refl:
+            return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap,
+                    yb_gap, True)
+
+
+__all__ = ["bar_scan", "flight", "inside_walls", "outside_depth", "wall_distance"]

@@ -1,0 +1,88 @@
+"""Reproducers: what a failing member needs to fail again, and its replay.
+
+A reproducer (written by :func:`slowfast.direct.stress.campaign.run_campaign`) is a
+JSON file with the system and its parameters, the mass, the kernel, the member's
+initial state (floats written exactly), its run time and event limit, the
+tolerances, the campaign's seed, case and member, and the first violation (kind,
+value, event index). :func:`replay` runs the same member with the same checking build
+up to that event and reports the violation it finds there, with the last events.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ...errors import ParameterError
+from .campaign import REPRODUCER
+from .runner import MemberResult, Tolerances, checked_member
+
+REQUIRED = {"system": str, "params": dict, "m": float, "kernel": str, "state": list,
+            "t_end": float, "max_events": float, "tolerances": dict, "event_index": int,
+            "violation": dict}
+
+
+def load_reproducer(path: str, option: str = "--replay") -> dict:
+    """The reproducer at ``path``, or :class:`ParameterError` (one line) saying why not."""
+    p = Path(path)
+    if not str(path).strip():
+        raise ParameterError(f"{option} is empty: give a reproducer file (slowfast stress "
+                             "writes them under OUT/reproducers/)")
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a directory, not a reproducer file")
+    if not p.is_file():
+        raise ParameterError(f"{option} {path}: no such file")
+    try:
+        rep = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        raise ParameterError(f"{option} {path}: not a slowfast stress reproducer "
+                             "(not JSON)") from None
+    if not isinstance(rep, dict) or rep.get("format") != REPRODUCER:
+        raise ParameterError(f"{option} {path}: not a slowfast stress reproducer (no "
+                             f"'format': '{REPRODUCER}')")
+    for key, typ in REQUIRED.items():
+        v = rep.get(key)
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) if typ is float else \
+            isinstance(v, typ) and not isinstance(v, bool)
+        if not ok:
+            raise ParameterError(f"{option} {path}: reproducer field {key!r} is missing or "
+                                 f"not a {typ.__name__}")
+    st = rep["state"]
+    if len(st) != 6 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in st):
+        raise ParameterError(f"{option} {path}: reproducer field 'state' must be 6 finite "
+                             "numbers (y_b, v_b, x, y, v_x, v_y)")
+    if not (0.0 < rep["m"] < 1.0) or not (rep["t_end"] >= 0.0) or rep["event_index"] < 0:
+        raise ParameterError(f"{option} {path}: reproducer fields m, t_end or event_index "
+                             "out of range")
+    try:
+        Tolerances(**rep["tolerances"])
+    except TypeError:
+        raise ParameterError(f"{option} {path}: reproducer field 'tolerances' is not "
+                             "slowfast's") from None
+    return rep
+
+
+def replay(rep: dict, registry, trace: int = 12) -> tuple[MemberResult, bool]:
+    """Rerun a reproducer's member to its failing event: ``(result, reproduced)``.
+
+    ``reproduced``: the same kind of violation first appears at the same event (an
+    ``abort`` at the event limit the replay itself sets is not one)."""
+    system = registry.get(rep["system"])
+    params = system.resolve(rep["params"])
+    table = system.table(params)
+    tol = Tolerances(**rep["tolerances"])
+    first = rep["event_index"]
+    want = rep["violation"].get("kind")
+    limit = float(first) if want != "abort" and first > 0 else float(rep["max_events"])
+    res = checked_member(table.pack(), rep["kernel"], rep["m"], rep["state"], rep["t_end"],
+                         limit, tol, trace=trace)
+    if want != "abort" and res.violations.get("abort"):
+        res.violations["abort"] -= 1  # the replay's own limit
+        if res.checks["first_kind"] == "abort":
+            res.checks["first_kind"] = None
+    found = res.checks["first_kind"]
+    return res, found == want and int(res.checks["first_event"]) == first
+
+
+__all__ = ["REQUIRED", "load_reproducer", "replay"]

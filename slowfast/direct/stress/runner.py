@@ -1,0 +1,200 @@
+"""Running members with the checking build (Python side).
+
+:func:`checked_member` runs one member of one table with one kernel, with every
+invariant checked after every event, and returns what the checks found
+(:class:`MemberResult`).
+
+How a kernel gets its checking build without a change to it: a kernel's Python
+entry point (the function its plugin registers) builds its table record and calls
+:func:`slowfast.direct.toolkit.run_kernel` (and ``toolkit.generic_kernel`` for the
+members its shape cannot hold), as ``docs/toolkit.md`` says kernels do. While
+:func:`checking` is active those two names point to :func:`checked_run_kernel`,
+which binds the same hooks module into the same event loop with the check hooks
+(:mod:`.hooks`) wrapped around it -- a separate specialisation, cached like every
+kernel -- and runs that. So every kernel written on the toolkit, including a
+plugin's, is fuzzed through its own entry point, shape check and generic fallback.
+A kernel that does not go through ``toolkit.run_kernel`` cannot be checked: its
+members are reported as not checked (:class:`NotCheckableError`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...cache import compiling, specialise
+from ...errors import ParameterError
+from .. import toolkit as tk
+from ..toolkit.records import COUNTERS
+from .records import KINDS, V_ABORT, CheckTable, new_buffer, read_buffer, read_trace
+
+#: the check hooks template
+CHECK_HOOKS = "slowfast.direct.stress.hooks"
+#: unit round-off of binary64
+EPS = 2.0**-52
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """What counts as a violation (lengths in the table's units, energies relative).
+
+    ``tol``: a crossing of the bar or a wall deeper than this (the kernels accept a bar
+    root within 1e-12 and repair corners within 1e-13; round-off is ~1e-16);
+    ``tol_x``: the bar's ends and the throat's edges are not judged within this of
+    them (which side of an end a particle passes is round-off there); ``tol_pos``:
+    the event's position against the independent propagation (the ROB kernel folds a
+    few thousand wall bounces into one event: its position differs by ~1e-12);
+    energy: ``|E - E0|/E0 <= EPS (e0 + e1 sqrt(n))`` after ``n`` events, see
+    ``docs/reliability.md`` for the derivation of ``e0 = 64`` and ``e1 = 8``.
+    """
+
+    tol: float = 1e-10
+    tol_x: float = 1e-9
+    tol_pos: float = 1e-10
+    e0: float = 64.0
+    e1: float = 8.0
+
+    def as_dict(self) -> dict:
+        return {"tol": self.tol, "tol_x": self.tol_x, "tol_pos": self.tol_pos,
+                "e0": self.e0, "e1": self.e1}
+
+
+class NotCheckableError(ParameterError):
+    """The kernel ran without going through ``toolkit.run_kernel``: nothing was checked."""
+
+
+@dataclass
+class _Context:
+    packed: object
+    t_end: float
+    tol: Tolerances
+    trace: int
+    runs: list = field(default_factory=list)
+
+
+_CTX: list[_Context] = []
+
+
+def _bound_hooks(hooks: str, tmod: str) -> str:
+    names = tk.bind_names(hooks)
+    if not names:
+        return hooks
+    if names != {"table"}:
+        raise NotCheckableError(f"hooks module {hooks} binds {sorted(names)}: the checking build "
+                           "binds only 'table'")
+    return specialise(hooks, {"table": tmod}).__name__
+
+
+def check_loop(hooks: str, packed):
+    """The checking build of kernel ``hooks`` for table ``packed`` (compiled, cached)."""
+    tmod = tk.table_module(packed)
+    inner = _bound_hooks(hooks, tmod)
+    return tk.compile_kernel(CHECK_HOOKS, table=tmod, bindings={"inner": inner})
+
+
+def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None):
+    """:func:`slowfast.direct.toolkit.run_kernel`'s stand-in while :func:`checking`."""
+    if not _CTX:
+        raise RuntimeError("checked_run_kernel outside slowfast.direct.stress.checking()")
+    ctx = _CTX[-1]
+    loop = check_loop(hooks, ctx.packed)
+    g = tk.generic_table(ctx.packed)
+    t = ctx.tol
+    for i in range(state0.shape[0]):
+        buf = new_buffer(ctx.trace)
+        ctab = CheckTable(float(tab.k), int(tab.d), tab, g.xmin, g.xmax, g.rest, g.two,
+                          g.has_gap, g.gh, g.gc, g.gx, float(ctx.t_end), t.tol, t.tol_x,
+                          t.tol_pos, EPS * t.e0, EPS * t.e1, int(ctx.trace), buf)
+        st = np.ascontiguousarray(state0[i:i + 1])
+        o = np.ascontiguousarray(out[:, i:i + 1])
+        tl = np.ascontiguousarray(tally[i:i + 1])
+        # the loop's per-member function (run_members' prange cannot take a record
+        # holding a record); one member per call, so the buffer is that member's
+        with compiling(f"the checking build of the {name or hooks} direct kernel",
+                       [loop.member]):
+            loop.member(0, ctab, opt, st, t_grid, o, tl)
+        out[:, i:i + 1] = o
+        tally[i:i + 1] = tl
+        ctx.runs.append((name or hooks, buf))
+
+
+def checked_generic(packed, opt, state0, t_grid, out, tally):
+    """The generic kernel's checking build (``toolkit.generic_kernel``'s stand-in)."""
+    checked_run_kernel(tk.GENERIC, tk.generic_table(packed), opt, state0, t_grid, out, tally,
+                       tk.table_module(packed), name="generic")
+
+
+@contextlib.contextmanager
+def checking(packed, t_end: float, tol: Tolerances, trace: int = 0):
+    """Kernels called inside run their checking build (see the module docstring)."""
+    ctx = _Context(packed, t_end, tol, trace)
+    saved = tk.run_kernel, tk.generic_kernel
+    tk.run_kernel, tk.generic_kernel = checked_run_kernel, checked_generic
+    _CTX.append(ctx)
+    try:
+        yield ctx
+    finally:
+        _CTX.pop()
+        tk.run_kernel, tk.generic_kernel = saved
+
+
+@dataclass
+class MemberResult:
+    """What one checked member did and what the checks found."""
+
+    kernel: str  # the hooks that actually ran ("generic" for a specialised kernel's fallback)
+    counters: dict
+    checks: dict
+    violations: dict
+    t_end: float
+    max_violation: float  # the kernel's own measure of its repairs (TALLY.max_violation)
+    trace: list
+
+    @property
+    def events(self) -> int:
+        c = self.counters
+        return c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+
+    @property
+    def n_violations(self) -> int:
+        return sum(self.violations.values())
+
+
+def checked_member(packed, kernel: str, m: float, state, t_end: float, max_events: float,
+                   tol: Tolerances = Tolerances(), trace: int = 0) -> MemberResult:
+    """Run one member (``state = (y_b, v_b, x, y, v_x, v_y)``) to ``t_end`` with every
+    invariant checked after every event (at most ``max_events`` events: beyond, the
+    member is aborted, which counts as an ``abort`` violation)."""
+    from ..engine import get_kernel
+
+    opt = tk.Options(float(m), False, float(max_events))
+    state0 = np.ascontiguousarray(np.asarray(state, float).reshape(1, 6))
+    t_grid = np.array([0.0, float(t_end)])
+    out = np.empty((3, 1, 2))
+    tally = tk.new_tally(1)
+    fn = checked_generic if kernel == "generic" else get_kernel(kernel)
+    with checking(packed, t_end, tol, trace) as ctx:
+        fn(packed, opt, state0, t_grid, out, tally)
+    if not ctx.runs:
+        raise NotCheckableError(f"the {kernel!r} direct kernel does not run through "
+                           "slowfast.direct.toolkit.run_kernel: its checking build cannot "
+                           "be made")
+    ran, buf = ctx.runs[-1]
+    checks = read_buffer(buf)
+    viol = dict(checks.pop("violations"))
+    if tally["abort"][0]:
+        viol["abort"] += 1
+        if checks["first_kind"] is None:
+            checks["first_kind"] = KINDS[V_ABORT]
+            checks["first_event"] = float(max_events)
+    counters = {n: int(tally[f][0]) for n, f in COUNTERS.items()}
+    mv = float(tally["max_violation"][0])
+    return MemberResult(ran, counters, checks, viol, float(t_end),
+                        mv if math.isfinite(mv) else math.inf, read_trace(buf, trace))
+
+
+__all__ = ["CHECK_HOOKS", "EPS", "MemberResult", "NotCheckableError", "Tolerances", "check_loop",
+           "checked_generic", "checked_member", "checked_run_kernel", "checking"]
