@@ -2,12 +2,13 @@
 
 Parts (``python docs/driven/direct_driven.py PART [PART ...]``):
 
-``rob``       ROB, y = 0.1 sin 9t: epsilon = 1e-2, 3e-3, 1e-3, 3e-4, 1e-4 (10 x 240, t <= 100)
-``mushroom``  mushroom, y = sin t: epsilon = 1e-2, 3e-3, 1e-3 (10 x 200, t <= 4000), and the
-              model on the same window (10 x 2000)
-``stadium``   stadium, y = sin t: epsilon = 3e-2, 1e-2, 3e-3, 1e-3 (10 x 100, t <= 2000)
+``rob``       ROB, y = 0.1 sin 9t: epsilon = 0.1 ... 1e-4 (10 x 240, t <= 100)
+``stadium``   stadium, y = sin t: epsilon = 0.1 ... 1e-3 (windows below)
+``mushroom``  mushroom, y = sin t: epsilon = 3e-2 ... 3e-4, and the model (10 x 2000) on
+              the longest window
 ``figures``   <ln E_p>(t) of model and direct, rates against epsilon with the epsilon -> 0
               fits (from the stored results)
+``tables``    the markdown tables of docs/driven.md (from the stored results)
 
 Every run uses seed 1 and the default sample grid and stopping ratio (e^18) unless said.
 Results (rates, errors, fit windows, counters, CPU and wall times) go to
@@ -27,12 +28,20 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-ROB = dict(system="rob", motion="0.1*sin(9*t)", members=240, runs=10, t_max=100.0,
-           epsilons=(1e-2, 3e-3, 1e-3, 3e-4, 1e-4))
-MUSHROOM = dict(system="mushroom", motion="sin(t)", members=200, runs=10, t_max=4000.0,
-                epsilons=(1e-2, 3e-3, 1e-3))
-STADIUM = dict(system="stadium", motion="sin(t)", members=100, runs=10, t_max=2000.0,
-               epsilons=(3e-2, 1e-2, 3e-3, 1e-3))
+ROB = dict(system="rob", motion="0.1*sin(9*t)", runs=10,
+           epsilons=(1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4),
+           members=240, t_max=100.0)
+# the stadium's and the mushroom's rates depend on epsilon, and the particle speeds up:
+# each epsilon gets a window over which <ln E_p> grows by about 0.5 or less (so epsilon,
+# which falls like E_p^-1/2, changes by less than ~25 %), and members x window = 4e6
+STADIUM = dict(system="stadium", motion="sin(t)", runs=10,
+               epsilons=(1e-1, 3e-2, 1e-2, 3e-3, 1e-3),
+               t_max=(100.0, 167.0, 500.0, 1667.0, 5000.0),
+               members=(4000, 2400, 800, 240, 80))
+MUSHROOM = dict(system="mushroom", motion="sin(t)", runs=10,
+                epsilons=(3e-2, 1e-2, 3e-3, 1e-3, 3e-4),
+                t_max=(200.0, 500.0, 1000.0, 2000.0, 2000.0),
+                members=(2000, 800, 400, 200, 200))
 KEYS = ("log_energy_rate", "mean_energy_rate", "variance_rate")
 
 
@@ -50,39 +59,49 @@ def _row(rs, wall: float, cpu: float) -> dict:
     return row
 
 
+def _per_eps(spec: dict, key: str, i: int):
+    v = spec[key]
+    return v[i] if isinstance(v, (tuple, list)) else v
+
+
 def scan(spec: dict, tag: str, epsilons=None, model: bool = False) -> list[dict]:
+    """Direct runs at each epsilon (rows merged into ``direct_<tag>.json`` by epsilon), and
+    with ``model`` the model on the window of the smallest epsilon."""
     import slowfast
 
-    rows = []
     path = HERE / f"direct_{tag}.json"
-    for eps in epsilons or spec["epsilons"]:
+    old = json.loads(path.read_text()) if path.exists() else {}
+    rows = {r["epsilon"]: r for r in old.get("rows", [])}
+    for i, eps in enumerate(spec["epsilons"]):
+        if epsilons is not None and eps not in epsilons:
+            continue
+        members, t_max = _per_eps(spec, "members", i), _per_eps(spec, "t_max", i)
         t0, c0 = time.perf_counter(), time.process_time()
         rs = slowfast.drive_runs(spec["system"], motion=spec["motion"], method="direct",
-                                 epsilon=eps, members=spec["members"], runs=spec["runs"],
-                                 t_max=spec["t_max"], seed=1, progress=False)
+                                 epsilon=eps, members=members, runs=spec["runs"],
+                                 t_max=t_max, seed=1, progress=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         rs.to_netcdf(HERE / f"direct_{tag}_eps{eps:g}.nc")
-        rows.append(_row(rs, wall, cpu))
+        row = rows[eps] = _row(rs, wall, cpu)
         print(f"{tag} eps {eps:g}: lambda {rs.log_energy_rate:.6g} +- "
               f"{rs.log_energy_rate_err:.2g}, mu {rs.mean_energy_rate:.6g}, "
-              f"sigma2 {rs.variance_rate:.6g}, fit end {rows[-1]['fit_end_min']:g}, "
-              f"{rows[-1]['count_bar_collisions']:.3g} wall collisions, "
-              f"wall {wall:.0f} s, cpu {cpu:.0f} s",
-              flush=True)
-        path.write_text(json.dumps({"spec": {k: v for k, v in spec.items()}, "rows": rows},
-                                   indent=1) + "\n")
+              f"sigma2 {rs.variance_rate:.6g}, fit end {row['fit_end_min']:g}, "
+              f"{row['count_bar_collisions']:.3g} bar collisions, "
+              f"wall {wall:.0f} s, cpu {cpu:.0f} s", flush=True)
+        old.update(spec=spec, rows=[rows[k] for k in sorted(rows, reverse=True)])
+        path.write_text(json.dumps(old, indent=1) + "\n")
     if model:
+        t_max = max(_per_eps(spec, "t_max", i) for i in range(len(spec["epsilons"])))
         t0, c0 = time.perf_counter(), time.process_time()
         rs = slowfast.drive_runs(spec["system"], motion=spec["motion"], method="model",
-                                 members=2000, runs=10, t_max=spec["t_max"], seed=1,
-                                 progress=False)
+                                 members=2000, runs=10, t_max=t_max, seed=1, progress=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         rs.to_netcdf(HERE / f"direct_{tag}_model.nc")
-        m = _row(rs, wall, cpu)
-        print(f"{tag} model: lambda {rs.log_energy_rate:.6g} +- {rs.log_energy_rate_err:.2g}",
-              flush=True)
-        path.write_text(json.dumps({"spec": spec, "rows": rows, "model": m}, indent=1) + "\n")
-    return rows
+        old["model"] = _row(rs, wall, cpu)
+        print(f"{tag} model (t <= {t_max:g}): lambda {rs.log_energy_rate:.6g} +- "
+              f"{rs.log_energy_rate_err:.2g}", flush=True)
+        path.write_text(json.dumps(old, indent=1) + "\n")
+    return list(rows.values())
 
 
 # ---------------------------------------------------------------------- fits and figures
@@ -240,6 +259,38 @@ def figures() -> None:
     print(json.dumps(out, indent=1))
 
 
+def tables() -> None:
+    """The markdown tables of docs/driven.md from the stored results."""
+    theory = {"rob": 0.032628765679374255}
+    for tag in ("rob", "stadium", "mushroom"):
+        p = HERE / f"direct_{tag}.json"
+        if not p.exists():
+            continue
+        d = json.loads(p.read_text())
+        print(f"\n{tag}:\n")
+        head = "| epsilon | v_0 | runs × members, t_max | λ (log_energy_rate) | "
+        head += "vs theory | " if tag in theory else ""
+        head += "μ | σ² | bar collisions | CPU s |"
+        print(head)
+        print("|" + "---|" * (head.count("|") - 1))
+        rows = sorted(d["rows"], key=lambda r: -r["epsilon"])
+        if "model" in d:
+            rows = rows + [dict(d["model"], epsilon=None)]
+        for r in rows:
+            e = r["epsilon"]
+            v0 = "—" if e is None else f"{(0.9 if tag == 'rob' else 1.0) / e:.4g}"
+            cells = ["model" if e is None else f"{e:g}", v0,
+                     f"{r['runs']} × {r['members']}, {r['t_max']:g}",
+                     f"{r['log_energy_rate']:.5g} ± {r['log_energy_rate_err']:.2g}"]
+            if tag in theory:
+                cells.append(f"{(r['log_energy_rate'] / theory[tag] - 1) * 100:+.1f} %")
+            cells += [f"{r['mean_energy_rate']:.4g} ± {r['mean_energy_rate_err']:.2g}",
+                      f"{r['variance_rate']:.4g} ± {r['variance_rate_err']:.2g}",
+                      "—" if e is None else f"{r['count_bar_collisions']:.3g}",
+                      f"{r['cpu_s']:.0f}"]
+            print("| " + " | ".join(cells) + " |")
+
+
 def main(parts: list[str]) -> None:
     import numba
 
@@ -248,12 +299,16 @@ def main(parts: list[str]) -> None:
         t0 = time.perf_counter()
         if part == "rob":
             scan(ROB, "rob")
+        elif part == "rob-extra":
+            scan(ROB, "rob", epsilons=(1e-1, 3e-2))
         elif part == "mushroom":
             scan(MUSHROOM, "mushroom", model=True)
         elif part == "stadium":
             scan(STADIUM, "stadium")
         elif part == "figures":
             figures()
+        elif part == "tables":
+            tables()
         else:
             raise SystemExit(f"unknown part {part!r}")
         print(f"[{part}: {time.perf_counter() - t0:.0f} s]", flush=True)

@@ -148,7 +148,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  epsilon {float(rs.attrs['epsilon']):g} (particle speed "
               f"{float(rs.attrs['particle_speed']):.6g}), stop ratio "
               f"{float(rs.attrs['stop_ratio']):.3g}: {int(rs.attrs['count_stopped_members'])} "
-              f"members stopped, {int(rs.attrs['count_bar_collisions'])} wall collisions, "
+              f"members stopped, {int(rs.attrs['count_bar_collisions'])} bar collisions, "
               f"kernel {rs.attrs['kernel']}, largest bookkeeping error "
               f"{float(rs.attrs['max_bookkeeping_error']):.2g}")
     for i in range(len(rs.rates_of("log_energy_rate"))):

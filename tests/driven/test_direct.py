@@ -201,7 +201,7 @@ def test_energy_gain_is_the_work_of_the_wall(name, motion_text, eps):
     E, W, counts, diag, _ = simulate_driven(table, mot, st, t)
     assert counts["bar_collisions"] > 1000
     gain = E - E[:, :1]
-    assert np.all(np.abs(gain - W) <= 1e-11 * E)
+    assert np.all(np.abs(gain - W) <= 1e-11 * np.maximum.accumulate(E, axis=1))
     assert np.max(diag["bookkeeping_error"]) < 1e-11
     assert np.ptp(np.log(E[:, -1] / E[:, 0])) > 0.01  # the energies did change
 

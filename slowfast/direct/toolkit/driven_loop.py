@@ -11,8 +11,8 @@ What the loop owns (SPEC 9's direct mechanics):
 
 * the samples on the time grid: ``out[0, i, j] = E_p`` and ``out[1, i, j] = W``, the
   work the wall's collisions did up to ``t_grid[j]`` (so ``E_p - E_p(0) - W`` is the
-  bookkeeping error, round-off only; its largest relative value goes to
-  ``tally.max_book``);
+  bookkeeping error, round-off only; its largest value relative to the largest energy
+  the member has had goes to ``tally.max_book``);
 * the stopping rule: after the event at which ``E_p >= stop_ratio E_p(0)`` the member
   stops (``tally.stop``, ``tally.t_stop``) and every later sample is NaN, so it leaves
   the averages from then on;
@@ -76,6 +76,7 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
     ig = 0
     nev = 0.0
     Ep = E0
+    Emax = E0
     book = 0.0
     while ig < n_t:
         ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
@@ -88,7 +89,7 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
             w = rec.work + dw
             out[0, i, ig] = e
             out[1, i, ig] = w
-            b = abs(e - E0 - w) / max(e, E0)
+            b = abs(e - E0 - w) / max(e, Emax)
             if b > book:
                 book = b
             ig += 1
@@ -102,6 +103,8 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
         Ep = particle_energy(P.vx, P.vy, d)
+        if Ep > Emax:
+            Emax = Ep
         if P.y < rec.min_y:
             rec.min_y = P.y
         if Ep >= mem.stopE:

@@ -17,7 +17,8 @@ from the springy records (:mod:`slowfast.direct.toolkit.records`):
   is always evaluated at a time below one period (round-off ``ulp(P)``, not ``ulp(t)``);
 * the tally counts the work the wall's collisions did (``work``), the stopping rule
   (``stop``, ``t_stop``) and the bookkeeping error ``max_book`` =
-  ``max |E_p - E_p(0) - W| / E_p`` over the samples.
+  ``max |E_p - E_p(0) - W| / max E_p`` over the samples (the largest energy so far: the
+  rounding of a member's velocities is relative to it).
 
 Energies are per unit mass: ``E_p = |v|^2/2`` (``d = 2``) or ``v_y^2/2`` (``d = 1``);
 results are ratios ``E_p/E_p(0)``.
