@@ -17,7 +17,8 @@ Without it: a table with every round, the ratio, and where the lanes' events wer
 
 ``--widths`` times every lane width ``K`` and vector width (256/512 bits) beside the
 scalar kernel (the measurement behind the defaults). ``--asm`` prints the instruction
-mix of the compiled lane steps (the vectorisation evidence). ``--table FRACTION``
+mix of the compiled lane steps (the vectorisation evidence; it compiles them afresh,
+with ``SLOWFAST_CACHE=0``, since numba cannot show code loaded from its cache). ``--table FRACTION``
 times the mushroom m -> 0 table of the paper (both ensembles, the seven masses of
 ``slowfast_mushroom.experiments``, t = 3000, its sample grid) on a FRACTION of its
 10 x 10000 members per mass and ensemble, scalar and lanes alternately per cell, and
@@ -28,8 +29,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import statistics
+import subprocess
 import sys
 import time
 from collections import Counter
@@ -234,7 +237,9 @@ def main_asm(args) -> None:
     from slowfast.direct.lanes import DEFAULT_WIDTH
 
     print("== the compiled lane steps (numba inspect_asm of slowfast.direct.lanes.<kernel>"
-          ".step, the lane loop's whole body)")
+          ".step): the loop over the lanes is vectorised; one pass of its body covers 8 lanes "
+          "with 512-bit vectors, 4 with 256-bit ones (two passes for K = 8); the few scalar "
+          "operations are loop-invariant set-up")
     for name in ("rob", "mushroom"):
         for bits in (512, 256):
             asm, ll = step_asm(name, DEFAULT_WIDTH, bits)
@@ -319,6 +324,10 @@ def main() -> None:
     ap.add_argument("--table", type=float, metavar="FRACTION",
                     help="the paper-size mushroom table on FRACTION of its members")
     args = ap.parse_args()
+    if args.asm and os.environ.get("SLOWFAST_CACHE") != "0":
+        # numba cannot show the code of a function loaded from its cache: compile afresh
+        env = {**os.environ, "SLOWFAST_CACHE": "0"}
+        raise SystemExit(subprocess.run([sys.executable, *sys.argv], env=env).returncode)
     if args.asm:
         main_asm(args)
     elif args.table is not None:

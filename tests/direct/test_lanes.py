@@ -83,10 +83,10 @@ def test_same_run_on_short_windows(tables, name, m, fraction):
 
 def test_large_mass_falls_back_to_the_scalar_loop(tables):
     """At m = 1e-3 the ROB's searches are long (most events would leave the lanes): the
-    members run the driver's scalar loop, with the same events."""
+    driver times both ways and runs the members in its scalar loop, with the same events."""
     table = tables["rob"]
     st = initial_states(table, 1e-3, 1.0, 0.9, 64, np.random.default_rng(5))
-    a, b, stats = lanes_and_scalar(table, 1e-3, st, np.linspace(0.0, 20.0, 5))
+    a, b, stats = lanes_and_scalar(table, 1e-3, st, np.linspace(0.0, 200.0, 5))
     assert_same_run(a, b, atol=1e-12)
     assert stats[3] > 0.5 * stats[1:].sum()
 

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 
+from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
@@ -120,6 +121,20 @@ def no_inline(typingctx):
         return context.get_dummy_value()
 
     return types.none(), codegen
+
+
+@intrinsic
+def cycles(typingctx):
+    """The CPU's cycle counter (``llvm.readcyclecounter``: ``rdtsc`` on x86; 0 where a CPU
+    has none). The driver times its two ways of running members with it."""
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        fn = builder.module.declare_intrinsic("llvm.readcyclecounter", (), ir.FunctionType(
+            i64, ()))
+        return builder.call(fn, ())
+
+    return types.int64(), codegen
 
 
 #: the lane steps compiled with 256-bit vectors (LLVM's choice on AVX-512 CPUs)
@@ -256,4 +271,4 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
 
 __all__ = ["F_ARC", "F_BAR", "F_GAP", "F_ITERS", "F_LANE_EV", "F_LIVE", "F_MINY", "F_NEV",
            "F_OK", "F_TG", "F_VIOL", "F_WALL", "INF", "N_DRIVER", "PREFER_256", "PREFER_512",
-           "lane_advance", "lane_rot_m1", "no_inline", "root_iter", "root_start"]
+           "cycles", "lane_advance", "lane_rot_m1", "no_inline", "root_iter", "root_start"]

@@ -2,7 +2,8 @@
 
 Never imported as itself. :func:`slowfast.direct.lanes.compile_lanes` copies it with
 ``kernel`` bound to a toolkit kernel's (scalar) hooks module, ``lanes`` to that
-kernel's lane hooks and ``width`` to a module holding the lane width ``K``. The lane
+kernel's lane hooks and ``width`` to a module holding the lane width ``K`` and the
+vector width. The lane
 hooks module defines::
 
     NF                          # fields of the block (the driver's N_DRIVER first)
@@ -19,10 +20,15 @@ back. So every member makes the events the scalar kernel makes, in the same orde
 no lane waits for another: a lane that leaves is served at once, and a member that
 ends is replaced by the next one.
 
-Lanes never run with most slots idle: the step's share of the events is measured over
-every :data:`WINDOW` rounds, and where it is below :data:`MIN_SHARE` (large masses,
-where the "rare" branches are common) the members run the scalar loop for a stretch
-and the lanes are tried again later; when fewer than half the lanes still hold members
+Lanes never run with most slots idle: where most events leave the lanes (large masses,
+where the "rare" branches are common) the lanes lose to the scalar loop. So the driver
+times both ways of running its members with the CPU's cycle counter: windows of
+:data:`WINDOW` rounds of lanes, and stretches of :data:`STRETCH` events per lane in a
+scalar loop (each member's state in registers, as in the toolkit's loop). It keeps the
+cycles per event of each way's last :data:`KEEP` periods, takes the least (a period
+in which the process was preempted only looks slower, never faster), runs the cheaper
+way, and tries the other again every :data:`PROBE` periods. No threshold is tuned: the measurement
+decides, on the machine it runs on. When fewer than half the lanes still hold members
 (the chunk's last ones), they finish in the scalar loop.
 
 Members are split into one chunk per thread (``numba.prange``); ``stats[c]`` gets the
@@ -152,30 +158,35 @@ def end(j, B, slot, drift, tally):
     B[bk.F_LIVE * K + j] = 0.0
 
 
-#: rounds over which the step's share of the events is measured
+#: rounds of lanes per timed window
 WINDOW = 256
-#: below this share of the slots' events, the chunk runs the scalar loop for a stretch.
-#: Break-even: with the step costing ``s`` scalar events per slot and an event served by
-#: the scalar hooks ``r`` (loading and storing the lane), the lanes win where the share
-#: exceeds ``(s + r)/(1 + r)``; measured ``s`` = 0.3 (ROB) to 0.4 (mushroom), ``r`` about
-#: 1.5 (``benchmarks/bench_lanes.py``, 2-core VM): 0.72 to 0.76.
-MIN_SHARE = 0.8
-#: events per lane of the first scalar stretch (doubled while the lanes keep failing)
-STRETCH = 2048
-MAX_STRETCH = 1 << 20
+#: events per lane of a timed scalar stretch (about a window's worth)
+STRETCH = 256
+#: periods between tries of the way that is losing
+PROBE = 64
+#: periods of each way whose least cost is its estimate
+KEEP = 4
+
+
+@_jit
+def finish_lane(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+    """Lane ``j``'s member to its end in the scalar loop; returns its events there."""
+    n = 0
+    while True:
+        done, ended = serve_many(j, 1 << 30, tab, run, B, slot, igs, drift, t_grid, out,
+                                 tally)
+        n += done
+        if ended:
+            end(j, B, slot, drift, tally)
+            return n
 
 
 @_jit
 def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
-    """Members ``lo .. hi - 1`` through ``K`` lanes.
+    """Members ``lo .. hi - 1`` through ``K`` lanes (module docstring).
 
     ``stats`` += (rounds, events done by the step, by the scalar hooks for one event, in
-    the scalar loop). Every :data:`WINDOW` rounds the step's share of the events is
-    checked; below :data:`MIN_SHARE` (most slots would idle in the step: large masses,
-    where the rare branches are common) the lanes' members run the scalar loop for a
-    stretch of events, and the lanes are tried again, the stretch doubling while they
-    keep failing. The chunk's last members, once fewer than half the lanes hold one,
-    finish in the scalar loop.
+    the scalar loop).
     """
     run = nm.run_constants(opt, tab.k)
     B = np.zeros(NF * K)
@@ -184,58 +195,57 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
     drift = np.zeros(K)
     nxt = lo
     live = 0
+    rounds = 0
+    n_scalar = 0
+    n_loop = 0
+    costs = np.full((2, KEEP), np.inf)  # cycles per event of each way's last periods
+    n_costs = np.zeros(2, np.int64)
+    use_lanes = True
+    period = 0
     for j in range(K):
         if nxt < hi:
             start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid, tally)
             nxt += 1
             live += 1
-    rounds = 0
-    n_scalar = 0
-    n_loop = 0
-    w_rounds = 0
-    w_lane = 0.0
-    w_slots = 0.0
-    stretch = STRETCH
     while live > 0:
-        tail = nxt >= hi and 2 * live < K
-        if tail or w_rounds == WINDOW:
-            if tail or w_lane < MIN_SHARE * w_slots:
-                # scalar stretch (or the tail): each lane's member in the scalar loop
-                n_ev = MAX_STRETCH * 64 if tail else stretch
+        if nxt >= hi and 2 * live < K:
+            # the chunk's last members: the scalar loop
+            for j in range(K):
+                if slot[j] >= 0:
+                    n_loop += finish_lane(j, tab, run, B, slot, igs, drift, t_grid, out,
+                                          tally)
+            break
+        c0 = bk.cycles()
+        n_ev = 0
+        if use_lanes:
+            w = 0
+            while w < WINDOW and live > 0 and not (nxt >= hi and 2 * live < K):
+                w += 1
+                rounds += 1
+                lanes.step(tab, run, B)
                 for j in range(K):
-                    left = n_ev
-                    while slot[j] >= 0 and left > 0:
-                        done, ended = serve_many(j, left, tab, run, B, slot, igs, drift,
-                                                 t_grid, out, tally)
-                        n_loop += done
-                        left -= done
-                        if ended:
-                            end(j, B, slot, drift, tally)
-                            if nxt < hi:
-                                start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid,
-                                      tally)
-                                nxt += 1
-                            else:
-                                live -= 1
-                if not tail:
-                    stretch = min(2 * stretch, MAX_STRETCH)
-            else:
-                stretch = STRETCH
-            w_rounds = 0
-            w_lane = 0.0
-            w_slots = 0.0
-            continue
-        rounds += 1
-        w_rounds += 1
-        lanes.step(tab, run, B)
-        for j in range(K):
-            if slot[j] >= 0:
-                w_slots += 1.0
-                if B[bk.F_OK * K + j] != 0.0:
-                    w_lane += 1.0
-                else:
-                    n_scalar += 1
-                    if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                    if slot[j] >= 0:
+                        n_ev += 1
+                        if B[bk.F_OK * K + j] == 0.0:
+                            n_scalar += 1
+                            if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                                end(j, B, slot, drift, tally)
+                                if nxt < hi:
+                                    start(j, nxt, tab, run, B, slot, igs, drift, state0,
+                                          t_grid, tally)
+                                    nxt += 1
+                                else:
+                                    live -= 1
+        else:
+            for j in range(K):
+                left = STRETCH
+                while slot[j] >= 0 and left > 0:
+                    done, ended = serve_many(j, left, tab, run, B, slot, igs, drift,
+                                             t_grid, out, tally)
+                    n_ev += done
+                    n_loop += done
+                    left -= done
+                    if ended:
                         end(j, B, slot, drift, tally)
                         if nxt < hi:
                             start(j, nxt, tab, run, B, slot, igs, drift, state0, t_grid,
@@ -243,6 +253,20 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
                             nxt += 1
                         else:
                             live -= 1
+        c = float(bk.cycles() - c0)
+        way = 0 if use_lanes else 1
+        if n_ev > 0 and c > 0.0:
+            costs[way, n_costs[way] % KEEP] = c / n_ev
+            n_costs[way] += 1
+        period += 1
+        cost_lanes = costs[0].min()
+        cost_loop = costs[1].min()
+        if n_costs[0] < 2 or n_costs[1] < 1:
+            use_lanes = n_costs[0] < 2  # two lane windows, then one stretch, then compare
+        elif period % PROBE == 0:
+            use_lanes = cost_lanes > cost_loop  # try the losing way again
+        else:
+            use_lanes = cost_lanes <= cost_loop
     lane_ev = 0.0
     for j in range(K):
         lane_ev += B[bk.F_LANE_EV * K + j]
