@@ -104,7 +104,7 @@ def setup(tab, run, mem, P):
     worst(tab.buf, I_WORST_OUTSIDE, dep)
     if dep > tab.tol:
         violate(tab.buf, V_OUTSIDE, 0.0, dep)
-    return Shadow(Si, P.x, P.vx, side, side_ok, P.x, P.y, P.vx, False, 0.0, P.t)
+    return Shadow(Si, P.x, P.vx, side, side_ok, P.x, P.y, P.vx, P.vy, False, 0.0, P.t)
 
 
 @_hook
@@ -122,6 +122,7 @@ def next_event(tab, run, mem, P, S, tally):
     px = x0
     py = P.y
     pvx = vx0
+    pvy = P.vy
     ok = False
     if dt >= 0.0:
         T = min(dt, tab.t_end - P.t)
@@ -130,7 +131,7 @@ def next_event(tab, run, mem, P, S, tally):
         kk = run.ks if P.stuck else run.k
         Yt, Vt = nm.advance_bar(P.Y, P.V, kk, P.t - P.t_ref)
         if not P.stuck:
-            (px, py, pvx, _, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
+            (px, py, pvx, pvy, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
              capped) = cn.flight(table.SEGS, table.ARCS, table.DISKS, tab.xmin, tab.xmax,
                                  tab.rest, tab.two, tab.has_gap, tab.gh, tab.gc, tab.gx,
                                  x0, P.y, vx0, P.vy, Yt, Vt, run.k, mem.M2, mem.A, side,
@@ -159,7 +160,8 @@ def next_event(tab, run, mem, P, S, tally):
                             x0, P.y, vx0, 0.0, Yt, Vt, run.k, mem.M2, mem.A, side,
                             side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN)
             buf[I_REFLECTIONS] += nr
-    return ev, P, Shadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, ok, S.nev, S.t_prev)
+    return ev, P, Shadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, pvy, ok, S.nev,
+                         S.t_prev)
 
 
 @_hook
@@ -248,10 +250,22 @@ def apply(tab, run, mem, P, S, ev, tally):
         buf[b + 12] = tally.stick
         buf[b + 13] = 1.0 if P2.stuck else 0.0
         buf[I_TRACE_NEXT] = j + 1
+    # ------------------------------------------------ a velocity change needs a wall
+    if S.ok and not P2.stuck:
+        changed = P2.vy != S.pvy or ((not d1) and P2.vx != S.pvx)
+        at_bar = (tab.xmin - tab.tol_x <= x <= tab.xmax + tab.tol_x
+                  and abs(P2.y - tab.rest - Yt) <= tab.tol)
+        if changed and not at_bar:
+            at_gap = tab.has_gap and abs(P2.y - tab.gh) <= tab.tol and \
+                abs(x - tab.gc) >= table.half_width(Yt) - tab.tol_x
+            if not at_gap:
+                wd = cn.wall_distance(table.SEGS, table.ARCS, table.DISKS, x, P2.y)
+                if not (wd <= tab.tol_pos):
+                    violate(buf, V_SHADOW, nev, wd)
     # ------------------------------------------------ the shadow follows the kernel
     sx = S.px if d1 else P2.x
     svx = S.pvx if d1 else P2.vx
-    return P2, Shadow(Si, sx, svx, side, side_ok, sx, P2.y, svx, False, nev, P2.t)
+    return P2, Shadow(Si, sx, svx, side, side_ok, sx, P2.y, svx, P2.vy, False, nev, P2.t)
 
 
 @_hook

@@ -32,9 +32,9 @@ CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh g
 #: The shadow state the check hooks carry beside the kernel's own ``inner`` state: the
 #: independent propagation's horizontal position and velocity (authoritative for d = 1,
 #: where kernels need not track ``x``: the ROB kernel uses a schedule), the bar side
-#: (``side_ok`` False while undetermined), its prediction of the position at the next
-#: event (``ok``: a prediction was made), and the events applied so far.
-Shadow = namedtuple("Shadow", "inner sx svx side side_ok px py pvx ok nev t_prev")
+#: (``side_ok`` False while undetermined), its prediction of the position and velocity
+#: just before the next event (``ok``: a prediction was made), and the events so far.
+Shadow = namedtuple("Shadow", "inner sx svx side side_ok px py pvx pvy ok nev t_prev")
 
 # ---------------------------------------------------------------------- invariants
 #: violation kinds, in buffer order
@@ -50,7 +50,8 @@ MEANING = {
     "energy": "relative energy error above e0 + e1 sqrt(events)",
     "shadow": "the particle's position at an event differs by more than tol_pos from an "
               "independent propagation of the previous event's state through the fixed "
-              "walls (a missed or spurious wall)",
+              "walls (a missed wall), or its velocity changed away from every wall, the bar "
+              "and a closed gap (a spurious one)",
     "throat": "the path crossed the sliding gap's line where the gap was closed",
     "stall": "more than STALL consecutive events at the same time",
     "abort": "the member reached its event limit (a loop that does not advance)",

@@ -18,7 +18,9 @@ Contracts
 * The bar ``y_b`` is harmonic, ``y_b'' = -k y_b``, advanced exactly (rotation by
   ``cos``/``sin(omega dt)/omega``; Taylor polynomials of degree 2 to 14 by the size
   of ``omega dt`` below 0.3, exact to round-off and much cheaper than libm, see
-  :func:`rot`). The bar's motion enters only through :func:`advance_bar`,
+  :func:`rot`), applied as increments ``Y + (Y (c - 1) + V s)`` (:func:`rot_m1`, so
+  that short steps take no biased rounding of ``c`` near 1; :func:`advance_bar`).
+  The bar's motion enters only through :func:`advance_bar`,
   :func:`bar_bounds` and :func:`first_root_b`.
 * Bar collision times: :func:`first_root_b` finds the FIRST root of
   ``f(t) = alpha + beta t + gamma y_b(t)`` (``f >= 0`` now) by conservative
@@ -38,8 +40,10 @@ Contracts
   ``u -> -u`` to one unbiased rounding (see :func:`collide`), so the energy
   ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
   unbiased round-off per collision: a random walk, not a trend (tests, benchmark).
-  Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` so a normal that is not
-  exactly unit does not bias ``|v|``.
+  Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` with ``2 (v.n)/(n.n)`` rounded
+  once from its exact value (:func:`reflect_seg`), so that neither a normal that is
+  not exactly unit nor the rounding of ``2/(n.n)`` biases ``|v|``. Both were trends
+  before (``slowfast stress`` found them; ``docs/reliability.md``).
 
 Sticking (chattering)
 ---------------------
@@ -65,6 +69,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 
 from ...cache import jit
 from .records import EV_EXIT, EV_SEG, EV_SEP, Member, Motion, Run
@@ -79,6 +86,21 @@ _jit = jit(fastmath={"contract"}, error_model="numpy")
 #: for the few helpers the event loop calls once per event: inlined in numba's IR, because
 #: LLVM keeps large callees out of line and the call then passes the records through memory
 _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+#: for error-free transformations: no contraction, so every product and sum rounds as written
+_exact = jit(error_model="numpy")
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """``a b + c`` with one rounding (``llvm.fma``): the exact error of a product."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        f64 = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [f64], ir.FunctionType(f64, [f64] * 3))
+        return builder.call(fn, args)
+
+    return sig, codegen
 
 
 # ---------------------------------------------------------------------- set-up
@@ -160,10 +182,105 @@ def rot(k, dt):
 
 
 @_jit
+def rot_m1(k, dt):
+    """``(cos(omega dt) - 1, sin(omega dt)/omega)``: :func:`rot` with the cosine's 1 taken out.
+
+    The same polynomials without their leading 1, so ``c - 1`` keeps its relative
+    accuracy however short the step (``cos`` itself is quantised to the doubles near 1,
+    an error as large as ``1 - c`` for the root search's refinement steps); libm beyond.
+    """
+    x2 = k * dt * dt
+    if x2 < 1e-8:
+        return x2 * (_C1 + x2 * _C2), dt * (1.0 + x2 * (_S1 + x2 * _S2))
+    if x2 < 5e-3:
+        cm = x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
+        return cm, s
+    if x2 < 0.09:
+        cm = x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * (_C4 + x2 * (
+            _C5 + x2 * (_C6 + x2 * _C7))))))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * (_S4 + x2 * (
+            _S5 + x2 * (_S6 + x2 * _S7)))))))
+        return cm, s
+    w = math.sqrt(k)
+    return math.cos(w * dt) - 1.0, math.sin(w * dt) / w
+
+
+@_exact
+def rot_defect(cm, s, k):
+    """``(1 + cm)^2 + k s^2 - 1`` to ~1e-32: how far the rounded rotation is from
+    conserving the bar's energy (error-free products and sums; no contraction)."""
+    a = 2.0 * cm
+    b = cm * cm
+    eb = fma(cm, cm, -b)
+    ks = k * s
+    eks = fma(k, s, -ks)
+    c = ks * s
+    ec = fma(ks, s, -c)
+    s1 = a + b
+    t1 = s1 - a
+    e1 = (a - (s1 - t1)) + (b - t1)
+    s2 = s1 + c
+    t2 = s2 - s1
+    e2 = (s1 - (s2 - t2)) + (c - t2)
+    return s2 + (((e1 + e2) + (eb + ec)) + eks * s)
+
+
+@_jit
 def advance_bar(Y, V, k, dt):
-    """Exact harmonic motion ``Y'' = -k Y`` over ``dt``."""
-    c, s = rot(k, dt)
-    return Y * c + V * s, V * c - k * Y * s
+    """Exact harmonic motion ``Y'' = -k Y`` over ``dt``, as increments of ``(Y, V)``.
+
+    ``Y + (Y (c - 1) + V s)``, not ``Y c + V s``: for a short step ``c`` rounded to the
+    doubles near 1 carries an error as large as ``1 - c`` itself, a fixed function of
+    ``dt`` that scales the bar's energy by ``1 + 2 (c - cos)``: up to half an ulp *per
+    step*, one sign over a range of steps (the root search's refinement steps are
+    1e-13 .. 1e-9), so the energy drifted linearly with the number of collisions
+    (found by the fuzzer, ``slowfast stress``; ``docs/reliability.md``). With ``c - 1``
+    from :func:`rot_m1` the only roundings are the two final sums: unbiased. For long
+    steps (``k dt^2 >= 5e-3``) the rounding of ``(c, s)`` by the polynomial or libm is
+    itself a fixed fraction of an ulp of energy for a given ``dt`` (up to ~1.5 ulp),
+    and a kernel may repeat one ``dt``: the ROB kernel's free legs all last
+    ``(L - lam)/u_p``, and its energy grew by 0.13 ulp per leg. Those steps go to
+    :func:`advance_long`, which takes the defect out.
+    """
+    cm, s = rot_m1(k, dt)
+    if k * dt * dt >= 5e-3:
+        return advance_long(Y, V, k, cm, s)
+    return Y + (Y * cm + V * s), V + (V * cm - k * Y * s)
+
+
+@_exact
+def advance_long(Y, V, k, cm, s):
+    """:func:`advance_bar`'s long steps: ``(Y + Y cm + V s, V + V cm - k Y s)`` computed to
+    twice the precision, scaled by ``1 - defect/2`` (:func:`rot_defect`) and rounded once,
+    so that the rotation's fixed rounding does not scale the bar's energy (a correction
+    below an ulp survives only inside the compensated sum)."""
+    h = -0.5 * rot_defect(cm, s, k)
+    a = Y * cm
+    ea = fma(Y, cm, -a)
+    b = V * s
+    eb = fma(V, s, -b)
+    u = a + b
+    t = u - a
+    eu = (a - (u - t)) + (b - t)
+    y = Y + u
+    t = y - Y
+    ey = (Y - (y - t)) + (u - t)
+    Yn = y + (((ea + eb) + (eu + ey)) + h * y)
+    kY = k * Y
+    ekY = fma(k, Y, -kY)
+    c = V * cm
+    ec = fma(V, cm, -c)
+    d = kY * s
+    ed = fma(kY, s, -d) + ekY * s
+    w = c - d
+    t = w - c
+    ew = (c - (w - t)) + (-d - t)
+    v = V + w
+    t = v - V
+    ev = (V - (v - t)) + (w - t)
+    Vn = v + (((ec - ed) + (ew + ev)) + h * v)
+    return Yn, Vn
 
 
 @_jit
@@ -246,9 +363,11 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     evaluations. Receding
     (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
     curvature separates. The bar state is carried from step to step by rotation
-    increments. When Taylor bounds at the new point prove the acceptance test
-    (``f <= TOL`` and approaching) the search returns without evaluating there, so a
-    fast particle's collision costs two iterations, not three.
+    increments from an anchor that moves on every 1e-6 rad of the bar's phase (so a run
+    of very short steps near a tangency is not rounded away). When Taylor bounds at the
+    new point prove the acceptance test (``f <= TOL`` and approaching) the search returns
+    without evaluating there, so a fast particle's collision costs two iterations, not
+    three.
     """
     ag = abs(gamma)
     Mg = ag * M2
@@ -258,6 +377,14 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         Ys, Vs = advance_bar(Y, V, k, s)
     else:
         Ys, Vs = Y, V
+    # the bar is advanced from an anchor (sa, Ya, Va) that moves on only once the bar has
+    # moved by ~1e-6 of its amplitude: near a tangency the steps can be so short that
+    # k y_b step is below half an ulp of v_b, and increments carried step by step were
+    # then rounded away, always in the direction of the acceleration (the bar's energy
+    # drifted by ~1e-12 over one search before a sticking episode; found by the fuzzer)
+    sa = s
+    Ya = Ys
+    Va = Vs
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -309,7 +436,11 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         s += step
         if s >= t1:
             return INF, Ys, Vs, it
-        Ys, Vs = advance_bar(Ys, Vs, k, step)
+        Ys, Vs = advance_bar(Ya, Va, k, s - sa)
+        if k * (s - sa) * (s - sa) > 1e-12:
+            sa = s
+            Ya = Ys
+            Va = Vs
         if accept:
             return s, Ys, Vs, it
     return s, Ys, Vs, it
@@ -427,20 +558,85 @@ def disk_time(disks, j, x, y, vx, vy):
     return t
 
 
-@_jit
+@_exact
+def nn_minus_1(nx, ny):
+    """``n.n - 1`` exactly (to ~1e-32): products by ``fma``, the sum by Knuth's two-sum.
+    A constant of the wall: where the walls are compile-time constants it folds away."""
+    p1 = nx * nx
+    p2 = ny * ny
+    sm = p1 + p2
+    bb = sm - p1
+    lo = ((p1 - (sm - bb)) + (p2 - bb)) + (fma(nx, nx, -p1) + fma(ny, ny, -p2))
+    return (sm - 1.0) + lo
+
+
+@_exact
 def reflect_seg(segs, i, vx, vy):
-    """Specular reflection at segment ``i``."""
+    """Specular reflection at segment ``i``: ``v - f n`` with ``f = 2 (v.n)/(n.n)`` rounded
+    once, from its exact value.
+
+    Why not ``f = (v.n) * two_nn``: for the unit normals of :meth:`Table.pack
+    <slowfast.direct.geometry.Table.pack>`, ``n.n`` is a fraction of an ulp from 1 and
+    ``2/(n.n)`` rounds to the same double at every hit (2, or 2 + 1 ulp), so ``|v|^2``
+    changed by ``4 (n.n two_nn/2 - 1) v_n^2`` at *every* reflection, one sign per wall:
+    the energy drifted linearly with the number of wall hits (0.29 ulp per hit on the
+    default stadium's slanted walls; found by the fuzzer, ``docs/reliability.md``). And
+    a product by ``2 + 1 ulp`` rounds with a bias of its own (its rounding error is a
+    function of the mantissa, and mantissas are not uniform): 0.08 ulp per hit. Here
+    ``v.n`` is carried to twice the precision (``fma``, two-sum), divided by
+    ``1 + (n.n - 1)`` to first order (:func:`nn_minus_1`, exact) and doubled: ``f`` takes
+    one fresh, unbiased rounding. (A normal far from unit, which ``Table.pack`` never
+    makes, keeps ``(v.n) * two_nn``.) Compiled without contraction: the error-free
+    transformations need every operation rounded as written.
+    """
     s = segs[i]
-    f = (s.nx * vx + s.ny * vy) * s.two_nn
-    return vx - f * s.nx, vy - f * s.ny
+    nx = s.nx
+    ny = s.ny
+    a = nx * vx
+    b = ny * vy
+    p = a + b
+    dn = nn_minus_1(nx, ny)
+    if abs(dn) < 1e-8:
+        bb = p - a
+        e = ((a - (p - bb)) + (b - bb)) + (fma(nx, vx, -a) + fma(ny, vy, -b))
+        f = 2.0 * (p + (e - p * dn))
+    else:
+        f = p * s.two_nn
+    return vx - f * nx, vy - f * ny
 
 
-@_jit
+@_exact
 def reflect_circle(cx, cy, x, y, vx, vy):
-    """Specular reflection at the point ``(x, y)`` of a circle of centre ``(cx, cy)``."""
+    """Specular reflection at the point ``(x, y)`` of a circle of centre ``(cx, cy)``:
+    ``v - f q``, ``q = (x, y) - c``, with ``f = 2 (q.v)/(q.q)`` rounded once from its exact
+    value.
+
+    Why not ``2 (q.v)/(q.q)`` as written: every hit point lies on the circle, so
+    ``q.q`` rounds to the same few doubles next to ``r^2`` at every hit; where the hit
+    points lie on one side of the circle by round-off (they do, by a fraction of an ulp),
+    the denominator's rounding is a fixed relative error and ``|v|`` grew by 0.04 ulp per
+    hit on the Sinai disk (found by the fuzzer, ``docs/reliability.md``). Here ``q.v``
+    and ``q.q`` are carried to twice the precision (``fma``, two-sum) and the quotient
+    gets one correction step: ``f`` is the exact quotient to ~1e-32, rounded once.
+    (Any ``q`` gives an exact reflection; only the rounding of ``f`` mattered.)
+    Compiled without contraction, as the error-free transformations need.
+    """
     qx = x - cx
     qy = y - cy
-    f = 2.0 * (qx * vx + qy * vy) / (qx * qx + qy * qy)
+    a = qx * vx
+    b = qy * vy
+    p = a + b
+    bb = p - a
+    p_lo = ((a - (p - bb)) + (b - bb)) + (fma(qx, vx, -a) + fma(qy, vy, -b))
+    c = qx * qx
+    d = qy * qy
+    D = c + d
+    dd = D - c
+    D_lo = ((c - (D - dd)) + (d - dd)) + (fma(qx, qx, -c) + fma(qy, qy, -d))
+    f0 = 2.0 * p / D
+    # 2 (p + p_lo) - f0 (D + D_lo), exactly to first order: the quotient's residual
+    res = fma(-f0, D, 2.0 * p) + (2.0 * p_lo - f0 * D_lo)
+    f = f0 + res / D
     return vx - f * qx, vy - f * qy
 
 
@@ -658,8 +854,8 @@ def abort_samples(i, ig, out, tally):
 
 
 __all__ = ["INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples", "advance_bar",
-           "arc_time", "bar_bounds", "bar_hit", "bar_range", "collide", "collide_c",
-           "disk_time", "energy", "first_root", "first_root_b", "member_start", "near_wall",
-           "on_arc", "record_samples", "reflect_arc", "reflect_circle", "reflect_disk",
-           "reflect_seg", "relocate", "rot", "run_constants", "seg_time", "separation_time",
-           "sticking_end", "sticking_event"]
+           "advance_long", "arc_time", "bar_bounds", "bar_hit", "bar_range", "collide",
+           "collide_c", "disk_time", "energy", "first_root", "first_root_b", "fma", "member_start",
+           "near_wall", "nn_minus_1", "on_arc", "record_samples", "reflect_arc", "reflect_circle",
+           "reflect_disk", "reflect_seg", "relocate", "rot", "rot_defect", "rot_m1",
+           "run_constants", "seg_time", "separation_time", "sticking_end", "sticking_event"]
