@@ -34,7 +34,7 @@ def register(sub) -> None:
                    help="members simulated at once (memory; >= 1)")
     p.add_argument("--replay", action=ReplayAction, help="rerun a `slowfast stress` "
                    "reproducer to its failing event instead (NAME and the other options are "
-                   "not needed); exit 1 if it fails again")
+                   "not needed); exit 1 if it fails again (default: none, a normal run)")
     p.set_defaults(func=run)
 
 

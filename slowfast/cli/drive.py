@@ -47,7 +47,7 @@ def register(sub) -> None:
     p.add_argument("--epsilon", type=float, default=None,
                    help="direct only (and required there): largest wall speed / initial "
                         "particle speed, in (0, 1); theory and model are the epsilon -> 0 "
-                        "limit")
+                        "limit (default: none)")
     p.add_argument("--stop-ratio", type=float, default=None,
                    help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; "
                         "default: e^18 = 6.6e7); each run's fit window ends before its first "
