@@ -132,10 +132,14 @@ def compare(names, m, members, scale, rounds, variants, seed=1, quiet=False):
 
 
 def _occupancy(st, K):
-    rounds, lane, scalar, tail = st
-    total = lane + scalar + tail
-    return (f"step {lane / total:.3f}, scalar hooks {scalar / total:.4f}, tail {tail / total:.4f}"
-            f" of events; lanes busy in {lane / (rounds * K):.3f} of the step's slots")
+    """Where the events were done: the vectorised step, the scalar hooks one event at a
+    time (a lane's rare event), the driver's scalar loop (where it timed the lanes
+    slower, and the chunks' last members); and the lanes' occupancy in the step."""
+    rounds, lane, scalar, loop = st
+    total = lane + scalar + loop
+    busy = lane / (rounds * K) if rounds else 0.0
+    return (f"step {lane / total:.3f}, scalar hooks {scalar / total:.4f}, scalar loop "
+            f"{loop / total:.4f} of events; lanes busy in {busy:.3f} of the step's slots")
 
 
 def main_compare(args) -> None:
