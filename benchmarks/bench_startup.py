@@ -46,7 +46,10 @@ def timed(argv: list[str], env: dict[str, str]) -> tuple[float, float, str]:
     """``(wall_s, cpu_s, stdout)`` of one child process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    out = subprocess.run(argv, env=env, capture_output=True, text=True)
+    # a neutral working directory: `python -m` puts it first on sys.path, and a checkout
+    # there would shadow the installed version being timed
+    out = subprocess.run(argv, env=env, capture_output=True, text=True,
+                         cwd=tempfile.gettempdir())
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
