@@ -88,3 +88,64 @@ def test_stop_ratio_is_direct_only(capsys):
     code, _, err = run(capsys, "rob", "--motion", "0.1*sin(9*t)", "--method", "direct",
                        "--stop-ratio", "0.5")
     assert code == 2 and "--stop-ratio = 0.5 must be > 1" in err
+
+
+# The issue's must-show bad inputs, for every method each applies to and on the 2D tables
+# too (the cases above cover the rest): refused before any compile, one line, exit 2.
+MUST_SHOW = [
+    # a motion that leaves the table (the system's reachable range, checked first)
+    (["rob", "--motion", "0.5*sin(9*t)", "--method", "theory"], "outside the allowed range"),
+    (["rob", "--motion", "0.5*sin(9*t)", "--method", "direct", "--epsilon", "0.01"],
+     "outside the allowed range (-0.157135, 0.157135) of rob"),
+    (["mushroom", "--motion", "2*sin(t)", "--method", "direct", "--epsilon", "0.01"],
+     "reaches y = 2 at t = 1.5708, outside the allowed range (-1.41421, 1.41421) of mushroom"),
+    (["stadium", "--motion", "2*sin(t)", "--method", "model"],
+     "outside the allowed range (-1.41421, 1.41421) of stadium"),
+    # not periodic where the period is needed (the theory's phase average)
+    (["stadium", "--motion", "sin(t**2)", "--method", "theory"],
+     "is not periodic (sympy finds no period and none was given), but the theory"),
+    # the wrong symbols
+    (["rob", "--motion", "0.1*sin(9*x)", "--method", "direct", "--epsilon", "0.01"],
+     "uses unknown symbol(s) x; a motion is a function of t alone"),
+    (["mushroom", "--motion", "sin(Omega*t)", "--method", "model"],
+     "uses unknown symbol(s) Omega"),
+    # epsilon not in (0, 1)
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon", "nan"],
+     "--epsilon = nan must be a finite number"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon=-inf"],
+     "--epsilon = -inf must be a finite number"),
+    (["rob", "--motion", "0.1*sin(9*t)", "--method", "direct", "--epsilon", "1e300"],
+     "--epsilon = 1e+300 must lie in (0, 1)"),
+    (["mushroom", "--motion", "sin(t)", "--method", "direct", "--epsilon", "1"],
+     "--epsilon = 1.0 must lie in (0, 1)"),
+]
+
+
+@pytest.mark.parametrize("args, message", MUST_SHOW)
+def test_must_show_bad_input_before_any_compile(capsys, monkeypatch, args, message):
+    import numba.core.compiler
+
+    def no_compile(*a, **k):
+        raise AssertionError("a bad input reached a numba compile")
+
+    monkeypatch.setattr(numba.core.compiler, "compile_extra", no_compile)
+    code, out, err = run(capsys, *args, "--members", "2", "--runs", "1")
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("slowfast drive: error: "), err
+    assert "Traceback" not in err and message in err, err
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(motion="0.1*sin(9*t)", method="direct", epsilon=1.5), r"epsilon = 1\.5 must lie"),
+    (dict(motion="0.1*sin(9*t)", method="direct", epsilon=float("nan")), "finite number"),
+    (dict(motion="0.5*sin(9*t)", method="direct", epsilon=0.01), "outside the allowed range"),
+    (dict(motion="0.1*sin(9*x)", method="model"), r"unknown symbol\(s\) x"),
+])
+def test_must_show_bad_input_in_python(kwargs, message):
+    """The same checks from the API: a one-line ParameterError naming the argument."""
+    import slowfast
+    from slowfast.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=message) as info:
+        slowfast.drive_runs("rob", members=2, runs=1, progress=False, **kwargs)
+    assert "\n" not in str(info.value)
