@@ -75,6 +75,9 @@ def test_out_file_is_checked_before_running(capsys, tmp_path):
     assert code == 2 and one_line(err) and "does not exist" in err
     code, _, err = run(capsys, "model", "rob", *TINY, "--out", str(tmp_path))
     assert code == 2 and "is a directory" in err
+    # a name that does not exist yet but ends in a slash means a directory, not a file
+    code, _, err = run(capsys, "direct", "rob", *TINY, "--out", f"{tmp_path / 'new'}/")
+    assert code == 2 and "is a directory" in err and not (tmp_path / "new").exists()
 
 
 def test_saved_results_have_units_on_everything(capsys, tmp_path):

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import re
 import sys
 from collections.abc import Callable
@@ -110,7 +111,7 @@ def check_out_file(path: str | None) -> None:
     if path is None:
         return
     p = Path(path)
-    if p.is_dir():
+    if p.is_dir() or path.endswith(("/", os.sep)):  # Path() drops a trailing slash
         raise ParameterError(f"--out {path}: is a directory; --out names a file (FILE.nc)")
     if not p.parent.is_dir():
         raise ParameterError(f"--out {path}: directory {p.parent} does not exist")

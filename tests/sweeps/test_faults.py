@@ -163,7 +163,13 @@ def toy_sweep(store: Path, log: Path, *args: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "slowfast.sweeps.toy", str(store),
                              "--tasks", "8", "--delay", "0.4", "--log", str(log), *args],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_default_sigint)
+
+
+def _default_sigint() -> None:
+    # a shell's background job starts with SIGINT ignored, and Python then installs no
+    # KeyboardInterrupt handler: give the sweep a terminal's default disposition
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def finish(proc: subprocess.Popen) -> tuple[int, str, str]:
