@@ -51,17 +51,21 @@ def warm_system(name: str, model: bool = True, direct: bool = True) -> dict[str,
 
 def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True
          ) -> dict[str, dict[str, float]]:
-    """:func:`warm_system` for every name, ``jobs`` systems at a time in fresh processes.
+    """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
-    With ``jobs == 1`` everything runs in this process. A system that fails to
-    compile is reported as ``{"error": message}``, the others go on.
+    With ``jobs > 1`` a system's model and its direct kernels are separate parts,
+    models first (they take longest: the critical path is one system's model, not its
+    model and kernels one after the other). With ``jobs == 1`` everything runs in this
+    process. A part that fails to compile is reported as ``{"error": message}``, the
+    others go on.
     """
     if jobs <= 1:
         return {n: warm_system(n, model, direct) for n in names}
+    parts = [(n, "model") for n in names if model] + [(n, "direct") for n in names if direct]
 
-    def one(name: str) -> tuple[str, dict]:
-        flags = [] if model else ["--no-model"]
-        flags += [] if direct else ["--no-direct"]
+    def one(part: tuple[str, str]) -> tuple[str, dict]:
+        name, what = part
+        flags = ["--no-direct"] if what == "model" else ["--no-model"]
         proc = subprocess.run([sys.executable, "-m", "slowfast", "cache", "warm", name,
                                *flags, "--json", "-q"], capture_output=True, text=True)
         if proc.returncode != 0:
@@ -71,8 +75,11 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
 
         return name, json.loads(proc.stdout)[name]
 
+    out: dict[str, dict[str, float]] = {n: {} for n in names}
     with cf.ThreadPoolExecutor(max_workers=jobs) as ex:
-        return dict(ex.map(one, names))
+        for name, timings in ex.map(one, parts):
+            out[name].update(timings)
+    return out
 
 
 __all__ = ["warm", "warm_system"]
