@@ -9,10 +9,14 @@ drawn kind (:mod:`.states`). Every member runs with each kernel of the table: it
 (``Table.kernel``) and the generic one, from the same state.
 
 A member's run time is set by a short probe (its first ``~300`` flights, or one bar
-period), so that it makes about its share of the case's collision budget: one member
-per case and kernel gets a third of it (long runs, for the drift), the others share
-the rest; nobody runs longer than ``T_CAP`` bar periods. The event limit is 1000 times
-the expected number of events (an ``abort`` violation beyond it).
+period, or its first ``PROBE_EVENTS`` events, whichever comes first), so that it makes
+about its share of the case's collision budget: one member per case and kernel gets a
+third of it (long runs, for the drift), the others share the rest; nobody runs longer
+than ``T_CAP`` bar periods or makes more than ``EVENT_CAP`` times its budget in boundary
+events (a whispering-gallery orbit a hair from an arc makes millions of arc events per
+unit time and no bar collision). The event limit is 1000 times the expected number of
+events (an ``abort`` violation beyond it); a probe that reaches ``PROBE_EVENTS`` before
+time has advanced by ``PROBE_MIN_ADVANCE`` of its span is an ``abort`` violation too.
 
 The campaign's counts are checkpointed to ``OUT/stress.json`` after every case (a
 rerun with the same seed and systems continues from there); a member with a violation
@@ -45,6 +49,12 @@ VERSION = 1
 T_CAP = 200.0
 #: flights the probe aims at
 PROBE_FLIGHTS = 300.0
+#: most events of a probe (it then ends at its last event's time)
+PROBE_EVENTS = 1e6
+#: a probe that used up PROBE_EVENTS within this fraction of its span did not advance
+PROBE_MIN_ADVANCE = 1e-6
+#: most boundary events of a member, in units of its collision budget
+EVENT_CAP = 20.0
 
 
 def kernels_for(table) -> list[str]:
@@ -219,13 +229,21 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     speed = max(math.hypot(state[4], state[5]) if setting.table.d == 2 else abs(state[5]),
                 math.sqrt(2 * setting.E))
     t_probe = min(period, PROBE_FLIGHTS * size / speed)
-    probe = checked_member(packed, kernel, m, state, t_probe, 1e8, tol)
+    probe = checked_member(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
+    t_seen = t_probe
+    if probe.violations["abort"] and probe.n_violations == 1 and probe.trace:
+        # the probe's event limit, not a violation, if time advanced: the probe ends there
+        t_seen = probe.trace[-1]["t"]
+        if t_seen > PROBE_MIN_ADVANCE * t_probe:
+            probe.violations["abort"] = 0
     if probe.n_violations:
-        return probe, t_probe, 1e8
-    rate = probe.counters["bar_collisions"] / t_probe
+        return probe, t_probe, PROBE_EVENTS
+    rate = probe.counters["bar_collisions"] / t_seen
     T = budget / rate if rate > 0 else T_CAP * period
-    T = min(max(T, t_probe), T_CAP * period)
-    expected = max(probe.events, 1) * T / t_probe
+    T = min(max(T, t_seen), T_CAP * period)
+    per_t = max(probe.events, 1) / t_seen
+    T = min(T, max(EVENT_CAP * budget / per_t, t_seen))
+    expected = per_t * T
     max_events = float(1000.0 * (expected + 1e4))
     return checked_member(packed, kernel, m, state, T, max_events, tol), T, max_events
 
@@ -384,6 +402,7 @@ def markdown_table(summary: dict) -> str:
     return head + "\n".join(lines) + "\n"
 
 
-__all__ = ["Campaign", "CampaignError", "FORMAT", "REPRODUCER", "T_CAP", "Totals",
+__all__ = ["Campaign", "CampaignError", "EVENT_CAP", "FORMAT", "PROBE_EVENTS",
+           "PROBE_MIN_ADVANCE", "REPRODUCER", "T_CAP", "Totals",
            "fuzzable", "kernels_for", "markdown_table", "member_budget", "reproducer",
            "run_campaign", "run_member", "table_rows", "write_json"]
