@@ -13,7 +13,7 @@ import slowfast
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 #: Packages still being written by their owners, whose reference page comes with them.
-NOT_YET: set[str] = {"slowfast.direct.lanes"}
+NOT_YET: set[str] = set()
 
 
 def documented() -> set[str]:
