@@ -17,8 +17,8 @@ lane forms here, which repeat the toolkit's operations in the same order:
 * the bar rotation, whose degree switches by the step's size and ends in libm
   (:func:`lane_rot_m1`, :func:`lane_advance`: the two short branches, ``out`` beyond);
 * the conservative root search, a loop (:func:`root_start`, :func:`root_iter`: one
-  iteration of every lane, run a fixed number of times; ``out`` for the branches the
-  lane form lacks).
+  iteration of every lane; :func:`root_search` runs :data:`ITERS` of them; ``out`` for
+  the branches the lane form lacks).
 
 A lane whose event needs something the lane form does not cover is reported ``out``
 and the driver does that event with the scalar hooks. What ``fastmath={"contract"}``
@@ -38,6 +38,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from ...cache import jit
+from ..toolkit import Member, Motion
 from ..toolkit.numerics import (
     _C1,
     _C2,
@@ -78,6 +79,10 @@ F_VIOL = 11
 N_DRIVER = 12
 
 _lane = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+#: root-search iterations a lane step runs (a fast particle's collision takes 2; a lane
+#: whose search needs more leaves for the scalar hooks)
+ITERS = 2
 
 
 def _prefer_vectors(bits: int):
@@ -269,6 +274,77 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
     return done_n, res_n, s_o, Y_o, V_o, ia_o, it_o, out_n
 
 
+@_lane
+def root_search(Y, V, k, t0, out0, alpha, beta, gamma, Mg, M3g, t1):
+    """A lane's bar search from ``t0``: :func:`root_start`, then :data:`ITERS` iterations
+    of :func:`root_iter`. ``out0`` sends the lane out before it starts.
+
+    Returns ``(done, res, Ys, Vs, it, out)``: found (``res``, inf for none before ``t1``,
+    the bar at it ``Ys, Vs``) if ``done``; ``it`` iterations; ``out`` where the scalar
+    hooks must do the event.
+    """
+    Ys, Vs, out = root_start(Y, V, k, t0)
+    out = out | out0
+    done = False
+    res = INF
+    s = t0
+    ia = 0.0
+    it = 0.0
+    done, res, s, Ys, Vs, ia, it, out = root_iter(
+        True, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, t1)
+    for _ in range(ITERS - 1):
+        done, res, s, Ys, Vs, ia, it, out = root_iter(
+            False, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, t1)
+    return done, res, Ys, Vs, it, out
+
+
+# ---------------------------------------------------------------------- lane state
+# A lane hooks module keeps a member's Motion (but t_ref) in 9 consecutive fields from
+# one field number, and its Member in 5 from another.
+@_lane
+def store_motion(P, B, f, K, j):
+    """``P``'s ``t, Y, V, x, y, vx, vy, stuck, skip_bar`` into lane ``j``'s fields
+    ``f .. f + 8`` (``t_ref`` is the kernel's to keep, or not)."""
+    B[f * K + j] = P.t
+    B[(f + 1) * K + j] = P.Y
+    B[(f + 2) * K + j] = P.V
+    B[(f + 3) * K + j] = P.x
+    B[(f + 4) * K + j] = P.y
+    B[(f + 5) * K + j] = P.vx
+    B[(f + 6) * K + j] = P.vy
+    B[(f + 7) * K + j] = 1.0 if P.stuck else 0.0
+    B[(f + 8) * K + j] = 1.0 if P.skip_bar else 0.0
+
+
+@_lane
+def load_motion(B, f, K, j, t_ref):
+    """The :class:`~slowfast.direct.toolkit.Motion` that :func:`store_motion` stored, with
+    ``t_ref``."""
+    return Motion(B[f * K + j], t_ref, B[(f + 1) * K + j], B[(f + 2) * K + j],
+                  B[(f + 3) * K + j], B[(f + 4) * K + j], B[(f + 5) * K + j],
+                  B[(f + 6) * K + j], B[(f + 7) * K + j] != 0.0, B[(f + 8) * K + j] != 0.0)
+
+
+@_lane
+def store_member(mem, B, f, K, j):
+    """``mem`` (:class:`~slowfast.direct.toolkit.Member`) into lane ``j``'s fields
+    ``f .. f + 4``."""
+    B[f * K + j] = mem.E0
+    B[(f + 1) * K + j] = mem.E2max
+    B[(f + 2) * K + j] = mem.M2
+    B[(f + 3) * K + j] = mem.M3
+    B[(f + 4) * K + j] = mem.A
+
+
+@_lane
+def load_member(B, f, K, j):
+    """The :class:`~slowfast.direct.toolkit.Member` that :func:`store_member` stored."""
+    return Member(B[f * K + j], B[(f + 1) * K + j], B[(f + 2) * K + j], B[(f + 3) * K + j],
+                  B[(f + 4) * K + j])
+
+
 __all__ = ["F_ARC", "F_BAR", "F_GAP", "F_ITERS", "F_LANE_EV", "F_LIVE", "F_MINY", "F_NEV",
            "F_OK", "F_TG", "F_VIOL", "F_WALL", "INF", "N_DRIVER", "PREFER_256", "PREFER_512",
-           "cycles", "lane_advance", "lane_rot_m1", "no_inline", "root_iter", "root_start"]
+           "ITERS", "cycles", "lane_advance", "lane_rot_m1", "load_member", "load_motion",
+           "no_inline", "root_iter", "root_search", "root_start", "store_member",
+           "store_motion"]

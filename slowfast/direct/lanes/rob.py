@@ -27,11 +27,10 @@ from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.lanes.block import INF
-from slowfast.direct.toolkit import Member, Motion
 
 K = width.K
 #: root-search iterations the step runs (a fast particle's collision takes 2)
-ITERS = 2
+ITERS = bk.ITERS
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 _step = jit(fastmath={"contract"}, error_model="numpy")
@@ -45,15 +44,7 @@ NF = bk.N_DRIVER + 21
 @_hook
 def store(tab, run, mem, P, S, B, j):
     """Write member state ``(mem, P, S)`` into lane ``j``."""
-    B[T * K + j] = P.t
-    B[Y_ * K + j] = P.Y
-    B[V_ * K + j] = P.V
-    B[X * K + j] = P.x
-    B[YP * K + j] = P.y
-    B[VX * K + j] = P.vx
-    B[VY * K + j] = P.vy
-    B[STUCK * K + j] = 1.0 if P.stuck else 0.0
-    B[SKIP * K + j] = 1.0 if P.skip_bar else 0.0
+    bk.store_motion(P, B, T, K, j)  # t_ref is t (the bar is kept at the current time)
     B[TH * K + j] = S.th
     B[HK * K + j] = S.hk
     B[INBAR * K + j] = 1.0 if S.in_bar else 0.0
@@ -61,23 +52,17 @@ def store(tab, run, mem, P, S, B, j):
     B[LEGB * K + j] = S.leg_bar
     B[LEGF * K + j] = S.leg_free
     B[SAFE * K + j] = 1.0 if S.safe else 0.0
-    B[E0 * K + j] = mem.E0
-    B[E2 * K + j] = mem.E2max
-    B[M2 * K + j] = mem.M2
-    B[M3 * K + j] = mem.M3
-    B[A * K + j] = mem.A
+    bk.store_member(mem, B, E0, K, j)
 
 
 @_hook
 def load(tab, run, B, j):
     """Lane ``j``'s member state ``(mem, P, S)``."""
-    t = B[T * K + j]
-    P = Motion(t, t, B[Y_ * K + j], B[V_ * K + j], B[X * K + j], B[YP * K + j],
-               B[VX * K + j], B[VY * K + j], B[STUCK * K + j] != 0.0, B[SKIP * K + j] != 0.0)
-    S = kernel.RobState(B[TH * K + j], int(B[HK * K + j]), B[INBAR * K + j] != 0.0, B[SIDE * K + j],
-                 B[LEGB * K + j], B[LEGF * K + j], B[SAFE * K + j] != 0.0)
-    mem = Member(B[E0 * K + j], B[E2 * K + j], B[M2 * K + j], B[M3 * K + j], B[A * K + j])
-    return mem, P, S
+    P = bk.load_motion(B, T, K, j, B[T * K + j])
+    S = kernel.RobState(B[TH * K + j], int(B[HK * K + j]), B[INBAR * K + j] != 0.0,
+                        B[SIDE * K + j], B[LEGB * K + j], B[LEGF * K + j],
+                        B[SAFE * K + j] != 0.0)
+    return bk.load_member(B, E0, K, j), P, S
 
 
 @_step
@@ -125,18 +110,8 @@ def step(tab, run, B):
         ag = abs(gamma)
         Mg = ag * B[M2 * K + j]
         M3g = ag * B[M3 * K + j]
-        Ys, Vs, out = bk.root_start(Y, V, k, t0)
-        done = False
-        res = INF
-        s = t0
-        ia = 0.0
-        it = 0.0
-        done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
-            True, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, te)
-        for _ in range(ITERS - 1):
-            done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
-                False, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, te)
-        tb = res
+        done, tb, Ys, Vs, it, out = bk.root_search(Y, V, k, t0, False, alpha, beta, gamma,
+                                                   Mg, M3g, te)
         ok = ok & done & (not out) & (tb < te) & (t + tb < tg) & (not (nev + 1.0 > max_ev))
         # ---------------------------------------------- apply: the bar, the wall on the way
         t_n = t + tb

@@ -28,18 +28,18 @@ from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.lanes.block import INF
-from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG, Member, Motion
+from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG
 
 K = width.K
 #: root-search iterations the step runs
-ITERS = 2
+ITERS = bk.ITERS
 #: the scalar hooks' corner distance
 CORNER = 1e-12
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 _step = jit(fastmath={"contract"}, error_model="numpy")
 
-(T, TREF, Y_, V_, X, YP, VX, VY, STUCK, SKIP, CAP, A2, INVA, VBAR,
+(T, Y_, V_, X, YP, VX, VY, STUCK, SKIP, TREF, CAP, A2, INVA, VBAR,
  E0, E2, M2, M3, AR) = range(bk.N_DRIVER, bk.N_DRIVER + 19)
 #: fields of the block (driver's and the kernel's)
 NF = bk.N_DRIVER + 19
@@ -48,36 +48,21 @@ NF = bk.N_DRIVER + 19
 @_hook
 def store(tab, run, mem, P, S, B, j):
     """Write member state ``(mem, P, S)`` into lane ``j``."""
-    B[T * K + j] = P.t
+    bk.store_motion(P, B, T, K, j)
     B[TREF * K + j] = P.t_ref
-    B[Y_ * K + j] = P.Y
-    B[V_ * K + j] = P.V
-    B[X * K + j] = P.x
-    B[YP * K + j] = P.y
-    B[VX * K + j] = P.vx
-    B[VY * K + j] = P.vy
-    B[STUCK * K + j] = 1.0 if P.stuck else 0.0
-    B[SKIP * K + j] = 1.0 if P.skip_bar else 0.0
     B[CAP * K + j] = 1.0 if S.cap else 0.0
     B[A2 * K + j] = S.a
     B[INVA * K + j] = S.inv_a
     B[VBAR * K + j] = S.vbar
-    B[E0 * K + j] = mem.E0
-    B[E2 * K + j] = mem.E2max
-    B[M2 * K + j] = mem.M2
-    B[M3 * K + j] = mem.M3
-    B[AR * K + j] = mem.A
+    bk.store_member(mem, B, E0, K, j)
 
 
 @_hook
 def load(tab, run, B, j):
     """Lane ``j``'s member state ``(mem, P, S)``."""
-    P = Motion(B[T * K + j], B[TREF * K + j], B[Y_ * K + j], B[V_ * K + j], B[X * K + j],
-               B[YP * K + j], B[VX * K + j], B[VY * K + j], B[STUCK * K + j] != 0.0,
-               B[SKIP * K + j] != 0.0)
+    P = bk.load_motion(B, T, K, j, B[TREF * K + j])
     S = kernel.State(B[CAP * K + j] != 0.0, B[A2 * K + j], B[INVA * K + j], B[VBAR * K + j])
-    mem = Member(B[E0 * K + j], B[E2 * K + j], B[M2 * K + j], B[M3 * K + j], B[AR * K + j])
-    return mem, P, S
+    return bk.load_member(B, E0, K, j), P, S
 
 
 @_step
@@ -148,20 +133,8 @@ def step(tab, run, B):
         fresh = t_ref != t
         Y0 = Ya if fresh else Y
         V0 = Va if fresh else V
-        Ys, Vs, out = bk.root_start(Y0, V0, k, t_from)
-        out = out | (fresh & out_a)
-        done = False
-        res = INF
-        s = t_from
-        ia = 0.0
-        it = 0.0
-        Mg = B[M2 * K + j]
-        M3g = B[M3 * K + j]
-        done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
-            True, done, res, s, Ys, Vs, ia, it, out, z0, vy, -1.0, k, Mg, M3g, t_lim)
-        for _ in range(ITERS - 1):
-            done, res, s, Ys, Vs, ia, it, out = bk.root_iter(
-                False, done, res, s, Ys, Vs, ia, it, out, z0, vy, -1.0, k, Mg, M3g, t_lim)
+        done, res, Ys, Vs, it, out = bk.root_search(Y0, V0, k, t_from, fresh & out_a, z0, vy,
+                                                    -1.0, B[M2 * K + j], B[M3 * K + j], t_lim)
         s_bar = search & (res < t_s)
         s_ev = EV_BAR if s_bar else (EV_SEG if s_seg else EV_NONE)
         s_t = res if s_bar else t_s
