@@ -3,11 +3,15 @@
 Parts (``python docs/driven/direct_driven.py PART [PART ...]``):
 
 ``rob``       ROB, y = 0.1 sin 9t: epsilon = 0.1 ... 1e-4 (10 x 240, t <= 100)
+``rob-extra`` the ROB at epsilon = 0.1 and 0.03 only
+``rob-model`` the ROB's model (10 x 2000) on the direct runs' window (t <= 100)
 ``stadium``   stadium, y = sin t: epsilon = 0.1 ... 1e-3 (windows below)
 ``mushroom``  mushroom, y = sin t: epsilon = 3e-2 ... 3e-4, and the model (10 x 2000) on
               the longest window
+``mushroom-extra``  the mushroom at epsilon = 3e-4 only, and the model
 ``figures``   <ln E_p>(t) of model and direct, rates against epsilon with the epsilon -> 0
-              fits (from the stored results)
+              fits, histograms of ln E_p (from the stored results; fits to
+              ``direct_fits.json``)
 ``tables``    the markdown tables of docs/driven.md (from the stored results)
 
 Every run uses seed 1 and the default sample grid and stopping ratio (e^18) unless said.
@@ -133,8 +137,112 @@ def fit_power(eps: np.ndarray, rate: np.ndarray, err: np.ndarray) -> dict:
     X = np.stack([np.ones_like(x), x], axis=1)
     coef, *_ = np.linalg.lstsq(X * w[:, None], yv * w, rcond=None)
     cov = np.linalg.inv((X * w[:, None]).T @ (X * w[:, None]))
+    chi2 = float(np.sum(((X @ coef - yv) * w) ** 2))
     return {"b": float(math.exp(coef[0])), "p": float(coef[1]),
-            "p_err": float(math.sqrt(cov[1, 1])), "points": int(ok.sum())}
+            "p_err": float(math.sqrt(cov[1, 1])), "points": int(ok.sum()), "chi2": chi2,
+            "dof": int(ok.sum() - 2)}
+
+
+THEORY_ROB = {"log_energy_rate": 0.032628765679374255, "variance_rate": 0.129987}
+
+
+def _rates(rows: list[dict], key: str = "log_energy_rate"):
+    rows = sorted(rows, key=lambda r: -r["epsilon"])
+    return (np.array([r["epsilon"] for r in rows]), np.array([r[key] for r in rows]),
+            np.array([r[f"{key}_err"] for r in rows]))
+
+
+def fits() -> dict:
+    """The epsilon -> 0 fits of docs/driven.md (forms fixed before looking at the limit):
+    the ROB and the mushroom ``c + b eps`` (the first-order correction; the stadium's rate,
+    all correction, is ``∝ eps^1.00`` at eps <= 1e-2) on every epsilon and on eps <= 1e-2,
+    and, as a check, the power of the best chi^2; the stadium ``b eps^p``."""
+    out: dict = {}
+    d = json.loads((HERE / "direct_rob.json").read_text())
+    eps, lam, err = _rates(d["rows"])
+    small = eps <= 1e-2
+    th = THEORY_ROB["log_energy_rate"]
+    out["rob"] = {"free": fit_limit(eps, lam, err), "linear": fit_limit(eps, lam, err, 1.0),
+                  "linear_small": fit_limit(eps[small], lam[small], err[small], 1.0),
+                  "deviation": {f"{e:g}": {"relative": float(v / th - 1),
+                                           "in_se": float((v - th) / s)}
+                                for e, v, s in zip(eps, lam, err, strict=True)}}
+    p = HERE / "direct_mushroom.json"
+    if p.exists():
+        d = json.loads(p.read_text())
+        eps, lam, err = _rates(d["rows"])
+        small = eps <= 1e-2
+        m = out["mushroom"] = {"linear": fit_limit(eps, lam, err, 1.0),
+                               "linear_small": fit_limit(eps[small], lam[small], err[small],
+                                                         1.0),
+                               "free": fit_limit(eps, lam, err)}
+        eff = np.array([effective_epsilon(HERE / f"direct_mushroom_eps{e:g}.nc", e)
+                        for e in eps])
+        if np.all(np.isfinite(eff)):
+            m["linear_effective"] = fit_limit(eff, lam, err, 1.0)
+            m["linear_effective"]["effective_over_nominal"] = (eff / eps).tolist()
+        if "model" in d:
+            mm, me = d["model"]["log_energy_rate"], d["model"]["log_energy_rate_err"]
+            for f in list(m.values()):
+                scale = max(1.0, math.sqrt(f["chi2"] / f["dof"])) if f["dof"] > 0 else 1.0
+                f["minus_model"] = f["c"] - mm
+                f["in_se"] = (f["c"] - mm) / math.hypot(f["c_err"], me)
+                f["in_se_scaled"] = (f["c"] - mm) / math.hypot(f["c_err"] * scale, me)
+    p = HERE / "direct_stadium.json"
+    if p.exists():
+        d = json.loads(p.read_text())
+        eps, lam, err = _rates(d["rows"])
+        small = eps <= 1e-2
+        out["stadium"] = {"power": fit_power(eps, lam, err),
+                          "power_small": fit_power(eps[small], lam[small], err[small]),
+                          "limit_linear": fit_limit(eps, lam, err, 1.0)}
+    (HERE / "direct_fits.json").write_text(json.dumps(out, indent=1) + "\n")
+    return out
+
+
+def effective_epsilon(path: Path, eps: float) -> float:
+    """The window's mean of the particle's own epsilon, ``eps (E_p/E_p(0))^(-1/2)``,
+    estimated as ``eps exp(-<ln(E_p/E_p(0))>/2)`` at the fitted samples (NaN without the
+    curves): the particle speeds up during a run, so its epsilon falls below the nominal."""
+    rs = _open(path)
+    if rs is None:
+        return float("nan")
+    k = max(int(rs.fit_stride), 1)
+    t = rs.t[::k]
+    c = rs.curves["mean_log_energy"][:, ::k]
+    vals = [np.exp(-c[r][(t >= rs.windows[r, 0]) & (t <= rs.windows[r, 1])] / 2).mean()
+            for r in range(c.shape[0])]
+    return float(eps * np.mean(vals))
+
+
+def _histograms(ax, sets: list[tuple[str, object]], gauss: tuple[float, float] | None,
+                title: str) -> None:
+    """Histograms of ln(E_p/E_p(0)) at the last snapshot (all runs' members)."""
+    t_s = None
+    for label, rs in sets:
+        if rs is None or not rs.snapshots.size:
+            continue
+        x = rs.snapshots[:, -1, :].ravel()
+        x = x[np.isfinite(x)]
+        t_s = float(rs.snapshot_t[-1])
+        ax.hist(x, bins=60, density=True, histtype="step", lw=1.1,
+                label=f"{label} ({len(x)} members)")
+    if gauss is not None and t_s is not None:
+        lam, s2 = gauss
+        xs = np.linspace(*ax.get_xlim(), 300)
+        v = s2 * t_s
+        ax.plot(xs, np.exp(-(xs - lam * t_s) ** 2 / (2 * v)) / math.sqrt(2 * math.pi * v),
+                "k--", lw=0.8, label="theory: normal(λt, σ²t)")
+    ax.set_xlabel("ln(E_p/E_p(0))" + (f" at t = {t_s:.0f}" if t_s is not None else ""))
+    ax.set_ylabel("density")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+
+
+def _open(path: Path):
+    from slowfast.driven.results import open_drive_results
+
+    return open_drive_results(path) if path.exists() else None
 
 
 def figures() -> None:
@@ -143,109 +251,105 @@ def figures() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from slowfast.driven.results import open_drive_results
-
-    theory = 0.032628765679374255
-    out = {}
-    # ROB: rate against epsilon, and <ln E_p>(t)
+    out = fits()
+    theory = THEORY_ROB["log_energy_rate"]
+    # ROB: rate against epsilon, <ln E_p>(t), histograms
     d = json.loads((HERE / "direct_rob.json").read_text())
-    rows = d["rows"]
-    eps = np.array([r["epsilon"] for r in rows])
-    lam = np.array([r["log_energy_rate"] for r in rows])
-    err = np.array([r["log_energy_rate_err"] for r in rows])
-    out["rob"] = {"free": fit_limit(eps, lam, err), "linear": fit_limit(eps, lam, err, 1.0)}
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+    eps, lam, err = _rates(d["rows"])
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
     ax = axs[0]
     ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
     ax.axhline(theory, color="k", ls="--", lw=0.8, label="theory 0.03263")
+    ax.axhspan(theory * 0.95, theory * 1.05, color="k", alpha=0.08, label="theory ± 5 %")
     e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
-    for key, ls in (("free", "-"), ("linear", ":")):
+    for key, ls in (("linear", ":"), ("linear_small", "-")):
         f = out["rob"][key]
+        what = "all" if key == "linear" else "eps <= 1e-2"
         ax.plot(e_f, f["c"] + f["b"] * e_f ** f["p"], ls, lw=0.9,
-                label=f"fit c + b eps^{f['p']:.2g}: c = {f['c']:.5f} ± {f['c_err']:.5f}")
+                label=f"c + b eps ({what}): c = {f['c']:.5f} ± {f['c_err']:.5f}")
     ax.set_xscale("log")
     ax.set_xlabel("epsilon")
     ax.set_ylabel("log_energy_rate")
     ax.set_title("ROB, y = 0.1 sin 9t: direct rate against epsilon")
     ax.legend(fontsize=7)
     ax = axs[1]
-    model = HERE / "rob_A0.1.nc"
-    if model.exists():
-        m = open_drive_results(model)
-        m.plot(ax=ax, label="model (10 x 2000)", color="k")
-    for e in (1e-2, 1e-3, 1e-4):
-        p = HERE / f"direct_rob_eps{e:g}.nc"
-        if p.exists():
-            open_drive_results(p).plot(ax=ax, label=f"direct eps = {e:g}")
+    model = _open(HERE / "direct_rob_model.nc") or _open(HERE / "rob_A0.1.nc")
+    if model is not None:
+        model.plot(ax=ax, label="model (10 x 2000)", color="k")
+    for e in (1e-1, 1e-2, 1e-3, 1e-4):
+        rs = _open(HERE / f"direct_rob_eps{e:g}.nc")
+        if rs is not None:
+            rs.plot(ax=ax, label=f"direct eps = {e:g}")
     t = np.linspace(0, 100, 2)
-    ax.plot(t, theory * t, "k--", lw=0.8, label="theory lambda t")
+    ax.plot(t, theory * t, "k--", lw=0.8, label="theory λt")
     ax.set_xlim(0, 100)
-    ax.set_title("<ln E_p/E_p(0)>(t)")
+    ax.set_title("<ln E_p/E_p(0)>(t) (± 1 s.e. over runs)")
     ax.legend(fontsize=7)
+    _histograms(axs[2], [("model", model), *((f"direct eps = {e:g}",
+                                              _open(HERE / f"direct_rob_eps{e:g}.nc"))
+                                             for e in (1e-2, 1e-3, 1e-4))],
+                (theory, THEORY_ROB["variance_rate"]), "ROB: histograms of ln E_p")
     fig.tight_layout()
-    fig.savefig(HERE / "direct_rob.png", dpi=110)
+    fig.savefig(HERE / "direct_rob.png", dpi=100)
     plt.close(fig)
 
-    # mushroom: model and direct curves, rate against epsilon
+    # mushroom: rate against epsilon, model and direct curves, histograms
     p = HERE / "direct_mushroom.json"
     if p.exists():
         d = json.loads(p.read_text())
-        rows = d["rows"]
-        eps = np.array([r["epsilon"] for r in rows])
-        lam = np.array([r["log_energy_rate"] for r in rows])
-        err = np.array([r["log_energy_rate_err"] for r in rows])
-        if len(rows) >= 3:
-            out["mushroom"] = {"linear": fit_limit(eps, lam, err, 1.0),
-                               "sqrt": fit_limit(eps, lam, err, 0.5)}
-        fig, axs = plt.subplots(1, 2, figsize=(11, 4))
+        eps, lam, err = _rates(d["rows"])
+        fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
         ax = axs[0]
         ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
         if "model" in d:
             mm, me = d["model"]["log_energy_rate"], d["model"]["log_energy_rate_err"]
-            ax.axhspan(mm - 2 * me, mm + 2 * me, color="k", alpha=0.15,
+            ax.axhspan(mm - 2 * me, mm + 2 * me, color="k", alpha=0.3,
                        label=f"model {mm:.4g} ± 2 s.e.")
-        for key, ls in (("linear", ":"), ("sqrt", "-")):
-            if key in out.get("mushroom", {}):
-                f = out["mushroom"][key]
-                e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
-                ax.plot(e_f, f["c"] + f["b"] * e_f ** f["p"], ls, lw=0.9,
-                        label=f"c + b eps^{f['p']:g}: c = {f['c']:.4g} ± {f['c_err']:.2g}")
+        e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
+        for key, ls in (("linear", "-"), ("linear_small", ":")):
+            f = out["mushroom"][key]
+            what = "all" if key == "linear" else "eps <= 1e-2"
+            ax.plot(e_f, f["c"] + f["b"] * e_f, ls, lw=0.9,
+                    label=f"c + b eps ({what}): c = {f['c']:.3g} ± {f['c_err']:.2g}")
         ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_xlabel("epsilon")
         ax.set_ylabel("log_energy_rate")
-        ax.set_title("mushroom, y = sin t")
+        ax.set_title("mushroom, y = sin t: direct rate against epsilon")
         ax.legend(fontsize=7)
         ax = axs[1]
-        if (HERE / "direct_mushroom_model.nc").exists():
-            open_drive_results(HERE / "direct_mushroom_model.nc").plot(
-                ax=ax, label="model (10 x 2000)", color="k", stroboscopic=True)
+        model = _open(HERE / "direct_mushroom_model.nc")
+        if model is not None:
+            model.plot(ax=ax, label="model (10 x 2000)", color="k", stroboscopic=True)
         for e in eps:
-            q = HERE / f"direct_mushroom_eps{e:g}.nc"
-            if q.exists():
-                open_drive_results(q).plot(ax=ax, label=f"direct eps = {e:g}",
-                                           stroboscopic=True)
+            rs = _open(HERE / f"direct_mushroom_eps{e:g}.nc")
+            if rs is not None:
+                rs.plot(ax=ax, label=f"direct eps = {e:g}", stroboscopic=True)
+        ax.set_xlim(0, float(max(r["t_max"] for r in d["rows"])))
+        ax.set_ylim(top=0.8)
         ax.set_title("<ln E_p/E_p(0)>(t), at multiples of the period")
         ax.legend(fontsize=7)
+        _histograms(axs[2], [("model", model), *((f"direct eps = {e:g}",
+                                                  _open(HERE / f"direct_mushroom_eps{e:g}.nc"))
+                                                 for e in eps if e <= 1e-3)],
+                    None, "mushroom: histograms of ln E_p at t = 2000")
         fig.tight_layout()
-        fig.savefig(HERE / "direct_mushroom.png", dpi=110)
+        fig.savefig(HERE / "direct_mushroom.png", dpi=100)
         plt.close(fig)
 
     # stadium: the rate's epsilon scaling
     p = HERE / "direct_stadium.json"
     if p.exists():
         d = json.loads(p.read_text())
-        rows = d["rows"]
-        eps = np.array([r["epsilon"] for r in rows])
-        lam = np.array([r["log_energy_rate"] for r in rows])
-        err = np.array([r["log_energy_rate_err"] for r in rows])
-        out["stadium"] = {"power": fit_power(eps, lam, err),
-                          "limit_linear": fit_limit(eps, lam, err, 1.0)}
-        f = out["stadium"]["power"]
+        eps, lam, err = _rates(d["rows"])
         fig, ax = plt.subplots(figsize=(5.5, 4))
         ax.errorbar(eps, lam, yerr=2 * err, fmt="o", label="direct (±2 s.e.)")
         e_f = np.geomspace(eps.min() / 3, eps.max() * 1.5, 100)
-        ax.plot(e_f, f["b"] * e_f ** f["p"], "-", lw=0.9,
-                label=f"b eps^p: p = {f['p']:.2f} ± {f['p_err']:.2f}")
+        for key, ls in (("power", "-"), ("power_small", ":")):
+            f = out["stadium"][key]
+            what = "all" if key == "power" else "eps <= 1e-2"
+            ax.plot(e_f, f["b"] * e_f ** f["p"], ls, lw=0.9,
+                    label=f"b eps^p ({what}): p = {f['p']:.3f} ± {f['p_err']:.3f}")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("epsilon")
@@ -253,9 +357,8 @@ def figures() -> None:
         ax.set_title("stadium, y = sin t: the rate -> 0 as epsilon -> 0")
         ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(HERE / "direct_stadium.png", dpi=110)
+        fig.savefig(HERE / "direct_stadium.png", dpi=100)
         plt.close(fig)
-    (HERE / "direct_fits.json").write_text(json.dumps(out, indent=1) + "\n")
     print(json.dumps(out, indent=1))
 
 
@@ -289,6 +392,36 @@ def tables() -> None:
                       "—" if e is None else f"{r['count_bar_collisions']:.3g}",
                       f"{r['cpu_s']:.0f}"]
             print("| " + " | ".join(cells) + " |")
+    shape_table()
+
+
+def shape_table() -> None:
+    """Is ln E_p normal? Skewness and excess kurtosis of every member's ln(E_p/E_p(0)) at
+    the last snapshot (all runs pooled; standard errors under normality sqrt(6/n),
+    sqrt(24/n)) and D'Agostino's K^2 p-value."""
+    from scipy import stats
+
+    print("\n| system | epsilon | t | members | Var(ln E_p) / t | skewness | "
+          "excess kurtosis | p (normal) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for tag in ("rob", "stadium", "mushroom"):
+        p = HERE / f"direct_{tag}.json"
+        if not p.exists():
+            continue
+        d = json.loads(p.read_text())
+        names = [(f"{r['epsilon']:g}", HERE / f"direct_{tag}_eps{r['epsilon']:g}.nc")
+                 for r in sorted(d["rows"], key=lambda r: -r["epsilon"])]
+        for label, path in [*names, ("model", HERE / f"direct_{tag}_model.nc")]:
+            rs = _open(path)
+            if rs is None or not rs.snapshots.size:
+                continue
+            x = rs.snapshots[:, -1, :].ravel()
+            x = x[np.isfinite(x)]
+            n, t_s = len(x), float(rs.snapshot_t[-1])
+            print(f"| {tag} | {label} | {t_s:.0f} | {n} | {x.var(ddof=1) / t_s:.4g} | "
+                  f"{stats.skew(x):+.3f} ± {math.sqrt(6 / n):.3f} | "
+                  f"{stats.kurtosis(x):+.3f} ± {math.sqrt(24 / n):.3f} | "
+                  f"{stats.normaltest(x).pvalue:.2g} |")
 
 
 def main(parts: list[str]) -> None:
@@ -301,8 +434,12 @@ def main(parts: list[str]) -> None:
             scan(ROB, "rob")
         elif part == "rob-extra":
             scan(ROB, "rob", epsilons=(1e-1, 3e-2))
+        elif part == "rob-model":
+            scan(ROB, "rob", epsilons=(), model=True)
         elif part == "mushroom":
             scan(MUSHROOM, "mushroom", model=True)
+        elif part == "mushroom-extra":
+            scan(MUSHROOM, "mushroom", epsilons=(3e-4,), model=True)
         elif part == "stadium":
             scan(STADIUM, "stadium")
         elif part == "figures":
