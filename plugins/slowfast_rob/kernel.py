@@ -160,6 +160,12 @@ def next_event(tab, run, mem, P, S, tally):
         z = side * (yp - tab.rest)
         w = side * vy
         tb = INF
+        # one search per event, at one call site (inlined): the return leg after the wall
+        # (nearly every event of a fast particle) or the approach to the bar
+        search = False
+        alpha = z
+        beta = w
+        t0 = 0.0
         if w > 0.0:
             t_w = (Zw - z) / w
             if not skip_bar and w * w <= mem.E2max:
@@ -168,11 +174,15 @@ def next_event(tab, run, mem, P, S, tally):
                                                  min(t_w, te))
                 tally.iters += it
             if tb == INF and t_w < te:
-                tb, Yb, Vb, it = tk.first_root_b(2.0 * Zw - z, -w, -side, Y, V, k, mem.M2,
-                                                 mem.M3, 0.0 if S.safe else t_w, te)
-                tally.iters += it
+                search = True
+                alpha = 2.0 * Zw - z
+                beta = -w
+                t0 = 0.0 if S.safe else t_w
         elif not skip_bar:
-            tb, Yb, Vb, it = tk.first_root_b(z, w, -side, Y, V, k, mem.M2, mem.M3, 0.0, te)
+            search = True
+        if search:
+            tb, Yb, Vb, it = tk.first_root_inline(alpha, beta, -side, Y, V, k, mem.M2, mem.M3,
+                                                  t0, te)
             tally.iters += it
         if tb < te:
             ev = EV_BAR

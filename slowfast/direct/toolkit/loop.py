@@ -39,9 +39,10 @@ def member(i, tab, opt, state0, t_grid, out, tally):
     while ig < n_t:
         kk = run.ks if P.stuck else run.k
         ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
-        ig, maxdrift = nm.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref, kk,
-                                         P.stuck, P.vx, P.vy, run.k, run.m, tab.d, mem.E0,
-                                         maxdrift, out, rec)
+        if t_grid[ig] <= P.t + ev.dt:  # (most events: no sample due, and no call)
+            ig, maxdrift = nm.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref,
+                                             kk, P.stuck, P.vx, P.vy, run.k, run.m, tab.d,
+                                             mem.E0, maxdrift, out, rec)
         if ig >= n_t:
             kernel.finish(tab, run, mem, P, S, ev, rec, t_grid[n_t - 1])
             break

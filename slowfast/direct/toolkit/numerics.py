@@ -86,8 +86,13 @@ _jit = jit(fastmath={"contract"}, error_model="numpy")
 #: for the few helpers the event loop calls once per event: inlined in numba's IR, because
 #: LLVM keeps large callees out of line and the call then passes the records through memory
 _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
-#: for error-free transformations: no contraction, so every product and sum rounds as written
-_exact = jit(error_model="numpy")
+#: for error-free transformations: no contraction, so every product and sum rounds as written.
+#: ``fastmath=False`` must be explicit: numba compiles a callee whose options leave
+#: ``fastmath`` unset with its *caller's* flags (``Flags.inherit_if_not_set``), so inside a
+#: kernel (``fastmath={"contract"}``) LLVM fused these products into FMAs and the error
+#: terms were not exact; and numba's cache does not key on the flags, so which build a
+#: later process loaded depended on who compiled first
+_exact = jit(error_model="numpy", fastmath=False)
 
 
 @intrinsic
@@ -101,6 +106,18 @@ def fma(typingctx, a, b, c):
         return builder.call(fn, args)
 
     return sig, codegen
+
+
+@intrinsic
+def _noinline(typingctx):
+    """Mark the calling function ``noinline`` for LLVM (a cold path kept out of the
+    inlined hot code)."""
+
+    def codegen(context, builder, signature, args):
+        builder.function.attributes.add("noinline")
+        return context.get_dummy_value()
+
+    return types.none(), codegen
 
 
 # ---------------------------------------------------------------------- set-up
@@ -226,7 +243,7 @@ def rot_defect(cm, s, k):
     return s2 + (((e1 + e2) + (eb + ec)) + eks * s)
 
 
-@_jit
+@_inline
 def advance_bar(Y, V, k, dt):
     """Exact harmonic motion ``Y'' = -k Y`` over ``dt``, as increments of ``(Y, V)``.
 
@@ -241,12 +258,41 @@ def advance_bar(Y, V, k, dt):
     itself a fixed fraction of an ulp of energy for a given ``dt`` (up to ~1.5 ulp),
     and a kernel may repeat one ``dt``: the ROB kernel's free legs all last
     ``(L - lam)/u_p``, and its energy grew by 0.13 ulp per leg. Those steps go to
-    :func:`advance_long`, which takes the defect out.
+    :func:`advance_far` (:func:`rot_m1` and :func:`advance_long`, which takes the defect
+    out).
+
+    Inlined into every caller (numba's ``inline="always"``) with only the short steps'
+    polynomials, which are rot_m1's two short branches; the long steps are one call
+    (:func:`advance_far`, kept out of line). Out of line, the short steps cost a call
+    and the tuple's return through memory: most calls are the root search's steps.
     """
+    x2 = k * dt * dt
+    if x2 < 1e-10:
+        # the root search's refinement steps: Y cm + V s = V dt + x2 (C1 Y + S1 V dt) and
+        # V cm - k Y s = -k Y dt + x2 (C1 V - S1 k Y dt) to ~x2 relative of the terms in x2,
+        # which are themselves ~x2 of the increment: the same increments to ~1e-20, with
+        # the polynomials' chain off the critical path (the result waits on dt, not on x2)
+        vd = V * dt
+        kyd = k * Y * dt
+        return Y + (vd + x2 * (_C1 * Y + _S1 * vd)), V + (x2 * (_C1 * V - _S1 * kyd) - kyd)
+    if x2 < 5e-3:
+        if x2 < 1e-8:
+            cm = x2 * (_C1 + x2 * _C2)
+            s = dt * (1.0 + x2 * (_S1 + x2 * _S2))
+        else:
+            cm = x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
+            s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
+        return Y + (Y * cm + V * s), V + (V * cm - k * Y * s)
+    return advance_far(Y, V, k, dt)
+
+
+@_jit
+def advance_far(Y, V, k, dt):
+    """:func:`advance_bar`'s long steps (``k dt^2 >= 5e-3``): :func:`rot_m1`, then
+    :func:`advance_long`. Never inlined (one compiled body, called from every kernel)."""
+    _noinline()
     cm, s = rot_m1(k, dt)
-    if k * dt * dt >= 5e-3:
-        return advance_long(Y, V, k, cm, s)
-    return Y + (Y * cm + V * s), V + (V * cm - k * Y * s)
+    return advance_long(Y, V, k, cm, s)
 
 
 @_exact
@@ -369,6 +415,14 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     without evaluating there, so a fast particle's collision costs two iterations, not
     three.
     """
+    return first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1)
+
+
+@_inline
+def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
+    """:func:`first_root_b`, inlined into the caller (numba's ``inline="always"``): for a
+    kernel's hot call site, which then passes no arguments through the stack and gets the
+    result in registers. The same operations as :func:`first_root_b`."""
     ag = abs(gamma)
     Mg = ag * M2
     M3g = ag * M3
@@ -377,12 +431,12 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         Ys, Vs = advance_bar(Y, V, k, s)
     else:
         Ys, Vs = Y, V
-    # the bar is advanced from an anchor (sa, Ya, Va) that moves on only once the bar has
-    # moved by ~1e-6 of its amplitude: near a tangency the steps can be so short that
+    # the bar is advanced from an anchor (Ya, Va; ds after it) that moves on only once
+    # the bar has moved by ~1e-6 of its amplitude: near a tangency the steps can be so short that
     # k y_b step is below half an ulp of v_b, and increments carried step by step were
     # then rounded away, always in the direction of the acceleration (the bar's energy
     # drifted by ~1e-12 over one search before a sticking episode; found by the fuzzer)
-    sa = s
+    ds = 0.0  # time since the anchor (accumulated here, not s - sa: one add less per step)
     Ya = Ys
     Va = Vs
     it = 0
@@ -436,9 +490,10 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         s += step
         if s >= t1:
             return INF, Ys, Vs, it
-        Ys, Vs = advance_bar(Ya, Va, k, s - sa)
-        if k * (s - sa) * (s - sa) > 1e-12:
-            sa = s
+        ds += step
+        Ys, Vs = advance_bar(Ya, Va, k, ds)
+        if k * ds * ds > 1e-12:
+            ds = 0.0
             Ya = Ys
             Va = Vs
         if accept:
@@ -583,7 +638,7 @@ def reflect_seg(segs, i, vx, vy):
     default stadium's slanted walls; found by the fuzzer, ``docs/reliability.md``). And
     a product by ``2 + 1 ulp`` rounds with a bias of its own (its rounding error is a
     function of the mantissa, and mantissas are not uniform): 0.08 ulp per hit. Here
-    ``v.n`` is carried to twice the precision (``fma``, two-sum), divided by
+    ``v.n`` is carried to twice the precision (``fma``, Fast2Sum), divided by
     ``1 + (n.n - 1)`` to first order (:func:`nn_minus_1`, exact) and doubled: ``f`` takes
     one fresh, unbiased rounding. (A normal far from unit, which ``Table.pack`` never
     makes, keeps ``(v.n) * two_nn``.) Compiled without contraction: the error-free
@@ -597,11 +652,15 @@ def reflect_seg(segs, i, vx, vy):
     p = a + b
     dn = nn_minus_1(nx, ny)
     if abs(dn) < 1e-8:
-        bb = p - a
-        e = ((a - (p - bb)) + (b - bb)) + (fma(nx, vx, -a) + fma(ny, vy, -b))
-        f = 2.0 * (p + (e - p * dn))
-    else:
-        f = p * s.two_nn
+        # the exact error of p = a + b by Fast2Sum (the larger magnitude first: a select,
+        # not a branch), shorter than the two-sum's chain; the products' by fma
+        a_big = abs(a) >= abs(b)
+        big = a if a_big else b
+        small = b if a_big else a
+        e = (small - (p - big)) + ((fma(nx, vx, -a) + fma(ny, vy, -b)) - p * dn)
+        g = p + e  # (v.n)/(n.n), rounded once
+        return fma(-g, 2.0 * nx, vx), fma(-g, 2.0 * ny, vy)
+    f = p * s.two_nn
     return vx - f * nx, vy - f * ny
 
 
@@ -623,33 +682,50 @@ def reflect_circle(cx, cy, x, y, vx, vy):
     """
     qx = x - cx
     qy = y - cy
+    return _reflect_q(qx, qy, 1.0 / (qx * qx + qy * qy), vx, vy)
+
+
+@_exact
+def _reflect_q(qx, qy, inv, vx, vy):
+    """:func:`reflect_circle`'s ``v - f q`` given ``inv``, any approximation of ``1/(q.q)``
+    to within ~1e-13 relative (``1/r^2`` of the circle: the hit point is on it).
+
+    ``f0 = 2 (q.v) inv`` is off by that much; the residual ``2 (q.v) - f0 (q.q)``,
+    exact to first order from ``q.v`` and ``q.q`` carried to twice the precision
+    (``fma``; Fast2Sum, the larger magnitude first), times ``inv`` corrects it to
+    ~1e-29: ``f`` is rounded once from its exact value, with no division on the chain.
+    """
     a = qx * vx
     b = qy * vy
     p = a + b
-    bb = p - a
-    p_lo = ((a - (p - bb)) + (b - bb)) + (fma(qx, vx, -a) + fma(qy, vy, -b))
+    a_big = abs(a) >= abs(b)
+    big = a if a_big else b
+    small = b if a_big else a
+    p_lo = (small - (p - big)) + (fma(qx, vx, -a) + fma(qy, vy, -b))
     c = qx * qx
     d = qy * qy
     D = c + d
-    dd = D - c
-    D_lo = ((c - (D - dd)) + (d - dd)) + (fma(qx, qx, -c) + fma(qy, qy, -d))
-    f0 = 2.0 * p / D
+    D_lo = (min(c, d) - (D - max(c, d))) + (fma(qx, qx, -c) + fma(qy, qy, -d))
+    p2 = 2.0 * p
+    f0 = p2 * inv
     # 2 (p + p_lo) - f0 (D + D_lo), exactly to first order: the quotient's residual
-    res = fma(-f0, D, 2.0 * p) + (2.0 * p_lo - f0 * D_lo)
-    f = f0 + res / D
-    return vx - f * qx, vy - f * qy
+    res = fma(-f0, D, p2) + (2.0 * p_lo - f0 * D_lo)
+    f = fma(res, inv, f0)
+    return fma(-f, qx, vx), fma(-f, qy, vy)
 
 
 @_jit
 def reflect_arc(arcs, j, x, y, vx, vy):
     """Specular reflection at arc ``j``."""
-    return reflect_circle(arcs[j].cx, arcs[j].cy, x, y, vx, vy)
+    r = arcs[j].r
+    return _reflect_q(x - arcs[j].cx, y - arcs[j].cy, 1.0 / (r * r), vx, vy)
 
 
 @_jit
 def reflect_disk(disks, j, x, y, vx, vy):
     """Specular reflection at disk ``j``."""
-    return reflect_circle(disks[j].cx, disks[j].cy, x, y, vx, vy)
+    r = disks[j].r
+    return _reflect_q(x - disks[j].cx, y - disks[j].cy, 1.0 / (r * r), vx, vy)
 
 
 @_jit
@@ -854,8 +930,9 @@ def abort_samples(i, ig, out, tally):
 
 
 __all__ = ["INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples", "advance_bar",
-           "advance_long", "arc_time", "bar_bounds", "bar_hit", "bar_range", "collide",
-           "collide_c", "disk_time", "energy", "first_root", "first_root_b", "fma", "member_start",
-           "near_wall", "nn_minus_1", "on_arc", "record_samples", "reflect_arc", "reflect_circle",
-           "reflect_disk", "reflect_seg", "relocate", "rot", "rot_defect", "rot_m1",
-           "run_constants", "seg_time", "separation_time", "sticking_end", "sticking_event"]
+           "advance_far", "advance_long", "arc_time", "bar_bounds", "bar_hit", "bar_range",
+           "collide", "collide_c", "disk_time", "energy", "first_root", "first_root_b",
+           "first_root_inline", "fma", "member_start", "near_wall", "nn_minus_1", "on_arc",
+           "record_samples", "reflect_arc", "reflect_circle", "reflect_disk", "reflect_seg",
+           "relocate", "rot", "rot_defect", "rot_m1", "run_constants", "seg_time",
+           "separation_time", "sticking_end", "sticking_event"]
