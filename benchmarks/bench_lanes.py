@@ -429,7 +429,7 @@ def main_table(args) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0] + " (default: m = 1e-7, E_b(0) = 0.9 E, 64 "
+        description=__doc__.splitlines()[0].rstrip(".") + " (default: m = 1e-7, E_b(0) = 0.9 E, 64 "
         "members, K = 8 lanes of 512-bit vectors, medians of 5 alternating rounds)",
         epilog="--json and the table without --m measure at m = 1e-7 only (the paper's "
         "smallest ROB mass, where lanes win most); --m 1e-7 1e-6 1e-5 1e-4 gives the table "
