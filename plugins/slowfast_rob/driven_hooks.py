@@ -23,6 +23,7 @@ import wall  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, NEAR, Motion
 from slowfast_rob.kernel import EV_HOR, H_ENTRY, H_EXIT, H_WALL0, H_WALL1, fold
+from slowfast_rob.kernel import setup as springy_setup
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
@@ -40,34 +41,12 @@ RobDEvent = namedtuple("RobDEvent", "dt kind Yb Vb Ab eA t_w Zw z w")
 
 @_hook
 def setup(tab, run, mem, P):
-    """The horizontal schedule from the start and the chamber's side."""
-    x0, xb, x1 = tab.x0, tab.xb, tab.x1
-    x = P.x
-    vx = P.vx
-    u_h = abs(vx)
-    leg_bar = (xb - x0) / u_h if u_h > 0.0 else INF
-    leg_free = (x1 - xb) / u_h if u_h > 0.0 else INF
-    in_bar = x <= xb
-    if u_h == 0.0:
-        th = INF
-        hk = H_WALL0
-    elif in_bar:
-        if vx < 0.0:
-            th = (x - x0) / u_h
-            hk = H_WALL0
-        else:
-            th = (xb - x) / u_h
-            hk = H_EXIT
-    elif vx > 0.0:
-        th = (x1 - x) / u_h
-        hk = H_WALL1
-    else:
-        th = (x - xb) / u_h
-        hk = H_ENTRY
-    side = 1.0 if P.y >= tab.rest + P.Y else -1.0
-    safe = tab.ytop - tab.rest > mem.A and tab.rest - tab.ybot > mem.A
-    return RobDState(th, hk, in_bar, side, leg_bar, leg_free, safe, 0.0, -INF, False, 0.0, 0.0,
-                     wall.start(0.0, run))
+    """The springy kernel's horizontal schedule from the start and the chamber's side
+    (:func:`slowfast_rob.kernel.setup`: it reads the table, ``P`` and ``mem.A`` only), with
+    the phase time 0 and the wall cache."""
+    h = springy_setup(tab, run, mem, P)
+    return RobDState(h.th, h.hk, h.in_bar, h.side, h.leg_bar, h.leg_free, h.safe, 0.0, -INF,
+                     False, 0.0, 0.0, wall.start(0.0, run))
 
 
 @_hook
