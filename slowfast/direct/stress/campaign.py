@@ -14,9 +14,10 @@ about its share of the case's collision budget: one member per case and kernel g
 third of it (long runs, for the drift), the others share the rest; nobody runs longer
 than ``T_CAP`` bar periods or makes more than ``EVENT_CAP`` times its budget in boundary
 events (a whispering-gallery orbit a hair from an arc makes millions of arc events per
-unit time and no bar collision). The event limit is 1000 times the expected number of
-events (an ``abort`` violation beyond it); a probe that reaches ``PROBE_EVENTS`` before
-time has advanced by ``PROBE_MIN_ADVANCE`` of its span is an ``abort`` violation too.
+unit time and no bar collision). A run ends at ``RUN_EVENTS`` times the events its
+probe predicts (counted as ``event_capped_members``). Reaching an event limit (the
+probe's or the run's) before time has advanced by ``PROBE_MIN_ADVANCE`` of the span is
+an ``abort`` violation: a loop that does not advance.
 
 The campaign's counts are checkpointed to ``OUT/stress.json`` after every case (a
 rerun with the same seed and systems continues from there); a member with a violation
@@ -53,8 +54,11 @@ PROBE_FLIGHTS = 300.0
 PROBE_EVENTS = 1e6
 #: a probe that used up PROBE_EVENTS within this fraction of its span did not advance
 PROBE_MIN_ADVANCE = 1e-6
-#: most boundary events of a member, in units of its collision budget
-EVENT_CAP = 20.0
+#: most boundary events of a member's run, in units of its collision budget
+EVENT_CAP = 10.0
+#: a member's run ends after this many times the events its probe predicts (a particle
+#: creeping along an arc a few ulps from it makes ever more events per unit time)
+RUN_EVENTS = 3.0
 
 
 def kernels_for(table) -> list[str]:
@@ -97,6 +101,7 @@ class Totals:
     ambiguous: int = 0
     zero_dt: int = 0
     reflections: int = 0
+    capped: int = 0
     cpu_s: float = 0.0
     compile_s: float = 0.0
 
@@ -130,6 +135,7 @@ class Totals:
         self.ambiguous += int(c["ambiguous"])
         self.zero_dt += int(c["zero_dt"])
         self.reflections += int(c["reflections"])
+        self.capped += int(r.capped)
         self.cpu_s += cpu
 
     def as_dict(self) -> dict:
@@ -150,7 +156,8 @@ class Totals:
             "worst_outside": self.worst_outside, "worst_position": self.worst_pos,
             "worst_kernel_repair": self.worst_repair, "unresolved_scans": self.unresolved,
             "ambiguous_sides": self.ambiguous, "zero_time_events": self.zero_dt,
-            "shadow_reflections": self.reflections, "cpu_s": self.cpu_s,
+            "shadow_reflections": self.reflections, "event_capped_members": self.capped,
+            "cpu_s": self.cpu_s,
             "compile_s": self.compile_s,
             "events_per_s": self.events / self.cpu_s if self.cpu_s else None,
             "collisions_per_s": self.bar_collisions / self.cpu_s if self.cpu_s else None,
@@ -178,6 +185,7 @@ class Totals:
         t.worst_repair = d["worst_kernel_repair"]
         t.unresolved, t.ambiguous = d["unresolved_scans"], d["ambiguous_sides"]
         t.zero_dt, t.reflections = d["zero_time_events"], d["shadow_reflections"]
+        t.capped = d.get("event_capped_members", 0)
         t.cpu_s = d["cpu_s"]
         t.compile_s = d.get("compile_s", 0.0)
         return t
@@ -230,12 +238,8 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
                 math.sqrt(2 * setting.E))
     t_probe = min(period, PROBE_FLIGHTS * size / speed)
     probe = checked_member(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
-    t_seen = t_probe
-    if probe.violations["abort"] and probe.n_violations == 1 and probe.trace:
-        # the probe's event limit, not a violation, if time advanced: the probe ends there
-        t_seen = probe.trace[-1]["t"]
-        if t_seen > PROBE_MIN_ADVANCE * t_probe:
-            probe.violations["abort"] = 0
+    _capped(probe, t_probe)  # the probe's event limit: the probe ends there
+    t_seen = probe.trace[-1]["t"] if probe.capped else t_probe
     if probe.n_violations:
         return probe, t_probe, PROBE_EVENTS
     rate = probe.counters["bar_collisions"] / t_seen
@@ -244,8 +248,21 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     per_t = max(probe.events, 1) / t_seen
     T = min(T, max(EVENT_CAP * budget / per_t, t_seen))
     expected = per_t * T
-    max_events = float(1000.0 * (expected + 1e4))
-    return checked_member(packed, kernel, m, state, T, max_events, tol), T, max_events
+    max_events = float(RUN_EVENTS * expected + 1e5)
+    r = checked_member(packed, kernel, m, state, T, max_events, tol, trace=1)
+    _capped(r, T)
+    return r, T, max_events
+
+
+def _capped(r: MemberResult, span: float) -> None:
+    """A member that reached its event limit after time had advanced by
+    ``PROBE_MIN_ADVANCE`` of its span ended there (``r.capped``), not a violation."""
+    if r.violations["abort"] and r.n_violations == 1 and r.trace and \
+            r.trace[-1]["t"] > PROBE_MIN_ADVANCE * span:
+        r.violations["abort"] = 0
+        r.checks["first_kind"] = None
+        r.checks["first_event"] = -1.0
+        r.capped = True
 
 
 class CampaignError(ParameterError):
@@ -403,6 +420,6 @@ def markdown_table(summary: dict) -> str:
 
 
 __all__ = ["Campaign", "CampaignError", "EVENT_CAP", "FORMAT", "PROBE_EVENTS",
-           "PROBE_MIN_ADVANCE", "REPRODUCER", "T_CAP", "Totals",
+           "PROBE_MIN_ADVANCE", "REPRODUCER", "RUN_EVENTS", "T_CAP", "Totals",
            "fuzzable", "kernels_for", "markdown_table", "member_budget", "reproducer",
            "run_campaign", "run_member", "table_rows", "write_json"]

@@ -152,6 +152,7 @@ class MemberResult:
     t_end: float
     max_violation: float  # the kernel's own measure of its repairs (TALLY.max_violation)
     trace: list
+    capped: bool = False  # ended at its event limit after time advanced (campaign._capped)
 
     @property
     def events(self) -> int:
