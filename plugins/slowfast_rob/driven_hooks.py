@@ -22,8 +22,19 @@ import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, NEAR, Motion
-from slowfast_rob.kernel import EV_HOR, H_ENTRY, H_EXIT, H_WALL0, H_WALL1, fold
+from slowfast_rob.kernel import (
+    EV_HOR,
+    H_ENTRY,
+    H_EXIT,
+    H_WALL0,
+    H_WALL1,
+    finish,  # noqa: F401  (the hook itself: see below)
+    fold,
+)
 from slowfast_rob.kernel import setup as springy_setup
+
+# ``finish`` is the springy kernel's hook: it reads only ``P.stuck``, ``S.in_bar``,
+# ``ev.t_w`` and the free leg, which the driven records hold under the same names.
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
@@ -122,19 +133,6 @@ def next_event(tab, run, mem, P, S, tally):
     return (RobDEvent(t_ev, ev, Yb, Vb, Ab, eA, t_w, Zw, z, w), P,
             RobDState(S.th, S.hk, S.in_bar, side, S.leg_bar, S.leg_free, S.safe, tau, S.t_free,
                       S.have, S.Ac, S.eA, wc))
-
-
-@_hook
-def finish(tab, run, mem, P, S, ev, tally, t_end):
-    """Count the boundary hits of the last stretch that come before ``t_end``."""
-    if P.stuck:
-        return
-    if S.in_bar:
-        if P.t + ev.t_w <= t_end:
-            tally.wall += 1
-    else:
-        _, _, nb, _ = fold(P.y, P.vy, t_end - P.t, tab.ybot, tab.ytop)
-        tally.wall += nb
 
 
 @_hook
