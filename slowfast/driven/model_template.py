@@ -310,4 +310,7 @@ def advance(fs, ist, rng, t_start, t_out, breaks, mperiod, mp, oln, oc, count, d
     holds the motion's constants, ``breaks``/``mperiod`` its path breaks."""
     n = fs.shape[0]
     for i in numba.prange(n):
-        member(i, fs, ist, rng, t_start, t_out, breaks, mperiod, mp, oln, oc, count, diag)
+        # one index type (prange's is uint64 inside the parallel loop, int64 when typed
+        # first): else the member loop compiles twice
+        member(np.int64(i), fs, ist, rng, t_start, t_out, breaks, mperiod, mp, oln, oc, count,
+               diag)

@@ -446,4 +446,7 @@ def advance(fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag
     """Advance every member from ``t_start`` through ``t_out``; state updated in place."""
     n = fs.shape[0]
     for i in numba.prange(n):
-        member(i, fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag)
+        # one index type: prange's is uint64 inside the parallel loop and int64 when typed
+        # first, and each compiled the whole member loop (measured: a second, 6 s compile of
+        # member in a cold `slowfast model rob`)
+        member(np.int64(i), fs, ist, rng, t_start, t_out, dt, proj, oy, ov, oep, oc, count, diag)

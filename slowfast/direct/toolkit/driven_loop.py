@@ -120,4 +120,6 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
 def run_members(tab, r0, mparr, state0, t_grid, out, tally):
     """All members in parallel (``numba.prange``); see :func:`member`."""
     for i in numba.prange(state0.shape[0]):
-        member(i, tab, r0, mparr, state0, t_grid, out, tally)
+        # one index type (prange's is uint64 inside the parallel loop, int64 when typed
+        # first): else the member loop compiles twice
+        member(np.int64(i), tab, r0, mparr, state0, t_grid, out, tally)
