@@ -94,33 +94,39 @@ def next_event(tab, run, mem, P, S, tally):
         w = side * vy
         s_free = S.t_free - t
         tb = INF
+        # one search per event at one call site (inlined, as the springy kernel's): the
+        # return leg after the wall (nearly every event of a fast particle) or the
+        # approach to the bar; a slow particle's catch-up search calls first_root
+        search = False
+        alpha = z
+        beta = w
+        s0 = 0.0
         if w > 0.0:
             t_w = (Zw - z) / w
             if w * w <= mem.E2max:
                 # slow: the bar may catch the particle before the wall
-                s0 = max(0.0, s_free)
+                s0c = max(0.0, s_free)
                 s1 = min(t_w, te)
-                if s0 < s1:
+                if s0c < s1:
                     tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
-                        z, w, -side, tau, s0, s1, S.have and s0 == 0.0, Y, V, S.Ac,
+                        z, w, -side, tau, s0c, s1, S.have and s0c == 0.0, Y, V, S.Ac,
                         S.eA, wc, run)
                     tally.iters += it
             if tb == INF and t_w < te:
                 s0 = max(0.0 if S.safe else t_w, s_free)
-                if s0 < te:
-                    tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
-                        2.0 * Zw - z, -w, -side, tau, s0, te, S.have and s0 == 0.0, Y, V,
-                        S.Ac, S.eA, wc, run)
-                    tally.iters += it
+                search = s0 < te
+                alpha = 2.0 * Zw - z
+                beta = -w
         else:
             s0 = max(0.0, s_free)
-            have = S.have and s0 == 0.0
-            if not have and z > mem.A:
+            if not (S.have and s0 == 0.0) and z > mem.A:
                 s0 = max(s0, (z - mem.A) / (-w)) if w < 0.0 else INF  # where it enters reach
-            if s0 < te:
-                tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
-                    z, w, -side, tau, s0, te, have, Y, V, S.Ac, S.eA, wc, run)
-                tally.iters += it
+            search = s0 < te
+        if search:
+            tb, Yb, Vb, Ab, eA, it, wc = wall.first_root_inline(
+                alpha, beta, -side, tau, s0, te, S.have and s0 == 0.0, Y, V, S.Ac, S.eA, wc,
+                run)
+            tally.iters += it
         if tb < te:
             ev = EV_BAR
             t_ev = tb

@@ -100,8 +100,9 @@ def stem_event(tab, x, yp, vx, vy, t, tau, t_free, wc, run, mem, t_from, t_until
         if t_free - t > s0:
             s0 = t_free - t
         if s0 < t_lim:
-            tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(z0, vy, -1.0, tau, s0, t_lim, False,
-                                                         0.0, 0.0, 0.0, 0.0, wc, run)
+            tb, Yb, Vb, Ab, eA, it, wc = wall.first_root_inline(z0, vy, -1.0, tau, s0, t_lim,
+                                                                False, 0.0, 0.0, 0.0, 0.0, wc,
+                                                                run)
             if tb < t_ev:
                 t_ev = tb
                 ev = EV_BAR
@@ -146,6 +147,11 @@ def next_event(tab, run, mem, P, S, tally):
         tl = INF  # reaching the diameter
         if cap != (vy > 0.0) and vy != 0.0:
             tl = max(0.0, (cy - yp) / vy)
+        # the stem's boundary at one call site (its floor search inlined): from the
+        # diameter on after a crossing down through the throat, else up to the diameter
+        in_stem = not cap
+        s_from = 0.0
+        s_until = tl
         if cap:
             ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
             if ta <= tl:
@@ -159,23 +165,23 @@ def next_event(tab, run, mem, P, S, tally):
                     ev = EV_GAP
                 else:  # down through the throat: the stem's boundary, from the diameter on
                     crossed = True
-                    t_ev, ev, idx, Yb, Vb, Ab, eA, wc, it = stem_event(
-                        tab, x, yp, vx, vy, t, tau, t_free, wc, run, mem, tl, INF)
-                    tally.iters += it
-        else:
+                    in_stem = True
+                    s_from = tl
+                    s_until = INF
+        if in_stem:
             t_ev, ev, idx, Yb, Vb, Ab, eA, wc, it = stem_event(
-                tab, x, yp, vx, vy, t, tau, t_free, wc, run, mem, 0.0, tl)
+                tab, x, yp, vx, vy, t, tau, t_free, wc, run, mem, s_from, s_until)
             tally.iters += it
-            if ev == EV_NONE and tl < INF:
-                closed, wc = throat_closed(tab, x + vx * tl - gc,
-                                           wall.phase(tau, tl, run.period), wc, run)
-                if closed:
-                    t_ev = tl
-                    ev = EV_GAP
-                else:  # up through the throat: straight on to the arc
-                    crossed = True
-                    t_ev = max(tl, arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2))
-                    ev = EV_ARC
+        if not cap and ev == EV_NONE and tl < INF:
+            closed, wc = throat_closed(tab, x + vx * tl - gc,
+                                       wall.phase(tau, tl, run.period), wc, run)
+            if closed:
+                t_ev = tl
+                ev = EV_GAP
+            else:  # up through the throat: straight on to the arc
+                crossed = True
+                t_ev = max(tl, arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2))
+                ev = EV_ARC
     return (Event(t_ev, ev, idx, Yb, Vb, Ab, eA, crossed),
             Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
             State(cap, a, inv_a, tau, t_free, wc))

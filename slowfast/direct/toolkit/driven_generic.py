@@ -124,7 +124,8 @@ def next_event(tab, run, mem, P, S, tally):
                     if t_free - t > s0:
                         s0 = t_free - t
                     if s0 < t_out:
-                        tb, Yb, Vb, Ab, eA, it, wc = wall.first_root(
+                        # (the one search per event: inlined)
+                        tb, Yb, Vb, Ab, eA, it, wc = wall.first_root_inline(
                             side_new * (yp - rest), side_new * vy, -side_new, tau, s0, t_out,
                             False, 0.0, 0.0, 0.0, 0.0, wc, run)
                         tally.iters += it

@@ -48,6 +48,8 @@ from slowfast.direct.toolkit.numerics import INF, MAX_ITER, TOL
 from slowfast.direct.toolkit.records import EV_EXIT, EV_SEG, EV_SEP
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
+#: for a kernel's hot call site (see :func:`first_root_inline`)
+_inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 #: the degree-3 Taylor step replaces an evaluation when its error is below this times vmax
 TAYLOR = 2.0 ** -53
@@ -65,7 +67,7 @@ def start(tau, run):
     return wallfn.rebase(tau, run.mp)
 
 
-@_jit
+@_inline
 def at(wc, tau, run):
     """``(wc, y, y', y'', eA)`` at phase time ``tau``: from the cache ``wc`` when
     ``tau`` is within its radius ``run.wr`` (``y''`` then known to ``eA = run.weA``), else
@@ -94,7 +96,7 @@ def exact(tau, run):
     return c[1], c[2], 2.0 * c[3], 6.0 * c[4]
 
 
-@_jit
+@_inline
 def y_at(wc, tau, run):
     """``(wc, y)`` at phase time ``tau`` (see :func:`at`)."""
     h = tau - wc[0]
@@ -126,6 +128,14 @@ def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run):
     those of :func:`slowfast.direct.toolkit.first_root_b` with the wall's own curvature
     ``gamma y''`` in place of the spring's (module docstring).
     """
+    return first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run)
+
+
+@_inline
+def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run):
+    """:func:`first_root`, inlined into the caller (numba's ``inline="always"``), for a
+    kernel's one hot call site (as :func:`slowfast.direct.toolkit.first_root_inline`): no
+    arguments through the stack, the result in registers. The same operations."""
     ag = abs(gamma)
     Mg = ag * run.M2
     M3g = ag * run.M3
