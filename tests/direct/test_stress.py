@@ -30,9 +30,12 @@ from slowfast.errors import ParameterError
 from slowfast.plugins import load
 
 REPRODUCERS = Path(__file__).parent / "reproducers"
-#: the CI slice: 1e7 bar collisions over every installed table (its own kernel and the
-#: generic one), one random table each, seed 0
+#: the CI slice: 1e7 bar collisions on one random table of ``SLICE_SYSTEMS`` (its own
+#: kernel and the generic one), seed 0. One system, because each table's checking builds
+#: compile afresh in a cold cache (docs/reliability.md: the slice's cost); every installed
+#: table gets its 1e7 in the slow test below.
 SLICE = 1e7
+SLICE_SYSTEMS = ("rob",)
 
 
 @pytest.fixture(scope="module")
@@ -40,22 +43,25 @@ def registry():
     return load()
 
 
+def _slice(registry, systems, out):
+    numba.set_num_threads(1)
+    return run_campaign(Campaign(tuple(systems), SLICE, seed=0, tables=1, members=8), out,
+                        registry)
+
+
 @pytest.fixture(scope="module")
 def slice_summary(registry, tmp_path_factory):
-    numba.set_num_threads(1)
-    c = Campaign(tuple(fuzzable(registry)), SLICE, seed=0, tables=1, members=8)
-    return run_campaign(c, tmp_path_factory.mktemp("stress"), registry)
+    return _slice(registry, SLICE_SYSTEMS, tmp_path_factory.mktemp("stress"))
 
 
-def test_slice_of_the_campaign_is_clean(slice_summary, registry):
-    s = slice_summary
+def _assert_clean(s, registry, systems):
     assert s["bar_collisions"] >= SLICE
     assert s["violations"] == 0, {k: v["violations"] for k, v in s["pairs"].items()}
     assert s["reproducers"] == []
     # every table with its own kernel and with the generic one
-    want = {f"{n}/{k}" for n in fuzzable(registry)
+    want = {f"{n}/{k}" for n in systems
             for k in kernels_for(registry.get(n).table(registry.get(n).resolve({})))}
-    assert want <= set(s["pairs"]), want - set(s["pairs"])
+    assert want == set(s["pairs"]), want ^ set(s["pairs"])
     for key, p in s["pairs"].items():
         assert p["bar_collisions"] > 0, key
         assert p["worst_bar_depth"] < 1e-13 and p["worst_outside"] < 1e-13, key
@@ -63,12 +69,34 @@ def test_slice_of_the_campaign_is_clean(slice_summary, registry):
         # the energy error per event is round-off: a fraction of an ulp, no trend
         assert p["drift_sigma_per_event_ulps"] < 1.5, key
         assert p["worst_energy_ratio"] < 1.0, key
+        # the kernels ran their own hooks (not only the generic fallback)
+        assert key.split("/")[1] in p["kernels_ran"], (key, p["kernels_ran"])
 
 
-def test_the_kernels_ran_their_own_hooks(slice_summary):
-    for key, p in slice_summary["pairs"].items():
-        kernel = key.split("/")[1]
-        assert kernel in p["kernels_ran"], (key, p["kernels_ran"])
+def test_stress_fuzzes_every_installed_table(registry):
+    """``slowfast stress`` with no system names every installed system that has a table:
+    the built-ins and the sinai example; the plate example is model-only (no table)."""
+    from slowfast.cli.stress import _systems
+
+    names = fuzzable(registry)
+    assert names == sorted(n for n, s in registry.systems.items() if s.table is not None)
+    assert {"rob", "stadium", "mushroom"} <= set(names)
+    assert ("sinai" in names) == ("sinai" in registry.systems)
+    assert "plate" not in names
+    assert _systems([], registry) == tuple(names)
+
+
+def test_slice_of_the_campaign_is_clean(slice_summary, registry):
+    _assert_clean(slice_summary, registry, SLICE_SYSTEMS)
+
+
+@pytest.mark.slow
+def test_slice_over_every_table_is_clean(registry, tmp_path):
+    """The CI slice over every installed table: 8 (system, kernel) pairs, ~2 min of CPU
+    in a cold cache, most of it compiling their checking builds."""
+    systems = fuzzable(registry)
+    assert {"rob", "stadium", "mushroom"} <= set(systems)
+    _assert_clean(_slice(registry, systems, tmp_path), registry, systems)
 
 
 # ---------------------------------------------------------------------- the checks work
@@ -196,6 +224,84 @@ def test_replay_command(tmp_path, capsys):
     assert "replayed: energy at event" in capsys.readouterr().out
 
 
+def test_a_failing_member_writes_a_reproducer_that_replays_to_its_event(registry, tmp_path,
+                                                                       capsys):
+    """A deliberately violated invariant, end to end: a campaign whose energy bound (4 ulp,
+    not growing with the events) the kernels' round-off walk crosses after some tens of
+    events. Every failing member writes a reproducer under ``OUT/reproducers``, and
+    ``slowfast direct --replay`` reruns it to the very event that failed (same kind, same
+    event index), stops there and exits 1. (The CI slice's table, so no new compile.)"""
+    tight = Tolerances(e0=4.0, e1=0.0)
+    c = Campaign(SLICE_SYSTEMS, 1.0, seed=0, tables=1, members=3, tol=tight)
+    s = run_campaign(c, tmp_path / "out", registry)
+    assert s["cases_done"] == 1 and s["violations"] > 0
+    paths = [Path(p) for p in s["reproducers"]]
+    assert paths and all(p.parent == tmp_path / "out" / "reproducers" for p in paths)
+    assert json.loads((tmp_path / "out" / "stress.json").read_text())["reproducers"] == \
+        s["reproducers"]
+    firsts = set()
+    for path in paths:
+        rep = load_reproducer(str(path))
+        assert rep["violation"]["kind"] == "energy" and rep["tolerances"] == tight.as_dict()
+        firsts.add(rep["event_index"])
+        res, again = replay(rep, registry)
+        assert again, (path.name, res.checks["first_kind"], res.checks["first_event"])
+        assert res.checks["first_event"] == rep["event_index"]
+        assert res.checks["events"] == rep["event_index"]  # and not one event further
+        assert res.checks["first_value"] == rep["violation"]["value"]  # bit for bit
+    assert max(firsts) > 5  # not only the first event
+    capsys.readouterr()
+    rep = json.loads(paths[0].read_text())
+    assert main(["direct", "--replay", str(paths[0])]) == 1
+    out = capsys.readouterr().out
+    ev = rep["event_index"]
+    assert f"recorded: energy at event {ev} " in out
+    assert f"replayed: energy at event {ev} " in out and out.rstrip().endswith("reproduced")
+    assert f"\n    {ev:>6} " in out  # the trace ends at the failing event
+
+
+def test_a_whispering_gallery_member_is_sized_by_its_events(registry, monkeypatch):
+    """Found by the campaign's first run (seed 13, mushroom table 0, a ``grazing-wall``
+    start at m = 3e-7, stem-cap kernel): a particle a hair inside an arc, moving along it,
+    makes ~1e8 arc events per unit time and no bar collision, and its probe ran into the
+    probe's event limit (then 1e8): an ``abort`` violation, though the kernel was right
+    (1e8 events, every check clean); then the run sized from a probe of 1e6 events crept
+    on, a few ulps from the arc, at ever more events per unit time. The probe now ends at
+    ``PROBE_EVENTS`` and sizes the run by the time it reached, a member's run makes at most
+    ``EVENT_CAP`` times its budget in events and ends at ``RUN_EVENTS`` times its
+    predicted events; an event limit reached before time advanced stays an abort. (The
+    stadium reproducers' table, here 1e-12 inside its cap, 5e5 arc events before the
+    gallery's end.)"""
+    import slowfast.direct.stress.campaign as cp
+
+    rep = json.loads((REPRODUCERS / "stadium-wall-normal-bias.json").read_text())
+    system = registry.get("stadium")
+    params = system.resolve(rep["params"])
+    table = system.table(params)
+    m, budget = 3e-7, 1e4
+    st = Setting(system, params, table, system.total_energy(params), m)
+    a = table.arcs[0]
+    th, r, sp = 1.5, a.r * (1 - 1e-12), math.sqrt(2 * 0.5 / m)
+    state = [0.0, 0.0, a.cx + r * math.cos(th), a.cy + r * math.sin(th), -sp * math.sin(th),
+             sp * math.cos(th)]
+    monkeypatch.setattr(cp, "PROBE_EVENTS", 2e4)
+    res, T, _ = cp.run_member(st, table.pack(), "stem-cap", m, state, budget, Tolerances())
+    assert res.n_violations == 0, res.violations
+    assert res.counters["bar_collisions"] == 0 and res.counters["arc_events"] > 2e4
+    assert res.events <= cp.RUN_EVENTS * cp.EVENT_CAP * budget + 1e5
+    # a run that makes more events than its probe predicts ends at its limit, no violation
+    monkeypatch.setattr(cp, "RUN_EVENTS", 0.1)
+    res, T, max_events = cp.run_member(st, table.pack(), "stem-cap", m, state, 1e5,
+                                       Tolerances())
+    assert res.capped and res.n_violations == 0 and res.checks["first_kind"] is None
+    assert res.events == max_events < cp.EVENT_CAP * 1e5  # before the 1e6 it was sized for
+    monkeypatch.setattr(cp, "PROBE_MIN_ADVANCE", 1.0)
+    res, T, max_events = cp.run_member(st, table.pack(), "stem-cap", m, state, budget,
+                                       Tolerances())
+    assert res.violations["abort"] == 1 and res.checks["first_kind"] == "abort"
+    assert max_events == 2e4
+
+
 def test_not_a_reproducer_is_one_line(tmp_path, capsys):
     for content in ("not json", json.dumps({"format": "slowfast-stress-reproducer"}),
                     json.dumps([1, 2])):
@@ -262,3 +368,70 @@ def test_wall_reflections_are_unbiased(registry):
             ox, oy = reflect(segs, i, vx, vy)
             e = ((L(ox) ** 2 + L(oy) ** 2) / (L(vx) ** 2 + L(vy) ** 2) - 1).astype(float) / EPS
             assert abs(e.mean()) < 5 * e.std() / math.sqrt(len(e)) + 1e-3, e.mean()
+
+
+def test_long_bar_steps_take_no_fixed_energy_defect():
+    """Trend 2 of commit 3733cb3. For ``k dt^2 >= 5e-3`` the rounded ``(cos, sin/omega)``
+    of one ``dt`` (polynomial or libm) has a fixed energy defect
+    ``(1 + cm)^2 + k s^2 - 1`` of up to ~1.5 ulp, and the ROB kernel repeats one ``dt``
+    (its free legs all last ``(L - lam)/u_p``): +0.13 ulp per leg at m = 1e-2. So for
+    each single ``dt`` the mean energy change over bar phases must be zero (on the old
+    code it was that ``dt``'s defect)."""
+    @numba.njit
+    def energies(Y, V, k, dt):
+        out = np.empty(Y.shape[0] * 2)
+        for i in range(Y.shape[0]):
+            out[2 * i], out[2 * i + 1] = tk.advance_bar(Y[i], V[i], k, dt)
+        return out
+
+    rng = np.random.default_rng(4)
+    L = np.longdouble
+    n = 4000
+    for k in (81.0, 101.67414400468768, 1.0):
+        for x2 in np.exp(rng.uniform(np.log(5e-3), np.log(4.0), 12)):
+            dt = float(np.sqrt(x2 / k))
+            phi = rng.uniform(0, 2 * np.pi, n)
+            Y, V = np.sqrt(2 * 0.6 / k) * np.cos(phi), -np.sqrt(2 * 0.6) * np.sin(phi)
+            out = energies(Y, V, k, dt)
+            Yo, Vo = out[0::2], out[1::2]
+            e = ((L(Vo) ** 2 + k * L(Yo) ** 2) / (L(V) ** 2 + k * L(Y) ** 2) - 1
+                 ).astype(float) / EPS
+            assert abs(e.mean()) < 6 * e.std() / math.sqrt(n) + 0.01, (k, x2, e.mean())
+
+
+def test_circle_reflections_are_unbiased(registry):
+    """Trend 4 of commit 3733cb3: at hit points found by ``disk_time`` the denominator
+    ``q.q`` of ``2 (q.v)/(q.q)`` rounds to the same few doubles next to ``r^2`` with a
+    fixed sign of error, and ``|v|`` grew by ~0.04 ulp per hit on the Sinai disk."""
+    @numba.njit
+    def hits(disks, x, y, vx, vy):
+        n = x.shape[0]
+        ox, oy = np.full(n, np.nan), np.full(n, np.nan)
+        for j in range(n):
+            t = tk.disk_time(disks, 0, x[j], y[j], vx[j], vy[j])
+            if t < np.inf:
+                ox[j], oy[j] = tk.reflect_disk(disks, 0, x[j] + vx[j] * t, y[j] + vy[j] * t,
+                                               vx[j], vy[j])
+        return ox, oy
+
+    rng = np.random.default_rng(6)
+    L = np.longdouble
+    sinai = registry.get("sinai")
+    for params in ({}, {"r": 0.37, "cy": 0.31}):
+        disks = sinai.table(sinai.resolve(params)).pack().disks
+        d = disks[0]
+        n = 400_000
+        ang = rng.uniform(0, 2 * np.pi, n)
+        rad = d["r"] * (1.0 + np.exp(rng.uniform(np.log(1e-6), np.log(2.0), n)))
+        x, y = d["cx"] + rad * np.cos(ang), d["cy"] + rad * np.sin(ang)
+        # aimed at the disk, within its apparent angle
+        aim = np.arctan2(d["cy"] - y, d["cx"] - x) + rng.uniform(-1, 1, n) * np.arcsin(
+            d["r"] / rad)
+        sp = np.exp(rng.uniform(-3, 5, n))
+        vx, vy = sp * np.cos(aim), sp * np.sin(aim)
+        ox, oy = hits(disks, x, y, vx, vy)
+        ok = np.isfinite(ox)
+        assert ok.mean() > 0.9
+        e = ((L(ox[ok]) ** 2 + L(oy[ok]) ** 2) / (L(vx[ok]) ** 2 + L(vy[ok]) ** 2) - 1
+             ).astype(float) / EPS
+        assert abs(e.mean()) < 5 * e.std() / math.sqrt(len(e)) + 1e-3, (params, e.mean())
