@@ -27,7 +27,8 @@ def pytest_configure(config):
     from slowfast.cache.warm import warm
 
     jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
-    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)))
+    # the lanes too: else every worker running tests/direct/test_lanes.py compiles them
+    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=True)
 
 
 @pytest.fixture(scope="session")

@@ -16,10 +16,13 @@ import time
 from collections.abc import Sequence
 
 
-def warm_system(name: str, model: bool = True, direct: bool = True) -> dict[str, float]:
+def warm_system(name: str, model: bool = True, direct: bool = True, lanes: bool = False
+                ) -> dict[str, float]:
     """Compile (or load) the model and the direct kernel of system ``name`` in this process.
 
-    Returns the seconds each part took.
+    ``lanes`` also compiles the lanes version of the table's kernel, where it has one
+    (off by default: only ``simulate(..., lanes=K)`` uses it). Returns the seconds each
+    part took.
     """
     import numpy as np
 
@@ -46,11 +49,17 @@ def warm_system(name: str, model: bool = True, direct: bool = True) -> dict[str,
             t0 = time.perf_counter()
             simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]), kernel=kernel)
             out[f"direct {kernel}"] = time.perf_counter() - t0
+        from ..direct.lanes import DEFAULT_WIDTH, LANE_KERNELS
+
+        if lanes and table.kernel in LANE_KERNELS:
+            t0 = time.perf_counter()
+            simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]), lanes=DEFAULT_WIDTH)
+            out[f"lanes {table.kernel}"] = time.perf_counter() - t0
     return out
 
 
-def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True
-         ) -> dict[str, dict[str, float]]:
+def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True,
+         lanes: bool = False) -> dict[str, dict[str, float]]:
     """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
     With ``jobs > 1`` a system's model and its direct kernels are separate parts,
@@ -60,12 +69,12 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
     others go on.
     """
     if jobs <= 1:
-        return {n: warm_system(n, model, direct) for n in names}
+        return {n: warm_system(n, model, direct, lanes) for n in names}
     parts = [(n, "model") for n in names if model] + [(n, "direct") for n in names if direct]
 
     def one(part: tuple[str, str]) -> tuple[str, dict]:
         name, what = part
-        flags = ["--no-direct"] if what == "model" else ["--no-model"]
+        flags = ["--no-direct"] if what == "model" else ["--no-model"] + ["--lanes"] * lanes
         proc = subprocess.run([sys.executable, "-m", "slowfast", "cache", "warm", name,
                                *flags, "--json", "-q"], capture_output=True, text=True)
         if proc.returncode != 0:

@@ -22,6 +22,9 @@ def register(sub) -> None:
                    help="with warm: systems compiled at a time, each in its own process")
     p.add_argument("--no-model", action="store_true", help="with warm: skip the models")
     p.add_argument("--no-direct", action="store_true", help="with warm: skip the direct kernels")
+    p.add_argument("--lanes", action="store_true",
+                   help="with warm: also the lanes versions of the direct kernels "
+                        "(simulate(..., lanes=K))")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
@@ -79,7 +82,8 @@ def _warm(args: argparse.Namespace) -> int:
     unknown = [n for n in names if n not in known]
     if unknown:
         raise ParameterError(f"unknown system(s) {unknown}; installed: {', '.join(known)}")
-    out = warm(names, jobs=args.jobs, model=not args.no_model, direct=not args.no_direct)
+    out = warm(names, jobs=args.jobs, model=not args.no_model, direct=not args.no_direct,
+               lanes=args.lanes)
     if args.json:
         json.dump(out, sys.stdout, indent=2)
         sys.stdout.write("\n")
