@@ -27,8 +27,9 @@ def pytest_configure(config):
     from slowfast.cache.warm import warm
 
     jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
-    # the lanes too: else every worker running tests/direct/test_lanes.py compiles them
-    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=True)
+    # the lanes too when their (slow) tests run: else every worker compiles them
+    lanes = "not slow" not in (config.option.markexpr or "")
+    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=lanes)
 
 
 @pytest.fixture(scope="session")

@@ -26,6 +26,10 @@ from slowfast.errors import ParameterError
 
 from .kernel_checks import assert_same_run, slow_states
 
+# the full tier: the lanes kernels take ~35 s CPU each to compile, and only
+# simulate(..., lanes=K) uses them
+pytestmark = pytest.mark.slow
+
 KERNEL = {"rob": "rob", "mushroom": "stem-cap", "stadium": "stem-cap"}
 
 

@@ -118,6 +118,7 @@ def _run_with(packed, tab, m, state, t_end, tol=None):
     return ctx.runs[-1][1]
 
 
+@pytest.mark.slow  # the fuzzer's own checks: each compiles checking builds
 def test_a_kernel_that_crosses_the_bar_is_caught(registry):
     """The kernel's bar rests 1e-8 below the real one: every collision is across it."""
     s = _setting(registry, "sinai")
@@ -146,6 +147,7 @@ def test_a_kernel_that_reflects_where_there_is_no_wall_is_caught(registry):
     assert r["violations"]["shadow"] > 0
 
 
+@pytest.mark.slow  # the fuzzer's own checks: each compiles checking builds
 def test_the_energy_bound_is_enforced(registry):
     s = _setting(registry, "rob")
     _, state = draw_state(s, "ensemble", np.random.default_rng(3))
@@ -224,6 +226,7 @@ def test_replay_command(tmp_path, capsys):
     assert "replayed: energy at event" in capsys.readouterr().out
 
 
+@pytest.mark.slow  # the fuzzer's own checks: each compiles checking builds
 def test_a_failing_member_writes_a_reproducer_that_replays_to_its_event(registry, tmp_path,
                                                                        capsys):
     """A deliberately violated invariant, end to end: a campaign whose energy bound (4 ulp,
