@@ -212,3 +212,19 @@ def check_system(system: System, params: Mapping[str, float] | None = None, *,
         check_direct(system, p, seed=seed)
         if system.d == 2:
             check_santalo(system, p, y_b=0.5 * (lo + hi))
+
+
+# ---------------------------------------------------------------------- the command line
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    """``(exit status, stdout, stderr)`` of ``slowfast ARGV...`` run in this process
+    (``capsys`` is pytest's fixture)."""
+    from .cli import main
+
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def one_line(err: str) -> bool:
+    """Is ``err`` what a user mistake must give: one line and no traceback?"""
+    return "Traceback" not in err and len(err.strip().splitlines()) == 1

@@ -5,13 +5,7 @@ import json
 import pytest
 import sympy as sp
 
-from slowfast.cli import main
-
-
-def run(capsys, *args):
-    code = main(list(args))
-    out = capsys.readouterr()
-    return code, out.out, out.err
+from slowfast.testing import run_cli as run
 
 
 def test_list(capsys):

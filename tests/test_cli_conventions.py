@@ -10,22 +10,14 @@ import time
 import pytest
 import xarray as xr
 
-from slowfast.cli import build_parser, main
+from slowfast.cli import build_parser
+from slowfast.testing import one_line
+from slowfast.testing import run_cli as run
 
 TINY = ["--members", "20", "--runs", "1", "--t-max", "2"]
 COMPARE_TINY = ["compare", "rob", "--masses", "1e-4", "--ensembles", "0.9", "--members", "10",
                 "--runs", "1", "--model-members", "10", "--model-runs", "1", "--t-max", "2",
                 "--model-t-max", "2"]
-
-
-def run(capsys, *args):
-    code = main(list(args))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line(err: str) -> bool:
-    return "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
 def subcommands() -> dict[str, argparse.ArgumentParser]:

@@ -9,20 +9,11 @@ import sys
 import pytest
 import sympy as sp
 
-from slowfast.cli import main
 from slowfast.errors import DescriptionError, ParameterError, PluginError
 from slowfast.plugins import Registry
 from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, y
-
-
-def run(capsys, *args):
-    code = main(list(args))
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line(err: str) -> bool:
-    return "Traceback" not in err and len(err.strip().splitlines()) == 1
+from slowfast.testing import one_line
+from slowfast.testing import run_cli as run
 
 
 # ---------------------------------------------------------------- --param k=inf

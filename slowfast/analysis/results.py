@@ -51,8 +51,31 @@ COORDS = {"run": ("independent run (its seed: SeedSequence(seed).spawn(runs)[run
           "t": ("time", TIME)}
 
 
+class Provenance:
+    """What made a result, read from its ``attrs`` (shared by every result type)."""
+
+    #: the attribute that tells direct runs apart, and its name in labels
+    _direct_key: tuple[str, str] = ("m", "m")
+
+    @property
+    def method(self) -> str:
+        return str(self.attrs.get("method", ""))
+
+    @property
+    def system(self) -> str:
+        return str(self.attrs.get("system", ""))
+
+    @property
+    def label(self) -> str:
+        """``"model"`` or ``"direct m=1e-05"``: how figures name this result."""
+        key, name = self._direct_key
+        if self.method == "direct" and key in self.attrs:
+            return f"direct {name}={float(self.attrs[key]):.0e}"
+        return self.method or "runs"
+
+
 @dataclass
-class RunSet:
+class RunSet(Provenance):
     """``Delta KE`` curves of ``runs`` runs on a common time grid (NaN past a run's end)."""
 
     t: np.ndarray
@@ -98,20 +121,6 @@ class RunSet:
         n = int(np.isfinite(self.rates).sum())
         return self.rate_std / np.sqrt(n) if n > 1 else float("nan")
 
-    @property
-    def method(self) -> str:
-        return str(self.attrs.get("method", ""))
-
-    @property
-    def system(self) -> str:
-        return str(self.attrs.get("system", ""))
-
-    @property
-    def label(self) -> str:
-        """``"model"`` or ``"direct m=1e-05"``: how figures name this result."""
-        if self.method == "direct" and "m" in self.attrs:
-            return f"direct m={float(self.attrs['m']):.0e}"
-        return self.method or "runs"
 
     @property
     def fit_T(self) -> np.ndarray:

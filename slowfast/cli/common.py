@@ -80,6 +80,15 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
+def saved_summary(rs: Any, system: Any, out: str | None) -> dict[str, Any]:
+    """Write ``rs`` to ``--out`` if given; its JSON-ready summary with the parameters."""
+    if out:
+        rs.to_netcdf(out)
+    summary = rs.summary()
+    summary["parameters"] = dict(system.params)
+    return summary
+
+
 def add_ensemble_args(p: argparse.ArgumentParser, runner: Callable) -> None:
     """Options every ensemble command shares (``model``, ``direct``); the defaults are the
     Python API's (``runner`` is :func:`slowfast.model_runs` or ``direct_runs``)."""

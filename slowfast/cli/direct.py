@@ -18,6 +18,7 @@ from .common import (
     describe,
     print_json,
     print_rates,
+    saved_summary,
 )
 from .output import progress
 from .stress import ReplayAction
@@ -45,10 +46,7 @@ def run(args: argparse.Namespace) -> int:
         system, m=args.m, ensemble=args.ensemble, members=args.members, runs=args.runs,
         t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt, threshold=args.threshold,
         fit_start=args.fit_start, batch=args.batch, progress=progress(args))
-    if args.out:
-        rs.to_netcdf(args.out)
-    summary = rs.summary()
-    summary["parameters"] = dict(system.params)
+    summary = saved_summary(rs, system, args.out)
     summary["collisions"] = rs.attrs.get("count_bar_collisions", 0)
     summary["boundary_events"] = sum(int(rs.attrs.get(f"count_{k}", 0)) for k in
                                      ("bar_collisions", "wall_events", "arc_events", "gap_events"))

@@ -25,6 +25,7 @@ from .common import (
     describe,
     parse_params,
     print_json,
+    saved_summary,
 )
 from .output import add_progress_arg, progress
 
@@ -134,10 +135,7 @@ def _run(args: argparse.Namespace) -> int:
                         fit_start=args.fit_start, fit_end=args.fit_end, phase=args.phase,
                         initial=args.initial, stop_ratio=args.stop_ratio,
                         progress=progress(args))
-    if args.out:
-        rs.to_netcdf(args.out)
-    summary = rs.summary()
-    summary["parameters"] = dict(system.params)
+    summary = saved_summary(rs, system, args.out)
     if args.json:
         print_json(summary)
         return 0

@@ -22,6 +22,7 @@ from .common import (
     describe,
     print_json,
     print_rates,
+    saved_summary,
 )
 from .output import progress
 
@@ -52,10 +53,7 @@ def run(args: argparse.Namespace) -> int:
         t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt, threshold=args.threshold,
         fit_start=args.fit_start, until_fit=getattr(args, "until_fit", False),
         phase=args.phase, initial=args.initial, dt=args.dt, progress=progress(args))
-    if args.out:
-        rs.to_netcdf(args.out)
-    summary = rs.summary()
-    summary["parameters"] = dict(system.params)
+    summary = saved_summary(rs, system, args.out)
     if args.json:
         print_json(summary)
         return 0

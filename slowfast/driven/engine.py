@@ -203,25 +203,9 @@ class DrivenModel:
         return float(self.laws.period)
 
     def _leaky_tables(self) -> dict[int, dict[str, object]]:
-        out: dict[int, dict[str, object]] = {}
-        laws = self.laws
-        lo, hi = laws.y_range
-        ys = np.linspace(lo, hi, 20001)
-        for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target,
-                                           strict=True)):
-            w_of_y = np.array([laws.control(r, s) for s in ys])
-            w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
-            entry: dict[str, object] = {"source": int(src), "rule": r,
-                                        "V": laws.source_volume[r], "V_ell": laws.lost_volume[r],
-                                        "w_max": w_max}
-            if r < len(laws.label_density) and w_max > w_lo:
-                dens = laws.label_density[r]
-                wg = np.linspace(w_lo, w_max, 20001)
-                fg = np.array([max(0.0, float(dens(x))) for x in wg])
-                cdf = np.concatenate([[0.0], np.cumsum(0.5 * (fg[1:] + fg[:-1]) * np.diff(wg))])
-                entry["w_grid"], entry["cdf"] = wg, cdf
-            out[int(tgt)] = entry
-        return out
+        from ..model.engine import leaky_tables
+
+        return leaky_tables(self.laws)
 
     # ------------------------------------------------------------------ initial state
     def initial_state(self, rng: np.random.Generator, members: int,

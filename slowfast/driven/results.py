@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.results import _attr, _jsonable
+from ..analysis.results import Provenance, _attr, _jsonable
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -127,8 +127,10 @@ def fit_slope(t: np.ndarray, z: np.ndarray, start: float, end: float) -> SlopeFi
 
 # ---------------------------------------------------------------------- DriveSet
 @dataclass
-class DriveSet:
+class DriveSet(Provenance):
     """Curves of ``runs`` driven runs on a common grid ``t``; rates fitted per run."""
+
+    _direct_key = ("epsilon", "eps")
 
     t: np.ndarray
     curves: dict[str, np.ndarray]  # name -> (runs, n_t); CURVES + members_in_average
@@ -214,19 +216,6 @@ class DriveSet:
     def rate_err(self) -> float:
         return self.log_energy_rate_err
 
-    @property
-    def method(self) -> str:
-        return str(self.attrs.get("method", ""))
-
-    @property
-    def system(self) -> str:
-        return str(self.attrs.get("system", ""))
-
-    @property
-    def label(self) -> str:
-        if self.method == "direct" and "epsilon" in self.attrs:
-            return f"direct eps={float(self.attrs['epsilon']):.0e}"
-        return self.method or "runs"
 
     def summary(self) -> dict[str, object]:
         """JSON-ready: attributes, the three rates (mean, ``_std`` over runs, ``_err``),

@@ -173,25 +173,9 @@ class Model:
 
     def _leaky_tables(self) -> dict[int, dict[str, object]]:
         """Per trapped component: its leaky partner, volumes and the label CDF table."""
-        out: dict[int, dict[str, object]] = {}
-        laws = self.laws
-        lo, hi = laws.y_range
-        ys = np.linspace(lo, hi, 20001)
-        for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target, strict=True)):
+        for src in self.laws.capture_source:
             assert isinstance(self.system.components[src], Leaky)
-            V, V_ell = laws.source_volume[r], laws.lost_volume[r]
-            w_of_y = np.array([laws.control(r, s) for s in ys])
-            w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
-            entry: dict[str, object] = {"source": int(src), "rule": r, "V": V, "V_ell": V_ell,
-                                        "w_max": w_max}
-            if r < len(laws.label_density) and w_max > w_lo:
-                dens = laws.label_density[r]
-                wg = np.linspace(w_lo, w_max, 20001)
-                fg = np.array([max(0.0, float(dens(x))) for x in wg])
-                cdf = np.concatenate([[0.0], np.cumsum(0.5 * (fg[1:] + fg[:-1]) * np.diff(wg))])
-                entry["w_grid"], entry["cdf"] = wg, cdf
-            out[int(tgt)] = entry
-        return out
+        return leaky_tables(self.laws)
 
     # ------------------------------------------------------------------ initial state
     def initial_state(self, rng: np.random.Generator, fraction: float, members: int,
@@ -325,6 +309,28 @@ class Model:
         """A fresh ensemble from :meth:`initial_state`, sampled at ``t_out``."""
         state = self.initial_state(rng, fraction, members, conventions)
         return self.advance(state, t_out, conventions)
+
+
+def leaky_tables(laws) -> dict[int, dict[str, object]]:
+    """Per trapped component (by index): the rule that fills it, its leaky source's
+    volumes ``V``/``V_ell``, the largest control value ``w_max`` over the reachable range,
+    and the CDF of the release label on a fine grid (both models draw labels from it)."""
+    out: dict[int, dict[str, object]] = {}
+    lo, hi = laws.y_range
+    ys = np.linspace(lo, hi, 20001)
+    for r, (src, tgt) in enumerate(zip(laws.capture_source, laws.capture_target, strict=True)):
+        w_of_y = np.array([laws.control(r, s) for s in ys])
+        w_lo, w_max = float(w_of_y.min()), float(w_of_y.max())
+        entry: dict[str, object] = {"source": int(src), "rule": r, "V": laws.source_volume[r],
+                                    "V_ell": laws.lost_volume[r], "w_max": w_max}
+        if r < len(laws.label_density) and w_max > w_lo:
+            dens = laws.label_density[r]
+            wg = np.linspace(w_lo, w_max, 20001)
+            fg = np.array([max(0.0, float(dens(x))) for x in wg])
+            cdf = np.concatenate([[0.0], np.cumsum(0.5 * (fg[1:] + fg[:-1]) * np.diff(wg))])
+            entry["w_grid"], entry["cdf"] = wg, cdf
+        out[int(tgt)] = entry
+    return out
 
 
 _CACHE: dict[tuple, Model] = {}

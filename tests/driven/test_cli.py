@@ -4,14 +4,12 @@ import json
 
 import pytest
 
-from slowfast.cli import main
 from slowfast.driven.results import open_drive_results
+from slowfast.testing import run_cli
 
 
 def run(capsys, *args):
-    code = main(["drive", *args])
-    out = capsys.readouterr()
-    return code, out.out, out.err
+    return run_cli(capsys, "drive", *args)
 
 
 def test_theory_json_is_spec9(capsys, tmp_path):

@@ -6,18 +6,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from slowfast.cli import main
 from slowfast.report.aggregate import runset
 from slowfast.report.runs import direct_run, model_run
 from slowfast.spec.experiments import Sizes
+from slowfast.testing import run_cli as run
 
 TINY = ["--members", "60", "--runs", "2", "--t-max", "3", "--no-progress"]
-
-
-def run(capsys, *args):
-    code = main(list(args))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_direct_json_has_model_keys_plus_counts(capsys):
