@@ -46,7 +46,8 @@ def collide(vp, vb, m):
     return (2 * vb - (1 - m) * vp) / (1 + m), ((1 - m) * vb + 2 * m * vp) / (1 + m)
 
 
-def seg_hit(seg, x, y, vx, vy):
+def seg_hit(seg, x, y, vx, vy, t_min=1e-15):
+    """Time to the segment ``seg`` (hit from its left side only), beyond ``t_min``."""
     (x0, y0, x1, y1) = seg
     dx, dy = x1 - x0, y1 - y0
     nx, ny = -dy, dx
@@ -54,7 +55,7 @@ def seg_hit(seg, x, y, vx, vy):
     if vn >= 0:
         return math.inf
     t = (nx * (x - x0) + ny * (y - y0)) / -vn
-    if t <= 1e-15:
+    if t <= t_min:
         return math.inf
     s = ((x + vx * t - x0) * dx + (y + vy * t - y0) * dy) / (dx * dx + dy * dy)
     return t if 0 <= s <= 1 else math.inf

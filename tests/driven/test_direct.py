@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from direct.naive import arc_hit, reflect, seg_hit  # the springy tests' plain-Python geometry
 
 import slowfast
 from slowfast.api.systems import system
@@ -29,41 +30,6 @@ ROB_MOTION = "0.1*sin(9*t)"
 
 
 # ---------------------------------------------------------------------- the naive twin
-def _seg_hit(seg, x, y, vx, vy):
-    (x0, y0, x1, y1) = seg
-    dx, dy = x1 - x0, y1 - y0
-    nx, ny = -dy, dx
-    vn = nx * vx + ny * vy
-    if vn >= 0:
-        return math.inf
-    t = (nx * (x - x0) + ny * (y - y0)) / -vn
-    if t <= 1e-13:
-        return math.inf
-    s = ((x + vx * t - x0) * dx + (y + vy * t - y0) * dy) / (dx * dx + dy * dy)
-    return t if 0 <= s <= 1 else math.inf
-
-
-def _arc_hit(arc, x, y, vx, vy):
-    cx, cy, r, th0, th1 = arc
-    qx, qy = x - cx, y - cy
-    a = vx * vx + vy * vy
-    b = qx * vx + qy * vy
-    c = qx * qx + qy * qy - r * r
-    disc = b * b - a * c
-    if disc < 0:
-        return math.inf
-    t = (-b + math.sqrt(disc)) / a
-    if t <= 1e-12:
-        return math.inf
-    ang = math.atan2(qy + vy * t, qx + vx * t) % (2 * math.pi)
-    return t if th0 - 1e-12 <= ang <= th1 + 1e-12 else math.inf
-
-
-def _reflect(vx, vy, nx, ny):
-    f = 2 * (vx * nx + vy * ny) / (nx * nx + ny * ny)
-    return vx - f * nx, vy - f * ny
-
-
 def naive_driven(table, mot, state, t_grid, h=2e-4):
     """One member, plain Python: ``E_p`` at ``t_grid`` and the number of wall collisions."""
     x, y, vx, vy = (float(v) for v in state)
@@ -80,11 +46,11 @@ def naive_driven(table, mot, state, t_grid, h=2e-4):
     while ig < len(t_grid):
         best, what = math.inf, None
         for s in segs:
-            ts = _seg_hit(s, x, y, vx, vy)
+            ts = seg_hit(s, x, y, vx, vy, t_min=1e-13)
             if ts < best:
                 best, what = ts, ("seg", s)
         for a in arcs:
-            ta = _arc_hit(a, x, y, vx, vy)
+            ta = arc_hit(a, x, y, vx, vy)
             if ta < best:
                 best, what = ta, ("arc", a)
         if gap is not None and vy != 0.0:
@@ -136,9 +102,9 @@ def naive_driven(table, mot, state, t_grid, h=2e-4):
         kind, obj = what
         if kind == "seg":
             x0, y0, x1, y1 = obj
-            vx, vy = _reflect(vx, vy, -(y1 - y0), x1 - x0)
+            vx, vy = reflect(vx, vy, -(y1 - y0), x1 - x0)
         elif kind == "arc":
-            vx, vy = _reflect(vx, vy, x - obj[0], y - obj[1])
+            vx, vy = reflect(vx, vy, x - obj[0], y - obj[1])
         elif kind == "gap":
             vy = -vy
         else:
