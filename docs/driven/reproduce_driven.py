@@ -1,7 +1,7 @@
 """Every number and figure of docs/driven.md (the model and the theory of driven walls).
 
     python docs/driven/reproduce_driven.py [PART ...]     # parts: rob scan gauss springy
-                                                          #        mushroom stadium figures
+                                      # springy-direct springy-figure mushroom stadium figures
 
 Results go to docs/driven/*.json (parameters, rates, wall times; committed) and *.nc
 (curves, no member snapshots; git-ignored, as every *.nc); figures to docs/driven/*.png.
@@ -198,6 +198,53 @@ def part_springy() -> None:
           f"{out['driven']['implied_rate']:.4g}; mean field {fit_mf.rate:.4g}", flush=True)
 
 
+def early_slopes(t, mean_Ep, ends=(1.0, 2.0, 3.0, 4.0)) -> list[float]:
+    """Least-squares slopes of ``ln <E_p>`` on ``[0, T]`` (the table of docs/driven.md)."""
+    t, y = np.asarray(t), np.log(np.asarray(mean_Ep))
+    return [float(np.polyfit(t[t <= T], y[t <= T], 1)[0]) for T in ends]
+
+
+def part_springy_direct() -> None:
+    """The same comparison with the direct simulations: the springy ROB (E_b(0) = 0.9 E)
+    at mass ratio m beside the driven ROB (y = 0.149 sin 9t) at the epsilon that m gives
+    at E_p(0) = 0.1: the particle's vertical speed sqrt(2 E_p(0)/m) against the wall's
+    largest speed 0.149 * 9, so epsilon = 0.149 * 9 * sqrt(m / 0.2)."""
+    if load("springy_vs_driven_direct"):
+        return
+    sv = load("springy_vs_driven")
+    dt = float(sv["springy"]["t"][1])  # the model runs' grid
+    out = {"t_max": 6.0, "members": 6000, "runs": 10, "seed": 1, "sample_dt": dt,
+           "springy": {}, "driven": {}}
+    E, Ep0 = 1.0, 0.1
+    for m in (1e-6, 1e-7):
+        t0, c0 = time.perf_counter(), time.process_time()
+        sp = slowfast.direct_runs("rob", m=m, ensemble=0.9, members=6000, runs=10,
+                                  t_max=6.0, seed=1, sample_dt=dt, progress=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        Ep = E - sp.mean_Eb
+        out["springy"][f"{m:g}"] = {
+            "m": m, "t": sp.t.tolist(), "mean_Ep": Ep.mean(0).tolist(),
+            "mean_Ep_se": (Ep.std(0, ddof=1) / math.sqrt(10)).tolist(),
+            "slopes": early_slopes(sp.t, Ep.mean(0)), "wall_s": wall, "cpu_s": cpu,
+            "bar_collisions": int(sp.attrs["count_bar_collisions"])}
+        eps = 0.149 * 9.0 * math.sqrt(m / (2 * Ep0))
+        t0, c0 = time.perf_counter(), time.process_time()
+        dr = slowfast.drive_runs("rob", motion="0.149*sin(9*t)", method="direct",
+                                 epsilon=eps, members=6000, runs=10, t_max=6.0, seed=1,
+                                 sample_dt=dt, progress=False)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        Ep_dr = Ep0 * np.exp(dr.curves["log_mean_energy"])
+        out["driven"][f"{m:g}"] = {
+            "epsilon": eps, "t": dr.t.tolist(), "mean_Ep": Ep_dr.mean(0).tolist(),
+            "mean_Ep_se": (Ep_dr.std(0, ddof=1) / math.sqrt(10)).tolist(),
+            "slopes": early_slopes(dr.t, Ep_dr.mean(0)), "wall_s": wall, "cpu_s": cpu}
+        print(f"m {m:g}: springy direct slopes {out['springy'][f'{m:g}']['slopes']}; "
+              f"driven direct (eps {eps:.3g}) {out['driven'][f'{m:g}']['slopes']}", flush=True)
+    out["springy_model_slopes"] = early_slopes(sv["springy"]["t"], sv["springy"]["mean_Ep"])
+    out["driven_model_slopes"] = early_slopes(sv["springy"]["t"], sv["driven"]["mean_Ep"])
+    save("springy_vs_driven_direct", out)
+
+
 def part_mushroom() -> None:
     """Mushroom, y = A sin(t): 10 x 2000 at A = 1 up to t = 20000; amplitudes 10 x 1000."""
     if done("mushroom_rates", "mushroom_A1"):
@@ -242,6 +289,47 @@ def part_stadium() -> None:
 
 
 # ------------------------------------------------------------------ figures
+def _fig(w=6.4, h=4.0, n=1):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    f = Figure(figsize=(w, h))
+    FigureCanvasAgg(f)
+    return f, [f.add_subplot(1, n, i + 1) for i in range(n)]
+
+
+def figure_springy(fig=_fig) -> None:
+    """springy_vs_driven.png, from the stored JSON only (no curve files needed)."""
+    sv = load("springy_vs_driven")
+    sd = load("springy_vs_driven_direct")  # direct runs, t <= 6
+    if sv:
+        f, axes = fig(10.5, 4.0, 2)
+        t = np.array(sv["springy"]["t"])
+        for ax, t_end in zip(axes, (30.0, 6.0), strict=True):
+            ax.plot(t, sv["springy"]["mean_Ep"], label="springy ROB, E_b(0) = 0.9 E (model)")
+            ax.plot(t, sv["driven"]["mean_Ep"], label="driven, y = 0.149 sin(9t): <E_p>")
+            ax.plot(t, sv["driven"]["exp_mean_log"], label="driven: E_p(0) exp<ln(E_p/E_p(0))>")
+            ax.plot(sv["mean_field"]["t"], sv["mean_field"]["mean_Ep"], "k--", lw=0.8,
+                    label="mean field with recoil: d<E_p>/dt = mu(A) <E_p>")
+            ax.axhline(1 / 3, color="0.6", lw=0.6, label="equilibrium <E_p> = E/3")
+            for j, (key, d) in enumerate(sorted(sd["springy"].items()) if sd else ()):
+                ax.plot(d["t"], d["mean_Ep"], color="C0", ls=(":", "-.")[j % 2], lw=1.0,
+                        label=f"springy ROB, direct, m = {key}")
+                dd = sd["driven"][key]
+                ax.plot(dd["t"], dd["mean_Ep"], color="C1", ls=(":", "-.")[j % 2], lw=1.0,
+                        label=f"driven, direct, epsilon = {dd['epsilon']:.2g}")
+            ax.set_xlim(0, t_end)
+            ax.set_xlabel("t")
+            ax.set_ylabel("<E_p>")
+        axes[0].set_ylim(0, 1.0)
+        axes[1].set_yscale("log")
+        axes[1].set_ylim(0.09, 0.45)
+        axes[0].set_title("springy vs driven ROB (E = 1, E_p(0) = 0.1)")
+        axes[1].set_title("early times (log scale)")
+        axes[1].legend(fontsize=6)
+        f.savefig(OUT / "springy_vs_driven.png", dpi=110, bbox_inches="tight")
+
+
 def part_figures() -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -304,27 +392,7 @@ def part_figures() -> None:
     ax.legend(fontsize=7)
     f.savefig(OUT / "rob_histograms.png", dpi=110, bbox_inches="tight")
     # 4. springy vs driven
-    sv = load("springy_vs_driven")
-    if sv:
-        f, axes = fig(10.5, 4.0, 2)
-        t = np.array(sv["springy"]["t"])
-        for ax, t_end in zip(axes, (30.0, 6.0), strict=True):
-            ax.plot(t, sv["springy"]["mean_Ep"], label="springy ROB, E_b(0) = 0.9 E (model)")
-            ax.plot(t, sv["driven"]["mean_Ep"], label="driven, y = 0.149 sin(9t): <E_p>")
-            ax.plot(t, sv["driven"]["exp_mean_log"], label="driven: E_p(0) exp<ln(E_p/E_p(0))>")
-            ax.plot(sv["mean_field"]["t"], sv["mean_field"]["mean_Ep"], "k--", lw=0.8,
-                    label="mean field with recoil: d<E_p>/dt = mu(A) <E_p>")
-            ax.axhline(1 / 3, color="0.6", lw=0.6, label="equilibrium <E_p> = E/3")
-            ax.set_xlim(0, t_end)
-            ax.set_xlabel("t")
-            ax.set_ylabel("<E_p>")
-        axes[0].set_ylim(0, 1.0)
-        axes[1].set_yscale("log")
-        axes[1].set_ylim(0.09, 0.45)
-        axes[0].set_title("springy vs driven ROB (E = 1, E_p(0) = 0.1)")
-        axes[1].set_title("early times (log scale)")
-        axes[0].legend(fontsize=7)
-        f.savefig(OUT / "springy_vs_driven.png", dpi=110, bbox_inches="tight")
+    figure_springy(fig)
     # 5. mushroom
     mu = load("mushroom_rates")
     if mu:
@@ -367,6 +435,7 @@ def _snapshots(system: str, A: float):
 
 
 PARTS = {"rob": part_rob, "scan": part_scan, "springy": part_springy,
+         "springy-direct": part_springy_direct, "springy-figure": figure_springy,
          "mushroom": part_mushroom, "stadium": part_stadium, "figures": part_figures}
 
 if __name__ == "__main__":
