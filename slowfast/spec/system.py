@@ -285,9 +285,16 @@ class System:
         return float(self._subs(expr, params))
 
     def _grid(self, expr, ys, params) -> np.ndarray:
+        """``expr`` on the grid ``ys``; NaN where it is not real (the callers then name it)."""
         f = sp.lambdify(y_symbol, self._subs(expr, params), "numpy")
         with np.errstate(all="ignore"):
-            return np.broadcast_to(np.asarray(f(ys), dtype=float), ys.shape)
+            vals = np.asarray(f(ys))
+            # a substituted square root of a negative number is sympy's I: complex values
+            # mean the description is undefined there, not a crash
+            if np.iscomplexobj(vals):
+                real = vals.real
+                vals = np.where(np.abs(vals.imag) <= 1e-12 * (1.0 + np.abs(real)), real, np.nan)
+            return np.broadcast_to(np.asarray(vals, dtype=float), ys.shape)
 
     # ------------------------------------------------------------------ text
     def __str__(self) -> str:

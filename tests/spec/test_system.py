@@ -90,3 +90,25 @@ def test_leaky_lost_volume_written_in_w():
 def test_builtin_constraint_stem_closes(registry):
     with pytest.raises(ParameterError, match="stem closes"):
         registry.get("stadium").resolve({"tan_theta": 0.5})
+
+
+#: mushroom parameters (drawn by the fuzzing campaign, seed 13) where the stem's lost
+#: volume substitutes to a complex number: it used to escape as a TypeError
+COMPLEX_LOST_VOLUME = {"h": 0.8451784061305583, "tan_theta": 0.15353161598817003,
+                       "l0": 2.3696531180942486, "k": 1.1919686967972107,
+                       "E": 1.2640916529348263, "y_f": -0.23744789734387567,
+                       "w_min": 0.8595272257864528, "a_left": 0.4271131846643478,
+                       "a_right": 6.796441429931634}
+
+
+def test_a_description_that_is_complex_somewhere_is_refused_by_name(registry):
+    with pytest.raises(ParameterError, match="lost volume of stem is negative or undefined"):
+        registry.get("mushroom").resolve(COMPLEX_LOST_VOLUME)
+
+
+def test_complex_description_values_are_one_line_on_the_command_line(capsys):
+    from slowfast.testing import one_line, run_cli
+
+    params = [a for k, v in COMPLEX_LOST_VOLUME.items() for a in ("--param", f"{k}={v!r}")]
+    code, _, err = run_cli(capsys, "derive", "mushroom", *params)
+    assert code == 2 and one_line(err) and "lost volume of stem" in err
