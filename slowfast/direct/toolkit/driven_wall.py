@@ -80,6 +80,17 @@ def at(wc, tau, run):
     return wc, wc[1], wc[2], 2.0 * wc[3], 0.0
 
 
+@_inline
+def at_offset(wc, hb, tau, run):
+    """:func:`at` with the offset ``hb = tau - wc[0]`` carried by the caller: ``(wc, hb,
+    y, y', y'', eA)``, ``hb`` 0 once the cache has moved to ``tau``."""
+    if abs(hb) <= run.wr:
+        Y, V, A2 = wallfn.poly(wc, hb, run.wk, run.wa)
+        return wc, hb, Y, V, A2, run.weA
+    wc = wallfn.rebase(tau, run.mp)
+    return wc, 0.0, wc[1], wc[2], 2.0 * wc[3], 0.0
+
+
 @_jit
 def hop(wc, tau, Y, V, run):
     """The cache moved to ``tau``, where the wall is at ``(Y, V)`` (just evaluated from the
@@ -140,9 +151,18 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
     Mg = ag * run.M2
     M3g = ag * run.M3
     s = s0
+    # the offset from the cache's base, advanced by the steps themselves (as the springy
+    # search's ds): (tau0 + s) - wc[0] would put two more adds on every step's chain
+    hb = (tau0 + s) - wc[0]
     if not have:
-        wc, Y, V, A2, eA = at(wc, tau0 + s, run)
+        wc, hb, Y, V, A2, eA = at_offset(wc, hb, tau0 + s, run)
     fresh = not have  # (Y .. J3) evaluated in this search, so Taylor may extend them
+    # a harmonic wall advances exactly from any state, so (as the springy search's anchor)
+    # it is advanced from the last evaluation once it has moved: the refinement steps are
+    # then short rotations, not the whole way from the cache's base
+    Ya = Y
+    Va = V
+    dh = 0.0
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -193,6 +213,8 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
         s += step
         if s >= s1:
             return INF, Y, V, A2, eA, it, wc
+        hb += step
+        dh += step
         h = step
         if accept and fresh and run.M3 * h * h <= 2.0 * TAYLOR * run.vmax \
                 and h * eA <= TAYLOR * run.vmax:
@@ -201,7 +223,20 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
             V = V + h * A2
             eA = eA + run.M3 * h
             return s, Y, V, A2, eA, it, wc
-        wc, Y, V, A2, eA = at(wc, tau0 + s, run)
+        anchored = False
+        if wallfn.HARMONIC and abs(hb) <= run.wr:
+            Y, V, A2 = wallfn.poly(wc[:1] + (Ya, Va) + wc[3:], dh, run.wk, run.wa)
+            eA = run.weA
+            anchored = True
+        if not anchored:
+            wc, hb, Y, V, A2, eA = at_offset(wc, hb, tau0 + s, run)
+            dh = 0.0
+        # moved on only once the wall has moved by ~1e-6 of its reach (the springy rule):
+        # increments carried step by step near a tangency would be rounded one way
+        if run.wk * dh * dh > 1e-12 or not anchored:
+            Ya = Y
+            Va = V
+            dh = 0.0
         fresh = True
         if accept:
             return s, Y, V, A2, eA, it, wc
