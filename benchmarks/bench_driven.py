@@ -12,8 +12,10 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
 separately; rows are interleaved ``--repeats`` times and the medians reported (single
-runs on the shared 2-core machine scatter by 5-20 %). A driven run's energy grows, so
-its rows use many members over a short time rather than few over a long one.
+runs on the shared 2-core machine scatter by 5-20 %), with each driven row's ratio to
+the springy row of the same table and kind (bar collisions and all events per second).
+A driven run's energy grows, so its rows use many members over a short time rather than
+few over a long one.
 """
 
 from __future__ import annotations
@@ -113,6 +115,15 @@ def main() -> None:
                     "bar_per_s": statistics.median(x[2] / x[0] for x in res),
                     "events_per_s": statistics.median(x[3] / x[0] for x in res),
                     "bar_collisions": res[0][2], "events": res[0][3]})
+    # each driven row against the springy row of the same table and kind (generic with
+    # generic, the table's specialised kernel with its driven counterpart)
+    springy_of = {(o["table"], o["kernel"] == "generic"): o for o in out
+                  if o["regime"] == "springy"}
+    for o in out:
+        s = springy_of.get((o["table"], o["kernel"] == "generic"))
+        if o["regime"] == "driven" and s is not None:
+            o["ratio_bar"] = o["bar_per_s"] / s["bar_per_s"]
+            o["ratio_events"] = o["events_per_s"] / s["events_per_s"]
     if args.json:
         json.dump({"rows": out, "repeats": args.repeats, "threads": 1,
                    "m_springy": M_SPRINGY, "epsilon": EPSILON}, sys.stdout, indent=1)
@@ -121,10 +132,12 @@ def main() -> None:
     print(f"one thread, process CPU time, medians of {args.repeats} interleaved runs; springy "
           f"m = {M_SPRINGY:g}, E_b(0) = 0.9 E; driven epsilon = {EPSILON:g}")
     print(f"{'table':9s} {'regime':8s} {'kernel':9s} {'bar coll./s':>12s} {'events/s':>10s} "
-          f"{'cpu s':>6s}")
+          f"{'cpu s':>6s} {'driven/springy (bar, events)':>29s}")
     for o in out:
+        ratio = (f"{o['ratio_bar']:14.3f}x {o['ratio_events']:13.3f}x" if "ratio_bar" in o
+                 else "")
         print(f"{o['table']:9s} {o['regime']:8s} {o['kernel']:9s} {o['bar_per_s']:12.3g} "
-              f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f}")
+              f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f} {ratio}")
 
 
 if __name__ == "__main__":
