@@ -5,6 +5,10 @@ Parts (``python docs/driven/direct_driven.py PART [PART ...]``):
 ``rob``       ROB, y = 0.1 sin 9t: epsilon = 0.1 ... 1e-4 (10 x 240, t <= 100)
 ``rob-extra`` the ROB at epsilon = 0.1 and 0.03 only
 ``rob-model`` the ROB's model (10 x 2000) on the direct runs' window (t <= 100)
+``rob-a0.05``  ROB, y = 0.05 sin 9t: epsilon = 1e-2 ... 1e-4 (10 x 240, t <= 400), and the
+               model (10 x 2000) on the same window
+``rob-a0.149`` ROB, y = 0.149 sin 9t: epsilon = 1e-2 ... 1e-4 (10 x 240, t <= 50), and
+               the model (10 x 2000) on the same window
 ``stadium``   stadium, y = sin t: epsilon = 0.1 ... 1e-3 (windows below)
 ``mushroom``  mushroom, y = sin t: epsilon = 3e-2 ... 3e-4, and the model (10 x 2000) on
               the longest window
@@ -13,6 +17,9 @@ Parts (``python docs/driven/direct_driven.py PART [PART ...]``):
               fits, histograms of ln E_p (from the stored results; fits to
               ``direct_fits.json``)
 ``tables``    the markdown tables of docs/driven.md (from the stored results)
+``rob-seed2``  the ROB at epsilon = 1e-4, A = 0.149 and 0.1, with seed 2
+``amplitudes`` the ROB's table per amplitude (A = 0.05, 0.1, 0.149) and its figure (from
+               the stored results; also drawn by ``figures``, printed by ``tables``)
 
 Every run uses seed 1 and the default sample grid and stopping ratio (e^18) unless said.
 Results (rates, errors, fit windows, counters, CPU and wall times) go to
@@ -46,6 +53,20 @@ MUSHROOM = dict(system="mushroom", motion="sin(t)", runs=10,
                 epsilons=(3e-2, 1e-2, 3e-3, 1e-3, 3e-4),
                 t_max=(200.0, 500.0, 1000.0, 2000.0, 2000.0),
                 members=(2000, 800, 400, 200, 200))
+# the other amplitudes of issue 12: the same runs, members, seed and epsilon <= 1e-2, but
+# the window scaled so that <ln E_p> grows by about as much as at A = 0.1 (lambda t_max =
+# 3.3 there): lambda ~ A^2, so t_max = 400 at A = 0.05 (lambda t = 3.3; t = 100 would give
+# 0.8 and errors twice as large relative to lambda) and t_max = 50 at A = 0.149 (lambda t =
+# 3.6; at t = 100 about 2 % of the members would reach the stopping ratio e^18, ending each
+# run's window near its first stop at t ~ 50-70, and the cost, ~ <sqrt E_p>, would be ~30x)
+ROB_AMPLITUDES = {
+    0.05: dict(ROB, motion="0.05*sin(9*t)", epsilons=(1e-2, 3e-3, 1e-3, 3e-4, 1e-4),
+               t_max=400.0),
+    0.1: ROB,
+    0.149: dict(ROB, motion="0.149*sin(9*t)", epsilons=(1e-2, 3e-3, 1e-3, 3e-4, 1e-4),
+                t_max=50.0),
+}
+ROB_TAGS = {0.05: "rob_a005", 0.1: "rob", 0.149: "rob_a0149"}
 KEYS = ("log_energy_rate", "mean_energy_rate", "variance_rate")
 
 
@@ -83,7 +104,7 @@ def scan(spec: dict, tag: str, epsilons=None, model: bool = False) -> list[dict]
         t0, c0 = time.perf_counter(), time.process_time()
         rs = slowfast.drive_runs(spec["system"], motion=spec["motion"], method="direct",
                                  epsilon=eps, members=members, runs=spec["runs"],
-                                 t_max=t_max, seed=1, progress=False)
+                                 t_max=t_max, seed=spec.get("seed", 1), progress=False)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         rs.to_netcdf(HERE / f"direct_{tag}_eps{eps:g}.nc")
         row = rows[eps] = _row(rs, wall, cpu)
@@ -359,6 +380,7 @@ def figures() -> None:
         fig.tight_layout()
         fig.savefig(HERE / "direct_stadium.png", dpi=100)
         plt.close(fig)
+    amplitude_figure()
     print(json.dumps(out, indent=1))
 
 
@@ -393,6 +415,7 @@ def tables() -> None:
                       f"{r['cpu_s']:.0f}"]
             print("| " + " | ".join(cells) + " |")
     shape_table()
+    amplitude_tables()
 
 
 def shape_table() -> None:
@@ -424,6 +447,170 @@ def shape_table() -> None:
                   f"{stats.normaltest(x).pvalue:.2g} |")
 
 
+# ------------------------------------------------------- the ROB at A = 0.05, 0.1, 0.149
+RATE_KEYS = ("log_energy_rate", "mean_energy_rate")
+
+
+def rob_theory(a: float) -> dict:
+    """``slowfast.drive_theory`` (``slowfast drive rob --motion ... --method theory``)."""
+    import slowfast
+
+    s = slowfast.drive_theory("rob", motion=ROB_AMPLITUDES[a]["motion"]).summary()
+    return {k: float(s[k]) for k in (*RATE_KEYS, "variance_rate")}
+
+
+def amplitude_fits() -> dict:
+    """Per amplitude: the theory, every epsilon's deviation from it (relative and in the
+    direct run's standard errors), the model on the same window, the windows' ends (from
+    the curves, where present) and the epsilon -> 0 fit ``c + b eps`` on eps <= 1e-2 (the
+    A = 0.1 form of :func:`fits`, fixed before these runs) of both rates. Written to
+    ``direct_rob_amplitudes.json``."""
+    out: dict = {}
+    for a, tag in ROB_TAGS.items():
+        p = HERE / f"direct_{tag}.json"
+        if not p.exists():
+            continue
+        d = json.loads(p.read_text())
+        th = rob_theory(a)
+        rows = [r for r in sorted(d["rows"], key=lambda r: -r["epsilon"])
+                if r["epsilon"] <= 1e-2]
+        res: dict = {"motion": ROB_AMPLITUDES[a]["motion"], "theory": th, "rows": [],
+                     "fit": {}}
+        for r in rows:
+            row = {k: r[k] for k in ("epsilon", "runs", "members", "t_max", "cpu_s", "wall_s",
+                                     "count_bar_collisions", "fit_end_min")}
+            for k in RATE_KEYS:
+                row[k], row[f"{k}_err"] = r[k], r[f"{k}_err"]
+                row[f"{k}_relative"] = r[k] / th[k] - 1
+                row[f"{k}_in_se"] = (r[k] - th[k]) / r[f"{k}_err"]
+            rs = _open(HERE / f"direct_{tag}_eps{r['epsilon']:g}.nc")
+            if rs is not None:
+                row["mean_fit_end"] = [float(x) for x in rs.windows[:, 2]]
+            res["rows"].append(row)
+        p2 = HERE / f"direct_{tag}_seed2.json"
+        if p2.exists():  # the check of part rob-seed2 (not in the fit)
+            res["seed2"] = []
+            for r in json.loads(p2.read_text())["rows"]:
+                row = {k: r[k] for k in ("epsilon", "runs", "members", "t_max", "cpu_s",
+                                         "wall_s", "count_bar_collisions", "fit_end_min",
+                                         "variance_rate", "variance_rate_err")}
+                for k in RATE_KEYS:
+                    row[k], row[f"{k}_err"] = r[k], r[f"{k}_err"]
+                    row[f"{k}_relative"] = r[k] / th[k] - 1
+                    row[f"{k}_in_se"] = (r[k] - th[k]) / r[f"{k}_err"]
+                res["seed2"].append(row)
+        if "model" in d:
+            m = d["model"]
+            res["model"] = {k: m[k] for k in (*RATE_KEYS, *(f"{k}_err" for k in RATE_KEYS),
+                                              "runs", "members", "t_max", "cpu_s")}
+            for k in RATE_KEYS:
+                res["model"][f"{k}_relative"] = m[k] / th[k] - 1
+                res["model"][f"{k}_in_se"] = (m[k] - th[k]) / m[f"{k}_err"]
+            rs = _open(HERE / f"direct_{tag}_model.nc")
+            if rs is not None:
+                res["model"]["mean_fit_end"] = [float(x) for x in rs.windows[:, 2]]
+        for k in RATE_KEYS:
+            eps = np.array([r["epsilon"] for r in rows])
+            val = np.array([r[k] for r in rows])
+            err = np.array([r[f"{k}_err"] for r in rows])
+            if len(eps) >= 3:
+                f = fit_limit(eps, val, err, 1.0)
+                f["relative"] = f["c"] / th[k] - 1
+                f["in_se"] = (f["c"] - th[k]) / f["c_err"]
+                res["fit"][k] = f
+        out[f"{a:g}"] = res
+    (HERE / "direct_rob_amplitudes.json").write_text(json.dumps(out, indent=1) + "\n")
+    return out
+
+
+def amplitude_tables(out: dict | None = None) -> None:
+    """One markdown table per amplitude: direct rows, the epsilon -> 0 fit, model, theory."""
+    out = amplitude_fits() if out is None else out
+    for res in out.values():
+        th = res["theory"]
+        print(f"\nROB, y = {res['motion']}:\n")
+        print("| epsilon | t_max | λ (log_energy_rate) | λ vs theory | μ (mean_energy_rate) | "
+              "μ vs theory | bar collisions | CPU s |")
+        print("|---|---|---|---|---|---|---|---|")
+
+        def cells(r, k):
+            return [f"{r[k]:.5g} ± {r[f'{k}_err']:.2g}",
+                    f"{r[f'{k}_relative'] * 100:+.1f} % ({r[f'{k}_in_se']:+.1f} s.e.)"]
+
+        for r in res["rows"]:
+            print("| " + " | ".join([f"{r['epsilon']:g}", f"{r['t_max']:g}",
+                                     *cells(r, RATE_KEYS[0]), *cells(r, RATE_KEYS[1]),
+                                     f"{r['count_bar_collisions']:.3g}",
+                                     f"{r['cpu_s']:.0f}"]) + " |")
+        for r in res.get("seed2", []):
+            print("| " + " | ".join([f"{r['epsilon']:g}, seed 2", f"{r['t_max']:g}",
+                                     *cells(r, RATE_KEYS[0]), *cells(r, RATE_KEYS[1]),
+                                     f"{r['count_bar_collisions']:.3g}",
+                                     f"{r['cpu_s']:.0f}"]) + " |")
+        fit = res["fit"]
+        if fit:
+            c = ["ε → 0: c + b ε (ε ≤ 1e-2)", "—"]
+            for k in RATE_KEYS:
+                f = fit[k]
+                c += [f"{f['c']:.5g} ± {f['c_err']:.2g} (b = {f['b']:.2g} ± {f['b_err']:.2g},"
+                      f" χ² = {f['chi2']:.1f}/{f['dof']})",
+                      f"{f['relative'] * 100:+.1f} % ({f['in_se']:+.1f} s.e.)"]
+            print("| " + " | ".join([*c, "—", "—"]) + " |")
+        if "model" in res:
+            m = res["model"]
+            print("| " + " | ".join([f"model {m['runs']} × {m['members']}", f"{m['t_max']:g}",
+                                     *cells(m, RATE_KEYS[0]), *cells(m, RATE_KEYS[1]), "—",
+                                     f"{m['cpu_s']:.0f}"]) + " |")
+        print("| " + " | ".join(["theory", "—", f"{th[RATE_KEYS[0]]:.6g}", "—",
+                                 f"{th[RATE_KEYS[1]]:.6g}", "—", "—", "—"]) + " |")
+
+
+def amplitude_figure(out: dict | None = None) -> None:
+    """Both rates against epsilon, one column per amplitude: direct (±2 s.e.), the
+    epsilon -> 0 fit, the model on the same window (±2 s.e.) and the theory."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = amplitude_fits() if out is None else out
+    fig, axs = plt.subplots(2, len(out), figsize=(5 * len(out), 7.6), squeeze=False)
+    for j, res in enumerate(out.values()):
+        eps = np.array([r["epsilon"] for r in res["rows"]])
+        e_f = np.geomspace(eps.min() / 3, eps.max() * 1.2, 100)
+        for i, (k, name) in enumerate(zip(RATE_KEYS, ("λ = slope of <ln E_p>",
+                                                       "μ = slope of ln <E_p>"), strict=True)):
+            ax = axs[i, j]
+            th = res["theory"][k]
+            ax.errorbar(eps, [r[k] for r in res["rows"]],
+                        yerr=[2 * r[f"{k}_err"] for r in res["rows"]], fmt="o",
+                        label="direct 10 x 240 (±2 s.e.)")
+            if res.get("seed2"):
+                ax.errorbar([r["epsilon"] * 1.15 for r in res["seed2"]],
+                            [r[k] for r in res["seed2"]],
+                            yerr=[2 * r[f"{k}_err"] for r in res["seed2"]], fmt="o",
+                            mfc="none", color="C0", label="direct, seed 2 (not fitted)")
+            ax.axhline(th, color="k", ls="--", lw=0.8, label=f"theory {th:.4g}")
+            ax.axhspan(th * 0.95, th * 1.05, color="k", alpha=0.06, label="theory ± 5 %")
+            if "model" in res:
+                m, me = res["model"][k], res["model"][f"{k}_err"]
+                ax.axhspan(m - 2 * me, m + 2 * me, color="C2", alpha=0.25,
+                           label=f"model 10 x 2000, same window: {m:.4g} ± 2 s.e.")
+            f = res["fit"].get(k)
+            if f is not None:
+                ax.plot(e_f, f["c"] + f["b"] * e_f, "-", color="C1", lw=0.9,
+                        label=f"c + b eps: c = {f['c']:.4g} ± {f['c_err']:.2g}")
+            ax.set_xscale("log")
+            ax.set_xlabel("epsilon")
+            ax.set_ylabel(k)
+            ax.set_title(f"ROB, y = {res['motion']} (t <= {res['rows'][0]['t_max']:g}): {name}",
+                         fontsize=9)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(HERE / "direct_rob_amplitudes.png", dpi=100)
+    plt.close(fig)
+
+
 def main(parts: list[str]) -> None:
     import numba
 
@@ -436,6 +623,18 @@ def main(parts: list[str]) -> None:
             scan(ROB, "rob", epsilons=(1e-1, 3e-2))
         elif part == "rob-model":
             scan(ROB, "rob", epsilons=(), model=True)
+        elif part in ("rob-a0.05", "rob-a0.149"):
+            a = float(part.removeprefix("rob-a"))
+            scan(ROB_AMPLITUDES[a], ROB_TAGS[a], model=True)
+        elif part == "rob-seed2":
+            # the epsilon = 1e-4 rows of A = 0.1 and 0.149 again with seed 2 (both seed-1
+            # rows lie above the theory in lambda and sigma^2): chance or epsilon = 1e-4?
+            for a in (0.149, 0.1):
+                scan(dict(ROB_AMPLITUDES[a], seed=2), f"{ROB_TAGS[a]}_seed2",
+                     epsilons=(1e-4,))
+        elif part == "amplitudes":
+            amplitude_tables()
+            amplitude_figure()
         elif part == "mushroom":
             scan(MUSHROOM, "mushroom", model=True)
         elif part == "mushroom-extra":
