@@ -67,6 +67,12 @@ def energy_at(tab, run, mem, P, S, t_s):
 
 
 @_hook
+def energy_changes(tab, P, ev):
+    """Only the wall changes ``E_p = v_y^2/2``: the fixed walls and the fold negate ``v_y``."""
+    return ev.kind == EV_BAR or P.stuck
+
+
+@_hook
 def next_event(tab, run, mem, P, S, tally):
     """The bar (one root search per collision and wall hit) or the next horizontal event."""
     t, _, Y, V, _, yp, _, vy, stuck, _ = P

@@ -131,6 +131,12 @@ def energy_at(tab, run, mem, P, S, t_s):
 
 
 @_hook
+def energy_changes(tab, P, ev):
+    """Every event: a reflection off a fixed wall rounds ``|v|^2``."""
+    return True
+
+
+@_hook
 def next_event(tab, run, mem, P, S, tally):
     """The boundary of the piece the particle is in, straight on through the open throat."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P

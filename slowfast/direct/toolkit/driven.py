@@ -3,8 +3,8 @@
 The bar is infinitely heavy and moves as prescribed, ``y = y(t)``; the particle
 bounces off it with ``v_n -> 2 v_wall - v_n`` and off the fixed walls specularly. A
 driven kernel is a toolkit hooks module (``setup``, ``next_event``, ``apply``,
-``finish``, and ``energy_at``) bound into :mod:`.driven_loop` instead of the springy
-loop. Its bindings:
+``finish``, ``energy_at`` and ``energy_changes``) bound into :mod:`.driven_loop` instead
+of the springy loop. Its bindings:
 
 ``wall``
     :mod:`.driven_wall` bound to the motion's generated functions
@@ -57,8 +57,8 @@ DRIVEN_LOOP = "slowfast.direct.toolkit.driven_loop"
 WALL = "slowfast.direct.toolkit.driven_wall"
 #: hooks module of the generic driven kernel
 DRIVEN_GENERIC = "slowfast.direct.toolkit.driven_generic"
-#: the hooks a driven kernel defines (the springy ones and ``energy_at``)
-DRIVEN_HOOKS = (*HOOKS, "energy_at")
+#: the hooks a driven kernel defines (the springy ones, ``energy_at`` and ``energy_changes``)
+DRIVEN_HOOKS = (*HOOKS, "energy_at", "energy_changes")
 #: margin on the motion's derivative bounds (they are grid maxima refined by a search)
 BOUND_MARGIN = 1e-6
 

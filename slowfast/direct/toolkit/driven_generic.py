@@ -67,6 +67,12 @@ def energy_at(tab, run, mem, P, S, t_s):
 
 
 @_hook
+def energy_changes(tab, P, ev):
+    """Every event: a reflection off a fixed wall rounds ``|v|^2``."""
+    return True
+
+
+@_hook
 def next_event(tab, run, mem, P, S, tally):
     """Earliest of every wall, arc, disk, the gap and the bar (or a ride's event)."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P

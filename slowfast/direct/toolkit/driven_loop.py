@@ -1,9 +1,12 @@
 """The event loop of driven-wall kernels (a template: compiled once per kernel and motion).
 
 The driven counterpart of :mod:`slowfast.direct.toolkit.loop`, over the same hooks
-(``setup``, ``next_event``, ``apply``, ``finish``) plus one, ``energy_at(tab, run, mem,
+(``setup``, ``next_event``, ``apply``, ``finish``) plus two: ``energy_at(tab, run, mem,
 P, S, t) -> (E_p, pending work)``, which kernels only call while a particle rides the
-wall (its energy then changes between events). Bound by
+wall (its energy then changes between events), and ``energy_changes(tab, P, ev) ->
+bool``: may applying ``ev`` to ``P`` change ``E_p`` by as much as a rounding? (``True``
+where a reflection off a fixed wall rounds the velocities; the ROB's fixed walls only
+negate ``v_y``, so only its moving wall and rides change the energy.) Bound by
 :func:`slowfast.direct.toolkit.driven.compile_driven` (``import kernel  # slowfast:
 bind`` to the hooks, ``wall`` to the motion's numerics); never imported as itself.
 
@@ -72,6 +75,9 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
     S = kernel.setup(tab, run, mem, P)
     rec = tally[i]
     rec.min_y = P.y
+    # in a register: the hooks also write rec.min_y, so a record field would be stored and
+    # reloaded at every event (the smaller of the two is the same minimum)
+    ymin = P.y
     n_t = t_grid.shape[0]
     ig = 0
     nev = 0.0
@@ -101,19 +107,25 @@ def member(i, tab, r0, mparr, state0, t_grid, out, tally):
             rec.abort += 1
             stop_samples(i, ig, out)
             break
+        # an event that leaves E_p as it was, bit for bit, can neither raise Emax nor
+        # reach the stopping energy: the energy and the test follow only the others
+        moved = kernel.energy_changes(tab, P, ev)
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
-        Ep = particle_energy(P.vx, P.vy, d)
-        if Ep > Emax:
-            Emax = Ep
-        if P.y < rec.min_y:
-            rec.min_y = P.y
-        if Ep >= mem.stopE:
-            rec.stop = 1
-            rec.t_stop = P.t
-            stop_samples(i, ig, out)
-            break
+        if P.y < ymin:
+            ymin = P.y
+        if moved:
+            Ep = particle_energy(P.vx, P.vy, d)
+            if Ep > Emax:
+                Emax = Ep
+            if Ep >= mem.stopE:
+                rec.stop = 1
+                rec.t_stop = P.t
+                stop_samples(i, ig, out)
+                break
     rec.max_book = book
     rec.E_end = Ep
+    if ymin < rec.min_y:
+        rec.min_y = ymin
 
 
 @jit(parallel=True)
