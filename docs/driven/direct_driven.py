@@ -50,9 +50,9 @@ STADIUM = dict(system="stadium", motion="sin(t)", runs=10,
                t_max=(100.0, 167.0, 500.0, 1667.0, 5000.0),
                members=(4000, 2400, 800, 240, 80))
 MUSHROOM = dict(system="mushroom", motion="sin(t)", runs=10,
-                epsilons=(3e-2, 1e-2, 3e-3, 1e-3, 3e-4),
-                t_max=(200.0, 500.0, 1000.0, 2000.0, 2000.0),
-                members=(2000, 800, 400, 200, 200))
+                epsilons=(3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4),
+                t_max=(200.0, 500.0, 1000.0, 2000.0, 2000.0, 2000.0),
+                members=(2000, 800, 400, 200, 200, 200))
 # the other amplitudes of issue 12: the same runs, members, seed and epsilon <= 1e-2, but
 # the window scaled so that <ln E_p> grows by about as much as at A = 0.1 (lambda t_max =
 # 3.3 there): lambda ~ A^2, so t_max = 400 at A = 0.05 (lambda t = 3.3; t = 100 would give
@@ -197,11 +197,22 @@ def fits() -> dict:
                                "linear_small": fit_limit(eps[small], lam[small], err[small],
                                                          1.0),
                                "free": fit_limit(eps, lam, err)}
+        # the curves (*.nc) are not committed: where they are missing, the effective
+        # epsilon of the last fit that had them
+        old_fits = HERE / "direct_fits.json"
+        stored = {}
+        if old_fits.exists():
+            le = json.loads(old_fits.read_text()).get("mushroom", {}).get("linear_effective")
+            if le and "epsilons" in le:
+                stored = dict(zip(le["epsilons"], le["effective_over_nominal"], strict=True))
         eff = np.array([effective_epsilon(HERE / f"direct_mushroom_eps{e:g}.nc", e)
                         for e in eps])
+        eff = np.array([x if math.isfinite(x) else e * stored.get(float(e), math.nan)
+                        for x, e in zip(eff, eps, strict=True)])
         if np.all(np.isfinite(eff)):
             m["linear_effective"] = fit_limit(eff, lam, err, 1.0)
             m["linear_effective"]["effective_over_nominal"] = (eff / eps).tolist()
+            m["linear_effective"]["epsilons"] = eps.tolist()
         if "model" in d:
             mm, me = d["model"]["log_energy_rate"], d["model"]["log_energy_rate_err"]
             for f in list(m.values()):
