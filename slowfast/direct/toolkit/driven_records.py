@@ -1,7 +1,7 @@
 """Named records of driven-wall kernels (SPEC 9): the wall's motion is prescribed.
 
 A driven kernel is a toolkit kernel (hooks ``setup``, ``next_event``, ``apply``,
-``finish``, plus ``energy_at``) bound into the driven event loop
+``finish``, plus ``energy_at`` and ``energy_changes``) bound into the driven event loop
 (:mod:`slowfast.direct.toolkit.driven_loop`) instead of the springy one. What differs
 from the springy records (:mod:`slowfast.direct.toolkit.records`):
 
