@@ -211,6 +211,25 @@ def test_found_bugs_stay_fixed(path, registry):
     assert res.checks["events"] >= rep["event_index"] - 1
 
 
+#: reproducers of violations the campaign found and that are not fixed yet
+OPEN_FINDINGS = REPRODUCERS / "open"
+
+
+@pytest.mark.slow  # each compiles a checking build for its table
+@pytest.mark.xfail(strict=True, reason=(
+    "open: found by the seed-13 campaign on 2026-12-21 (case 70): a particle of m = 1e-9 "
+    "chattering on the bar (bar collisions 7e-6 apart) before it sticks, Sinai table, "
+    "crosses the energy bound at event 319 (4.6e-14) in both kernels; a crossing after "
+    "319 events means a trend of ~0.45 ulp per event, cause not found yet. Once fixed "
+    "this passes and strict xfail fails: then move the file up to reproducers/"))
+@pytest.mark.parametrize("path", sorted(OPEN_FINDINGS.glob("*.json")), ids=lambda p: p.stem)
+def test_open_findings_still_fail(path, registry):
+    """Kept so that they are not lost: each still reproduces its violation."""
+    rep = load_reproducer(str(path))
+    res, again = replay(rep, registry)
+    assert not again and res.n_violations == 0, res.violations
+
+
 def test_replay_command(tmp_path, capsys):
     path = sorted(REPRODUCERS.glob("rob-*.json"))[0]
     assert main(["direct", "--replay", str(path)]) == 0
