@@ -217,11 +217,12 @@ OPEN_FINDINGS = REPRODUCERS / "open"
 
 @pytest.mark.slow  # each compiles a checking build for its table
 @pytest.mark.xfail(strict=True, reason=(
-    "open: found by the seed-13 campaign on 2026-12-21 (case 70): a particle of m = 1e-9 "
-    "chattering on the bar (bar collisions 7e-6 apart) before it sticks, Sinai table, "
-    "crosses the energy bound at event 319 (4.6e-14) in both kernels; a crossing after "
-    "319 events means a trend of ~0.45 ulp per event, cause not found yet. Once fixed "
-    "this passes and strict xfail fails: then move the file up to reproducers/"))
+    "open findings of the 2026-12-21 campaigns, causes not found yet (docs/reliability.md, "
+    "'Open findings'): a Sinai member of m = 1e-9 chattering on the bar crosses the energy "
+    "bound at event 319 in both kernels (seed 13, case 70); a mushroom member with a "
+    "throat start is judged across the bar by 2.7 at its first event in the generic "
+    "kernel (seed 14, case 32). Once one is fixed its case passes and strict xfail fails: "
+    "then move its file up to reproducers/"))
 @pytest.mark.parametrize("path", sorted(OPEN_FINDINGS.glob("*.json")), ids=lambda p: p.stem)
 def test_open_findings_still_fail(path, registry):
     """Kept so that they are not lost: each still reproduces its violation."""
