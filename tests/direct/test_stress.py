@@ -211,26 +211,6 @@ def test_found_bugs_stay_fixed(path, registry):
     assert res.checks["events"] >= rep["event_index"] - 1
 
 
-#: reproducers of violations the campaign found and that are not fixed yet
-OPEN_FINDINGS = REPRODUCERS / "open"
-
-
-@pytest.mark.slow  # each compiles a checking build for its table
-@pytest.mark.xfail(strict=True, reason=(
-    "open findings of the 2026-12-21 campaigns, causes not found yet (docs/reliability.md, "
-    "'Open findings'): a Sinai member of m = 1e-9 chattering on the bar crosses the energy "
-    "bound at event 319 in both kernels (seed 13, case 70); a mushroom member with a "
-    "throat start is judged across the bar by 2.7 at its first event in the generic "
-    "kernel (seed 14, case 32). Once one is fixed its case passes and strict xfail fails: "
-    "then move its file up to reproducers/"))
-@pytest.mark.parametrize("path", sorted(OPEN_FINDINGS.glob("*.json")), ids=lambda p: p.stem)
-def test_open_findings_still_fail(path, registry):
-    """Kept so that they are not lost: each still reproduces its violation."""
-    rep = load_reproducer(str(path))
-    res, again = replay(rep, registry)
-    assert not again and res.n_violations == 0, res.violations
-
-
 def test_replay_command(tmp_path, capsys):
     path = sorted(REPRODUCERS.glob("rob-*.json"))[0]
     assert main(["direct", "--replay", str(path)]) == 0
@@ -458,3 +438,47 @@ def test_circle_reflections_are_unbiased(registry):
         e = ((L(ox[ok]) ** 2 + L(oy[ok]) ** 2) / (L(vx[ok]) ** 2 + L(vy[ok]) ** 2) - 1
              ).astype(float) / EPS
         assert abs(e.mean()) < 5 * e.std() / math.sqrt(len(e)) + 1e-3, (params, e.mean())
+
+
+def test_small_impulses_on_the_bar_round_without_bias():
+    """The seed-13 finding: a particle of m = 1e-9 chattering on an accelerating bar kicks
+    it by nearly the same few ulps of ``v_b`` at every bounce, and round-to-nearest
+    rounded those the same way: ~0.5 ulp of energy per collision, one sign. Over a run
+    of such kicks (``d`` slowly changing, as in the chatter) the bar's energy error must
+    now average to zero; on the old code (``fl(V + d)``) it is the fixed rounding."""
+    @numba.njit
+    def kicks(V, d, salt):
+        out = np.empty(V.shape[0])
+        for i in range(V.shape[0]):
+            out[i] = tk.impulse(V[i], d[i], salt[i])
+        return out
+
+    rng = np.random.default_rng(7)
+    n = 100_000
+    L = np.longdouble
+    for V0, d0 in ((-1.1265202393102616, 3.4e-15), (0.3, -1.7e-16), (2.0, 5.5e-15)):
+        V = V0 + rng.uniform(-1e-3, 1e-3, n)
+        d = d0 * (1.0 + 1e-6 * np.arange(n) / n)  # persistent sub-ulp fraction
+        salt = rng.uniform(-0.5, 0.5, n)
+        out = kicks(V, d, salt)
+        e = ((L(out) - (L(V) + L(d))) * L(V)).astype(float) / EPS  # energy error, ulp
+        assert np.all(np.abs(out - (V + d)) <= np.spacing(np.abs(V + d)) * 1.01)
+        assert abs(e.mean()) < 5 * e.std() / math.sqrt(n) + 1e-3, (V0, d0, e.mean())
+        old = ((L(V + d) - (L(V) + L(d))) * L(V)).astype(float) / EPS
+        assert abs(old.mean()) > 20 * e.std() / math.sqrt(n)  # the test could fail
+
+
+def test_a_path_through_the_joint_of_two_walls_hits_one(registry):
+    """The seed-14 finding: a mushroom member aimed at the joint of the stem's wall and
+    the cap's arc (at (h, 0)) missed both by round-off (the segment's parameter just
+    above 1, the arc's angle just below 0) and left the table."""
+    rep = load_reproducer(str(REPRODUCERS / "mushroom-joint-miss-generic.json"))
+    s = registry.get("mushroom")
+    packed = s.table(s.resolve(rep["params"])).pack()
+    _, _, x, y, vx, vy = rep["state"]
+    ts = min(tk.seg_time(packed.segs, i, x, y, vx, vy) for i in range(len(packed.segs)))
+    ta = min(tk.arc_time(packed.arcs, j, x, y, vx, vy) for j in range(len(packed.arcs)))
+    t = min(ts, ta)
+    assert math.isfinite(t)
+    assert abs(x + vx * t - packed.arcs[0]["cx"] - packed.arcs[0]["r"]) < 1e-12
+    assert abs(y + vy * t) < 1e-12

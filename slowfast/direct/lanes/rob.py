@@ -12,7 +12,8 @@ move a member between the block and the scalar hooks without losing anything.
 ROB's loop iterations: beside the bar, not sticking, a fast particle whose next event
 is a bar collision (with the wall bounce on the way folded in). It is the scalar
 ``next_event`` + ``apply`` of that case with every branch a select (the collision law
-is the toolkit's :func:`~slowfast.direct.toolkit.bar_hit`); the return-leg root search
+is the toolkit's :func:`~slowfast.direct.toolkit.bar_hit_rounded`: an impulse small enough
+for :func:`~slowfast.direct.toolkit.impulse` is the scalar hooks'); the return-leg root search
 runs a fixed :data:`ITERS` iterations of :func:`slowfast.direct.lanes.block.root_iter`
 (the scalar routine's conservative steps and acceptance test). A lane whose event is
 anything else -- a horizontal event, a sticking episode, a catch-up search, a search
@@ -120,8 +121,10 @@ def step(tab, run, B):
         vy1 = -vy if wallhit else vy
         if wallhit & (side < 0.0) & (ybot < miny):
             miny = ybot
-        vy2, V2, hit, sticks = tk.bar_hit(vy1, Vs, Ys, side, k, m, cm, stick_dt, frozen)
-        ok = ok & (not sticks)
+        vy2, V2, hit, sticks = tk.bar_hit_rounded(vy1, Vs, Ys, side, k, m, cm, stick_dt,
+                                                  frozen)
+        # an impulse the scalar hooks round without bias (tk.impulse): theirs
+        ok = ok & (not sticks) & (not (hit & (abs(cm * (vy1 - Vs)) < tk.DITHER * abs(Vs))))
         if yp_n < miny:
             miny = yp_n
         # ---------------------------------------------- commit where ok

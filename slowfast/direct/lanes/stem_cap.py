@@ -191,7 +191,10 @@ def step(tab, run, B):
         vx_a, vy_a = tk.reflect_circle(cx, cy, x_n, yp_n, vx, vy)
         # the bar
         yp_b = rest + Y2
-        vy_b, V_b, hit, sticks = tk.bar_hit(vy, V2, Y2, 1.0, k, m, cm, stick_dt, frozen)
+        vy_b, V_b, hit, sticks = tk.bar_hit_rounded(vy, V2, Y2, 1.0, k, m, cm, stick_dt,
+                                                    frozen)
+        # an impulse the scalar hooks round without bias: theirs
+        sticks = sticks | (hit & (abs(cm * (vy - V2)) < tk.DITHER * abs(V2)))
         a_b = vx * vx + vy_b * vy_b
         inv_b = 1.0 / a_b if a_b > 0.0 else 0.0
         d0 = n0x * (x_n - a0x) + n0y * (yp_b - a0y)

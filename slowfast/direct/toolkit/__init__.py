@@ -44,6 +44,7 @@ from .driver import (
     table_module,
 )
 from .numerics import (
+    DITHER,
     INF,
     MAX_ITER,
     NEAR,
@@ -54,6 +55,7 @@ from .numerics import (
     arc_time,
     bar_bounds,
     bar_hit,
+    bar_hit_rounded,
     bar_range,
     collide,
     collide_c,
@@ -62,6 +64,7 @@ from .numerics import (
     first_root,
     first_root_b,
     first_root_inline,
+    impulse,
     member_start,
     near_wall,
     on_arc,
@@ -104,14 +107,15 @@ from .records import (
 from .tables import GENERIC, GenericTable, generic_kernel, generic_table
 
 __all__ = [
-    "ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "EV_ARC", "EV_BAR", "EV_DISK",
-    "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC", "HOOKS", "INF",
-    "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
+    "ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "DITHER", "EV_ARC", "EV_BAR",
+    "EV_DISK", "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC",
+    "HOOKS", "INF", "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
     "GenericTable", "KernelFn", "Member", "Motion", "Options", "Run", "abort_samples",
-    "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_range", "bind_names", "collide",
-    "collide_c", "compile_kernel", "disk_time", "energy", "first_root", "first_root_b",
-    "first_root_inline", "generic_kernel", "generic_table", "member_start", "near_wall",
-    "new_tally", "on_arc", "record_samples", "reflect_arc", "reflect_circle", "reflect_disk",
-    "reflect_seg", "relocate", "rot", "run_constants", "run_kernel", "seg_time",
-    "separation_time", "split_members", "sticking_end", "sticking_event", "table_module",
+    "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
+    "bind_names", "collide", "collide_c", "compile_kernel", "disk_time", "energy", "first_root",
+    "first_root_b", "first_root_inline", "generic_kernel", "generic_table", "impulse",
+    "member_start", "near_wall", "new_tally", "on_arc", "record_samples", "reflect_arc",
+    "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "run_constants",
+    "run_kernel", "seg_time", "separation_time", "split_members", "sticking_end",
+    "sticking_event", "table_module"
 ]

@@ -80,6 +80,10 @@ TOL = 1e-12  # accept a bar root when the gap is below this (table lengths are O
 STICK_DT = 1e-9  # sticking when the next bounce would come within this many bar periods
 MAX_ITER = 10_000
 NEAR = 1e-13  # a second wall this close after an event is a corner: relocate repairs it
+#: hits within this fraction of a segment's length (an arc's radius) beyond its ends count:
+#: a path through the joint of two walls must not miss both by round-off (the fuzzer's
+#: seed-14 finding: a mushroom member aimed at the stem-cap joint left the table)
+END = 1e-12
 INF = math.inf
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
@@ -351,6 +355,35 @@ def collide_c(vp, vb, c):
     return vb2 - u, vb2
 
 
+#: an impulse below this fraction of ``|v_b|`` is rounded without bias (:func:`impulse`)
+DITHER = 1e-9
+
+
+@_exact
+def impulse(V, d, salt):
+    """``V + d`` rounded to a neighbouring double *without bias*, for ``|d| << |V|``.
+
+    A particle chattering on an accelerating bar (``m = 1e-9``, bounces 7e-6 apart) kicks
+    the bar by nearly the same ``d = 2 m u/(1+m)`` at every bounce, a few ulps of ``V``,
+    so round-to-nearest of ``V + d`` rounds the same way every time: the bar's energy
+    drifted by ~0.5 ulp per collision, one sign (the fuzzer's seed-13 finding,
+    ``docs/reliability.md``). Here the exact error ``e`` of ``fl(V + d)`` (TwoSum) decides
+    between the two neighbours with probability ``|e|/ulp``, drawn from the low mantissa
+    bits of ``salt`` (the bar's position, which moves by many ulps between bounces):
+    deterministic, and the rounding errors average to zero.
+    """
+    s = V + d
+    bb = s - V
+    e = (V - (s - bb)) + (d - bb)
+    if e != 0.0:
+        _, ex = math.frexp(s)
+        ulp = math.ldexp(1.0, ex - 53)
+        r = (abs(salt) * 1099511627776.0) % 1.0  # bits 2^-40 .. of salt
+        if r * ulp < abs(e):
+            s += math.copysign(ulp, e)
+    return s
+
+
 @_jit
 def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     """The particle meets the bar: collide if approaching, then test for sticking.
@@ -358,12 +391,36 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     Returns ``(vy, V, collided, stuck)``. Sticking (the bar accelerates into a
     particle whose next bounce would come within ``stick_dt``) starts an episode in
     which particle and bar move as one body of mass ``1 + m`` with the vertical
-    energy kept exactly.
+    energy kept exactly. An impulse below ``DITHER`` of ``|V|`` is rounded without
+    bias (:func:`impulse`).
     """
     collided = False
     if side * (vy - V) < 0.0:
         collided = True
+        u = vy - V
+        d = cm * u
+        # collide_c's impulse, V + d: out of line and rarely, rounded without bias
+        V = impulse(V, d, Y) if abs(d) < DITHER * abs(V) else V + d
+        vy = V - u
+    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+
+
+@_jit
+def bar_hit_rounded(vy, V, Y, side, k, m, cm, stick_dt, frozen):
+    """:func:`bar_hit` with every impulse rounded to nearest: no call on the way, so the
+    lane step (:mod:`slowfast.direct.lanes`) vectorises it; it leaves the events whose
+    impulse is below ``DITHER`` of ``|V|`` to the scalar hooks."""
+    collided = False
+    if side * (vy - V) < 0.0:
+        collided = True
         vy, V = collide_c(vy, V, cm)
+    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+
+
+@_jit
+def stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided):
+    """:func:`bar_hit`'s sticking test after the collision (``collided``): ``(vy, V,
+    collided, stuck)``."""
     u = vy - V
     a_push = -side * k * Y
     if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
@@ -544,7 +601,7 @@ def seg_time(segs, i, x, y, vx, vy):
     hx = x + vx * t - ax
     hy = y + vy * t - ay
     p = (hx * (s.bx - ax) + hy * (s.by - ay)) * s.inv_len2
-    if p < 0.0 or p > 1.0:
+    if p < -END or p > 1.0 + END:
         return INF
     return t
 
@@ -555,6 +612,17 @@ def on_arc(arcs, j, qx, qy):
     a = arcs[j]
     c0 = a.a0x * qy - a.a0y * qx >= 0.0  # cross(a0, q)
     c1 = qx * a.a1y - qy * a.a1x >= 0.0  # cross(q, a1)
+    big = a.big
+    return (big & (c0 | c1)) | ((not big) & c0 & c1)
+
+
+@_jit
+def on_arc_near(arcs, j, qx, qy):
+    """:func:`on_arc` with the range widened by ``END`` of the radius at both ends, for hits."""
+    a = arcs[j]
+    tol = -END * a.r
+    c0 = a.a0x * qy - a.a0y * qx >= tol
+    c1 = qx * a.a1y - qy * a.a1x >= tol
     big = a.big
     return (big & (c0 | c1)) | ((not big) & c0 & c1)
 
@@ -582,7 +650,7 @@ def arc_time(arcs, j, x, y, vx, vy):
         return INF
     if not t > 0.0:
         return INF
-    if not on_arc(arcs, j, qx + vx * t, qy + vy * t):
+    if not on_arc_near(arcs, j, qx + vx * t, qy + vy * t):
         return INF
     return t
 
@@ -929,10 +997,11 @@ def abort_samples(i, ig, out, tally):
     tally.drift = np.nan
 
 
-__all__ = ["INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples", "advance_bar",
-           "advance_far", "advance_long", "arc_time", "bar_bounds", "bar_hit", "bar_range",
-           "collide", "collide_c", "disk_time", "energy", "first_root", "first_root_b",
-           "first_root_inline", "fma", "member_start", "near_wall", "nn_minus_1", "on_arc",
-           "record_samples", "reflect_arc", "reflect_circle", "reflect_disk", "reflect_seg",
-           "relocate", "rot", "rot_defect", "rot_m1", "run_constants", "seg_time",
-           "separation_time", "sticking_end", "sticking_event"]
+__all__ = ["DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples",
+           "advance_bar", "advance_far", "advance_long", "arc_time", "bar_bounds", "bar_hit",
+           "bar_hit_rounded", "bar_range", "collide", "collide_c", "disk_time", "energy",
+           "first_root", "first_root_b", "first_root_inline", "fma", "impulse", "member_start",
+           "near_wall", "nn_minus_1", "on_arc", "on_arc_near", "record_samples", "reflect_arc",
+           "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "rot_defect",
+           "rot_m1", "run_constants", "seg_time", "separation_time", "stick_test", "sticking_end",
+           "sticking_event"]
