@@ -97,7 +97,9 @@ def fingerprint() -> str:
                  numpy.__version__):
         h.update(part.encode())
         h.update(b"\0")
-    for d in _package_dirs():
+    # sorted: entry points come in the order of sys.path, which differs between a pytest
+    # worker and the `slowfast cache warm` process that warmed the cache for it
+    for d in sorted(_package_dirs()):
         files = sorted(d.rglob("*.py")) if d.is_dir() else [d]
         for f in files:
             if "__pycache__" in f.parts:
