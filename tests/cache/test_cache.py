@@ -234,3 +234,18 @@ def test_pruning_keeps_recently_used_generations(tmp_path, monkeypatch):
     (gens[1] / "last-used").write_text("0\n")  # used now: beyond keep, but never pruned
     assert [p.name for p in location.prune(keep=1)] == ["gen3"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["gen1", "gen2"]
+
+
+def test_fingerprint_does_not_depend_on_the_order_plugins_are_found(monkeypatch):
+    """Entry points come in sys.path order, which differs between a pytest worker and the
+    `slowfast cache warm` process that warmed the cache for it: same packages, same
+    generation (else the warmed kernels are compiled again)."""
+    dirs = location._package_dirs()
+    assert len(dirs) >= 4
+    fp = location.fingerprint.__wrapped__
+    monkeypatch.setattr(location, "_package_dirs", lambda: list(dirs))
+    a = fp()
+    monkeypatch.setattr(location, "_package_dirs", lambda: list(reversed(dirs)))
+    assert fp() == a
+    monkeypatch.setattr(location, "_package_dirs", lambda: list(dirs[:-1]))
+    assert fp() != a  # a package fewer is another generation
