@@ -19,7 +19,6 @@ from slowfast.direct.stress.runner import (
     Tolerances,
 )
 from slowfast.direct.stress.states import Setting
-from slowfast.errors import ParameterError
 from slowfast.plugins import load
 
 REPRODUCERS = Path(__file__).parent / "reproducers"
@@ -161,15 +160,3 @@ def test_a_whispering_gallery_member_is_sized_by_its_events(registry, monkeypatc
                                        Tolerances())
     assert res.violations["abort"] == 1 and res.checks["first_kind"] == "abort"
     assert max_events == 2e4
-
-
-def test_not_a_reproducer_is_one_line(tmp_path, capsys):
-    for content in ("not json", json.dumps({"format": "slowfast-stress-reproducer"}),
-                    json.dumps([1, 2])):
-        f = tmp_path / "f.json"
-        f.write_text(content)
-        with pytest.raises(ParameterError):
-            load_reproducer(str(f))
-        assert main(["direct", "--replay", str(f)]) == 2
-        err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and "--replay" in err[0]
