@@ -19,29 +19,32 @@ from slowfast.direct.geometry import SlidingGap, Table
 from slowfast.spec.symbols import y
 from slowfast.symbolic.codegen import njit
 
-from .throat import half_width
+from .throat import a_left, a_right, h, half_width, w_min, y_f
 
 DEFAULTS = {**STADIUM_DEFAULTS, "y_f": -0.2436, "w_min": 0.7, "a_left": 0.6, "a_right": 6.0}
 
 
-@lru_cache(maxsize=32)
-def _throat(items: tuple[tuple[str, float], ...]):
-    # one compiled function per parameter set: the kernel specialises on it
-    return njit(half_width, (y,), dict(items))
+#: the throat's parameters, passed to its function after ``y``
+THROAT_ARGS = ("h", "y_f", "w_min", "a_left", "a_right")
+
+
+@lru_cache(maxsize=1)
+def _throat():
+    # one function for every parameter set: kernels that read the table at run time
+    # (the generic one) then compile once for all mushrooms
+    return njit(half_width, (y, h, y_f, w_min, a_left, a_right))
 
 
 def build_table(params: Mapping[str, float]) -> Table:
     """Slanted mushroom table; missing keys take the SPEC defaults."""
     p = _params(params, DEFAULTS)
     segs, arcs, bar, area, perim, yr = stadium_parts(p)
-    h = p["h"]
-    keys = ("h", "y_f", "w_min", "a_left", "a_right")
-    hw = _throat(tuple((n, p[n]) for n in keys))
+    gap = SlidingGap(0.0, 0.0, p["h"], _throat(), tuple(p[n] for n in THROAT_ARGS))
 
     def perimeter(y_b: float) -> float:
         # the throat wall: two pieces of length h - w, both sides count
-        return perim(y_b) + 4.0 * (h - min(h, hw(y_b)))
+        return perim(y_b) + 4.0 * (gap.extent - min(gap.extent, gap.width(y_b)))
 
-    return Table(segments=segs, arcs=arcs, bar=bar, gaps=(SlidingGap(0.0, 0.0, h, hw),),
+    return Table(segments=segs, arcs=arcs, bar=bar, gaps=(gap,),
                  k=p["k"], d=2, area_fn=area, perimeter_fn=perimeter, y_range=yr,
                  name="mushroom", kernel="stem-cap", params=p)

@@ -21,15 +21,14 @@ import numpy as np
 from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit.driven import driven_generic_kernel, gap_bounds, run_driven
 
-from .kernel import stem_cap_table
+from .kernel import StemCapTable, stem_cap_table
 
 #: the hooks module (a template: bound with the table's module and the motion's wall)
 HOOKS = "slowfast_stadium.driven_hooks"
 
 #: :class:`slowfast_stadium.kernel.StemCapTable` and the throat's smallest and largest
 #: opening over the motion's range.
-StemCapDrivenTable = namedtuple("StemCapDrivenTable",
-                                "k d rest cx cy r xmin xmax has_gap gc w0 w1 w_lo w_hi")
+StemCapDrivenTable = namedtuple("StemCapDrivenTable", StemCapTable._fields + ("w_lo", "w_hi"))
 
 
 def stem_cap_driven_kernel(packed, run, wall: str, state0: np.ndarray, t_grid: np.ndarray,

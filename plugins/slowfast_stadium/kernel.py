@@ -52,8 +52,11 @@ HOOKS = "slowfast_stadium.kernel_hooks"
 
 #: The stem-and-cap table: spring ``k``, ``d = 2``, the bar's rest height
 #: and span, the cap's centre ``(cx, cy)`` and radius ``r``, whether the diameter carries a
-#: gap (centred at ``gc``), and the indices ``w0``, ``w1`` of the stem's two walls.
-StemCapTable = namedtuple("StemCapTable", "k d rest cx cy r xmin xmax has_gap gc w0 w1")
+#: gap (centred at ``gc``), the indices ``w0``, ``w1`` of the stem's two walls, and the
+#: :data:`~slowfast.direct.toolkit.FIELDS` (so that the hooks can also be bound to the
+#: table at run time, as the checking builds do).
+StemCapTable = namedtuple("StemCapTable", "k d rest cx cy r xmin xmax has_gap gc w0 w1 "
+                          + tk.FIELDS)
 
 
 def _near(a: float, b: float) -> bool:
@@ -101,7 +104,7 @@ def stem_cap_table(packed) -> StemCapTable:
                                 float(bar.rest_height), cx, cy, r, float(bar.x_min),
                                 float(bar.x_max), gap is not None,
                                 float(gap.center) if gap is not None else 0.0,
-                                int(walls[0]), int(walls[1]))
+                                int(walls[0]), int(walls[1]), *tk.fields(packed))
     raise ParameterError(f"the 'stem-cap' direct kernel needs a stem-and-cap table: {why}; "
                          "use kernel='generic'")
 

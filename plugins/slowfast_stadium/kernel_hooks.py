@@ -1,7 +1,7 @@
 """Hooks of the stem-and-cap kernel (a toolkit template; see :mod:`slowfast_stadium.kernel`).
 
-Bound by :func:`slowfast.direct.toolkit.compile_kernel` with the table's functions
-(``table.half_width``, the throat) and then into the toolkit's event loop; never
+Bound by :func:`slowfast.direct.toolkit.compile_kernel` with the table's module
+(its walls and ``table.half_width``, the throat) and then into the toolkit's event loop; never
 imported as itself. Its table record is :class:`slowfast_stadium.kernel.StemCapTable`.
 """
 
@@ -48,12 +48,12 @@ def arc_exit(qx, qy, vx, vy, a, inv_a, r2):
 
 
 @_jit
-def throat_closed(has_gap, dx, Y, V, k, dt):
+def throat_closed(tab, has_gap, dx, Y, V, k, dt):
     """Is the diameter a wall at offset ``dx`` from the gap's centre, ``dt`` after ``t_ref``?"""
     if not has_gap:
         return False
     Yl, _ = tk.advance_bar(Y, V, k, dt)
-    return abs(dx) >= table.half_width(Yl)
+    return abs(dx) >= table.half_width(Yl, tab)
 
 
 @_hook
@@ -66,7 +66,7 @@ def stem_event(tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, t_from, t_u
     the rest line and it can meet the particle (the particle moves down, or is slow
     enough to be caught).
     """
-    segs = table.SEGS
+    segs = table.segments(tab)
     w0 = tab.w0
     w1 = tab.w1
     tw = tk.seg_time(segs, w0, x, yp, vx, vy)
@@ -120,8 +120,8 @@ def next_event(tab, run, mem, P, S, tally):
     ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
     crossed = False
     if stuck:
-        t_ev, ev, idx, it = tk.sticking_event(table.SEGS, x, vx, Y, V, run.ks, tab.rest, tab.xmin,
-                                              tab.xmax, mem.M2, mem.M3)
+        t_ev, ev, idx, it = tk.sticking_event(table.segments(tab), x, vx, Y, V, run.ks, tab.rest,
+                                              tab.xmin, tab.xmax, mem.M2, mem.M3)
         tally.iters += it
     elif a > 0.0 or not cap:  # (at rest in the cap nothing can reach the particle)
         tl = INF  # reaching the diameter
@@ -132,7 +132,7 @@ def next_event(tab, run, mem, P, S, tally):
             if ta <= tl:
                 t_ev = ta
                 ev = EV_ARC
-            elif throat_closed(has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
+            elif throat_closed(tab, has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
                 t_ev = tl
                 ev = EV_GAP
             else:  # down through the throat: the stem's boundary, from the diameter on
@@ -145,7 +145,7 @@ def next_event(tab, run, mem, P, S, tally):
                 tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, 0.0, tl)
             tally.iters += it
             if ev == EV_NONE and tl < INF:
-                if throat_closed(has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
+                if throat_closed(tab, has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
                     t_ev = tl
                     ev = EV_GAP
                 else:  # up through the throat: straight on to the arc
@@ -161,7 +161,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event, apply it; repair only at the corners this shape has."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     cap, a, inv_a, vbar = S
-    segs = table.SEGS
+    segs = table.segments(tab)
     cx, cy, rest = tab.cx, tab.cy, tab.rest
     k = run.k
     kk = run.ks if stuck else k
@@ -201,7 +201,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         repair = yp - cy > -CORNER  # the wall's top end: the diameter and the arc
     elif kind == EV_ARC:
         tally.arc += 1
-        vx, vy = tk.reflect_arc(table.ARCS, 0, x, yp, vx, vy)
+        vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
         skip_bar = False
         repair = yp - cy < CORNER
     elif kind == EV_GAP:
@@ -225,7 +225,8 @@ def apply(tab, run, mem, P, S, ev, tally):
             dist = segs[s_i].nx * (x - segs[s_i].ax) + segs[s_i].ny * (yp - segs[s_i].ay)
             repair = repair or dist < CORNER
     if repair and not stuck:
-        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.ARCS, table.DISKS, x, yp, vx, vy)
+        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.arcs(tab), table.disks(tab), x, yp, vx,
+                                                 vy)
         tally.wall += nw
         tally.arc += na
         if vl > tally.max_violation:

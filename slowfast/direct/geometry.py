@@ -139,18 +139,22 @@ class Bar:
 
 @dataclass(frozen=True)
 class SlidingGap:
-    """Thin horizontal wall with an opening ``|x - center| < half_width(y_b)``.
+    """Thin horizontal wall with an opening ``|x - center| < half_width(y_b, *args)``.
 
-    ``half_width`` must be a numba-jitted function of the bar position alone,
-    defined at module level (e.g. from :func:`slowfast.symbolic.codegen.njit`): the
-    kernels import it by name, so the compiled kernel can be cached
-    (:func:`slowfast.direct.toolkit.table_module`).
+    ``half_width`` must be a numba-jitted function defined at module level (e.g. from
+    :func:`slowfast.symbolic.codegen.njit`): the kernels import it by name, so the
+    compiled kernel can be cached (:func:`slowfast.direct.toolkit.table_module`).
+    ``args`` are the gap's parameters (floats), passed after the bar position: one
+    function then serves every parameter set, and the generic kernel, which reads them
+    at run time, compiles once for all of them (a function of ``y_b`` alone, with
+    ``args = ()``, works too). :meth:`width` evaluates the opening.
     """
 
     height: float
     center: float
     extent: float
-    half_width: Callable[[float], float]
+    half_width: Callable[..., float]
+    args: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         _finite("SlidingGap", self.height, self.center, self.extent)
@@ -158,6 +162,16 @@ class SlidingGap:
             raise ParameterError(f"SlidingGap extent must be > 0, got {self.extent}")
         if not hasattr(self.half_width, "py_func"):
             raise ParameterError("SlidingGap.half_width must be a numba-jitted function")
+        try:
+            args = tuple(float(a) for a in self.args)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"SlidingGap args must be numbers, got {self.args!r}") from exc
+        _finite("SlidingGap args", *args)
+        object.__setattr__(self, "args", args)
+
+    def width(self, y_b: float) -> float:
+        """The opening's half-width at bar position ``y_b``."""
+        return self.half_width(y_b, *self.args)
 
 
 @dataclass(frozen=True)
@@ -177,6 +191,9 @@ class PackedTable:
     bar: Bar
     gap: SlidingGap | None
     name: str = "table"
+    #: the gap's parameters (``SlidingGap.args``; empty without a gap), for kernels that
+    #: read them at run time
+    gap_args: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -280,8 +297,9 @@ class Table:
         disks = np.zeros(len(self.disks), DISK)
         for j, c in enumerate(self.disks):
             disks[j] = (c.cx, c.cy, c.r)
-        return PackedTable(segs, arcs, disks, float(self.k), int(self.d), self.bar,
-                           self.gaps[0] if self.gaps else None, self.name)
+        gap = self.gaps[0] if self.gaps else None
+        return PackedTable(segs, arcs, disks, float(self.k), int(self.d), self.bar, gap,
+                           self.name, np.array(gap.args if gap else (), float))
 
     # ------------------------------------------------------------- inside test
     def inside(self, x: np.ndarray, y: np.ndarray, y_b: float | np.ndarray) -> np.ndarray:

@@ -60,8 +60,26 @@ def test_the_table_module_keys_the_compiled_kernel(tables):
     ka = toolkit.compile_kernel("slowfast_stadium.kernel_hooks", a)
     kb = toolkit.compile_kernel("slowfast_stadium.kernel_hooks", b)
     assert ka.__name__ != kb.__name__
-    # the bound throat is the table's own function
-    hw = tables["mushroom"].gaps[0].half_width
+    # the bound throat is the table's own function, its parameters compiled in
+    gap = tables["mushroom"].gaps[0]
     mod = __import__(a, fromlist=["half_width"])
     for yy in np.linspace(-1.0, 1.0, 9):
-        assert mod.half_width(yy) == hw(yy)
+        assert mod.half_width(yy) == gap.width(yy)
+
+
+def test_the_runtime_table_module_is_shared_by_every_parameter_set(tables):
+    """The run-time binding depends on the gap's function alone: one module (one compile
+    of the generic kernel) for every mushroom, another for every table without a gap."""
+    from slowfast_mushroom.table import build_table
+
+    other, mush = build_table({"w_min": 0.6}).pack(), tables["mushroom"].pack()
+    a = toolkit.table_module(mush, runtime=True)
+    assert toolkit.table_module(other, runtime=True) == a
+    assert toolkit.table_module(tables["stadium"].pack(), runtime=True) == toolkit.table_module(
+        tables["rob"].pack(), runtime=True) != a
+    mod = __import__(a, fromlist=["half_width"])
+    for yy in np.linspace(-1.0, 1.0, 9):
+        assert mod.half_width(yy, toolkit.generic_table(other)) == other.gap.width(yy)
+    y_f = other.gap.args[1]  # where the throat is narrowest: w_min
+    assert mod.half_width(y_f, toolkit.generic_table(other)) == 0.6
+    assert mod.half_width(y_f, toolkit.generic_table(mush)) == 0.7

@@ -57,7 +57,7 @@ def naive_driven(table, mot, state, t_grid, h=2e-4):
             tg = (gap.height - y) / vy
             if 1e-13 < tg < best:
                 dx = abs(x + vx * tg - gap.center)
-                if gap.half_width(yb(t + tg)) <= dx <= gap.extent:
+                if gap.width(yb(t + tg)) <= dx <= gap.extent:
                     best, what = tg, ("gap", None)
         # the bar, while the particle is over it: scan and bisect
         lo, hi = 0.0, best

@@ -35,8 +35,10 @@ from slowfast.errors import ParameterError
 HOOKS = "slowfast_sinai.kernel_hooks"
 
 #: The table record: spring ``k``, ``d = 2``, the bar's rest height, the side walls
-#: ``xl < xr``, the ceiling ``top`` and the disk (centre ``(cx, cy)``, radius ``r``).
-BoxDiskTable = namedtuple("BoxDiskTable", "k d rest xl xr top cx cy r")
+#: ``xl < xr``, the ceiling ``top``, the disk (centre ``(cx, cy)``, radius ``r``) and the
+#: toolkit's :data:`~slowfast.direct.toolkit.FIELDS` (the hooks read the walls through
+#: ``table.segments(tab)`` etc., so they can be bound to the table at run time too).
+BoxDiskTable = namedtuple("BoxDiskTable", "k d rest xl xr top cx cy r " + tk.FIELDS)
 
 
 def box_disk_table(packed) -> BoxDiskTable:
@@ -82,7 +84,8 @@ def box_disk_table(packed) -> BoxDiskTable:
                 d = packed.disks[0]
                 return BoxDiskTable(float(packed.k), 2,
                                     float(bar.rest_height), float(xl), float(xr), top,
-                                    float(d["cx"]), float(d["cy"]), float(d["r"]))
+                                    float(d["cx"]), float(d["cy"]), float(d["r"]),
+                                    *tk.fields(packed))
     raise ParameterError(f"the 'box-disk' direct kernel needs a box with a springy floor and "
                          f"one disk: {why}; use kernel='generic'")
 

@@ -1,7 +1,7 @@
 """Hooks of the ``"box-disk"`` kernel (a toolkit template; see :mod:`slowfast_sinai.kernel`).
 
 Bound by :func:`slowfast.direct.toolkit.compile_kernel` with the table's module
-(``table.SEGS``, ``table.ARCS``, ``table.DISKS``: the walls, compiled in) and then into
+(``table.segments(tab)``, ``table.arcs(tab)``, ``table.disks(tab)``: the walls) and then into
 the toolkit's event loop; never imported as itself, so its imports are absolute.
 """
 
@@ -45,7 +45,7 @@ def next_event(tab, run, mem, P, S, tally):
     """The first of: a side wall or the ceiling, the disk, the bar."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     if stuck:
-        t_ev, kind, idx, it = tk.sticking_event(table.SEGS, x, vx, Y, V, run.ks, tab.rest,
+        t_ev, kind, idx, it = tk.sticking_event(table.segments(tab), x, vx, Y, V, run.ks, tab.rest,
                                                 tab.xl, tab.xr, mem.M2, mem.M3)
         tally.iters += it
         return Event(t_ev, kind, idx, 0.0, 0.0), P, S
@@ -59,7 +59,7 @@ def next_event(tab, run, mem, P, S, tally):
         ty = max(0.0, (tab.top - yp) / vy)
         if ty < t_ev:
             t_ev, kind, idx = ty, EV_SEG, CEILING
-    td = tk.disk_time(table.DISKS, 0, x, yp, vx, vy)
+    td = tk.disk_time(table.disks(tab), 0, x, yp, vx, vy)
     if td < t_ev:
         t_ev, kind, idx = td, EV_DISK, 0
     Yb = 0.0
@@ -105,7 +105,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     if stuck:
         if kind == EV_SEG:
             tally.wall += 1
-        stuck, skip_bar, vx, vy = tk.sticking_end(table.SEGS, kind, ev.index, vx, V)
+        stuck, skip_bar, vx, vy = tk.sticking_end(table.segments(tab), kind, ev.index, vx, V)
         repair = not stuck
     elif kind == EV_SEG:
         tally.wall += 1
@@ -118,7 +118,7 @@ def apply(tab, run, mem, P, S, ev, tally):
             vx = -vx
     elif kind == EV_DISK:
         tally.arc += 1  # disks count with the circular walls
-        vx, vy = tk.reflect_disk(table.DISKS, 0, x, yp, vx, vy)
+        vx, vy = tk.reflect_disk(table.disks(tab), 0, x, yp, vx, vy)
         skip_bar = False
     elif kind == EV_BAR:
         yp = rest + Y
@@ -130,7 +130,8 @@ def apply(tab, run, mem, P, S, ev, tally):
             tally.stick += 1
     near_side = x - tab.xl < CORNER or tab.xr - x < CORNER
     if not stuck and near_side and (repair or kind == EV_BAR or tab.top - yp < CORNER):
-        x, yp, vx, vy, vl, nw, na = tk.relocate(table.SEGS, table.ARCS, table.DISKS, x, yp, vx, vy)
+        x, yp, vx, vy, vl, nw, na = tk.relocate(table.segments(tab), table.arcs(tab),
+                                                table.disks(tab), x, yp, vx, vy)
         tally.wall += nw
         tally.arc += na
         if vl > tally.max_violation:

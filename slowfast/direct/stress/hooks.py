@@ -68,6 +68,12 @@ MAX_REFL = 10_000_000
 MAX_SCAN = 20_000
 
 
+@_hook
+def walls(tab):
+    """The table's wall arrays (read at run time: the check hooks are bound so)."""
+    return table.segments(tab), table.arcs(tab), table.disks(tab)
+
+
 @_jit
 def violate(buf, kind, nev, value):
     """Count a violation of ``kind`` at event ``nev``; the first one is kept in full."""
@@ -100,7 +106,7 @@ def setup(tab, run, mem, P):
         g = P.y - tab.rest - P.Y
         side = 1.0 if g >= 0.0 else -1.0
         side_ok = abs(g) > tab.tol
-    dep = cn.outside_depth(table.SEGS, table.ARCS, table.DISKS, P.x, P.y)
+    dep = cn.outside_depth(*walls(tab), P.x, P.y)
     worst(tab.buf, I_WORST_OUTSIDE, dep)
     if dep > tab.tol:
         violate(tab.buf, V_OUTSIDE, 0.0, dep)
@@ -132,7 +138,7 @@ def next_event(tab, run, mem, P, S, tally):
         Yt, Vt = nm.advance_bar(P.Y, P.V, kk, P.t - P.t_ref)
         if not P.stuck:
             (px, py, pvx, pvy, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
-             capped) = cn.flight(table.SEGS, table.ARCS, table.DISKS, tab.xmin, tab.xmax,
+             capped) = cn.flight(*walls(tab), tab.xmin, tab.xmax,
                                  tab.rest, tab.two, tab.has_gap, tab.gh, tab.gc, tab.gx,
                                  x0, P.y, vx0, P.vy, Yt, Vt, run.k, mem.M2, mem.A, side,
                                  side_ok, T, tab.tol, tab.tol_x, True, MAX_REFL, MAX_SCAN)
@@ -146,7 +152,7 @@ def next_event(tab, run, mem, P, S, tally):
                 if -fmin > tab.tol:
                     violate(buf, V_BAR, nev, -fmin)
             if tg >= 0.0:
-                margin = abs(xg - tab.gc) - table.half_width(ybg)
+                margin = abs(xg - tab.gc) - table.half_width(ybg, tab)
                 if margin > -tab.tol_x:
                     worst(buf, I_WORST_THROAT, margin + tab.tol_x)
                 if margin > tab.tol_x:
@@ -155,7 +161,7 @@ def next_event(tab, run, mem, P, S, tally):
                 violate(buf, V_SHADOW, nev, float(nr))
         elif d1:  # riding the bar: only the horizontal motion, for the shadow's x
             (px, _, pvx, _, _, _, nr, _, _, _, _, _, _, _,
-             _) = cn.flight(table.SEGS, table.ARCS, table.DISKS, tab.xmin, tab.xmax,
+             _) = cn.flight(*walls(tab), tab.xmin, tab.xmax,
                             tab.rest, tab.two, tab.has_gap, tab.gh, tab.gc, tab.gx,
                             x0, P.y, vx0, 0.0, Yt, Vt, run.k, mem.M2, mem.A, side,
                             side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN)
@@ -196,7 +202,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         if not (err <= tab.tol_pos):
             violate(buf, V_SHADOW, nev, err)
     # ------------------------------------------------ inside the walls
-    dep = cn.outside_depth(table.SEGS, table.ARCS, table.DISKS, x, P2.y)
+    dep = cn.outside_depth(*walls(tab), x, P2.y)
     worst(buf, I_WORST_OUTSIDE, dep)
     if not (dep <= tab.tol):
         violate(buf, V_OUTSIDE, nev, dep)
@@ -257,9 +263,9 @@ def apply(tab, run, mem, P, S, ev, tally):
                   and abs(P2.y - tab.rest - Yt) <= tab.tol)
         if changed and not at_bar:
             at_gap = tab.has_gap and abs(P2.y - tab.gh) <= tab.tol and \
-                abs(x - tab.gc) >= table.half_width(Yt) - tab.tol_x
+                abs(x - tab.gc) >= table.half_width(Yt, tab) - tab.tol_x
             if not at_gap:
-                wd = cn.wall_distance(table.SEGS, table.ARCS, table.DISKS, x, P2.y)
+                wd = cn.wall_distance(*walls(tab), x, P2.y)
                 if not (wd <= tab.tol_pos):
                     violate(buf, V_SHADOW, nev, wd)
     # ------------------------------------------------ the shadow follows the kernel

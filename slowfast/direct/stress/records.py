@@ -16,10 +16,14 @@ from collections import namedtuple
 
 import numpy as np
 
+from ..toolkit.views import FIELDS
+
 #: The check hooks' table record. ``k``, ``d``: as every kernel's (the loop reads them);
 #: ``inner``: the checked kernel's own record; the bar's span ``[xmin, xmax]`` at rest
 #: height ``rest`` (``two``: two-sided) and the gap (``has_gap``: at height ``gh``,
-#: centred at ``gc``, reaching ``gx``) as in :class:`~slowfast.direct.toolkit.GenericTable`;
+#: centred at ``gc``, reaching ``gx``), the walls and the gap's parameters as in
+#: :class:`~slowfast.direct.toolkit.GenericTable` (read at run time, so the check hooks
+#: compile once for every table);
 #: ``t_end`` the last sample time (flights are checked up to it); the tolerances
 #: ``tol`` (a crossing of the bar or a wall deeper than this is a violation; the bar's
 #: ends and the throat's edges are not judged within ``tol_x`` of them) and ``tol_pos``
@@ -27,7 +31,7 @@ import numpy as np
 #: energy bound ``e0 + e1 sqrt(n)`` after ``n`` events (relative); ``trace`` events
 #: kept in the ring; ``buf``: the member's check buffer (layout below).
 CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh gc gx t_end "
-                        "tol tol_x tol_pos e0 e1 trace buf")
+                        "tol tol_x tol_pos e0 e1 trace buf " + FIELDS)
 
 #: The shadow state the check hooks carry beside the kernel's own ``inner`` state: the
 #: independent propagation's horizontal position and velocity (authoritative for d = 1,

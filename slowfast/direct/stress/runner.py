@@ -88,11 +88,19 @@ def _bound_hooks(hooks: str, tmod: str) -> str:
     return specialise(hooks, {"table": tmod}).__name__
 
 
-def check_loop(hooks: str, packed):
-    """The checking build of kernel ``hooks`` for table ``packed`` (compiled, cached)."""
-    tmod = tk.table_module(packed)
-    inner = _bound_hooks(hooks, tmod)
-    return tk.compile_kernel(CHECK_HOOKS, table=tmod, bindings={"inner": inner})
+def check_loop(hooks: str, packed, table: str | None = None):
+    """The checking build of kernel ``hooks`` for table ``packed`` (compiled, cached).
+
+    ``table``: the module the kernel's hooks are bound to (what the kernel passed to
+    ``run_kernel``; default :func:`~slowfast.direct.toolkit.table_module`). The check
+    hooks read the table at run time (``table_module(packed, runtime=True)``), so the
+    checking build of a kernel that can be bound so too (its record carries the
+    :data:`~slowfast.direct.toolkit.FIELDS`: the generic kernel) compiles once for
+    every table instead of once per table.
+    """
+    inner = _bound_hooks(hooks, table or tk.table_module(packed))
+    return tk.compile_kernel(CHECK_HOOKS, table=tk.table_module(packed, runtime=True),
+                             bindings={"inner": inner})
 
 
 def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None):
@@ -100,14 +108,17 @@ def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, 
     if not _CTX:
         raise RuntimeError("checked_run_kernel outside slowfast.direct.stress.checking()")
     ctx = _CTX[-1]
-    loop = check_loop(hooks, ctx.packed)
+    if all(hasattr(tab, f) for f in tk.FIELDS.split()):
+        table = tk.table_module(ctx.packed, runtime=True)
+    loop = check_loop(hooks, ctx.packed, table)
     g = tk.generic_table(ctx.packed)
     t = ctx.tol
     for i in range(state0.shape[0]):
         buf = new_buffer(ctx.trace)
         ctab = CheckTable(float(tab.k), int(tab.d), tab, g.xmin, g.xmax, g.rest, g.two,
                           g.has_gap, g.gh, g.gc, g.gx, float(ctx.t_end), t.tol, t.tol_x,
-                          t.tol_pos, EPS * t.e0, EPS * t.e1, int(ctx.trace), buf)
+                          t.tol_pos, EPS * t.e0, EPS * t.e1, int(ctx.trace), buf,
+                          *tk.fields(ctx.packed))
         st = np.ascontiguousarray(state0[i:i + 1])
         o = np.ascontiguousarray(out[:, i:i + 1])
         tl = np.ascontiguousarray(tally[i:i + 1])

@@ -381,7 +381,7 @@ class _Draw:
         zx = self.offset(1e-15, 1e-8, zero=0.3)
 
         def target(t):
-            w = min(float(g.half_width(self.yb_at(Y, V, t))), g.extent)
+            w = min(float(g.width(self.yb_at(Y, V, t))), g.extent)
             return g.center + sgn * w + zx, g.height
         v = self.aim(x, y, target, sp)
         if v is None:

@@ -23,11 +23,17 @@ contract is the generic kernel's.
 
 :func:`compile_kernel` binds a hooks module into the loop and caches the compiled
 code across processes; :func:`run_kernel` runs it. A kernel that reads the table's
-walls (``table.SEGS``, ``table.ARCS``, ``table.DISKS``) or calls its functions
-(``table.half_width``, the gap) puts ``import table  # slowfast: bind`` in its hooks
+walls (``table.segments(tab)``, ``table.arcs(tab)``, ``table.disks(tab)``) or its gap
+(``table.half_width(y, tab)``) puts ``import table  # slowfast: bind`` in its hooks
 module, which is then a template: copied with that line bound to the table's
-module (:func:`table_module`), never imported as itself (so it uses absolute
-imports, and its Python side lives in another module). The Python side validates
+module (:func:`table_module`: the walls compiled in as constants, one compile per
+table, the fastest), never imported as itself (so it uses absolute imports, and its
+Python side lives in another module). A kernel whose record also carries the
+:data:`FIELDS` (values from :func:`fields`) and that reads the table only through the
+bound module's functions (``table.segments(tab)``, ``table.arcs(tab)``,
+``table.disks(tab)``, ``table.half_width(y, tab)``) can also be bound to
+``table_module(packed, runtime=True)``, which reads the same from the record at run
+time and is shared by every table (the checking builds do this). The Python side validates
 the table and builds the record, raising :class:`~slowfast.errors.ParameterError`
 that names what does not fit. See ``docs/toolkit.md`` for a worked example.
 """
@@ -105,15 +111,16 @@ from .records import (
     new_tally,
 )
 from .tables import GENERIC, GenericTable, generic_kernel, generic_table
+from .views import FIELDS, fields
 
 __all__ = [
     "ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "DITHER", "EV_ARC", "EV_BAR",
     "EV_DISK", "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC",
     "HOOKS", "INF", "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
-    "GenericTable", "KernelFn", "Member", "Motion", "Options", "Run", "abort_samples",
+    "FIELDS", "GenericTable", "KernelFn", "Member", "Motion", "Options", "Run", "abort_samples",
     "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
     "bind_names", "collide", "collide_c", "compile_kernel", "disk_time", "energy", "first_root",
-    "first_root_b", "first_root_inline", "generic_kernel", "generic_table", "impulse",
+    "fields", "first_root_b", "first_root_inline", "generic_kernel", "generic_table", "impulse",
     "member_start", "near_wall", "new_tally", "on_arc", "record_samples", "reflect_arc",
     "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "run_constants",
     "run_kernel", "seg_time", "separation_time", "split_members", "sticking_end",

@@ -50,6 +50,7 @@ from .driven_records import (
 )
 from .driver import HOOKS, bind_names, table_module
 from .numerics import STICK_DT
+from .views import FIELDS, fields
 
 #: the event-loop template of driven kernels
 DRIVEN_LOOP = "slowfast.direct.toolkit.driven_loop"
@@ -66,7 +67,8 @@ BOUND_MARGIN = 1e-6
 #: and the gap's smallest and largest opening over the motion's range (``w_lo``, ``w_hi``:
 #: a crossing closer to the gap's centre than ``w_lo`` passes, one beyond ``w_hi`` hits,
 #: without evaluating the wall).
-DrivenTable = namedtuple("DrivenTable", "k d xmin xmax rest two has_gap gh gc gx w_lo w_hi")
+DrivenTable = namedtuple("DrivenTable", "k d xmin xmax rest two has_gap gh gc gx w_lo w_hi "
+                         + FIELDS)
 
 _KERNELS: dict[tuple, types.ModuleType] = {}
 
@@ -306,7 +308,7 @@ def gap_bounds(gap, ylo: float, yhi: float) -> tuple[float, float]:
     if gap is None:
         return 0.0, 0.0
     ys = np.linspace(ylo, yhi, 20001)
-    ws = np.array([gap.half_width(float(v)) for v in ys])
+    ws = np.array([gap.width(float(v)) for v in ys])
     if not np.all(np.isfinite(ws)):
         raise ParameterError("the sliding gap's half-width is not finite over the motion's "
                              f"range [{ylo:g}, {yhi:g}]")
@@ -321,7 +323,7 @@ def driven_table(packed, run: DrivenRun) -> DrivenTable:
     return DrivenTable(float(packed.k), int(packed.d), float(b.x_min), float(b.x_max),
                        float(b.rest_height), bool(b.two_sided), g is not None,
                        float(g.height) if g else 0.0, float(g.center) if g else 0.0,
-                       float(g.extent) if g else 0.0, w_lo, w_hi)
+                       float(g.extent) if g else 0.0, w_lo, w_hi, *fields(packed))
 
 
 def driven_generic_kernel(packed, run: DrivenRun, wall: str, state0: np.ndarray,

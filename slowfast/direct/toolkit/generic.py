@@ -66,21 +66,24 @@ def next_event(tab, run, mem, P, S, tally):
     ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
     side_new = side
     t_in = INF
+    segs = table.segments(tab)
     if not stuck:
-        for s_i in range(table.SEGS.shape[0]):
-            ts = nm.seg_time(table.SEGS, s_i, x, yp, vx, vy)
+        arcs = table.arcs(tab)
+        disks = table.disks(tab)
+        for s_i in range(segs.shape[0]):
+            ts = nm.seg_time(segs, s_i, x, yp, vx, vy)
             if ts < t_ev:
                 t_ev = ts
                 ev = EV_SEG
                 idx = s_i
-        for a_j in range(table.ARCS.shape[0]):
-            ta = nm.arc_time(table.ARCS, a_j, x, yp, vx, vy)
+        for a_j in range(arcs.shape[0]):
+            ta = nm.arc_time(arcs, a_j, x, yp, vx, vy)
             if ta < t_ev:
                 t_ev = ta
                 ev = EV_ARC
                 idx = a_j
-        for d_j in range(table.DISKS.shape[0]):
-            td = nm.disk_time(table.DISKS, d_j, x, yp, vx, vy)
+        for d_j in range(disks.shape[0]):
+            td = nm.disk_time(disks, d_j, x, yp, vx, vy)
             if td < t_ev:
                 t_ev = td
                 ev = EV_DISK
@@ -123,11 +126,11 @@ def next_event(tab, run, mem, P, S, tally):
                 dx = abs(x + vx * tg - tab.gc)
                 if dx <= tab.gx:
                     Yg, _ = nm.advance_bar(Y, V, k, t + tg - t_ref)
-                    if dx >= table.half_width(Yg):
+                    if dx >= table.half_width(Yg, tab):
                         t_ev = tg
                         ev = EV_GAP
     else:
-        t_ev, ev, idx, it = nm.sticking_event(table.SEGS, x, vx, Y, V, run.ks, rest, tab.xmin,
+        t_ev, ev, idx, it = nm.sticking_event(segs, x, vx, Y, V, run.ks, rest, tab.xmin,
                                               tab.xmax, mem.M2, mem.M3)
         tally.iters += it
     return (Event(t_ev, ev, idx, Yb, Vb, side_new, t_in),
@@ -142,6 +145,9 @@ def apply(tab, run, mem, P, S, ev, tally):
     rest = tab.rest
     k = run.k
     kk = run.ks if stuck else k
+    segs = table.segments(tab)
+    arcs = table.arcs(tab)
+    disks = table.disks(tab)
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
@@ -166,18 +172,18 @@ def apply(tab, run, mem, P, S, ev, tally):
     if stuck:
         if kind == EV_SEG:
             tally.wall += 1
-        stuck, skip_bar, vx, vy = nm.sticking_end(table.SEGS, kind, idx, vx, V)
+        stuck, skip_bar, vx, vy = nm.sticking_end(segs, kind, idx, vx, V)
     elif kind == EV_SEG:
         tally.wall += 1
-        vx, vy = nm.reflect_seg(table.SEGS, idx, vx, vy)
+        vx, vy = nm.reflect_seg(segs, idx, vx, vy)
         skip_bar = False
     elif kind == EV_ARC:
         tally.arc += 1
-        vx, vy = nm.reflect_arc(table.ARCS, idx, x, yp, vx, vy)
+        vx, vy = nm.reflect_arc(arcs, idx, x, yp, vx, vy)
         skip_bar = False
     elif kind == EV_DISK:
         tally.arc += 1  # disks count as circular walls
-        vx, vy = nm.reflect_disk(table.DISKS, idx, x, yp, vx, vy)
+        vx, vy = nm.reflect_disk(disks, idx, x, yp, vx, vy)
         skip_bar = False
     elif kind == EV_GAP:
         tally.gap += 1
@@ -196,7 +202,6 @@ def apply(tab, run, mem, P, S, ev, tally):
         skip_seg = idx if kind == EV_SEG else -1
         skip_arc = idx if kind == EV_ARC else -1
         skip_disk = idx if kind == EV_DISK else -1
-        segs, arcs, disks = table.SEGS, table.ARCS, table.DISKS
         if nm.near_wall(segs, arcs, disks, x, yp, skip_seg, skip_arc, skip_disk):
             x, yp, vx, vy, vl, nw, na = nm.relocate(segs, arcs, disks, x, yp, vx, vy)
             tally.wall += nw

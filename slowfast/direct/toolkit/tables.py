@@ -13,6 +13,7 @@ from collections import namedtuple
 import numpy as np
 
 from .driver import run_kernel, table_module
+from .views import FIELDS, fields
 
 #: hooks module of the generic kernel
 GENERIC = "slowfast.direct.toolkit.generic"
@@ -21,7 +22,7 @@ GENERIC = "slowfast.direct.toolkit.generic"
 #: at rest height ``rest`` (``two``: two-sided), and the gap at height ``gh``, centred at
 #: ``gc``, reaching ``gx`` (``has_gap`` False: no gap). The walls come from the bound
 #: ``table`` module (:func:`~slowfast.direct.toolkit.table_module`).
-GenericTable = namedtuple("GenericTable", "k d xmin xmax rest two has_gap gh gc gx")
+GenericTable = namedtuple("GenericTable", "k d xmin xmax rest two has_gap gh gc gx " + FIELDS)
 
 
 def generic_table(packed) -> GenericTable:
@@ -30,7 +31,8 @@ def generic_table(packed) -> GenericTable:
     return GenericTable(float(packed.k), int(packed.d),
                         float(b.x_min), float(b.x_max), float(b.rest_height), bool(b.two_sided),
                         g is not None, float(g.height) if g else 0.0,
-                        float(g.center) if g else 0.0, float(g.extent) if g else 0.0)
+                        float(g.center) if g else 0.0, float(g.extent) if g else 0.0,
+                        *fields(packed))
 
 
 def generic_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
