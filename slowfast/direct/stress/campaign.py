@@ -2,8 +2,9 @@
 
 A campaign is a sequence of *cases*, each fully determined by ``(seed, case index)``:
 case ``c`` fuzzes system ``systems[c % n]`` on a table drawn from its parameter ranges
-(:func:`.states.draw_params`; the system's ``tables`` tables are drawn in turn, so a
-campaign compiles ``tables`` checking builds per system and kernel), with ``members``
+(:func:`.states.draw_params`; the system's ``tables`` tables are drawn in turn; the
+checking builds read the table at run time, so each kernel's compiles once per gap
+function, not once per table: :func:`.runner.check_loop`), with ``members``
 members, each with its own mass (log-uniform in ``[1e-9, 1e-2]``) and a state of a
 drawn kind (:mod:`.states`). Every member runs with each kernel of the table: its own
 (``Table.kernel``) and the generic one, from the same state.

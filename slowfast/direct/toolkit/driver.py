@@ -6,12 +6,13 @@ event loop :mod:`.loop` with :func:`slowfast.cache.specialise`, so the hooks are
 module globals numba inlines, and the compiled loop is cached across processes.
 A hooks module that reads the table's walls or calls its functions has the line
 ``import table  # slowfast: bind`` and is itself specialised first, with the module
-:func:`table_module` makes for the table: its wall arrays ``SEGS``, ``ARCS``,
-``DISKS`` (numba compiles module-level arrays in as constants) and ``half_width``
-(the sliding gap's function, or a stub). Why constants rather than arguments: an
-array that travels inside a record through inlined hooks is reference-counted at
-every event (two atomic operations per array), which measurably slowed the generic
-kernel (``docs/toolkit.md``). The price is one compile per table (cached).
+:func:`table_module` makes for the table: by default its walls and gap parameters as
+constants (numba compiles module-level arrays in; loops over them unroll), one compile
+per table (cached); with ``runtime=True`` read from the record through owner-less
+views (:mod:`.views`), one compile for every table. Why not plain arrays in the
+record: an array that travels inside a record through inlined hooks is
+reference-counted at every event (two atomic operations per array), which measurably
+slowed the generic kernel (``docs/toolkit.md``).
 """
 
 from __future__ import annotations
