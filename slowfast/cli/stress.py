@@ -69,7 +69,8 @@ def register(sub) -> None:
                    help="bar collisions to reach in all (the last case is finished)")
     p.add_argument("--seed", type=int, default=0, help="campaign seed (>= 0)")
     p.add_argument("--tables", type=int, default=8,
-                   help="random tables per system (each one compiles its checking builds)")
+                   help="random tables per system (drawn in turn; they share their "
+                        "kernels' checking builds)")
     p.add_argument("--members", type=int, default=16,
                    help="members per case and kernel, each with its own mass and state")
     p.add_argument("--out-dir", default="slowfast-stress", metavar="DIR",

@@ -83,3 +83,27 @@ def test_the_runtime_table_module_is_shared_by_every_parameter_set(tables):
     y_f = other.gap.args[1]  # where the throat is narrowest: w_min
     assert mod.half_width(y_f, toolkit.generic_table(other)) == 0.6
     assert mod.half_width(y_f, toolkit.generic_table(mush)) == 0.7
+
+
+def test_split_members_hands_each_kernel_contiguous_arrays():
+    """A strided ``out[:, idx]`` would make numba compile the kernel a second time (for
+    the "A" layout) whenever some members go to the other kernel."""
+    n, nt = 7, 4
+    ok = np.array([True, False, True, True, False, False, True])
+    state0 = np.arange(n * 6, dtype=float).reshape(n, 6)
+    out = np.zeros((3, n, nt))
+    tally = toolkit.new_tally(n)
+    seen = []
+
+    def fill(tag):
+        def fn(st, o, tl):
+            seen.append((tag, st.flags.c_contiguous, o.flags.c_contiguous,
+                         tl.flags.c_contiguous))
+            o[...] = st[:, :1].reshape(1, -1, 1)
+            tl["bar"] = tag
+        return fn
+
+    toolkit.split_members(ok, fill(1), fill(2), state0, out, tally)
+    assert seen == [(1, True, True, True), (2, True, True, True)]
+    np.testing.assert_array_equal(out[1, :, 2], state0[:, 0])
+    np.testing.assert_array_equal(tally["bar"], np.where(ok, 1, 2))

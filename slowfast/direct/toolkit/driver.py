@@ -113,7 +113,9 @@ def split_members(ok: np.ndarray, fast: Callable, slow: Callable, state0: np.nda
         idx = np.flatnonzero(mask)
         if len(idx) == 0:
             continue
-        o, tl = out[:, idx], tally[idx]
+        # contiguous copies: ``out[:, idx]`` is strided, and a kernel called with it
+        # would compile a second time for that array layout (numba's "A" arrays)
+        o, tl = np.ascontiguousarray(out[:, idx]), np.ascontiguousarray(tally[idx])
         fn(np.ascontiguousarray(state0[idx]), o, tl)
         out[:, idx], tally[idx] = o, tl
 
