@@ -173,8 +173,8 @@ def finish_lane(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
     """Lane ``j``'s member to its end in the scalar loop; returns its events there."""
     n = 0
     while True:
-        done, ended = serve_many(j, 1 << 30, tab, run, B, slot, igs, drift, t_grid, out,
-                                 tally)
+        done, ended = serve_many(j, np.int64(1 << 30), tab, run, B, slot, igs, drift, t_grid,
+                                 out, tally)
         n += done
         if ended:
             end(j, B, slot, drift, tally)
@@ -238,7 +238,7 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
                                     live -= 1
         else:
             for j in range(K):
-                left = STRETCH
+                left = np.int64(STRETCH)  # (a literal would compile serve_many again)
                 while slot[j] >= 0 and left > 0:
                     done, ended = serve_many(j, left, tab, run, B, slot, igs, drift,
                                              t_grid, out, tally)
