@@ -48,7 +48,9 @@ OPEN_FINDINGS = REPRODUCERS / "open"
     "events in 2e-4 time units, the last ones 1e-18 apart at one point; at event 71240 "
     "it is a hair outside the arc moving out, arc_exit finds no exit and the kernel flies "
     "it outside the cap down to the bar (shadow violation of 11.8; the generic kernel "
-    "runs the member clean). Once fixed its case passes and strict xfail fails: then "
+    "runs the member clean); a mushroom member the same way (case 152, event 151238, "
+    "0.0012 time units of creeping, then a gap event). Once fixed its case passes and "
+    "strict xfail fails: then "
     "move its file up to reproducers/"))
 @pytest.mark.parametrize("path", sorted(OPEN_FINDINGS.glob("*.json")), ids=lambda p: p.stem)
 def test_open_findings_still_fail(path, registry):
