@@ -36,8 +36,12 @@ _hook = jit(inline="always")
 
 
 def _view(dtype: np.dtype):
-    rec = numba.from_dtype(dtype)
-    arrty = types.Array(rec, 1, "C")
+    # the type numba gives the constant binding's arrays (loaded from .npz: the dtype
+    # no longer says "aligned struct"; frozen constants are read-only), so that the
+    # numerics called with either binding's arrays compile once, not once per binding
+    stored = np.lib.format.descr_to_dtype(np.lib.format.dtype_to_descr(dtype))
+    rec = numba.from_dtype(stored)
+    arrty = types.Array(rec, 1, "C", readonly=True, aligned=False)
 
     @intrinsic
     def view(typingctx, addr, n):
