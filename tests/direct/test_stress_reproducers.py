@@ -39,27 +39,6 @@ def test_found_bugs_stay_fixed(path, registry):
     assert res.checks["events"] >= rep["event_index"] - 1
 
 
-OPEN_FINDINGS = REPRODUCERS / "open"
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    "open finding of the fuzzer (docs/reliability.md, 'Open findings'): a stadium member "
-    "creeping along the cap's arc (seed 15, case 131, stem-cap kernel) makes 71k arc "
-    "events in 2e-4 time units, the last ones 1e-18 apart at one point; at event 71240 "
-    "it is a hair outside the arc moving out, arc_exit finds no exit and the kernel flies "
-    "it outside the cap down to the bar (shadow violation of 11.8; the generic kernel "
-    "runs the member clean); a mushroom member the same way (case 152, event 151238, "
-    "0.0012 time units of creeping, then a gap event). Once fixed its case passes and "
-    "strict xfail fails: then "
-    "move its file up to reproducers/"))
-@pytest.mark.parametrize("path", sorted(OPEN_FINDINGS.glob("*.json")), ids=lambda p: p.stem)
-def test_open_findings_still_fail(path, registry):
-    """Kept so that they are not lost: each still reproduces its violation."""
-    rep = load_reproducer(str(path))
-    res, again = replay(rep, registry)
-    assert not again and res.n_violations == 0, res.violations
-
-
 def test_replay_command(tmp_path, capsys):
     path = sorted(REPRODUCERS.glob("rob-*.json"))[0]
     assert main(["direct", "--replay", str(path)]) == 0

@@ -114,6 +114,8 @@ def step(tab, run, B):
         if (cap != (vy > 0.0)) & (vy != 0.0):
             tl = tlq
         ta = kernel.arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+        # on the arc and moving out (a creeping particle): the scalar hooks put it back
+        ok = ok & (not (cap & (ta == INF)))
         # the stem's boundary: from the diameter on (coming down from the cap) or up to it
         t_from = tl if cap else 0.0
         t_until = INF if cap else tl
