@@ -19,6 +19,7 @@ _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 CORNER = 1e-12  # within this of a corner, the generic repair runs
 CREEP = 8.0 * 2.0**-52  # how far inside the arc a creeping particle is put back
+CREEPING = -2  # the event index of such an arc event (walls are >= 0, none is -1)
 
 #: Per member: in the cap (else the stem), ``|v|^2`` and its reciprocal (they change
 #: only at the bar), and a bound of the bar's speed.
@@ -133,10 +134,10 @@ def next_event(tab, run, mem, P, S, tally):
             if ta == INF:
                 # on the arc (or a hair outside) and moving out: a particle creeping along
                 # the arc whose angle to it round-off has taken; it meets the arc now
-                # (index 1: apply puts it back inside), not after a flight outside the
-                # cap (found by the fuzzer, docs/reliability.md)
+                # (index CREEPING: apply puts it back inside), not after a flight outside
+                # the cap (found by the fuzzer, docs/reliability.md)
                 ta = 0.0
-                idx = 1
+                idx = CREEPING
             if ta <= tl:
                 t_ev = ta
                 ev = EV_ARC
@@ -209,7 +210,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         repair = yp - cy > -CORNER  # the wall's top end: the diameter and the arc
     elif kind == EV_ARC:
         tally.arc += 1
-        if idx == 1:
+        if idx == CREEPING:
             # a few ulps inside the circle, so that the next chord is not empty (on the
             # circle itself a path along the tangent leaves it at once: a stall)
             qx = x - cx
