@@ -15,6 +15,26 @@ def test_list(capsys):
         assert name in out
 
 
+@pytest.mark.parametrize("before", [None, "svg"])
+def test_a_command_leaves_the_environment_as_it_was(before):
+    """``main`` draws with Agg while it runs, then puts ``MPLBACKEND`` back: it had
+    leaked into a test worker, whose Jupyter kernel (the docs notebook's test) then drew
+    no inline figure. (A fresh process: matplotlib not imported yet.)"""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    if before is not None:
+        env["MPLBACKEND"] = before
+    code = ("import os, sys; from slowfast.cli import main; r = main(['list']); "
+            "assert 'matplotlib' not in sys.modules or r == 0; "
+            "print(repr(os.environ.get('MPLBACKEND')))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == repr(before)
+
+
 def test_derive_json_rob(capsys):
     code, out, _ = run(capsys, "derive", "rob", "--json")
     assert code == 0

@@ -48,7 +48,9 @@ def test_every_public_module_has_a_reference_page():
     assert not missing, f"no reference page documents {missing} (add a ::: line in docs/)"
 
 
-def test_the_docs_notebook_executes_and_draws():
+def test_the_docs_notebook_executes_and_draws(monkeypatch):
+    # the kernel draws inline whatever backend this process was told to use
+    monkeypatch.delenv("MPLBACKEND", raising=False)
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     for path in sorted((DOCS / "notebooks").glob("*.ipynb")):
@@ -56,5 +58,6 @@ def test_the_docs_notebook_executes_and_draws():
         nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                                 resources={"metadata": {"path": str(path.parent)}}).execute()
         outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
-        assert not [o for o in outputs if o.output_type == "error"], path.name
+        errors = [f"{o.ename}: {o.evalue}" for o in outputs if o.output_type == "error"]
+        assert not errors, (path.name, errors)
         assert any("image/png" in o.get("data", {}) for o in outputs), f"{path.name}: no figure"

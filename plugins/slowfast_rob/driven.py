@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from slowfast.direct.toolkit.driven import run_driven
+from slowfast.direct.toolkit import driven as dk
 
 from .kernel import rob_table
 
@@ -30,7 +30,8 @@ def rob_driven_kernel(packed, run, wall: str, state0: np.ndarray, t_grid: np.nda
         state0 = state0.copy()
         state0[:, 0] = tab.x0 + tab.x1 - state0[:, 0]
         state0[:, 2] = -state0[:, 2]
-    run_driven(HOOKS, tab, run, state0, t_grid, out, tally, wall=wall, name="rob")
+    # through the module: slowfast stress swaps in its checking build there
+    dk.run_driven(HOOKS, tab, run, state0, t_grid, out, tally, wall=wall, name="rob")
 
 
 __all__ = ["HOOKS", "rob_driven_kernel"]

@@ -19,7 +19,7 @@ from collections import namedtuple
 import numpy as np
 
 from slowfast.direct import toolkit as tk
-from slowfast.direct.toolkit.driven import driven_generic_kernel, gap_bounds, run_driven
+from slowfast.direct.toolkit import driven as dk
 
 from .kernel import StemCapTable, stem_cap_table
 
@@ -40,11 +40,12 @@ def stem_cap_driven_kernel(packed, run, wall: str, state0: np.ndarray, t_grid: n
     top_other = max((max(packed.segs["ay"][j], packed.segs["by"][j]) for j in others),
                     default=-np.inf)
     if not (tab.rest + run.A < tab.cy and tab.rest - run.A > top_other):
-        driven_generic_kernel(packed, run, wall, state0, t_grid, out, tally)
+        dk.driven_generic_kernel(packed, run, wall, state0, t_grid, out, tally)
         return
-    w_lo, w_hi = gap_bounds(packed.gap, run.ylo, run.yhi)
+    w_lo, w_hi = dk.gap_bounds(packed.gap, run.ylo, run.yhi)
     rec = StemCapDrivenTable(*tab, w_lo, w_hi)
-    run_driven(HOOKS, rec, run, state0, t_grid, out, tally, tk.table_module(packed), wall,
+    # through the module: slowfast stress swaps in its checking build there
+    dk.run_driven(HOOKS, rec, run, state0, t_grid, out, tally, tk.table_module(packed), wall,
                name="stem-cap")
 
 

@@ -11,6 +11,7 @@ Every subcommand takes ``-q``/``-v``; messages other than results go to stderr.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
@@ -80,14 +81,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _choose_agg() -> None:
-    """The command only writes PNG files: never a window, whatever the environment says."""
+@contextlib.contextmanager
+def _agg():
+    """The command only writes PNG files: never a window, whatever the environment says.
+    ``MPLBACKEND`` is put back afterwards: ``main`` called in a process that goes on
+    (tests, a notebook) must not hand Agg to the processes it starts later (a Jupyter
+    kernel then draws no inline figure)."""
     if "matplotlib" in sys.modules:
         import matplotlib
 
         matplotlib.use("Agg")
-    else:
-        os.environ["MPLBACKEND"] = "Agg"
+        yield
+        return
+    old = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = "Agg"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = old
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,7 +113,11 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    _choose_agg()
+    with _agg():
+        return _run(args)
+
+
+def _run(args) -> int:
     quiet = getattr(args, "quiet", False)
     configure_logging(quiet=quiet, verbose=getattr(args, "verbose", 0))
     if quiet:  # the compile cache's "compiling ..." status lines

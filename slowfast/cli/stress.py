@@ -9,7 +9,9 @@ bar (also anywhere between events), that time does not go back, that nothing is 
 and that the energy stays within its round-off bound. Counts go to OUT/stress.json
 after every case (run again to continue); each failing member writes a reproducer
 that `slowfast direct --replay FILE` reruns to the failing event. Exit status 1 if any
-invariant was violated.
+invariant was violated. With --driven, the driven kernels (the wall moved as
+prescribed): the wall follows the free springy bar from each drawn state, and the energy
+check is the bookkeeping E_p - E_p(0) = work of the wall.
 """
 
 from __future__ import annotations
@@ -75,6 +77,8 @@ def register(sub) -> None:
                    help="members per case and kernel, each with its own mass and state")
     p.add_argument("--out-dir", default="slowfast-stress", metavar="DIR",
                    help="checkpoint DIR/stress.json and reproducers DIR/reproducers/")
+    p.add_argument("--driven", action="store_true",
+                   help="fuzz the driven kernels instead (a prescribed harmonic wall)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -104,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
 
     numba.set_num_threads(1)  # one member at a time: one core
     c = Campaign(systems, args.collisions, seed=args.seed, tables=args.tables,
-                 members=args.members)
+                 members=args.members, driven=args.driven)
     quiet = args.quiet
 
     def log(msg):

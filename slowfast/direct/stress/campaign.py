@@ -40,8 +40,9 @@ import numpy as np
 
 from ...cache.state import atomic_write
 from ...errors import ParameterError
+from ..toolkit import driven as dk
 from .records import KINDS as VIOLATIONS
-from .runner import EPS, MemberResult, Tolerances, checked_member
+from .runner import EPS, MemberResult, Tolerances, checked_driven_member, checked_member
 from .states import Setting, draw_kinds, draw_mass, draw_params, draw_state
 
 FORMAT = "slowfast-stress"
@@ -62,10 +63,24 @@ EVENT_CAP = 10.0
 RUN_EVENTS = 3.0
 
 
-def kernels_for(table) -> list[str]:
-    """The table's own kernel (if it has one) and the generic kernel."""
+def kernels_for(table, driven: bool = False) -> list[str]:
+    """The table's own kernel (if it has one) and the generic kernel; ``driven``: their
+    driven counterparts (``"<own>:driven"`` where the plugin registers one, and
+    ``"generic:driven"``)."""
     own = table.kernel or "generic"
+    if driven:
+        name, _ = dk.driven_kernel(own)
+        return ["generic:driven"] if name == "generic" else [name, "generic:driven"]
     return [own] if own == "generic" else [own, "generic"]
+
+
+def member_check(kernel: str):
+    """``(check, kernel name)``: the checking function of a :func:`kernels_for` name."""
+    if kernel == "generic:driven":
+        return checked_driven_member, "generic"
+    if kernel.endswith(":driven"):
+        return checked_driven_member, kernel
+    return checked_member, kernel
 
 
 def fuzzable(registry) -> list[str]:
@@ -209,10 +224,14 @@ class Campaign:
     tables: int = 8
     members: int = 16
     tol: Tolerances = field(default_factory=Tolerances)
+    driven: bool = False  # the driven kernels, the wall moved as the free springy bar
 
     def config(self) -> dict:
-        return {"systems": list(self.systems), "seed": self.seed, "tables": self.tables,
-                "members": self.members, "tolerances": self.tol.as_dict()}
+        cfg = {"systems": list(self.systems), "seed": self.seed, "tables": self.tables,
+               "members": self.members, "tolerances": self.tol.as_dict()}
+        if self.driven:
+            cfg["regime"] = "driven"
+        return cfg
 
     def case_budget(self) -> float:
         """Bar collisions per case and kernel."""
@@ -238,7 +257,8 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     speed = max(math.hypot(state[4], state[5]) if setting.table.d == 2 else abs(state[5]),
                 math.sqrt(2 * setting.E))
     t_probe = min(period, PROBE_FLIGHTS * size / speed)
-    probe = checked_member(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
+    check, kernel = member_check(kernel)
+    probe = check(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
     _capped(probe, t_probe)  # the probe's event limit: the probe ends there
     t_seen = probe.trace[-1]["t"] if probe.capped else t_probe
     if probe.n_violations:
@@ -250,7 +270,7 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     T = min(T, max(EVENT_CAP * budget / per_t, t_seen))
     expected = per_t * T
     max_events = float(RUN_EVENTS * expected + 1e5)
-    r = checked_member(packed, kernel, m, state, T, max_events, tol, trace=1)
+    r = check(packed, kernel, m, state, T, max_events, tol, trace=1)
     _capped(r, T)
     return r, T, max_events
 
@@ -290,7 +310,8 @@ def reproducer(setting: Setting, name: str, kernel: str, m: float, state, t_end:
         "params": dict(setting.params), "m": m, "kernel": kernel, "ran": r.kernel,
         "state": list(state), "t_end": t_end, "max_events": max_events,
         "tolerances": tol.as_dict(), "seed": seed, "case": case, "member": member,
-        "kind": kind, "event_index": int(r.checks["first_event"]),
+        "kind": kind, "regime": "driven" if kernel.endswith(":driven") else "springy",
+        "event_index": int(r.checks["first_event"]),
         "violation": {"kind": r.checks["first_kind"], "value": r.checks["first_value"]},
         "violations": r.violations, "counters": r.counters,
     }
@@ -361,13 +382,14 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
             kind, state = draw_state(st, kind, rng)
             members.append((m, kind, state, st))
         table_id = f"{name}#{table_no}"
-        for kernel in kernels_for(table):
+        for kernel in kernels_for(table, c.driven):
             key = f"{name}/{kernel}"
             tot = totals.setdefault(key, Totals())
             # compile (or load) the checking build first: its time is not the kernel's
             t0 = time.process_time()
             m, kind, state, st = members[0]
-            checked_member(packed, kernel, m, state, 0.0, 1.0, c.tol)
+            check, kname = member_check(kernel)
+            check(packed, kname, m, state, 0.0, 1.0, c.tol)
             tot.compile_s += time.process_time() - t0
             for i, (m, kind, state, st) in enumerate(members):
                 t0 = time.process_time()
@@ -422,5 +444,5 @@ def markdown_table(summary: dict) -> str:
 
 __all__ = ["Campaign", "CampaignError", "EVENT_CAP", "FORMAT", "PROBE_EVENTS",
            "PROBE_MIN_ADVANCE", "REPRODUCER", "RUN_EVENTS", "T_CAP", "Totals",
-           "fuzzable", "kernels_for", "markdown_table", "member_budget", "reproducer",
-           "run_campaign", "run_member", "table_rows", "write_json"]
+           "fuzzable", "kernels_for", "markdown_table", "member_budget", "member_check",
+           "reproducer", "run_campaign", "run_member", "table_rows", "write_json"]

@@ -159,7 +159,8 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
 
 @_jit
 def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, vx, vy,
-           Y0, V0, k, M2, A, side, side_ok, T, tol, tol_x, check_bar, max_refl, max_iter):
+           Y0, V0, k, M2, A, side, side_ok, T, tol, tol_x, check_bar, max_refl, max_iter,
+           repair):
     """Propagate one flight of duration ``T`` through the fixed walls, checking the bar.
 
     From ``(x, y)`` with velocity ``(vx, vy)`` and the bar at ``(Y0, V0)``, straight
@@ -176,6 +177,8 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
     least bar gap met (``inf`` if none was scanned); the first crossing of the gap's
     line more than ``tol_x`` from both ends of the flight (``t_gap = -1`` if none), with
     the bar's position then; ``capped`` if ``max_refl`` reflections did not reach ``T``.
+    ``repair``: first push a start within ``NEAR`` of a wall back inside as the kernels do
+    after an event (every flight but a member's first).
     """
     s = 0.0
     s_lo = 0.0  # the time reached is s + s_lo (compensated: a ROB leg folds thousands of walls)
@@ -190,8 +193,11 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
     speed = math.sqrt(vx * vx + vy * vy)
     lo = xmin + tol_x
     hi = xmax - tol_x
-    if nm.near_wall(segs, arcs, disks, x, y, -1, -1, -1):
-        # a shadow that reached a wall exactly at the last event (d = 1: its own x)
+    if repair and nm.near_wall(segs, arcs, disks, x, y, -1, -1, -1):
+        # a shadow that reached a wall exactly at the last event (d = 1: its own x); not
+        # the initial state, which kernels take as it is: a start 5e-15 outside a disk,
+        # moving in at 1e-9 of its speed, misses the disk in exact arithmetic, and the
+        # repair's reflection made a false alarm (seed 16, cases 358 and 374)
         x, y, vx, vy, _, _, _ = nm.relocate(segs, arcs, disks, x, y, vx, vy)
     while True:
         tw = INF

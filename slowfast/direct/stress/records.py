@@ -33,12 +33,23 @@ from ..toolkit.views import FIELDS
 CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh gc gx t_end "
                         "tol tol_x tol_pos e0 e1 trace buf " + FIELDS)
 
+#: The driven check hooks' table record (:mod:`.driven_hooks`): :class:`CheckTable` and the
+#: prescribed wall as the harmonic motion ``y'' = -wk (y - wa)`` it must be (the
+#: independent propagation follows a harmonic bar), of amplitude ``wamp`` about ``wa``
+#: and ``wM2 = wk wamp >= |y''|``.
+DrivenCheckTable = namedtuple("DrivenCheckTable", CheckTable._fields + ("wk", "wa", "wamp",
+                                                                       "wM2"))
+
 #: The shadow state the check hooks carry beside the kernel's own ``inner`` state: the
 #: independent propagation's horizontal position and velocity (authoritative for d = 1,
 #: where kernels need not track ``x``: the ROB kernel uses a schedule), the bar side
 #: (``side_ok`` False while undetermined), its prediction of the position and velocity
 #: just before the next event (``ok``: a prediction was made), and the events so far.
 Shadow = namedtuple("Shadow", "inner sx svx side side_ok px py pvx pvy ok nev t_prev")
+#: The driven check hooks' shadow: :class:`Shadow`, the check's own phase time ``tau`` (the
+#: wall is evaluated there from the motion itself) and the largest energy so far ``Emax``
+#: (the bookkeeping error is relative to it).
+DrivenShadow = namedtuple("DrivenShadow", Shadow._fields + ("tau", "Emax"))
 
 # ---------------------------------------------------------------------- invariants
 #: violation kinds, in buffer order
@@ -114,8 +125,8 @@ def read_trace(buf: np.ndarray, trace: int) -> list[dict]:
     return rows
 
 
-__all__ = ["CheckTable", "F", "KINDS", "MEANING", "NF", "STALL", "Shadow", "TRACE_FIELDS",
-           "TW", "new_buffer", "read_buffer", "read_trace"]
+__all__ = ["CheckTable", "DrivenCheckTable", "DrivenShadow", "F", "KINDS", "MEANING", "NF",
+           "STALL", "Shadow", "TRACE_FIELDS", "TW", "new_buffer", "read_buffer", "read_trace"]
 
 # buffer indices as module constants (numba compiles them in)
 I_FIRST_EVENT, I_FIRST_KIND, I_FIRST_VALUE = F["first_event"], F["first_kind"], F["first_value"]

@@ -15,8 +15,8 @@ import math
 from pathlib import Path
 
 from ...errors import ParameterError
-from .campaign import REPRODUCER
-from .runner import MemberResult, Tolerances, checked_member
+from .campaign import REPRODUCER, member_check
+from .runner import MemberResult, Tolerances
 
 REQUIRED = {"system": str, "params": dict, "m": float, "kernel": str, "state": list,
             "t_end": float, "max_events": float, "tolerances": dict, "event_index": int,
@@ -75,8 +75,9 @@ def replay(rep: dict, registry, trace: int = 12) -> tuple[MemberResult, bool]:
     first = rep["event_index"]
     want = rep["violation"].get("kind")
     limit = float(first) if want != "abort" and first > 0 else float(rep["max_events"])
-    res = checked_member(table.pack(), rep["kernel"], rep["m"], rep["state"], rep["t_end"],
-                         limit, tol, trace=trace)
+    check, kernel = member_check(rep["kernel"])
+    res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"], limit, tol,
+                trace=trace)
     if want != "abort" and res.violations.get("abort"):
         res.violations["abort"] -= 1  # the replay's own limit
         if res.checks["first_kind"] == "abort":

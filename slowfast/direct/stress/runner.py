@@ -28,11 +28,22 @@ import numpy as np
 from ...cache import compiling, specialise
 from ...errors import ParameterError
 from .. import toolkit as tk
+from ..toolkit import driven as dk
 from ..toolkit.records import COUNTERS
-from .records import KINDS, V_ABORT, CheckTable, new_buffer, read_buffer, read_trace
+from .records import (
+    KINDS,
+    V_ABORT,
+    CheckTable,
+    DrivenCheckTable,
+    new_buffer,
+    read_buffer,
+    read_trace,
+)
 
 #: the check hooks template
 CHECK_HOOKS = "slowfast.direct.stress.hooks"
+#: the driven check hooks template
+DRIVEN_CHECK_HOOKS = "slowfast.direct.stress.driven_hooks"
 #: unit round-off of binary64
 EPS = 2.0**-52
 
@@ -78,14 +89,15 @@ class _Context:
 _CTX: list[_Context] = []
 
 
-def _bound_hooks(hooks: str, tmod: str) -> str:
+def _bound_hooks(hooks: str, tmod: str, wall: str | None = None) -> str:
     names = tk.bind_names(hooks)
     if not names:
         return hooks
-    if names != {"table"}:
+    given = {"table": tmod, "wall": wall} if wall else {"table": tmod}
+    if not names <= set(given):
         raise NotCheckableError(f"hooks module {hooks} binds {sorted(names)}: the checking build "
-                           "binds only 'table'")
-    return specialise(hooks, {"table": tmod}).__name__
+                                f"binds only {sorted(given)}")
+    return specialise(hooks, {n: given[n] for n in names}).__name__
 
 
 def check_loop(hooks: str, packed, table: str | None = None):
@@ -111,14 +123,9 @@ def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, 
     if all(hasattr(tab, f) for f in tk.FIELDS.split()):
         table = tk.table_module(ctx.packed, runtime=True)
     loop = check_loop(hooks, ctx.packed, table)
-    g = tk.generic_table(ctx.packed)
-    t = ctx.tol
     for i in range(state0.shape[0]):
-        buf = new_buffer(ctx.trace)
-        ctab = CheckTable(float(tab.k), int(tab.d), tab, g.xmin, g.xmax, g.rest, g.two,
-                          g.has_gap, g.gh, g.gc, g.gx, float(ctx.t_end), t.tol, t.tol_x,
-                          t.tol_pos, EPS * t.e0, EPS * t.e1, int(ctx.trace), buf,
-                          *tk.fields(ctx.packed))
+        ctab = _check_table(CheckTable, ctx, tab)
+        buf = ctab.buf
         st = np.ascontiguousarray(state0[i:i + 1])
         o = np.ascontiguousarray(out[:, i:i + 1])
         tl = np.ascontiguousarray(tally[i:i + 1])
@@ -132,6 +139,61 @@ def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, 
         ctx.runs.append((name or hooks, buf))
 
 
+def _check_table(record, ctx, tab, extra=()):
+    g = tk.generic_table(ctx.packed)
+    t = ctx.tol
+    return record(float(tab.k), int(tab.d), tab, g.xmin, g.xmax, g.rest, g.two, g.has_gap,
+                  g.gh, g.gc, g.gx, float(ctx.t_end), t.tol, t.tol_x, t.tol_pos, EPS * t.e0,
+                  EPS * t.e1, int(ctx.trace), new_buffer(ctx.trace), *tk.fields(ctx.packed),
+                  *extra)
+
+
+def harmonic_wall(run) -> tuple[float, float, float, float]:
+    """``(k, a, amplitude, max |y''|)`` of a driven run's wall, which must be harmonic
+    (``y'' = -k (y - a)``): the independent propagation follows such a wall only."""
+    if not run.wk > 0.0:
+        raise NotCheckableError("the driven checking build follows a harmonic wall only "
+                                "(y = a + b cos(w t) + c sin(w t)); this motion is not one")
+    k, a = float(run.wk), float(run.wa)
+    amp = math.sqrt((run.Y0 - a) ** 2 + run.V0 ** 2 / k) * (1.0 + 1e-12)
+    return k, a, amp, k * amp
+
+
+def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, wall=None,
+                       name=None):
+    """:func:`slowfast.direct.toolkit.driven.run_driven`'s stand-in while :func:`checking`:
+    the driven loop bound to the driven check hooks around the kernel's own, one member
+    per call."""
+    if not _CTX:
+        raise RuntimeError("checked_run_driven outside slowfast.direct.stress.checking()")
+    ctx = _CTX[-1]
+    inner = _bound_hooks(hooks, table or tk.table_module(ctx.packed), wall)
+    check = specialise(DRIVEN_CHECK_HOOKS, {"inner": inner, "wall": wall,
+                                            "table": tk.table_module(ctx.packed, runtime=True)})
+    loop = specialise(dk.DRIVEN_LOOP, {"kernel": check.__name__, "wall": wall},
+                      stem="dloop_check")
+    mparr = np.array(run.mp, dtype=np.float64)
+    r0 = run._replace(mp=0.0)
+    wk = harmonic_wall(run)
+    for i in range(state0.shape[0]):
+        ctab = _check_table(DrivenCheckTable, ctx, tab, wk)
+        st = np.ascontiguousarray(state0[i:i + 1])
+        o = np.ascontiguousarray(out[:, i:i + 1])
+        tl = np.ascontiguousarray(tally[i:i + 1])
+        with compiling(f"the checking build of the {name or hooks} driven kernel",
+                       [loop.member]):
+            loop.member(0, ctab, r0, mparr, st, t_grid, o, tl)
+        out[:, i:i + 1] = o
+        tally[i:i + 1] = tl
+        ctx.runs.append((f"{name or hooks}:driven", ctab.buf))
+
+
+def checked_driven_generic(packed, run, wall, state0, t_grid, out, tally):
+    """The generic driven kernel's checking build (``driven_generic_kernel``'s stand-in)."""
+    checked_run_driven(dk.DRIVEN_GENERIC, dk.driven_table(packed, run), run, state0, t_grid,
+                       out, tally, tk.table_module(packed), wall, name="generic")
+
+
 def checked_generic(packed, opt, state0, t_grid, out, tally):
     """The generic kernel's checking build (``toolkit.generic_kernel``'s stand-in)."""
     checked_run_kernel(tk.GENERIC, tk.generic_table(packed), opt, state0, t_grid, out, tally,
@@ -142,14 +204,15 @@ def checked_generic(packed, opt, state0, t_grid, out, tally):
 def checking(packed, t_end: float, tol: Tolerances, trace: int = 0):
     """Kernels called inside run their checking build (see the module docstring)."""
     ctx = _Context(packed, t_end, tol, trace)
-    saved = tk.run_kernel, tk.generic_kernel
+    saved = tk.run_kernel, tk.generic_kernel, dk.run_driven, dk.driven_generic_kernel
     tk.run_kernel, tk.generic_kernel = checked_run_kernel, checked_generic
+    dk.run_driven, dk.driven_generic_kernel = checked_run_driven, checked_driven_generic
     _CTX.append(ctx)
     try:
         yield ctx
     finally:
         _CTX.pop()
-        tk.run_kernel, tk.generic_kernel = saved
+        tk.run_kernel, tk.generic_kernel, dk.run_driven, dk.driven_generic_kernel = saved
 
 
 @dataclass
@@ -190,10 +253,14 @@ def checked_member(packed, kernel: str, m: float, state, t_end: float, max_event
     fn = checked_generic if kernel == "generic" else get_kernel(kernel)
     with checking(packed, t_end, tol, trace) as ctx:
         fn(packed, opt, state0, t_grid, out, tally)
+    return _result(ctx, kernel, tally, COUNTERS, max_events, t_end, trace)
+
+
+def _result(ctx, kernel, tally, counters, max_events, t_end, trace) -> MemberResult:
     if not ctx.runs:
         raise NotCheckableError(f"the {kernel!r} direct kernel does not run through "
-                           "slowfast.direct.toolkit.run_kernel: its checking build cannot "
-                           "be made")
+                                "slowfast.direct.toolkit.run_kernel (or driven.run_driven): "
+                                "its checking build cannot be made")
     ran, buf = ctx.runs[-1]
     checks = read_buffer(buf)
     viol = dict(checks.pop("violations"))
@@ -202,11 +269,56 @@ def checked_member(packed, kernel: str, m: float, state, t_end: float, max_event
         if checks["first_kind"] is None:
             checks["first_kind"] = KINDS[V_ABORT]
             checks["first_event"] = float(max_events)
-    counters = {n: int(tally[f][0]) for n, f in COUNTERS.items()}
     mv = float(tally["max_violation"][0])
-    return MemberResult(ran, counters, checks, viol, float(t_end),
-                        mv if math.isfinite(mv) else math.inf, read_trace(buf, trace))
+    return MemberResult(ran, {n: int(tally[f][0]) for n, f in counters.items()}, checks, viol,
+                        float(t_end), mv if math.isfinite(mv) else math.inf,
+                        read_trace(buf, trace))
 
 
-__all__ = ["CHECK_HOOKS", "EPS", "MemberResult", "NotCheckableError", "Tolerances", "check_loop",
-           "checked_generic", "checked_member", "checked_run_kernel", "checking"]
+def bar_motion(k: float, y_b: float, v_b: float):
+    """The harmonic motion a free springy bar of spring constant ``k`` makes from
+    ``(y_b, v_b)``: ``R cos(w t + phi)``, ``w = sqrt(k)`` (a bar at rest gets a small
+    motion through its rest point). The driven fuzz cases move the wall so: the springy
+    cases' hard states (a bar at its turning point, a particle riding it) carry over."""
+    import sympy as sp
+
+    from ...driven.motion import motion
+    from ...spec.symbols import t
+
+    w = math.sqrt(k)
+    R = math.hypot(y_b, v_b / w)
+    if not R > 0.0:
+        R, phi = 1e-3, 0.5 * math.pi
+    else:
+        phi = math.atan2(-v_b / w, y_b)
+    if phi <= 0.0:
+        phi += 2.0 * math.pi  # a float phase that is not 0, so every motion has one structure
+    return motion(sp.Float(R) * sp.cos(sp.Float(w) * t + sp.Float(phi)), period=2 * math.pi / w)
+
+
+def checked_driven_member(packed, kernel: str, m: float, state, t_end: float,
+                          max_events: float, tol: Tolerances = Tolerances(),
+                          trace: int = 0) -> MemberResult:
+    """:func:`checked_member` for a driven kernel (``"generic"`` or ``"<name>:driven"``):
+    the wall moved as the free springy bar would move from the state's ``(y_b, v_b)``
+    (:func:`bar_motion`), the particle from ``(x, y, v_x, v_y)``. ``m`` only names the
+    mass the state was drawn for."""
+    from ..engine import get_kernel
+
+    st = np.asarray(state, float)
+    mo = bar_motion(float(packed.k), float(st[0]), float(st[1]))
+    run = dk.driven_run(mo, max(float(t_end), 1e-300), None, float(max_events))
+    state0 = np.ascontiguousarray(st[2:].reshape(1, 4))
+    t_grid = np.array([0.0, float(t_end)])
+    out = np.empty((2, 1, 2))
+    tally = dk.new_driven_tally(1)
+    with checking(packed, t_end, tol, trace) as ctx:
+        fn = dk.driven_generic_kernel if kernel == "generic" else get_kernel(kernel)
+        fn(packed, run, dk.wall_module(mo), state0, t_grid, out, tally)
+    return _result(ctx, kernel, tally, dk.DRIVEN_COUNTERS, max_events, t_end, trace)
+
+
+__all__ = ["CHECK_HOOKS", "DRIVEN_CHECK_HOOKS", "EPS", "MemberResult", "NotCheckableError",
+           "Tolerances", "bar_motion", "check_loop", "checked_driven_generic",
+           "checked_driven_member", "checked_generic", "checked_member", "checked_run_driven",
+           "checked_run_kernel", "checking", "harmonic_wall"]

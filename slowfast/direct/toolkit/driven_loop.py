@@ -32,18 +32,10 @@ import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit.driven_records import DrivenMember, DrivenRun
+from slowfast.direct.toolkit.numerics import particle_energy
 from slowfast.direct.toolkit.records import Motion
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
-
-
-@_jit
-def particle_energy(vx, vy, d):
-    """``E_p`` per unit mass: ``v_y^2/2`` (``d = 1``) or ``|v|^2/2``."""
-    e = 0.5 * vy * vy
-    if d == 2:
-        e += 0.5 * vx * vx
-    return e
 
 
 @_jit

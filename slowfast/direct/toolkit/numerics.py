@@ -583,6 +583,15 @@ def energy(Y, V, vx, vy, k, m, d):
     return 0.5 * V * V + 0.5 * k * Y * Y + ep, ep
 
 
+@_jit
+def particle_energy(vx, vy, d):
+    """``E_p`` per unit mass: ``v_y^2/2`` (``d = 1``) or ``|v|^2/2`` (the driven kernels')."""
+    e = 0.5 * vy * vy
+    if d == 2:
+        e += 0.5 * vx * vx
+    return e
+
+
 # ---------------------------------------------------------------------- fixed walls
 @_jit
 def seg_time(segs, i, x, y, vx, vy):
@@ -997,11 +1006,12 @@ def abort_samples(i, ig, out, tally):
     tally.drift = np.nan
 
 
-__all__ = ["DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL", "abort_samples",
-           "advance_bar", "advance_far", "advance_long", "arc_time", "bar_bounds", "bar_hit",
-           "bar_hit_rounded", "bar_range", "collide", "collide_c", "disk_time", "energy",
-           "first_root", "first_root_b", "first_root_inline", "fma", "impulse", "member_start",
-           "near_wall", "nn_minus_1", "on_arc", "on_arc_near", "record_samples", "reflect_arc",
-           "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "rot_defect",
-           "rot_m1", "run_constants", "seg_time", "separation_time", "stick_test", "sticking_end",
-           "sticking_event"]
+__all__ = ["DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
+           "abort_samples", "advance_bar", "advance_far", "advance_long", "arc_time",
+           "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range", "collide",
+           "collide_c", "disk_time", "energy", "first_root", "first_root_b",
+           "first_root_inline", "fma", "impulse", "member_start", "near_wall",
+           "nn_minus_1", "on_arc", "on_arc_near", "particle_energy", "record_samples",
+           "reflect_arc", "reflect_circle", "reflect_disk", "reflect_seg", "relocate",
+           "rot", "rot_defect", "rot_m1", "run_constants", "seg_time",
+           "separation_time", "stick_test", "sticking_end", "sticking_event"]

@@ -1,0 +1,248 @@
+"""The checks both check-hook templates make (springy :mod:`.hooks`, driven
+:mod:`.driven_hooks`), over plain arrays and scalars.
+
+The two templates differ only in where the bar is: a springy bar is advanced from the
+kernel's own state, a driven one is the prescribed ``y(t)`` at the check's own phase
+time. Everything else -- the independent propagation of a flight, the findings at an
+event, the trace -- is here, inlined into each template, so that the two cannot drift
+apart. The gap's opening is the one number a template has to evaluate itself (it
+reads it from its bound ``table``); these functions take it as an argument.
+
+A harmonic bar ``y'' = -k (y - a)`` is passed to :func:`check_flight` as the springy
+bar it is about ``rest + a``: the propagation (:func:`.numerics.flight`) assumes
+``y'' = -k y``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ...cache import jit
+from . import numerics as cn
+from .records import (
+    I_AMBIGUOUS,
+    I_DRIFT_END,
+    I_EVENTS,
+    I_FIRST_EVENT,
+    I_FIRST_KIND,
+    I_FIRST_VALUE,
+    I_REFLECTIONS,
+    I_SCAN_ITERS,
+    I_TRACE_NEXT,
+    I_UNRESOLVED,
+    I_WORST_BAR,
+    I_WORST_DRIFT,
+    I_WORST_OUTSIDE,
+    I_WORST_POS,
+    I_WORST_RATIO,
+    I_WORST_THROAT,
+    I_ZERO_DT,
+    I_ZERO_RUN,
+    NF,
+    STALL,
+    TW,
+    V_BAR,
+    V_ENERGY,
+    V_NAN,
+    V_OUTSIDE,
+    V_SHADOW,
+    V_STALL,
+    V_THROAT,
+    V_TIME,
+)
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+_inl = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+#: most reflections one flight may fold (a ROB leg at m = 1e-9 folds a few thousand)
+MAX_REFL = 10_000_000
+#: most evaluations of one bar scan
+MAX_SCAN = 20_000
+
+
+@_jit
+def violate(buf, kind, nev, value):
+    """Count a violation of ``kind`` at event ``nev``; the first one is kept in full."""
+    buf[kind] += 1.0
+    if buf[I_FIRST_EVENT] < 0.0:
+        buf[I_FIRST_EVENT] = nev
+        buf[I_FIRST_KIND] = kind
+        buf[I_FIRST_VALUE] = value
+
+
+@_jit
+def worst(buf, i, value):
+    if value > buf[i]:
+        buf[i] = value
+
+
+@_jit
+def finite(a, b, c, d, e, f, g):
+    return (math.isfinite(a) and math.isfinite(b) and math.isfinite(c) and math.isfinite(d)
+            and math.isfinite(e) and math.isfinite(f) and math.isfinite(g))
+
+
+@_inl
+def initial_side(buf, segs, arcs, disks, tab, x, y, Yt):
+    """``(side, side_ok)`` of the initial state, which must be inside the walls."""
+    side = 1.0
+    side_ok = True
+    if tab.two:
+        g = y - tab.rest - Yt
+        side = 1.0 if g >= 0.0 else -1.0
+        side_ok = abs(g) > tab.tol
+    dep = cn.outside_depth(segs, arcs, disks, x, y)
+    worst(buf, I_WORST_OUTSIDE, dep)
+    if dep > tab.tol:
+        violate(buf, V_OUTSIDE, 0.0, dep)
+    return side, side_ok
+
+
+@_inl
+def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, T, Yt, Vt,
+                 k, M2, A, rest, side, side_ok):
+    """The flight of duration ``T`` from ``(x0, y0)``, propagated independently through the
+    fixed walls with the bar (at ``rest + Yt``, ``y_b'' = -k y_b``, ``|y_b''| <= M2``,
+    ``|y_b| <= A``) scanned along it. A stuck particle's flight is its horizontal motion
+    only (d = 1: for the shadow's ``x``). Returns ``(px, py, pvx, pvy, side, side_ok,
+    t_gap, x_gap, y_b_gap)``: the predicted state at the event and the first crossing of
+    the gap's line (``t_gap < 0``: none; ``y_b_gap`` relative to ``rest``)."""
+    px, py, pvx, pvy = x0, y0, vx0, vy0
+    tg, xg, ybg = -1.0, 0.0, 0.0
+    if not stuck:
+        (px, py, pvx, pvy, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
+         capped) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two,
+                             tab.has_gap, tab.gh, tab.gc, tab.gx, x0, y0, vx0, vy0, Yt, Vt, k,
+                             M2, A, side, side_ok, T, tab.tol, tab.tol_x, True, MAX_REFL,
+                             MAX_SCAN, nev > 1.0)
+        buf[I_REFLECTIONS] += nr
+        buf[I_SCAN_ITERS] += its
+        buf[I_UNRESOLVED] += un
+        buf[I_AMBIGUOUS] += amb
+        if fmin < 0.0:
+            worst(buf, I_WORST_BAR, -fmin)
+            if -fmin > tab.tol:
+                violate(buf, V_BAR, nev, -fmin)
+        if capped:
+            violate(buf, V_SHADOW, nev, float(nr))
+    elif d1:  # riding the bar: only the horizontal motion, for the shadow's x
+        (px, _, pvx, _, _, _, nr, _, _, _, _, _, _, _,
+         _) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two, tab.has_gap,
+                        tab.gh, tab.gc, tab.gx, x0, y0, vx0, 0.0, Yt, Vt, k, M2, A, side,
+                        side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN, nev > 1.0)
+        buf[I_REFLECTIONS] += nr
+    return px, py, pvx, pvy, side, side_ok, tg, xg, ybg
+
+
+@_inl
+def check_throat(buf, tab, nev, x_gap, half_width):
+    """The path crossed the gap's line at ``x_gap`` where the opening was ``half_width``."""
+    margin = abs(x_gap - tab.gc) - half_width
+    if margin > -tab.tol_x:
+        worst(buf, I_WORST_THROAT, margin + tab.tol_x)
+    if margin > tab.tol_x:
+        violate(buf, V_THROAT, nev, margin)
+
+
+@_inl
+def check_event(buf, segs, arcs, disks, tab, nev, dt, t, t_prev, x, y, vx, vy, stuck, Yt, Vt,
+                half_width, side, side_ok, predicted, px, py, pvx, pvy, d1):
+    """Time, NaN, the position against the prediction, inside the walls, the particle's
+    side of the bar (at ``rest + Yt``), and that a velocity change happened at a wall, the
+    bar or a closed gap (``half_width``: its opening now). Returns ``(side, side_ok)``."""
+    # ------------------------------------------------ time
+    if not (dt >= 0.0) or t < t_prev:
+        violate(buf, V_TIME, nev, dt)
+    if dt == 0.0:
+        buf[I_ZERO_DT] += 1.0
+        buf[I_ZERO_RUN] += 1.0
+        if buf[I_ZERO_RUN] == STALL + 1:
+            violate(buf, V_STALL, nev, buf[I_ZERO_RUN])
+    else:
+        buf[I_ZERO_RUN] = 0.0
+    # ------------------------------------------------ NaN
+    if not finite(t, Yt, Vt, y, vy, x, vx):
+        violate(buf, V_NAN, nev, 0.0)
+    # ------------------------------------------------ the independent propagation
+    if predicted:
+        err = abs(y - py)
+        if not d1:
+            err = max(err, abs(x - px))
+        worst(buf, I_WORST_POS, err)
+        if not (err <= tab.tol_pos):
+            violate(buf, V_SHADOW, nev, err)
+    # ------------------------------------------------ inside the walls
+    dep = cn.outside_depth(segs, arcs, disks, x, y)
+    worst(buf, I_WORST_OUTSIDE, dep)
+    if not (dep <= tab.tol):
+        violate(buf, V_OUTSIDE, nev, dep)
+    # ------------------------------------------------ the bar
+    if tab.xmin + tab.tol_x <= x <= tab.xmax - tab.tol_x and not stuck:
+        g = y - tab.rest - Yt
+        if tab.two and not side_ok:
+            if abs(g) > tab.tol:
+                side = 1.0 if g > 0.0 else -1.0
+                side_ok = True
+            elif vy != Vt:  # on the bar: the side it moves away to
+                side = 1.0 if vy > Vt else -1.0
+                side_ok = True
+        if side_ok or not tab.two:
+            gs = side * g if tab.two else g
+            if gs < 0.0:
+                worst(buf, I_WORST_BAR, -gs)
+                if -gs > tab.tol:
+                    violate(buf, V_BAR, nev, -gs)
+    # ------------------------------------------------ a velocity change needs a wall
+    if predicted and not stuck:
+        changed = vy != pvy or ((not d1) and vx != pvx)
+        at_bar = (tab.xmin - tab.tol_x <= x <= tab.xmax + tab.tol_x
+                  and abs(y - tab.rest - Yt) <= tab.tol)
+        if changed and not at_bar:
+            at_gap = tab.has_gap and abs(y - tab.gh) <= tab.tol and \
+                abs(x - tab.gc) >= half_width - tab.tol_x
+            if not at_gap:
+                wd = cn.wall_distance(segs, arcs, disks, x, y)
+                if not (wd <= tab.tol_pos):
+                    violate(buf, V_SHADOW, nev, wd)
+    return side, side_ok
+
+
+@_inl
+def check_energy(buf, tab, nev, err):
+    """``err``: the energy's relative error after ``nev`` events (signed), against the
+    bound ``e0 + e1 sqrt(nev)``."""
+    rel = abs(err)
+    ratio = rel / (tab.e0 + tab.e1 * math.sqrt(nev))
+    worst(buf, I_WORST_DRIFT, rel)
+    worst(buf, I_WORST_RATIO, ratio)
+    if not (ratio <= 1.0):
+        violate(buf, V_ENERGY, nev, rel)
+    buf[I_DRIFT_END] = err
+    buf[I_EVENTS] = nev
+
+
+@_inl
+def trace(buf, tab, nev, t, x, y, vx, vy, Yt, Vt, tally, stuck):
+    """The event into the member's trace ring."""
+    if tab.trace > 0:
+        j = int(buf[I_TRACE_NEXT])
+        b = NF + TW * (j % tab.trace)
+        buf[b] = nev
+        buf[b + 1] = t
+        buf[b + 2] = x
+        buf[b + 3] = y
+        buf[b + 4] = vx
+        buf[b + 5] = vy
+        buf[b + 6] = Yt
+        buf[b + 7] = Vt
+        buf[b + 8] = tally.bar
+        buf[b + 9] = tally.wall
+        buf[b + 10] = tally.arc
+        buf[b + 11] = tally.gap
+        buf[b + 12] = tally.stick
+        buf[b + 13] = 1.0 if stuck else 0.0
+        buf[I_TRACE_NEXT] = j + 1
+
+
+__all__ = ["MAX_REFL", "MAX_SCAN", "check_energy", "check_event", "check_flight",
+           "check_throat", "finite", "initial_side", "trace", "violate", "worst"]

@@ -1,0 +1,120 @@
+"""The driven check hooks: a driven kernel's own hooks wrapped with the invariant checks
+(a template).
+
+Bound by :func:`slowfast.direct.stress.runner.checked_run_driven` with ``inner`` (the
+checked driven kernel's hooks, bound as the kernel asked), ``table`` (the table read at
+run time) and ``wall`` (the motion's numerics), then into the driven event loop
+(:mod:`slowfast.direct.toolkit.driven_loop`, unchanged). Never imported as itself. Its
+table record is :class:`~slowfast.direct.stress.records.DrivenCheckTable`, its state
+:class:`~slowfast.direct.stress.records.DrivenShadow`.
+
+The checks are the springy ones (:mod:`.checks`) with the bar where the motion puts it:
+the check keeps its own phase time and evaluates the motion itself there (not the
+kernel's wall cache). The independent propagation needs a harmonic wall, ``y'' = -k (y
+- a)``, which it follows exactly like a springy bar about ``rest + a``; the runner refuses
+other motions. The energy check is the bookkeeping: ``E_p - E_p(0) - W`` (``W`` the work
+the kernel booked) relative to the largest ``E_p`` so far, within ``e0 + e1 sqrt(n)``
+roundings.
+"""
+
+import inner  # slowfast: bind
+import table  # slowfast: bind
+import wall  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct.stress import checks as ck
+from slowfast.direct.stress.records import DrivenShadow
+from slowfast.direct.toolkit.numerics import particle_energy
+
+_hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+
+@_hook
+def walls(tab):
+    """The table's wall arrays (read at run time)."""
+    return table.segments(tab), table.arcs(tab), table.disks(tab)
+
+
+@_hook
+def wall_at(tau, run):
+    """The wall's ``(y, y')`` at phase time ``tau``, from the motion itself."""
+    Y, V, _, _ = wall.exact(tau, run)
+    return Y, V
+
+
+@_hook
+def setup(tab, run, mem, P):
+    """The kernel's own state, the shadow's start and the initial state's checks."""
+    Si = inner.setup(tab.inner, run, mem, P)
+    segs, arcs, disks = walls(tab)
+    Y, _ = wall_at(0.0, run)
+    side, side_ok = ck.initial_side(tab.buf, segs, arcs, disks, tab, P.x, P.y, Y)
+    return DrivenShadow(Si, P.x, P.vx, side, side_ok, P.x, P.y, P.vx, P.vy, False, 0.0, P.t,
+                        0.0, mem.E0)
+
+
+@_hook
+def next_event(tab, run, mem, P, S, tally):
+    """The kernel's next event, and the flight to it checked."""
+    ev, P, Si = inner.next_event(tab.inner, run, mem, P, S.inner, tally)
+    segs, arcs, disks = walls(tab)
+    dt = ev.dt
+    d1 = tab.d == 1
+    x0 = S.sx if d1 else P.x
+    vx0 = S.svx if d1 else P.vx
+    side = S.side
+    side_ok = S.side_ok
+    px, py, pvx, pvy = x0, P.y, vx0, P.vy
+    ok = False
+    if dt >= 0.0:
+        T = max(min(dt, tab.t_end - P.t), 0.0)
+        Y, V = wall_at(S.tau, run)
+        px, py, pvx, pvy, side, side_ok, tg, xg, ybg = ck.check_flight(
+            tab.buf, segs, arcs, disks, tab, S.nev + 1.0, x0, P.y, vx0, P.vy, P.stuck, d1, T,
+            Y - tab.wa, V, tab.wk, tab.wM2, tab.wamp, tab.rest + tab.wa, side, side_ok)
+        if tg >= 0.0:
+            ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg + tab.wa, tab))
+        ok = dt == T and not P.stuck
+    return ev, P, DrivenShadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, pvy, ok, S.nev,
+                               S.t_prev, S.tau, S.Emax)
+
+
+@_hook
+def apply(tab, run, mem, P, S, ev, tally):
+    """The kernel's event, then the checks at the event point."""
+    P2, Si = inner.apply(tab.inner, run, mem, P, S.inner, ev, tally)
+    segs, arcs, disks = walls(tab)
+    nev = S.nev + 1.0
+    d1 = tab.d == 1
+    x = S.px if d1 else P2.x
+    vx = S.pvx if d1 else P2.vx
+    tau = wall.phase(S.tau, ev.dt, run.period)
+    Y, V = wall_at(tau, run)
+    w = table.half_width(Y, tab) if tab.has_gap else 0.0
+    side, side_ok = ck.check_event(tab.buf, segs, arcs, disks, tab, nev, ev.dt, P2.t, S.t_prev, x,
+                                   P2.y, vx, P2.vy, P2.stuck, Y, V, w, S.side, S.side_ok,
+                                   S.ok, S.px, S.py, S.pvx, S.pvy, d1)
+    E = particle_energy(P2.vx, P2.vy, tab.d)
+    Emax = max(S.Emax, E)
+    ck.check_energy(tab.buf, tab, nev, (E - mem.E0 - tally.work) / max(Emax, 1e-300))
+    ck.trace(tab.buf, tab, nev, P2.t, x, P2.y, vx, P2.vy, Y, V, tally, P2.stuck)
+    sx = S.px if d1 else P2.x
+    svx = S.pvx if d1 else P2.vx
+    return P2, DrivenShadow(Si, sx, svx, side, side_ok, sx, P2.y, svx, P2.vy, False, nev,
+                            P2.t, tau, Emax)
+
+
+@_hook
+def finish(tab, run, mem, P, S, ev, tally, t_end):
+    """The kernel's own last stretch."""
+    inner.finish(tab.inner, run, mem, P, S.inner, ev, tally, t_end)
+
+
+@_hook
+def energy_at(tab, run, mem, P, S, t_s):
+    return inner.energy_at(tab.inner, run, mem, P, S.inner, t_s)
+
+
+@_hook
+def energy_changes(tab, P, ev):
+    return inner.energy_changes(tab.inner, P, ev)
