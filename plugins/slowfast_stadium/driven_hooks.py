@@ -66,7 +66,7 @@ def throat_closed(tab, dx, tau, wc, run):
     if adx >= tab.w_hi:
         return True, wc
     wc, Yl = wall.y_at(wc, tau, run)
-    return adx >= table.half_width(Yl), wc
+    return adx >= table.half_width(Yl, tab), wc
 
 
 @_hook
@@ -78,7 +78,7 @@ def stem_event(tab, x, yp, vx, vy, t, tau, t_free, wc, run, mem, t_from, t_until
     and the particle does not rise faster than the floor can (from where it comes within
     reach, and not before ``t_free``).
     """
-    segs = table.SEGS
+    segs = table.segments(tab)
     tw = tk.seg_time(segs, tab.w0, x, yp, vx, vy)
     iw = tab.w0
     tw1 = tk.seg_time(segs, tab.w1, x, yp, vx, vy)
@@ -146,7 +146,7 @@ def next_event(tab, run, mem, P, S, tally):
     Yb, Vb, Ab, eA = 0.0, 0.0, 0.0, 0.0
     crossed = False
     if stuck:
-        t_ev, ev, idx, it, wc = wall.stick_event(table.SEGS, x, vx, tau, tab.rest, tab.xmin,
+        t_ev, ev, idx, it, wc = wall.stick_event(table.segments(tab), x, vx, tau, tab.rest, tab.xmin,
                                                  tab.xmax, 1.0, wc, run)
         tally.iters += it
     elif a > 0.0 or not cap:  # (at rest in the cap nothing can reach the particle)
@@ -198,7 +198,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event, apply it; repair only at the corners this shape has."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     cap, a, inv_a, tau, t_free, wc = S
-    segs = table.SEGS
+    segs = table.segments(tab)
     cx, cy, rest = tab.cx, tab.cy, tab.rest
     t_ev = ev.dt
     kind = ev.kind
@@ -232,7 +232,7 @@ def apply(tab, run, mem, P, S, ev, tally):
             repair = yp - cy > -CORNER  # the wall's top end: the diameter and the arc
         elif kind == EV_ARC:
             tally.arc += 1
-            vx, vy = tk.reflect_arc(table.ARCS, 0, x, yp, vx, vy)
+            vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
             repair = yp - cy < CORNER
         elif kind == EV_GAP:
             tally.gap += 1
@@ -258,7 +258,7 @@ def apply(tab, run, mem, P, S, ev, tally):
                 dist = segs[s_i].nx * (x - segs[s_i].ax) + segs[s_i].ny * (yp - segs[s_i].ay)
                 repair = repair or dist < CORNER
     if repair and not stuck:
-        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.ARCS, table.DISKS, x, yp, vx, vy)
+        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.arcs(tab), table.disks(tab), x, yp, vx, vy)
         tally.wall += nw
         tally.arc += na
         if vl > tally.max_violation:

@@ -167,6 +167,8 @@ def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, 
     if not _CTX:
         raise RuntimeError("checked_run_driven outside slowfast.direct.stress.checking()")
     ctx = _CTX[-1]
+    if all(hasattr(tab, f) for f in tk.FIELDS.split()):
+        table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
     inner = _bound_hooks(hooks, table or tk.table_module(ctx.packed), wall)
     check = specialise(DRIVEN_CHECK_HOOKS, {"inner": inner, "wall": wall,
                                             "table": tk.table_module(ctx.packed, runtime=True)})
