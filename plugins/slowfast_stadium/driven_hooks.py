@@ -146,8 +146,8 @@ def next_event(tab, run, mem, P, S, tally):
     Yb, Vb, Ab, eA = 0.0, 0.0, 0.0, 0.0
     crossed = False
     if stuck:
-        t_ev, ev, idx, it, wc = wall.stick_event(table.segments(tab), x, vx, tau, tab.rest, tab.xmin,
-                                                 tab.xmax, 1.0, wc, run)
+        t_ev, ev, idx, it, wc = wall.stick_event(table.segments(tab), x, vx, tau, tab.rest,
+                                                 tab.xmin, tab.xmax, 1.0, wc, run)
         tally.iters += it
     elif a > 0.0 or not cap:  # (at rest in the cap nothing can reach the particle)
         tl = INF  # reaching the diameter
@@ -258,7 +258,8 @@ def apply(tab, run, mem, P, S, ev, tally):
                 dist = segs[s_i].nx * (x - segs[s_i].ax) + segs[s_i].ny * (yp - segs[s_i].ay)
                 repair = repair or dist < CORNER
     if repair and not stuck:
-        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.arcs(tab), table.disks(tab), x, yp, vx, vy)
+        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.arcs(tab), table.disks(tab), x, yp,
+                                                vx, vy)
         tally.wall += nw
         tally.arc += na
         if vl > tally.max_violation:
