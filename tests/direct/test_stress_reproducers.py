@@ -122,6 +122,35 @@ def test_wall_reflections_are_unbiased(registry):
             assert abs(e.mean()) < 5 * e.std() / math.sqrt(len(e)) + 1e-3, e.mean()
 
 
+def test_a_fast_particles_bar_search_takes_no_biased_rounding():
+    """The fuzzer's seed-15 finding (case 550, ``sinai-search-anchor-bias-*``): a fast
+    particle's search makes one long step, then one of ~2e-16 whose increments are a few
+    ulps of ``y_b``, ``v_b``; carried from an anchor moved after the long step, that last
+    step rounded with a bias, -0.03 ulp of energy per search (a member drifted linearly,
+    1.8e-12 after 1e6 events). Now the bar at the root is one rotation from the search's
+    start: over random bar phases the mean energy change of the search is zero."""
+    @numba.njit
+    def searches(Y, V, k, h, vy, M2, M3):
+        out = np.empty(Y.shape[0] * 2)
+        for i in range(Y.shape[0]):
+            _, out[2 * i], out[2 * i + 1], _ = tk.first_root_b(h, vy, -1.0, Y[i], V[i], k,
+                                                               M2, M3, 0.0, 1e300)
+        return out
+
+    rng = np.random.default_rng(6)
+    L = np.longdouble
+    n = 40000
+    # on the code before: -0.058 +- 0.003 and +0.016 +- 0.0025 ulp per search
+    for k, h in ((3.45, 1.9), (5.0, 2.4)):
+        A = np.sqrt(2 * 0.9 / k)
+        phi = rng.uniform(0, 2 * np.pi, n)
+        Y, V = 0.8 * A * np.cos(phi), -0.8 * np.sqrt(2 * 0.9) * np.sin(phi)
+        out = searches(Y, V, k, h, -2e4, k * A, k ** 1.5 * A)
+        Yo, Vo = out[0::2], out[1::2]
+        e = ((L(Vo) ** 2 + k * L(Yo) ** 2) / (L(V) ** 2 + k * L(Y) ** 2) - 1).astype(float) / EPS
+        assert abs(e.mean()) < 4 * e.std() / math.sqrt(n) + 0.003, (k, h, e.mean())
+
+
 def test_long_bar_steps_take_no_fixed_energy_defect():
     """Trend 2 of commit 3733cb3. For ``k dt^2 >= 5e-3`` the rounded ``(cos, sin/omega)``
     of one ``dt`` (polynomial or libm) has a fixed energy defect

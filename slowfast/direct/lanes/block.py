@@ -54,6 +54,7 @@ from ..toolkit.numerics import (
     _S5,
     _S6,
     _S7,
+    ANCHOR,
     INF,
     TOL,
 )
@@ -198,10 +199,13 @@ def root_start(Y, V, k, t0):
 
 
 @_lane
-def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, t1):
+def root_iter(first, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg,
+              M3g, t1):
     """One iteration of :func:`~slowfast.direct.toolkit.first_root_b` for one lane.
 
-    The search's state ``(done, res, s, Ys, Vs, ia, it, out)``: a lane that is ``done``
+    The search's state ``(done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out)`` (``Ya, Va``:
+    the bar's anchor, ``ds`` the time since it, as in the scalar routine): a lane that is
+    ``done``
     (its root ``res``, inf for none, the bar at it in ``Ys, Vs``) or ``out`` is left as
     it is. ``first`` says that this is the search's first iteration (``ia = 0``: the
     reciprocal is a division); later iterations take the scalar routine's Newton update
@@ -247,7 +251,8 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
     s_n = s + step
     stall = s_n == s
     past = s_n >= t1
-    Yn, Vn, far = lane_advance(Ys, Vs, k, step, False)
+    ds_n = ds + step
+    Yn, Vn, far = lane_advance(Ya, Va, k, ds_n, False)
     # a lane leaves when the scalar routine would take a branch the lane form lacks
     bad = (not appr) | ((not hit0) & ((not newton) | ((not zero) & (not sqrt_ok) & (not e < 1e-4))
                                       | ((not stall) & (not past) & far)))
@@ -271,7 +276,11 @@ def root_iter(first, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, M
     V_o = Vn if moved else Vs
     ia_o = ia_n if moved else ia
     it_o = it + 1.0 if act else it
-    return done_n, res_n, s_o, Y_o, V_o, ia_o, it_o, out_n
+    anchor = moved & (k * ds_n * ds_n > ANCHOR)
+    Ya_o = Yn if anchor else Ya
+    Va_o = Vn if anchor else Va
+    ds_o = 0.0 if anchor else (ds_n if moved else ds)
+    return done_n, res_n, s_o, Y_o, V_o, Ya_o, Va_o, ds_o, ia_o, it_o, out_n
 
 
 @_lane
@@ -290,11 +299,14 @@ def root_search(Y, V, k, t0, out0, alpha, beta, gamma, Mg, M3g, t1):
     s = t0
     ia = 0.0
     it = 0.0
-    done, res, s, Ys, Vs, ia, it, out = root_iter(
-        True, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, t1)
+    Ya, Va, ds = Ys, Vs, 0.0
+    done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out = root_iter(
+        True, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg, M3g,
+        t1)
     for _ in range(ITERS - 1):
-        done, res, s, Ys, Vs, ia, it, out = root_iter(
-            False, done, res, s, Ys, Vs, ia, it, out, alpha, beta, gamma, k, Mg, M3g, t1)
+        done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out = root_iter(
+            False, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg,
+            M3g, t1)
     return done, res, Ys, Vs, it, out
 
 

@@ -355,6 +355,9 @@ def collide_c(vp, vb, c):
     return vb2 - u, vb2
 
 
+#: the root search's bar anchor moves on once ``k ds^2`` exceeds this (:func:`first_root_inline`)
+ANCHOR = 1e-3
+
 #: an impulse below this fraction of ``|v_b|`` is rounded without bias (:func:`impulse`)
 DITHER = 1e-9
 
@@ -466,7 +469,7 @@ def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     evaluations. Receding
     (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
     curvature separates. The bar state is carried from step to step by rotation
-    increments from an anchor that moves on every 1e-6 rad of the bar's phase (so a run
+    increments from an anchor that moves on every 0.03 rad of the bar's phase (so a run
     of very short steps near a tangency is not rounded away). When Taylor bounds at the
     new point prove the acceptance test (``f <= TOL`` and approaching) the search returns
     without evaluating there, so a fast particle's collision costs two iterations, not
@@ -489,10 +492,15 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     else:
         Ys, Vs = Y, V
     # the bar is advanced from an anchor (Ya, Va; ds after it) that moves on only once
-    # the bar has moved by ~1e-6 of its amplitude: near a tangency the steps can be so short that
-    # k y_b step is below half an ulp of v_b, and increments carried step by step were
-    # then rounded away, always in the direction of the acceleration (the bar's energy
-    # drifted by ~1e-12 over one search before a sticking episode; found by the fuzzer)
+    # k ds^2 > ANCHOR (0.03 rad of the bar's phase; advance_bar stays in its inline
+    # polynomials): near a tangency the steps can be so short that k y_b step is below
+    # half an ulp of v_b, and increments carried step by step were then rounded away,
+    # always in the direction of the acceleration (the bar's energy drifted by ~1e-12 over
+    # one search before a sticking episode; found by the fuzzer). The anchor moved every
+    # 1e-6 rad once: a fast particle's search (a long step, then one of ~2e-16 whose
+    # increments are a few ulps of y_b, v_b) then rounded the last step from the new
+    # anchor with a bias, and the energy drifted by -0.026 ulp per collision (fuzzer, seed
+    # 15 case 550); one rotation from the start over both steps has none
     ds = 0.0  # time since the anchor (accumulated here, not s - sa: one add less per step)
     Ya = Ys
     Va = Vs
@@ -549,7 +557,7 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
             return INF, Ys, Vs, it
         ds += step
         Ys, Vs = advance_bar(Ya, Va, k, ds)
-        if k * ds * ds > 1e-12:
+        if k * ds * ds > ANCHOR:
             ds = 0.0
             Ya = Ys
             Va = Vs
@@ -1006,7 +1014,7 @@ def abort_samples(i, ig, out, tally):
     tally.drift = np.nan
 
 
-__all__ = ["DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
+__all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
            "abort_samples", "advance_bar", "advance_far", "advance_long", "arc_time",
            "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range", "collide",
            "collide_c", "disk_time", "energy", "first_root", "first_root_b",
