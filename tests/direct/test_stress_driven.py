@@ -22,9 +22,10 @@ from slowfast.direct.toolkit import driven as dk
 from slowfast.driven.motion import motion
 from slowfast.plugins import load
 
-#: one ROB table (its own driven kernel and the generic one) and one mushroom table (the
-#: throat following the wall)
-SYSTEMS = ("rob", "mushroom")
+#: one mushroom table, its own driven kernel and the generic one (the throat following the
+#: wall); each checking build costs ~35 CPU-s cold, so the CI slice compiles two (the
+#: ROB's and the stadium's driven kernels are fuzzed by `slowfast stress --driven`)
+SYSTEMS = ("mushroom",)
 SLICE = 1e6
 
 
@@ -66,8 +67,7 @@ def test_driven_slice_is_clean(driven_slice, registry):
     assert s["violations"] == 0, {k: v["violations"] for k, v in s["pairs"].items()}
     want = {f"{n}/{k}" for n in SYSTEMS
             for k in kernels_for(registry.get(n).table(registry.get(n).resolve({})), True)}
-    assert want == set(s["pairs"]) == {"rob/rob:driven", "rob/generic:driven",
-                                       "mushroom/stem-cap:driven", "mushroom/generic:driven"}
+    assert want == set(s["pairs"]) == {"mushroom/stem-cap:driven", "mushroom/generic:driven"}
     for key, p in s["pairs"].items():
         assert p["bar_collisions"] > 0, key
         assert p["worst_bar_depth"] < 1e-13 and p["worst_outside"] < 1e-13, key
@@ -78,7 +78,7 @@ def test_driven_slice_is_clean(driven_slice, registry):
 
 def test_a_driven_wall_in_the_wrong_place_is_caught(registry):
     """The kernel's wall rests 1e-8 below the real one: the collisions are across it."""
-    table, state = _member(registry, "rob", "ensemble")
+    table, state = _member(registry, "mushroom", "ensemble")
     packed = table.pack()
     mo = bar_motion(packed.k, state[0], state[1])
     run = dk.driven_run(mo, 1.0)
@@ -114,7 +114,7 @@ def test_a_failing_driven_member_replays_to_its_event(registry, tmp_path):
     """A driven reproducer (written with a deliberately tight bound) names its regime and
     replays to the event that failed."""
     tight = Tolerances(e0=4.0, e1=0.0)
-    c = Campaign(("rob",), 1.0, seed=0, tables=1, members=2, tol=tight, driven=True)
+    c = Campaign(SYSTEMS, 1.0, seed=0, tables=1, members=2, tol=tight, driven=True)
     s = run_campaign(c, tmp_path / "out", registry)
     assert s["violations"] > 0 and s["reproducers"]
     for path in s["reproducers"]:
