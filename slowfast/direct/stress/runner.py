@@ -14,7 +14,10 @@ which binds the same hooks module into the same event loop with the check hooks
 kernel -- and runs that. So every kernel written on the toolkit, including a
 plugin's, is fuzzed through its own entry point, shape check and generic fallback.
 A kernel that does not go through ``toolkit.run_kernel`` cannot be checked: its
-members are reported as not checked (:class:`NotCheckableError`).
+members are reported as not checked (:class:`NotCheckableError`). Driven kernels alike:
+their entry points call ``toolkit.driven.run_driven`` (and ``driven_generic_kernel``),
+which :func:`checking` points to :func:`checked_run_driven` (the driven check hooks,
+:mod:`.driven_hooks`, in the unchanged driven loop; :func:`checked_driven_member`).
 """
 
 from __future__ import annotations
