@@ -208,6 +208,45 @@ def check_event(buf, segs, arcs, disks, tab, nev, dt, t, t_prev, x, y, vx, vy, s
 
 
 @_inl
+def flight_to_event(buf, segs, arcs, disks, tab, P, S, dt, Yt, Vt, k, M2, A, rest):
+    """The flight from ``P`` to the kernel's next event ``dt`` later, checked (the bar at
+    ``rest + Yt`` now, as :func:`check_flight` takes it); ``S`` the check hooks' shadow.
+    Returns ``(px, py, pvx, pvy, side, side_ok, ok, t_gap, x_gap, y_b_gap)``: the
+    prediction at the event (``ok``: one was made) and the gap crossing."""
+    d1 = tab.d == 1
+    x0 = S.sx if d1 else P.x
+    vx0 = S.svx if d1 else P.vx
+    side = S.side
+    side_ok = S.side_ok
+    px, py, pvx, pvy = x0, P.y, vx0, P.vy
+    tg, xg, ybg = -1.0, 0.0, 0.0
+    ok = False
+    if dt >= 0.0:
+        T = max(min(dt, tab.t_end - P.t), 0.0)
+        px, py, pvx, pvy, side, side_ok, tg, xg, ybg = check_flight(
+            buf, segs, arcs, disks, tab, S.nev + 1.0, x0, P.y, vx0, P.vy, P.stuck, d1, T, Yt,
+            Vt, k, M2, A, rest, side, side_ok)
+        ok = dt == T and not P.stuck
+    return px, py, pvx, pvy, side, side_ok, ok, tg, xg, ybg
+
+
+@_inl
+def at_event(buf, segs, arcs, disks, tab, P2, S, dt, Yt, Vt, half_width, tally):
+    """The checks at the event the kernel just applied (:func:`check_event`) and the
+    trace; the bar at ``rest + Yt``. Returns ``(nev, x, vx, side, side_ok)``: the event's
+    index and the particle's horizontal state (the shadow's for d = 1)."""
+    nev = S.nev + 1.0
+    d1 = tab.d == 1
+    x = S.px if d1 else P2.x
+    vx = S.pvx if d1 else P2.vx
+    side, side_ok = check_event(buf, segs, arcs, disks, tab, nev, dt, P2.t, S.t_prev, x, P2.y,
+                                vx, P2.vy, P2.stuck, Yt, Vt, half_width, S.side, S.side_ok,
+                                S.ok, S.px, S.py, S.pvx, S.pvy, d1)
+    trace(buf, tab, nev, P2.t, x, P2.y, vx, P2.vy, Yt, Vt, tally, P2.stuck)
+    return nev, x, vx, side, side_ok
+
+
+@_inl
 def check_energy(buf, tab, nev, err):
     """``err``: the energy's relative error after ``nev`` events (signed), against the
     bound ``e0 + e1 sqrt(nev)``."""
@@ -244,5 +283,6 @@ def trace(buf, tab, nev, t, x, y, vx, vy, Yt, Vt, tally, stuck):
         buf[I_TRACE_NEXT] = j + 1
 
 
-__all__ = ["MAX_REFL", "MAX_SCAN", "check_energy", "check_event", "check_flight",
-           "check_throat", "finite", "initial_side", "trace", "violate", "worst"]
+__all__ = ["MAX_REFL", "MAX_SCAN", "at_event", "check_energy", "check_event", "check_flight",
+           "check_throat", "finite", "flight_to_event", "initial_side", "trace", "violate",
+           "worst"]

@@ -58,23 +58,12 @@ def next_event(tab, run, mem, P, S, tally):
     """The kernel's next event, and the flight to it checked."""
     ev, P, Si = inner.next_event(tab.inner, run, mem, P, S.inner, tally)
     segs, arcs, disks = walls(tab)
-    dt = ev.dt
-    d1 = tab.d == 1
-    x0 = S.sx if d1 else P.x
-    vx0 = S.svx if d1 else P.vx
-    side = S.side
-    side_ok = S.side_ok
-    px, py, pvx, pvy = x0, P.y, vx0, P.vy
-    ok = False
-    if dt >= 0.0:
-        T = max(min(dt, tab.t_end - P.t), 0.0)
-        Y, V = wall_at(S.tau, run)
-        px, py, pvx, pvy, side, side_ok, tg, xg, ybg = ck.check_flight(
-            tab.buf, segs, arcs, disks, tab, S.nev + 1.0, x0, P.y, vx0, P.vy, P.stuck, d1, T,
-            Y - tab.wa, V, tab.wk, tab.wM2, tab.wamp, tab.rest + tab.wa, side, side_ok)
-        if tg >= 0.0:
-            ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg + tab.wa, tab))
-        ok = dt == T and not P.stuck
+    Y, V = wall_at(S.tau, run)
+    px, py, pvx, pvy, side, side_ok, ok, tg, xg, ybg = ck.flight_to_event(
+        tab.buf, segs, arcs, disks, tab, P, S, ev.dt, Y - tab.wa, V, tab.wk, tab.wM2,
+        tab.wamp, tab.rest + tab.wa)
+    if tg >= 0.0:
+        ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg + tab.wa, tab))
     return ev, P, DrivenShadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, pvy, ok, S.nev,
                                S.t_prev, S.tau, S.Emax)
 
@@ -84,24 +73,16 @@ def apply(tab, run, mem, P, S, ev, tally):
     """The kernel's event, then the checks at the event point."""
     P2, Si = inner.apply(tab.inner, run, mem, P, S.inner, ev, tally)
     segs, arcs, disks = walls(tab)
-    nev = S.nev + 1.0
-    d1 = tab.d == 1
-    x = S.px if d1 else P2.x
-    vx = S.pvx if d1 else P2.vx
     tau = wall.phase(S.tau, ev.dt, run.period)
     Y, V = wall_at(tau, run)
     w = table.half_width(Y, tab) if tab.has_gap else 0.0
-    side, side_ok = ck.check_event(tab.buf, segs, arcs, disks, tab, nev, ev.dt, P2.t, S.t_prev, x,
-                                   P2.y, vx, P2.vy, P2.stuck, Y, V, w, S.side, S.side_ok,
-                                   S.ok, S.px, S.py, S.pvx, S.pvy, d1)
+    nev, x, vx, side, side_ok = ck.at_event(tab.buf, segs, arcs, disks, tab, P2, S, ev.dt, Y,
+                                            V, w, tally)
     E = particle_energy(P2.vx, P2.vy, tab.d)
     Emax = max(S.Emax, E)
     ck.check_energy(tab.buf, tab, nev, (E - mem.E0 - tally.work) / max(Emax, 1e-300))
-    ck.trace(tab.buf, tab, nev, P2.t, x, P2.y, vx, P2.vy, Y, V, tally, P2.stuck)
-    sx = S.px if d1 else P2.x
-    svx = S.pvx if d1 else P2.vx
-    return P2, DrivenShadow(Si, sx, svx, side, side_ok, sx, P2.y, svx, P2.vy, False, nev,
-                            P2.t, tau, Emax)
+    return P2, DrivenShadow(Si, x, vx, side, side_ok, x, P2.y, vx, P2.vy, False, nev, P2.t,
+                            tau, Emax)
 
 
 @_hook

@@ -49,24 +49,12 @@ def next_event(tab, run, mem, P, S, tally):
     """The kernel's next event, and the flight to it checked."""
     ev, P, Si = inner.next_event(tab.inner, run, mem, P, S.inner, tally)
     segs, arcs, disks = walls(tab)
-    dt = ev.dt
-    d1 = tab.d == 1
-    x0 = S.sx if d1 else P.x
-    vx0 = S.svx if d1 else P.vx
-    side = S.side
-    side_ok = S.side_ok
-    px, py, pvx, pvy = x0, P.y, vx0, P.vy
-    ok = False
-    if dt >= 0.0:
-        T = max(min(dt, tab.t_end - P.t), 0.0)
-        kk = run.ks if P.stuck else run.k
-        Yt, Vt = nm.advance_bar(P.Y, P.V, kk, P.t - P.t_ref)
-        px, py, pvx, pvy, side, side_ok, tg, xg, ybg = ck.check_flight(
-            tab.buf, segs, arcs, disks, tab, S.nev + 1.0, x0, P.y, vx0, P.vy, P.stuck, d1, T, Yt,
-            Vt, run.k, mem.M2, mem.A, tab.rest, side, side_ok)
-        if tg >= 0.0:
-            ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg, tab))
-        ok = dt == T and not P.stuck
+    kk = run.ks if P.stuck else run.k
+    Yt, Vt = nm.advance_bar(P.Y, P.V, kk, P.t - P.t_ref)
+    px, py, pvx, pvy, side, side_ok, ok, tg, xg, ybg = ck.flight_to_event(
+        tab.buf, segs, arcs, disks, tab, P, S, ev.dt, Yt, Vt, run.k, mem.M2, mem.A, tab.rest)
+    if tg >= 0.0:
+        ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg, tab))
     return ev, P, Shadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, pvy, ok, S.nev,
                          S.t_prev)
 
@@ -76,24 +64,16 @@ def apply(tab, run, mem, P, S, ev, tally):
     """The kernel's event, then the checks at the event point."""
     P2, Si = inner.apply(tab.inner, run, mem, P, S.inner, ev, tally)
     segs, arcs, disks = walls(tab)
-    nev = S.nev + 1.0
-    d1 = tab.d == 1
-    x = S.px if d1 else P2.x
-    vx = S.pvx if d1 else P2.vx
     kk = run.ks if P2.stuck else run.k
     Yt, Vt = nm.advance_bar(P2.Y, P2.V, kk, P2.t - P2.t_ref)
     w = table.half_width(Yt, tab) if tab.has_gap else 0.0
-    side, side_ok = ck.check_event(tab.buf, segs, arcs, disks, tab, nev, ev.dt, P2.t, S.t_prev, x,
-                                   P2.y, vx, P2.vy, P2.stuck, Yt, Vt, w, S.side, S.side_ok,
-                                   S.ok, S.px, S.py, S.pvx, S.pvy, d1)
+    nev, x, vx, side, side_ok = ck.at_event(tab.buf, segs, arcs, disks, tab, P2, S, ev.dt,
+                                            Yt, Vt, w, tally)
     vyE = Vt if P2.stuck else P2.vy
     E, _ = nm.energy(Yt, Vt, P2.vx, vyE, run.k, run.m, tab.d)
     ck.check_energy(tab.buf, tab, nev, (E - mem.E0) / mem.E0)
-    ck.trace(tab.buf, tab, nev, P2.t, x, P2.y, vx, P2.vy, Yt, Vt, tally, P2.stuck)
     # the shadow follows the kernel
-    sx = S.px if d1 else P2.x
-    svx = S.pvx if d1 else P2.vx
-    return P2, Shadow(Si, sx, svx, side, side_ok, sx, P2.y, svx, P2.vy, False, nev, P2.t)
+    return P2, Shadow(Si, x, vx, side, side_ok, x, P2.y, vx, P2.vy, False, nev, P2.t)
 
 
 @_hook
