@@ -159,7 +159,14 @@ def next_event(tab, run, mem, P, S, tally):
                     ev = EV_GAP
                 else:  # up through the throat: straight on to the arc
                     crossed = True
-                    t_ev = max(tl, arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2))
+                    ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+                    if ta == INF:
+                        # through the diameter at its very end, already on the arc (or
+                        # a hair outside) and moving out: it meets the arc there, as a
+                        # creeping particle does (seed 16 case 603, docs/reliability.md)
+                        ta = tl
+                        idx = CREEPING
+                    t_ev = max(tl, ta)
                     ev = EV_ARC
     return (Event(t_ev, ev, idx, Yb, Vb, crossed),
             Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), S)
