@@ -45,6 +45,18 @@ def compute_and_store(task: Task, root: str) -> tuple[str, str | None]:
     return task.key, None
 
 
+def _distributed_loggers() -> list[logging.Logger]:
+    names = ["distributed"] + [n for n in logging.root.manager.loggerDict
+                               if n.startswith("distributed.")]
+    return [logging.getLogger(n) for n in names]
+
+
+def _silence_worker_logs() -> None:
+    """Run on each worker of an interrupted sweep: it logs nothing more (it is closing)."""
+    for lg in _distributed_loggers():
+        lg.setLevel(logging.CRITICAL + 1)
+
+
 @contextlib.contextmanager
 def _quiet_distributed() -> Iterator[None]:
     """Silence distributed's loggers while a client whose scheduler is gone closes.
@@ -52,9 +64,7 @@ def _quiet_distributed() -> Iterator[None]:
     Its reconnect loop logs the refused connections as ERROR tracebacks; the
     user gets our one-line :class:`SchedulerError` instead.
     """
-    names = ["distributed"] + [n for n in logging.root.manager.loggerDict
-                               if n.startswith("distributed.")]
-    loggers = [logging.getLogger(n) for n in names]
+    loggers = _distributed_loggers()
     levels = [lg.level for lg in loggers]
     for lg in loggers:
         lg.setLevel(logging.CRITICAL + 1)
@@ -121,6 +131,12 @@ def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iter
         # after Ctrl-C the in-process scheduler logs the results it could not send
         # to the departing client as ERRORs; "interrupted" says it all
         with _quiet_distributed() if interrupted else contextlib.nullcontext():
+            if interrupted:
+                # the workers' own loggers too: a worker still busy when the scheduler
+                # closes logs its failed heartbeat as an ERROR traceback (seen under load
+                # in CI); best effort, bounded, as the user is waiting
+                with contextlib.suppress(Exception):
+                    client.run(_silence_worker_logs, on_error="ignore", callback_timeout=5)
             client.close()
             cluster.close()
 

@@ -8,6 +8,7 @@ which ends like the ``slowfast`` command: one line and exit 2 on a sweep error, 
 from __future__ import annotations
 
 import errno
+import logging
 import os
 import signal
 import socket
@@ -21,7 +22,12 @@ import pytest
 
 from slowfast.sweeps import Store, run_sweep, toy
 from slowfast.sweeps import store as store_module
-from slowfast.sweeps.runner import SchedulerError, compute_and_store
+from slowfast.sweeps.runner import (
+    SchedulerError,
+    _silence_worker_logs,
+    compute_and_store,
+    local_cluster,
+)
 from slowfast.sweeps.store import StoreError
 
 TIMEOUT = 120  # seconds any one subprocess may take before the test fails
@@ -203,6 +209,21 @@ def test_ctrl_c_keeps_finished_tasks_exits_130_and_resumes(tmp_path, mode, refer
     tasks = toy.tasks(8, delay=0.4, log=str(log))
     for a, b in zip(values(Store(root), tasks), reference, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_an_interrupted_sweep_silences_its_workers_logs():
+    """What the interrupted client runs on each worker before closing the cluster: a worker
+    still busy when the scheduler goes would otherwise log its failed heartbeat (an ERROR
+    traceback, seen once in CI under load, a second stderr line after Ctrl-C)."""
+    from dask.distributed import Client
+
+    def enabled():
+        return logging.getLogger("distributed.worker").isEnabledFor(logging.ERROR)
+
+    with local_cluster(2) as cluster, Client(cluster, set_as_default=False) as client:
+        assert all(client.run(enabled).values())
+        client.run(_silence_worker_logs, on_error="ignore", callback_timeout=5)
+        assert not any(client.run(enabled).values())
 
 
 # -- scheduler ---------------------------------------------------------------
