@@ -191,7 +191,19 @@ def test_the_step_is_vectorised():
             "    print(name, packed, sum(fp.values()))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, env={**os.environ, "SLOWFAST_CACHE": "0"})
-    for line in out.stdout.split("\n"):
-        if line:
-            name, packed, total = line.split()
-            assert int(packed) > 0.8 * int(total), line
+    found = dict(line.split(maxsplit=1) for line in out.stdout.split("\n") if line)
+    for name, counts in found.items():
+        packed, total = map(int, counts.split())
+        if name == "mushroom" and not _avx512() and packed <= 0.8 * total:
+            # on an AVX2-only host (AMD znver3, 2026-12-22) LLVM leaves the stem-cap step
+            # scalar (0 of 350 packed, as before 2026-12-22's changes): a known limit of
+            # the lanes there (docs/performance.md), not a pass
+            pytest.xfail(f"stem-cap lane step not vectorised without AVX-512: {counts}")
+        assert packed > 0.8 * total, (name, counts)
+
+
+def _avx512() -> bool:
+    try:
+        return " avx512f" in Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return True  # not Linux: assert as on the machines the lanes were written for

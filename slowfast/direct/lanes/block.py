@@ -199,12 +199,13 @@ def root_start(Y, V, k, t0):
 
 
 @_lane
-def root_iter(first, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg,
-              M3g, t1):
+def root_iter(first, done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out, alpha, beta, gamma,
+              k, Mg, M3g, t1):
     """One iteration of :func:`~slowfast.direct.toolkit.first_root_b` for one lane.
 
-    The search's state ``(done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out)`` (``Ya, Va``:
-    the bar's anchor, ``ds`` the time since it, as in the scalar routine): a lane that is
+    The search's state ``(done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out)``
+    (``Ya, Va``: the bar's anchor, ``dYa, dVa`` the increments since it, ``ds`` the time
+    since it, as in the scalar routine): a lane that is
     ``done``
     (its root ``res``, inf for none, the bar at it in ``Ys, Vs``) or ``out`` is left as
     it is. ``first`` says that this is the search's first iteration (``ia = 0``: the
@@ -252,7 +253,20 @@ def root_iter(first, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta,
     stall = s_n == s
     past = s_n >= t1
     ds_n = ds + step
-    Yn, Vn, far = lane_advance(Ya, Va, k, ds_n, False)
+    # as the scalar routine: a short step after a longer one adds its increments, from
+    # the bar where it is, to those since the anchor; any other from the anchor
+    x2s = k * step * step
+    cheap = (x2s < 1e-10) & (ds > 0.0)
+    vd = Vs * step
+    kyd = k * Ys * step
+    dYc = dYa + (vd + x2s * (_C1 * Ys + _S1 * vd))
+    dVc = dVa + (x2s * (_C1 * Vs - _S1 * kyd) - kyd)
+    cm, sn, far = lane_rot_m1(k, ds_n, False)
+    dYn = dYc if cheap else Ya * cm + Va * sn
+    dVn = dVc if cheap else Va * cm - k * Ya * sn
+    far = far & (not cheap)
+    Yn = Ya + dYn
+    Vn = Va + dVn
     # a lane leaves when the scalar routine would take a branch the lane form lacks
     bad = (not appr) | ((not hit0) & ((not newton) | ((not zero) & (not sqrt_ok) & (not e < 1e-4))
                                       | ((not stall) & (not past) & far)))
@@ -279,8 +293,10 @@ def root_iter(first, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta,
     anchor = moved & (k * ds_n * ds_n > ANCHOR)
     Ya_o = Yn if anchor else Ya
     Va_o = Vn if anchor else Va
+    dYa_o = 0.0 if anchor else (dYn if moved else dYa)
+    dVa_o = 0.0 if anchor else (dVn if moved else dVa)
     ds_o = 0.0 if anchor else (ds_n if moved else ds)
-    return done_n, res_n, s_o, Y_o, V_o, Ya_o, Va_o, ds_o, ia_o, it_o, out_n
+    return done_n, res_n, s_o, Y_o, V_o, Ya_o, Va_o, dYa_o, dVa_o, ds_o, ia_o, it_o, out_n
 
 
 @_lane
@@ -299,14 +315,14 @@ def root_search(Y, V, k, t0, out0, alpha, beta, gamma, Mg, M3g, t1):
     s = t0
     ia = 0.0
     it = 0.0
-    Ya, Va, ds = Ys, Vs, 0.0
-    done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out = root_iter(
-        True, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg, M3g,
-        t1)
+    Ya, Va, dYa, dVa, ds = Ys, Vs, 0.0, 0.0, 0.0
+    done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out = root_iter(
+        True, done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out, alpha, beta, gamma, k,
+        Mg, M3g, t1)
     for _ in range(ITERS - 1):
-        done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out = root_iter(
-            False, done, res, s, Ys, Vs, Ya, Va, ds, ia, it, out, alpha, beta, gamma, k, Mg,
-            M3g, t1)
+        done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out = root_iter(
+            False, done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out, alpha, beta, gamma,
+            k, Mg, M3g, t1)
     return done, res, Ys, Vs, it, out
 
 

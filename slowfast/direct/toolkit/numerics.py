@@ -271,6 +271,16 @@ def advance_bar(Y, V, k, dt):
     and the tuple's return through memory: most calls are the root search's steps.
     """
     x2 = k * dt * dt
+    if x2 < 5e-3:
+        dY, dV = advance_inc(Y, V, k, dt, x2)
+        return Y + dY, V + dV
+    return advance_far(Y, V, k, dt)
+
+
+@_inline
+def advance_inc(Y, V, k, dt, x2):
+    """:func:`advance_bar`'s increments ``(dY, dV)`` for a short step (``x2 = k dt^2 <
+    5e-3``), not yet added: the root search accumulates them from its anchor."""
     if x2 < 1e-10:
         # the root search's refinement steps: Y cm + V s = V dt + x2 (C1 Y + S1 V dt) and
         # V cm - k Y s = -k Y dt + x2 (C1 V - S1 k Y dt) to ~x2 relative of the terms in x2,
@@ -278,16 +288,14 @@ def advance_bar(Y, V, k, dt):
         # the polynomials' chain off the critical path (the result waits on dt, not on x2)
         vd = V * dt
         kyd = k * Y * dt
-        return Y + (vd + x2 * (_C1 * Y + _S1 * vd)), V + (x2 * (_C1 * V - _S1 * kyd) - kyd)
-    if x2 < 5e-3:
-        if x2 < 1e-8:
-            cm = x2 * (_C1 + x2 * _C2)
-            s = dt * (1.0 + x2 * (_S1 + x2 * _S2))
-        else:
-            cm = x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
-            s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
-        return Y + (Y * cm + V * s), V + (V * cm - k * Y * s)
-    return advance_far(Y, V, k, dt)
+        return vd + x2 * (_C1 * Y + _S1 * vd), x2 * (_C1 * V - _S1 * kyd) - kyd
+    if x2 < 1e-8:
+        cm = x2 * (_C1 + x2 * _C2)
+        s = dt * (1.0 + x2 * (_S1 + x2 * _S2))
+    else:
+        cm = x2 * (_C1 + x2 * (_C2 + x2 * (_C3 + x2 * _C4)))
+        s = dt * (1.0 + x2 * (_S1 + x2 * (_S2 + x2 * (_S3 + x2 * _S4))))
+    return Y * cm + V * s, V * cm - k * Y * s
 
 
 @_jit
@@ -500,10 +508,15 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     # 1e-6 rad once: a fast particle's search (a long step, then one of ~2e-16 whose
     # increments are a few ulps of y_b, v_b) then rounded the last step from the new
     # anchor with a bias, and the energy drifted by -0.026 ulp per collision (fuzzer, seed
-    # 15 case 550); one rotation from the start over both steps has none
+    # 15 case 550); one rotation from the start over both steps has none. A short step
+    # after a longer one adds its increments, taken from the bar where it is, to the
+    # increments since the anchor (dYa, dVa), so the bar is still rounded once from the
+    # anchor, and the short step costs the short polynomial only
     ds = 0.0  # time since the anchor (accumulated here, not s - sa: one add less per step)
     Ya = Ys
     Va = Vs
+    dYa = 0.0
+    dVa = 0.0
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -555,12 +568,29 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         s += step
         if s >= t1:
             return INF, Ys, Vs, it
-        ds += step
-        Ys, Vs = advance_bar(Ya, Va, k, ds)
+        x2 = k * step * step
+        if x2 < 1e-10 and ds > 0.0:
+            dY, dV = advance_inc(Ys, Vs, k, step, x2)
+            dYa += dY
+            dVa += dV
+            Ys = Ya + dYa
+            Vs = Va + dVa
+            ds += step
+        else:
+            ds += step
+            x2 = k * ds * ds
+            if x2 < 5e-3:
+                dYa, dVa = advance_inc(Ya, Va, k, ds, x2)
+                Ys = Ya + dYa
+                Vs = Va + dVa
+            else:
+                Ys, Vs = advance_far(Ya, Va, k, ds)
         if k * ds * ds > ANCHOR:
             ds = 0.0
             Ya = Ys
             Va = Vs
+            dYa = 0.0
+            dVa = 0.0
         if accept:
             return s, Ys, Vs, it
     return s, Ys, Vs, it
