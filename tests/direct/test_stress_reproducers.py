@@ -260,3 +260,23 @@ def test_a_path_through_the_joint_of_two_walls_hits_one(registry):
     assert math.isfinite(t)
     assert abs(x + vx * t - packed.arcs[0]["cx"] - packed.arcs[0]["r"]) < 1e-12
     assert abs(y + vy * t) < 1e-12
+
+
+def test_relocate_claims_a_particle_a_hair_past_a_joint(registry):
+    """The fuzzer's seed-16 finding (case 692, ``mushroom-throat-corner-relocate-*``): with
+    the throat open to the cap's full width, a particle reached the joint of the stem wall,
+    the diameter and the arc, one ulp past all three ends, and moving out of the stem; the
+    repair skipped the wall (its projection fell 1e-16 before the wall's start) and the arc
+    (just below its end), so nothing turned it. Within ``END`` of an end they count now."""
+    table = registry.get("mushroom").table({})
+    pk = table.pack()
+    segs, arcs, disks = pk.segs, pk.arcs, pk.disks
+    left = int(np.argmin(np.minimum(segs["ax"], segs["bx"])))
+    s = segs[left]
+    top = (s["ax"], s["ay"]) if s["ay"] > s["by"] else (s["bx"], s["by"])
+    x, y = np.nextafter(top[0], -np.inf), top[1]
+    vx, vy = -429.0, -405.0  # out through the wall's line, down and to the left
+    assert s["nx"] * vx + s["ny"] * vy < 0.0
+    x2, y2, vx2, vy2, _, nw, na = tk.relocate(segs, arcs, disks, x, y, vx, vy)
+    assert nw == 1 and s["nx"] * vx2 + s["ny"] * vy2 > 0.0  # turned back into the stem
+    assert math.hypot(vx2, vy2) == pytest.approx(math.hypot(vx, vy), rel=1e-15)

@@ -892,7 +892,9 @@ def relocate(segs, arcs, disks, x, y, vx, vy):
         if dist >= NEAR:
             continue
         p = ((x - ax) * (s.bx - ax) + (y - ay) * (s.by - ay)) * s.inv_len2
-        if p < 0.0 or p > 1.0:
+        if p < -END or p > 1.0 + END:
+            # (the ends widened as for hits: a particle at a joint a hair past both walls'
+            # ends, moving out, was claimed by neither; the fuzzer's seed-16 finding)
             continue
         if dist < 0.0:
             viol = max(viol, -dist)
@@ -909,7 +911,7 @@ def relocate(segs, arcs, disks, x, y, vx, vy):
         r_in = r * (1.0 - NEAR)
         if q2 <= r_in * r_in:
             continue
-        if not on_arc(arcs, j, qx, qy):
+        if not on_arc_near(arcs, j, qx, qy):
             continue
         rr = math.sqrt(q2)
         if rr > r_in:
