@@ -8,7 +8,14 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
   particle about 1000 times faster than the bar), generic and specialised;
 * the driven kernels (:func:`slowfast.direct.toolkit.driven.simulate_driven`, the
   plugin's motion at epsilon = 1e-3: the same speed ratio), generic and specialised
-  (``rob:driven`` for the ROB, ``stem-cap:driven`` for the stadium and the mushroom).
+  (``rob:driven`` for the ROB, ``stem-cap:driven`` for the stadium and the mushroom);
+* for the ROB also ``matched``: the wall moved as the springy bar moves freely with
+  E_b = 0.9 E (``A sin(9 t)``, ``A = sqrt(1.8/k)``) and the particle as fast as the
+  springy one (epsilon = the wall's top speed over ``sqrt(0.2/m)``), so both regimes
+  have the same bar and particle speeds. At epsilon = 1e-3 with ``A = 0.1`` the driven
+  particle is 1.6 times slower than the springy one, and a driven collision then costs
+  more: part of a driven kernel's work is per horizontal period, not per collision
+  (``docs/performance.md``).
 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
 separately; rows are interleaved ``--repeats`` times and the medians reported (single
@@ -33,6 +40,7 @@ import numpy as np
 ROWS = [
     ("rob", "springy", "generic", 8, 600.0), ("rob", "springy", "rob", 8, 3000.0),
     ("rob", "driven", "generic", 400, 40.0), ("rob", "driven", "rob", 2000, 40.0),
+    ("rob", "matched", "rob", 500, 40.0),
     ("stadium", "springy", "generic", 8, 1200.0), ("stadium", "springy", "stem-cap", 8, 1500.0),
     ("stadium", "driven", "generic", 64, 250.0), ("stadium", "driven", "stem-cap", 64, 300.0),
     ("mushroom", "springy", "generic", 8, 1200.0),
@@ -42,6 +50,10 @@ ROWS = [
 MOTIONS = {"rob": "0.1*sin(9*t)", "stadium": "sin(t)", "mushroom": "sin(t)"}
 M_SPRINGY = 1e-7
 EPSILON = 1e-3
+#: the ROB's ``matched`` row: the springy bar's free motion at E_b = 0.9 E (k = 81), and
+#: the springy particle's speed at m = M_SPRINGY (E_p = 0.1 E = m v^2 / 2)
+A_MATCHED = (2 * 0.9 / 81.0) ** 0.5
+EPS_MATCHED = 9.0 * A_MATCHED / (0.2 / M_SPRINGY) ** 0.5
 
 
 def _tables() -> dict:
@@ -65,18 +77,20 @@ def springy(table, kernel: str, members: int, t_max: float) -> tuple[float, floa
                                             + c["arc_events"] + c["gap_events"])
 
 
-def driven(table, name: str, kernel: str, members: int, t_max: float
+def driven(table, name: str, kernel: str, members: int, t_max: float, matched: bool = False
            ) -> tuple[float, float, int, int]:
-    """The same for a driven run (the plugin's motion, epsilon = :data:`EPSILON`)."""
+    """The same for a driven run (the plugin's motion, epsilon = :data:`EPSILON`; or, with
+    ``matched``, the springy bar's motion and particle speed)."""
     from slowfast.direct.toolkit.driven import simulate_driven
     from slowfast.driven.direct import initial_states
     from slowfast.driven.motion import motion
 
-    mot = motion(MOTIONS[name])
+    mot = motion(f"{A_MATCHED!r}*sin(9*t)" if matched else MOTIONS[name])
+    eps = EPS_MATCHED if matched else EPSILON
     k = "generic" if kernel == "generic" else None
-    st = initial_states(table, mot, EPSILON, 1, np.random.default_rng(0))
+    st = initial_states(table, mot, eps, 1, np.random.default_rng(0))
     simulate_driven(table, mot, st, np.array([0.0, 1e-3]), kernel=k)  # compile
-    st = initial_states(table, mot, EPSILON, members, np.random.default_rng(1))
+    st = initial_states(table, mot, eps, members, np.random.default_rng(1))
     t = np.linspace(0.0, t_max, 11)
     w0, c0 = time.perf_counter(), time.process_time()
     _, _, c, diag, used = simulate_driven(table, mot, st, t, kernel=k)
@@ -103,7 +117,7 @@ def main() -> None:
             name, regime, kernel, members, t_max = r
             fn = springy if regime == "springy" else driven
             a = (tabs[name], kernel, members, t_max) if regime == "springy" else (
-                tabs[name], name, kernel, members, t_max)
+                tabs[name], name, kernel, members, t_max, regime == "matched")
             runs[r].append(fn(*a))
     out = []
     for r, res in runs.items():
@@ -121,7 +135,7 @@ def main() -> None:
                   if o["regime"] == "springy"}
     for o in out:
         s = springy_of.get((o["table"], o["kernel"] == "generic"))
-        if o["regime"] == "driven" and s is not None:
+        if o["regime"] != "springy" and s is not None:
             o["ratio_bar"] = o["bar_per_s"] / s["bar_per_s"]
             o["ratio_events"] = o["events_per_s"] / s["events_per_s"]
     if args.json:

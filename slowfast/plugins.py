@@ -10,6 +10,7 @@ entry points are loaded.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -128,6 +129,14 @@ def load(extra: dict[str, object] | None = None) -> Registry:
             reg.failures[impl.plugin_name] = _one_line(
                 f"experiments hook: {type(exc).__name__}: {exc}")
     return reg
+
+
+@functools.lru_cache(maxsize=1)
+def registry() -> Registry:
+    """:func:`load`, once per process: every part of a command that needs the installed
+    systems or kernels shares one load (each costs an entry-point scan and the plugins'
+    hooks)."""
+    return load()
 
 
 def _one_line(text: str) -> str:

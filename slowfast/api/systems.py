@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -14,12 +13,11 @@ if TYPE_CHECKING:
     from ..spec import System
 
 
-@functools.lru_cache(maxsize=1)
 def registry() -> Registry:
-    """Every installed plugin, loaded once per process (:func:`slowfast.plugins.load`)."""
-    from ..plugins import load
+    """Every installed plugin, loaded once per process (:func:`slowfast.plugins.registry`)."""
+    from ..plugins import registry as loaded
 
-    return load()
+    return loaded()
 
 
 def systems() -> list[str]:

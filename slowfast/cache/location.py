@@ -85,16 +85,20 @@ def _package_dirs() -> list[Path]:
     return seen
 
 
+def _version(dist: str) -> str:
+    """An installed package's version from its metadata: importing numba only to read its
+    version would cost commands that compile nothing (``list``, ``derive``) 0.2 s."""
+    try:
+        return importlib.metadata.version(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return "absent"
+
+
 @functools.lru_cache(maxsize=1)
 def fingerprint() -> str:
     """Hash of every slowfast and plugin source file and of the compiler stack."""
-    import llvmlite
-    import numba
-    import numpy
-
     h = hashlib.sha256()
-    for part in (sys.version, platform.machine(), numba.__version__, llvmlite.__version__,
-                 numpy.__version__):
+    for part in (sys.version, platform.machine(), *map(_version, ("numba", "llvmlite", "numpy"))):
         h.update(part.encode())
         h.update(b"\0")
     # sorted: entry points come in the order of sys.path, which differs between a pytest

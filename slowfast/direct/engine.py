@@ -63,9 +63,9 @@ def _load_plugin_kernels() -> None:
     if _PLUGINS_LOADED:
         return
     _PLUGINS_LOADED = True
-    from ..plugins import load
+    from ..plugins import registry
 
-    for name, fn in load().direct_kernels.items():
+    for name, fn in registry().direct_kernels.items():
         KERNELS.setdefault(name, fn)
 
 

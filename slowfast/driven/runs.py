@@ -100,9 +100,9 @@ def run_dataset(t: np.ndarray, log_energy: np.ndarray, snapshots: int = 5,
 
 @functools.lru_cache(maxsize=16)
 def _system(name: str):
-    from ..plugins import load
+    from ..plugins import registry
 
-    return load().get(name)
+    return registry().get(name)
 
 
 def model_run_of(system, mot: Motion, members: int, run: int, runs: int, seed: int,

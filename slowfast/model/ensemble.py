@@ -159,8 +159,8 @@ def run_ensemble(
 
 
 def model_for(name: str, params: Mapping[str, float] | None = None) -> Model:
-    """The compiled model of an installed system (``slowfast.plugins.load``)."""
-    from ..plugins import load
+    """The compiled model of an installed system (``slowfast.plugins.registry``)."""
+    from ..plugins import registry
     from .engine import compile_model
 
-    return compile_model(load().get(name), params)
+    return compile_model(registry().get(name), params)

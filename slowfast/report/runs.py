@@ -28,9 +28,9 @@ from ..errors import ParameterError
 
 @functools.lru_cache(maxsize=16)
 def _system(name: str):
-    from ..plugins import load
+    from ..plugins import registry
 
-    return load().get(name)
+    return registry().get(name)
 
 
 @functools.lru_cache(maxsize=16)
