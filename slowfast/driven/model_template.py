@@ -240,7 +240,9 @@ def member(i, fs, ist, rng, t_start, t_out, breaks, mperiod, mp, oln, oc, count,
             r = cap_rule[c]
             dH = path_hazard(r, y, yb)
             if H + dH >= theta:
-                te, ok = locate(1, r, t, y, tb, H, theta, label, mp)
+                # kinds as int64, not literals: a literal kind would compile locate and
+                # event_value (the whole capture law inlined) once per kind
+                te, ok = locate(np.int64(1), r, t, y, tb, H, theta, label, mp)
                 if not ok:
                     count[i, N_EVENT_FAIL] += 1
                 ye = y_of_t(te, mp)
@@ -260,7 +262,7 @@ def member(i, fs, ist, rng, t_start, t_out, breaks, mperiod, mp, oln, oc, count,
         elif kc == 2 and rel_ctrl[c] >= 0:
             rc = rel_ctrl[c]
             if control(rc, yb) >= label:
-                te, ok = locate(2, rc, t, y, tb, H, theta, label, mp)
+                te, ok = locate(np.int64(2), rc, t, y, tb, H, theta, label, mp)
                 if not ok:
                     count[i, N_EVENT_FAIL] += 1
                 ye = y_of_t(te, mp)

@@ -60,7 +60,9 @@ MAX_REFL = 10_000_000
 MAX_SCAN = 20_000
 
 
-@_jit
+# inlined (as ``worst``): every call passes its kind as a literal, and a called function
+# would be compiled once per literal (8 kinds)
+@_inl
 def violate(buf, kind, nev, value):
     """Count a violation of ``kind`` at event ``nev``; the first one is kept in full."""
     buf[kind] += 1.0
@@ -70,7 +72,7 @@ def violate(buf, kind, nev, value):
         buf[I_FIRST_VALUE] = value
 
 
-@_jit
+@_inl
 def worst(buf, i, value):
     if value > buf[i]:
         buf[i] = value
