@@ -1,6 +1,7 @@
 """Driven-wall direct simulation speed beside the springy kernels on the same tables.
 
-Run: ``PYTHONPATH=.:plugins python benchmarks/bench_driven.py [--repeats N] [--json]``.
+Run: ``PYTHONPATH=.:plugins python benchmarks/bench_driven.py [--repeats N] [--json]``
+(``--scan``: the ROB kernels against the particle's speed, :func:`speed_scan`).
 One thread (``numba.set_num_threads(1)``); figures per core from process CPU time,
 which stays honest on a shared machine (wall time printed too). Each table runs with
 
@@ -101,13 +102,54 @@ def driven(table, name: str, kernel: str, members: int, t_max: float, matched: b
                                             + c["arc_events"] + c["gap_events"])
 
 
+def speed_scan() -> None:
+    """``--scan``: the ROB kernels' bar collisions per CPU-second against the particle's
+    speed, driven (``0.1 sin(9 t)``, epsilon 3e-3 .. 1e-4, members in proportion to epsilon
+    over t = 20, so that each row has about 1e7 collisions) and springy (m = 1e-6 .. 1e-9),
+    with boundary events and root iterations per bar collision."""
+    from slowfast.direct import run_ensemble
+    from slowfast.direct.toolkit.driven import simulate_driven
+    from slowfast.driven.direct import initial_states
+    from slowfast.driven.motion import motion
+
+    table = _tables()["rob"]
+    mot = motion(MOTIONS["rob"])
+    print("one thread, process CPU time; rows: kernel, speed parameter, bar coll./s, "
+          "walls per bar collision, root iterations per bar collision")
+    for eps in (3e-3, 1e-3, 3e-4, 1e-4):
+        st = initial_states(table, mot, eps, 2, np.random.default_rng(0))
+        simulate_driven(table, mot, st, np.array([0.0, 1e-3]))  # compile
+        st = initial_states(table, mot, eps, int(1500 * eps / 1e-3), np.random.default_rng(1))
+        c0 = time.process_time()
+        _, _, c, _, _ = simulate_driven(table, mot, st, np.linspace(0.0, 20.0, 11))
+        cpu = time.process_time() - c0
+        nb = c["bar_collisions"]
+        print(f"rob:driven epsilon {eps:7.1e} {nb / cpu:10.3g} {c['wall_events'] / nb:6.3f} "
+              f"{c['root_iterations'] / nb:6.3f}")
+    for m in (1e-6, 1e-7, 1e-8, 1e-9):
+        run_ensemble(table, m, 1.0, 0.9, 1, 1e-3, 2, np.random.default_rng(0), kernel="rob")
+        c0 = time.process_time()
+        s = run_ensemble(table, m, 1.0, 0.9, 8, 3000.0 * (m / 1e-7) ** 0.5, 11,
+                         np.random.default_rng(1), kernel="rob")
+        cpu = time.process_time() - c0
+        c = s.counters
+        nb = c["bar_collisions"]
+        print(f"rob        m       {m:7.1e} {nb / cpu:10.3g} {c['wall_events'] / nb:6.3f} "
+              f"{c['root_iterations'] / nb:6.3f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=3, help="interleaved timed runs per row")
     ap.add_argument("--tables", default="rob,stadium,mushroom")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--scan", action="store_true",
+                    help="the ROB kernels' speed against the particle's speed instead")
     args = ap.parse_args()
     numba.set_num_threads(1)
+    if args.scan:
+        speed_scan()
+        return
     tabs = _tables()
     want = set(args.tables.split(","))
     rows = [r for r in ROWS if r[0] in want]

@@ -157,7 +157,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--baseline", metavar="REV", help="also time git revision REV")
     ap.add_argument("--venvs", type=Path, default=Path("/tmp/slowfast-bench-venvs"))
-    ap.add_argument("--reps", type=int, default=1, help="repetitions per command (default 1)")
+    ap.add_argument("--reps", type=int, default=1,
+                    help="repetitions per command, and command/kernel pairs of --e2e (default 1)")
     ap.add_argument("--e2e", action="store_true", help="add the end-to-end throughput check")
     ap.add_argument("--e2e-members", type=int, default=6000)
     ap.add_argument("--no-startup", action="store_true", help="skip the command table")
@@ -174,7 +175,11 @@ def main() -> None:
     if not args.no_startup:
         result["startup"] = startup(pythons, args.reps)
     if args.e2e:
-        result["e2e"] = e2e(sys.executable, args.e2e_members)
+        # command and kernel alternate, --reps pairs: on a shared machine one pair's ratio
+        # scatters by several per cent, the median of the pairs' ratios much less
+        pairs = [e2e(sys.executable, args.e2e_members) for _ in range(max(1, args.reps))]
+        result["e2e"] = {**sorted(pairs, key=lambda e: e["ratio"])[len(pairs) // 2],
+                         "ratios": [e["ratio"] for e in pairs]}
     if args.json:
         print(json.dumps(result, indent=2))
         return
@@ -187,7 +192,9 @@ def main() -> None:
         e = result["e2e"]
         print(f"{e['command']}: {e['bar_collisions']:.3g} bar collisions in {e['cpu_s']:.1f} s "
               f"CPU = {e['command_rate']:.3g}/s; kernel alone {e['kernel_rate']:.3g}/s; "
-              f"ratio {e['ratio']:.1%}")
+              f"ratio {e['ratio']:.1%}" + (f" (median of {len(e['ratios'])} pairs: "
+                                            + ", ".join(f"{r:.1%}" for r in e["ratios"]) + ")"
+                                            if len(e["ratios"]) > 1 else ""))
 
 
 if __name__ == "__main__":
