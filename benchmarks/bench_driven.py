@@ -14,9 +14,9 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
   E_b = 0.9 E (``A sin(9 t)``, ``A = sqrt(1.8/k)``) and the particle as fast as the
   springy one (epsilon = the wall's top speed over ``sqrt(0.2/m)``), so both regimes
   have the same bar and particle speeds. At epsilon = 1e-3 with ``A = 0.1`` the driven
-  particle is 1.6 times slower than the springy one, and a driven collision then costs
-  more: part of a driven kernel's work is per horizontal period, not per collision
-  (``docs/performance.md``).
+  particle is 1.6 times slower than the springy one, and a driven collision costs more
+  the slower the particle is, while a springy one does not (``--scan``,
+  ``docs/performance.md``).
 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
 separately; rows are interleaved ``--repeats`` times and the medians reported (single
