@@ -95,3 +95,31 @@ def test_outside_plugin_in_cli(outside):
     J = sp.sympify(rep["components"]["left"]["J"])
     assert sp.simplify(J - sp.sympify("sqrt(E_p)*(a + y)")) == 0
     assert rep["y_f"] == pytest.approx(-rep["components"]["right"]["y_f"])
+
+
+def test_a_run_loads_the_plugins_once(monkeypatch):
+    # the API, the direct-kernel lookup and the run task share one registry per process
+    import slowfast
+    import slowfast.plugins as plugins
+    from slowfast.direct import engine
+    from slowfast.report import runs
+
+    calls = []
+    real = plugins.load
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(plugins, "load", counting)
+    plugins.registry.cache_clear()
+    runs._system.cache_clear()
+    monkeypatch.setattr(engine, "_PLUGINS_LOADED", False)
+    monkeypatch.setattr(engine, "KERNELS", {k: v for k, v in engine.KERNELS.items()
+                                            if k == "generic"})
+    try:
+        slowfast.direct_runs(slowfast.system("rob"), m=1e-3, members=2, runs=1, t_max=0.05)
+    finally:
+        plugins.registry.cache_clear()
+        runs._system.cache_clear()
+    assert len(calls) == 1

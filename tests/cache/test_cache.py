@@ -162,6 +162,18 @@ def test_real_packages_are_fingerprinted():
     assert {"slowfast_rob", "slowfast_stadium", "slowfast_mushroom"} <= dirs
 
 
+def test_listing_the_systems_imports_no_compiler(tmp_path):
+    # the fingerprint names the compiler versions; `slowfast list` and `derive` compile
+    # nothing, and importing numba to read its version cost them 0.2 s
+    code = ("import sys\nfrom slowfast.cache import location\nlocation.fingerprint()\n"
+            "from slowfast.plugins import registry\nassert registry().systems\n"
+            "print(sorted(m for m in ('numba', 'llvmlite') if m in sys.modules))")
+    env = {**os.environ, "SLOWFAST_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
 def test_memo_detects_corruption_and_recomputes(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv(location.ENV_DIR, str(tmp_path / "c"))
     state.reset()
