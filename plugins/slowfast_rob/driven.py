@@ -19,6 +19,12 @@ from .kernel import rob_table
 
 #: the hooks module (a template: bound with the motion's wall module)
 HOOKS = "slowfast_rob.driven_hooks"
+#: the hooks for a harmonic motion (``y'' = -k (y - a)``): the springy kernel's
+HOOKS_HARMONIC = "slowfast_rob.driven_harmonic"
+#: events between two evaluations of the motion itself: a rotation's rounding is
+#: unbiased and below an ulp, so the wall stays within ~sqrt(64) ulps of ``y(t)``, and an
+#: evaluation (``sin``, ``cos``) every 64 events costs about 1 % of an event
+ANCHOR_EVENTS = 64
 
 
 def rob_driven_kernel(packed, run, wall: str, state0: np.ndarray, t_grid: np.ndarray,
@@ -31,7 +37,8 @@ def rob_driven_kernel(packed, run, wall: str, state0: np.ndarray, t_grid: np.nda
         state0[:, 0] = tab.x0 + tab.x1 - state0[:, 0]
         state0[:, 2] = -state0[:, 2]
     # through the module: slowfast stress swaps in its checking build there
-    dk.run_driven(HOOKS, tab, run, state0, t_grid, out, tally, wall=wall, name="rob")
+    hooks = HOOKS_HARMONIC if run.wk > 0.0 else HOOKS
+    dk.run_driven(hooks, tab, run, state0, t_grid, out, tally, wall=wall, name="rob")
 
 
-__all__ = ["HOOKS", "rob_driven_kernel"]
+__all__ = ["ANCHOR_EVENTS", "HOOKS", "HOOKS_HARMONIC", "rob_driven_kernel"]

@@ -137,6 +137,46 @@ def test_rob_kernel_matches_the_naive_twin():
     assert diag["max_violation"].max() == 0.0
 
 
+@pytest.mark.parametrize("motion_text", [
+    "0.05 + 0.1*sin(9*t)",  # harmonic about a centre off the rest height
+    "0.1*sin(9*t) + 0.02*sin(18*t)",  # not harmonic: the Taylor-cache hooks
+])
+def test_rob_kernel_matches_the_naive_twin_for_other_motions(motion_text):
+    """Both of the ROB driven kernel's hooks (the springy numerics for a harmonic wall,
+    :mod:`slowfast_rob.driven_harmonic`, and the wall cache's for any other) against the
+    plain-Python twin, slow particles."""
+    mot = motion(motion_text)
+    table, st = _states("rob", mot, 0.1, 3)
+    t = np.linspace(0.0, 3.0, 7)
+    E, W, counts, diag, name = simulate_driven(table, mot, st, t)
+    assert name == "rob:driven"
+    n_bar = 0
+    for i in range(len(st)):
+        e_ref, nb = naive_driven(table, mot, st[i], t)
+        n_bar += nb
+        np.testing.assert_allclose(E[i], e_ref, rtol=1e-7)
+    assert counts["bar_collisions"] == n_bar > 20
+    assert diag["max_violation"].max() == 0.0
+
+
+def test_the_harmonic_rob_wall_stays_on_its_motion():
+    """The harmonic hooks advance the wall by rotations and set it from the motion every
+    ``ANCHOR_EVENTS`` events: after ~90 of those, the energies of fast particles are
+    still the generic kernel's (which evaluates the motion at every step) to round-off
+    amplified by the dynamics (1.5e-12 measured), and the work balances."""
+    from slowfast_rob.driven import ANCHOR_EVENTS
+
+    mot = motion(ROB_MOTION)
+    table, st = _states("rob", mot, 1e-3, 4, seed=5)
+    t = np.linspace(0.0, 8.0, 5)
+    Eg, _, cg, _, _ = simulate_driven(table, mot, st, t, kernel="generic")
+    Er, Wr, cr, dr, _ = simulate_driven(table, mot, st, t)
+    assert cr["bar_collisions"] > 90 * ANCHOR_EVENTS
+    assert cr["bar_collisions"] == cg["bar_collisions"]
+    np.testing.assert_allclose(Er, Eg, rtol=1e-10)
+    assert np.max(dr["bookkeeping_error"]) < 1e-13
+
+
 @pytest.mark.parametrize("kernel, expected", [
     (None, "stem-cap:driven"), pytest.param("generic", "generic", marks=pytest.mark.slow)])
 def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):

@@ -1,0 +1,230 @@
+"""Hooks of the ROB's driven kernel for a harmonic wall (a toolkit template).
+
+A prescribed ``y(t)`` with ``y'' = -k (y - a)`` (e.g. ``A sin(Omega t)``,
+:func:`slowfast.direct.toolkit.driven.harmonic`) is the springy bar of infinite mass:
+the same free motion between collisions, and a collision that leaves the wall as it
+was. So these hooks are the springy ``rob`` kernel's (:mod:`slowfast_rob.kernel`) with
+``k -> Omega^2`` and the collision law of a prescribed wall (:func:`wall.hit`, which
+also books the work), and the wall's state ``(Y, V)`` kept at the particle's time and
+advanced by the springy bar's exact rotation (:func:`~slowfast.direct.toolkit.advance_bar`,
+unbiased to round-off; the root search is the springy one). ``Y`` is the wall's height above the
+table's rest height, as in the other driven hooks; the springy numerics get it centred,
+``Y - a``.
+
+What a prescribed wall adds: the rotations' round-off would let the wall's phase wander
+from ``y(t)`` as a random walk, so every ``ANCHOR_EVENTS`` events the state is set
+from the motion itself at the phase time ``tau`` (``t`` reduced modulo the period, so
+to ``ulp(P)``, not ``ulp(t)``), which the hooks carry; the particle sits on the wall
+there, so it is moved to the wall's new height (a few ulps). The ride of a stuck particle
+ends where the wall's acceleration towards it vanishes (``Y`` crosses 0, as the springy
+bar's separation: :func:`~slowfast.direct.toolkit.separation_time`), its work
+``(V_end^2 - V_start^2)/2`` booked at each event of the ride.
+
+Bound by :func:`slowfast.direct.toolkit.driven.compile_driven` with ``wall`` (the
+motion's numerics); :func:`slowfast_rob.driven.rob_driven_kernel` picks it when the
+motion is harmonic.
+"""
+
+from collections import namedtuple
+
+import wall  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct import toolkit as tk
+from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, Motion
+from slowfast_rob.driven import ANCHOR_EVENTS
+from slowfast_rob.kernel import (
+    EV_HOR,
+    H_ENTRY,
+    H_EXIT,
+    H_WALL0,
+    H_WALL1,
+    RobEvent,
+    finish,  # noqa: F401  (the hook itself: it reads what these records hold too)
+    fold,
+)
+from slowfast_rob.kernel import setup as springy_setup
+
+_hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+
+#: Per member: the springy kernel's schedule and chamber (:class:`slowfast_rob.kernel.
+#: RobState`), the phase time ``tau`` of ``t`` and the events since the wall was last
+#: set from the motion.
+RobHState = namedtuple("RobHState", "th hk in_bar side leg_bar leg_free safe tau hits")
+
+
+@_hook
+def setup(tab, run, mem, P):
+    """The springy kernel's schedule and side, at phase time 0."""
+    h = springy_setup(tab, run, mem, P)
+    return RobHState(h.th, h.hk, h.in_bar, h.side, h.leg_bar, h.leg_free, h.safe, 0.0, 0)
+
+
+@_hook
+def energy_at(tab, run, mem, P, S, t_s):
+    """``(E_p, pending work)`` at ``t_s`` of a particle riding the wall."""
+    _, V = tk.advance_bar(P.Y - run.wa, P.V, run.wk, t_s - P.t)
+    return 0.5 * V * V, 0.5 * (V * V - P.vy * P.vy)
+
+
+@_hook
+def energy_changes(tab, P, ev):
+    """Only the wall changes ``E_p = v_y^2/2``: the fixed walls and the fold negate ``v_y``."""
+    return ev.kind == EV_BAR or P.stuck
+
+
+@_hook
+def next_event(tab, run, mem, P, S, tally):
+    """The springy kernel's events (:func:`slowfast_rob.kernel.next_event`) on the
+    wall's spring ``k = Omega^2``."""
+    t, _, Y, V, _, yp, _, vy, stuck, skip_bar = P
+    te = S.th - t
+    side = S.side
+    k = run.wk
+    a = run.wa
+    U = Y - a
+    t_w = INF
+    Zw = 0.0
+    z = 0.0
+    w = 0.0
+    Ub = 0.0
+    Vb = 0.0
+    if stuck:
+        tsep = tk.separation_time(U, V, k)
+        if tsep < te:
+            ev = EV_SEP
+            t_ev = tsep
+        else:
+            ev = EV_HOR
+            t_ev = te
+    elif S.in_bar:
+        Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
+        z = side * (yp - tab.rest)
+        w = side * vy
+        tb = INF
+        search = False
+        alpha = z
+        beta = w
+        t0 = 0.0
+        if w > 0.0:
+            t_w = (Zw - z) / w
+            if not skip_bar and w * w <= mem.E2max:
+                tb, Ub, Vb, it = tk.first_root_b(z - side * a, w, -side, U, V, k, mem.M2,
+                                                 mem.M3, 0.0, min(t_w, te))
+                tally.iters += it
+            if tb == INF and t_w < te:
+                search = True
+                alpha = 2.0 * Zw - z
+                beta = -w
+                t0 = 0.0 if S.safe else t_w
+        elif not skip_bar:
+            search = True
+        if search:
+            tb, Ub, Vb, it = tk.first_root_inline(alpha - side * a, beta, -side, U, V, k,
+                                                  mem.M2, mem.M3, t0, te)
+            tally.iters += it
+        if tb < te:
+            ev = EV_BAR
+            t_ev = tb
+        else:
+            ev = EV_HOR
+            t_ev = te
+    else:
+        ev = EV_HOR
+        t_ev = te
+    return RobEvent(t_ev, ev, Ub + a, Vb, t_w, Zw, z, w), P, S
+
+
+@_hook
+def apply(tab, run, mem, P, S, ev, tally):
+    """Move to the event (walls folded in) and apply it."""
+    t, _, Y, V, x, yp, vx, vy, stuck, skip_bar = P
+    th, hk, in_bar, side, leg_bar, leg_free, safe, tau, hits = S
+    rest, ybot, ytop = tab.rest, tab.ybot, tab.ytop
+    k = run.wk
+    t_ev = ev.dt
+    kind = ev.kind
+    # ------------------------------------------------ advance to the event
+    tau = wall.phase(tau, t_ev, run.period)
+    if kind == EV_HOR:
+        t = th
+    else:
+        t += t_ev
+    if kind == EV_BAR:
+        Y = ev.Yb
+        V = ev.Vb
+    else:
+        U, V = tk.advance_bar(Y - run.wa, V, k, t_ev)
+        Y = U + run.wa
+    hits += 1
+    if hits >= ANCHOR_EVENTS:
+        hits = 0
+        Y, V, _, _ = wall.exact(tau, run)
+    if kind == EV_BAR:
+        yp = rest + Y
+        if ev.t_w <= t_ev:  # the wall on the way back
+            tally.wall += 1
+            vy = -vy
+            if side < 0.0 and ybot < tally.min_y:
+                tally.min_y = ybot
+    else:
+        if stuck:
+            yp = rest + Y
+            tally.work += 0.5 * (V * V - vy * vy)
+            vy = V
+        elif in_bar:
+            Zw = ev.Zw
+            if ev.t_w <= t_ev:
+                tally.wall += 1
+                vy = -vy
+                zn = 2.0 * Zw - ev.z - ev.w * t_ev
+                if side < 0.0 and ybot < tally.min_y:
+                    tally.min_y = ybot
+            else:
+                zn = ev.z + ev.w * t_ev
+            if zn > Zw:
+                tally.max_violation = max(tally.max_violation, zn - Zw)
+                zn = Zw
+            g = zn - side * Y
+            if g < 0.0:
+                tally.max_violation = max(tally.max_violation, -g)
+                zn = side * Y
+            yp = rest + side * zn
+        else:
+            yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
+            tally.wall += nb
+            if bottom and ybot < tally.min_y:
+                tally.min_y = ybot
+    skip_bar = False
+    # ------------------------------------------------ apply it
+    if kind == EV_BAR:
+        vy, work, hit, stick = wall.hit(vy, V, -k * (Y - run.wa), side, run.stick_dt)
+        tally.work += work
+        tally.bar += hit
+        if stick:
+            stuck = True
+            tally.stick += 1
+    elif kind == EV_SEP:
+        stuck = False
+        skip_bar = True
+    elif hk == H_WALL0:
+        tally.wall += 1
+        hk = H_EXIT
+        th = t + leg_bar
+    elif hk == H_EXIT:
+        stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
+        in_bar = False
+        hk = H_WALL1
+        th = t + leg_free
+    elif hk == H_WALL1:
+        tally.wall += 1
+        hk = H_ENTRY
+        th = t + leg_free
+    else:
+        in_bar = True
+        side = 1.0 if yp - rest - Y >= 0.0 else -1.0
+        hk = H_WALL0
+        th = t + leg_bar
+    return (Motion(t, tau, Y, V, x, yp, vx, vy, stuck, skip_bar),
+            RobHState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, hits))
