@@ -102,40 +102,59 @@ def driven(table, name: str, kernel: str, members: int, t_max: float, matched: b
                                             + c["arc_events"] + c["gap_events"])
 
 
-def speed_scan() -> None:
+def speed_scan(repeats: int) -> None:
     """``--scan``: the ROB kernels' bar collisions per CPU-second against the particle's
-    speed, driven (``0.1 sin(9 t)``, epsilon 3e-3 .. 1e-4, members in proportion to epsilon
-    over t = 20, so that each row has about 1e7 collisions) and springy (m = 1e-6 .. 1e-9),
-    with boundary events and root iterations per bar collision."""
+    speed, in matched pairs: springy at m = 1e-5 .. 1e-8 (E_b(0) = 0.9 E) beside the driven
+    wall that moves as that springy bar moves freely, with the springy particle's speed
+    (``A_MATCHED sin(9 t)``, epsilon = 9 A / sqrt(0.2/m)). Both run many members over
+    t = 20 (members in proportion to sqrt(m), about 1e7 bar collisions a row), so the
+    driven particles' Fermi growth and the per-member start cost weigh alike; pairs are
+    interleaved ``repeats`` times and the medians printed with boundary events and root
+    iterations per bar collision."""
     from slowfast.direct import run_ensemble
     from slowfast.direct.toolkit.driven import simulate_driven
     from slowfast.driven.direct import initial_states
     from slowfast.driven.motion import motion
 
     table = _tables()["rob"]
-    mot = motion(MOTIONS["rob"])
-    print("one thread, process CPU time; rows: kernel, speed parameter, bar coll./s, "
-          "walls per bar collision, root iterations per bar collision")
-    for eps in (3e-3, 1e-3, 3e-4, 1e-4):
-        st = initial_states(table, mot, eps, 2, np.random.default_rng(0))
-        simulate_driven(table, mot, st, np.array([0.0, 1e-3]))  # compile
-        st = initial_states(table, mot, eps, int(1500 * eps / 1e-3), np.random.default_rng(1))
-        c0 = time.process_time()
-        _, _, c, _, _ = simulate_driven(table, mot, st, np.linspace(0.0, 20.0, 11))
-        cpu = time.process_time() - c0
-        nb = c["bar_collisions"]
-        print(f"rob:driven epsilon {eps:7.1e} {nb / cpu:10.3g} {c['wall_events'] / nb:6.3f} "
-              f"{c['root_iterations'] / nb:6.3f}")
-    for m in (1e-6, 1e-7, 1e-8, 1e-9):
-        run_ensemble(table, m, 1.0, 0.9, 1, 1e-3, 2, np.random.default_rng(0), kernel="rob")
-        c0 = time.process_time()
-        s = run_ensemble(table, m, 1.0, 0.9, 8, 3000.0 * (m / 1e-7) ** 0.5, 11,
-                         np.random.default_rng(1), kernel="rob")
-        cpu = time.process_time() - c0
-        c = s.counters
-        nb = c["bar_collisions"]
-        print(f"rob        m       {m:7.1e} {nb / cpu:10.3g} {c['wall_events'] / nb:6.3f} "
-              f"{c['root_iterations'] / nb:6.3f}")
+    mot = motion(f"{A_MATCHED!r}*sin(9*t)")
+    t_max = 20.0
+    t = np.linspace(0.0, t_max, 11)
+    run_ensemble(table, 1e-7, 1.0, 0.9, 1, 1e-3, 2, np.random.default_rng(0), kernel="rob")
+    simulate_driven(table, mot, initial_states(table, mot, 1e-3, 2, np.random.default_rng(0)),
+                    np.array([0.0, 1e-3]))  # compile both
+    masses = (1e-5, 1e-6, 1e-7, 1e-8)
+    res: dict[tuple, list] = {}
+    for _ in range(repeats):
+        for m in masses:
+            members = max(8, int(750 * (m / 1e-7) ** 0.5))
+            c0 = time.process_time()
+            s = run_ensemble(table, m, 1.0, 0.9, members, t_max, 11,
+                             np.random.default_rng(1), kernel="rob")
+            cpu = time.process_time() - c0
+            c = s.counters
+            res.setdefault(("rob", m), []).append((cpu, c))
+            eps = 9.0 * A_MATCHED / (0.2 / m) ** 0.5
+            st = initial_states(table, mot, eps, members, np.random.default_rng(1))
+            c0 = time.process_time()
+            _, _, c, _, _ = simulate_driven(table, mot, st, t)
+            cpu = time.process_time() - c0
+            res.setdefault(("rob:driven", m), []).append((cpu, c))
+    print(f"one thread, process CPU time, medians of {repeats} interleaved pairs; "
+          "columns: kernel, springy m (driven: the matched epsilon), bar coll./s, "
+          "walls and root iterations per bar collision, driven/springy")
+    for m in masses:
+        rate = {}
+        for kern in ("rob", "rob:driven"):
+            runs = res[(kern, m)]
+            rate[kern] = statistics.median(c["bar_collisions"] / cpu for cpu, c in runs)
+            c = runs[0][1]
+            nb = c["bar_collisions"]
+            eps = 9.0 * A_MATCHED / (0.2 / m) ** 0.5
+            label = f"m {m:7.1e}" if kern == "rob" else f"e {eps:7.1e}"
+            ratio = f"{rate[kern] / rate['rob']:8.3f}x" if kern != "rob" else ""
+            print(f"{kern:10s} {label} {rate[kern]:10.3g} {c['wall_events'] / nb:6.3f} "
+                  f"{c['root_iterations'] / nb:6.3f} {ratio}")
 
 
 def main() -> None:
@@ -148,7 +167,7 @@ def main() -> None:
     args = ap.parse_args()
     numba.set_num_threads(1)
     if args.scan:
-        speed_scan()
+        speed_scan(args.repeats)
         return
     tabs = _tables()
     want = set(args.tables.split(","))

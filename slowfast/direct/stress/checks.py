@@ -58,6 +58,10 @@ _inl = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 MAX_REFL = 10_000_000
 #: most evaluations of one bar scan
 MAX_SCAN = 20_000
+#: a particle on the bar moving at the bar's speed to this relative round-off has no
+#: side yet: it leaves a prescribed wall at its top speed, which the kernel's wall and
+#: the motion evaluated here can round apart (a few ulps; rob:driven, seed 18 case 2)
+SAME_SPEED = 1e-12
 
 
 # inlined (as ``worst``): every call passes its kind as a literal, and a called function
@@ -185,7 +189,8 @@ def check_event(buf, segs, arcs, disks, tab, nev, dt, t, t_prev, x, y, vx, vy, s
             if abs(g) > tab.tol:
                 side = 1.0 if g > 0.0 else -1.0
                 side_ok = True
-            elif vy != Vt:  # on the bar: the side it moves away to
+            elif abs(vy - Vt) > SAME_SPEED * max(abs(vy), abs(Vt)):
+                # on the bar: the side it moves away to
                 side = 1.0 if vy > Vt else -1.0
                 side_ok = True
         if side_ok or not tab.two:
