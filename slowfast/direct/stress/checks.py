@@ -20,6 +20,7 @@ import math
 from ...cache import jit
 from . import numerics as cn
 from .records import (
+    EPS,
     I_AMBIGUOUS,
     I_DRIFT_END,
     I_EVENTS,
@@ -58,6 +59,10 @@ _inl = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 MAX_REFL = 10_000_000
 #: most evaluations of one bar scan
 MAX_SCAN = 20_000
+#: an event's position is known to a few roundings of the flight's length (``v dt`` and
+#: ``dt`` itself, each to an ulp): a driven particle at 6e6 flies 1.3e6 table lengths in one
+#: event, 1.2e-10 from the propagation in both driven ROB kernels (seed 19 case 22)
+FLIGHT_ULPS = 8.0
 #: a particle on the bar moving at the bar's speed to this relative round-off has no
 #: side yet: it leaves a prescribed wall at its top speed, which the kernel's wall and
 #: the motion evaluated here can round apart (a few ulps; rob:driven, seed 18 case 2)
@@ -172,10 +177,12 @@ def check_event(buf, segs, arcs, disks, tab, nev, dt, t, t_prev, x, y, vx, vy, s
     # ------------------------------------------------ the independent propagation
     if predicted:
         err = abs(y - py)
+        dist = abs(pvy) * dt
         if not d1:
             err = max(err, abs(x - px))
+            dist = math.hypot(pvx, pvy) * dt
         worst(buf, I_WORST_POS, err)
-        if not (err <= tab.tol_pos):
+        if not (err <= tab.tol_pos + FLIGHT_ULPS * EPS * dist):
             violate(buf, V_SHADOW, nev, err)
     # ------------------------------------------------ inside the walls
     dep = cn.outside_depth(segs, arcs, disks, x, y)

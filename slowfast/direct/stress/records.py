@@ -52,6 +52,8 @@ Shadow = namedtuple("Shadow", "inner sx svx side side_ok px py pvx pvy ok nev t_
 DrivenShadow = namedtuple("DrivenShadow", Shadow._fields + ("tau", "Emax"))
 
 # ---------------------------------------------------------------------- invariants
+#: unit round-off of binary64
+EPS = 2.0**-52
 #: violation kinds, in buffer order
 KINDS = ("nan", "time", "outside", "bar", "energy", "shadow", "throat", "stall", "abort")
 V_NAN, V_TIME, V_OUTSIDE, V_BAR, V_ENERGY, V_SHADOW, V_THROAT, V_STALL, V_ABORT = range(9)
@@ -125,7 +127,7 @@ def read_trace(buf: np.ndarray, trace: int) -> list[dict]:
     return rows
 
 
-__all__ = ["CheckTable", "DrivenCheckTable", "DrivenShadow", "F", "KINDS", "MEANING", "NF",
+__all__ = ["EPS", "CheckTable", "DrivenCheckTable", "DrivenShadow", "F", "KINDS", "MEANING", "NF",
            "STALL", "Shadow", "TRACE_FIELDS", "TW", "new_buffer", "read_buffer", "read_trace"]
 
 # buffer indices as module constants (numba compiles them in)

@@ -34,6 +34,7 @@ from .. import toolkit as tk
 from ..toolkit import driven as dk
 from ..toolkit.records import COUNTERS
 from .records import (
+    EPS,
     KINDS,
     V_ABORT,
     CheckTable,
@@ -47,8 +48,6 @@ from .records import (
 CHECK_HOOKS = "slowfast.direct.stress.hooks"
 #: the driven check hooks template
 DRIVEN_CHECK_HOOKS = "slowfast.direct.stress.driven_hooks"
-#: unit round-off of binary64
-EPS = 2.0**-52
 
 
 @dataclass(frozen=True)
