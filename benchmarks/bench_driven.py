@@ -21,7 +21,8 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
 separately; rows are interleaved ``--repeats`` times and the medians reported (single
 runs on the shared 2-core machine scatter by 5-20 %), with each driven row's ratio to
-the springy row of the same table and kind (bar collisions and all events per second).
+the springy row of the same table and kind (bar collisions and all events per second):
+the median, and range, over the rounds of the ratio within a round.
 A driven run's energy grows, so its rows use many members over a short time rather than
 few over a long one.
 """
@@ -194,11 +195,20 @@ def main() -> None:
     # generic, the table's specialised kernel with its driven counterpart)
     springy_of = {(o["table"], o["kernel"] == "generic"): o for o in out
                   if o["regime"] == "springy"}
+    # the ratio of each round's pair (run one after the other, so under the same load on a
+    # shared host: the rates scatter by 10-15 % between rounds, their ratios less), median
+    # and range over the rounds
+    row_of = {r[:3]: r for r in runs}
     for o in out:
         s = springy_of.get((o["table"], o["kernel"] == "generic"))
         if o["regime"] != "springy" and s is not None:
-            o["ratio_bar"] = o["bar_per_s"] / s["bar_per_s"]
-            o["ratio_events"] = o["events_per_s"] / s["events_per_s"]
+            mine = runs[row_of[(o["table"], o["regime"], o["kernel"])]]
+            ref = runs[row_of[(s["table"], "springy", s["kernel"])]]
+            bar = [(x[2] / x[0]) / (y[2] / y[0]) for x, y in zip(mine, ref, strict=True)]
+            ev = [(x[3] / x[0]) / (y[3] / y[0]) for x, y in zip(mine, ref, strict=True)]
+            o["ratio_bar"] = statistics.median(bar)
+            o["ratio_bar_range"] = [min(bar), max(bar)]
+            o["ratio_events"] = statistics.median(ev)
     if args.json:
         json.dump({"rows": out, "repeats": args.repeats, "threads": 1,
                    "m_springy": M_SPRINGY, "epsilon": EPSILON}, sys.stdout, indent=1)
@@ -207,10 +217,11 @@ def main() -> None:
     print(f"one thread, process CPU time, medians of {args.repeats} interleaved runs; springy "
           f"m = {M_SPRINGY:g}, E_b(0) = 0.9 E; driven epsilon = {EPSILON:g}")
     print(f"{'table':9s} {'regime':8s} {'kernel':9s} {'bar coll./s':>12s} {'events/s':>10s} "
-          f"{'cpu s':>6s} {'driven/springy (bar, events)':>29s}")
+          f"{'cpu s':>6s}  driven/springy: bar (range), events; per-round pairs")
     for o in out:
-        ratio = (f"{o['ratio_bar']:14.3f}x {o['ratio_events']:13.3f}x" if "ratio_bar" in o
-                 else "")
+        ratio = (f"{o['ratio_bar']:8.3f}x ({o['ratio_bar_range'][0]:.3f}-"
+                 f"{o['ratio_bar_range'][1]:.3f}) {o['ratio_events']:7.3f}x"
+                 if "ratio_bar" in o else "")
         print(f"{o['table']:9s} {o['regime']:8s} {o['kernel']:9s} {o['bar_per_s']:12.3g} "
               f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f} {ratio}")
 
