@@ -65,7 +65,8 @@ MEANING = {
     "bar": "the particle on the wrong side of the bar by more than tol, at an event or "
            "anywhere on the path between two events (validated bound)",
     "energy": "relative energy error above e0 + e1 sqrt(events)",
-    "shadow": "the particle's position at an event differs by more than tol_pos from an "
+    "shadow": "the particle's position at an event differs by more than tol_pos (plus a "
+              "few roundings of the flight's length) from an "
               "independent propagation of the previous event's state through the fixed "
               "walls (a missed wall), or its velocity changed away from every wall, the bar "
               "and a closed gap (a spurious one)",

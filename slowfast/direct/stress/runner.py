@@ -59,7 +59,8 @@ class Tolerances:
     ``tol_x``: the bar's ends and the throat's edges are not judged within this of
     them (which side of an end a particle passes is round-off there); ``tol_pos``:
     the event's position against the independent propagation (the ROB kernel folds a
-    few thousand wall bounces into one event: its position differs by ~1e-12);
+    few thousand wall bounces into one event: its position differs by ~1e-12), plus
+    ``checks.FLIGHT_ULPS`` roundings of the flight's length;
     energy: ``|E - E0|/E0 <= EPS (e0 + e1 sqrt(n))`` after ``n`` events, see
     ``docs/reliability.md`` for the derivation of ``e0 = 64`` and ``e1 = 8``.
     """
