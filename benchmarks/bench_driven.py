@@ -10,12 +10,12 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
 * the driven kernels (:func:`slowfast.direct.toolkit.driven.simulate_driven`, the
   plugin's motion at epsilon = 1e-3: the same speed ratio), generic and specialised
   (``rob:driven`` for the ROB, ``stem-cap:driven`` for the stadium and the mushroom);
-* for the ROB also ``matched``: the wall moved as the springy bar moves freely with
-  E_b = 0.9 E (``A sin(9 t)``, ``A = sqrt(1.8/k)``) and the particle as fast as the
-  springy one (epsilon = the wall's top speed over ``sqrt(0.2/m)``), so both regimes
-  have the same bar and particle speeds. At epsilon = 1e-3 with ``A = 0.1`` the driven
-  particle is 1.6 times slower than the springy one, and a driven collision costs more
-  the slower the particle is, while a springy one does not (``--scan``,
+* ``matched``, both kernels of every table: the wall moved as the springy bar moves
+  freely with E_b = 0.9 E (``sqrt(1.8/k) sin(sqrt(k) t)``, :func:`matched_motion`) and
+  the particle as fast as the springy one (epsilon = the wall's top speed over
+  ``sqrt(0.2/m)``), so both regimes have the same bar and particle speeds. In the
+  ``driven`` rows the particle is slower (the ROB's at epsilon = 1e-3 with ``A = 0.1``: 1.6
+  times), and both kernels' collisions cost more the slower the particle is (``--scan``,
   ``docs/performance.md``).
 
 Bar collisions and all boundary events (bar, walls, arcs, throat) are counted
@@ -42,20 +42,30 @@ import numpy as np
 ROWS = [
     ("rob", "springy", "generic", 8, 600.0), ("rob", "springy", "rob", 8, 3000.0),
     ("rob", "driven", "generic", 400, 40.0), ("rob", "driven", "rob", 2000, 40.0),
-    ("rob", "matched", "rob", 500, 40.0),
+    ("rob", "matched", "generic", 100, 40.0), ("rob", "matched", "rob", 500, 40.0),
     ("stadium", "springy", "generic", 8, 1200.0), ("stadium", "springy", "stem-cap", 8, 1500.0),
     ("stadium", "driven", "generic", 64, 250.0), ("stadium", "driven", "stem-cap", 64, 300.0),
+    ("stadium", "matched", "generic", 64, 250.0), ("stadium", "matched", "stem-cap", 64, 300.0),
     ("mushroom", "springy", "generic", 8, 1200.0),
     ("mushroom", "springy", "stem-cap", 8, 1500.0),
     ("mushroom", "driven", "generic", 64, 250.0), ("mushroom", "driven", "stem-cap", 64, 300.0),
+    ("mushroom", "matched", "generic", 64, 250.0),
+    ("mushroom", "matched", "stem-cap", 64, 300.0),
 ]
 MOTIONS = {"rob": "0.1*sin(9*t)", "stadium": "sin(t)", "mushroom": "sin(t)"}
 M_SPRINGY = 1e-7
 EPSILON = 1e-3
-#: the ROB's ``matched`` row: the springy bar's free motion at E_b = 0.9 E (k = 81), and
-#: the springy particle's speed at m = M_SPRINGY (E_p = 0.1 E = m v^2 / 2)
+#: the ROB's ``matched`` motion: the springy bar's free motion at E_b = 0.9 E (k = 81)
 A_MATCHED = (2 * 0.9 / 81.0) ** 0.5
-EPS_MATCHED = 9.0 * A_MATCHED / (0.2 / M_SPRINGY) ** 0.5
+
+
+def matched_motion(table) -> tuple[str, float]:
+    """The ``matched`` rows' motion and epsilon on ``table``: the wall moves as the springy
+    bar (mass 1, spring ``table.k``) moves freely with E_b = 0.9 E, ``sqrt(1.8/k) sin(sqrt(k)
+    t)``, and the particle is as fast as the springy one at m = M_SPRINGY (E_p = 0.1 E =
+    m v^2 / 2), so epsilon = the wall's top speed sqrt(1.8) over sqrt(0.2/m)."""
+    k = float(table.k)
+    return f"{(1.8 / k) ** 0.5!r}*sin({k ** 0.5!r}*t)", 1.8**0.5 / (0.2 / M_SPRINGY) ** 0.5
 
 
 def _tables() -> dict:
@@ -79,16 +89,16 @@ def springy(table, kernel: str, members: int, t_max: float) -> tuple[float, floa
                                             + c["arc_events"] + c["gap_events"])
 
 
-def driven(table, name: str, kernel: str, members: int, t_max: float, matched: bool = False
+def driven(table, name: str, kernel: str, members: int, t_max: float, same_bar: bool = False
            ) -> tuple[float, float, int, int]:
     """The same for a driven run (the plugin's motion, epsilon = :data:`EPSILON`; or, with
-    ``matched``, the springy bar's motion and particle speed)."""
+    ``same_bar``, the springy bar's motion and particle speed, :func:`matched_motion`)."""
     from slowfast.direct.toolkit.driven import simulate_driven
     from slowfast.driven.direct import initial_states
     from slowfast.driven.motion import motion
 
-    mot = motion(f"{A_MATCHED!r}*sin(9*t)" if matched else MOTIONS[name])
-    eps = EPS_MATCHED if matched else EPSILON
+    text, eps = matched_motion(table) if same_bar else (MOTIONS[name], EPSILON)
+    mot = motion(text)
     k = "generic" if kernel == "generic" else None
     st = initial_states(table, mot, eps, 1, np.random.default_rng(0))
     simulate_driven(table, mot, st, np.array([0.0, 1e-3]), kernel=k)  # compile
