@@ -35,13 +35,15 @@ from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, Motion
 from slowfast_rob.driven import ANCHOR_EVENTS
 from slowfast_rob.kernel import (
     EV_HOR,
-    H_ENTRY,
     H_EXIT,
     H_WALL0,
-    H_WALL1,
     RobEvent,
+    chamber_flight,
+    far_wall_first,
     finish,  # noqa: F401  (the hook itself: it reads what these records hold too)
-    fold,
+    free_flight,
+    next_leg,
+    off_the_bar,
 )
 from slowfast_rob.kernel import setup as springy_setup
 
@@ -163,39 +165,16 @@ def apply(tab, run, mem, P, S, ev, tally):
         Y, V, _, _ = wall.exact(tau, run)
     if kind == EV_BAR:
         yp = rest + Y
-        if ev.t_w <= t_ev:  # the wall on the way back
-            tally.wall += 1
-            vy = -vy
-            if side < 0.0 and ybot < tally.min_y:
-                tally.min_y = ybot
+        vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
+    elif stuck:
+        yp = rest + Y
+        tally.work += 0.5 * (V * V - vy * vy)
+        vy = V
+    elif in_bar:
+        zn, vy = chamber_flight(ev, t_ev, vy, side, ybot, tally)
+        yp = rest + side * off_the_bar(zn, side, Y, tally)
     else:
-        if stuck:
-            yp = rest + Y
-            tally.work += 0.5 * (V * V - vy * vy)
-            vy = V
-        elif in_bar:
-            Zw = ev.Zw
-            if ev.t_w <= t_ev:
-                tally.wall += 1
-                vy = -vy
-                zn = 2.0 * Zw - ev.z - ev.w * t_ev
-                if side < 0.0 and ybot < tally.min_y:
-                    tally.min_y = ybot
-            else:
-                zn = ev.z + ev.w * t_ev
-            if zn > Zw:
-                tally.max_violation = max(tally.max_violation, zn - Zw)
-                zn = Zw
-            g = zn - side * Y
-            if g < 0.0:
-                tally.max_violation = max(tally.max_violation, -g)
-                zn = side * Y
-            yp = rest + side * zn
-        else:
-            yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
-            tally.wall += nb
-            if bottom and ybot < tally.min_y:
-                tally.min_y = ybot
+        yp, vy = free_flight(yp, vy, t_ev, ybot, ytop, tally)
     skip_bar = False
     # ------------------------------------------------ apply it
     if kind == EV_BAR:
@@ -208,23 +187,11 @@ def apply(tab, run, mem, P, S, ev, tally):
     elif kind == EV_SEP:
         stuck = False
         skip_bar = True
-    elif hk == H_WALL0:
-        tally.wall += 1
-        hk = H_EXIT
-        th = t + leg_bar
-    elif hk == H_EXIT:
-        stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
-        in_bar = False
-        hk = H_WALL1
-        th = t + leg_free
-    elif hk == H_WALL1:
-        tally.wall += 1
-        hk = H_ENTRY
-        th = t + leg_free
     else:
-        in_bar = True
-        side = 1.0 if yp - rest - Y >= 0.0 else -1.0
-        hk = H_WALL0
-        th = t + leg_bar
+        if hk == H_EXIT:
+            stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
+        hk, th, in_bar = next_leg(hk, t, in_bar, leg_bar, leg_free, tally)
+        if hk == H_WALL0:
+            side = 1.0 if yp - rest - Y >= 0.0 else -1.0
     return (Motion(t, tau, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobHState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, hits))

@@ -24,12 +24,14 @@ from slowfast.cache import jit
 from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, NEAR, Motion
 from slowfast_rob.kernel import (
     EV_HOR,
-    H_ENTRY,
     H_EXIT,
     H_WALL0,
-    H_WALL1,
+    chamber_flight,
+    far_wall_first,
     finish,  # noqa: F401  (the hook itself: see below)
-    fold,
+    free_flight,
+    next_leg,
+    off_the_bar,
 )
 from slowfast_rob.kernel import setup as springy_setup
 
@@ -168,11 +170,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         V = ev.Vb
         t_ref = tau
         yp = rest + Y
-        if ev.t_w <= t_ev:  # the wall on the way back
-            tally.wall += 1
-            vy = -vy
-            if side < 0.0 and ybot < tally.min_y:
-                tally.min_y = ybot
+        vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
         vy, work, hit, stick = wall.hit(vy, V, ev.Ab, side, run.stick_dt)
         tally.work += work
         tally.bar += hit
@@ -195,60 +193,30 @@ def apply(tab, run, mem, P, S, ev, tally):
             stuck = False
             t_free = t + wall.free_time(J3, mem.M4)
     elif in_bar:
-        Zw = ev.Zw
-        if ev.t_w <= t_ev:
-            tally.wall += 1
-            vy = -vy
-            zn = 2.0 * Zw - ev.z - ev.w * t_ev
-            if side < 0.0 and ybot < tally.min_y:
-                tally.min_y = ybot
-        else:
-            zn = ev.z + ev.w * t_ev
-        if zn > Zw:
-            tally.max_violation = max(tally.max_violation, zn - Zw)
-            zn = Zw
+        zn, vy = chamber_flight(ev, t_ev, vy, side, ybot, tally)
         # behind the wall by round-off? the cached wall state bounds it unless it may
         # have moved that far
         if not (tau >= t_ref and zn - side * Y > mem.vmax * (tau - t_ref) + NEAR):
             wc, Y, V, Ac, eA = wall.at(wc, tau, run)
             t_ref = tau
             have = True
-            g = zn - side * Y
-            if g < 0.0:
-                tally.max_violation = max(tally.max_violation, -g)
-                zn = side * Y
+            zn = off_the_bar(zn, side, Y, tally)
         yp = rest + side * zn
     else:
-        yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
-        tally.wall += nb
-        if bottom and ybot < tally.min_y:
-            tally.min_y = ybot
+        yp, vy = free_flight(yp, vy, t_ev, ybot, ytop, tally)
     skip_bar = False
     # ------------------------------------------------ the horizontal schedule
     if kind == EV_HOR:
-        if hk == H_WALL0:
-            tally.wall += 1
-            hk = H_EXIT
-            th = t + leg_bar
-        elif hk == H_EXIT:
+        if hk == H_EXIT:
             stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
-            in_bar = False
-            hk = H_WALL1
-            th = t + leg_free
-        elif hk == H_WALL1:
-            tally.wall += 1
-            hk = H_ENTRY
-            th = t + leg_free
-        else:
-            in_bar = True
+        hk, th, in_bar = next_leg(hk, t, in_bar, leg_bar, leg_free, tally)
+        if hk == H_WALL0:
             h = yp - rest
             if not (tau >= t_ref and abs(h - Y) > mem.vmax * (tau - t_ref)):
                 wc, Y, V, Ac, eA = wall.at(wc, tau, run)
                 t_ref = tau
                 have = True
             side = 1.0 if h - Y >= 0.0 else -1.0
-            hk = H_WALL0
-            th = t + leg_bar
     return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobDState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, t_free, have, Ac, eA,
                       wc))

@@ -103,6 +103,76 @@ def fold(yp, vy, dt, ybot, ytop):
     return y, -vy if odd else vy, int(n), bottom
 
 
+# ---------------------------------------------------------------------- the moves the
+# springy hooks share with the driven ones (slowfast_rob.driven_hooks, .driven_harmonic)
+@_hook
+def far_wall_first(ev, t_ev, vy, side, ybot, tally):
+    """``v_y`` at a bar collision that the chamber's far wall came before (``ev.t_w``),
+    the bounce counted."""
+    if ev.t_w <= t_ev:
+        tally.wall += 1
+        vy = -vy
+        if side < 0.0 and ybot < tally.min_y:
+            tally.min_y = ybot
+    return vy
+
+
+@_hook
+def chamber_flight(ev, t_ev, vy, side, ybot, tally):
+    """``(z, v_y)`` after a flight in the bar's chamber that met no bar: ``z`` the height
+    beyond the rest height on the particle's side, the far wall folded in and ``z`` kept
+    inside it (``tally.max_violation``: by how much it was not)."""
+    Zw = ev.Zw
+    if ev.t_w <= t_ev:
+        tally.wall += 1
+        vy = -vy
+        zn = 2.0 * Zw - ev.z - ev.w * t_ev
+        if side < 0.0 and ybot < tally.min_y:
+            tally.min_y = ybot
+    else:
+        zn = ev.z + ev.w * t_ev
+    if zn > Zw:
+        tally.max_violation = max(tally.max_violation, zn - Zw)
+        zn = Zw
+    return zn, vy
+
+
+@_hook
+def off_the_bar(zn, side, Y, tally):
+    """``z`` kept on the particle's side of the bar at ``Y`` (round-off)."""
+    g = zn - side * Y
+    if g < 0.0:
+        tally.max_violation = max(tally.max_violation, -g)
+        zn = side * Y
+    return zn
+
+
+@_hook
+def free_flight(yp, vy, t_ev, ybot, ytop, tally):
+    """``(y, v_y)`` after a flight beside the bar's span, the walls folded in and counted."""
+    yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
+    tally.wall += nb
+    if bottom and ybot < tally.min_y:
+        tally.min_y = ybot
+    return yp, vy
+
+
+@_hook
+def next_leg(hk, t, in_bar, leg_bar, leg_free, tally):
+    """After the horizontal event ``hk`` at ``t``: ``(hk, th, in_bar)`` of the next one,
+    the end walls counted. The caller ends a ride where the span ends (``hk == H_EXIT``
+    before) and sets the side where it begins (``H_WALL0`` after)."""
+    if hk == H_WALL0:
+        tally.wall += 1
+        return H_EXIT, t + leg_bar, in_bar
+    if hk == H_EXIT:
+        return H_WALL1, t + leg_free, False
+    if hk == H_WALL1:
+        tally.wall += 1
+        return H_ENTRY, t + leg_free, in_bar
+    return H_WALL0, t + leg_bar, True
+
+
 @_hook
 def setup(tab, run, mem, P):
     """The horizontal schedule from the start and the chamber's side."""
@@ -228,39 +298,17 @@ def apply(tab, run, mem, P, S, ev, tally):
         Y = ev.Yb
         V = ev.Vb
         yp = rest + Y
-        if ev.t_w <= t_ev:  # the wall on the way back
-            tally.wall += 1
-            vy = -vy
-            if side < 0.0 and ybot < tally.min_y:
-                tally.min_y = ybot
+        vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
     else:
         Y, V = tk.advance_bar(Y, V, kk, t_ev)
         if stuck:
             yp = rest + Y
             vy = V
         elif in_bar:
-            Zw = ev.Zw
-            if ev.t_w <= t_ev:
-                tally.wall += 1
-                vy = -vy
-                zn = 2.0 * Zw - ev.z - ev.w * t_ev
-                if side < 0.0 and ybot < tally.min_y:
-                    tally.min_y = ybot
-            else:
-                zn = ev.z + ev.w * t_ev
-            if zn > Zw:
-                tally.max_violation = max(tally.max_violation, zn - Zw)
-                zn = Zw
-            g = zn - side * Y
-            if g < 0.0:
-                tally.max_violation = max(tally.max_violation, -g)
-                zn = side * Y
-            yp = rest + side * zn
+            zn, vy = chamber_flight(ev, t_ev, vy, side, ybot, tally)
+            yp = rest + side * off_the_bar(zn, side, Y, tally)
         else:
-            yp, vy, nb, bottom = fold(yp, vy, t_ev, ybot, ytop)
-            tally.wall += nb
-            if bottom and ybot < tally.min_y:
-                tally.min_y = ybot
+            yp, vy = free_flight(yp, vy, t_ev, ybot, ytop, tally)
     skip_bar = False
     # ------------------------------------------------ apply it
     if kind == EV_BAR:
@@ -274,26 +322,13 @@ def apply(tab, run, mem, P, S, ev, tally):
         stuck = False
         skip_bar = True
         vy = V
-    elif hk == H_WALL0:
-        tally.wall += 1
-        hk = H_EXIT
-        th = t + leg_bar
-    elif hk == H_EXIT:
-        if stuck:
+    else:
+        if hk == H_EXIT and stuck:
             stuck = False
             vy = V
-        in_bar = False
-        hk = H_WALL1
-        th = t + leg_free
-    elif hk == H_WALL1:
-        tally.wall += 1
-        hk = H_ENTRY
-        th = t + leg_free
-    else:
-        in_bar = True
-        side = 1.0 if yp - rest - Y >= 0.0 else -1.0
-        hk = H_WALL0
-        th = t + leg_bar
+        hk, th, in_bar = next_leg(hk, t, in_bar, leg_bar, leg_free, tally)
+        if hk == H_WALL0:
+            side = 1.0 if yp - rest - Y >= 0.0 else -1.0
     return (Motion(t, t, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobState(th, hk, in_bar, side, leg_bar, leg_free, safe))
 
@@ -355,4 +390,5 @@ def rob_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray, out: 
     tk.run_kernel(HOOKS, tab, opt, state0, t_grid, out, tally, name="rob")
 
 
-__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "fold", "rob_kernel", "rob_table"]
+__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "chamber_flight", "far_wall_first",
+           "fold", "free_flight", "next_leg", "off_the_bar", "rob_kernel", "rob_table"]

@@ -120,31 +120,16 @@ def _states(name, mot, eps, n, seed=3):
 
 
 # ---------------------------------------------------------------------- the kernels
-def test_rob_kernel_matches_the_naive_twin():
-    """Slow particles (epsilon = 0.1: speed 9 against the wall's 0.9): the ROB's driven
-    kernel and the plain-Python twin make the same collisions and the same energies."""
-    mot = motion(ROB_MOTION)
-    table, st = _states("rob", mot, 0.1, 3)
-    t = np.linspace(0.0, 3.0, 7)
-    E, W, counts, diag, name = simulate_driven(table, mot, st, t)
-    assert name == "rob:driven"
-    n_bar = 0
-    for i in range(len(st)):
-        e_ref, nb = naive_driven(table, mot, st[i], t)
-        n_bar += nb
-        np.testing.assert_allclose(E[i], e_ref, rtol=1e-7)
-    assert counts["bar_collisions"] == n_bar > 20
-    assert diag["max_violation"].max() == 0.0
-
-
 @pytest.mark.parametrize("motion_text", [
+    ROB_MOTION,
     "0.05 + 0.1*sin(9*t)",  # harmonic about a centre off the rest height
     "0.1*sin(9*t) + 0.02*sin(18*t)",  # not harmonic: the Taylor-cache hooks
 ])
-def test_rob_kernel_matches_the_naive_twin_for_other_motions(motion_text):
-    """Both of the ROB driven kernel's hooks (the springy numerics for a harmonic wall,
-    :mod:`slowfast_rob.driven_harmonic`, and the wall cache's for any other) against the
-    plain-Python twin, slow particles."""
+def test_rob_kernel_matches_the_naive_twin(motion_text):
+    """Slow particles (epsilon = 0.1: speed 9 against the wall's 0.9): the ROB's driven
+    kernel, with both of its hooks (the springy numerics for a harmonic wall,
+    :mod:`slowfast_rob.driven_harmonic`, and the wall cache's for any other), and the
+    plain-Python twin make the same collisions and the same energies."""
     mot = motion(motion_text)
     table, st = _states("rob", mot, 0.1, 3)
     t = np.linspace(0.0, 3.0, 7)
