@@ -121,7 +121,7 @@ def next_event(tab, run, mem, P, S, tally):
                         S.eA, wc, run)
                     tally.iters += it
             if tb == INF and t_w < te:
-                s0 = max(0.0 if S.safe else t_w, s_free)
+                s0 = 0.0 if S.safe else t_w  # after the wall: s_free no longer holds
                 search = s0 < te
                 alpha = 2.0 * Zw - z
                 beta = -w
@@ -157,6 +157,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     rest, ybot, ytop = tab.rest, tab.ybot, tab.ytop
     t_ev = ev.dt
     kind = ev.kind
+    vy_in = vy
     # ------------------------------------------------ advance to the event
     if kind == EV_HOR:
         tau = wall.phase(tau, th - t, run.period)
@@ -217,6 +218,8 @@ def apply(tab, run, mem, P, S, ev, tally):
                 t_ref = tau
                 have = True
             side = 1.0 if h - Y >= 0.0 else -1.0
+    if kind != EV_SEP and vy != vy_in:
+        t_free = -INF  # free_time holds for the velocity the particle left the wall with
     return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobDState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, t_free, have, Ac, eA,
                       wc))

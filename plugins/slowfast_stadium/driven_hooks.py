@@ -203,6 +203,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
+    vy_in = vy
     # ------------------------------------------------ advance to the event
     t += t_ev
     tau = wall.phase(tau, t_ev, run.period)
@@ -278,5 +279,7 @@ def apply(tab, run, mem, P, S, ev, tally):
             if -g > tally.max_violation:
                 tally.max_violation = -g
             yp = rest + Y
+    if kind != EV_SEP and vy != vy_in:
+        t_free = -INF  # free_time holds for the velocity the particle left the wall with
     return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
             State(cap, a, inv_a, tau, t_free, wc))

@@ -174,6 +174,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
+    vy_in = vy
     # ------------------------------------------------ advance to the event
     if tab.two and ev.t_in <= t_ev:
         side = ev.side_new
@@ -240,5 +241,9 @@ def apply(tab, run, mem, P, S, ev, tally):
                 if -g > tally.max_violation:
                     tally.max_violation = -g
                 yp = rest + Y
+    if kind != EV_SEP and vy != vy_in:
+        # free_time bounds the gap for the velocity the particle left the wall with only
+        # (a disk sent one back down before it: seed 20, sinai case 14)
+        t_free = -INF
     return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
             State(side, tau, t_free, wc))
