@@ -28,7 +28,10 @@ from typing import Any
 
 import numba
 
+from .inlining import patched
 from .state import directory, warn_once
+
+patched()  # numba's inliner without its redundant IR copies (.inlining)
 
 _lock = threading.Lock()
 #: every dispatcher made here, for ``slowfast cache info`` and tests
