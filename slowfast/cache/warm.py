@@ -62,15 +62,17 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
          lanes: bool = False) -> dict[str, dict[str, float]]:
     """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
-    With ``jobs > 1`` a system's model and its direct kernels are separate parts,
-    models first (they take longest: the critical path is one system's model, not its
-    model and kernels one after the other). With ``jobs == 1`` everything runs in this
-    process. A part that fails to compile is reported as ``{"error": message}``, the
+    With ``jobs > 1`` a system's model and its direct kernels are separate parts, the
+    longest first so that the last part to start is a short one: models first, or the
+    direct parts first when they include the lanes (a lanes kernel compiles for about
+    20 s, a model for 5-10 s). With ``jobs == 1`` everything runs in this process. A part that fails to compile is reported as ``{"error": message}``, the
     others go on.
     """
     if jobs <= 1:
         return {n: warm_system(n, model, direct, lanes) for n in names}
-    parts = [(n, "model") for n in names if model] + [(n, "direct") for n in names if direct]
+    models = [(n, "model") for n in names if model]
+    directs = [(n, "direct") for n in names if direct]
+    parts = directs + models if lanes else models + directs
 
     def one(part: tuple[str, str]) -> tuple[str, dict]:
         name, what = part
