@@ -65,8 +65,8 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
     With ``jobs > 1`` a system's model and its direct kernels are separate parts, the
     longest first so that the last part to start is a short one: models first, or the
     direct parts first when they include the lanes (a lanes kernel compiles for about
-    20 s, a model for 5-10 s). With ``jobs == 1`` everything runs in this process. A part that fails to compile is reported as ``{"error": message}``, the
-    others go on.
+    20 s, a model for 5-10 s). With ``jobs == 1`` everything runs in this process. A
+    part that fails to compile is reported as ``{"error": message}``, the others go on.
     """
     if jobs <= 1:
         return {n: warm_system(n, model, direct, lanes) for n in names}
