@@ -107,12 +107,24 @@ def tabulate(
         cum -= cum[i0]  # anchor log G(0) = 0
     slopes = np.broadcast_to(np.asarray(g(nodes), dtype=float), nodes.shape).copy()
     table = LogGTable(nodes, cum, slopes, 0.0)
-    # measure: G at panel midpoints against adaptive quadrature from 0
+    # measure: G at panel midpoints against adaptive quadrature from 0, summed over the
+    # stretches between consecutive probes outwards from 0 (one quad per stretch: a quad
+    # from 0 to every probe cost ten times the CPU for the same measured error)
     probe = 0.5 * (a + b)[:: max(1, len(a) // 200)]
-    exact = np.array(
-        [integrate.quad(lambda s: float(g(np.asarray(s))), 0.0, p, epsabs=1e-14, epsrel=1e-13,
-                        limit=200, points=[x for x in breakpoints if min(0, p) < x < max(0, p)]
-                        or None)[0] for p in probe]
-    )
+
+    def stretch(u: float, v: float) -> float:
+        inner = [x for x in breakpoints if min(u, v) < x < max(u, v)] or None
+        return integrate.quad(lambda s: float(g(np.asarray(s))), u, v, epsabs=1e-14,
+                              epsrel=1e-13, limit=200, points=inner)[0]
+
+    exact = np.empty_like(probe)
+    for side in (probe >= 0.0, probe < 0.0):
+        idx = np.flatnonzero(side)
+        idx = idx[np.argsort(np.abs(probe[idx]))]
+        total, at = 0.0, 0.0
+        for i in idx:
+            total += stretch(at, float(probe[i]))
+            at = float(probe[i])
+            exact[i] = total
     err = float(np.max(np.abs(np.expm1(table(probe) - exact))))
     return LogGTable(nodes, cum, slopes, err)

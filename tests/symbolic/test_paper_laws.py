@@ -11,7 +11,12 @@ h, l0, tan_theta = sp.symbols("h l0 tan_theta", real=True)
 
 
 def zero(expr):
-    return sp.simplify(expr) == 0
+    """``expr`` is identically 0: every piece of it, once its piecewise parts are folded
+    into one ``Piecewise``, cancels or simplifies to 0 (simplifying the mushroom's
+    piecewise hazard whole took 10 s, piece by piece 0.06 s)."""
+    folded = sp.piecewise_fold(expr)
+    pieces = [e for e, _ in folded.args] if isinstance(folded, sp.Piecewise) else [folded]
+    return all(sp.cancel(sp.together(e)) == 0 or sp.simplify(e) == 0 for e in pieces)
 
 
 def test_rob_laws(derivations):
@@ -44,6 +49,7 @@ def test_mushroom_hazard_is_dlog_G_over_Vc(derivations, registry):
     # d/dt ln(G/V_c) = v (G'/G - V_c'/V_c), with G'/G = g by definition of G
     dlog = v * (stem.dlogG - sp.diff(Vc, y) / Vc)
     assert zero(cap.rate_density * v - dlog)
+    assert not zero(cap.rate_density * v - dlog + v * y**2)  # the check is live
     # numerically too, at random points of the reachable range (piecewise throat)
     s = registry.get("mushroom")
     p = s.resolve()
