@@ -12,8 +12,9 @@ the compile time (numba issues 8989 and 9204; numba-cuda issue 688 proposes this
 
 A freshly built IR has no other owner, so :func:`patched` lets ``inline_function``
 hand it over uncopied: ``inline_ir`` mutates it in place and the IR that results is
-the same. ``tests/cache/test_inlining.py`` checks that a kernel's LLVM IR is
-identical with and without it. Applied only to the numba versions it was checked
+the same. ``tests/cache/test_inlining.py`` checks that nested inlined functions give
+identical LLVM IR with and without it (by hand: the ROB and mushroom kernels too,
+docs/performance.md). Applied only to the numba versions it was checked
 on (:data:`CHECKED`), and off with ``SLOWFAST_NUMBA_INLINE_COPIES=1``.
 """
 
