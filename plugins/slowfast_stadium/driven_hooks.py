@@ -28,6 +28,10 @@ _jit = jit(fastmath={"contract"}, error_model="numpy")
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 CORNER = 1e-12  # within this of a corner, the generic repair runs
+# a particle creeping along the arc (the springy kernel's: its hooks are a template,
+# not importable): put back this far inside the circle, its arc event marked CREEPING
+CREEP = 8.0 * 2.0**-52
+CREEPING = -2
 
 #: Per member: in the cap (else the stem), ``|v|^2`` and its reciprocal (they change only
 #: at the bar), the current phase time, the time before which no floor search is needed
@@ -160,6 +164,12 @@ def next_event(tab, run, mem, P, S, tally):
         s_until = tl
         if cap:
             ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+            if ta == INF:
+                # on the arc (or a hair outside) and moving out: creeping along the arc
+                # with its angle to it lost to round-off, it meets the arc now, not after a
+                # flight outside the cap (seed 22 case 142; the springy kernel's 62502cf)
+                ta = 0.0
+                idx = CREEPING
             if ta <= tl:
                 t_ev = ta
                 ev = EV_ARC
@@ -186,7 +196,11 @@ def next_event(tab, run, mem, P, S, tally):
                 ev = EV_GAP
             else:  # up through the throat: straight on to the arc
                 crossed = True
-                t_ev = max(tl, arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2))
+                ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+                if ta == INF:  # through the diameter's very end, already on the arc
+                    ta = tl
+                    idx = CREEPING
+                t_ev = max(tl, ta)
                 ev = EV_ARC
     return (Event(t_ev, ev, idx, Yb, Vb, Ab, eA, crossed),
             Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
@@ -233,6 +247,13 @@ def apply(tab, run, mem, P, S, ev, tally):
             repair = yp - cy > -CORNER  # the wall's top end: the diameter and the arc
         elif kind == EV_ARC:
             tally.arc += 1
+            if idx == CREEPING:
+                # a few ulps inside the circle, so that the next chord is not empty
+                qx = x - cx
+                qy = yp - cy
+                f = tab.r * (1.0 - CREEP) / math.sqrt(qx * qx + qy * qy)
+                x = cx + qx * f
+                yp = cy + qy * f
             vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
             repair = yp - cy < CORNER
         elif kind == EV_GAP:
