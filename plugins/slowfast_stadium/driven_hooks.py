@@ -14,7 +14,6 @@ and largest opening over the motion (``tab.w_lo``, ``tab.w_hi``). ``P.t_ref`` is
 time of the cached wall state ``(P.Y, P.V)``, ``S.tau`` the current phase time.
 """
 
-import math
 from collections import namedtuple
 
 import table  # slowfast: bind
@@ -23,15 +22,12 @@ import wall  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG, EV_SEP, INF, Motion
+from slowfast_stadium.arc import CREEPING, arc_exit, creep_inside
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 CORNER = 1e-12  # within this of a corner, the generic repair runs
-# a particle creeping along the arc (the springy kernel's: its hooks are a template,
-# not importable): put back this far inside the circle, its arc event marked CREEPING
-CREEP = 8.0 * 2.0**-52
-CREEPING = -2
 
 #: Per member: in the cap (else the stem), ``|v|^2`` and its reciprocal (they change only
 #: at the bar), the current phase time, the time before which no floor search is needed
@@ -41,21 +37,6 @@ State = namedtuple("State", "cap a inv_a tau t_free wc")
 #: whether the path crosses the open diameter on the way (into the other piece).
 Event = namedtuple("Event", "dt kind index Yb Vb Ab eA crossed")
 
-
-@_jit
-def arc_exit(qx, qy, vx, vy, a, inv_a, r2):
-    """Time at which the line from ``q`` (relative to the centre) leaves the circle, or inf
-    (the springy kernel's, :mod:`slowfast_stadium.kernel_hooks`, which is a template)."""
-    b = qx * vx + qy * vy
-    c = qx * qx + qy * qy - r2
-    disc = b * b - a * c
-    if disc < 0.0:
-        disc = 0.0  # a grazing path, rounded
-    sq = math.sqrt(disc)
-    if b <= 0.0:
-        return (sq - b) * inv_a
-    t = -c / (b + sq)
-    return t if t > 0.0 else INF
 
 
 @_hook
@@ -248,12 +229,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         elif kind == EV_ARC:
             tally.arc += 1
             if idx == CREEPING:
-                # a few ulps inside the circle, so that the next chord is not empty
-                qx = x - cx
-                qy = yp - cy
-                f = tab.r * (1.0 - CREEP) / math.sqrt(qx * qx + qy * qy)
-                x = cx + qx * f
-                yp = cy + qy * f
+                x, yp = creep_inside(x, yp, cx, cy, tab.r)
             vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
             repair = yp - cy < CORNER
         elif kind == EV_GAP:

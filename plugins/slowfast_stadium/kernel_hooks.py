@@ -13,13 +13,12 @@ import table  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG, INF, Motion
+from slowfast_stadium.arc import CREEPING, arc_exit, creep_inside
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 CORNER = 1e-12  # within this of a corner, the generic repair runs
-CREEP = 8.0 * 2.0**-52  # how far inside the arc a creeping particle is put back
-CREEPING = -2  # the event index of such an arc event (walls are >= 0, none is -1)
 
 #: Per member: in the cap (else the stem), ``|v|^2`` and its reciprocal (they change
 #: only at the bar), and a bound of the bar's speed.
@@ -28,25 +27,6 @@ State = namedtuple("State", "cap a inv_a vbar")
 #: crosses the open diameter on the way (into the other piece).
 Event = namedtuple("Event", "dt kind index Yb Vb crossed")
 
-
-@_jit
-def arc_exit(qx, qy, vx, vy, a, inv_a, r2):
-    """Time at which the line from ``q`` (relative to the centre) leaves the circle, or inf.
-
-    The larger root of ``|q + v t|^2 = r^2`` in its cancellation-free form; the
-    particle is inside the disk, or outside it on a path that enters (coming up the
-    stem through the open diameter).
-    """
-    b = qx * vx + qy * vy
-    c = qx * qx + qy * qy - r2
-    disc = b * b - a * c
-    if disc < 0.0:
-        disc = 0.0  # a grazing path, rounded
-    sq = math.sqrt(disc)
-    if b <= 0.0:
-        return (sq - b) * inv_a
-    t = -c / (b + sq)
-    return t if t > 0.0 else INF
 
 
 @_jit
@@ -218,13 +198,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     elif kind == EV_ARC:
         tally.arc += 1
         if idx == CREEPING:
-            # a few ulps inside the circle, so that the next chord is not empty (on the
-            # circle itself a path along the tangent leaves it at once: a stall)
-            qx = x - cx
-            qy = yp - cy
-            f = tab.r * (1.0 - CREEP) / math.sqrt(qx * qx + qy * qy)
-            x = cx + qx * f
-            yp = cy + qy * f
+            x, yp = creep_inside(x, yp, cx, cy, tab.r)
         vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
         skip_bar = False
         repair = yp - cy < CORNER
