@@ -162,58 +162,50 @@ def build_table(
             return np.broadcast_to(np.asarray(funcs[k](x), dtype=float), np.shape(x))
 
     # initial panels: the cells, split at the breakpoints inside them
-    a_list, b_list, c_list = [], [], []
-    for j in range(cells):
-        a, b = edges[j], edges[j + 1]
-        inner = [x for x in cuts if a < x < b and x - a > min_width and b - x > min_width]
-        pts = [a, *inner, b]
-        a_list += pts[:-1]
-        b_list += pts[1:]
-        c_list += [j] * (len(pts) - 1)
-    a = np.array(a_list)
-    b = np.array(b_list)
-    cell = np.array(c_list, dtype=np.int64)
-    probes = _PROBES
+    c_arr = np.array(cuts, dtype=float)
+    j = np.clip(np.searchsorted(edges, c_arr, side="right") - 1, 0, cells - 1)
+    ca, cb = edges[j], edges[j + 1]
+    inner = c_arr[(ca < c_arr) & (c_arr < cb) & (c_arr - ca > min_width)
+                  & (cb - c_arr > min_width)]
+    pts = np.sort(np.concatenate([edges, inner]))
+    a, b = pts[:-1], pts[1:]
+    cell = np.clip(np.searchsorted(edges, a, side="right") - 1, 0, cells - 1).astype(np.int64)
+    # what costs function evaluations is computed once per panel and kept while the
+    # panel is; each round measures only the panels the last one made
+    data = _panel_data(F, n_f, integrals, a, b)
 
     for _round in range(max_rounds + 1):
         h = b - a
-        px = a[:, None] + h[:, None] * probes[None, :]
         coefs, errs, scale = [], [], []
         split = np.zeros(len(a), dtype=bool)
         for k in range(n_f):
-            c = _lagrange_coef(a, b, F(k, a), F(k, a + h / 3.0), F(k, b - h / 3.0), F(k, b))
-            fx = F(k, px)
-            e = np.abs(_eval(c[:, None, :], px - a[:, None]) - fx)
-            e = np.where(np.isfinite(e), e, np.inf).max(axis=1)
-            # the closed form's own rounding: how much it moves over a few ulps of y
-            # (large where e.g. 1 - w**2 ~ eps sits under a sqrt); cutting below it is futile
-            noise = np.zeros(len(a))
-            step = px
-            for _ in range(3):
-                step = np.nextafter(step, np.inf)
-                noise = np.maximum(noise, np.abs(F(k, step) - fx).max(axis=1))
+            c, e, noise, fmax = data[f"c{k}"], data[f"e{k}"], data[f"n{k}"], data[f"m{k}"]
             coefs.append(c)
             errs.append(e)
-            fin = np.abs(fx[np.isfinite(fx)])
-            scale.append(float(fin.max()) if fin.size else 0.0)
+            top = float(fmax.max())
+            scale.append(top if top >= 0.0 else 0.0)
             need = (e > max(tol, 100 * np.finfo(float).eps) * max(scale[-1], 1e-300)) & (
                 e > 8.0 * noise)
             split |= need
         # integral columns (cumulative: they need the whole panel set) join the test
         icols = []
-        for _name, k, anchor, power in integrals:
-            c, e, sc = _integral_column(F, k, a, b, anchor, power)
+        for i, (_name, k, anchor, power) in enumerate(integrals):
+            c, e, sc = _integral_column(F, k, a, b, anchor, power, data[f"panel{i}"],
+                                        data[f"q{i}"], data[f"da{i}"], data[f"db{i}"])
             icols.append((c, e, sc))
             split |= e > max(tol, 100 * np.finfo(float).eps) * max(sc, 1e-300)
         split &= h > 2.0 * min_width
         if not split.any() or _round == max_rounds or len(a) + split.sum() > max_panels:
             break
         mid = 0.5 * (a + b)
+        fresh = _panel_data(F, n_f, integrals, np.concatenate([a[split], mid[split]]),
+                            np.concatenate([mid[split], b[split]]))
         a = np.concatenate([a[~split], a[split], mid[split]])
         b = np.concatenate([b[~split], mid[split], b[split]])
         cell = np.concatenate([cell[~split], cell[split], cell[split]])
         order = np.argsort(a, kind="stable")
         a, b, cell = a[order], b[order], cell[order]
+        data = {key: np.concatenate([v[~split], fresh[key]])[order] for key, v in data.items()}
 
     all_names = list(names)
     max_err = [float(np.max(e)) for e in errs]
@@ -232,15 +224,49 @@ def build_table(
                       coef, tuple(max_err), tuple(scales))
 
 
-def _integral_column(F, k, a, b, anchor, power=None):
-    """Hermite cubics of ``I = integral_anchor^y f_k`` (or ``exp(power I)``) on the panels.
+def _panel_data(F, n_f, integrals, a, b):
+    """Per panel ``[a, b]``, what needs the functions' values: each function's cubic
+    (``c``), probe error (``e``), rounding noise (``n``) and largest finite ``|f|``
+    (``m``, -inf if none); each integral's Gauss-Legendre panel integral (``panel``),
+    integrals from ``a`` to the probes (``q``) and integrand a few ulps inside the ends
+    (``da``, ``db``). Keys end in the function's or the integral's index."""
+    h = b - a
+    px = a[:, None] + h[:, None] * _PROBES[None, :]
+    out = {}
+    for k in range(n_f):
+        c = _lagrange_coef(a, b, F(k, a), F(k, a + h / 3.0), F(k, b - h / 3.0), F(k, b))
+        fx = F(k, px)
+        e = np.abs(_eval(c[:, None, :], px - a[:, None]) - fx)
+        e = np.where(np.isfinite(e), e, np.inf).max(axis=1)
+        # the closed form's own rounding: how much it moves over a few ulps of y
+        # (large where e.g. 1 - w**2 ~ eps sits under a sqrt); cutting below it is futile
+        noise = np.zeros(len(a))
+        step = px
+        for _ in range(3):
+            step = np.nextafter(step, np.inf)
+            noise = np.maximum(noise, np.abs(F(k, step) - fx).max(axis=1))
+        fin = np.where(np.isfinite(fx), np.abs(fx), -np.inf)
+        out.update({f"c{k}": c, f"e{k}": e, f"n{k}": noise,
+                    f"m{k}": fin.max(axis=1) if len(a) else np.zeros(0)})
+    half = 0.5 * h
+    mid = 0.5 * (a + b)
+    pts = mid[:, None] + half[:, None] * _GL_X[None, :]
+    hp = 0.5 * (px - a[:, None])
+    mp = 0.5 * (px + a[:, None])
+    ai, bi = _inside(a, b)
+    for i, (_name, k, _anchor, _power) in enumerate(integrals):
+        out[f"panel{i}"] = (F(k, pts) * _GL_W[None, :]).sum(axis=1) * half
+        out[f"q{i}"] = (F(k, mp[..., None] + hp[..., None] * _GL_X) * _GL_W).sum(axis=-1) * hp
+        out[f"da{i}"], out[f"db{i}"] = F(k, ai), F(k, bi)
+    return out
+
+
+def _integral_column(F, k, a, b, anchor, power, panel, q, da, db):
+    """Hermite cubics of ``I = integral_anchor^y f_k`` (or ``exp(power I)``) on the panels,
+    from the panels' own integrals (:func:`_panel_data`).
 
     Returns the coefficients, the measured absolute error per panel and the scale.
     """
-    half = 0.5 * (b - a)
-    mid = 0.5 * (a + b)
-    pts = mid[:, None] + half[:, None] * _GL_X[None, :]
-    panel = (F(k, pts) * _GL_W[None, :]).sum(axis=1) * half
     vals = np.concatenate([[0.0], np.cumsum(panel)])
     nodes = np.concatenate([a, b[-1:]])
     at = np.searchsorted(nodes, anchor)
@@ -248,8 +274,6 @@ def _integral_column(F, k, a, b, anchor, power=None):
         vals = vals - vals[at]
     else:  # anchor outside the range: integrate from it to lo first
         vals = vals + _gl(F, k, anchor, nodes[0])
-    ai, bi = _inside(a, b)
-    da, db = F(k, ai), F(k, bi)
     fa, fb = vals[:-1], vals[1:]
     if power is not None:
         fa, fb = np.exp(power * fa), np.exp(power * fb)
@@ -257,9 +281,6 @@ def _integral_column(F, k, a, b, anchor, power=None):
     c = _hermite_coef(a, b, fa, fb, da, db)
     px = a[:, None] + (b - a)[:, None] * _PROBES[None, :]
     # exact: node value plus Gauss-Legendre over [a, probe]
-    hp = 0.5 * (px - a[:, None])
-    mp = 0.5 * (px + a[:, None])
-    q = (F(k, mp[..., None] + hp[..., None] * _GL_X) * _GL_W).sum(axis=-1) * hp
     exact = vals[:-1, None] + q
     if power is not None:
         exact = np.exp(power * exact)
