@@ -16,20 +16,24 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
     """Under pytest-xdist, compile every installed system's kernels once before the workers
-    start (one process per system, as many at a time as there are workers), so workers
-    load them from the compile cache instead of compiling the same kernels side by side.
+    start (as many processes as there are workers), so workers load them from the compile
+    cache instead of compiling the same kernels side by side.
+
+    Not for the fast tier (``-m "not slow"``): there few test files share a kernel, and
+    warming first made a cold run slower (170 s against 158 s on 2 cores, 2026-12-22).
     """
     if hasattr(config, "workerinput") or os.environ.get("SLOWFAST_CACHE", "1") == "0":
         return
     workers = getattr(config.option, "numprocesses", None)
     if workers in (None, 0) or config.option.collectonly:
         return
+    if "not slow" in (config.option.markexpr or ""):
+        return
     from slowfast.cache.warm import warm
 
     jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
-    # the lanes too when their (slow) tests run: else every worker compiles them
-    lanes = "not slow" not in (config.option.markexpr or "")
-    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=lanes)
+    # the lanes too (their tests are slow): else every worker compiles them
+    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=True)
 
 
 @pytest.fixture(scope="session")

@@ -154,6 +154,7 @@ def test_dashboard_link_of_an_existing_scheduler(capsys, tmp_path):
     assert f"dask dashboard of {cluster.scheduler_address}: http://" in err
 
 
+@pytest.mark.slow  # starts and stops a local cluster (4 s)
 def test_dashboard_link_of_the_local_cluster(capsys, tmp_path):
     code, _, err = run(capsys, *COMPARE_TINY, "--dashboard", "--workers", "1",
                        "--out-dir", str(tmp_path))

@@ -9,9 +9,12 @@ direct kernel and the generic one, at the default parameter values.
 
 from __future__ import annotations
 
-import concurrent.futures as cf
+import json
+import queue
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 from collections.abc import Sequence
 
@@ -62,7 +65,9 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
          lanes: bool = False) -> dict[str, dict[str, float]]:
     """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
-    With ``jobs > 1`` a system's model and its direct kernels are separate parts, the
+    With ``jobs > 1`` a system's model and its direct kernels are separate parts, served
+    to ``jobs`` worker processes from one queue (a process takes the next part when it
+    has finished one, and imports slowfast and numba once, not once per part), the
     longest first so that the last part to start is a short one: models first, or the
     direct parts first when they include the lanes (a lanes kernel compiles for about
     20 s, a model for 5-10 s). With ``jobs == 1`` everything runs in this process. A
@@ -73,24 +78,92 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
     models = [(n, "model") for n in names if model]
     directs = [(n, "direct") for n in names if direct]
     parts = directs + models if lanes else models + directs
-
-    def one(part: tuple[str, str]) -> tuple[str, dict]:
-        name, what = part
-        flags = ["--no-direct"] if what == "model" else ["--no-model"] + ["--lanes"] * lanes
-        proc = subprocess.run([sys.executable, "-m", "slowfast", "cache", "warm", name,
-                               *flags, "--json", "-q"], capture_output=True, text=True)
-        if proc.returncode != 0:
-            lines = (proc.stderr.strip() or "failed").splitlines()
-            return name, {"error": lines[-1]}
-        import json
-
-        return name, json.loads(proc.stdout)[name]
-
+    todo: queue.SimpleQueue = queue.SimpleQueue()
+    for part in parts:
+        todo.put(part)
     out: dict[str, dict[str, float]] = {n: {} for n in names}
-    with cf.ThreadPoolExecutor(max_workers=jobs) as ex:
-        for name, timings in ex.map(one, parts):
-            out[name].update(timings)
+    lock = threading.Lock()
+
+    def serve() -> None:
+        proc = None
+        try:
+            while True:
+                try:
+                    name, what = todo.get_nowait()
+                except queue.Empty:
+                    return
+                if proc is None:
+                    proc = _Worker()
+                timings = proc.warm(name, what, lanes)
+                if "error" in timings and not proc.alive():
+                    proc = None  # it died with that part: the next part gets a fresh one
+                with lock:
+                    out[name].update(timings)
+        finally:
+            if proc is not None:
+                proc.close()
+
+    threads = [threading.Thread(target=serve) for _ in range(min(jobs, len(parts)))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
     return out
+
+
+class _Worker:
+    """A ``python -m slowfast.cache.warm`` process: one JSON line in per part, one out."""
+
+    def __init__(self) -> None:
+        # the process's stderr, for the last line if it dies (closed by close())
+        self.err = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
+        self.proc = subprocess.Popen([sys.executable, "-m", "slowfast.cache.warm"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.err, text=True, bufsize=1)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def warm(self, name: str, what: str, lanes: bool) -> dict:
+        try:
+            self.proc.stdin.write(json.dumps([name, what, lanes]) + "\n")
+            self.proc.stdin.flush()
+            line = self.proc.stdout.readline()
+        except OSError:
+            line = ""
+        if line:
+            return json.loads(line)
+        self.proc.wait()
+        self.err.seek(0)
+        lines = self.err.read().strip().splitlines()
+        return {"error": lines[-1] if lines else f"exit status {self.proc.returncode}"}
+
+    def close(self) -> None:
+        if self.alive():
+            self.proc.stdin.close()
+            self.proc.wait()
+        self.err.close()
+
+
+def _serve() -> None:
+    """The worker's loop: warm the part on each stdin line, answer with its timings."""
+    from . import notice
+
+    notice.ENABLED = False
+    answers, sys.stdout = sys.stdout, sys.stderr  # nothing else may write on the answers
+    for line in sys.stdin:
+        name, what, lanes = json.loads(line)
+        try:
+            timings = warm_system(name, model=what == "model", direct=what == "direct",
+                                  lanes=lanes)
+        except Exception as exc:  # noqa: BLE001 - reported as that part's error
+            timings = {"error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+        answers.write(json.dumps(timings) + "\n")
+        answers.flush()
+
+
+if __name__ == "__main__":
+    _serve()
 
 
 __all__ = ["warm", "warm_system"]

@@ -43,6 +43,8 @@ def _run(params: dict, env: dict) -> dict:
     return {**json.loads(out.stdout.strip().splitlines()[-1]), "stderr": out.stderr}
 
 
+@pytest.mark.slow  # compiles the ROB model in a fresh cache (9 s); the fast tier has
+# tests/cache/test_cache.py's probe for a second process's hits
 def test_rob_model_second_process_compiles_nothing(tmp_path):
     env = {**os.environ, location.ENV_DIR: str(tmp_path / "cache"), "SLOWFAST_CACHE": "1"}
     cold = _run({}, env)

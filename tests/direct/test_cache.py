@@ -7,6 +7,7 @@ import sys
 import textwrap
 
 import numpy as np
+import pytest
 
 from slowfast.direct import toolkit
 
@@ -37,6 +38,8 @@ def _run(env):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow  # compiles the mushroom's kernel in a fresh cache (15 s); the fast tier
+# has tests/cache's probe and the ROB model for a second process's hits
 def test_second_process_loads_the_kernel_from_the_cache(tmp_path):
     env = {**os.environ, "SLOWFAST_CACHE_DIR": str(tmp_path / "cache")}
     env.pop("SLOWFAST_CACHE", None)

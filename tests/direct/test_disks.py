@@ -74,6 +74,8 @@ def test_table_checks_disks():
     assert t.inside(np.array([0.3]), np.array([0.8]), 0.0)[0]
 
 
+@pytest.mark.slow  # the generic kernel for this table (6 s cold); the fast tier has the sinai
+# example's disks
 def test_generic_kernel_conserves_energy_and_keeps_out_of_disks():
     t = box()
     rng = np.random.default_rng(2)
@@ -88,6 +90,8 @@ def test_generic_kernel_conserves_energy_and_keeps_out_of_disks():
     assert total > 10_000  # disk hits count as arc events
 
 
+@pytest.mark.slow  # the generic kernel for this table (6 s cold); the sinai example's Santalo
+# check stays in the fast tier
 def test_santalo_with_disks():
     t = box()
     mfp, santalo, s = mean_free_path(t, -0.2, 20_000, 30.0, np.random.default_rng(5))

@@ -51,7 +51,9 @@ def test_ensemble_draws(tables, name):
         assert np.allclose(np.abs(pvx), table.horizontal_speed)
 
 
-@pytest.mark.parametrize("name,t_max", [("rob", 700.0), ("stadium", 3000.0),
+# the stadium's members that reach its cap run its generic kernel (10 s cold)
+@pytest.mark.parametrize("name,t_max", [("rob", 700.0),
+                                        pytest.param("stadium", 3000.0, marks=pytest.mark.slow),
                                         ("mushroom", 3000.0)])
 def test_million_collisions_conserve_energy_and_stay_inside(tables, name, t_max):
     table = tables[name]

@@ -109,7 +109,8 @@ def test_grazing(delta, Ystar):
         assert -1e-13 < _g(t, yp, vy, Y0, V0, k) <= 2 * kern.TOL
 
 
-@pytest.mark.parametrize("name", ["rob", "stadium"])
+# the stadium's members the stem-cap kernel cannot hold run its generic kernel (10 s cold)
+@pytest.mark.parametrize("name", ["rob", pytest.param("stadium", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("m", [1e-2, 0.3])
 def test_event_loop_agrees_with_slow_twin(tables, name, m):
     """Short random trajectories, slow particles included, final state compared."""

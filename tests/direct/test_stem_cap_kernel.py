@@ -28,7 +28,12 @@ def test_rejects_other_tables(tables):
         simulate(t, 1e-3, 1.0, *st, np.array([0.0, 1.0]), kernel="stem-cap")
 
 
-@pytest.mark.parametrize("name", ["stadium", "mushroom"])
+# the stadium's generic kernel compiles for 10 s: the fast tier compares on the mushroom
+# (the same hooks; the stadium's table has no throat)
+STADIUM_SLOW = pytest.param("stadium", marks=pytest.mark.slow)
+
+
+@pytest.mark.parametrize("name", [STADIUM_SLOW, "mushroom"])
 @pytest.mark.parametrize("m", [1e-3, 1e-5, 1e-7])
 @pytest.mark.parametrize("fraction", [0.9, 0.1])
 def test_agrees_with_generic_on_short_runs(tables, name, m, fraction):
@@ -41,7 +46,7 @@ def test_agrees_with_generic_on_short_runs(tables, name, m, fraction):
     assert_same_run(a, b)
 
 
-@pytest.mark.parametrize("name", ["stadium", "mushroom"])
+@pytest.mark.parametrize("name", [STADIUM_SLOW, "mushroom"])
 @pytest.mark.parametrize("m", [1e-2, 0.3])
 def test_slow_particles_agree_with_generic(tables, name, m):
     """Speeds comparable to the bar's: catch-ups from below, slow hits, throat changes."""
@@ -74,7 +79,7 @@ def test_frozen_bar_agrees_with_generic(tables):
     assert_same_run(a, b, fields=("E_p",), atol=1e-12)
 
 
-@pytest.mark.parametrize("name", ["stadium", "mushroom"])
+@pytest.mark.parametrize("name", [STADIUM_SLOW, "mushroom"])
 def test_delta_ke_statistically_equal(tables, name):
     """Independent ensembles, one per kernel: the bar energy's mean agrees within its errors."""
     table = tables[name]

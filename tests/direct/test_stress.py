@@ -78,6 +78,7 @@ def test_stress_fuzzes_every_installed_table(registry):
     assert _systems([], registry) == tuple(names)
 
 
+@pytest.mark.slow  # 1e7 checked bar collisions (9 s); the fast tier replays a reproducer
 def test_slice_of_the_campaign_is_clean(slice_summary, registry):
     _assert_clean(slice_summary, registry, SLICE_SYSTEMS)
 
@@ -120,6 +121,7 @@ def test_a_failing_member_writes_a_reproducer_that_replays_to_its_event(registry
     assert f"\n    {ev:>6} " in out  # the trace ends at the failing event
 
 
+@pytest.mark.slow  # the stadium's stem-cap checking build (10 s cold)
 def test_a_whispering_gallery_member_is_sized_by_its_events(registry, monkeypatch):
     """Found by the campaign's first run (seed 13, mushroom table 0, a ``grazing-wall``
     start at m = 3e-7, stem-cap kernel): a particle a hair inside an arc, moving along it,

@@ -60,6 +60,7 @@ def test_a_kernel_that_crosses_the_bar_is_caught(registry):
     assert buf[F["n_energy"]] == 0
 
 
+@pytest.mark.slow  # the fuzzer's own checks: each compiles checking builds
 def test_a_kernel_that_reflects_where_there_is_no_wall_is_caught(registry):
     """A phantom closed gap across the table: the independent propagation passes through."""
     s = _setting(registry, "sinai")

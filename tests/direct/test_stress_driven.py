@@ -76,6 +76,7 @@ def test_driven_slice_is_clean(driven_slice, registry):
         assert key.split("/")[1] in p["kernels_ran"], (key, p["kernels_ran"])
 
 
+@pytest.mark.slow  # compiles the mushroom's driven checking build (11 s cold)
 def test_a_driven_wall_in_the_wrong_place_is_caught(registry):
     """The kernel's wall rests 1e-8 below the real one: the collisions are across it."""
     table, state = _member(registry, "mushroom", "ensemble")
@@ -97,6 +98,7 @@ def test_a_driven_wall_in_the_wrong_place_is_caught(registry):
     assert r["violations"]["energy"] == 0  # the bookkeeping still holds
 
 
+@pytest.mark.slow  # the mushroom's generic driven checking build (17 s cold)
 def test_the_bookkeeping_bound_is_enforced(registry):
     """The driven energy check is live: with a bound of 1e-3 ulp the round-off of the
     work sums crosses it; with the campaign's bound it does not."""
@@ -110,6 +112,7 @@ def test_the_bookkeeping_bound_is_enforced(registry):
     assert bad.violations["energy"] > 0 and bad.checks["first_kind"] == "energy"
 
 
+@pytest.mark.slow  # a driven campaign's checking builds (14 s cold)
 def test_a_failing_driven_member_replays_to_its_event(registry, tmp_path):
     """A driven reproducer (written with a deliberately tight bound) names its regime and
     replays to the event that failed."""

@@ -29,6 +29,8 @@ def registry():
     return load()
 
 
+# each replay compiles a checking build of its kernel (7-17 s cold)
+@pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(REPRODUCERS.glob("*.json")), ids=lambda p: p.stem)
 def test_found_bugs_stay_fixed(path, registry):
     """Each file made a kernel fail (energy trends: see docs/reliability.md); not any more."""
@@ -39,6 +41,7 @@ def test_found_bugs_stay_fixed(path, registry):
     assert res.checks["events"] >= rep["event_index"] - 1
 
 
+@pytest.mark.slow  # the ROB's checking build (9 s cold)
 def test_replay_command(tmp_path, capsys):
     path = sorted(REPRODUCERS.glob("rob-*.json"))[0]
     assert main(["direct", "--replay", str(path)]) == 0

@@ -20,6 +20,7 @@ def _run(table, state, t_grid, runtime):
     return out, tally
 
 
+@pytest.mark.slow  # a generic kernel for the table with constant and run-time walls (8 s cold)
 @pytest.mark.parametrize("name", ["rob", "mushroom"])
 def test_run_time_walls_make_the_constant_builds_events(tables, name):
     """The same events, and the same state to round-off. Not bit for bit in general:

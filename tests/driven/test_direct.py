@@ -120,10 +120,12 @@ def _states(name, mot, eps, n, seed=3):
 
 
 # ---------------------------------------------------------------------- the kernels
+# each motion structure is a build of its own (7-10 s cold): the fast tier keeps one
 @pytest.mark.parametrize("motion_text", [
     ROB_MOTION,
-    "0.05 + 0.1*sin(9*t)",  # harmonic about a centre off the rest height
-    "0.1*sin(9*t) + 0.02*sin(18*t)",  # not harmonic: the Taylor-cache hooks
+    pytest.param("0.05 + 0.1*sin(9*t)", marks=pytest.mark.slow),  # harmonic, off-centre
+    pytest.param("0.1*sin(9*t) + 0.02*sin(18*t)",  # not harmonic: the Taylor-cache hooks
+                 marks=pytest.mark.slow),
 ])
 def test_rob_kernel_matches_the_naive_twin(motion_text):
     """Slow particles (epsilon = 0.1: speed 9 against the wall's 0.9): the ROB's driven
@@ -144,6 +146,7 @@ def test_rob_kernel_matches_the_naive_twin(motion_text):
     assert diag["max_violation"].max() == 0.0
 
 
+@pytest.mark.slow  # compiles the generic driven kernel for the ROB (11 s cold)
 def test_the_harmonic_rob_wall_stays_on_its_motion():
     """The harmonic hooks advance the wall by rotations and set it from the motion every
     ``ANCHOR_EVENTS`` events: after ~90 of those, the energies of fast particles are
@@ -162,8 +165,8 @@ def test_the_harmonic_rob_wall_stays_on_its_motion():
     assert np.max(dr["bookkeeping_error"]) < 1e-13
 
 
-@pytest.mark.parametrize("kernel, expected", [
-    (None, "stem-cap:driven"), pytest.param("generic", "generic", marks=pytest.mark.slow)])
+@pytest.mark.slow  # compiles stem-cap:driven (13 s cold) or the generic driven kernel
+@pytest.mark.parametrize("kernel, expected", [(None, "stem-cap:driven"), ("generic", "generic")])
 def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):
     """The throat opens and closes with y(t) = sin t; walls, arc, gap and floor."""
     mot = motion("sin(t)")
@@ -180,7 +183,9 @@ def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):
 
 
 @pytest.mark.parametrize("name, motion_text, eps", [
-    ("rob", ROB_MOTION, 1e-2), ("mushroom", "sin(t)", 1e-2),
+    ("rob", ROB_MOTION, 1e-2),
+    # stem-cap:driven builds for their tables, 10-13 s cold each
+    pytest.param("mushroom", "sin(t)", 1e-2, marks=pytest.mark.slow),
     pytest.param("stadium", "sin(t)", 1e-2, marks=pytest.mark.slow),
 ])
 def test_energy_gain_is_the_work_of_the_wall(name, motion_text, eps):

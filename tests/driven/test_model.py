@@ -37,6 +37,7 @@ def ratio_and_error(a, b):
                              b.log_energy_rate_err / b.log_energy_rate)
 
 
+@pytest.mark.slow  # two model ensembles (4 s); test_rob_model_matches_theory stays fast
 def test_rob_small_amplitude_scaling_of_the_model():
     lo = drive_runs("rob", motion="0.05*sin(9*t)", members=2000, runs=4, t_max=150.0, seed=5)
     hi = drive_runs("rob", motion="0.1*sin(9*t)", members=2000, runs=4, t_max=150.0, seed=5)
@@ -65,6 +66,7 @@ def test_toy_schedule_model_matches_its_theory(toy_schedule):
     assert rs.variance_rate == pytest.approx(th.variance_rate, rel=0.1)
 
 
+@pytest.mark.slow  # the stadium's driven model compiles for 4 s; the mushroom's is fast
 def test_stadium_model_does_not_grow():
     rs = drive_runs("stadium", motion="sin(t)", members=50, runs=2, t_max=60.0)
     assert abs(rs.log_energy_rate) < 1e-12 and abs(rs.variance_rate) < 1e-12
@@ -77,6 +79,7 @@ def mushroom(registry):
     return compile_driven(registry.get("mushroom"), motion("sin(t)"))
 
 
+@pytest.mark.slow  # the mushroom's driven model (4 s cold, 10 s for the three)
 def test_mushroom_events_are_exact_on_the_path(mushroom):
     """The first capture where the closed-form hazard integrated along y(t) reaches the
     threshold; the release where w(y(t)) first returns to its capture value; E_p frozen
@@ -113,6 +116,7 @@ def test_mushroom_events_are_exact_on_the_path(mushroom):
     assert ch.log_energy[0, 2] == pytest.approx(frozen + lg(t_r) - lg(t_s), abs=1e-8)
 
 
+@pytest.mark.slow  # the mushroom's driven model (4 s cold, 10 s for the three)
 def test_mushroom_results_do_not_depend_on_the_sample_grid(mushroom):
     P = 2 * math.pi
     out = []
@@ -128,6 +132,7 @@ def test_mushroom_results_do_not_depend_on_the_sample_grid(mushroom):
     np.testing.assert_allclose(out[0], out[1], rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow  # the mushroom's driven model (4 s cold, 10 s for the three)
 def test_mushroom_grows(mushroom):
     """The leaky system gains energy (a short run: positive within its errors)."""
     from slowfast.driven.results import reduce_log_energy

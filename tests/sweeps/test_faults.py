@@ -188,6 +188,8 @@ def finish(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
+# a cluster of two workers takes 10 s to start and stop here; the fast tier keeps --local
+@pytest.mark.slow  # a sweep run, interrupted and resumed (6 s; a cluster of two: 10 s)
 @pytest.mark.parametrize("mode", [["--local"], ["--workers", "2"]], ids=["local", "cluster"])
 def test_ctrl_c_keeps_finished_tasks_exits_130_and_resumes(tmp_path, mode, reference):
     root, log = tmp_path / "s", tmp_path / "log"
@@ -264,6 +266,7 @@ def clusters():
         c.close()
 
 
+@pytest.mark.slow  # two schedulers and their workers, started and killed (9 s)
 def test_dead_scheduler_is_one_line_and_sweep_resumes_on_a_new_one(tmp_path, clusters,
                                                                    reference):
     root, log = tmp_path / "s", tmp_path / "log"

@@ -69,6 +69,7 @@ def test_two_workers_with_one_killed_equal_one_worker(tmp_path):
         np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.slow  # a sweep run twice in fresh processes (4 s)
 def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
     log = tmp_path / "log.txt"
     root = tmp_path / "s"

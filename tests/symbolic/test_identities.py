@@ -1,6 +1,7 @@
 """SPEC section 3 identities for random parameters and states (hypothesis)."""
 
 import numpy as np
+import pytest
 import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -36,6 +37,7 @@ def test_stadium_invariant_random(registry, derivations, data):
                                derivation=derivations["stadium"])
 
 
+@pytest.mark.slow  # four flows integrated to t = 8 (9 s); rob and stadium stay in the fast tier
 @settings(max_examples=4, **SETTINGS)
 @given(data=st.data())
 def test_mushroom_invariant_random(registry, derivations, data):

@@ -59,6 +59,7 @@ def test_mushroom_stem_table_errors(derivations, registry):
     np.testing.assert_allclose(T(3, ys), np.exp(-T(2, ys)), rtol=1e-12)
 
 
+@pytest.mark.slow  # the mushroom's closed-form laws compile for 16 s
 def test_compile_laws_table_option(registry):
     system = registry.get("mushroom")
     auto = compile_laws(system)
