@@ -60,7 +60,7 @@ VALID: dict[str, dict[str, str]] = {
     "fit_start": {"zero": "the fit window may start at t = 0"},
     "batch": {"huge": "a batch larger than the ensemble is one batch"},
     "threshold": {"huge": "a threshold never reached is reported as 'rate undefined'"},
-    "jobs": {"huge": "cache warm starts at most one process per system"},
+    "jobs": {"huge": "cache warm starts at most one process per part"},
 }
 
 #: Cases that fail today in code still being written by its owner (reported to them);

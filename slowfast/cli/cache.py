@@ -19,7 +19,8 @@ def register(sub) -> None:
     p.add_argument("systems", nargs="*", metavar="SYSTEMS",
                    help="with warm: system names (default: every installed system)")
     p.add_argument("--jobs", "-j", type=int, default=1,
-                   help="with warm: systems compiled at a time, each in its own process")
+                   help="with warm: worker processes compiling at a time (a system's model and its "
+                        "direct kernels are separate parts)")
     p.add_argument("--no-model", action="store_true", help="with warm: skip the models")
     p.add_argument("--no-direct", action="store_true", help="with warm: skip the direct kernels")
     p.add_argument("--lanes", action="store_true",
