@@ -39,7 +39,7 @@ def _run(env):
 
 
 @pytest.mark.slow  # compiles the mushroom's kernel in a fresh cache (15 s); the fast tier
-# has tests/cache's probe and the ROB model for a second process's hits
+# has tests/cache/test_cache.py's probe for a second process's hits
 def test_second_process_loads_the_kernel_from_the_cache(tmp_path):
     env = {**os.environ, "SLOWFAST_CACHE_DIR": str(tmp_path / "cache")}
     env.pop("SLOWFAST_CACHE", None)

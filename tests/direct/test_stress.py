@@ -78,7 +78,7 @@ def test_stress_fuzzes_every_installed_table(registry):
     assert _systems([], registry) == tuple(names)
 
 
-@pytest.mark.slow  # 1e7 checked bar collisions (9 s); the fast tier replays a reproducer
+@pytest.mark.slow  # 1e7 checked bar collisions through the ROB's checking builds (9 s)
 def test_slice_of_the_campaign_is_clean(slice_summary, registry):
     _assert_clean(slice_summary, registry, SLICE_SYSTEMS)
 

@@ -66,7 +66,7 @@ def test_toy_schedule_model_matches_its_theory(toy_schedule):
     assert rs.variance_rate == pytest.approx(th.variance_rate, rel=0.1)
 
 
-@pytest.mark.slow  # the stadium's driven model compiles for 4 s; the mushroom's is fast
+@pytest.mark.slow  # the stadium's driven model compiles for 4 s
 def test_stadium_model_does_not_grow():
     rs = drive_runs("stadium", motion="sin(t)", members=50, runs=2, t_max=60.0)
     assert abs(rs.log_energy_rate) < 1e-12 and abs(rs.variance_rate) < 1e-12

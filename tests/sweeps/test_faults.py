@@ -188,7 +188,6 @@ def finish(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-# a cluster of two workers takes 10 s to start and stop here; the fast tier keeps --local
 @pytest.mark.slow  # a sweep run, interrupted and resumed (6 s; a cluster of two: 10 s)
 @pytest.mark.parametrize("mode", [["--local"], ["--workers", "2"]], ids=["local", "cluster"])
 def test_ctrl_c_keeps_finished_tasks_exits_130_and_resumes(tmp_path, mode, reference):
