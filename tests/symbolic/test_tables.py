@@ -86,3 +86,29 @@ def test_joint_closed_form_shares_subexpressions():
     f = codegen.njit_tuple([sp.sin(y) ** 2 + 1, 3 * sp.sin(y)], (y,))
     a, b = f(0.3)
     assert a == pytest.approx(np.sin(0.3) ** 2 + 1) and b == pytest.approx(3 * np.sin(0.3))
+
+
+def test_kept_panel_values_are_those_of_the_final_panels():
+    """``build_table`` keeps each panel's values across its refinement rounds (only new
+    panels are evaluated); after every reordering they must still be what a fresh
+    evaluation on the final panels gives, bit for bit."""
+    from slowfast.symbolic.tables import _integral_column, _panel_data, build_table
+
+    funcs = [lambda x: np.sqrt(np.abs(x - 0.3)), lambda x: np.where(x < 0.1, x**2, np.sin(x))]
+    integrals = [("I", 0, 0.0, None), ("Q", 1, -1.0, -1.0)]
+    T = build_table(("f", "g"), funcs, -1.0, 1.0, breakpoints=[0.1, 0.3], integrals=integrals,
+                    cells=16, tol=1e-10)
+    assert T.panels > 100  # refined over many rounds, near the sqrt's kink
+
+    def F(k, x):
+        with np.errstate(all="ignore"):
+            return np.broadcast_to(np.asarray(funcs[k](x), dtype=float), np.shape(x))
+
+    a, b = T.nodes[:-1], T.nodes[1:]
+    fresh = _panel_data(F, 2, integrals, a, b)
+    for k in range(2):
+        np.testing.assert_array_equal(T.coef[:, k], fresh[f"c{k}"])
+    for i, (_name, k, anchor, power) in enumerate(integrals):
+        c, _, _ = _integral_column(F, k, a, b, anchor, power, fresh[f"panel{i}"],
+                                   fresh[f"q{i}"], fresh[f"da{i}"], fresh[f"db{i}"])
+        np.testing.assert_array_equal(T.coef[:, 2 + i], c)
