@@ -17,6 +17,12 @@ new calls alternate, so both see the same machine load.
 --ensemble 0.9 --members 6000 --runs 1 --t-max 50 --json`` (warm), its bar
 collisions per process CPU-second, beside the kernel's own rate measured in a
 warm process on the same states (``--e2e-members`` scales it down).
+
+``--bytecode`` lets the timed processes write Python's bytecode cache (``__pycache__``)
+where the environment forbids it (``PYTHONDONTWRITEBYTECODE``, set on the machines
+these figures come from): a user's editable install caches slowfast's bytecode on its
+first run, whereas under that variable every command compiles slowfast's and the
+plugins' modules from source again (third-party packages bring theirs from pip).
 """
 
 from __future__ import annotations
@@ -80,8 +86,18 @@ def slowfast_argv(python: Path | str, command: str) -> list[str]:
     return [str(python), "-m", "slowfast", *shlex.split(command)]
 
 
+def base_env() -> dict[str, str]:
+    env = {**os.environ, "SLOWFAST_CACHE": "1"}
+    if BYTECODE:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+BYTECODE = False  # --bytecode
+
+
 def startup(pythons: dict[str, str], reps: int) -> dict:
-    env0 = {**os.environ, "SLOWFAST_CACHE": "1"}
+    env0 = base_env()
     rows = {}
     for command in COMMANDS:
         rows[command] = {label: {"first": [], "second": []} for label in pythons}
@@ -101,7 +117,7 @@ def e2e(python: str, members: int) -> dict:
     """Whole-command bar collisions per CPU-second beside the kernel's own (warm)."""
     command = (f"direct rob --m 1e-7 --ensemble 0.9 --members {members} --runs 1 "
                "--t-max 50 --json")
-    env = {**os.environ, "SLOWFAST_CACHE": "1"}
+    env = base_env()
     timed(slowfast_argv(python, command.replace(f"--members {members}", "--members 2")
                         .replace("--t-max 50", "--t-max 0.1")), env)  # warm the cache
     wall, cpu, out = timed(slowfast_argv(python, command), env)
@@ -163,15 +179,20 @@ def main() -> None:
     ap.add_argument("--e2e-members", type=int, default=6000)
     ap.add_argument("--no-startup", action="store_true", help="skip the command table")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--bytecode", action="store_true",
+                    help="let the timed processes cache bytecode (PYTHONDONTWRITEBYTECODE off)")
     ap.add_argument("--kernel-rate", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.kernel_rate:
         kernel_rate(args.kernel_rate)
         return
+    global BYTECODE
+    BYTECODE = args.bytecode
     pythons = {"new": sys.executable}
     if args.baseline:
         pythons = {"old": str(baseline_python(args.baseline, args.venvs)), **pythons}
-    result: dict = {"python": sys.version.split()[0], "cpus": os.cpu_count()}
+    result: dict = {"python": sys.version.split()[0], "cpus": os.cpu_count(),
+                    "bytecode_written": "PYTHONDONTWRITEBYTECODE" not in base_env()}
     if not args.no_startup:
         result["startup"] = startup(pythons, args.reps)
     if args.e2e:

@@ -1,7 +1,5 @@
 """``python -m slowfast`` is the ``slowfast`` command."""
 
-import sys
+from .cli import command
 
-from .cli import main
-
-sys.exit(main())
+command()

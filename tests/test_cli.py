@@ -35,6 +35,45 @@ def test_a_command_leaves_the_environment_as_it_was(before):
     assert out.strip().splitlines()[-1] == repr(before)
 
 
+_COUNT_COLLECTIONS = """
+import gc, runpy, sys
+runs = []
+gc.callbacks.append(lambda phase, info: runs.append(1) if phase == "start" else None)
+sys.argv = ["slowfast", *sys.argv[1:]]
+try:
+    runpy.run_module("slowfast", run_name="__main__", alter_sys=True)
+finally:
+    print("collections", len(runs), gc.get_threshold()[0], file=sys.stderr)
+"""
+
+
+def test_the_command_process_collects_rarely_while_it_imports():
+    """``python -m slowfast`` (and the ``slowfast`` executable) raise the collector's
+    threshold: a command imports ~1e6 long-lived objects, which CPython's default
+    thresholds walk ~400 times (docs/performance.md, Start-up)."""
+    import subprocess
+    import sys
+
+    from slowfast.process_gc import THRESHOLD
+
+    out = subprocess.run([sys.executable, "-c", _COUNT_COLLECTIONS, "list"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    _, count, threshold = out.stderr.strip().splitlines()[-1].split()
+    assert int(threshold) == THRESHOLD
+    assert int(count) < 40  # ~180 with the default thresholds
+
+
+def test_main_called_in_a_process_leaves_its_collector_alone():
+    import gc
+
+    from slowfast.cli import main
+
+    before = gc.get_threshold()
+    assert main(["list"]) == 0
+    assert gc.get_threshold() == before
+
+
 def test_derive_json_rob(capsys):
     code, out, _ = run(capsys, "derive", "rob", "--json")
     assert code == 0

@@ -16,7 +16,7 @@ import importlib
 import os
 import sys
 
-from .. import __version__
+from .. import __version__, process_gc
 from ..errors import SlowfastError
 from .output import configure_logging
 
@@ -102,6 +102,13 @@ def _agg():
             os.environ.pop("MPLBACKEND", None)
         else:
             os.environ["MPLBACKEND"] = old
+
+
+def command() -> None:
+    """The ``slowfast`` executable (and ``python -m slowfast``): :func:`main` in a process
+    of its own, with the garbage collector set for one (:mod:`slowfast.process_gc`)."""
+    process_gc.own_process()
+    sys.exit(main())
 
 
 def main(argv: list[str] | None = None) -> int:
