@@ -3,13 +3,13 @@ import os
 import pytest
 from hypothesis import settings
 
-from slowfast import process_gc
+from slowfast import own_process
 from slowfast.plugins import load
 from slowfast.symbolic.derive import Derivation
 
 # each test process imports and compiles what a command does, many times over: collect
 # as a command's own process does (its final collection kept: pytest's teardown runs then)
-process_gc.own_process(at_exit=False)
+own_process.collect_less(at_exit=False)
 
 # CI must not fail on a counterexample first found on that run: the default profile
 # replays the same examples every time; HYPOTHESIS_PROFILE=explore searches afresh.

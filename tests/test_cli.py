@@ -54,7 +54,7 @@ def test_the_command_process_collects_rarely_while_it_imports():
     import subprocess
     import sys
 
-    from slowfast.process_gc import THRESHOLD
+    from slowfast.own_process import THRESHOLD
 
     out = subprocess.run([sys.executable, "-c", _COUNT_COLLECTIONS, "list"],
                          capture_output=True, text=True, timeout=120)

@@ -163,9 +163,9 @@ def _serve() -> None:
 
 
 if __name__ == "__main__":
-    from ..process_gc import own_process
+    from .. import own_process
 
-    own_process()
+    own_process.configure()
     _serve()
 
 

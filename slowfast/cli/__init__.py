@@ -16,7 +16,7 @@ import importlib
 import os
 import sys
 
-from .. import __version__, process_gc
+from .. import __version__, own_process
 from ..errors import SlowfastError
 from .output import configure_logging
 
@@ -106,8 +106,8 @@ def _agg():
 
 def command() -> None:
     """The ``slowfast`` executable (and ``python -m slowfast``): :func:`main` in a process
-    of its own, with the garbage collector set for one (:mod:`slowfast.process_gc`)."""
-    process_gc.own_process()
+    of its own, with the garbage collector set for one (:mod:`slowfast.own_process`)."""
+    own_process.configure()
     sys.exit(main())
 
 

@@ -1,0 +1,102 @@
+"""Settings for a process of slowfast's own: a ``slowfast`` command, a compile-cache
+worker (``python -m slowfast.cache.warm``), and (the collector only) the test session.
+
+A command imports ~1250 modules (sympy, numba, scipy, numpy) before it simulates
+anything. Two of the costs that come with them are not the command's work:
+
+* the cyclic garbage collector: the imports make about a million objects that live until
+  the process ends and are not garbage, and with CPython's default thresholds
+  (700, 10, 10) the collector walks them ~400 times while they load and once more at
+  shutdown (0.25-0.35 CPU-s of the ~2 CPU-s a small command takes, ~6 % of a cold
+  compile);
+* numba's BLAS probe: numba's target registries run ``import scipy.linalg.cython_blas``
+  to see whether BLAS is there, which executes the whole ``scipy.linalg`` package
+  (and through it ``numpy.testing`` and ``numpy.f2py``): ~0.25 CPU-s for a module no
+  kernel of ours calls.
+
+Library code never calls these: a notebook's or a caller's process is theirs
+(docs/performance.md, Start-up).
+"""
+
+from __future__ import annotations
+
+import atexit
+import gc
+import importlib.abc
+import importlib.machinery
+import importlib.util
+import sys
+from pathlib import Path
+
+#: The young generation's threshold (CPython's default: 700).
+THRESHOLD = 50_000
+
+_BLAS = "scipy.linalg.cython_blas"
+
+
+def configure() -> None:
+    """Both settings, for a command's or a worker's process: :func:`collect_less` and
+    :func:`cheap_blas_probe`."""
+    collect_less()
+    cheap_blas_probe()
+
+
+def collect_less(at_exit: bool = True) -> None:
+    """Collect the young generation every :data:`THRESHOLD` allocations instead of 700;
+    with ``at_exit``, skip the interpreter's final collection (:func:`gc.freeze`)."""
+    gc.set_threshold(THRESHOLD, 10, 10)
+    if at_exit:
+        # atexit runs its handlers last-registered first, so this one runs after every
+        # library's (dask, logging) and the final collection skips only what they left;
+        # the process's memory goes back whole when it ends, and results are closed files
+        atexit.register(gc.freeze)
+
+
+def cheap_blas_probe() -> bool:
+    """Load ``scipy.linalg.cython_blas`` on its own, so that numba's probe finds it
+    without executing ``scipy.linalg``; ``True`` if done.
+
+    The extension module needs nothing of its package to initialise. A later
+    ``import scipy.linalg`` runs the package as usual, and :class:`_Attach` then sets its
+    ``cython_blas`` attribute, which the import system sets only for a submodule it
+    loads itself. Nothing is done (``False``) where ``scipy.linalg`` or numba's probe has
+    run already, or where anything about it is not as expected: numba then imports
+    ``scipy.linalg`` as it always did.
+    """
+    if _BLAS in sys.modules or "scipy.linalg" in sys.modules or "numba.np.arraymath" in sys.modules:
+        return False
+    try:
+        spec = importlib.util.find_spec("scipy")
+        folder = Path(spec.origin).parent / "linalg"
+        path = next(p for s in importlib.machinery.EXTENSION_SUFFIXES
+                    if (p := folder / f"cython_blas{s}").is_file())
+        blas_spec = importlib.util.spec_from_file_location(_BLAS, path)
+        module = importlib.util.module_from_spec(blas_spec)
+        sys.modules[_BLAS] = module
+        blas_spec.loader.exec_module(module)
+    except Exception:
+        sys.modules.pop(_BLAS, None)
+        return False
+    sys.meta_path.insert(0, _Attach())
+    return True
+
+
+class _Attach(importlib.abc.MetaPathFinder):
+    """Finds ``scipy.linalg`` with the finders after it, and has its loader set the
+    package's ``cython_blas`` attribute once the package has run; then steps aside."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "scipy.linalg":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:
+            return spec
+        run = spec.loader.exec_module
+
+        def exec_module(package, _run=run):
+            _run(package)
+            package.cython_blas = sys.modules[_BLAS]
+
+        spec.loader.exec_module = exec_module
+        return spec
