@@ -86,18 +86,16 @@ def slowfast_argv(python: Path | str, command: str) -> list[str]:
     return [str(python), "-m", "slowfast", *shlex.split(command)]
 
 
-def base_env() -> dict[str, str]:
+def base_env(bytecode: bool) -> dict[str, str]:
+    """The timed processes' environment; ``bytecode``: they may cache bytecode."""
     env = {**os.environ, "SLOWFAST_CACHE": "1"}
-    if BYTECODE:
+    if bytecode:
         env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
 
-BYTECODE = False  # --bytecode
-
-
-def startup(pythons: dict[str, str], reps: int) -> dict:
-    env0 = base_env()
+def startup(pythons: dict[str, str], reps: int, bytecode: bool) -> dict:
+    env0 = base_env(bytecode)
     rows = {}
     for command in COMMANDS:
         rows[command] = {label: {"first": [], "second": []} for label in pythons}
@@ -113,11 +111,11 @@ def startup(pythons: dict[str, str], reps: int) -> dict:
     return rows
 
 
-def e2e(python: str, members: int) -> dict:
+def e2e(python: str, members: int, bytecode: bool) -> dict:
     """Whole-command bar collisions per CPU-second beside the kernel's own (warm)."""
     command = (f"direct rob --m 1e-7 --ensemble 0.9 --members {members} --runs 1 "
                "--t-max 50 --json")
-    env = base_env()
+    env = base_env(bytecode)
     timed(slowfast_argv(python, command.replace(f"--members {members}", "--members 2")
                         .replace("--t-max 50", "--t-max 0.1")), env)  # warm the cache
     wall, cpu, out = timed(slowfast_argv(python, command), env)
@@ -186,19 +184,18 @@ def main() -> None:
     if args.kernel_rate:
         kernel_rate(args.kernel_rate)
         return
-    global BYTECODE
-    BYTECODE = args.bytecode
     pythons = {"new": sys.executable}
     if args.baseline:
         pythons = {"old": str(baseline_python(args.baseline, args.venvs)), **pythons}
     result: dict = {"python": sys.version.split()[0], "cpus": os.cpu_count(),
-                    "bytecode_written": "PYTHONDONTWRITEBYTECODE" not in base_env()}
+                    "bytecode_written": "PYTHONDONTWRITEBYTECODE" not in base_env(args.bytecode)}
     if not args.no_startup:
-        result["startup"] = startup(pythons, args.reps)
+        result["startup"] = startup(pythons, args.reps, args.bytecode)
     if args.e2e:
         # command and kernel alternate, --reps pairs: on a shared machine one pair's ratio
         # scatters by several per cent, the median of the pairs' ratios much less
-        pairs = [e2e(sys.executable, args.e2e_members) for _ in range(max(1, args.reps))]
+        pairs = [e2e(sys.executable, args.e2e_members, args.bytecode)
+                 for _ in range(max(1, args.reps))]
         result["e2e"] = {**sorted(pairs, key=lambda e: e["ratio"])[len(pairs) // 2],
                          "ratios": [e["ratio"] for e in pairs]}
     if args.json:

@@ -106,7 +106,7 @@ def _agg():
 
 def command() -> None:
     """The ``slowfast`` executable (and ``python -m slowfast``): :func:`main` in a process
-    of its own, with the garbage collector set for one (:mod:`slowfast.own_process`)."""
+    of its own, with the settings of :mod:`slowfast.own_process` (collector, BLAS probe)."""
     own_process.configure()
     sys.exit(main())
 
