@@ -127,6 +127,18 @@ def test_runner_arguments_are_checked_before_any_work(rob):
         slowfast.direct_runs("plate", m=1e-4)
 
 
+def test_lanes_are_checked_before_any_work(rob):
+    for lanes, needle in ((5, "lanes = 5 must be one of 4, 8, 16"),
+                          (0, "lanes = 0 must be an integer >= 1"),
+                          (4.5, "lanes = 4.5 must be an integer")):
+        with pytest.raises(ParameterError, match=re.escape(needle)):
+            slowfast.direct_runs(rob, m=1e-4, lanes=lanes)
+    with pytest.raises(ParameterError, match=re.escape(
+            "lanes: system 'sinai' runs the direct kernel 'box-disk', which has no lanes "
+            "version (kernels with lanes: rob, stem-cap); leave lanes out")):
+        slowfast.direct_runs("sinai", m=1e-4, lanes=8)
+
+
 def test_an_uninstalled_system_derives_but_does_not_run(rob):
     from dataclasses import replace
 

@@ -145,12 +145,16 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
                 ensemble: float = 0.9, members: int = 6000, runs: int = 10,
                 t_max: float = 60.0, seed: int = 1, sample_dt: float | None = None,
                 threshold: float = 1.0, fit_start: float = 0.0, batch: int = 2000,
-                progress: bool | None = None) -> RunSet:
+                lanes: int | None = None, progress: bool | None = None) -> RunSet:
     """``runs`` independent ensembles of the direct event-driven simulation at mass ratio
     ``m``; the same arguments, seeds, sample times and result as :func:`model_runs`.
 
-    ``batch`` members are simulated at once (memory). The result's attributes add the
-    event counts (``count_*``) and the worst relative energy drift.
+    ``batch`` members are simulated at once (memory). ``lanes=K`` (4, 8 or 16) runs the
+    kernel's lock-step lanes version, ``K`` members per thread side by side
+    (:mod:`slowfast.direct.lanes`: the same events; about 2x faster at ``m = 1e-7``,
+    slower at ``m >= 1e-5``), where the system's kernel has one. The result's attributes
+    add the event counts (``count_*``), the worst relative energy drift and ``lanes``
+    (0: the scalar kernel).
     """
     bound = as_bound(system)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
@@ -160,20 +164,40 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
         raise ParameterError(f"system {bound.name!r} has no billiard table (System.table): "
                              "it can only be modelled")
     name = installed(bound)
+    lanes = _check_lanes(lanes, bound)
     from ..report.runs import direct_curves
 
     call = _call(direct_runs, name, m=m, ensemble=ensemble, members=members, runs=runs,
                  t_max=t_max, seed=seed, sample_dt=sample_dt, threshold=threshold,
-                 fit_start=fit_start, batch=batch)
+                 fit_start=fit_start, batch=batch, lanes=lanes)
     t0 = time.perf_counter()
     dss = []
     with _progress(checked["runs"], f"direct {name} m={mass:g}", progress) as tick:
         for r in range(checked["runs"]):
             dss.append(direct_curves(name, mass, checked["ensemble"], checked["members"], r,
                                   checked["runs"], checked["seed"], checked["t_max"],
-                                  dict(bound.params), checked["sample_dt"], batch))
+                                  dict(bound.params), checked["sample_dt"], batch,
+                                  lanes=lanes))
             tick()
     return _gather(dss, checked, call, t0)
+
+
+def _check_lanes(lanes: object, bound: BoundSystem) -> int | None:
+    """``lanes`` as a lane width, or ``None``; before any compile or run."""
+    if lanes is None:
+        return None
+    from ..direct.lanes import LANE_KERNELS, WIDTHS
+
+    K = A.integer("lanes", lanes)
+    if K not in WIDTHS:
+        raise ParameterError(f"{A.arg('lanes')} = {K} must be one of {', '.join(map(str, WIDTHS))}")
+    kernel = bound.table().kernel or "generic"
+    if kernel not in LANE_KERNELS:
+        raise ParameterError(
+            f"{A.arg('lanes')}: system {bound.name!r} runs the direct kernel {kernel!r}, which has "
+            f"no lanes version (kernels with lanes: {', '.join(sorted(LANE_KERNELS))}); leave "
+            f"{A.arg('lanes')} out")
+    return K
 
 
 def defaults(fn: Callable) -> dict[str, object]:

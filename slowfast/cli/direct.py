@@ -33,6 +33,11 @@ def register(sub) -> None:
     add_ensemble_args(p, api_runs.direct_runs)
     p.add_argument("--batch", type=int, default=d["batch"],
                    help="members simulated at once (memory; >= 1)")
+    p.add_argument("--lanes", type=int, default=None, metavar="K",
+                   help="run K members per thread side by side (4, 8 or 16) where the "
+                        "system's direct kernel has a lanes version: the same events, about "
+                        "2x faster at m = 1e-7, slower at m >= 1e-5 (default: none, one "
+                        "member at a time)")
     p.add_argument("--replay", action=ReplayAction, help="rerun a `slowfast stress` "
                    "reproducer to its failing event instead (NAME and the other options are "
                    "not needed); exit 1 if it fails again (default: none, a normal run)")
@@ -45,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
     rs = api_runs.direct_runs(
         system, m=args.m, ensemble=args.ensemble, members=args.members, runs=args.runs,
         t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt, threshold=args.threshold,
-        fit_start=args.fit_start, batch=args.batch, progress=progress(args))
+        fit_start=args.fit_start, batch=args.batch, lanes=args.lanes,
+        progress=progress(args))
     summary = saved_summary(rs, system, args.out)
     summary["collisions"] = rs.attrs.get("count_bar_collisions", 0)
     summary["boundary_events"] = sum(int(rs.attrs.get(f"count_{k}", 0)) for k in

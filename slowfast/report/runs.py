@@ -149,10 +149,10 @@ def model_run(system: str, ensemble: float, members: int, run: int, runs: int, s
 
 def direct_run(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
                seed: int, t_max: float, params: dict | None = None,
-               sample_dt: float | None = None, batch: int = 2000):
+               sample_dt: float | None = None, batch: int = 2000, lanes: int | None = None):
     """Run ``run`` of the direct simulation at mass ratio ``m`` as an ``xarray.Dataset``."""
     return direct_curves(system, m, ensemble, members, run, runs, seed, t_max, params,
-                         sample_dt, batch).to_dataset()
+                         sample_dt, batch, lanes=lanes).to_dataset()
 
 
 def model_curves(system: str, ensemble: float, members: int, run: int, runs: int, seed: int,
@@ -179,8 +179,10 @@ def model_curves(system: str, ensemble: float, members: int, run: int, runs: int
 
 def direct_curves(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
                   seed: int, t_max: float, params: dict | None = None,
-                  sample_dt: float | None = None, batch: int = 2000) -> RunCurves:
-    """Run ``run`` of the direct simulation at mass ratio ``m``."""
+                  sample_dt: float | None = None, batch: int = 2000,
+                  lanes: int | None = None) -> RunCurves:
+    """Run ``run`` of the direct simulation at mass ratio ``m`` (``lanes``: the kernel's
+    lanes version of that width, :func:`slowfast.direct.engine.simulate`)."""
     from ..direct.engine import initial_states, simulate
 
     t0 = time.perf_counter()
@@ -193,7 +195,7 @@ def direct_curves(system: str, m: float, ensemble: float, members: int, run: int
     counters: dict[str, int] = {}
     drift = 0.0
     for j in range(0, members, batch):
-        s = simulate(table, m, E, *(a[j:j + batch] for a in state), t)
+        s = simulate(table, m, E, *(a[j:j + batch] for a in state), t, lanes=lanes)
         acc.add(s)
         for k, val in s.counters.items():
             counters[k] = counters.get(k, 0) + int(val)
@@ -201,6 +203,7 @@ def direct_curves(system: str, m: float, ensemble: float, members: int, run: int
     dke, se, eb = acc.curves()
     return RunCurves(t, dke, se, eb, _attrs("direct", system, p, ensemble, members, run, runs,
                                             seed, t_max, m, t0, max_energy_drift=drift,
+                                            lanes=int(lanes or 0),
                                             **{f"count_{k}": v for k, v in counters.items()}))
 
 

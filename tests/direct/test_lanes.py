@@ -207,3 +207,26 @@ def _avx512() -> bool:
         return " avx512f" in Path("/proc/cpuinfo").read_text()
     except OSError:
         return True  # not Linux: assert as on the machines the lanes were written for
+
+
+def test_direct_runs_and_the_command_with_lanes_make_the_scalar_kernels_runs(capsys):
+    """``direct_runs(..., lanes=8)`` and ``slowfast direct --lanes 8``: the ROB's events
+    and curves as the scalar kernel makes them, and the width in the saved attributes."""
+    import json
+
+    import slowfast
+    from slowfast.testing import run_cli
+
+    kw = dict(m=1e-7, members=40, runs=2, t_max=1.0, progress=False)
+    a = slowfast.direct_runs("rob", **kw)
+    ln.LAST_STATS[:] = 0.0
+    b = slowfast.direct_runs("rob", lanes=8, **kw)
+    assert ln.LAST_STATS[1] > 0  # the lanes' step made events: the lanes ran
+    assert (a.attrs["lanes"], b.attrs["lanes"]) == (0, 8)
+    assert "lanes=8" in b.attrs["call"]
+    assert b.attrs["count_bar_collisions"] == a.attrs["count_bar_collisions"] > 20_000
+    np.testing.assert_allclose(b.delta_ke, a.delta_ke, rtol=1e-9, atol=1e-12)
+    code, out, _ = run_cli(capsys, "direct", "rob", "--m", "1e-7", "--members", "40",
+                           "--runs", "2", "--t-max", "1", "--lanes", "8", "--json")
+    assert code == 0
+    assert json.loads(out)["collisions"] == b.attrs["count_bar_collisions"]
