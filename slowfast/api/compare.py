@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 from ..errors import ParameterError
 from . import _args as A  # noqa: N812
 from .cluster import sweep_cluster
-from .runs import progress_enabled
+from .runs import check_lanes, progress_enabled
 from .systems import BoundSystem, as_bound, installed, registry
 
 if TYPE_CHECKING:
@@ -111,7 +111,8 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
             model_t_max: float | None = None, seed: int = 1,
             store: str | Path | None = None, scheduler: str | None = None,
             workers: int | None = None, local: bool = False, dashboard: bool = False,
-            connect_timeout: float = 10.0, progress: bool | None = None) -> Comparison:
+            connect_timeout: float = 10.0, lanes: int | None = None,
+            progress: bool | None = None) -> Comparison:
     """Model and direct simulation of ``system`` for every ensemble and mass ratio.
 
     ``masses`` defaults to the plugin's published ones (else 1e-4, 1e-5), ``t_max`` to
@@ -120,7 +121,8 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
     finished run (default: a temporary one, removed afterwards). ``scheduler``: an
     existing dask scheduler (checked within ``connect_timeout`` s); ``local``: no dask;
     otherwise a local cluster of ``workers`` processes (default: one per core), with
-    its dashboard link logged if ``dashboard``.
+    its dashboard link logged if ``dashboard``. ``lanes``: the direct runs use the
+    kernel's lanes version of that width (:func:`slowfast.direct_runs`).
     """
     from ..report.compare import run_cases
     from ..report.plan import comparison_cases
@@ -145,11 +147,12 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
         model_t_max = exp.model_t_max
     seed = A.integer("seed", seed, low=0)
     workers = A.integer("workers", workers if workers is not None else (os.cpu_count() or 1))
+    lanes = check_lanes(lanes, bound)
     cases = comparison_cases(
         name, masses, ensembles, **sizes, t_max=t_max, model_t_max=model_t_max, seed=seed,
         params=_overrides(bound), direct=bound.has_table,
         # long runs: about 1500 samples, not one per eighth of a bar period
-        sample_dt=t_max / 1500 if t_max > 200 else None)
+        sample_dt=t_max / 1500 if t_max > 200 else None, lanes=lanes)
     with contextlib.ExitStack() as stack:
         if store is None:
             store = stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))

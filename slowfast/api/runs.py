@@ -164,7 +164,7 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
         raise ParameterError(f"system {bound.name!r} has no billiard table (System.table): "
                              "it can only be modelled")
     name = installed(bound)
-    lanes = _check_lanes(lanes, bound)
+    lanes = check_lanes(lanes, bound)
     from ..report.runs import direct_curves
 
     call = _call(direct_runs, name, m=m, ensemble=ensemble, members=members, runs=runs,
@@ -182,8 +182,9 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     return _gather(dss, checked, call, t0)
 
 
-def _check_lanes(lanes: object, bound: BoundSystem) -> int | None:
-    """``lanes`` as a lane width, or ``None``; before any compile or run."""
+def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
+    """``lanes`` as a lane width for ``bound``'s direct kernel, or ``None``; raises
+    :class:`~slowfast.errors.ParameterError` before any compile or run."""
     if lanes is None:
         return None
     from ..direct.lanes import LANE_KERNELS, WIDTHS

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..api.compare import compare
 from ..api.runs import defaults
-from .common import add_system_args, bound_system, describe
+from .common import add_lanes_arg, add_system_args, bound_system, describe
 from .output import progress
 from .sweep_args import add_sweep_args, float_list
 
@@ -39,6 +39,7 @@ def register(sub) -> None:
                    help="end time (default: the plugin's experiment, else 60)")
     p.add_argument("--model-t-max", type=float, default=None,
                    help="model end time (default: the experiment's, else --t-max)")
+    add_lanes_arg(p)
     add_sweep_args(p, "compare-out")
     p.set_defaults(func=run)
 
@@ -52,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         runs=args.runs, model_members=args.model_members, model_runs=args.model_runs,
         t_max=args.t_max, model_t_max=args.model_t_max, seed=args.seed, store=out / "store",
         scheduler=args.scheduler, workers=args.workers, local=args.local,
-        dashboard=args.dashboard, connect_timeout=args.connect_timeout,
+        dashboard=args.dashboard, connect_timeout=args.connect_timeout, lanes=args.lanes,
         progress=progress(args))
     files = cmp.write_report(out)
     print(files[0].read_text())

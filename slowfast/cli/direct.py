@@ -12,6 +12,7 @@ import argparse
 from ..api import runs as api_runs
 from .common import (
     add_ensemble_args,
+    add_lanes_arg,
     add_system_args,
     bound_system,
     check_out_file,
@@ -33,11 +34,7 @@ def register(sub) -> None:
     add_ensemble_args(p, api_runs.direct_runs)
     p.add_argument("--batch", type=int, default=d["batch"],
                    help="members simulated at once (memory; >= 1)")
-    p.add_argument("--lanes", type=int, default=None, metavar="K",
-                   help="run K members per thread side by side (4, 8 or 16) where the "
-                        "system's direct kernel has a lanes version: the same events, about "
-                        "2x faster at m = 1e-7, slower at m >= 1e-5 (default: none, one "
-                        "member at a time)")
+    add_lanes_arg(p)
     p.add_argument("--replay", action=ReplayAction, help="rerun a `slowfast stress` "
                    "reproducer to its failing event instead (NAME and the other options are "
                    "not needed); exit 1 if it fails again (default: none, a normal run)")

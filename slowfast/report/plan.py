@@ -25,6 +25,7 @@ class Case:
     m: float | None = None
     params: dict = field(default_factory=dict, compare=False, hash=False)
     sample_dt: float | None = None
+    lanes: int | None = None  # direct: the kernel's lanes version of this width
 
     @property
     def label(self) -> str:
@@ -40,6 +41,8 @@ class Case:
         else:
             fn = "slowfast.report.runs:direct_run"
             common["m"] = self.m
+            if self.lanes:  # only when asked: a plain run keeps its task key
+                common["lanes"] = self.lanes
         return [Task(fn, {**common, "run": r}, label=f"{self.label}-r{r}")
                 for r in range(self.runs)]
 
@@ -48,7 +51,7 @@ def comparison_cases(system: str, masses, ensembles, *, members: int, runs: int,
                      model_members: int, model_runs: int, t_max: float,
                      model_t_max: float | None = None, seed: int = 1, params=None,
                      model: bool = True, direct: bool = True,
-                     sample_dt: float | None = None) -> list[Case]:
+                     sample_dt: float | None = None, lanes: int | None = None) -> list[Case]:
     params = dict(params or {})
     cases = []
     for e in ensembles:
@@ -56,8 +59,8 @@ def comparison_cases(system: str, masses, ensembles, *, members: int, runs: int,
             cases.append(Case(system, "model", e, model_members, model_runs,
                               model_t_max or t_max, seed, None, params, sample_dt))
         if direct:
-            cases += [Case(system, "direct", e, members, runs, t_max, seed, m, params, sample_dt)
-                      for m in masses]
+            cases += [Case(system, "direct", e, members, runs, t_max, seed, m, params, sample_dt,
+                           lanes) for m in masses]
     return cases
 
 

@@ -230,3 +230,15 @@ def test_direct_runs_and_the_command_with_lanes_make_the_scalar_kernels_runs(cap
                            "--runs", "2", "--t-max", "1", "--lanes", "8", "--json")
     assert code == 0
     assert json.loads(out)["collisions"] == b.attrs["count_bar_collisions"]
+
+
+def test_compare_with_lanes_makes_the_plain_comparisons_direct_runs():
+    import slowfast
+
+    kw = dict(masses=(1e-7,), ensembles=(0.9,), members=24, runs=1, model_members=8,
+              model_runs=1, t_max=1.0, local=True, progress=False)
+    a = slowfast.compare("rob", **kw).direct(1e-7, 0.9)
+    b = slowfast.compare("rob", lanes=8, **kw).direct(1e-7, 0.9)
+    assert (a.attrs["lanes"], b.attrs["lanes"]) == (0, 8)
+    assert b.attrs["count_bar_collisions"] == a.attrs["count_bar_collisions"] > 5_000
+    np.testing.assert_allclose(b.delta_ke, a.delta_ke, rtol=1e-9, atol=1e-12)

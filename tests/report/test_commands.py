@@ -66,6 +66,32 @@ def test_compare_writes_table_and_figures(tmp_path, capsys):
     assert code == 0 and sorted(p.name for p in (out / "store").glob("*.nc")) == stored
 
 
+def test_lanes_reach_the_direct_tasks_only_when_asked():
+    """``compare(..., lanes=K)``: the direct tasks run with lanes (and are stored apart
+    from plain runs, whose task keys stay those of before lanes existed)."""
+    from slowfast.report.plan import comparison_cases
+
+    def tasks(method, **kw):
+        cases = comparison_cases("rob", (1e-7, 1e-6), (0.9,), members=4, runs=2,
+                                 model_members=4, model_runs=1, t_max=1.0, **kw)
+        return [t for c in cases if c.method == method for t in c.tasks()]
+
+    assert all("lanes" not in t.kwargs for t in tasks("direct"))
+    assert [t.kwargs["lanes"] for t in tasks("direct", lanes=8)] == [8] * 4
+    assert [t.key for t in tasks("model")] == [t.key for t in tasks("model", lanes=8)]
+    assert not {t.key for t in tasks("direct")} & {t.key for t in tasks("direct", lanes=8)}
+
+
+def test_compare_checks_lanes_before_any_work():
+    import slowfast
+    from slowfast.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="lanes = 3 must be one of 4, 8, 16"):
+        slowfast.compare("rob", lanes=3, local=True)
+    with pytest.raises(ParameterError, match="no billiard table"):
+        slowfast.compare("plate", lanes=8, local=True)
+
+
 def test_compare_bad_masses(capsys):
     code, _, err = run(capsys, "compare", "rob", "--masses", "2", "--local")
     assert code == 2 and "--masses = 2.0 must lie in (0, 1)" in err
