@@ -182,22 +182,37 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     return _gather(dss, checked, call, t0)
 
 
-def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
-    """``lanes`` as a lane width for ``bound``'s direct kernel, or ``None``; raises
-    :class:`~slowfast.errors.ParameterError` before any compile or run."""
+def lane_width(lanes: object) -> int | None:
+    """``lanes`` as a lane width (one of :data:`slowfast.direct.lanes.WIDTHS`), or ``None``."""
     if lanes is None:
         return None
-    from ..direct.lanes import LANE_KERNELS, WIDTHS
+    from ..direct.lanes import WIDTHS
 
     K = A.integer("lanes", lanes)
     if K not in WIDTHS:
         raise ParameterError(f"{A.arg('lanes')} = {K} must be one of {', '.join(map(str, WIDTHS))}")
+    return K
+
+
+def lanes_kernel_name(bound: BoundSystem) -> str | None:
+    """The name of ``bound``'s direct kernel if it has a lanes version, else ``None``."""
+    from ..direct.lanes import LANE_KERNELS
+
     kernel = bound.table().kernel or "generic"
-    if kernel not in LANE_KERNELS:
+    return kernel if kernel in LANE_KERNELS else None
+
+
+def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
+    """``lanes`` as a lane width for ``bound``'s direct kernel, or ``None``; raises
+    :class:`~slowfast.errors.ParameterError` before any compile or run."""
+    K = lane_width(lanes)
+    if K is not None and lanes_kernel_name(bound) is None:
+        from ..direct.lanes import LANE_KERNELS
+
         raise ParameterError(
-            f"{A.arg('lanes')}: system {bound.name!r} runs the direct kernel {kernel!r}, which has "
-            f"no lanes version (kernels with lanes: {', '.join(sorted(LANE_KERNELS))}); leave "
-            f"{A.arg('lanes')} out")
+            f"{A.arg('lanes')}: system {bound.name!r} runs the direct kernel "
+            f"{bound.table().kernel or 'generic'!r}, which has no lanes version (kernels with "
+            f"lanes: {', '.join(sorted(LANE_KERNELS))}); leave {A.arg('lanes')} out")
     return K
 
 

@@ -17,8 +17,9 @@ from pathlib import Path
 
 from .. import __version__
 from ..api import _args as A  # noqa: N812
-from ..api.runs import progress_enabled
-from .common import describe, registry
+from ..api.runs import lane_width, lanes_kernel_name, progress_enabled
+from ..api.systems import as_bound
+from .common import add_lanes_arg, describe, registry
 from .output import progress
 from .sweep_args import add_sweep_args, cluster
 
@@ -43,6 +44,7 @@ def register(sub) -> None:
         p.add_argument(f"--{name}", type=int, default=None,
                        help=f"override the experiments' {what} (the report says so; "
                             "default: the experiment's)")
+    add_lanes_arg(p)
     add_sweep_args(p, "reproduce-out")
     p.set_defaults(func=run)
 
@@ -75,10 +77,15 @@ def run(args: argparse.Namespace) -> int:
                  for k in ("members", "runs", "model_members", "model_runs")
                  if getattr(args, k) is not None}
     seed = A.integer("seed", args.seed, low=0)
+    width = lane_width(args.lanes)
+    # lanes where a system's kernel has them: the others run one member at a time
+    lanes = {e.system: width if width and reg.get(e.system).table is not None
+             and lanes_kernel_name(as_bound(reg.get(e.system))) else None for e in exps}
     sized = [replace(e, quick=replace(e.quick, **overrides), full=replace(e.full, **overrides))
              for e in exps]
     cases = [c for e in sized
-             for c in experiment_cases(e, quick, seed, reg.get(e.system).table is not None)]
+             for c in experiment_cases(e, quick, seed, reg.get(e.system).table is not None,
+                                       lanes[e.system])]
     with cluster(args) as scheduler:  # a bad --scheduler fails here, before any work
         out.mkdir(parents=True, exist_ok=True)
         results = run_cases(cases, out / "store", scheduler=scheduler, workers=args.workers,
@@ -89,6 +96,10 @@ def run(args: argparse.Namespace) -> int:
         rep = system_report(system, results, out, e.references, e.extrapolate)
         if e.note:
             rep.notes.append(f"Expected: {e.note}.")
+        if width and system.table is not None:
+            rep.notes.append(f"Direct runs with lanes (K = {width})." if lanes[e.system] else
+                             "Direct runs one member at a time: its kernel has no lanes "
+                             "version.")
         if e.portrait_m and system.table is not None and not args.no_portraits:
             p = system.resolve()
             traj = bar_trajectories(system, p, e.portrait_m, e.ensembles, e.portrait_t,
@@ -105,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
                                                       progress_enabled(progress(args)))
     wall = time.perf_counter() - t0
     sizes = "".join(f" --{k.replace('_', '-')} {v}" for k, v in overrides.items())
+    sizes += f" --lanes {width}" if width else ""
     pre = [f"slowfast {__version__}, `slowfast reproduce {'--quick' if quick else '--full'}"
            f"{sizes}`, "
            f"seed {seed}, wall time {wall:.0f} s. Rates are per unit time (the paper's "

@@ -64,8 +64,8 @@ def comparison_cases(system: str, masses, ensembles, *, members: int, runs: int,
     return cases
 
 
-def experiment_cases(exp: Experiment, quick: bool, seed: int = 1, has_table: bool = True
-                     ) -> list[Case]:
+def experiment_cases(exp: Experiment, quick: bool, seed: int = 1, has_table: bool = True,
+                     lanes: int | None = None) -> list[Case]:
     s = exp.sizes(quick)
     t_max = (exp.quick_t_max or exp.t_max) if quick else exp.t_max
     model_t = exp.model_t_max or t_max
@@ -74,4 +74,5 @@ def experiment_cases(exp: Experiment, quick: bool, seed: int = 1, has_table: boo
         model_members=s.model_members, model_runs=s.model_runs, t_max=t_max,
         model_t_max=model_t, seed=seed, model=exp.model, direct=has_table,
         sample_dt=max(t_max, model_t) / 1500 if max(t_max, model_t) > 200 else None,
+        lanes=lanes,
     )

@@ -242,3 +242,32 @@ def test_compare_with_lanes_makes_the_plain_comparisons_direct_runs():
     assert (a.attrs["lanes"], b.attrs["lanes"]) == (0, 8)
     assert b.attrs["count_bar_collisions"] == a.attrs["count_bar_collisions"] > 5_000
     np.testing.assert_allclose(b.delta_ke, a.delta_ke, rtol=1e-9, atol=1e-12)
+
+
+def test_reproduce_with_lanes_says_which_systems_ran_them(tmp_path, capsys, monkeypatch):
+    """``reproduce --lanes 8``: lanes where a system's kernel has them (the ROB), one member
+    at a time where not (the Sinai example's box-disk kernel), and the report says which."""
+    from dataclasses import replace
+
+    import slowfast.cli.reproduce as rp
+    from slowfast.plugins import load
+    from slowfast.spec.experiments import Experiment, Sizes
+    from slowfast.testing import run_cli
+
+    reg = load()
+    tiny = Sizes(members=16, runs=1, model_members=16, model_runs=1)
+    rob = next(e for e in reg.experiments if e.system == "rob")
+    reg.experiments = [replace(e, quick=tiny, quick_t_max=1.0, model_t_max=1.0, t_max=1.0,
+                               quick_masses=(1e-7,), portrait_m=None, driven=())
+                       for e in (rob, Experiment("sinai", 1.0, tiny, tiny, ensembles=(0.9,),
+                                                 model=False))]
+    monkeypatch.setattr(rp, "registry", lambda: reg)
+    ln.LAST_STATS[:] = 0.0
+    code, _, err = run_cli(capsys, "reproduce", "--quick", "--local", "--no-progress",
+                           "--no-driven", "--lanes", "8", "--out-dir", str(tmp_path))
+    assert code == 0, err
+    assert ln.LAST_STATS[1] > 0  # the lanes ran (--local: in this process)
+    text = (tmp_path / "report.md").read_text()
+    assert "--lanes 8" in text
+    assert text.count("Direct runs with lanes (K = 8).") == 1
+    assert text.count("its kernel has no lanes version") == 1
