@@ -1,5 +1,7 @@
 """Settings for a process of slowfast's own: a ``slowfast`` command, a compile-cache
-worker (``python -m slowfast.cache.warm``), and (the collector only) the test session.
+worker (``python -m slowfast.cache.warm``), a worker of a local dask cluster that slowfast
+starts (:func:`dask_setup`, dask's preload hook), and (the collector only) the test
+session.
 
 A command imports ~1250 modules (sympy, numba, scipy, numpy) before it simulates
 anything. Two of the costs that come with them are not the command's work:
@@ -39,6 +41,12 @@ def configure() -> None:
     :func:`cheap_blas_probe`."""
     collect_less()
     cheap_blas_probe()
+
+
+def dask_setup(worker: object) -> None:
+    """dask's preload hook: a worker of a local cluster slowfast starts
+    (:func:`slowfast.sweeps.runner.local_cluster`) is a process of its own."""
+    configure()
 
 
 def collect_less(at_exit: bool = True) -> None:

@@ -55,3 +55,27 @@ def test_the_probe_does_nothing_once_scipy_linalg_or_numbas_probe_ran(first):
     got = _lines(f"import {first}\nfrom slowfast import own_process\n"
                  "print('done', own_process.cheap_blas_probe())")
     assert got["done"] == "False"
+
+
+@pytest.mark.slow  # a dask cluster started, restarted and closed: ~5 s
+def test_a_local_clusters_workers_are_processes_of_slowfasts_own():
+    """Every worker of :func:`~slowfast.sweeps.runner.local_cluster`, a restarted one too,
+    preloads the settings (dask's ``preload``)."""
+    from dask.distributed import Client
+
+    from slowfast.own_process import THRESHOLD
+    from slowfast.sweeps.runner import local_cluster
+
+    def probe():  # defined here: sent to the workers by value
+        import gc
+        import sys
+
+        from numba.core.registry import cpu_target
+
+        cpu_target.target_context.refresh()
+        return gc.get_threshold()[0], "scipy.linalg" in sys.modules
+
+    with local_cluster(1) as cluster, Client(cluster, set_as_default=False) as client:
+        assert list(client.run(probe).values()) == [(THRESHOLD, False)]
+        client.restart()
+        assert list(client.run(probe).values()) == [(THRESHOLD, False)]

@@ -146,17 +146,24 @@ def local_cluster(workers: int, dashboard_address: str | None = None):
 
     One task at a time per worker process and one numba thread each, so that
     ``workers`` processes share the cores without oversubscribing them. Workers
-    start with SIGINT ignored: Ctrl-C stops the client, which closes the cluster.
+    start with SIGINT ignored: Ctrl-C stops the client, which closes the cluster. Each
+    worker (a restarted one too) preloads :mod:`slowfast.own_process`.
     """
     from dask.distributed import LocalCluster
 
     env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    # without a dashboard the scheduler still serves its other HTTP routes, by default
+    # on port 8787: a second cluster (another command, a notebook's) then warned on
+    # stderr that the port was taken. A free port instead, and no dashboard pages.
+    quiet_http = ({} if dashboard_address is not None
+                  else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": ":0"}})
     with _sigint_ignored():
         # silence_logs=ERROR: a Ctrl-C closes workers mid-task, and each would log
         # a WARNING about its cancelled task; errors (a killed worker) still show
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                             dashboard_address=dashboard_address, env=env,
-                            silence_logs=logging.ERROR)
+                            silence_logs=logging.ERROR, preload=["slowfast.own_process"],
+                            **quiet_http)
 
 
 def run_sweep(

@@ -96,3 +96,18 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path):
     # only the tasks without a file were computed again
     assert len(computed) - computed_before == 6 - len(done_before)
     assert len(list(root.glob("*.nc"))) == 6
+
+
+@pytest.mark.slow  # two dask clusters at once (4 s)
+def test_two_local_clusters_at_once_do_not_warn_about_a_port():
+    """A cluster without a dashboard still serves HTTP routes; on dask's default port a
+    second one (another command's, a notebook's) warned on stderr that it was taken."""
+    import warnings
+
+    from slowfast.sweeps.runner import local_cluster
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        with local_cluster(1), local_cluster(1):
+            pass
+    assert not [str(w.message) for w in seen if "already in use" in str(w.message)]
