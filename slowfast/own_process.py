@@ -54,9 +54,10 @@ def collect_less(at_exit: bool = True) -> None:
     with ``at_exit``, skip the interpreter's final collection (:func:`gc.freeze`)."""
     gc.set_threshold(THRESHOLD, 10, 10)
     if at_exit:
-        # atexit runs its handlers last-registered first, so this one runs after every
-        # library's (dask, logging) and the final collection skips only what they left;
-        # the process's memory goes back whole when it ends, and results are closed files
+        # the interpreter's final collection then skips what the process made: its memory
+        # goes back whole when it ends, and results are closed files. Handlers registered
+        # later (a command's dask, numba) run before this one, earlier ones (logging)
+        # after it; none of them needs the collector
         atexit.register(gc.freeze)
 
 
