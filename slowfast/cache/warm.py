@@ -24,8 +24,9 @@ def warm_system(name: str, model: bool = True, direct: bool = True, lanes: bool 
     """Compile (or load) the model and the direct kernel of system ``name`` in this process.
 
     ``lanes`` also compiles the lanes version of the table's kernel, where it has one
-    (off by default: only ``simulate(..., lanes=K)`` uses it). Returns the seconds each
-    part took.
+    (off by default: only runs that ask for lanes use it, e.g. ``slowfast direct --lanes
+    8``; the width warmed is :data:`~slowfast.direct.lanes.DEFAULT_WIDTH`). Returns the
+    seconds each part took.
     """
     import numpy as np
 

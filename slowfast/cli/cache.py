@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--no-direct", action="store_true", help="with warm: skip the direct kernels")
     p.add_argument("--lanes", action="store_true",
                    help="with warm: also the lanes versions of the direct kernels "
-                        "(simulate(..., lanes=K))")
+                        "(--lanes 8 of direct, compare and reproduce)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
