@@ -2,7 +2,7 @@
 
 * :mod:`.motion` -- :func:`motion`, a checked ``y(t)`` (sympy expression in ``t``);
 * :mod:`.engine` -- the Markov-switching model on the prescribed path
-  (:class:`~.engine.DrivenModel`, kernel template :mod:`.model_template`);
+  (:class:`~.engine.DrivenModel`, the model kernel with the prescribed slow law);
 * :mod:`.theory` -- the growth rates in closed form where the switches are scheduled;
 * :mod:`.results` -- :class:`~.results.DriveSet` (runs of the model, later of the
   direct simulation) and :class:`~.results.DriveTheory`;

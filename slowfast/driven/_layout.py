@@ -1,20 +1,31 @@
-"""Column layout of the driven model's member state (shared by the kernel and the engine).
+"""Names of the driven model's member state: the prescribed slow law's columns of the
+model kernel's layout (:mod:`slowfast.model._kernels`)."""
 
-Kept out of the kernel template so that the Python side can name columns without
-importing a template (templates are only ever imported once bound).
-"""
+from ..model._kernels import (  # noqa: F401 - re-exported names
+    COMP,
+    CYCLE,
+    D_CAPTURE_MISMATCH,
+    D_FIRST_CAPTURE,
+    D_FIRST_RELEASE,
+    D_RELEASE_MISMATCH,
+    HAZ,
+    LABEL,
+    LOGJ,
+    N_CAPTURE,
+    N_EVENT_FAIL,
+    N_INT,
+    N_RELEASE,
+    N_SPLIT,
+    OFFSET,
+    STAGE,
+    THETA,
+)
+from ..model._kernels import ENERGY as LNEP  # noqa: F401
+from ..model._kernels import N_ADVANCE as N_PIECE  # noqa: F401
+from ..model._kernels import N_COUNT_PRESCRIBED as N_COUNT  # noqa: F401
+from ..model._kernels import N_DIAG_PRESCRIBED as N_DIAG  # noqa: F401
+from ..model._kernels import N_FLOAT_PRESCRIBED as N_FLOAT  # noqa: F401
 
-# columns of the float state
-LNEP, LOGJ, HAZ, THETA, LABEL, OFFSET = range(6)
-N_FLOAT = 6
-# columns of the int state
-COMP, STAGE, CYCLE = range(3)
-N_INT = 3
-# per-member counters
-N_SPLIT, N_CAPTURE, N_RELEASE, N_PIECE, N_EVENT_FAIL = range(5)
-N_COUNT = 5
-COUNTERS = ("splits", "captures", "releases", "pieces", "unbracketed_events")
-# per-member diagnostics: running maxima of the event functions at the located events,
-# and the times of the first capture and the first release (-1: none yet)
-D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_FIRST_RELEASE = range(4)
-N_DIAG = 4
+#: the counters' names, by column
+COUNTERS = {"splits": N_SPLIT, "captures": N_CAPTURE, "releases": N_RELEASE,
+            "pieces": N_PIECE, "unbracketed_events": N_EVENT_FAIL}

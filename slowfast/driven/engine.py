@@ -3,8 +3,10 @@
 The same components and rules as the springy model (:mod:`slowfast.model`), the
 same generated laws module, but ``y = y(t)`` is given, so a member carries only
 ``ln E_p``, its component, ``ln J``, its capture hazard and threshold, its
-release label and its schedule phase; the kernel (:mod:`.model_template`, bound
-to the laws and to the motion) locates every event on the prescribed path.
+release label and its schedule phase; the model kernel
+(:mod:`slowfast.model.kernel_template`) bound to the prescribed slow law
+(:mod:`slowfast.model.slow_prescribed`, itself bound to the laws and to the motion)
+locates every event on the prescribed path.
 Nothing here names a billiard.
 
 What the initial state draws, in order, from the run's Generator:
@@ -43,6 +45,7 @@ import sympy as sp
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..model._kernels import build_kernel
 from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
@@ -168,16 +171,6 @@ def path_breaks(system: System, laws: NumericLaws, motion: Motion,
     return np.ascontiguousarray(breaks), float(motion.period or 0.0)
 
 
-def build_kernel(laws: NumericLaws, motion: Motion):
-    """:mod:`.model_template` bound to the system's laws module and the motion's module."""
-    from ..cache import specialise
-
-    mod = specialise("slowfast.driven.model_template",
-                     {"laws": laws.module.__name__, "motion": motion.module().__name__},
-                     stem=f"driven_{laws.system.name.replace('-', '_')}")
-    return mod
-
-
 class DrivenModel:
     """The compiled driven model of one system at fixed parameters, for one motion.
 
@@ -195,7 +188,7 @@ class DrivenModel:
         self.motion = motion
         self.t_max = t_max
         self.breaks, self.mperiod = path_breaks(system, self.laws, motion, t_max)
-        self.kernel = build_kernel(self.laws, motion)
+        self.kernel = build_kernel(self.laws, motion.module().__name__)
         self._leaky = self._leaky_tables()
 
     @property
@@ -291,12 +284,12 @@ class DrivenModel:
         oc = np.empty((n, n_t), dtype=np.int8)
         t0 = time.perf_counter()
         self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out,
-                            self.breaks, self.mperiod, self.motion.constants, oln, oc,
+                            (self.breaks, self.mperiod, self.motion.constants), (oln,), oc,
                             state.counts, state.diag)
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         tot = state.counts.sum(axis=0)
-        counters = {name: int(tot[k]) for k, name in enumerate(K.COUNTERS)}
+        counters = {name: int(tot[k]) for name, k in K.COUNTERS.items()}
         return DriveChunk(t_out, oln - state.lnE0, oc, counters, wall)
 
     def ensure_compiled(self) -> None:

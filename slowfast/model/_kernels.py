@@ -1,46 +1,22 @@
-"""Jitted kernels of the Markov-switching model, built once per :class:`NumericLaws`.
+"""The Markov-switching model's kernel: state layouts, the member streams, ``build_kernel``.
 
-:func:`build_kernel` closes over the jitted law functions of one system (numba
-freezes them, and the small rule arrays, as constants) and returns ``advance``, a
-``prange`` loop over members that integrates each member independently from its
-state at ``t_start`` through the output times ``t_out`` and writes into ``out``
-arrays. Nothing here knows which billiard it simulates.
+One kernel template (:mod:`.kernel_template`) serves both regimes; what differs is the
+*slow law* bound into it as a module:
 
-Integration (why this scheme): between events a member in a non-trapped component
-``c`` follows the averaged equation ``y'' = -U'(y) + (2/d) E_p g_c(y)`` with
-``E_p = E - v**2/2 - U(y)`` (total energy exact by construction; only ``g = G'/G``
-is needed, never the tabulated ``G``); a trapped member moves freely with ``E_p``
-frozen. Each step is classical RK4 followed by one Newton projection of ``(y, v)``
-along the gradient onto the segment's orbit: ``J(y, v) = J`` fixed at the
-segment's start (trapped: ``E_b`` fixed). That orbit is also the level
-``v**2/2 + U_eff(y; J) = E``, so ``J`` and the effective energy stay at their
-segment values to round-off, and what remains of the RK4 error is a phase error
-of order ``dt**4`` per unit time (measured by a convergence test). Projection
-reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on the
-step's dependency chain). Each stage gets ``g`` from one ``force_terms`` call, a
-read of the component's shared cubic table where :func:`compile_laws` built one
-(the whole step is a latency-bound chain, so one index computation per stage
-matters).
+* :mod:`.slow_springy` -- the springy wall: the bar ``(y, v)`` follows the averaged
+  force of the description's potential ``U(y)`` (``U``, ``U'`` from the laws module);
+* :mod:`.slow_prescribed` -- the prescribed path: ``y = y(t)`` is given (the driven
+  regime), a member carries ``ln E_p`` and its events are exact on the path.
 
-The capture hazard is not integrated in time: ``max(0, rho(y) v) dt = max(0, rho
-dy)``, so over a stretch where ``y`` is monotone it is a difference of the
-tabulated integrals ``R+ = int max(0, rho) dy`` and ``R- = int max(0, -rho) dy``
-(``capture_integrals``), and a step that contains a turning point is split there
-(the turning point from the step's cubic Hermite path). Why: the hazard lives in
-the narrow band of ``y`` where the throat opens, which the bar crosses in about
-one step; integrating it as an RK4 component made the mushroom's rates depend on
-the step (measured: 0.9 E rate 1.31e-4 at 40 steps per bar period, 1.40e-4 at
-80, and the 24-step runs never reached the fit window).
+The template holds what every member does whatever moves ``y``: the component and its
+invariant ``J``, the capture hazard and threshold, scheduled splits, capture and
+release, the splitmix64 stream, the samples on the grid and the parallel loop over
+members. The slow law holds the state it adds, what a sample records, how the member
+moves towards the next stop (a schedule boundary or a sample time) and how a capture
+or release on the way is located.
 
-Events are located to round-off by re-stepping from the step start with a
-shorter step (Illinois regula falsi on the step length): a capture when the
-integrated hazard reaches the member's Exp(1) threshold, a release when the
-control ``w(y)`` climbs back to the member's label. A release is looked for at
-the step's end and, when the step contains the bar's turning point, there too:
-a trapped orbit's largest ``w`` is often at its turning point, so labels just
-below it would otherwise be found only when a step happens to end near it
-(counted as ``turning_returns``). Schedule boundaries and output
-times are hit exactly by shortening the step that would pass them.
+The springy integration scheme and its event location are described in
+:mod:`.slow_springy`, the prescribed path's in :mod:`.slow_prescribed`.
 
 Randomness: each member owns a splitmix64 stream (its 64-bit state is part of
 the member state), so results do not depend on how members are spread over
@@ -50,24 +26,36 @@ threads.
 from __future__ import annotations
 
 from collections.abc import Callable
+from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
 
 from ..cache import jit
 
-# columns of the float state
-Y, V, EP, LOGJ, HAZ, THETA, LABEL, OFFSET = range(8)
-N_FLOAT = 8
+# Columns of the float state: the template's, then the slow law's. ENERGY is the fast
+# energy variable (springy: E_p; prescribed: ln E_p); Y, V are the springy bar's.
+LOGJ, HAZ, THETA, LABEL, OFFSET, ENERGY = range(6)
+EP = ENERGY
+Y, V = 6, 7
+N_FLOAT = 8  # springy; the prescribed law stops at ENERGY
+N_FLOAT_PRESCRIBED = 6
 # columns of the int state
 COMP, STAGE, CYCLE = range(3)
 N_INT = 3
-# per-member counters
-N_SPLIT, N_CAPTURE, N_RELEASE, N_STEP, N_EVENT_FAIL, N_QUICK_RETURN, N_TURNING_RETURN = range(7)
-N_COUNT = 7
-# per-member diagnostics (running maxima / last values)
-D_JDRIFT, D_EDRIFT, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_CAPTURE_MISMATCH = range(5)
-N_DIAG = 5
+# Per-member counters: the template's, then the slow law's. N_ADVANCE counts the slow
+# law's moves (springy: RK4 steps; prescribed: pieces of the path).
+N_SPLIT, N_CAPTURE, N_RELEASE, N_EVENT_FAIL, N_ADVANCE = range(5)
+N_STEP = N_ADVANCE
+N_QUICK_RETURN, N_TURNING_RETURN = 5, 6
+N_COUNT = 7  # springy
+N_COUNT_PRESCRIBED = 5
+# Per-member diagnostics (running maxima / first times; the template's, then the
+# springy law's drifts). The first-capture and first-release times start at -1.
+D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_FIRST_RELEASE = range(4)
+D_JDRIFT, D_EDRIFT = 4, 5
+N_DIAG = 6  # springy
+N_DIAG_PRESCRIBED = 4
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -90,31 +78,39 @@ def splitmix_next(s):
     return s, float(z >> _S11) * _INV53
 
 
-def build_kernel(laws):
-    """``Kernel`` for the system of ``laws``: :mod:`.kernel_template` bound to its laws module.
+def build_kernel(laws, motion: str | None = None) -> Kernel:
+    """:mod:`.kernel_template` bound to the laws module of ``laws`` and a slow law.
 
-    Why a template: numba caches a function by its source file and cannot cache
+    ``motion`` (the name of a prescribed motion's generated module,
+    :meth:`slowfast.driven.motion.Motion.module`) selects the prescribed path;
+    without it the slow law is the springy wall of the description's potential.
+
+    Why templates: numba caches a function by its source file and cannot cache
     one that receives the law functions as arguments or closes over them, so the
-    kernel source is specialised per laws module (:func:`slowfast.cache.specialise`)
-    and numba compiles the laws in and caches the result.
+    slow law is specialised to the laws (and motion) module, the kernel to the laws
+    and that slow law (:func:`slowfast.cache.specialise`), and numba compiles the
+    laws in and caches the result.
     """
     from ..cache import specialise
 
-    mod = specialise("slowfast.model.kernel_template", {"laws": laws.module.__name__},
-                     stem=f"model_{laws.system.name.replace('-', '_')}")
-    return Kernel(mod.advance, mod.accel, mod.hazard, mod.step, mod.split, mod.fast_energy,
-                  mod.log_invariant, mod.turning_point, mod.hazard_path)
+    stem = laws.system.name.replace("-", "_")
+    if motion is None:
+        slow = specialise("slowfast.model.slow_springy", {"laws": laws.module.__name__},
+                          stem=f"springy_{stem}")
+        kernel_stem = f"model_{stem}"
+    else:
+        slow = specialise("slowfast.model.slow_prescribed",
+                          {"laws": laws.module.__name__, "motion": motion},
+                          stem=f"prescribed_{stem}")
+        kernel_stem = f"driven_{stem}"
+    mod = specialise("slowfast.model.kernel_template",
+                     {"laws": laws.module.__name__, "slow": slow.__name__}, stem=kernel_stem)
+    return Kernel(mod.advance, mod.split, slow)
 
 
 class Kernel(NamedTuple):
-    """``advance`` and the jitted pieces it is made of (tests call them directly)."""
+    """``advance``, the split draw, and the bound slow-law module (tests call its pieces)."""
 
     advance: Callable
-    accel: Callable
-    hazard: Callable
-    step: Callable
     split: Callable
-    fast_energy: Callable
-    log_invariant: Callable
-    turning_point: Callable
-    hazard_path: Callable
+    law: ModuleType

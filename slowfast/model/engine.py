@@ -123,6 +123,7 @@ class ModelState:
         if self.diag is None:
             self.diag = np.zeros((n, K.N_DIAG))
             self.diag[:, K.D_FIRST_CAPTURE] = -1.0
+            self.diag[:, K.D_FIRST_RELEASE] = -1.0
 
     @property
     def members(self) -> int:
@@ -269,8 +270,8 @@ class Model:
         oc = np.empty((n, n_t), dtype=np.int8)
         dt = self.default_dt(conv)
         t0 = time.perf_counter()
-        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out, dt,
-                            bool(conv.project), oy, ov, oep, oc, state.counts, state.diag)
+        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out,
+                            (dt, bool(conv.project)), (oy, ov, oep), oc, state.counts, state.diag)
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         counts = state.counts.sum(axis=0)

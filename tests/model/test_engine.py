@@ -169,7 +169,7 @@ def test_integrated_hazard_does_not_depend_on_the_step(models, spp):
     h = T / n
     y, v, haz = y0, v0, 0.0
     for _ in range(n):
-        y, v, haz = m.kernel.step(0, 0, logJ, Ep0, y, v, haz, h, True)
+        y, v, haz = m.kernel.law.step(0, 0, logJ, Ep0, y, v, haz, h, True)
     _, _, lam = averaged_flow_with_hazard(laws, 0, 0, y0, v0, np.array([0.0, T]))
     assert lam[-1] > 0.2
     assert haz == pytest.approx(lam[-1], rel=1e-7)  # measured: 1.1e-9 at every step size
@@ -180,7 +180,7 @@ def test_turning_point_of_a_cubic_path(models):
     # y(t) = 1 - (t - 0.3)**2 + 0.1 (t - 0.3)**3 on [0, 1]: a cubic, reproduced exactly
     f = lambda t: 1 - (t - 0.3) ** 2 + 0.1 * (t - 0.3) ** 3  # noqa: E731
     df = lambda t: -2 * (t - 0.3) + 0.3 * (t - 0.3) ** 2  # noqa: E731
-    s, yt = m.kernel.turning_point(f(0.0), df(0.0), f(1.0), df(1.0), 1.0)
+    s, yt = m.kernel.law.turning_point(f(0.0), df(0.0), f(1.0), df(1.0), 1.0)
     # df = 0 at t - 0.3 = 0 (the other root, 2/0.3 + 0.3, lies outside the step)
     assert s == pytest.approx(0.3, abs=1e-12)
     assert yt == pytest.approx(1.0, abs=1e-12)
