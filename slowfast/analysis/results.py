@@ -24,26 +24,23 @@ over runs).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from .growth import DriveSet
 from .observables import delta_ke, mean_bar_energy
 from .rates import RATE_RULE, LogFit, RateFit, fit_log_decay, fit_rate, rate_status, unreached_bound
 from .samples import Samples
+from .stored import ENERGY, RATE, TIME, Provenance, Results, _jsonable, open_as, param_attrs
 from .uncertainty import CONVENTION, count, mean, plus_minus, sem, spread
 
 if TYPE_CHECKING:  # matplotlib and xarray are imported only when used
     import xarray as xr
     from matplotlib.axes import Axes
-
-#: Everything is in the system's own units: the bar's mass is 1 and lengths, energies
-#: and times are those of its parameters. CF-style ``units`` strings.
-TIME, ENERGY, RATE = "time unit", "energy unit", "1 / time unit"
 
 #: ``name: (dims, long_name, units)`` of every variable :meth:`RunSet.to_dataset` writes.
 VARIABLES = {
@@ -66,32 +63,15 @@ COORDS = {"run": ("independent run (its seed: SeedSequence(seed).spawn(runs)[run
           "t": ("time", TIME)}
 
 
-class Provenance:
-    """What made a result, read from its ``attrs`` (shared by every result type)."""
-
-    #: the attribute that tells direct runs apart, and its name in labels
-    _direct_key: tuple[str, str] = ("m", "m")
-
-    @property
-    def method(self) -> str:
-        return str(self.attrs.get("method", ""))
-
-    @property
-    def system(self) -> str:
-        return str(self.attrs.get("system", ""))
-
-    @property
-    def label(self) -> str:
-        """``"model"`` or ``"direct m=1e-05"``: how figures name this result."""
-        key, name = self._direct_key
-        if self.method == "direct" and key in self.attrs:
-            return f"direct {name}={float(self.attrs[key]):.0e}"
-        return self.method or "runs"
-
-
 @dataclass
-class RunSet(Provenance):
+class RunSet(Results):
     """``Delta KE`` curves of ``runs`` runs on a common time grid (NaN past a run's end)."""
+
+    kind: ClassVar[str] = "slowfast runs"
+    marker: ClassVar[str] = "delta_ke"
+    what: ClassVar[str] = "slowfast result"
+    derived_attrs: ClassVar[frozenset[str]] = frozenset(_DERIVED_ATTRS)
+    run_long_name: ClassVar[str] = COORDS["run"][0]
 
     t: np.ndarray
     delta_ke: np.ndarray  # (runs, n_t)
@@ -235,7 +215,7 @@ class RunSet(Provenance):
         """A JSON-ready dictionary: rates per run, their mean, its standard error
         ``rate_sem``, the spread ``rate_std``, the number of runs
         with a rate ``rate_runs``, fit windows, attributes."""
-        out: dict[str, object] = {k: _jsonable(v) for k, v in self.attrs.items()}
+        out = super().summary()
         out.update(
             rates=[_jsonable(x) for x in self.rates],
             rate_mean=_jsonable(self.rate_mean),
@@ -296,7 +276,7 @@ class RunSet(Provenance):
         Draws on ``ax`` (default: a new figure from ``matplotlib.pyplot``) and returns it;
         the dotted line marks the mean end of the fit window.
         """
-        from ..report.figures import plot_delta_ke
+        from .plots import plot_delta_ke
 
         return plot_delta_ke([self], ax=ax, labels=None if label is None else [label],
                              band=band)
@@ -316,8 +296,6 @@ class RunSet(Provenance):
     # ------------------------------------------------------------------ storage
     def to_dataset(self) -> xr.Dataset:
         """An :class:`xarray.Dataset` with dims ``run`` and ``t``; units on everything."""
-        import xarray as xr
-
         values = {
             "delta_ke": self.delta_ke, "delta_ke_se": self.delta_ke_se, "mean_Eb": self.mean_Eb,
             "rate": self.rates, "rate_slope_se": np.array([f.slope_se for f in self.fits]),
@@ -327,11 +305,7 @@ class RunSet(Provenance):
         }
         data = {name: (dims, values[name], {"long_name": long, "units": units})
                 for name, (dims, long, units) in VARIABLES.items()}
-        coords = {"run": ("run", np.arange(len(self.fits)),
-                          {"long_name": COORDS["run"][0], "units": COORDS["run"][1]}),
-                  "t": ("t", self.t, {"long_name": COORDS["t"][0], "units": COORDS["t"][1]})}
-        attrs = {k: _attr(v) for k, v in self.attrs.items()}
-        attrs.update(rate_mean=self.rate_mean, rate_sem=self.rate_sem, rate_std=self.rate_std,
+        attrs = dict(rate_mean=self.rate_mean, rate_sem=self.rate_sem, rate_std=self.rate_std,
                      rate_runs=self.rate_runs, uncertainty_convention=CONVENTION,
                      rate_status=self.rate_status, rate_flag=self.rate_flag,
                      rate_bound=self.rate_bound, rate_rule=RATE_RULE,
@@ -340,7 +314,7 @@ class RunSet(Provenance):
                      fit_threshold=float(self.threshold), fit_start=float(self.fit_start),
                      units_convention="the system's own units: bar mass 1; lengths, energies "
                                       "and times as its parameters give them")
-        ds = xr.Dataset(data, coords=coords, attrs=attrs)
+        ds = self._dataset(data, self._coords(len(self.fits)), attrs)
         if self.members is not None:
             from .members import chunk_encoding
 
@@ -352,12 +326,7 @@ class RunSet(Provenance):
     @classmethod
     def from_dataset(cls, ds: xr.Dataset) -> RunSet:
         """The inverse of :meth:`to_dataset` (also reads one stored run, without ``run``)."""
-        if "delta_ke" not in ds or "t" not in ds.coords:
-            raise ValueError("not a slowfast result: a dataset needs delta_ke over t")
-        if "run" not in ds.dims:
-            ds = ds.expand_dims("run")
-        # what to_dataset derives or holds in fields is not provenance
-        attrs = {k: v for k, v in ds.attrs.items() if k not in _DERIVED_ATTRS}
+        ds, attrs = cls._read(ds)
         threshold = float(ds.attrs.get("fit_threshold", 1.0))
         fit_start = float(ds.attrs.get("fit_start", 0.0))
         rs = cls(np.asarray(ds["t"].values, dtype=float),
@@ -378,15 +347,6 @@ class RunSet(Provenance):
             return rs
         return rs.refit()  # older files and single stored runs: fit again, same numbers
 
-    def to_netcdf(self, path: str | Path) -> Path:
-        """Write :meth:`to_dataset` to ``path`` (netCDF 4 via h5netcdf); return the path.
-
-        Atomic: a failed write raises :class:`slowfast.io.OutputError` and leaves any
-        previous file at ``path`` unchanged."""
-        from ..io import write_netcdf
-
-        return write_netcdf(path, self.to_dataset())
-
 
 def add_units(ds: xr.Dataset) -> xr.Dataset:
     """``long_name`` and ``units`` on every variable and coordinate of ``ds`` that
@@ -400,53 +360,12 @@ def add_units(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def open_results(path: str | Path) -> RunSet:
-    """A :class:`RunSet` saved by :meth:`RunSet.to_netcdf` (``slowfast model --out``)."""
-    import xarray as xr
-
-    from ..errors import SlowfastError
-
-    path = Path(path)
-    if not path.is_file():
-        raise SlowfastError(f"no results file at {path}")
-    try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            return RunSet.from_dataset(ds.load())
-    except (OSError, ValueError) as exc:
-        raise SlowfastError(f"{path} is not a slowfast results file ({exc})") from None
+def open_results(path: str | Path) -> RunSet | DriveSet:
+    """A result saved by ``to_netcdf``: a :class:`RunSet` (``slowfast model``/``direct
+    --out``) or a :class:`~slowfast.analysis.growth.DriveSet` (``slowfast drive --out``),
+    told apart by the file's ``kind`` attribute."""
+    return open_as(path, (RunSet, DriveSet), "slowfast results")
 
 
-def _attr(value: object) -> object:
-    """netCDF attributes are numbers, strings or 1-d arrays."""
-    if isinstance(value, bool):
-        return int(value)
-    if value is None:
-        return ""
-    if isinstance(value, (int, float, str, np.integer, np.floating)):
-        return value
-    if isinstance(value, (list, tuple, np.ndarray)):
-        arr = np.asarray(value)
-        return arr if arr.dtype.kind in "iuf" else json.dumps(_jsonable(value))
-    if isinstance(value, Mapping):
-        return json.dumps({k: _jsonable(v) for k, v in value.items()})
-    return str(value)
-
-
-def _jsonable(value: object) -> object:
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if np.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.ndarray):
-        return [_jsonable(x) for x in value.tolist()]
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(x) for x in value]
-    if isinstance(value, Mapping):
-        return {k: _jsonable(v) for k, v in value.items()}
-    return value
-
-
-def param_attrs(params: Mapping[str, float]) -> dict[str, float]:
-    """``{"param_k": 81.0, ...}``: parameters as flat attributes."""
-    return {f"param_{k}": float(v) for k, v in params.items()}
+__all__ = ["COORDS", "ENERGY", "RATE", "TIME", "VARIABLES", "DriveSet", "Provenance", "Results",
+           "RunSet", "add_units", "open_results", "param_attrs"]

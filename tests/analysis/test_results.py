@@ -79,3 +79,42 @@ def test_add_units_marks_a_stored_single_run():
     assert one["t"].attrs["units"] == "time unit"
     assert one["mean_Eb"].attrs["units"] == "energy unit"
     assert "units" not in one["other"].attrs  # unknown variables are left alone
+
+
+DATA = __import__("pathlib").Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize("name, kind", [("runset_before_kind.nc", "RunSet"),
+                                        ("driveset_before_kind.nc", "DriveSet")])
+def test_files_written_before_the_kind_attribute_still_open(name, kind, tmp_path):
+    # written by the code before results carried a kind: a springy file had none
+    from slowfast.analysis.results import open_results
+
+    with xr.open_dataset(DATA / name, engine="h5netcdf") as ds:
+        stored = ds.load()
+    back = open_results(DATA / name)
+    assert type(back).__name__ == kind
+    assert back.attrs["system"] == "rob" and "kind" not in back.attrs
+    if kind == "RunSet":
+        np.testing.assert_array_equal(back.delta_ke, stored["delta_ke"].values)
+        assert back.rate_logfit == pytest.approx(float(stored.attrs["rate_logfit"]), rel=1e-15)
+    else:
+        np.testing.assert_array_equal(back.rates_of("log_energy_rate"),
+                                      stored["log_energy_rate"].values)
+        assert back.snapshots.shape == stored["snapshot_log_energy"].shape
+    again = open_results(back.to_netcdf(tmp_path / name))
+    assert type(again) is type(back) and again.summary() == back.summary()
+
+
+def test_open_results_dispatches_on_kind_not_on_variables(tmp_path):
+    from slowfast.analysis.results import open_results
+    from slowfast.driven.results import open_drive_results
+    from slowfast.errors import SlowfastError
+
+    rs = RunSet.from_samples(_fake_runs([0.1, 0.12]), {"system": "rob", "method": "model"})
+    ds = rs.to_dataset()
+    assert ds.attrs["kind"] == "slowfast runs"
+    path = rs.to_netcdf(tmp_path / "runs.nc")
+    assert type(open_results(path)) is RunSet
+    with pytest.raises(SlowfastError, match="not a slowfast driven results file"):
+        open_drive_results(path)

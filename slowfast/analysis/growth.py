@@ -1,0 +1,328 @@
+"""Results of driven runs: :class:`DriveSet` (model or direct runs), its fits and windows.
+
+A :class:`DriveSet` is to driven runs what :class:`~slowfast.analysis.results.RunSet`
+is to springy ones: the curves of every run on a common time grid, fitted rates
+per run, their mean, its standard error and their spread over runs (``*_sem`` and
+``*_std``, as :mod:`slowfast.analysis.uncertainty` defines them; ``*_err`` are aliases of
+``*_sem``), provenance attributes, xarray/netCDF
+round trip (:meth:`DriveSet.to_dataset`, :func:`~slowfast.analysis.results.open_results`) and
+figures. The curves of a run, over the members *in the average* at each time:
+
+* ``mean_log_energy`` -- ``<ln(E_p/E_p(0))>``; its slope is the growth rate
+  ``log_energy_rate`` (the growth rate ``lambda``);
+* ``log_mean_energy`` -- ``ln <E_p/E_p(0)>``; slope ``mean_energy_rate``;
+* ``var_log_energy`` -- the variance of ``ln E_p``; slope ``variance_rate``
+  (``sigma**2``); ``skew_log_energy``, ``kurt_log_energy`` (excess) -- measured, so
+  that the geometric-Brownian picture is tested, not assumed;
+* ``members_in_average`` -- how many members each average holds.
+
+**Stroboscopic fits**: for a periodic motion the default sample grid contains
+every multiple of the motion's period, and the fits use only those samples
+(``fit_stride``): the curves' periodic part (``E_p`` follows ``G(y(t))``) then
+drops out exactly, instead of biasing the slope by its amplitude over ``t_max``.
+
+The fit window of ``ln <E_p>`` ends earlier, where ``Var(ln E_p)`` first exceeds
+``ln(1 + members)`` (:func:`mean_estimate_end`): past it the sample mean of a
+finite ensemble is carried by its few largest members and falls below ``<E_p>``
+(measured for the ROB in docs/explanation/driven.md).
+
+**The stopping rule's contract** (for the direct simulation, whose cost grows
+with ``E_p``): a member that stops (reaches ``E_p/E_p(0) >= stop_ratio``) hands
+back NaN from then on and leaves the averages. The fit window of a run then ends
+at the last sample time at which *every* member is still in the average
+(:func:`full_ensemble_end`), so no fitted point comes from a survivor ensemble
+biased by the rule; ``fit_end`` records where each window ended. The model never
+stops a member.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from .plots import new_axes
+from .stored import RATE, TIME, Results, _jsonable
+from .uncertainty import count, mean, plus_minus, sem, spread
+
+if TYPE_CHECKING:
+    import xarray as xr
+    from matplotlib.axes import Axes
+
+CURVES = {
+    "mean_log_energy": "<ln(E_p/E_p(0))> over the members in the average",
+    "log_mean_energy": "ln <E_p/E_p(0)> over the members in the average",
+    "var_log_energy": "variance of ln E_p over the members in the average",
+    "skew_log_energy": "skewness of ln E_p",
+    "kurt_log_energy": "excess kurtosis of ln E_p",
+}
+RATES = {
+    "log_energy_rate": ("mean_log_energy", "slope of <ln E_p> on the fit window"),
+    "mean_energy_rate": ("log_mean_energy", "slope of ln <E_p> on the fit window"),
+    "variance_rate": ("var_log_energy", "slope of Var(ln E_p) on the fit window"),
+}
+
+
+
+def full_ensemble_end(t: np.ndarray, in_average: np.ndarray, members: int) -> float:
+    """The last sample time up to which every one of ``members`` is in the average."""
+    short = np.nonzero(np.asarray(in_average) < members)[0]
+    if len(short) == 0:
+        return float(t[-1])
+    if short[0] == 0:
+        return float("nan")
+    return float(t[short[0] - 1])
+
+
+def mean_estimate_end(t: np.ndarray, var_log: np.ndarray, in_average: np.ndarray) -> float:
+    """The last sample time before ``Var(ln E_p)`` first exceeds ``ln(1 + n)`` (``n`` the
+    members in the average): beyond it the sample mean of ``E_p`` no longer estimates
+    ``<E_p>``. For a lognormal ``E_p`` with ``Var(ln E_p) = s**2`` the relative standard
+    error of the mean of ``n`` members is ``sqrt((exp(s**2) - 1) / n)``; the rule stops
+    the fit of ``ln <E_p>`` where that error reaches 1."""
+    with np.errstate(invalid="ignore"):
+        over = np.nonzero(~(np.asarray(var_log) <= np.log1p(np.asarray(in_average))))[0]
+    if len(over) == 0:
+        return float(t[-1])
+    return float(t[over[0] - 1]) if over[0] > 0 else float("nan")
+
+
+@dataclass(frozen=True)
+class SlopeFit:
+    slope: float
+    se: float
+    points: int
+
+
+def fit_slope(t: np.ndarray, z: np.ndarray, start: float, end: float) -> SlopeFit:
+    """OLS slope of ``z`` against ``t`` on ``[start, end]`` and its standard error."""
+    sel = (t >= start) & (t <= end) & np.isfinite(z)
+    x, y = t[sel], z[sel]
+    n = len(x)
+    if n < 3:
+        return SlopeFit(float("nan"), float("nan"), n)
+    xm = x.mean()
+    sxx = float(((x - xm) ** 2).sum())
+    slope = float(((x - xm) * (y - y.mean())).sum() / sxx)
+    resid = y - (y.mean() + slope * (x - xm))
+    return SlopeFit(slope, float(np.sqrt((resid**2).sum() / (n - 2) / sxx)), n)
+
+
+def _rate_family(key: str, doc: str) -> tuple[property, property, property, property]:
+    """A rate of every run as four attributes: its mean over runs, spread, standard error
+    of the mean, and the old name of the last."""
+    return (property(lambda self: self._mean(key), doc=doc),
+            property(lambda self: self._std(key),
+                     doc=f"Spread over runs of {key}: standard deviation, ddof = 1 (NaN for "
+                         "1 run)."),
+            property(lambda self: self._sem(key),
+                     doc=f"Standard error of the mean over runs of {key}: ``_std / sqrt(runs)`` "
+                         "(NaN for 1 run)."),
+            property(lambda self: self._sem(key),
+                     doc=f"Alias of {key}_sem, kept for scripts written against earlier "
+                         "versions."))
+
+
+# ---------------------------------------------------------------------- DriveSet
+@dataclass
+class DriveSet(Results):
+    """Curves of ``runs`` driven runs on a common grid ``t``; rates fitted per run."""
+
+    _direct_key = ("epsilon", "eps")
+    kind: ClassVar[str] = "slowfast driven runs"
+    marker: ClassVar[str] = "mean_log_energy"
+    what: ClassVar[str] = "slowfast driven result"
+    derived_attrs: ClassVar[frozenset[str]] = frozenset(
+        {"fit_start", "fit_end_requested", "units_convention", "fit_stride"})
+
+    t: np.ndarray
+    curves: dict[str, np.ndarray]  # name -> (runs, n_t); CURVES + members_in_average
+    snapshot_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    snapshots: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))  # run, snap, member
+    attrs: dict[str, object] = field(default_factory=dict)
+    fit_start: float = 0.0
+    fit_end: float | None = None
+    fits: dict[str, list[SlopeFit]] = field(default_factory=dict)
+    fit_stride: int = 1
+    windows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # start, end, mean end
+
+    def __post_init__(self) -> None:
+        if not self.fits:
+            self._fit()
+
+    # ------------------------------------------------------------------ fitting
+    @property
+    def members(self) -> int:
+        return int(self.attrs.get("members", int(np.nanmax(self.curves["members_in_average"]))))
+
+    def _fit(self) -> None:
+        runs = self.curves["mean_log_energy"].shape[0]
+        wins = np.full((runs, 3), np.nan)
+        fits: dict[str, list[SlopeFit]] = {k: [] for k in RATES}
+        for r in range(runs):
+            end = full_ensemble_end(self.t, self.curves["members_in_average"][r], self.members)
+            if self.fit_end is not None:
+                end = min(end, float(self.fit_end))
+            end_mean = min(end, mean_estimate_end(self.t, self.curves["var_log_energy"][r],
+                                                  self.curves["members_in_average"][r]))
+            wins[r] = self.fit_start, end, end_mean
+            k = max(int(self.fit_stride), 1)
+            for key, (curve, _) in RATES.items():
+                e = end_mean if key == "mean_energy_rate" else end
+                fits[key].append(fit_slope(self.t[::k], self.curves[curve][r][::k],
+                                           self.fit_start, e)
+                                 if e == e else SlopeFit(float("nan"), float("nan"), 0))
+        self.fits, self.windows = fits, wins
+
+    def refit(self, fit_start: float | None = None, fit_end: float | None = None) -> DriveSet:
+        """The same curves with another fit window (``fit_end`` is still capped where the
+        ensemble stops being whole)."""
+        return replace(self, fit_start=self.fit_start if fit_start is None else float(fit_start),
+                       fit_end=self.fit_end if fit_end is None else float(fit_end), fits={})
+
+    # ------------------------------------------------------------------ summaries
+    def rates_of(self, key: str) -> np.ndarray:
+        return np.array([f.slope for f in self.fits[key]])
+
+    def _mean(self, key: str) -> float:
+        return mean(self.rates_of(key))
+
+    def _std(self, key: str) -> float:
+        return spread(self.rates_of(key))
+
+    def _sem(self, key: str) -> float:
+        return sem(self.rates_of(key))
+
+    def runs_of(self, key: str) -> int:
+        """How many runs have a ``key`` rate: the ``n`` of its standard error."""
+        return count(self.rates_of(key))
+
+    log_energy_rate, log_energy_rate_std, log_energy_rate_sem, log_energy_rate_err = \
+        _rate_family("log_energy_rate",
+                     "Mean over runs of the slope of <ln E_p> (per unit time).")
+    mean_energy_rate, mean_energy_rate_std, mean_energy_rate_sem, mean_energy_rate_err = \
+        _rate_family("mean_energy_rate", "Mean over runs of the slope of ln <E_p>.")
+    variance_rate, variance_rate_std, variance_rate_sem, variance_rate_err = \
+        _rate_family("variance_rate", "Mean over runs of the slope of Var(ln E_p).")
+
+    @property
+    def rate(self) -> float:
+        """The growth rate: :attr:`log_energy_rate`."""
+        return self.log_energy_rate
+
+    @property
+    def rate_sem(self) -> float:
+        """Standard error of the mean :attr:`rate` over runs: :attr:`log_energy_rate_sem`."""
+        return self.log_energy_rate_sem
+
+    @property
+    def rate_err(self) -> float:
+        """Alias of :attr:`rate_sem`."""
+        return self.log_energy_rate_sem
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready: attributes, the three rates (mean; ``_sem``, its standard error over
+        runs; ``_std``, the spread over runs; ``_err``, an alias of ``_sem``; ``_runs``, the
+        runs with a rate), the per-run rates and fit windows."""
+        out = super().summary()
+        for key in RATES:
+            out[key] = _jsonable(self._mean(key))
+            out[f"{key}_sem"] = _jsonable(self._sem(key))
+            out[f"{key}_std"] = _jsonable(self._std(key))
+            out[f"{key}_err"] = out[f"{key}_sem"]
+            out[f"{key}_runs"] = self.runs_of(key)
+            out[f"{key}s"] = [_jsonable(x) for x in self.rates_of(key)]
+        out["fit_start"] = float(self.fit_start)
+        out["fit_stride"] = int(self.fit_stride)
+        out["fit_end"] = [_jsonable(x) for x in self.windows[:, 1]]
+        out["mean_fit_end"] = [_jsonable(x) for x in self.windows[:, 2]]
+        return out
+
+    def __repr__(self) -> str:
+        n = self.curves["mean_log_energy"].shape[0]
+        return (f"<DriveSet {self.system or '?'} {self.label}, {n} run{'s' if n != 1 else ''} x "
+                f"{self.attrs.get('members', '?')} members, {self.attrs.get('motion', '')}: "
+                f"log_energy_rate {self._pm('log_energy_rate')}, mean_energy_rate "
+                f"{self._pm('mean_energy_rate')} per unit time>")
+
+    def _pm(self, key: str) -> str:
+        return plus_minus(self._mean(key), self._sem(key), self.runs_of(key), sign="+-")
+
+    # ------------------------------------------------------------------ figures
+    def plot(self, ax: Axes | None = None, *, curve: str = "mean_log_energy",
+             label: str | None = None, band: bool = True, stroboscopic: bool = False,
+             **line: object) -> Axes:
+        """A curve (default ``<ln(E_p/E_p(0))>``) averaged over runs, +- one standard error
+        of the mean over runs (no band for one run); ``stroboscopic`` draws only the samples
+        the fits use (multiples of the motion's period); returns ``ax``."""
+        ax = new_axes(ax)
+        k = max(int(self.fit_stride), 1) if stroboscopic else 1
+        c = self.curves[curve][:, ::k]
+        t = self.t[::k]
+        avg = np.nanmean(c, axis=0)
+        line.setdefault("lw", 1.2)
+        (drawn,) = ax.plot(t, avg, label=label or self.label, **line)
+        if band and c.shape[0] > 1:
+            se = np.nanstd(c, axis=0, ddof=1) / np.sqrt(c.shape[0])
+            ax.fill_between(t, avg - se, avg + se, color=drawn.get_color(), alpha=0.25,
+                            lw=0)
+        ax.set_xlabel("t")
+        ax.set_ylabel(CURVES.get(curve, curve).split(" over")[0])
+        return ax
+
+    # ------------------------------------------------------------------ storage
+    def to_dataset(self) -> xr.Dataset:
+        """An :class:`xarray.Dataset` with dims ``run`` and ``t`` (and ``snapshot``,
+        ``member`` for the snapshots); units on everything."""
+        runs = self.curves["mean_log_energy"].shape[0]
+        data = {name: (("run", "t"), self.curves[name], {"long_name": long, "units": "1"})
+                for name, long in CURVES.items()}
+        data["members_in_average"] = (("run", "t"), self.curves["members_in_average"],
+                                      {"long_name": "members in the averages (not stopped)",
+                                       "units": "1"})
+        for key, (_, long) in RATES.items():
+            data[key] = (("run",), self.rates_of(key), {"long_name": long, "units": RATE})
+            data[f"{key}_se"] = (("run",), np.array([f.se for f in self.fits[key]]),
+                                 {"long_name": f"OLS standard error of the {key}",
+                                  "units": RATE})
+        data["fit_end"] = (("run",), self.windows[:, 1],
+                           {"long_name": "end of the fit window (whole ensemble up to here)",
+                            "units": TIME})
+        data["mean_fit_end"] = (("run",), self.windows[:, 2],
+                                {"long_name": "end of the fit window of ln <E_p> (Var ln E_p "
+                                              "<= ln(1 + members) up to here)", "units": TIME})
+        coords = self._coords(runs)
+        if self.snapshots.size:
+            data["snapshot_log_energy"] = (
+                ("run", "snapshot", "member"), self.snapshots,
+                {"long_name": "ln(E_p/E_p(0)) of every member at the snapshot times "
+                              "(NaN: not in the average)", "units": "1"})
+            coords["snapshot"] = ("snapshot", self.snapshot_t,
+                                  {"long_name": "snapshot time", "units": TIME})
+        return self._dataset(data, coords, dict(
+            fit_start=float(self.fit_start), fit_stride=int(self.fit_stride),
+            fit_end_requested=-1.0 if self.fit_end is None else float(self.fit_end),
+            units_convention="the system's own units; energies relative to E_p(0)"))
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> DriveSet:
+        """The inverse of :meth:`to_dataset`."""
+        ds, attrs = cls._read(ds)
+        curves = {k: np.asarray(ds[k].transpose("run", "t").values, dtype=float)
+                  for k in CURVES}
+        curves["members_in_average"] = np.asarray(
+            ds["members_in_average"].transpose("run", "t").values, dtype=np.int64)
+        fe = float(ds.attrs.get("fit_end_requested", -1.0))
+        snap_t, snaps = np.zeros(0), np.zeros((0, 0, 0))
+        if "snapshot_log_energy" in ds:
+            snap_t = np.asarray(ds["snapshot"].values, dtype=float)
+            snaps = np.asarray(ds["snapshot_log_energy"].transpose("run", "snapshot",
+                                                                   "member").values)
+        return cls(np.asarray(ds["t"].values, dtype=float), curves, snap_t, snaps, attrs,
+                   float(ds.attrs.get("fit_start", 0.0)), None if fe < 0 else fe,
+                   fit_stride=int(ds.attrs.get("fit_stride", 1)))
+
+
+__all__ = ["CURVES", "RATES", "DriveSet", "SlopeFit", "fit_slope", "full_ensemble_end",
+           "mean_estimate_end"]

@@ -1,0 +1,191 @@
+"""What every result of runs shares, whatever moved the wall: the base of
+:class:`~slowfast.analysis.results.RunSet` (a springy wall) and
+:class:`~slowfast.analysis.growth.DriveSet` (a prescribed one).
+
+A result holds its provenance as ``attrs`` (system, method, parameters as
+``param_<name>``, seed, members, the call that made it, times), says how figures name it
+(:attr:`Provenance.label`), starts its :meth:`~Results.summary` from those attributes and
+goes to and from xarray and netCDF with units on every coordinate and variable. Its files
+carry a ``kind`` attribute, on which :func:`slowfast.analysis.results.open_results`
+dispatches; files written before ``kind`` existed are told apart by the variable each kind
+always holds (:attr:`Results.marker`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+if TYPE_CHECKING:  # xarray is imported only when used
+    import xarray as xr
+
+#: Everything is in the system's own units: the bar's mass is 1 and lengths, energies
+#: and times are those of its parameters. CF-style ``units`` strings.
+TIME, ENERGY, RATE = "time unit", "energy unit", "1 / time unit"
+
+
+class Provenance:
+    """What made a result, read from its ``attrs`` (shared by every result type)."""
+
+    #: the attribute that tells direct runs apart, and its name in labels
+    _direct_key: tuple[str, str] = ("m", "m")
+    attrs: dict[str, object]
+
+    @property
+    def method(self) -> str:
+        return str(self.attrs.get("method", ""))
+
+    @property
+    def system(self) -> str:
+        return str(self.attrs.get("system", ""))
+
+    @property
+    def label(self) -> str:
+        """``"model"`` or ``"direct m=1e-05"``: how figures name this result."""
+        key, name = self._direct_key
+        if self.method == "direct" and key in self.attrs:
+            return f"direct {name}={float(self.attrs[key]):.0e}"
+        return self.method or "runs"
+
+
+class Results(Provenance):
+    """Curves of independent runs on a common time grid ``t``, with provenance ``attrs``.
+
+    A subclass supplies its variables (:meth:`to_dataset`, :meth:`from_dataset`) and its
+    rates; this class writes the attributes and coordinates every kind shares, reads them
+    back and writes the file.
+    """
+
+    t: np.ndarray
+    #: the ``kind`` attribute of this type's files
+    kind: ClassVar[str] = ""
+    #: a variable over ``t`` that every file of this kind holds
+    marker: ClassVar[str] = ""
+    #: what the kind is called in messages
+    what: ClassVar[str] = "slowfast results"
+    #: attributes :meth:`to_dataset` writes that are derived or held in fields, not
+    #: provenance: :meth:`from_dataset` leaves them out of ``attrs``
+    derived_attrs: ClassVar[frozenset[str]] = frozenset()
+    #: the long name of the ``run`` coordinate
+    run_long_name: ClassVar[str] = "independent run"
+
+    # ------------------------------------------------------------------ summaries
+    def summary(self) -> dict[str, object]:
+        """A JSON-ready dictionary: the attributes, then what the kind adds."""
+        return {k: _jsonable(v) for k, v in self.attrs.items()}
+
+    # ------------------------------------------------------------------ storage
+    def to_dataset(self) -> xr.Dataset:
+        raise NotImplementedError
+
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> Results:
+        raise NotImplementedError
+
+    def _coords(self, runs: int) -> dict[str, tuple]:
+        """The ``run`` and ``t`` coordinates, with units."""
+        return {"run": ("run", np.arange(runs), {"long_name": self.run_long_name,
+                                                  "units": "1"}),
+                "t": ("t", self.t, {"long_name": "time", "units": TIME})}
+
+    def _dataset(self, data: Mapping[str, tuple], coords: Mapping[str, tuple],
+                 derived: Mapping[str, object]) -> xr.Dataset:
+        """A dataset of ``data`` over ``coords``: provenance attributes, then ``derived``
+        ones, then ``kind``."""
+        import xarray as xr
+
+        attrs = {k: _attr(v) for k, v in self.attrs.items()}
+        attrs.update(derived)
+        attrs["kind"] = self.kind
+        return xr.Dataset(dict(data), coords=dict(coords), attrs=attrs)
+
+    @classmethod
+    def _read(cls, ds: xr.Dataset) -> tuple[xr.Dataset, dict[str, object]]:
+        """``ds`` with a ``run`` dimension (one stored run has none) and its provenance
+        attributes; a dataset of another kind raises ``ValueError``."""
+        if cls.marker not in ds or "t" not in ds.coords:
+            raise ValueError(f"not a {cls.what} dataset: it needs {cls.marker} over t")
+        if "run" not in ds.dims:
+            ds = ds.expand_dims("run")
+        skip = cls.derived_attrs | {"kind"}
+        return ds, {k: v for k, v in ds.attrs.items() if k not in skip}
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write :meth:`to_dataset` to ``path`` (netCDF 4 via h5netcdf); return the path.
+
+        Atomic: a failed write raises :class:`slowfast.io.OutputError` and leaves any
+        previous file at ``path`` unchanged."""
+        from ..io import write_netcdf
+
+        return write_netcdf(path, self.to_dataset())
+
+
+def kind_of(ds: xr.Dataset, kinds: tuple[type[Results], ...]) -> type[Results]:
+    """The result type of ``ds``: by its ``kind`` attribute, else (files written before
+    it existed) the first type whose marker variable it holds, else the first type."""
+    kind = ds.attrs.get("kind")
+    for cls in kinds:
+        if kind == cls.kind:
+            return cls
+    for cls in kinds:
+        if cls.marker in ds:
+            return cls
+    return kinds[0]
+
+
+def open_as(path: str | Path, kinds: tuple[type[Results], ...],
+            what: str = "slowfast results") -> Results:
+    """The result stored at ``path``, of whichever of ``kinds`` it is; one-line
+    :class:`~slowfast.errors.SlowfastError` for a missing or foreign file."""
+    import xarray as xr
+
+    from ..errors import SlowfastError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SlowfastError(f"no results file at {path}")
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            return kind_of(ds, kinds).from_dataset(ds.load())
+    except (OSError, ValueError) as exc:
+        raise SlowfastError(f"{path} is not a {what} file ({exc})") from None
+
+
+def _attr(value: object) -> object:
+    """netCDF attributes are numbers, strings or 1-d arrays."""
+    if isinstance(value, bool):
+        return int(value)
+    if value is None:
+        return ""
+    if isinstance(value, (int, float, str, np.integer, np.floating)):
+        return value
+    if isinstance(value, (list, tuple, np.ndarray)):
+        arr = np.asarray(value)
+        return arr if arr.dtype.kind in "iuf" else json.dumps(_jsonable(value))
+    if isinstance(value, Mapping):
+        return json.dumps({k: _jsonable(v) for k, v in value.items()})
+    return str(value)
+
+
+def _jsonable(value: object) -> object:
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if np.isfinite(v) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.ndarray):
+        return [_jsonable(x) for x in value.tolist()]
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(x) for x in value]
+    if isinstance(value, Mapping):
+        return {k: _jsonable(v) for k, v in value.items()}
+    return value
+
+
+def param_attrs(params: Mapping[str, float]) -> dict[str, float]:
+    """``{"param_k": 81.0, ...}``: parameters as flat attributes."""
+    return {f"param_{k}": float(v) for k, v in params.items()}
