@@ -2,11 +2,17 @@
 
 What each draws is written out in docs/explanation/random-model.md.
 
-The bar starts on its energy ellipse ``v**2/2 + k y**2/2 = fraction * E`` at a
-uniformly random phase ``phi``: ``y = sqrt(2 E_b / k) cos(phi)``,
-``v = -sqrt(2 E_b) sin(phi)``; the fast energy is ``E_p = E - E_b``. How the fast
-state is drawn is each engine's business (particle position and direction for
-the direct simulation, initial component for the model) and documented there.
+The bar starts on its energy level ``v**2/2 + U(y) = fraction * E`` at a uniformly
+random phase ``phi`` of its own motion on ``U`` (the bar alone, no fast system):
+``phi / (2 pi)`` is the fraction of the bar's period elapsed since it was at rest at
+its upper end, so a uniform phase is a uniform time along the orbit. ``y(phi)``
+inverts the quadrature ``t = ∫ dy / sqrt(2 (E_b - U))`` and ``v = ± sqrt(2 (E_b -
+U(y)))`` (:class:`slowfast.spec.BarPotential`), which puts every member on the level
+to rounding. For a quadratic ``U = U0 + k (y - c)**2 / 2`` this is the ellipse
+``y = c + sqrt(2 (E_b - U0) / k) cos(phi)``, ``v = -sqrt(2 (E_b - U0)) sin(phi)``,
+computed in that closed form. The fast energy is ``E_p = E - E_b``. How the fast
+state is drawn is each engine's business (particle position and direction for the
+direct simulation, initial component for the model) and documented there.
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
+from ..spec.orbit import BarPotential
 
 
 def check_fraction(fraction: float) -> float:
@@ -24,15 +31,17 @@ def check_fraction(fraction: float) -> float:
 
 
 def bar_states(
-    rng: np.random.Generator, E: float, k: float, fraction: float, n: int,
+    rng: np.random.Generator, E: float, bar: BarPotential | float, fraction: float, n: int,
     phase: str | float = "uniform",
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` bar states ``(y, v)`` with ``E_b = fraction * E``.
+    """``n`` bar states ``(y, v)`` with ``E_b = fraction * E`` on the potential ``bar``
+    (:meth:`slowfast.spec.System.bar_potential`; a number ``k`` is the spring
+    ``k y**2 / 2``).
 
     ``phase="uniform"`` (the default) draws ``phi`` uniformly; a number fixes ``phi`` for
-    every member (``0``: at rest at the top, ``pi/2``: through 0 moving down), a
-    convention kept only to measure how much the published rates depend on it. The
-    same random numbers are consumed either way.
+    every member (``0``: at rest at the top, ``pi/2``: a quarter period later, moving
+    down), a convention kept only to measure how much the published rates depend on it.
+    The same random numbers are consumed either way.
     """
     E_b = check_fraction(fraction) * E
     phi = rng.uniform(0.0, 2.0 * np.pi, n)
@@ -41,7 +50,9 @@ def bar_states(
             phi = np.full(n, float(phase))
         except ValueError:
             raise ParameterError(f"bar phase {phase!r} must be 'uniform' or a number") from None
-    return np.sqrt(2.0 * E_b / k) * np.cos(phi), -np.sqrt(2.0 * E_b) * np.sin(phi)
+    if not isinstance(bar, BarPotential):
+        bar = BarPotential.harmonic_spring(float(bar), float(E))
+    return bar.states(E_b, phi)
 
 
 def run_generators(seed: int, runs: int) -> list[np.random.Generator]:

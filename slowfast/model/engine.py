@@ -8,8 +8,8 @@ from :func:`slowfast.symbolic.numeric.compile_laws`; no billiard is named here.
 What the initial state draws (docs/explanation/random-model.md), in order, from the run's Generator:
 
 1. the bar: :func:`slowfast.analysis.ensembles.bar_states` (energy
-   ``fraction * E`` on the ellipse, uniform phase unless ``bar_phase`` fixes it),
-   ``E_p = E - E_b``;
+   ``fraction * E`` on the bar's level of ``U``, uniform phase of its motion unless
+   ``bar_phase`` fixes it), ``E_p = E - E_b``;
 2. the schedule phase (schedules only): ``phase="synchronised"`` puts every
    member at the start of stage 0 at ``t = 0`` (all split at ``t = j * period``);
    ``"random"`` gives each member an offset uniform in ``[0, period)``; a number
@@ -55,7 +55,8 @@ INITIALS = ("volume", "equal", "chaotic")
 
 
 def bar_frequency(laws: NumericLaws) -> float:
-    """``sqrt(U''(y_min))``: the bar's small-oscillation frequency (computed with the laws)."""
+    """``2 pi / T``, ``T`` the bar's shortest period alone on ``U`` at energies up to ``E``
+    (``sqrt(k)`` for a quadratic ``U``; :meth:`slowfast.spec.System.bar_period`)."""
     return float(laws.module.META["bar_frequency"])
 
 
@@ -63,7 +64,7 @@ def bar_frequency(laws: NumericLaws) -> float:
 class Conventions:
     """The choices the paper leaves open, as options (see the module docstring).
 
-    ``dt`` is the RK4 step (``None``: the bar period ``2 pi / sqrt(U''(y_min))``
+    ``dt`` is the RK4 step (``None``: the bar period :attr:`Model.bar_period`
     over :attr:`steps_per_period`); ``project`` keeps the projection onto the
     invariant level on (switch it off only to measure the bare integrator).
 
@@ -156,17 +157,15 @@ class Model:
         self.params = dict(self.laws.params)
         self.kernel = K.build_kernel(self.laws)
         self._omega = bar_frequency(self.laws)
+        self.bar = system.bar_potential(self.params)
         self._leaky = self._leaky_tables()
 
     # ------------------------------------------------------------------ numbers
     @property
     def bar_period(self) -> float:
-        """``2 pi / sqrt(U''(y_min))``: the small-oscillation period of the bar."""
+        """The bar's shortest period alone on ``U`` at energies up to ``E`` (by quadrature;
+        ``2 pi / sqrt(k)`` for a quadratic ``U``)."""
         return 2 * math.pi / self._omega
-
-    @property
-    def stiffness(self) -> float:
-        return self._omega**2
 
     def default_dt(self, conventions: Conventions | None = None) -> float:
         c = conventions or Conventions()
@@ -188,7 +187,7 @@ class Model:
             raise ParameterError(f"members = {members} must be >= 1")
         laws = self.laws
         E = laws.E
-        y, v = bar_states(rng, E, self.stiffness, fraction, members, conv.bar_phase)
+        y, v = bar_states(rng, E, self.bar, fraction, members, conv.bar_phase)
         Ep = E - 0.5 * v**2 - np.array([laws.U(s) for s in y])
         n_comp = len(laws.names)
         fs = np.zeros((members, K.N_FLOAT))

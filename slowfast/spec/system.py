@@ -10,6 +10,7 @@ declared :class:`Constraint` positive.
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +20,7 @@ import sympy as sp
 
 from ..errors import DescriptionError, ParameterError
 from .components import Component, Ergodic, Leaky, Trapped
+from .orbit import BarPotential
 from .parameters import Parameter, resolve
 from .rules import LeakyCapture, ReturnRelease, Rule, Schedule
 from .symbols import w as w_symbol
@@ -28,6 +30,41 @@ from .symbols import y as y_symbol
 _CHECK_POINTS = 2001
 #: (system, parameter values) whose check passed in this process
 _CHECKED: dict[tuple, bool] = {}
+#: (system, parameter values) -> its BarPotential, found once per process
+_BARS: dict[tuple, BarPotential] = {}
+#: Where U and the volumes are sampled to find the minimum and the volumes' zeros
+_SAMPLES = np.unique(np.concatenate([-np.logspace(-8, 8, 1601), [0.0], np.logspace(-8, 8, 1601),
+                                     np.linspace(-4.0, 4.0, 801)]))
+
+
+def _vectorised(f: Callable) -> Callable[[np.ndarray], np.ndarray]:
+    """A numpy-lambdified ``U`` that returns an array of the argument's shape (a constant
+    expression lambdifies to a scalar)."""
+
+    def U(s):
+        s = np.asarray(s, dtype=float)
+        with np.errstate(all="ignore"):
+            out = np.asarray(f(s), dtype=float)
+        return np.broadcast_to(out, s.shape) if out.shape != s.shape else out
+
+    return U
+
+
+def _quadratic(expr: sp.Expr) -> tuple[float, float] | None:
+    """``(k, centre)`` if ``expr`` is exactly ``U0 + k (y - centre)**2 / 2`` with ``k > 0``."""
+    try:
+        poly = sp.Poly(expr, y_symbol)
+    except (sp.PolynomialError, sp.GeneratorsNeeded):
+        return None
+    if poly.degree() != 2:
+        return None
+    try:
+        a2, a1, _ = (float(c) for c in poly.all_coeffs())
+    except TypeError:
+        return None
+    if not a2 > 0:
+        return None
+    return 2.0 * a2, (-a1 / (2.0 * a2) if a1 != 0 else 0.0)
 
 
 def lazy_table(module: str) -> Callable[[Mapping[str, float]], Any]:
@@ -221,25 +258,175 @@ class System:
         return float(self._num(self.energy, params))
 
     def reachable_range(self, params: Mapping[str, float]) -> tuple[float, float]:
-        """The interval where ``U(y) <= E``: every position the slow variable can reach."""
+        """The interval where ``U(y) <= E``: every position the slow variable can reach.
+
+        The minimum of ``U`` is found from ``U`` sampled from ``-1e8`` to ``1e8`` (finer
+        near 0) and refined as a root of ``U'`` (or by Brent's method where ``U'`` does
+        not change sign); each end is then the root of ``U(y) = E`` bracketed by steps
+        doubling outward from the minimum. A quadratic ``U`` has its minimum in closed
+        form.
+
+        Where ``U`` alone does not confine on one side (it stays below ``E`` however far
+        the bar goes, like ``g*y`` for a piston held up by its gas), the range ends on that
+        side where the first component's volume vanishes: the fast energy there would be
+        infinite, so the gas holds the bar back. The range then ends at the last position
+        where every volume is still positive. Where ``U`` confines, volumes must stay
+        positive up to ``U = E`` (checked by :meth:`resolve`), so a gas never shortens a
+        range that ``U`` sets. A potential that confines on neither count raises
+        :class:`~slowfast.errors.DescriptionError` naming the system.
+        """
+        bar = self.bar_potential(params)
+        return bar.y_range
+
+    def bar_potential(self, params: Mapping[str, float]) -> BarPotential:
+        """``U`` at these parameter values with its minimum and reachable range (the bar's
+        turning points, period and phase states: :class:`~slowfast.spec.orbit.BarPotential`)."""
+        key = (self, tuple(sorted((k, float(v)) for k, v in params.items())))
+        if key not in _BARS:
+            _BARS[key] = self._find_bar_potential(params)
+        return _BARS[key]
+
+    def _find_bar_potential(self, params: Mapping[str, float]) -> BarPotential:
         from scipy import optimize
 
-        U = sp.lambdify(y_symbol, self._subs(self.potential, params), "math")
+        expr = self._subs(self.potential, params)
         E = self.total_energy(params)
-        res = optimize.minimize_scalar(U, bracket=(-1.0, 0.0, 1.0))
-        y0 = float(res.x)
-        if U(y0) > E:
-            raise ParameterError(f"{self.name}: the total energy E = {E} is below min U = {U(y0)}")
+        U_math = sp.lambdify(y_symbol, expr, "math")
+        U_vec = _vectorised(sp.lambdify(y_symbol, expr, "numpy"))
 
-        def edge(direction: float) -> float:
+        def U(s: float) -> float:
+            try:
+                val = U_math(s)
+            except (ArithmeticError, ValueError):
+                return math.nan
+            return float(val) if not isinstance(val, complex) else math.nan
+
+        quad = _quadratic(expr)
+        walls = [False, False]
+        ends: list[float | None] = [None, None]
+        if quad is not None:
+            k, y0 = quad
+        else:
+            ys = _SAMPLES
+            vals = self._grid(expr, ys, params)
+            fin = np.isfinite(vals)
+            if not fin.any():
+                raise DescriptionError(f"{self.name}: the potential U(y) = {self.potential} "
+                                       "is nowhere finite")
+            i = int(np.argmin(np.where(fin, vals, np.inf)))
+            falls = [i == 0 or not fin[i - 1], i == len(ys) - 1 or not fin[i + 1]]
+            if not any(falls):
+                y0 = self._refine_minimum(expr, U, ys[i - 1], ys[i], ys[i + 1])
+            else:
+                # U falls without bound (or to where it is undefined) on one side: only a
+                # vanishing volume can stop the bar there
+                side = 0 if falls[0] else 1
+                inside = self._inside(ys, params) & fin
+                cand = np.flatnonzero(inside)
+                if len(cand) == 0:
+                    raise self._unconfined(side, E)
+                j = int(cand[np.argmin(vals[cand])])
+                nxt = j - 1 if side == 0 else j + 1
+                if not 0 <= nxt < len(ys) or inside[nxt]:
+                    raise self._unconfined(side, E)
+                y0 = self._wall(ys[j], ys[nxt], params)
+                walls[side], ends[side] = True, y0
+        U0 = U(y0)
+        if not U0 <= E:
+            raise ParameterError(f"{self.name}: the total energy E = {E} is below min U = {U0}")
+
+        def edge(direction: float) -> float | None:
             step = 1e-3
-            while U(y0 + direction * step) <= E:
+            while True:
+                val = U(y0 + direction * step)
+                if val > E:
+                    return optimize.brentq(lambda s: U(y0 + direction * s) - E, 0.0, step,
+                                           xtol=1e-15)
+                if not val <= E or step > 1e9:
+                    return None
                 step *= 2
-                if step > 1e9:
-                    raise DescriptionError(f"{self.name}: U(y) does not confine the slow variable")
-            return optimize.brentq(lambda s: U(y0 + direction * s) - E, 0.0, step, xtol=1e-15)
 
-        return y0 - edge(-1.0), y0 + edge(1.0)
+        for side, direction in ((0, -1.0), (1, 1.0)):
+            if ends[side] is not None:
+                continue
+            s = edge(direction)
+            if s is not None:
+                ends[side] = y0 + direction * s
+                continue
+            ends[side] = self._wall_towards(side, y0, params, E)
+            walls[side] = True
+        lo, hi = float(ends[0]), float(ends[1])
+        harmonic = None
+        if quad is not None:
+            harmonic = (quad[0], float(y0), float(U0))
+        return BarPotential(U_vec, float(y0), (lo, hi), float(E), (walls[0], walls[1]),
+                            harmonic)
+
+    def _refine_minimum(self, expr, U, a: float, b: float, c: float) -> float:
+        """The minimum between grid points ``a < b < c`` (``U(b)`` least of the three)."""
+        from scipy import optimize
+
+        dU = sp.lambdify(y_symbol, sp.diff(expr, y_symbol), "math")
+        try:
+            da, dc = float(dU(a)), float(dU(c))
+        except (ArithmeticError, ValueError, TypeError):
+            da = dc = math.nan
+        if da < 0.0 < dc:
+            # a root of U' is exact to rounding; Brent's minimiser only to sqrt(eps)
+            return float(optimize.brentq(dU, a, c, xtol=1e-300, rtol=4 * np.finfo(float).eps))
+        res = optimize.minimize_scalar(U, bounds=(a, c), method="bounded",
+                                       options={"xatol": 1e-12 * max(1.0, abs(b))})
+        return float(res.x)
+
+    def _inside(self, ys: np.ndarray, params) -> np.ndarray:
+        """Where every component's volume is positive and finite."""
+        ok = np.ones(ys.shape, dtype=bool)
+        for c in self.components:
+            if isinstance(c, (Ergodic, Leaky)):
+                vals = self._grid(c.volume, ys, params)
+                ok &= np.isfinite(vals) & (vals > 0)
+        return ok
+
+    def _wall(self, inside: float, outside: float, params) -> float:
+        """The last position with every volume positive, between ``inside`` and ``outside``."""
+        a, b = float(inside), float(outside)
+        for _ in range(200):
+            mid = 0.5 * (a + b)
+            if mid in (a, b):
+                break
+            if self._inside(np.array([mid]), params)[0]:
+                a = mid
+            else:
+                b = mid
+        return a
+
+    def _wall_towards(self, side: int, y0: float, params, E: float) -> float:
+        """The nearest vanishing volume beyond ``y0`` on ``side``, where ``U`` stays below ``E``."""
+        grid = _SAMPLES
+        ys = grid[grid < y0][::-1] if side == 0 else grid[grid > y0]
+        inside = self._inside(ys, params)
+        out = np.flatnonzero(~inside)
+        if len(out) == 0:
+            raise self._unconfined(side, E)
+        j = int(out[0])
+        wall = self._wall(y0 if j == 0 else ys[j - 1], ys[j], params)
+        beyond = ys[:j]
+        if len(beyond) and np.nanmax(self._grid(self.potential, beyond, params)) > E:
+            raise self._unconfined(side, E)
+        return wall
+
+    def _unconfined(self, side: int, E: float) -> DescriptionError:
+        towards = "-inf" if side == 0 else "+inf"
+        return DescriptionError(
+            f"{self.name}: the potential U(y) = {self.potential} does not confine the slow "
+            f"variable towards y = {towards} at E = {E:g}: U stays below E there and no "
+            "component's volume vanishes on that side")
+
+    def bar_period(self, params: Mapping[str, float]) -> float:
+        """The shortest period of the bar alone on ``U`` at energies up to ``E``, by
+        quadrature (``2 pi / sqrt(k)`` for a quadratic ``U``); see
+        :meth:`~slowfast.spec.orbit.BarPotential.frequency`."""
+        return 2 * math.pi / self.bar_potential(params).frequency()
 
     def check_values(self, params: Mapping[str, float]) -> None:
         lo, hi = self.reachable_range(params)

@@ -361,7 +361,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
     parts.append(_switch("control", controls, 1))
     lo, hi = system.reachable_range(p)
     meta: dict[str, object] = {
-        "bar_frequency": _bar_frequency(D.U, sub, lo, hi),
+        "bar_frequency": system.bar_potential(p).frequency(),
         "system": system.name, "d": system.d, "E": float(system.total_energy(p)),
         "y_range": (float(lo), float(hi)), "names": list(names),
         "kinds": [KIND_CODES[law.kind] for law in laws],
@@ -382,16 +382,6 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
     meta["tables"] = tuple(comp_tables)
     meta["hazard_tables"] = haz_tables
     return src, arrays, meta
-
-
-def _bar_frequency(U: sp.Expr, sub: Mapping[str, float], lo: float, hi: float) -> float:
-    """``sqrt(U''(y_min))``, ``U`` sampled across the reachable range (the bar period)."""
-    f = codegen.lambdify(U, (y,), sub)
-    ys = np.linspace(lo, hi, 2001)
-    y0 = float(ys[np.argmin([f(s) for s in ys])])
-    eps = 1e-4 * (hi - lo)
-    k2 = (f(y0 + eps) - 2 * f(y0) + f(y0 - eps)) / eps**2
-    return float(np.sqrt(k2)) if k2 > 0 else 2 * np.pi / (hi - lo)
 
 
 def _log(expr):
