@@ -14,14 +14,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import sympy as sp
 
 from ..analysis.extrapolation import FormFit, compare_forms
 from ..analysis.results import RunSet
 from ..io import write_json
 from ..spec import System
 from ..spec.experiments import Reference
-from ..spec.symbols import y as y_symbol
 from ..sweeps import Store, run_sweep
 from . import figures
 from .aggregate import runset
@@ -40,11 +38,9 @@ def run_cases(cases: Sequence[Case], store_dir: str | Path, *, scheduler: str | 
 
 
 def bar_period(system: System, params: dict) -> float:
-    """``2 pi / sqrt(U''(0))``: the unit of a per-bar-period reading."""
-    p = system.resolve(params)
-    k2 = float(sp.diff(system.potential, y_symbol, 2).subs(y_symbol, 0)
-               .subs({q.symbol: p[q.name] for q in system.parameters}))
-    return 2 * math.pi / math.sqrt(k2) if k2 > 0 else float("nan")
+    """The bar's period alone on ``U`` (:meth:`slowfast.spec.System.bar_period`; ``2 pi /
+    sqrt(k)`` for a spring): the unit of a per-bar-period reading."""
+    return system.bar_period(system.resolve(params))
 
 
 def whole_run_slope(rs: RunSet) -> float:
