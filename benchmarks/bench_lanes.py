@@ -58,10 +58,18 @@ BOUNDARY = ("bar_collisions", "wall_events", "arc_events", "gap_events")
 
 
 def tables() -> dict:
-    from slowfast_mushroom.table import build_table as mushroom
-    from slowfast_rob.table import build_table as rob
+    from slowfast.plugins import registry
 
-    return {"rob": rob({}), "mushroom": mushroom({})}
+    def table(name):
+        s = registry().get(name)
+        p = s.resolve({})
+        try:
+            from slowfast.direct.engine import system_table
+        except ImportError:  # (a revision from before the walls came from the description)
+            return s.table(p)
+        return system_table(s, p)
+
+    return {"rob": table("rob"), "mushroom": table("mushroom")}
 
 
 class _Run:

@@ -153,7 +153,12 @@ def kernel_rate(members: int) -> None:
 
     rob = load().get("rob")
     p = rob.resolve({})
-    table = rob.table(p)
+    try:
+        from slowfast.direct.engine import system_table
+    except ImportError:  # (a revision from before the walls came from the description)
+        table = rob.table(p)
+    else:
+        table = system_table(rob, p)
     E = rob.total_energy(p)
     state = initial_states(table, 1e-7, E, 0.9, members, run_generators(1, 1)[0])
     t = sample_times("rob", {}, 50.0, None)  # the command's grid

@@ -28,7 +28,9 @@ def rows(registry):
     for name in fuzzable(registry):
         s = registry.get(name)
         p = s.resolve({})
-        table = s.table(p)
+        from slowfast.direct.engine import system_table
+
+        table = system_table(s, p)
         for kernel in kernels_for(table):
             yield name, kernel, table, s.total_energy(p)
 

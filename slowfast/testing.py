@@ -166,11 +166,11 @@ def mean_free_path(table: Any, y_b: float, n: int, t_run: float, rng: np.random.
     ``(measured, santalo, samples)``. ``table`` is a billiard table or a system (bound or
     described, at its own or default values).
     """
-    from .direct.engine import simulate
+    from .direct.engine import simulate, system_table
 
     if isinstance(table, (System, BoundSystem)):
         spec, p = described(table)
-        table = spec.table(p)
+        table = system_table(spec, p)
 
     yb = np.full(n, y_b)
     px, py = table.sample_positions(rng, yb)
@@ -190,10 +190,10 @@ def check_direct(system: SystemLike, params: Mapping[str, float] | None = None,
 
     Runs long enough for about ``events`` boundary events in all; returns their number.
     """
-    from .direct.engine import run_ensemble
+    from .direct.engine import run_ensemble, system_table
 
     system, p = described(system, params)
-    table = system.table(p)
+    table = system_table(system, p)
     E = system.total_energy(p)
     rng = np.random.default_rng(seed)
     total = 0
@@ -219,7 +219,10 @@ def check_santalo(system: SystemLike, params: Mapping[str, float] | None = None,
                   rel: float = 0.005, seed: int = 5) -> tuple[float, float]:
     """Frozen-bar mean free path equals ``pi Area / Perimeter`` within ``rel`` (planar d=2)."""
     system, p = described(system, params)
-    mfp, santalo, s = mean_free_path(system.table(p), y_b, n, t_run, np.random.default_rng(seed))
+    from .direct.engine import system_table
+
+    mfp, santalo, s = mean_free_path(system_table(system, p), y_b, n, t_run,
+                                     np.random.default_rng(seed))
     assert abs(mfp / santalo - 1) <= rel, f"mean free path {mfp:.5g} vs Santalo {santalo:.5g}"
     assert s.diagnostics["max_violation"].max() < 1e-9
     return mfp, santalo

@@ -46,5 +46,5 @@ def build_table(params: Mapping[str, float]) -> Table:
         return perim(y_b) + 4.0 * (gap.extent - min(gap.extent, gap.width(y_b)))
 
     return Table(segments=segs, arcs=arcs, bar=bar, gaps=(gap,),
-                 k=p["k"], d=2, area_fn=area, perimeter_fn=perimeter, y_range=yr,
+                 d=2, area_fn=area, perimeter_fn=perimeter, y_range=yr,
                  name="mushroom", kernel="stem-cap", params=p)

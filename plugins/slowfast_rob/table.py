@@ -37,7 +37,7 @@ def build_table(params: Mapping[str, float]) -> Table:
     segs = (Segment(0.0, b, L, b), Segment(L, b, L, t), Segment(L, t, 0.0, t),
             Segment(0.0, t, 0.0, b))
     return Table(
-        segments=segs, arcs=(), bar=Bar(0.0, lam, 0.0, two_sided=True), gaps=(), k=k, d=1,
+        segments=segs, arcs=(), bar=Bar(0.0, lam, 0.0, two_sided=True), gaps=(), d=1,
         area_fn=lambda y_b: L * h,
         perimeter_fn=lambda y_b: 2.0 * (L + h) + 2.0 * lam,
         horizontal_speed=u_p, y_range=(-h / 2, h / 2), name="rob", kernel="rob", params=p,

@@ -67,5 +67,5 @@ def build_table(params: Mapping[str, float]) -> Table:
     """Slanted stadium table; missing keys take the paper's values."""
     p = _params(params, DEFAULTS)
     segs, arcs, bar, area, perim, yr = stadium_parts(p)
-    return Table(segments=segs, arcs=arcs, bar=bar, gaps=(), k=p["k"], d=2, area_fn=area,
+    return Table(segments=segs, arcs=arcs, bar=bar, gaps=(), d=2, area_fn=area,
                  perimeter_fn=perim, y_range=yr, name="stadium", kernel="stem-cap", params=p)

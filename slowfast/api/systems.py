@@ -64,11 +64,14 @@ class BoundSystem:
         return system(self.spec, **{**self.params, **params})
 
     def table(self) -> Any:
-        """The billiard table of the direct simulation (:mod:`slowfast.direct.geometry`)."""
+        """The billiard table of the direct simulation (:mod:`slowfast.direct.geometry`),
+        its bar in the description's potential (:func:`slowfast.direct.system_table`)."""
         if self.spec.table is None:
             raise ParameterError(f"system {self.name!r} has no billiard table "
                                  "(System.table): it can only be modelled")
-        return self.spec.table(self.params)
+        from ..direct.engine import system_table
+
+        return system_table(self.spec, self.params)
 
     def __repr__(self) -> str:
         values = ", ".join(f"{k}={v!r}" for k, v in self.params.items())

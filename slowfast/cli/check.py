@@ -37,7 +37,8 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..api._args import _number, integer
+    from ..arguments import _number, integer
+    from ..direct.engine import system_table
     from ..direct.held import format_rows, table_checks
 
     system = bound_system(args)
@@ -49,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     spec, p = system.spec, system.spec.resolve(system.params)
     if spec.table is None:
         raise ParameterError(f"system {args.name!r} has no table to check")
-    table = spec.table(p)
+    table = system_table(spec, p)
     lo, hi = spec.reachable_range(p)
     lo, hi = max(lo, table.y_range[0]), min(hi, table.y_range[1])
     for v in at:

@@ -18,7 +18,8 @@ Conventions
   Sinai's billiard). Disks must lie strictly inside the walls and out of the bar's
   reach (checked when the table's ``y_range`` is finite).
 * :class:`Bar`: horizontal segment ``x_min <= x <= x_max`` at table height
-  ``rest_height + y_b(t)``; ``y_b`` is the harmonic slow variable. One-sided bars
+  ``rest_height + y_b(t)``; ``y_b`` is the slow variable, moving in the description's
+  potential (the table's ``wall``). One-sided bars
   are a floor (the particle is above); two-sided bars are a slit (ROB).
 * :class:`SlidingGap`: thin two-sided horizontal wall at ``height`` occupying
   ``half_width(y_b) <= |x - center| <= extent``. It slides along itself, so a
@@ -36,11 +37,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import ParameterError
+from .walls import Harmonic, Smooth
 
 __all__ = ["Arc", "Bar", "Disk", "PackedTable", "Segment", "SlidingGap", "Table"]
 
@@ -194,11 +196,25 @@ class PackedTable:
     #: the gap's parameters (``SlidingGap.args``; empty without a gap), for kernels that
     #: read them at run time
     gap_args: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the slow wall (:mod:`slowfast.direct.walls`; ``None``: no spring, frozen runs only);
+    #: ``k`` is its spring when harmonic, NaN otherwise
+    wall: Harmonic | Smooth | None = None
+
+    @property
+    def wall_kind(self) -> str:
+        """``"harmonic"``, ``"smooth"`` or ``"none"``: what a kernel must support."""
+        return self.wall.kind if self.wall is not None else "none"
 
 
 @dataclass(frozen=True)
 class Table:
-    """A springy billiard: fixed walls, one bar on a spring ``k``, optional gaps.
+    """A springy billiard: fixed walls, one bar in a slow potential, optional gaps.
+
+    The bar's potential is the description's (``wall``, :mod:`slowfast.direct.walls`),
+    never the plugin's: a plugin's ``build_table`` leaves ``wall`` out, and
+    :func:`slowfast.direct.engine.system_table` adds it from ``System.potential`` (a
+    table whose bar rest disagrees with it is refused). ``k`` is the harmonic wall's
+    spring (a :class:`ParameterError` for another wall or none).
 
     ``d = 1`` means only vertical motion exchanges energy and the horizontal speed
     ``horizontal_speed`` never changes (ROB; ``E_p = m v_y**2/2``); ``d = 2`` means
@@ -216,7 +232,6 @@ class Table:
     arcs: tuple[Arc, ...]
     bar: Bar
     gaps: tuple[SlidingGap, ...]
-    k: float
     d: int
     area_fn: Callable[[float], float]
     perimeter_fn: Callable[[float], float]
@@ -226,12 +241,13 @@ class Table:
     kernel: str | None = None
     params: dict = field(default_factory=dict)
     disks: tuple[Disk, ...] = ()
+    wall: Harmonic | Smooth | None = None
 
     def __post_init__(self) -> None:
         if self.d not in (1, 2):
             raise ParameterError(f"d must be 1 or 2, got {self.d}")
-        if not (math.isfinite(self.k) and self.k >= 0):
-            raise ParameterError(f"spring constant k must be finite and >= 0, got {self.k}")
+        if self.wall is not None and not isinstance(self.wall, (Harmonic, Smooth)):
+            raise ParameterError(f"wall must be a slowfast.direct.walls wall, got {self.wall!r}")
         if self.d == 1 and not (self.horizontal_speed and self.horizontal_speed > 0):
             raise ParameterError("d = 1 tables need horizontal_speed > 0 (|u_p|)")
         if len(self.gaps) > 1:
@@ -271,6 +287,21 @@ class Table:
                 raise ParameterError(f"disk {i} {c} is within the bar's reach "
                                      f"(bar heights {rest + lo} .. {rest + hi})")
 
+    @property
+    def k(self) -> float:
+        """The harmonic wall's spring ``k`` (:class:`ParameterError` for another wall)."""
+        if isinstance(self.wall, Harmonic):
+            return self.wall.k
+        if self.wall is None:
+            raise ParameterError(f"table {self.name} has no slow wall: build it from its "
+                                 "description (slowfast.direct.system_table)")
+        raise ParameterError(f"table {self.name}'s bar moves in U = {self.wall.text}, not on a "
+                             "harmonic spring: this needs the harmonic wall")
+
+    def with_wall(self, wall: Harmonic | Smooth) -> Table:
+        """The same table with the slow wall ``wall``."""
+        return replace(self, wall=wall)
+
     # ------------------------------------------------------------------ packing
     def pack(self) -> PackedTable:
         """Structured wall arrays and the named parts, for the kernels.
@@ -298,8 +329,9 @@ class Table:
         for j, c in enumerate(self.disks):
             disks[j] = (c.cx, c.cy, c.r)
         gap = self.gaps[0] if self.gaps else None
-        return PackedTable(segs, arcs, disks, float(self.k), int(self.d), self.bar, gap,
-                           self.name, np.array(gap.args if gap else (), float))
+        k = self.wall.k if isinstance(self.wall, Harmonic) else math.nan
+        return PackedTable(segs, arcs, disks, k, int(self.d), self.bar, gap,
+                           self.name, np.array(gap.args if gap else (), float), self.wall)
 
     # ------------------------------------------------------------- inside test
     def inside(self, x: np.ndarray, y: np.ndarray, y_b: float | np.ndarray) -> np.ndarray:

@@ -21,8 +21,9 @@ the description says, one :class:`Row` per check and point:
 * ``perimeter``: the frozen boundary's length against ``perimeter_fn(y)`` (exact);
 * ``santalo``: the mean free flight from states uniform in the boundary's ``ds dp``
   (exactly the measure Santalo's formula averages over) against ``pi A / P``;
-* ``spring``: the description's ``U''(y)`` against the table's ``k``, and
-  ``U(y) - U(0)`` against ``k y**2/2``.
+* ``spring``: the description's ``U(y) - U(0)`` against the table's slow wall (made
+  from the description, :func:`slowfast.direct.system_table`: a table whose bar rest
+  disagrees with it is refused before any check).
 
 A Monte Carlo row's tolerance is ``4`` statistical errors plus round-off; an exact
 row's is round-off (``1e-9`` relative). Nothing here compiles a kernel.
@@ -43,6 +44,7 @@ from ..spec.components import Leaky, Trapped
 from ..spec.symbols import w as w_symbol
 from ..spec.symbols import y as y_symbol
 from .billiard import FrozenBilliard
+from .engine import system_table
 from .geometry import Table
 
 __all__ = ["Row", "table_checks", "format_rows"]
@@ -215,7 +217,7 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
     ``system`` is the description, ``p`` every parameter value (``System.resolve``);
     ``samples`` Monte Carlo points per area and fraction, ``flights`` boundary states
     for Santalo's mean free path."""
-    table = system.table(p)
+    table = system_table(system, p)
     lo, hi = system.reachable_range(p)
     tlo, thi = table.y_range
     for yy in at:
@@ -266,13 +268,10 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         rows.append(Row("santalo", yy, mfp, sant, _mc(mfp, dm, sant), dm,
                         "mean free flight vs pi A/P"))
         U = sp.sympify(system.potential).subs({q.symbol: p[q.name] for q in system.parameters})
-        d2 = float(sp.diff(U, y_symbol, 2).subs(y_symbol, yy).evalf())
-        rows.append(Row("spring:U''", yy, d2, table.k, _exact(d2, table.k), 0.0,
-                        "description's U''(y) vs the table's k"))
         u = float((U.subs(y_symbol, yy) - U.subs(y_symbol, 0)).evalf())
-        half = 0.5 * table.k * yy * yy
+        half = float(table.wall.U(yy))
         rows.append(Row("spring:U", yy, u, half, _exact(u, half), 0.0,
-                        "U(y) - U(0) vs k y^2/2"))
+                        f"U(y) - U(0) vs the table's {table.wall.kind} wall"))
     return rows
 
 

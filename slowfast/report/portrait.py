@@ -43,10 +43,10 @@ def bar_trajectories(system: System, params: Mapping[str, float], m: float,
                      seed: int = 1) -> list[tuple[np.ndarray, ...]]:
     """One direct-simulation member per ensemble fraction: ``(t, y, v, E_b)``."""
     from ..analysis.ensembles import run_generators
-    from ..direct.engine import run_ensemble
+    from ..direct.engine import run_ensemble, system_table
 
     p = system.resolve(params)
-    table = system.table(p)
+    table = system_table(system, p)
     E = system.total_energy(p)
     out = []
     for f, rng in zip(fractions, run_generators(seed, len(fractions)), strict=True):

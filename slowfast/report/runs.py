@@ -54,13 +54,15 @@ def _table(name: str, params_json: str):
     if system.table is None:
         raise ParameterError(f"system {name!r} has no billiard table: no direct simulation")
     params = system.resolve(json.loads(params_json))
-    return system.table(params), params
+    from ..direct.engine import system_table
+
+    return system_table(system, params), params
 
 
 def sample_times(name: str, params: Mapping[str, float], t_max: float,
                  sample_dt: float | None) -> np.ndarray:
     """The common grid of both methods: ``sample_dt`` or the model's default spacing."""
-    from ..api import _args as A  # noqa: N812
+    from .. import arguments as A  # noqa: N812
     from ..model.ensemble import default_sample_dt
 
     dts = float(sample_dt) if sample_dt else default_sample_dt(_laws(name, _key(params)))

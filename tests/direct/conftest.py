@@ -3,8 +3,9 @@ import pytest
 
 @pytest.fixture(scope="session")
 def tables():
-    from slowfast_mushroom.table import build_table as mushroom
-    from slowfast_rob.table import build_table as rob
-    from slowfast_stadium.table import build_table as stadium
+    from slowfast.direct.engine import system_table
+    from slowfast.plugins import registry
 
-    return {"rob": rob({}), "stadium": stadium({}), "mushroom": mushroom({})}
+    reg = registry()
+    return {n: system_table(reg.get(n), reg.get(n).resolve({}))
+            for n in ("rob", "stadium", "mushroom")}

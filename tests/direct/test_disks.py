@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from slowfast.direct import Bar, Disk, Segment, Table, run_ensemble
 from slowfast.direct import toolkit as tk
+from slowfast.direct.walls import Harmonic
 from slowfast.errors import ParameterError
 from slowfast.testing import mean_free_path
 
@@ -23,7 +24,7 @@ def box(disks=TWO_DISKS, k=4.0):
     holes = sum(math.pi * c.r**2 for c in disks)
     rims = sum(2 * math.pi * c.r for c in disks)
     return Table(segments=segs, arcs=(), disks=tuple(disks), bar=Bar(-1, 1, -1.0), gaps=(),
-                 k=k, d=2, area_fn=lambda yb: 2.0 * (2.0 - yb) - holes,
+                 wall=Harmonic(k), d=2, area_fn=lambda yb: 2.0 * (2.0 - yb) - holes,
                  perimeter_fn=lambda yb: 2.0 * (2.0 - yb) + 4.0 + rims,
                  y_range=(-1.02 * ymax, 1.02 * ymax), name="disks")
 

@@ -14,6 +14,7 @@ import sympy as sp
 import slowfast
 from slowfast.cli import main
 from slowfast.direct.held import table_checks
+from slowfast.errors import ParameterError
 from slowfast.spec import Ergodic
 from slowfast.testing import check_table, described
 
@@ -26,7 +27,7 @@ def test_installed_systems_pass(name, capsys):
     failed = [r for r in out["rows"] if not r["passed"]]
     assert code == 0 and out["passed"] and not failed, failed
     checks = {r["check"] for r in out["rows"]}
-    assert {"area", "perimeter", "santalo", "spring:U''", "spring:U"} <= checks
+    assert {"area", "perimeter", "santalo", "spring:U"} <= checks
     assert any(c.startswith("volume:") for c in checks)
 
 
@@ -46,12 +47,14 @@ def test_a_disk_left_out_of_the_volume_fails_naming_the_area():
     assert failed == {"volume:billiard"}  # the table itself is right: area, Santalo hold
 
 
-def test_a_wrong_spring_fails():
+def test_a_spring_off_the_bar_rest_is_refused():
+    # the wall comes from the description, so the only way a spring can disagree with the
+    # table is a minimum away from the bar's rest
     spec, _ = described(slowfast.system("sinai"))
     k = sp.Symbol("k", real=True)
-    wrong = dataclasses.replace(spec, potential=k * slowfast.spec.y**2)
-    rows = table_checks(wrong, wrong.resolve(None), points=2, samples=20000, flights=2000)
-    assert {r.check for r in rows if not r.passed} == {"spring:U''", "spring:U"}
+    wrong = dataclasses.replace(spec, potential=k * (slowfast.spec.y - sp.Rational(1, 10))**2)
+    with pytest.raises(ParameterError, match="minimum at y = 0.1.*cannot be built"):
+        table_checks(wrong, wrong.resolve(None), points=2, samples=20000, flights=2000)
 
 
 def test_mushroom_trapped_fraction_is_measured_where_the_throat_narrows():

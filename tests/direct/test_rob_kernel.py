@@ -7,6 +7,7 @@ import pytest
 
 from slowfast.direct import Bar, Table, initial_states, simulate
 from slowfast.direct.engine import get_kernel
+from slowfast.direct.walls import Harmonic
 from slowfast.errors import ParameterError
 
 from . import naive
@@ -96,7 +97,7 @@ def test_bar_on_the_right_wall_is_mirrored(tables):
     base = tables["rob"]
     L = 2.0
     t = Table(segments=base.segments, arcs=(), bar=Bar(1.0, L, 0.0, two_sided=True), gaps=(),
-              k=81.0, d=1, area_fn=base.area_fn, perimeter_fn=base.perimeter_fn,
+              wall=Harmonic(81.0), d=1, area_fn=base.area_fn, perimeter_fn=base.perimeter_fn,
               horizontal_speed=base.horizontal_speed, y_range=base.y_range, name="rob-right",
               kernel="rob")
     st = initial_states(t, 1e-4, 1.0, 0.9, 40, np.random.default_rng(6))

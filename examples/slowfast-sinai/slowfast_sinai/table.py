@@ -46,6 +46,6 @@ def build_table(params: Mapping[str, float]) -> Table:
         return 2.0 * (top + l0 - y_b) + 2.0 * a + 2.0 * a + 2.0 * math.pi * r
 
     return Table(segments=segs, arcs=(), disks=(Disk(0.0, cy, r),),
-                 bar=Bar(-a, a, -l0, two_sided=False), gaps=(), k=k, d=2, area_fn=area,
+                 bar=Bar(-a, a, -l0, two_sided=False), gaps=(), d=2, area_fn=area,
                  perimeter_fn=perimeter, y_range=(-1.02 * ymax, 1.02 * ymax), name="sinai",
                  kernel="box-disk", params=p)

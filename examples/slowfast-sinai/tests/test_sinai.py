@@ -9,7 +9,7 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from slowfast.direct import initial_states, simulate
+from slowfast.direct import initial_states, simulate, system_table
 from slowfast.direct.toolkit.checks import (
     assert_ensembles_agree,
     assert_same_run,
@@ -34,7 +34,7 @@ from slowfast.testing import (
 SYSTEM = load().get("sinai")
 D = Derivation(SYSTEM)
 P = SYSTEM.resolve({})
-TABLE = SYSTEM.table(P)
+TABLE = system_table(SYSTEM, P)
 
 
 def test_registered_through_entry_point_with_its_kernel():

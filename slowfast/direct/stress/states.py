@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParameterError
+from ..engine import system_table
 
 KINDS = ("ensemble", "slow", "rest", "riding", "grazing-bar", "grazing-wall", "corner",
          "bar-end", "throat", "turning")
@@ -78,7 +79,7 @@ def draw_params(system, rng: np.random.Generator, spread: float = 0.3,
             continue
         try:
             params = system.resolve(values)
-            system.table(params)
+            system_table(system, params)
         except ParameterError as exc:
             last = exc
             continue

@@ -48,6 +48,7 @@ from .driver import (
     run_kernel,
     split_members,
     table_module,
+    wall_module,
 )
 from .numerics import (
     DITHER,
@@ -124,5 +125,5 @@ __all__ = [
     "member_start", "near_wall", "new_tally", "on_arc", "record_samples", "reflect_arc",
     "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "run_constants",
     "run_kernel", "seg_time", "separation_time", "split_members", "sticking_end",
-    "sticking_event", "table_module"
+    "sticking_event", "table_module", "wall_module"
 ]

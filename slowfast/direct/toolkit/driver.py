@@ -36,6 +36,8 @@ from ...errors import ParameterError
 LOOP = "slowfast.direct.toolkit.loop"
 #: ``half_width`` of a table without a sliding gap
 NO_GAP = "slowfast.direct.toolkit.no_gap"
+#: the slow wall bound as ``wall`` unless a kernel names another (:func:`wall_module`)
+HARMONIC_WALL = "slowfast.direct.toolkit.wall_harmonic"
 #: the functions a hooks module must define
 HOOKS = ("setup", "next_event", "apply", "finish")
 
@@ -57,7 +59,9 @@ def compile_kernel(hooks: str, table: str | None = None,
     """The event loop bound to the hooks module ``hooks``: a module with ``run_members``.
 
     ``table`` (a module name, from :func:`table_module`) is bound as ``table`` if the
-    hooks module asks for it; ``bindings`` gives any other names it binds. Memoised
+    hooks module asks for it; ``bindings`` gives any other names it binds. ``wall``
+    (the slow wall's module, :func:`wall_module`; in ``bindings``) is bound into the loop
+    and into hooks that bind it; the harmonic wall unless named. Memoised
     per process; the compiled code is cached across processes (the generated modules
     are named by a hash of their text and data, so a changed hooks module or table
     never reuses old code).
@@ -67,7 +71,7 @@ def compile_kernel(hooks: str, table: str | None = None,
     if hit is not None:
         return hit
     names = bind_names(hooks)
-    given = {**({"table": table} if table else {}), **(bindings or {})}
+    given = {"wall": HARMONIC_WALL, **({"table": table} if table else {}), **(bindings or {})}
     missing = names - set(given)
     if missing:
         raise ValueError(f"hooks module {hooks} binds {sorted(missing)}: pass the table's "
@@ -78,22 +82,24 @@ def compile_kernel(hooks: str, table: str | None = None,
     absent = [h for h in HOOKS if not hasattr(mod, h)]
     if absent:
         raise ValueError(f"hooks module {hooks} does not define {absent} (needs {list(HOOKS)})")
-    loop = specialise(LOOP, {"kernel": bound}, stem="loop_" + hooks.rsplit(".", 1)[-1])
+    loop = specialise(LOOP, {"kernel": bound, "wall": given["wall"]},
+                      stem="loop_" + hooks.rsplit(".", 1)[-1])
     _KERNELS[key] = loop
     return loop
 
 
 def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
                out: np.ndarray, tally: np.ndarray, table: str | None = None,
-               name: str | None = None) -> None:
+               name: str | None = None, wall: str | None = None) -> None:
     """Run every member of ``state0`` with the kernel ``hooks`` on table record ``tab``
-    (and the table's module ``table``, if the hooks bind it).
+    (and the table's module ``table``, if the hooks bind it; the slow wall's module
+    ``wall``, :func:`wall_module`, default the harmonic spring).
 
     A cold kernel (not compiled in this process or the cache) is announced with one
     status line on stderr before it compiles (:func:`slowfast.cache.compiling`), which
     calls it ``name`` (the kernel's registered name; default: the hooks module).
     """
-    entry = compile_kernel(hooks, table).run_members
+    entry = compile_kernel(hooks, table, {"wall": wall} if wall else None).run_members
     with compiling(f"the {name or hooks} direct kernel", [entry]):
         entry(tab, opt, state0, t_grid, out, tally)
 
@@ -165,6 +171,20 @@ def table_module(packed, runtime: bool = False) -> str:
     return generated_module("table", text, arrays).__name__
 
 
+def wall_module(packed) -> str:
+    """Name of the module a kernel binds as ``wall`` for the slow wall of ``packed``.
+
+    The harmonic spring is :mod:`.wall_harmonic` (today's exact rotation numerics); any
+    other smooth potential is :mod:`.wall_smooth` bound to a generated module of that
+    potential (:meth:`slowfast.direct.walls.Smooth.module`), compiled once per
+    potential. A table without a wall runs only frozen: it gets the harmonic module.
+    """
+    w = getattr(packed, "wall", None)
+    if w is None or w.kind == "harmonic":
+        return HARMONIC_WALL
+    return w.module()
+
+
 _CONSTANT_WALLS = "".join(f"""
 
 @jit(inline="always")
@@ -219,5 +239,5 @@ def _half_width_source(hw) -> str:
 _NOT_BINDABLE = ("SlidingGap.half_width must be a jitted function defined at module level "
                  "(e.g. slowfast.symbolic.codegen.njit) so that kernels can import it")
 
-__all__ = ["HOOKS", "LOOP", "NO_GAP", "KernelFn", "bind_names", "compile_kernel", "run_kernel",
-           "split_members", "table_module"]
+__all__ = ["HARMONIC_WALL", "HOOKS", "LOOP", "NO_GAP", "KernelFn", "bind_names",
+           "compile_kernel", "run_kernel", "split_members", "table_module", "wall_module"]

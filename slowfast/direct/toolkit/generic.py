@@ -2,8 +2,9 @@
 
 Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the
 table's wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its
-functions of the bar position, e.g. the gap's ``half_width``), then bound into
-:mod:`.loop`; never imported as itself. Its table record is
+functions of the bar position, e.g. the gap's ``half_width``) and ``wall`` (the slow
+wall's module: the bar's motion, its root search, collision law and sticking, see
+:mod:`.wall_harmonic`), then bound into :mod:`.loop`; never imported as itself. Its table record is
 :class:`slowfast.direct.toolkit.tables.GenericTable`.
 
 Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at time ``t_ref``
@@ -11,13 +12,14 @@ and advanced (one rotation) only when an event needs it; the bounds of ``y_b''``
 ``y_b'''`` and the bar's reach ``A`` (``|y_b| <= A``) come once from the member's
 conserved total energy; a particle whose straight path stays farther than ``A``
 from the bar's rest line cannot meet the bar, and one on its side of the bar that
-moves away from it faster than the bar's top speed ``sqrt(v_b^2 + k y_b^2)``
+moves away from it faster than the bar's top speed (``sqrt(E2max)``)
 cannot be caught, so neither the bar state nor a root search is needed then.
 """
 
 from collections import namedtuple
 
 import table  # slowfast: bind
+import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit import numerics as nm
@@ -105,15 +107,15 @@ def next_event(tab, run, mem, P, S, tally):
                     elif h0 < -A:
                         side_new = -1.0
                     else:
-                        Yi, _ = nm.advance_bar(Y, V, k, t + t_in - t_ref)
+                        Yi, _ = wall.advance(Y, V, k, t + t_in - t_ref)
                         side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
                 h0 *= side_new
                 h1 = h0 + side_new * vy * (t_out - t_in) if vy != 0.0 else h0
                 if (h0 <= A or h1 <= A) and not (side_new * vy > 0.0 and vy * vy > mem.E2max):
                     if t_ref != t:
-                        Y, V = nm.advance_bar(Y, V, k, t - t_ref)
+                        Y, V = wall.advance(Y, V, k, t - t_ref)
                         t_ref = t
-                    tb, Yb, Vb, it = nm.first_root_b(side_new * (yp - rest), side_new * vy,
+                    tb, Yb, Vb, it = wall.first_root(side_new * (yp - rest), side_new * vy,
                                                      -side_new, Y, V, k, mem.M2, mem.M3, t_in,
                                                      t_out)
                     tally.iters += it
@@ -125,12 +127,12 @@ def next_event(tab, run, mem, P, S, tally):
             if tg > 0.0 and tg < t_ev:
                 dx = abs(x + vx * tg - tab.gc)
                 if dx <= tab.gx:
-                    Yg, _ = nm.advance_bar(Y, V, k, t + tg - t_ref)
+                    Yg, _ = wall.advance(Y, V, k, t + tg - t_ref)
                     if dx >= table.half_width(Yg, tab):
                         t_ev = tg
                         ev = EV_GAP
     else:
-        t_ev, ev, idx, it = nm.sticking_event(segs, x, vx, Y, V, run.ks, rest, tab.xmin,
+        t_ev, ev, idx, it = wall.sticking_event(segs, x, vx, Y, V, run.ks, rest, tab.xmin,
                                               tab.xmax, mem.M2, mem.M3)
         tally.iters += it
     return (Event(t_ev, ev, idx, Yb, Vb, side_new, t_in),
@@ -161,7 +163,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         V = ev.Vb
         t_ref = t
     elif stuck:
-        Y, V = nm.advance_bar(Y, V, kk, t - t_ref)
+        Y, V = wall.advance(Y, V, kk, t - t_ref)
         t_ref = t
     if stuck:
         yp = rest + Y
@@ -192,7 +194,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         skip_bar = False
     elif kind == EV_BAR:
         yp = rest + Y
-        vy, V, hit, stick = nm.bar_hit(vy, V, Y, side, k, run.m, run.cm, run.stick_dt,
+        vy, V, hit, stick = wall.bar_hit(vy, V, Y, side, k, run.m, run.cm, run.stick_dt,
                                        run.frozen)
         tally.bar += hit
         if stick:
@@ -210,7 +212,7 @@ def apply(tab, run, mem, P, S, ev, tally):
                 tally.max_violation = vl
         if tab.xmin <= x <= tab.xmax and side * (yp - rest) <= mem.A:
             if t_ref != t:
-                Y, V = nm.advance_bar(Y, V, k, t - t_ref)
+                Y, V = wall.advance(Y, V, k, t - t_ref)
                 t_ref = t
             g = side * (yp - rest - Y)
             if g < 0.0:

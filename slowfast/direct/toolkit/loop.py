@@ -2,8 +2,10 @@
 
 This module is never imported as itself. :func:`slowfast.direct.toolkit.compile_kernel`
 copies it with the line ``import kernel  # slowfast: bind`` replaced by an import of
-the kernel's hooks module (:func:`slowfast.cache.specialise`), so the hooks are
-module globals: numba inlines them into this loop and caches the result per kernel.
+the kernel's hooks module and ``import wall  # slowfast: bind`` by the slow wall's
+module (:mod:`.wall_harmonic`, or :mod:`.wall_smooth` bound to a potential;
+:func:`slowfast.cache.specialise`), so the hooks are module globals: numba inlines them
+into this loop and caches the result per kernel and wall.
 The hooks (see :mod:`slowfast.direct.toolkit`)::
 
     setup(tab, run, mem, P) -> S
@@ -19,6 +21,7 @@ event limit (abort), the lowest particle height and the parallel loop over membe
 import kernel  # slowfast: bind
 import numba
 import numpy as np
+import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit import numerics as nm
@@ -27,8 +30,8 @@ from slowfast.direct.toolkit import numerics as nm
 @jit(fastmath={"contract"}, error_model="numpy")
 def member(i, tab, opt, state0, t_grid, out, tally):
     """Event loop of member ``i``; writes ``out[:, i, :]`` and ``tally[i]``."""
-    run = nm.run_constants(opt, tab.k)
-    P, mem = nm.member_start(i, state0, run, tab.d)
+    run = wall.run_constants(opt, tab.k)
+    P, mem = wall.member_start(i, state0, run, tab.d)
     S = kernel.setup(tab, run, mem, P)
     rec = tally[i]
     rec.min_y = P.y
@@ -40,7 +43,7 @@ def member(i, tab, opt, state0, t_grid, out, tally):
         kk = run.ks if P.stuck else run.k
         ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
         if t_grid[ig] <= P.t + ev.dt:  # (most events: no sample due, and no call)
-            ig, maxdrift = nm.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref,
+            ig, maxdrift = wall.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref,
                                              kk, P.stuck, P.vx, P.vy, run.k, run.m, tab.d,
                                              mem.E0, maxdrift, out, rec)
         if ig >= n_t:

@@ -12,7 +12,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from .driver import run_kernel, table_module
+from .driver import run_kernel, table_module, wall_module
 from .views import FIELDS, fields
 
 #: hooks module of the generic kernel
@@ -37,9 +37,10 @@ def generic_table(packed) -> GenericTable:
 
 def generic_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
                    out: np.ndarray, tally: np.ndarray) -> None:
-    """The generic kernel: every wall, arc and disk of any table after every event."""
+    """The generic kernel: every wall, arc and disk of any table after every event, with
+    the table's own slow wall (harmonic, or any smooth potential)."""
     run_kernel(GENERIC, generic_table(packed), opt, state0, t_grid, out, tally,
-               table_module(packed), name="generic")
+               table_module(packed), name="generic", wall=wall_module(packed))
 
 
 __all__ = ["GENERIC", "GenericTable", "generic_kernel", "generic_table"]

@@ -1,0 +1,423 @@
+"""The slow wall for any smooth potential ``U(y)`` (a template: bound per potential).
+
+:meth:`slowfast.direct.walls.Smooth.module` copies this module with the line
+``import potential  # slowfast: bind`` bound to a generated module of the description's
+potential (made by :mod:`slowfast.symbolic.codegen`, all parameters substituted): ``U``
+and ``dU`` (measured from the bar's rest, ``U(0) = 0``), the coefficients ``C`` of the
+polynomial ``U'(y) = sum_j C[j] y^j``, ``SCALE`` (the table's length scale) and
+``OMEGA`` (a frequency of the well, which only sets the sticking threshold). Kernels bind
+the result as ``wall``; it keeps the contract of :mod:`.wall_harmonic` (the same names
+and signatures), so the loop and the generic kernel run it unchanged.
+
+**The bar's motion.** ``y'' = -kk U'(y)`` (``kk = 1``, or ``1/(1+m)`` while a particle
+rides the bar, 0 frozen) is integrated by Taylor series: at an anchor ``(Y, V)`` the
+coefficients ``a_n = y^(n)/n!`` up to ``N = 24`` follow from the recurrence ``a_{n+2} =
+-kk [U'(y(t))]_n / ((n+1)(n+2))``, the composition's coefficients by Horner's scheme in
+series arithmetic (:func:`expand`: exact products of the polynomial's coefficients, no
+sympy at run time). The series is used within the radius ``h`` where its last two terms
+are below ``2^-53 SCALE / N`` (:func:`radius`; the series of a polynomial field is
+analytic and its terms fall geometrically there, so the truncation is below round-off:
+the standard test of Taylor integrators, Jorba and Zou 2005); beyond it the anchor moves
+to the end of the radius and the series is expanded again. Every new anchor, every
+advanced state (:func:`advance`) and every collision state (:func:`first_root`) is
+projected onto the bar's energy level ``V^2/2 + kk U(Y) = H0`` of the state it was
+advanced from (one Newton step along the gradient, :func:`project`), so the bar's
+energy between collisions is kept to round-off per event, with no drift from
+truncation or accumulated rounding.
+
+**No missed hit.** :func:`first_root` is the harmonic wall's conservative advancement
+(:func:`slowfast.direct.toolkit.numerics.first_root_b`) with the bar evaluated on its
+Taylor series and the local curvature ``f'' = gamma y''`` from ``U'``. Its argument
+needs only bounds of the bar's derivatives along the member's whole motion, which the
+conserved total energy ``E0`` gives for any share of it between particle and bar
+(:func:`member_start`): ``U(y_b) <= E0`` confines ``y_b`` to ``[lo, hi]``, found by
+bracketing outward from the rest (any ``y`` with ``U(y) > E0`` bounds the reach, since the
+bar cannot cross it), so ``|y_b| <= R``; ``|y_b''| = kk |U'(y_b)| <= sum_j |C_j| R^j =
+M2`` and ``|y_b'''| = kk |U''(y_b) v_b| <= (sum_j j |C_j| R^(j-1)) sqrt(2 E0) = M3``
+(``v_b^2 <= 2 E0``, the rest being the minimum). With ``M2`` bounding ``|f''|`` every step
+is to the first root of a quadratic below ``f`` (and with ``M3`` the cubic local bound on
+the step's own interval), so the search never steps over a root of ``f(t) = alpha +
+beta t + gamma y_b(t)``: slow particles, grazing hits and corners included, with no
+fixed time step. The bounds carry a ``1e-9`` margin, far above the round-off by which
+the evaluated ``y_b`` differs from the exact motion; a hit shallower than that round-off
+is what the harmonic wall could miss too.
+
+**Sticking.** As for the harmonic spring, particle and bar move as one body of mass
+``1 + m`` (``kk = 1/(1+m)``); the contact force vanishes when the bar's acceleration
+towards the particle does, i.e. where ``y_b`` crosses the rest (``U'`` has the sign of
+``y``: :class:`slowfast.direct.walls.Smooth` refuses a potential with another well), found
+by the same root search on ``f = sign(Y) y_b``.
+"""
+
+import math
+
+import numpy as np
+import potential  # slowfast: bind
+
+from slowfast.cache import jit
+from slowfast.direct.toolkit.numerics import (
+    DITHER,
+    EV_EXIT,
+    EV_SEG,
+    EV_SEP,
+    INF,
+    MAX_ITER,
+    STICK_DT,
+    TOL,
+    impulse,
+    particle_energy,
+)
+from slowfast.direct.toolkit.records import Member, Motion, Run
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+_inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
+
+#: the wall's kind, as :attr:`slowfast.direct.walls.Smooth.kind`
+KIND = "smooth"
+#: the Taylor series' degree
+N = 24
+#: the series' last two terms stay below this times ``SCALE`` within its radius
+EPS = 2.0 ** -53 / N
+C = potential.C
+D = C.shape[0] - 1
+#: the series' coefficients ``j C_j`` of ``U''``, for the bound of ``|y'''|``
+_C2 = np.array([j * C[j] for j in range(1, D + 1)] or [0.0])
+
+
+# ---------------------------------------------------------------------- set-up
+@_jit
+def run_constants(opt, k):
+    """:class:`~.records.Run` from the options (``k``, the table record's, is not used: the
+    potential is the bound module's; ``run.k = 1`` scales its force, 0 when frozen)."""
+    m = opt.m
+    frozen = opt.frozen
+    m_law = 0.0 if frozen else m
+    cm = 2.0 * m_law / (1.0 + m_law)
+    kk = 0.0 if frozen else 1.0
+    stick_dt = STICK_DT * 2.0 * math.pi / potential.OMEGA if kk > 0.0 else 0.0
+    return Run(m, frozen, opt.max_events, cm, kk, kk / (1.0 + m), stick_dt)
+
+
+@_jit
+def poly_abs(c, R):
+    """``sum_j |c_j| R^j``: a bound of ``|sum_j c_j y^j|`` on ``|y| <= R``."""
+    s = 0.0
+    for j in range(c.shape[0] - 1, -1, -1):
+        s = s * R + abs(c[j])
+    return s
+
+
+@_jit
+def reach_side(E, sgn):
+    """A ``y`` on the side ``sgn`` with ``U(y) > E``, within a factor ``1 + 2^-40`` of the
+    first crossing (doubling outward from the rest, then bisection keeping ``U > E``)."""
+    lo = 0.0
+    hi = sgn * potential.SCALE * 1e-9
+    n = 0
+    while not potential.U(hi) > E:
+        lo = hi
+        hi *= 2.0
+        n += 1
+        if n > 2000 or not math.isfinite(hi):
+            return sgn * INF
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if abs(hi - lo) <= 2.0 ** -40 * abs(hi):
+            break
+        if potential.U(mid) > E:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+@_jit
+def member_start(i, state0, run, d):
+    """Member ``i``'s :class:`~.records.Motion` and :class:`~.records.Member`: the bounds
+    from the total energy (module docstring), valid whatever the bar's share."""
+    Y = state0[i, 0]
+    V = 0.0 if run.frozen else state0[i, 1]
+    vx = state0[i, 4]
+    vy = state0[i, 5]
+    E0, _ = energy(Y, V, vx, vy, run.k, run.m, d)
+    E2max = 2.0 * E0 * (1.0 + 1e-9)
+    P = Motion(0.0, 0.0, Y, V, state0[i, 2], state0[i, 3], vx, vy, False, False)
+    if run.k == 0.0:
+        return P, Member(E0, E2max, 0.0, 0.0, abs(Y))
+    Eb = 0.5 * E2max
+    R = max(-reach_side(Eb, -1.0), reach_side(Eb, 1.0), abs(Y)) * (1.0 + 1e-12)
+    M2 = poly_abs(C, R) * (1.0 + 1e-9)
+    M3 = poly_abs(_C2, R) * math.sqrt(E2max) * (1.0 + 1e-9)
+    return P, Member(E0, E2max, M2, M3, R)
+
+
+# ---------------------------------------------------------------------- the bar
+@_jit
+def accel(Y, kk):
+    """``y_b'' = -kk U'(y_b)``."""
+    return -kk * potential.dU(Y)
+
+
+@_jit
+def energy(Y, V, vx, vy, k, m, d):
+    """``(E, E_p)``: ``V^2/2 + U(Y) + m |v|^2/2`` (``d = 1``: vertical motion only)."""
+    ep = m * particle_energy(vx, vy, d)
+    return 0.5 * V * V + potential.U(Y) + ep, ep
+
+
+@_jit
+def expand(Y, V, kk):
+    """The Taylor coefficients ``a[0..N]`` of ``y_b(t)`` about ``(Y, V)`` (module docstring).
+
+    ``s[j]`` is the series of Horner's ``j``-th stage ``C_j + y (C_{j+1} + ...)``, so
+    ``s[0]`` is ``U'(y(t))``; its ``n``-th coefficient needs ``a[0..n]`` only, which gives
+    ``a[n + 2]``."""
+    a = np.zeros(N + 1)
+    s = np.zeros((D + 1, N + 1))
+    a[0] = Y
+    a[1] = V
+    for n in range(N - 1):
+        s[D, n] = C[D] if n == 0 else 0.0
+        for j in range(D - 1, -1, -1):
+            acc = C[j] if n == 0 else 0.0
+            for i in range(n + 1):
+                acc += s[j + 1, i] * a[n - i]
+            s[j, n] = acc
+        a[n + 2] = -kk * s[0, n] / ((n + 1) * (n + 2))
+    return a
+
+
+@_jit
+def radius(a):
+    """The step within which the series is exact to round-off: its last two terms below
+    ``EPS SCALE`` (INF for a polynomial motion that the series holds exactly)."""
+    tol = EPS * potential.SCALE
+    h = INF
+    for j in range(N - 1, N + 1):
+        c = abs(a[j])
+        if c > 0.0:
+            h = min(h, (tol / c) ** (1.0 / j))
+    return h
+
+
+@_inline
+def at(a, tau):
+    """``(y, y')`` of the series ``a`` at ``tau`` (Horner)."""
+    y = a[N]
+    v = N * a[N]
+    for n in range(N - 1, 0, -1):
+        y = y * tau + a[n]
+        v = v * tau + n * a[n]
+    return y * tau + a[0], v
+
+
+@_jit
+def project(Y, V, kk, H0):
+    """``(Y, V)`` moved onto the level ``V^2/2 + kk U(Y) = H0`` (one Newton step along the
+    gradient; the error it corrects is round-off, so one step leaves round-off)."""
+    g = kk * potential.dU(Y)
+    res = H0 - (0.5 * V * V + kk * potential.U(Y))
+    den = g * g + V * V
+    if den > 0.0 and res != 0.0:
+        lam = res / den
+        Y += lam * g
+        V += lam * V
+    return Y, V
+
+
+@_jit
+def advance(Y, V, kk, dt):
+    """The bar moved by ``dt >= 0`` on ``y'' = -kk U'(y)``: Taylor steps within their radius,
+    each state projected onto the bar's energy level."""
+    if kk == 0.0 or dt == 0.0:
+        return Y + V * dt, V
+    H0 = 0.5 * V * V + kk * potential.U(Y)
+    a = expand(Y, V, kk)
+    h = radius(a)
+    while dt > h:
+        Y, V = at(a, h)
+        Y, V = project(Y, V, kk, H0)
+        dt -= h
+        a = expand(Y, V, kk)
+        h = radius(a)
+    Y, V = at(a, dt)
+    return project(Y, V, kk, H0)
+
+
+@_jit
+def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
+    """First root in ``[t0, t1)`` of ``f(t) = alpha + beta t + gamma y_b(t)``, ``y_b`` from
+    ``(Y, V)`` at time 0: ``(t, y_b(t), v_b(t), iterations)``, ``t = inf`` if none.
+
+    The steps of :func:`slowfast.direct.toolkit.numerics.first_root_b` (each a proven
+    lower bound of the distance to the first root, from ``M2 >= |y_b''|`` and ``M3 >=
+    |y_b'''|``), with the bar on its Taylor series from an anchor that moves on by the
+    series' radius, and the local curvature ``f'' = -gamma kk U'(y_b)``."""
+    ag = abs(gamma)
+    Mg = ag * M2
+    M3g = ag * M3
+    if kk == 0.0:
+        Mg = 0.0
+        M3g = 0.0
+    H0 = 0.5 * V * V + kk * potential.U(Y)
+    a = expand(Y, V, kk)
+    h = radius(a)
+    sa = 0.0  # the anchor's time
+    s = t0
+    while s - sa > h:
+        Ya, Va = at(a, h)
+        Ya, Va = project(Ya, Va, kk, H0)
+        sa += h
+        a = expand(Ya, Va, kk)
+        h = radius(a)
+    Ys, Vs = at(a, s - sa)
+    it = 0
+    ia = 0.0
+    while it < MAX_ITER:
+        it += 1
+        f = alpha + beta * s + gamma * Ys
+        fp = beta + gamma * Vs
+        f2 = -gamma * kk * potential.dU(Ys)
+        if f < 0.0:
+            f = 0.0  # round-off: the particle touches the bar
+        accept = False
+        if fp < 0.0:
+            if f <= TOL:
+                Ys, Vs = project(Ys, Vs, kk, H0)
+                return s, Ys, Vs, it
+            ap = -fp
+            r = ap * ia
+            if abs(1.0 - r) < 1e-4:
+                ia *= 2.0 - r
+            else:
+                ia = 1.0 / ap
+            lin = f * ia
+            if Mg == 0.0:
+                step = lin
+            else:
+                Mq = M3g * (2.0 / 3.0) * lin - f2
+                if Mq > Mg:
+                    Mq = Mg
+                elif Mq < 0.0:
+                    Mq = 0.0
+                e = 0.5 * Mq * lin * ia
+                if e < 1e-4:
+                    step = lin * (1.0 - e)
+                else:
+                    step = 2.0 * f / (ap + math.sqrt(ap * ap + 2.0 * Mq * f))
+            accept = f - ap * step + 0.5 * Mg * step * step <= TOL and ap > Mg * step
+        else:
+            if Mg == 0.0:
+                return INF, Ys, Vs, it
+            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
+            if f2 > 0.0 and M3g > 0.0:
+                step = max(step, 3.0 * f2 / M3g)
+        if s + step == s:
+            Ys, Vs = project(Ys, Vs, kk, H0)
+            return s, Ys, Vs, it
+        s += step
+        if s >= t1:
+            return INF, Ys, Vs, it
+        while s - sa > h:
+            Ya, Va = at(a, h)
+            Ya, Va = project(Ya, Va, kk, H0)
+            sa += h
+            a = expand(Ya, Va, kk)
+            h = radius(a)
+        Ys, Vs = at(a, s - sa)
+        if accept:
+            Ys, Vs = project(Ys, Vs, kk, H0)
+            return s, Ys, Vs, it
+    return s, Ys, Vs, it
+
+
+# ---------------------------------------------------------------------- collisions
+@_jit
+def stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided):
+    """The sticking test after a collision (:func:`~.numerics.stick_test` with the
+    potential's force): ``(vy, V, collided, stuck)``."""
+    u = vy - V
+    a_push = -side * k * potential.dU(Y)
+    if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
+        ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
+        vc = (V + m * vy) / (1.0 + m)
+        vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
+        return vc, vc, collided, True
+    return vy, V, collided, False
+
+
+@_jit
+def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
+    """The particle meets the bar: the collision law of :func:`~.numerics.bar_hit` (an
+    impulse below ``DITHER`` of ``|V|`` rounded without bias), then :func:`stick_test`."""
+    collided = False
+    if side * (vy - V) < 0.0:
+        collided = True
+        u = vy - V
+        d = cm * u
+        V = impulse(V, d, Y) if abs(d) < DITHER * abs(V) else V + d
+        vy = V - u
+    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+
+
+@_jit
+def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
+    """Next event of a sticking episode (as :func:`~.numerics.sticking_event`): separation
+    where ``y_b`` crosses the rest, leaving ``[xmin, xmax]``, or a fixed segment."""
+    n_iter = 0
+    if Y == 0.0:
+        t_ev = 0.0
+    else:
+        t_ev, _, _, n_iter = first_root(0.0, 0.0, 1.0 if Y > 0.0 else -1.0, Y, V, ks, M2, M3,
+                                        0.0, INF)
+    ev = EV_SEP
+    idx = -1
+    if vx > 0.0:
+        te = (xmax - x) / vx
+    elif vx < 0.0:
+        te = (xmin - x) / vx
+    else:
+        te = INF
+    if te < t_ev:
+        t_ev = te
+        ev = EV_EXIT
+    for s_i in range(segs.shape[0]):
+        nx = segs[s_i].nx
+        ny = segs[s_i].ny
+        al = nx * (x - segs[s_i].ax) + ny * (rest - segs[s_i].ay)
+        be = nx * vx
+        if ny == 0.0:
+            ts = al / (-be) if be < 0.0 else INF
+            if not ts > 0.0:
+                ts = INF
+        else:
+            ts, _, _, it = first_root(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
+            n_iter += it
+        if ts < t_ev:
+            t_ev = ts
+            ev = EV_SEG
+            idx = s_i
+    return t_ev, ev, idx, n_iter
+
+
+# ---------------------------------------------------------------------- samples
+@_jit
+def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0,
+                   maxdrift, out, tally):
+    """:func:`~.numerics.record_samples` on this wall: the samples up to ``t_until`` and
+    their energy drift, ``(ig, maxdrift)``."""
+    n_t = t_grid.shape[0]
+    while ig < n_t and t_grid[ig] <= t_until:
+        Yg, Vg = advance(Y, V, kk, t_grid[ig] - t_ref)
+        vyg = Vg if stuck else vy
+        Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
+        out[0, i, ig] = Yg
+        out[1, i, ig] = Vg
+        out[2, i, ig] = epg
+        dr = abs(Eg - E0) / E0
+        if dr > maxdrift:
+            maxdrift = dr
+        if ig == n_t - 1:
+            tally.drift = (Eg - E0) / E0
+        ig += 1
+    return ig, maxdrift

@@ -1,0 +1,136 @@
+"""The slow wall comes from the description: harmonic, the general smooth wall, refusals.
+
+The cheap tests build walls and tables in Python (no kernel compile). Those marked slow
+compile the generic kernel bound to the general wall (a compile of its own, tens of
+seconds) and run short ROB ensembles on it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from slowfast.direct import simulate, system_table
+from slowfast.direct.engine import _own_kernel, initial_states
+from slowfast.direct.walls import Harmonic, Smooth, wall_for
+from slowfast.errors import ParameterError
+from slowfast.plugins import registry
+from slowfast.spec import y
+
+k = sp.Symbol("k", real=True)
+
+
+def rob_with(potential):
+    """The installed ROB description with another potential, and its parameters."""
+    rob = registry().get("rob")
+    return dataclasses.replace(rob, potential=potential), rob.resolve({})
+
+
+# ---------------------------------------------------------------------- cheap
+def test_a_quadratic_potential_is_the_harmonic_wall_with_k_its_curvature():
+    w = wall_for(k * y**2 / 2 + 3, {"k": 49.0})
+    assert w == Harmonic(49.0)
+    s, p = rob_with(k * y**2 / 2)
+    t = system_table(s, p)
+    assert t.wall == Harmonic(p["k"]) and t.k == p["k"] and t.pack().wall_kind == "harmonic"
+
+
+def test_any_other_polynomial_well_is_the_general_wall():
+    w = wall_for(k**2 * y**4 / 4, {"k": 2.0}, scale=1.0)
+    assert isinstance(w, Smooth) and w.coef == (0.0, 0.0, 0.0, 0.0, 1.0)
+    lo, hi = w.reach(1.0)
+    assert hi == pytest.approx(1.0) and lo == pytest.approx(-1.0)  # y**4 = 1
+    w2 = wall_for(2 * y**2 + y**4, {})
+    assert w2.coef == (0.0, 0.0, 2.0, 0.0, 1.0)
+    t = system_table(*rob_with(2 * y**2 + y**4))
+    assert t.pack().wall_kind == "smooth" and np.isnan(t.pack().k)
+    with pytest.raises(ParameterError, match="not on a harmonic spring"):
+        _ = t.k
+
+
+@pytest.mark.parametrize("potential, match", [
+    (k * (y - sp.Rational(1, 2))**2 / 2, "minimum at y = 0.5, table rob's bar rests at y = 0: "
+                                         "a table that disagrees with the description cannot "
+                                         "be built"),
+    (y**4 + y**3, "minimum at y = -0.75.*cannot be built"),
+    (3 * y, "does not confine"),
+    (-y**4, "does not confine"),
+    (y**4 - y**2, "minimum at y = -0.707107.*cannot be built"),
+    (y**4 - 2 * y**3 + sp.Rational(11, 10) * y**2, "second stationary point at y = 0.63"),
+    (sp.cosh(y), "not a polynomial"),
+])
+def test_a_wall_the_table_cannot_hold_is_refused_in_one_line(potential, match):
+    s, p = rob_with(potential)
+    with pytest.raises(ParameterError, match=match) as exc:
+        system_table(s, p)
+    assert "\n" not in str(exc.value)
+
+
+def test_a_plugin_table_has_no_spring_of_its_own():
+    from slowfast_rob.table import build_table
+
+    t = build_table({})
+    assert t.wall is None
+    with pytest.raises(ParameterError, match="no slow wall"):
+        simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1])
+
+
+def test_a_specialised_kernel_refuses_the_general_wall_and_the_default_falls_back(capsys):
+    t = system_table(*rob_with(k**2 * y**4 / 4))
+    with pytest.raises(ParameterError, match="'rob' direct kernel runs the harmonic wall only"):
+        simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1],
+                 kernel="rob")
+    assert _own_kernel(t, None).name == "generic"
+    assert _own_kernel(t, None).name == "generic"
+    err = capsys.readouterr().err
+    assert err.count("note: the 'rob' direct kernel runs the harmonic wall only") == 1
+    harm = system_table(*rob_with(k * y**2 / 2))
+    assert _own_kernel(harm, None).name == "rob"
+
+
+def test_initial_bar_states_lie_on_the_general_walls_level():
+    t = system_table(*rob_with(2 * y**2 + y**4))
+    y0, v0, *_ = initial_states(t, 1e-3, 1.0, 0.5, 200, np.random.default_rng(1))
+    assert np.allclose(0.5 * v0**2 + t.wall.U(y0), 0.5, rtol=0, atol=1e-12)
+
+
+# ---------------------------------------------------------------------- compiled
+def _rob_states(table, m, n, seed):
+    return initial_states(table, m, 1.0, 0.5, n, np.random.default_rng(seed))
+
+
+@pytest.mark.slow  # compiles the generic kernel on the general wall (tens of seconds)
+def test_the_general_wall_on_the_harmonic_potential_is_the_harmonic_wall():
+    harm = system_table(*rob_with(k * y**2 / 2))
+    gen = harm.with_wall(Smooth((0.0, 0.0, 0.5 * harm.k), 1.0, "k y**2/2 (general wall)"))
+    tg = np.linspace(0.0, 1.5, 31)
+    for m in (1e-3, 1e-5):
+        st = _rob_states(harm, m, 16, 3)
+        a = simulate(harm, m, 1.0, *st, tg, kernel="generic")
+        b = simulate(gen, m, 1.0, *st, tg, kernel="generic")
+        assert a.counters["bar_collisions"] > 100
+        for key in ("bar_collisions", "wall_events", "sticking_episodes"):
+            assert a.counters[key] == b.counters[key], key
+        assert np.array_equal(a.diagnostics["events_per_member"],
+                              b.diagnostics["events_per_member"])
+        assert np.max(np.abs(a.y - b.y)) < 1e-10
+        assert np.max(np.abs(a.v - b.v)) < 1e-10
+        assert np.max(np.abs(a.E_p - b.E_p)) < 1e-10
+
+
+@pytest.mark.slow  # compiles the generic kernel on the quartic wall
+def test_a_quartic_rob_conserves_energy_and_is_not_the_harmonic_one():
+    quartic = system_table(*rob_with(k**2 * y**4 / 4))
+    harm = system_table(*rob_with(k * y**2 / 2))
+    m = 1e-3
+    st_q = _rob_states(quartic, m, 16, 7)
+    tg = np.linspace(0.0, 30.0, 61)
+    q = simulate(quartic, m, 1.0, *st_q, tg)  # the table's 'rob' kernel falls back
+    assert q.counters["bar_collisions"] > 5000
+    assert np.max(q.diagnostics["max_energy_drift"]) < 1e-12
+    h = simulate(harm, m, 1.0, *_rob_states(harm, m, 16, 7), tg)
+    assert q.counters != h.counters
+    assert not np.allclose(q.E_p, h.E_p)
