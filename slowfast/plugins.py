@@ -4,7 +4,8 @@ Every system, built-in or third-party, comes through the entry-point group
 ``slowfast.plugins`` and the same :func:`load` path. A plugin that fails to
 import, raises in its hook, or registers something that is not a valid
 :class:`~slowfast.spec.System` is recorded in :attr:`Registry.failures` by name
-and the others still load. ``SLOWFAST_PLUGINS=name1,name2`` restricts which
+and the others still load (an invalid system is reported by its own name, and the
+plugin's other systems load beside it). ``SLOWFAST_PLUGINS=name1,name2`` restricts which
 entry points are loaded.
 """
 
@@ -45,6 +46,10 @@ class Registry:
         if name in self.failures:  # the usual case: a plugin named after its system
             raise PluginError(f"system {name!r} is unavailable: plugin {name!r} failed to "
                               f"load: {self.failures[name]}; installed systems: {known}")
+        for plugin, why in sorted(self.failures.items()):
+            if f"system {name!r}: " in why:  # the plugin loaded, this one system did not
+                raise PluginError(f"system {name!r} of plugin {plugin!r} failed to load: "
+                                  f"{why}; installed systems: {known}")
         msg = f"unknown system {name!r}; installed systems: {known}"
         if self.failures:
             msg += "; plugins that failed to load (one of them may provide it): " + "; ".join(
@@ -99,17 +104,27 @@ def load(extra: dict[str, object] | None = None) -> Registry:
 
         try:
             impl.function(register=register)
-            for system in found:
+        except Exception as exc:
+            reg.failures[name] = _one_line(f"{type(exc).__name__}: {exc}")
+        # one invalid system (a potential that does not confine, ...) is reported on its
+        # own; the plugin's other systems still load
+        bad: list[str] = []
+        for system in found:
+            try:
                 if system.name in reg.systems:
                     raise PluginError(
                         f"system {system.name!r} is already registered by plugin "
                         f"{reg.origin[system.name]!r}"
                     )
                 system.resolve()  # defaults must give a valid system
-                reg.systems[system.name] = system
-                reg.origin[system.name] = name
-        except Exception as exc:
-            reg.failures[name] = _one_line(f"{type(exc).__name__}: {exc}")
+            except Exception as exc:
+                bad.append(_one_line(f"system {system.name!r}: {type(exc).__name__}: {exc}"))
+                continue
+            reg.systems[system.name] = system
+            reg.origin[system.name] = name
+        if bad:
+            reg.failures[name] = "; ".join(([reg.failures[name]] if name in reg.failures
+                                            else []) + bad)
 
     for impl in pm.hook.slowfast_direct_kernels.get_hookimpls():
         try:

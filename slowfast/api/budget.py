@@ -95,21 +95,9 @@ def check_direct(bound: BoundSystem, m: float, members: int, runs: int, t_max: f
 
 
 def bar_period(bound: BoundSystem) -> float:
-    """``2 pi / sqrt(U''(y_min))`` from the description (sympy and numpy, no compile):
-    the period the model's default step is a fraction of."""
-    import numpy as np
-    import sympy as sp
-
-    from ..spec.symbols import y
-
-    spec = bound.spec
-    U = sp.lambdify(y, spec._subs(spec.potential, bound.params), "math")
-    lo, hi = bound.reachable_range()
-    ys = np.linspace(lo, hi, 2001)
-    y0 = float(ys[int(np.argmin([U(s) for s in ys]))])
-    h = 1e-4 * (hi - lo)
-    k2 = (U(y0 + h) - 2 * U(y0) + U(y0 - h)) / h**2
-    return 2 * math.pi / math.sqrt(k2) if k2 > 0 else float(hi - lo)
+    """The bar's shortest period alone on ``U`` (:meth:`slowfast.spec.System.bar_period`,
+    no compile): the period the model's default step is a fraction of."""
+    return bound.spec.bar_period(bound.params)
 
 
 def check_model(bound: BoundSystem, dt: float | None, members: int, runs: int,
