@@ -388,13 +388,25 @@ class System:
         return ok
 
     def _wall(self, inside: float, outside: float, params) -> float:
-        """The last position with every volume positive, between ``inside`` and ``outside``."""
+        """The last position with every volume positive, between ``inside`` and ``outside``
+        (bisection down to adjacent floats)."""
+        volumes = [sp.lambdify(y_symbol, self._subs(c.volume, params), "math")
+                   for c in self.components if isinstance(c, (Ergodic, Leaky))]
+
+        def positive(s: float) -> bool:
+            try:
+                vals = [complex(f(s)) for f in volumes]
+            except (ArithmeticError, ValueError):
+                return False
+            return all(abs(v.imag) <= 1e-12 * (1 + abs(v.real)) and math.isfinite(v.real)
+                       and v.real > 0 for v in vals)
+
         a, b = float(inside), float(outside)
-        for _ in range(200):
+        for _ in range(2200):
             mid = 0.5 * (a + b)
             if mid in (a, b):
                 break
-            if self._inside(np.array([mid]), params)[0]:
+            if positive(mid):
                 a = mid
             else:
                 b = mid
