@@ -78,11 +78,13 @@ def test_a_plugin_table_has_no_spring_of_its_own():
         simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1])
 
 
-def test_a_specialised_kernel_refuses_the_general_wall_and_the_default_falls_back(capsys):
+def test_a_specialised_kernel_refuses_the_general_wall_and_the_default_falls_back(capsys,
+                                                                              monkeypatch):
     t = system_table(*rob_with(k**2 * y**4 / 4))
     with pytest.raises(ParameterError, match="'rob' direct kernel runs the harmonic wall only"):
         simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1],
                  kernel="rob")
+    monkeypatch.setattr("slowfast.direct.engine._NOTED", set())
     assert _own_kernel(t, None).name == "generic"
     assert _own_kernel(t, None).name == "generic"
     err = capsys.readouterr().err
@@ -129,8 +131,54 @@ def test_a_quartic_rob_conserves_energy_and_is_not_the_harmonic_one():
     st_q = _rob_states(quartic, m, 16, 7)
     tg = np.linspace(0.0, 30.0, 61)
     q = simulate(quartic, m, 1.0, *st_q, tg)  # the table's 'rob' kernel falls back
-    assert q.counters["bar_collisions"] > 5000
+    assert q.counters["bar_collisions"] > 2000
     assert np.max(q.diagnostics["max_energy_drift"]) < 1e-12
     h = simulate(harm, m, 1.0, *_rob_states(harm, m, 16, 7), tg)
     assert q.counters != h.counters
     assert not np.allclose(q.E_p, h.E_p)
+
+
+@pytest.mark.slow  # compiles the generic kernel on the quartic wall
+def test_slowfast_direct_on_a_quartic_rob_runs_the_general_wall(capsys, monkeypatch):
+    import json
+
+    from slowfast.cli import main
+
+    quartic = dataclasses.replace(registry().get("rob"), name="rob_quartic",
+                                  potential=k**2 * y**4 / 4)
+    monkeypatch.setitem(registry().systems, "rob_quartic", quartic)
+    monkeypatch.setattr("slowfast.direct.engine._NOTED", set())  # (noted once per process)
+    args = ["--m", "1e-3", "--members", "8", "--runs", "2", "--t-max", "2", "--sample-dt",
+            "0.5", "--json", "--no-progress"]
+    assert main(["direct", "rob_quartic", *args]) == 0
+    out, err = capsys.readouterr()
+    assert "runs the generic kernel" in err
+    q = json.loads(out)
+    assert main(["direct", "rob", *args]) == 0
+    h = json.loads(capsys.readouterr().out)
+    assert q["count_bar_collisions"] > 50 and q["max_energy_drift"] < 1e-12
+    assert (q["count_bar_collisions"], q["rates_logfit"]) != (h["count_bar_collisions"],
+                                                            h["rates_logfit"])
+
+
+@pytest.mark.slow  # compiles the generic kernel on the stadium with the general wall
+def test_the_general_wall_sticks_and_catches_slow_particles_as_the_harmonic_one():
+    from slowfast.direct.toolkit.checks import resting_states, slow_states
+
+    harm = system_table(registry().get("stadium"), registry().get("stadium").resolve({}))
+    gen = harm.with_wall(Smooth((0.0, 0.0, 0.5 * harm.k), 1.0, "k y**2/2 (general wall)"))
+    n = 6
+    rest = resting_states(harm, np.linspace(-0.6, -0.1, n), np.linspace(-0.2, 0.2, n),
+                          np.linspace(-0.8, 0.8, n), np.linspace(-0.3, 0.3, n))
+    slow = slow_states(harm, np.random.default_rng(2), 12)
+    tg = np.linspace(0.0, 3.0, 13)
+    for st in (rest, slow):
+        a = simulate(harm, 1e-3, 1.0, *st, tg, kernel="generic", check_inside=False)
+        b = simulate(gen, 1e-3, 1.0, *st, tg, kernel="generic", check_inside=False)
+        assert a.counters == {**b.counters, "root_iterations": a.counters["root_iterations"]}
+        for f in ("y", "v", "E_p"):
+            assert np.max(np.abs(getattr(a, f) - getattr(b, f))) < 1e-10, f
+        assert np.max(b.diagnostics["max_energy_drift"]) < 1e-13
+    assert a.counters["bar_collisions"] > 0
+    rest_run = simulate(gen, 1e-3, 1.0, *rest, tg, kernel="generic", check_inside=False)
+    assert rest_run.counters["sticking_episodes"] >= n

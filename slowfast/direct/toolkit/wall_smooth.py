@@ -166,16 +166,22 @@ def energy(Y, V, vx, vy, k, m, d):
 
 
 @_jit
-def expand(Y, V, kk):
-    """The Taylor coefficients ``a[0..N]`` of ``y_b(t)`` about ``(Y, V)`` (module docstring).
+def expand(Y, V, kk, span):
+    """The Taylor series of ``y_b(t)`` about ``(Y, V)`` for use on ``[0, span]``: ``(a, n,
+    h)``, coefficients ``a[0..n]`` (module docstring) and the radius ``h`` within which
+    they are exact to round-off.
 
     ``s[j]`` is the series of Horner's ``j``-th stage ``C_j + y (C_{j+1} + ...)``, so
     ``s[0]`` is ``U'(y(t))``; its ``n``-th coefficient needs ``a[0..n]`` only, which gives
-    ``a[n + 2]``."""
+    ``a[n + 2]``. The series stops early, at the first degree whose last two terms are
+    below ``EPS SCALE`` at ``span`` (``h = span``: most steps are far shorter than the
+    full series' radius); else all ``N`` terms, with :func:`radius`."""
     a = np.zeros(N + 1)
     s = np.zeros((D + 1, N + 1))
     a[0] = Y
     a[1] = V
+    tol = EPS * potential.SCALE
+    last = abs(V) * span
     for n in range(N - 1):
         s[D, n] = C[D] if n == 0 else 0.0
         for j in range(D - 1, -1, -1):
@@ -183,14 +189,19 @@ def expand(Y, V, kk):
             for i in range(n + 1):
                 acc += s[j + 1, i] * a[n - i]
             s[j, n] = acc
-        a[n + 2] = -kk * s[0, n] / ((n + 1) * (n + 2))
-    return a
+        c = -kk * s[0, n] / ((n + 1) * (n + 2))
+        a[n + 2] = c
+        term = abs(c) * span ** (n + 2)
+        if n >= 2 and term <= tol and last <= tol:
+            return a, n + 2, span
+        last = term
+    return a, N, radius(a)
 
 
 @_jit
 def radius(a):
-    """The step within which the series is exact to round-off: its last two terms below
-    ``EPS SCALE`` (INF for a polynomial motion that the series holds exactly)."""
+    """The step within which the full series is exact to round-off: its last two terms
+    below ``EPS SCALE`` (INF for a polynomial motion that the series holds exactly)."""
     tol = EPS * potential.SCALE
     h = INF
     for j in range(N - 1, N + 1):
@@ -201,13 +212,13 @@ def radius(a):
 
 
 @_inline
-def at(a, tau):
-    """``(y, y')`` of the series ``a`` at ``tau`` (Horner)."""
-    y = a[N]
-    v = N * a[N]
-    for n in range(N - 1, 0, -1):
-        y = y * tau + a[n]
-        v = v * tau + n * a[n]
+def at(a, n, tau):
+    """``(y, y')`` of the series ``a[0..n]`` at ``tau`` (Horner)."""
+    y = a[n]
+    v = n * a[n]
+    for j in range(n - 1, 0, -1):
+        y = y * tau + a[j]
+        v = v * tau + j * a[j]
     return y * tau + a[0], v
 
 
@@ -232,15 +243,13 @@ def advance(Y, V, kk, dt):
     if kk == 0.0 or dt == 0.0:
         return Y + V * dt, V
     H0 = 0.5 * V * V + kk * potential.U(Y)
-    a = expand(Y, V, kk)
-    h = radius(a)
+    a, n, h = expand(Y, V, kk, dt)
     while dt > h:
-        Y, V = at(a, h)
+        Y, V = at(a, n, h)
         Y, V = project(Y, V, kk, H0)
         dt -= h
-        a = expand(Y, V, kk)
-        h = radius(a)
-    Y, V = at(a, dt)
+        a, n, h = expand(Y, V, kk, dt)
+    Y, V = at(a, n, dt)
     return project(Y, V, kk, H0)
 
 
@@ -260,17 +269,15 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
         Mg = 0.0
         M3g = 0.0
     H0 = 0.5 * V * V + kk * potential.U(Y)
-    a = expand(Y, V, kk)
-    h = radius(a)
+    a, n, h = expand(Y, V, kk, t1)
     sa = 0.0  # the anchor's time
     s = t0
     while s - sa > h:
-        Ya, Va = at(a, h)
+        Ya, Va = at(a, n, h)
         Ya, Va = project(Ya, Va, kk, H0)
         sa += h
-        a = expand(Ya, Va, kk)
-        h = radius(a)
-    Ys, Vs = at(a, s - sa)
+        a, n, h = expand(Ya, Va, kk, t1 - sa)
+    Ys, Vs = at(a, n, s - sa)
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -319,12 +326,11 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
         if s >= t1:
             return INF, Ys, Vs, it
         while s - sa > h:
-            Ya, Va = at(a, h)
+            Ya, Va = at(a, n, h)
             Ya, Va = project(Ya, Va, kk, H0)
             sa += h
-            a = expand(Ya, Va, kk)
-            h = radius(a)
-        Ys, Vs = at(a, s - sa)
+            a, n, h = expand(Ya, Va, kk, t1 - sa)
+        Ys, Vs = at(a, n, s - sa)
         if accept:
             Ys, Vs = project(Ys, Vs, kk, H0)
             return s, Ys, Vs, it
