@@ -235,7 +235,10 @@ class BarPotential:
         for _ in range(60):
             half = 0.5 * (theta - start)
             nodes = (start + half)[:, None] + half[:, None] * _NODES[None, :]
-            part = (self._rate(orb.E_b, c, h, nodes) * _WEIGHTS[None, :]).sum(axis=1) * half
+            with np.errstate(invalid="ignore"):
+                # theta on the panel's start: an empty integral (the rate there may be 0/0)
+                part = np.where(half == 0.0, 0.0, (self._rate(orb.E_b, c, h, nodes)
+                                                   * _WEIGHTS[None, :]).sum(axis=1) * half)
             resid = base + part - tau
             lo = np.where(resid < 0, theta, lo)
             hi = np.where(resid > 0, theta, hi)

@@ -98,6 +98,18 @@ def test_a_gas_confines_a_piston_that_U_does_not():
     assert np.all((yy >= lo) & (yy <= 0.75)) and np.all(np.abs(0.5 * vv**2 + 2 * yy - 1.5) < 1e-14)
 
 
+def test_a_gas_closes_the_side_that_an_interior_well_leaves_open():
+    # U = y^2 exp(-y) has its minimum at 0 but never again reaches E = 1 for y > 0
+    s = System(name="shoulder", summary="a well open to the right", d=1,
+               parameters=(Parameter("E", 1.0, 0.0, 10.0, low_open=True),),
+               potential=y**2 * sp.exp(-y), energy=E, components=(Ergodic("gas", 3 - y),))
+    bar = s.bar_potential(s.resolve())
+    lo, hi = bar.y_range
+    assert bar.walls == (False, True) and bar.y_min == 0.0
+    assert lo == pytest.approx(-0.7034674224983917, rel=1e-14)  # y^2 e^-y = 1
+    assert hi < 3.0 and hi == pytest.approx(3.0, rel=1e-15)
+
+
 def test_where_U_confines_a_vanishing_volume_is_still_an_error():
     # U reaches E beyond the walls of the chambers: the range is not cut short
     s = chambers(k * y**4 / 4)
@@ -176,6 +188,16 @@ def test_members_start_on_the_level(potential):
     assert a <= yy.min() < a + 0.05 and b - 0.05 < yy.max() <= b
     # uniform time: the fraction of the period spent below y = 0 is one half
     assert abs(np.mean(yy < 0) - 0.5) < 0.03
+
+
+def test_states_at_regular_phases_keep_the_virial_theorem():
+    # U ~ y^4: the time average of v^2/2 is 2/3 of E_b; regular phases average a periodic
+    # function spectrally, so a phase that is not proportional to time shows at once
+    s = chambers(k * y**4 / 4)
+    bar = s.bar_potential(s.resolve())
+    yy, vv = bar.states(0.5, np.linspace(0.0, 2 * np.pi, 512, endpoint=False))
+    assert np.mean(0.5 * vv**2) == pytest.approx(0.5 * 2 / 3, rel=1e-11)
+    assert np.mean(yy) == pytest.approx(0.0, abs=1e-13)
 
 
 # ---------------------------------------------------------------- plugins
