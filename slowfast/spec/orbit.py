@@ -12,7 +12,8 @@ The time along the orbit is the quadrature ``t = ∫ dy / sqrt(2 (E_b - U))``. W
 integrand ``h cos(theta) / sqrt(2 (E_b - U))`` is smooth up to both ends (the
 inverse square root at a simple turning point cancels against ``cos(theta)``), so
 composite Gauss-Legendre on ``theta`` converges fast: the harmonic period comes out
-within a few ulps of ``2 pi / sqrt(k)``. The position at a given time is the root of
+within about 1e-13 of ``2 pi / sqrt(k)`` (what is left is the rounding of ``E_b - U``
+next to the turning points). The position at a given time is the root of
 that integral (Newton's method on ``theta``, safeguarded by bisection), and the
 velocity ``v = ± sqrt(2 (E_b - U(y)))`` puts the state on the level ``E_b`` to
 rounding.
