@@ -87,9 +87,10 @@ def installed(monkeypatch):
     return _install(monkeypatch, Plugin())
 
 
-@pytest.mark.parametrize("system", [QUARTIC, MIXED])
-def test_the_model_starts_on_the_asked_level(system):
-    # was: a math domain error (quartic: U''(0) = 0) and E_b(0) = 0.523 E asked 0.5 E (mixed)
+def test_the_model_starts_on_the_asked_level():
+    # was: a math domain error (U''(0) = 0); the mixed spring, which started at 0.523 E
+    # asked 0.5 E, is run below (slow) and its draws checked in tests/spec
+    system = QUARTIC
     model = Model(system)
     st = model.initial_state(np.random.default_rng(4), 0.5, 500)
     yy, vv = st.floats[:, K.Y], st.floats[:, K.V]
