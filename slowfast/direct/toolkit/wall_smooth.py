@@ -176,8 +176,11 @@ def expand(Y, V, kk, span):
     ``a[n + 2]``. The series stops early, at the first degree whose last two terms are
     below ``EPS SCALE`` at ``span`` (``h = span``: most steps are far shorter than the
     full series' radius); else all ``N`` terms, with :func:`radius`."""
-    a = np.zeros(N + 1)
-    s = np.zeros((D + 1, N + 1))
+    span = abs(span)
+    # one allocation for both (rows 0..D the stages, row D + 1 the series); every entry is
+    # written before it is read
+    s = np.empty((D + 2, N + 1))
+    a = s[D + 1]
     a[0] = Y
     a[1] = V
     tol = EPS * potential.SCALE
@@ -269,7 +272,14 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
         Mg = 0.0
         M3g = 0.0
     H0 = 0.5 * V * V + kk * potential.U(Y)
-    a, n, h = expand(Y, V, kk, t1)
+    # the series is needed up to the root: for an approaching path about f/|f'| (twice that
+    # here; beyond it the anchor moves on and the series is expanded again), else to t1
+    span = t1
+    f0 = alpha + gamma * Y
+    fp0 = beta + gamma * V
+    if fp0 < 0.0 and f0 > 0.0:
+        span = min(t1, -2.0 * f0 / fp0)
+    a, n, h = expand(Y, V, kk, span)
     sa = 0.0  # the anchor's time
     s = t0
     while s - sa > h:
