@@ -161,16 +161,18 @@ def test_slowfast_direct_on_a_quartic_rob_runs_the_general_wall(capsys, monkeypa
                                                             h["rates_logfit"])
 
 
-@pytest.mark.slow  # compiles the generic kernel on the stadium with the general wall
+@pytest.mark.slow  # the ROB's generic kernel on the general wall, as compiled above
 def test_the_general_wall_sticks_and_catches_slow_particles_as_the_harmonic_one():
     from slowfast.direct.toolkit.checks import resting_states, slow_states
 
-    harm = system_table(registry().get("stadium"), registry().get("stadium").resolve({}))
+    harm = system_table(*rob_with(k * y**2 / 2))
     gen = harm.with_wall(Smooth((0.0, 0.0, 0.5 * harm.k), 1.0, "k y**2/2 (general wall)"))
     n = 6
-    rest = resting_states(harm, np.linspace(-0.6, -0.1, n), np.linspace(-0.2, 0.2, n),
-                          np.linspace(-0.8, 0.8, n), np.linspace(-0.3, 0.3, n))
-    slow = slow_states(harm, np.random.default_rng(2), 12)
+    u = harm.horizontal_speed
+    # on top of the bar while it accelerates upwards (y_b < 0), moving along it slowly
+    rest = resting_states(harm, np.linspace(-0.15, -0.02, n), np.linspace(-0.2, 0.2, n),
+                          np.linspace(0.2, 0.8, n), np.full(n, 0.05 * u))
+    slow = slow_states(harm, np.random.default_rng(2), 12, y_scale=0.2)
     tg = np.linspace(0.0, 3.0, 13)
     for st in (rest, slow):
         a = simulate(harm, 1e-3, 1.0, *st, tg, kernel="generic", check_inside=False)
@@ -179,6 +181,7 @@ def test_the_general_wall_sticks_and_catches_slow_particles_as_the_harmonic_one(
         for f in ("y", "v", "E_p"):
             assert np.max(np.abs(getattr(a, f) - getattr(b, f))) < 1e-10, f
         assert np.max(b.diagnostics["max_energy_drift"]) < 1e-13
+        assert np.max(b.diagnostics["max_violation"]) < 1e-12
     assert a.counters["bar_collisions"] > 0
     rest_run = simulate(gen, 1e-3, 1.0, *rest, tg, kernel="generic", check_inside=False)
     assert rest_run.counters["sticking_episodes"] >= n
