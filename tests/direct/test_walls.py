@@ -84,6 +84,8 @@ def test_a_specialised_kernel_refuses_the_general_wall_and_the_default_falls_bac
     with pytest.raises(ParameterError, match="'rob' direct kernel runs the harmonic wall only"):
         simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1],
                  kernel="rob")
+    with pytest.raises(ParameterError, match="lanes version runs the harmonic wall only"):
+        simulate(t, 1e-3, 1.0, [0.0], [0.1], [1.0], [0.5], [1.0], [1.0], [0.0, 0.1], lanes=8)
     monkeypatch.setattr("slowfast.direct.engine._NOTED", set())
     assert _own_kernel(t, None).name == "generic"
     assert _own_kernel(t, None).name == "generic"
