@@ -34,7 +34,7 @@ def pytest_configure(config):
         return
     if "not slow" in (config.option.markexpr or ""):
         return
-    from slowfast.cache.warm import warm
+    from slowfast.api.cache import warm_cache as warm
 
     jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
     # the lanes too (their tests are slow): else every worker compiles them

@@ -12,31 +12,39 @@
     ax = model.plot(); direct.plot(ax=ax)          # |Delta KE|(t) of both
 
 Both runners return a :class:`~slowfast.analysis.results.RunSet` (xarray via
-``.to_dataset()``, netCDF via ``.to_netcdf()`` and :func:`open_results`);
-:func:`compare` runs every mass and ensemble of a comparison as one sweep. Every
+``.to_dataset()``, netCDF via ``.to_netcdf()`` and :func:`open_results`, which opens a
+:func:`drive_runs` result too); :func:`compare` runs every mass and ensemble of a
+comparison as one sweep, :func:`reproduce` every declared experiment, :func:`scan` one
+convention or parameter at a time; :func:`stress` fuzzes the direct simulation and
+:func:`warm_cache` compiles ahead of use. Each ``slowfast`` command is one of these. Every
 function here is re-exported at the top level (``slowfast.model_runs`` ...), and
 importing :mod:`slowfast` imports none of them until first use.
 """
 
 from typing import Any
 
+from .cache import warm_cache
 from .cluster import Cluster, check_scheduler, sweep_cluster
 from .compare import Comparison, compare
 from .derive import Derived, derive
 from .driven import drive_runs, drive_theory
+from .reproduce import Reproduction, reproduce
 from .runs import direct_runs, model_runs
+from .scan import Scan, scan
+from .stress import Replay, replay_reproducer, stress
 from .systems import BoundSystem, registry, system, systems
 
 __all__ = [
-    "BoundSystem", "Cluster", "Comparison", "Derived", "RunSet", "check_scheduler", "compare",
-    "derive", "direct_runs", "drive_runs", "drive_theory", "model_runs", "open_results",
-    "registry", "sweep_cluster", "system", "systems",
+    "BoundSystem", "Cluster", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction",
+    "RunSet", "Scan", "check_scheduler", "compare", "derive", "direct_runs", "drive_runs",
+    "drive_theory", "model_runs", "open_results", "registry", "replay_reproducer",
+    "reproduce", "scan", "stress", "sweep_cluster", "system", "systems", "warm_cache",
 ]
 
 
 def __getattr__(name: str) -> Any:
     # slowfast.analysis imports the numba-compiled parts on import: only when needed
-    if name in ("RunSet", "open_results"):
+    if name in ("RunSet", "DriveSet", "open_results"):
         from ..analysis import results
 
         return getattr(results, name)

@@ -18,8 +18,8 @@ import time
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
+from .. import arguments as A  # noqa: N812 - short: used on every line of the checks
 from ..errors import ParameterError
-from . import _args as A  # noqa: N812 - short: used on every line of the checks
 from . import budget
 from .systems import BoundSystem, as_bound, installed
 
@@ -241,10 +241,10 @@ def lane_width(lanes: object) -> int | None:
 
 def lanes_kernel_name(bound: BoundSystem) -> str | None:
     """The name of ``bound``'s direct kernel if it has a lanes version, else ``None``."""
-    from ..direct.lanes import LANE_KERNELS
+    from ..direct.kernels import with_lanes
 
     kernel = bound.table().kernel or "generic"
-    return kernel if kernel in LANE_KERNELS else None
+    return kernel if kernel in with_lanes() else None
 
 
 def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
@@ -252,12 +252,12 @@ def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
     :class:`~slowfast.errors.ParameterError` before any compile or run."""
     K = lane_width(lanes)
     if K is not None and lanes_kernel_name(bound) is None:
-        from ..direct.lanes import LANE_KERNELS
+        from ..direct.kernels import with_lanes
 
         raise ParameterError(
             f"{A.arg('lanes')}: system {bound.name!r} runs the direct kernel "
             f"{bound.table().kernel or 'generic'!r}, which has no lanes version (kernels with "
-            f"lanes: {', '.join(sorted(LANE_KERNELS))}); leave {A.arg('lanes')} out")
+            f"lanes: {', '.join(with_lanes())}); leave {A.arg('lanes')} out")
     return K
 
 

@@ -1,4 +1,5 @@
-"""``slowfast cache info|clear``: the persistent compile cache (see :mod:`slowfast.cache`)."""
+"""``slowfast cache info|clear|warm``: the persistent compile cache (see :mod:`slowfast.cache`;
+warm: :func:`slowfast.api.cache.warm_cache`)."""
 
 from __future__ import annotations
 
@@ -72,19 +73,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _warm(args: argparse.Namespace) -> int:
-    from ..cache.warm import warm
-    from ..errors import ParameterError
+    from ..api.cache import warm_cache
     from .common import registry
 
-    if args.jobs < 1:
-        raise ParameterError(f"--jobs = {args.jobs} must be an integer >= 1")
-    known = sorted(registry().systems)
-    names = args.systems or known
-    unknown = [n for n in names if n not in known]
-    if unknown:
-        raise ParameterError(f"unknown system(s) {unknown}; installed: {', '.join(known)}")
-    out = warm(names, jobs=args.jobs, model=not args.no_model, direct=not args.no_direct,
-               lanes=args.lanes)
+    registry()  # a plugin that failed to load is a warning, before any compile
+    out = warm_cache(args.systems, jobs=args.jobs, model=not args.no_model,
+                     direct=not args.no_direct, lanes=args.lanes)
     if args.json:
         json.dump(out, sys.stdout, indent=2)
         sys.stdout.write("\n")

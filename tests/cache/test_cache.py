@@ -266,8 +266,8 @@ def test_fingerprint_does_not_depend_on_the_order_plugins_are_found(monkeypatch)
 def test_warm_reports_a_failing_part_and_does_the_others():
     """Parts are served to worker processes from one queue; a part that fails is its
     system's ``error``, and the other parts still run (plate: no table, nothing to do)."""
-    from slowfast.cache.warm import warm
+    from slowfast.api.cache import warm_parts
 
-    out = warm(["plate", "nosuch", "plate"], jobs=2, model=False)
+    out = warm_parts(["plate", "nosuch", "plate"], jobs=2, model=False)
     assert out["plate"] == {}
     assert out["nosuch"]["error"].startswith("PluginError: unknown system 'nosuch'")

@@ -1,10 +1,17 @@
-"""Compile every kernel a system needs, ahead of use (``slowfast cache warm``).
+"""``warm_cache``: compile every kernel a system needs, ahead of use (``slowfast cache warm``).
 
 Why: the first command on a machine, a fresh CI run, or the workers of a sweep
 would each compile the same kernels; warming first does it once, with the
 systems spread over processes, so everything later only loads. What a system
 needs: its model (laws, derivation, kernel) and, if it has a billiard table, its
-direct kernel and the generic one, at the default parameter values.
+direct kernel and the generic one, at the default parameter values. It sits in the API,
+not in :mod:`slowfast.cache`: warming runs every engine, and the cache is below them.
+
+.. code-block:: python
+
+    import slowfast
+
+    slowfast.warm_cache(["rob", "stadium"], jobs=2)   # {"rob": {"model": 4.1, ...}, ...}
 """
 
 from __future__ import annotations
@@ -43,9 +50,9 @@ def warm_system(name: str, model: bool = True, direct: bool = True, lanes: bool 
         out["model"] = time.perf_counter() - t0
     if direct and system.table is not None:
         from ..analysis.ensembles import run_generators
-        from ..direct.engine import initial_states, simulate
+        from ..direct.engine import initial_states, simulate, system_table
 
-        table = system.table(params)
+        table = system_table(system, params)
         E = system.total_energy(params)
         state = initial_states(table, 1e-5, E, 0.5, 2, run_generators(0, 1)[0])
         # the table's own kernel, and the generic one (tests and checks run both)
@@ -53,17 +60,41 @@ def warm_system(name: str, model: bool = True, direct: bool = True, lanes: bool 
             t0 = time.perf_counter()
             simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]), kernel=kernel)
             out[f"direct {kernel}"] = time.perf_counter() - t0
-        from ..direct.lanes import DEFAULT_WIDTH, LANE_KERNELS
+        from ..direct.kernels import with_lanes
+        from ..direct.lanes import DEFAULT_WIDTH
 
-        if lanes and table.kernel in LANE_KERNELS:
+        if lanes and table.kernel in with_lanes():
             t0 = time.perf_counter()
             simulate(table, 1e-5, E, *state, np.array([0.0, 1e-3]), lanes=DEFAULT_WIDTH)
             out[f"lanes {table.kernel}"] = time.perf_counter() - t0
     return out
 
 
-def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True,
-         lanes: bool = False) -> dict[str, dict[str, float]]:
+def warm_cache(systems: Sequence[str] | None = None, *, jobs: int = 1, model: bool = True,
+         direct: bool = True, lanes: bool = False) -> dict[str, dict[str, float]]:
+    """Compile (or load) the models and direct kernels of ``systems`` (default: every
+    installed system), ``jobs`` parts at a time (:func:`warm_parts`); ``model=False`` or
+    ``direct=False`` skips those, ``lanes`` adds the lanes versions of the direct kernels.
+
+    Returns ``{system: {part: seconds}}``, with ``{"error": message}`` for a part that
+    failed to compile (the others still run). Unknown names and ``jobs < 1`` raise
+    :class:`~slowfast.errors.ParameterError` before anything starts.
+    """
+    from .. import arguments as A  # noqa: N812
+    from ..errors import ParameterError
+    from .systems import registry
+
+    jobs = A.integer("jobs", jobs)
+    known = sorted(registry().systems)
+    names = list(systems) if systems else known
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ParameterError(f"unknown system(s) {unknown}; installed: {', '.join(known)}")
+    return warm_parts(names, jobs, model, direct, lanes)
+
+
+def warm_parts(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool = True,
+               lanes: bool = False) -> dict[str, dict[str, float]]:
     """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
     With ``jobs > 1`` a system's model and its direct kernels are separate parts, served
@@ -113,12 +144,12 @@ def warm(names: Sequence[str], jobs: int = 1, model: bool = True, direct: bool =
 
 
 class _Worker:
-    """A ``python -m slowfast.cache.warm`` process: one JSON line in per part, one out."""
+    """A ``python -m slowfast.api.cache`` process: one JSON line in per part, one out."""
 
     def __init__(self) -> None:
         # the process's stderr, for the last line if it dies (closed by close())
         self.err = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
-        self.proc = subprocess.Popen([sys.executable, "-m", "slowfast.cache.warm"],
+        self.proc = subprocess.Popen([sys.executable, "-m", "slowfast.api.cache"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=self.err, text=True, bufsize=1)
 
@@ -148,7 +179,7 @@ class _Worker:
 
 def _serve() -> None:
     """The worker's loop: warm the part on each stdin line, answer with its timings."""
-    from . import notice
+    from ..cache import notice
 
     notice.ENABLED = False
     answers, sys.stdout = sys.stdout, sys.stderr  # nothing else may write on the answers
@@ -170,4 +201,4 @@ if __name__ == "__main__":
     _serve()
 
 
-__all__ = ["warm", "warm_system"]
+__all__ = ["warm_cache", "warm_parts", "warm_system"]
