@@ -29,8 +29,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from . import _args as A  # noqa: N812
 
 if TYPE_CHECKING:
     from ..driven.motion import Motion

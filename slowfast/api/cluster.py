@@ -24,8 +24,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from . import _args as A  # noqa: N812
 
 log = logging.getLogger("slowfast.api")
 

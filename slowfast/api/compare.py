@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from . import _args as A  # noqa: N812
 from .cluster import sweep_cluster
 from .runs import check_lanes, progress_enabled
 from .systems import BoundSystem, as_bound, installed, registry

@@ -28,8 +28,8 @@ import time
 from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
+from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from . import _args as A  # noqa: N812
 from . import budget
 from .runs import _call, _progress
 from .systems import BoundSystem, as_bound, installed

@@ -172,7 +172,7 @@ def _run(args) -> int:
         from ..cache import notice
 
         notice.ENABLED = False
-    from ..api._args import cli_flag, named_as
+    from ..arguments import cli_flag, named_as
 
     try:
         with _sigterm_unwinds(), named_as(cli_flag):  # checks name --flags, not arguments

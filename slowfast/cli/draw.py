@@ -61,7 +61,7 @@ def _out(args: argparse.Namespace) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..api._args import integer, open_interval, positive
+    from ..arguments import integer, open_interval, positive
     from ..report import drawing
 
     system = bound_system(args)

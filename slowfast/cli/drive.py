@@ -94,13 +94,13 @@ def _motion_values(items: list[str]) -> dict[str, float]:
 
 def _flag(name: str) -> str:
     """How the command spells an API argument (``motion_values`` is ``--motion-param``)."""
-    from ..api._args import cli_flag
+    from ..arguments import cli_flag
 
     return "--motion-param" if name == "motion_values" else cli_flag(name)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..api._args import named_as
+    from ..arguments import named_as
 
     with named_as(_flag):
         return _run(args)

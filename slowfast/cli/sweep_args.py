@@ -105,8 +105,8 @@ def check_out_dir(out_dir: str | os.PathLike, files: tuple[str, ...] = ()) -> No
 
 def float_list(text: str, name: str) -> tuple[float, ...]:
     """``"0.9,0.1"`` -> ``(0.9, 0.1)``; empty entries and repeated values are refused
-    (:func:`slowfast.api._args.number_list`), the ranges are the API's to check."""
-    from ..api._args import number_list
+    (:func:`slowfast.arguments.number_list`), the ranges are the API's to check."""
+    from ..arguments import number_list
 
     return number_list(name.lstrip("-").replace("-", "_"), text)
 

@@ -51,7 +51,7 @@ import numpy as np
 import sympy as sp
 from scipy import integrate
 
-from ..api._args import arg
+from ..arguments import arg
 from ..errors import ParameterError
 from ..spec import LeakyCapture, ReturnRelease, System
 from ..spec.symbols import y as y_symbol

@@ -80,7 +80,7 @@ def _bar_range(bound: BoundSystem | None, table: Table) -> tuple[float, float]:
 
 
 def _check_y_b(table: Table, y_b: float | None) -> float:
-    from ..api._args import arg
+    from ..arguments import arg
 
     lo, hi = table.y_range
     y = 0.0 if y_b is None else y_b
@@ -252,7 +252,7 @@ class MemberPath:
 
 
 def _window(t_max: float, t_start: float) -> tuple[float, float]:
-    from ..api._args import arg, non_negative, positive
+    from ..arguments import arg, non_negative, positive
 
     t1 = positive("t_max", t_max)
     t0 = non_negative("t_start", t_start)
@@ -265,7 +265,7 @@ def _window(t_max: float, t_start: float) -> tuple[float, float]:
 def _check_events(table: Table, y_b: float, speed: float, t1: float, max_events: int) -> None:
     """Refuse a window that would take more than ``max_events`` flights, estimated from
     Santalo's mean free path ``pi A / P`` at ``y_b`` (before any is traced)."""
-    from ..api._args import arg
+    from ..arguments import arg
 
     free = math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b)
     n = t1 * speed / free
@@ -289,7 +289,7 @@ def member_path(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
     whose flights, estimated from the mean free path, exceed ``max_events`` is refused
     before anything runs.
     """
-    from ..api._args import integer, open_interval
+    from ..arguments import integer, open_interval
 
     bound, table = _resolve(system)
     t0, t1 = _window(t_max, t_start)
@@ -457,7 +457,7 @@ def boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     """The frozen billiard at ``y_b`` (:class:`~slowfast.direct.billiard.FrozenBilliard`)
     and ``orbits`` orbits of ``bounces`` hits each, started uniformly in phase space
     (position uniform in the free table, direction uniform): ``(billiard, Orbits)``."""
-    from ..api._args import arg, integer
+    from ..arguments import arg, integer
 
     _, table = _resolve(system)
     y_b = _check_y_b(table, y_b)
@@ -539,7 +539,7 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
     out = Path(out)
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise ParameterError(f"animation file {str(out)!r} must end in .gif or .mp4")
-    from ..api._args import integer
+    from ..arguments import integer
 
     frames = integer("frames", frames, high=10**4)
     fps = integer("fps", fps, high=1000)

@@ -8,7 +8,7 @@ printed next to a measurement; nothing is computed from them.
 
 :class:`Drive` declares a driven experiment of the same system (driven walls: the slow
 variable follows a prescribed ``y(t)``); an :class:`Experiment` lists them in
-``driven`` and ``slowfast reproduce`` runs them (:mod:`slowfast.driven.report`).
+``driven`` and ``slowfast reproduce`` runs them (:mod:`slowfast.api.drive_report`).
 """
 
 from __future__ import annotations

@@ -36,13 +36,13 @@ from .. import __version__
 #: function lives there), file writing, sweep planning and running, the report, the
 #: cache's bookkeeping (its code generation and memoisation do count)
 NOT_NUMERICS = (
-    "cli/", "api/", "io/", "errors.py", "__main__.py", "own_process.py", "testing.py",
+    "cli/", "api/", "io/", "arguments.py", "errors.py", "__main__.py", "own_process.py",
+    "testing.py",
     "sweeps/__init__.py", "sweeps/provenance.py", "sweeps/runner.py", "sweeps/store.py",
     "sweeps/tasks.py",
     "report/__init__.py", "report/aggregate.py", "report/compare.py", "report/figures.py",
     "report/markdown.py", "report/plan.py", "report/portrait.py", "report/scan.py",
-    "driven/report.py",
-    "cache/location.py", "cache/notice.py", "cache/state.py", "cache/warm.py",
+    "cache/location.py", "cache/notice.py", "cache/state.py",
 )
 #: plugin modules that declare experiments, not numerics
 PLUGIN_NOT_NUMERICS = ("experiments.py",)

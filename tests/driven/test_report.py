@@ -3,7 +3,7 @@
 import json
 from dataclasses import replace
 
-from slowfast.driven.report import driven_section
+from slowfast.api.drive_report import driven_section
 from slowfast.spec.experiments import Drive
 
 

@@ -4,7 +4,9 @@ Each :class:`~slowfast.spec.experiments.Drive` of an experiment is run with the
 methods it names (the theory where the system has a closed form, the model with
 the quick or full sizes; the direct simulation once it exists) and gives a row of
 the report's "Driven walls" table, a stored result (``<system>_driven_<i>.nc`` /
-``.json``) and a figure of ``<ln(E_p/E_p(0))>(t)`` with the theory's slope.
+``.json``) and a figure of ``<ln(E_p/E_p(0))>(t)`` with the theory's slope. The runs go
+through :func:`~slowfast.api.driven.drive_runs` and
+:func:`~slowfast.api.driven.drive_theory`, checked as any caller's are.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ class DriveRow:
 def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out: Path,
               progress: bool = False) -> tuple[list[DriveRow], list]:
     """Every method of one declared driven experiment: rows and results."""
-    from ..api.driven import drive_runs, drive_theory
+    from .driven import drive_runs, drive_theory
 
     members, runs, t_max = drive.sizes(quick)
     rows: list[DriveRow] = []
@@ -103,7 +105,7 @@ def figure(system: str, drives: Sequence[tuple[Drive, list]], path: Path) -> Pat
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from .results import DriveSet, DriveTheory
+    from ..driven.results import DriveSet, DriveTheory
 
     fig = Figure(figsize=(6.4, 4.0))
     FigureCanvasAgg(fig)
