@@ -187,3 +187,53 @@ def test_the_general_wall_sticks_and_catches_slow_particles_as_the_harmonic_one(
     assert a.counters["bar_collisions"] > 0
     rest_run = simulate(gen, 1e-3, 1.0, *rest, tg, kernel="generic", check_inside=False)
     assert rest_run.counters["sticking_episodes"] >= n
+
+
+@pytest.mark.slow  # compiles the general wall's root search (a few seconds) and integrates
+def test_the_general_walls_root_search_never_steps_over_a_root():
+    # against an independent reference: the bar by DOP853 to 1e-13, f scanned on a fine grid;
+    # paths built to cross the bar at a chosen time with relative speeds down to 1e-7
+    # (grazing), some of which cross it earlier, or touch it within TOL first
+    import importlib
+    import math
+
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    from slowfast.direct.toolkit.numerics import TOL
+
+    w = Smooth((0.0, 0.0, 2.0, 0.0, 1.0), 1.0, "2 y**2 + y**4")
+    mod = importlib.import_module(w.module())
+    rng = np.random.default_rng(0)
+    exact = touched = 0
+    for _ in range(150):
+        Eb = rng.uniform(0.05, 1.0)
+        lo, hi = w.reach(Eb)
+        Y = rng.uniform(lo, hi) * 0.999
+        V = math.copysign(math.sqrt(max(2.0 * (Eb - w.U(Y)), 0.0)), rng.uniform(-1, 1))
+        T = 6.0
+        sol = solve_ivp(lambda t, s: [s[1], -4.0 * s[0] - 4.0 * s[0] ** 3], (0.0, T), [Y, V],
+                        method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+        ts = rng.uniform(0.05, 0.9 * T)
+        yb, vb = sol.sol(ts)
+        beta = vb - 10.0 ** rng.uniform(-7, 0)
+        alpha = yb - beta * ts
+
+        def f(t, alpha=alpha, beta=beta, sol=sol):
+            return alpha + beta * t - sol.sol(t)[0]
+
+        if f(0.0) <= 0.0:
+            continue
+        grid = np.linspace(0.0, T, 200001)
+        below = np.flatnonzero(alpha + beta * grid - sol.sol(grid)[0] <= 0.0)
+        want = brentq(f, grid[below[0] - 1], grid[below[0]]) if below.size else math.inf
+        R = max(-lo, hi) * 1.001
+        M2 = mod.poly_abs(mod.C, R) * 1.01
+        M3 = mod.poly_abs(mod._C2, R) * math.sqrt(2.0 * Eb) * 1.01
+        t, _, _, _ = mod.first_root(alpha, beta, -1.0, Y, V, 1.0, M2, M3, 0.0, T)
+        if abs(t - want) < 1e-7 or (math.isinf(t) and math.isinf(want)):
+            exact += 1
+        else:  # never later than the first root: a touch within TOL before it
+            assert t < want and abs(f(t)) <= 1.5 * TOL, (t, want)
+            touched += 1
+    assert exact > 50 and touched > 0
