@@ -19,7 +19,10 @@ special to its tables, as four jitted *hooks* in one module::
 records (named tuples are immutable and stay in registers). The physics is shared:
 :mod:`.numerics` (bar motion, the conservative root search, the collision law,
 walls, arcs, disks, corner repair, sticking episodes) -- use it and a kernel's
-contract is the generic kernel's.
+contract is the generic kernel's. The slow wall (the bar's motion in the description's
+potential) is a bound module too (``import wall  # slowfast: bind``, :func:`wall_module`):
+:mod:`.wall_harmonic` for a quadratic ``U``, :mod:`.wall_smooth` for any other polynomial
+well; the loop and the generic kernel call only its contract (``docs/toolkit.md``).
 
 :func:`compile_kernel` binds a hooks module into the loop and caches the compiled
 code across processes; :func:`run_kernel` runs it. A kernel that reads the table's
