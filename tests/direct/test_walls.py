@@ -61,6 +61,7 @@ def test_any_other_polynomial_well_is_the_general_wall():
     (y**4 - y**2, "minimum at y = -0.707107.*cannot be built"),
     (y**4 - 2 * y**3 + sp.Rational(11, 10) * y**2, "second stationary point at y = 0.63"),
     (sp.cosh(y), "not a polynomial"),
+    (y**4, r"bar reaches y = -1 .. 1 .*beyond table rob's bar range \(-1, 1\)"),
 ])
 def test_a_wall_the_table_cannot_hold_is_refused_in_one_line(potential, match):
     s, p = rob_with(potential)
