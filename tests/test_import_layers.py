@@ -21,20 +21,6 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "slowfast"
 ARCHITECTURE = ROOT / "docs" / "architecture.md"
 
-#: Known violations, each being moved out of the way, listed by name so that anything new
-#: fails at once. An entry is deleted when its fix lands; one that no longer matches an
-#: import changes nothing.
-ALLOWED_UPWARD: set[tuple[str, str]] = {
-    # drawings take an installed name through the API's system binding
-    ("slowfast.report.drawing", "slowfast.api.systems"),
-}
-ALLOWED_CYCLES: set[frozenset[str]] = {
-    # the kernel registry names the lanes' kernels, and the lanes look kernels up there
-    frozenset({"slowfast.direct.kernels", "slowfast.direct.lanes"}),
-}
-#: The core names no plugin (kernels, lane hooks included, come in as registered records).
-ALLOWED_PLUGIN_IMPORTS: set[tuple[str, str]] = set()
-
 #: Top-level packages that are plugins: the core reaches them through entry points only.
 PLUGIN_PREFIX = "slowfast_"
 
@@ -216,20 +202,19 @@ def test_every_module_has_a_layer(graph, table):
 def test_every_import_runs_downward(graph, table):
     edges, _ = graph
     bad = [f"{a} (line {line}) imports {b}: layer {rank_of(a, table)} -> {rank_of(b, table)}"
-           for a, b, line in upward(edges, table) if (a, b) not in ALLOWED_UPWARD]
+           for a, b, line in upward(edges, table)]
     assert not bad, "imports from a lower layer to a higher one:\n  " + "\n  ".join(bad)
 
 
 def test_no_modules_import_each_other(graph):
     edges, _ = graph
-    bad = [" <-> ".join(sorted(c)) for c in cycles(edges) if c not in ALLOWED_CYCLES]
+    bad = [" <-> ".join(sorted(c)) for c in cycles(edges)]
     assert not bad, "modules that import each other (round a loop):\n  " + "\n  ".join(bad)
 
 
 def test_the_core_imports_no_plugin(graph):
     _, plugins = graph
-    bad = [f"{mod} (line {line}) imports {plugin}" for mod, plugin, line in plugins
-           if (mod, plugin) not in ALLOWED_PLUGIN_IMPORTS]
+    bad = [f"{mod} (line {line}) imports {plugin}" for mod, plugin, line in plugins]
     assert not bad, ("the core names a plugin (plugins come in through entry points):\n  "
                      + "\n  ".join(bad))
 
