@@ -197,6 +197,8 @@ def test_every_module_has_a_layer(graph, table):
     missing = sorted(m for m in edges if rank_of(m, table) is None)
     assert not missing, (f"{missing} belong to no row of the '## Layers' table in "
                          "docs/architecture.md: add each to the layer it serves")
+    stale = sorted(name for name in table if name not in edges)
+    assert not stale, f"the layer table names {stale}, which do not exist"
 
 
 def test_every_import_runs_downward(graph, table):
