@@ -33,7 +33,7 @@ from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
-    from ..driven.motion import Motion
+    from ..driven.motion import PrescribedMotion
     from .systems import BoundSystem
 
 #: Default budget: about 14 h of the direct kernels on one core (2e7 events/s).
@@ -182,21 +182,17 @@ def _check_first_sample(t_max: float, dts: float, spacing: str) -> None:
             f"{A.arg('t_max')} of at least {dts:.3g}, or a smaller {A.arg('sample_dt')}")
 
 
-def schedule_period(bound: BoundSystem) -> float:
-    """The period of the system's schedule (0 without one)."""
-    sched = bound.spec.schedule
-    return 0.0 if sched is None else float(bound.spec._subs(sched.period, bound.params))
-
-
-def check_drive_samples(bound: BoundSystem, motion: Motion, t_max: float,
+def check_drive_samples(bound: BoundSystem, motion: PrescribedMotion, t_max: float,
                         sample_dt: float | None) -> None:
     """A driven run must reach its second sample time (the default spacing of
     :func:`slowfast.driven.runs.default_sample_dt`), or no growth rate can be fitted."""
     if sample_dt is not None:
         return
+    from ..driven.direct import schedule_period
     from ..driven.runs import default_sample_dt
 
-    dts, _ = default_sample_dt(motion, schedule_period(bound), t_max)
+    # the grid the run will take: the same period as the runs compute
+    dts, _ = default_sample_dt(motion, schedule_period(bound.spec, bound.params), t_max)
     _check_first_sample(t_max, dts, "from the motion's and the schedule's periods")
 
 
@@ -209,7 +205,7 @@ def _schedule_rate(bound: BoundSystem) -> float:
     return len(sched.stages) / P if P > 0 else 0.0
 
 
-def check_drive(bound: BoundSystem, motion: Motion, method: str, epsilon: float | None,
+def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsilon: float | None,
                 members: int, runs: int, t_max: float, budget: object) -> float:
     """A driven run's events (path segments of the model, boundary events of the direct
     simulation), checked against the budget."""
@@ -236,6 +232,5 @@ def check_drive(bound: BoundSystem, motion: Motion, method: str, epsilon: float 
 
 __all__ = ["DEFAULT_MAX_EVENTS", "MAX_STEPS_PER_PERIOD", "bar_period", "check",
            "check_case", "check_comparison", "check_direct", "check_drive", "check_drive_samples",
-           "check_model", "check_samples", "schedule_period",
-           "event_rate",
+           "check_model", "check_samples", "event_rate",
            "max_events"]

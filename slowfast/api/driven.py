@@ -35,7 +35,7 @@ from .runs import _call, _progress
 from .systems import BoundSystem, as_bound, installed
 
 if TYPE_CHECKING:
-    from ..driven.motion import Motion
+    from ..driven.motion import PrescribedMotion
     from ..driven.results import DriveSet, DriveTheory
     from ..spec import System
 
@@ -43,7 +43,7 @@ METHODS = ("model", "direct", "theory")
 
 
 def _motion(motion: object, period: float | None,
-            motion_values: Mapping[str, float] | None) -> Motion:
+            motion_values: Mapping[str, float] | None) -> PrescribedMotion:
     from ..driven.motion import motion as make
 
     if motion is None:

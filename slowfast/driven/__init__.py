@@ -11,6 +11,6 @@
 Nothing here imports numba until a model is built.
 """
 
-from .motion import Motion, motion
+from .motion import PrescribedMotion, motion
 
-__all__ = ["Motion", "motion"]
+__all__ = ["PrescribedMotion", "motion"]

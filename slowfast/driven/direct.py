@@ -39,7 +39,7 @@ import numpy as np
 from .. import __version__
 from ..analysis.ensembles import run_generators
 from ..errors import ParameterError
-from .motion import Motion
+from .motion import PrescribedMotion
 from .motion import motion as make_motion
 from .runs import _system, default_sample_dt, particle_speed, run_dataset, sample_times
 
@@ -57,11 +57,11 @@ def schedule_period(system, params: Mapping[str, float]) -> float:
     return float(codegen.substitute(sched.period, params)) if sched is not None else 0.0
 
 
-def check_table_range(table, mot: Motion, t_max: float) -> None:
+def check_table_range(table, mot: PrescribedMotion, t_max: float) -> None:
     """The motion stays strictly inside the range of bar positions the table supports."""
     lo, hi = table.y_range
     (t_lo, y_lo), (t_hi, y_hi) = mot.extremes(t_max)
-    from ..api._args import arg
+    from ..arguments import arg
 
     for t_at, y_at in ((t_hi, y_hi), (t_lo, y_lo)):
         if not lo < y_at < hi:
@@ -71,7 +71,7 @@ def check_table_range(table, mot: Motion, t_max: float) -> None:
                 "supports")
 
 
-def initial_states(table, mot: Motion, epsilon: float, members: int,
+def initial_states(table, mot: PrescribedMotion, epsilon: float, members: int,
                    rng: np.random.Generator, t_max: float | None = None) -> np.ndarray:
     """``(members, 4)`` states ``(x, y, v_x, v_y)`` at ``t = 0``, drawn as the module says."""
     y0 = float(mot.y(0.0))
@@ -89,8 +89,8 @@ def initial_states(table, mot: Motion, epsilon: float, members: int,
     return np.ascontiguousarray(np.stack([px, py, vx, vy], axis=1))
 
 
-def direct_run_of(system, mot: Motion, epsilon: float, members: int, run: int, runs: int,
-                  seed: int, t_max: float, params: Mapping[str, float] | None = None,
+def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, run: int,
+                  runs: int, seed: int, t_max: float, params: Mapping[str, float] | None = None,
                   sample_dt: float | None = None, stop_ratio: float | None = None,
                   snapshots: int = 5, kernel: str | None = None,
                   max_events: float = 1e15):

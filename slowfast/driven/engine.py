@@ -50,7 +50,7 @@ from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
 from . import _layout as K  # noqa: N812 - column constants
-from .motion import Motion
+from .motion import PrescribedMotion
 
 PHASES = ("random", "synchronised")
 INITIALS = ("volume", "chaotic")
@@ -159,7 +159,7 @@ def control_turns(system: System, laws: NumericLaws) -> list[float]:
     return sorted(set(out))
 
 
-def path_breaks(system: System, laws: NumericLaws, motion: Motion,
+def path_breaks(system: System, laws: NumericLaws, motion: PrescribedMotion,
                 t_max: float | None) -> tuple[np.ndarray, float]:
     """``(breaks, period)``: the times the kernel splits the path at (``y`` turns, or
     crosses a control's turning value), in ``[0, period)`` for a periodic motion, else
@@ -178,8 +178,9 @@ class DrivenModel:
     cover ``[0, t_max]``); a periodic motion is checked over one period.
     """
 
-    def __init__(self, system: System, motion: Motion, params: Mapping[str, float] | None = None,
-                 t_max: float | None = None, laws: NumericLaws | None = None):
+    def __init__(self, system: System, motion: PrescribedMotion,
+                 params: Mapping[str, float] | None = None, t_max: float | None = None,
+                 laws: NumericLaws | None = None):
         self.system = system
         self.laws = laws or compile_laws(system, params)
         self.params = dict(self.laws.params)
@@ -304,8 +305,9 @@ class DrivenModel:
 _CACHE: dict[tuple, DrivenModel] = {}
 
 
-def compile_driven(system: System, motion: Motion, params: Mapping[str, float] | None = None,
-                   t_max: float | None = None) -> DrivenModel:
+def compile_driven_model(system: System, motion: PrescribedMotion,
+                         params: Mapping[str, float] | None = None,
+                         t_max: float | None = None) -> DrivenModel:
     """A :class:`DrivenModel` (built once per process per system, parameters and motion)."""
     resolved = system.resolve(params)
     key = (system.name, id(system), tuple(sorted(resolved.items())), sp.srepr(motion.expr),

@@ -1,12 +1,12 @@
 """A prescribed slow motion ``y(t)``: what a driven run is given, not part of any plugin.
 
-A :class:`Motion` is a sympy expression in the time symbol :data:`slowfast.spec.t`
+A :class:`PrescribedMotion` is a sympy expression in the time symbol :data:`slowfast.spec.t`
 (text is read by :func:`slowfast.spec.expressions.parse_expression`, never evaluated)
 with every other symbol given a value (``motion("A*sin(Omega*t)", A=0.1, Omega=9)``
 or ``motion("0.1*sin(9*t)")``). Its period is derived by sympy
 (:func:`sympy.periodicity`) or given, and a given or derived period is checked
 numerically (``y(t + P) = y(t)`` on a grid). A motion is checked against a
-system by :meth:`Motion.check`: real and finite with a finite derivative, and
+system by :meth:`PrescribedMotion.check`: real and finite with a finite derivative, and
 inside the open reachable range of the system's slow variable (``U(y) < E``),
 the interval on which :meth:`slowfast.spec.System.resolve` has checked every
 component's volume, lost volume and table constraint and on which the laws are
@@ -16,12 +16,12 @@ Every check raises a one-line :class:`~slowfast.errors.ParameterError` naming
 the motion (``--motion`` under the command) and the allowed range.
 
 What the engines get from a motion: numpy functions ``y``, ``dy`` (and ``d2y``),
-and :meth:`Motion.module`, a generated module (compile cache) with the jitted
+and :meth:`PrescribedMotion.module`, a generated module (compile cache) with the jitted
 ``y_of_t(t)``, ``dy_of_t(t)``, ``d2y_of_t(t)`` that kernel templates bind with
 ``import motion  # slowfast: bind`` (never passed as arguments; ``d3y_of_t`` too, and
 the constants ``mp`` as an array argument);
-:meth:`Motion.turning_times` and :meth:`Motion.crossing_times` (where ``y(t)``
-changes direction or crosses a given level) and :meth:`Motion.max_speed` (the
+:meth:`PrescribedMotion.turning_times` and :meth:`PrescribedMotion.crossing_times` (where
+``y(t)`` changes direction or crosses a given level) and :meth:`PrescribedMotion.max_speed` (the
 largest wall speed, from which the direct simulation's ``epsilon`` sets the
 particle's initial speed).
 """
@@ -29,7 +29,6 @@ particle's initial speed).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -52,7 +51,7 @@ MAX_GRID = 10**7
 
 
 def _arg(name: str) -> str:
-    from ..api._args import arg
+    from ..arguments import arg
 
     return arg(name)
 
@@ -62,7 +61,7 @@ def _fmt(x: float) -> str:
 
 
 @dataclass(frozen=True)
-class Motion:
+class PrescribedMotion:
     """``y(t)`` with numbers only; ``period`` ``None`` when it is not periodic (or sympy
     cannot tell and none was given)."""
 
@@ -260,10 +259,10 @@ class Motion:
                 "motion_period_source": self.period_source or "none",
                 **{f"motion_{k}": float(v) for k, v in self.values.items()}}
 
-    def scaled(self, s: float, about: float) -> Motion:
+    def scaled(self, s: float, about: float) -> PrescribedMotion:
         """``about + s (y(t) - about)``: the same shape with its deviation scaled by ``s``."""
         e = sp.Float(about) + sp.Float(s) * (self.expr - sp.Float(about))
-        return Motion(e, f"{about:g} + {s:g}*(({self.text}) - {about:g})", self.period,
+        return PrescribedMotion(e, f"{about:g} + {s:g}*(({self.text}) - {about:g})", self.period,
                       self.period_source, dict(self.values))
 
     def __str__(self) -> str:
@@ -338,14 +337,14 @@ def _parse(text: str | sp.Expr) -> sp.Expr:
     return expr.subs({s: t_symbol for s in ts})
 
 
-def motion(text: str | sp.Expr | Motion, period: float | None = None,
-           **values: float) -> Motion:
-    """A checked :class:`Motion` from an expression in ``t`` and values for its other
+def motion(text: str | sp.Expr | PrescribedMotion, period: float | None = None,
+           **values: float) -> PrescribedMotion:
+    """A checked :class:`PrescribedMotion` from an expression in ``t`` and values for its other
     symbols; ``period`` overrides sympy's (checked numerically either way)."""
-    if isinstance(text, Motion):
+    if isinstance(text, PrescribedMotion):
         if values:
             raise ParameterError(f"{_arg('motion')}: values {sorted(values)} given for a "
-                                 "Motion that has none left to set")
+                                 "motion that has none left to set")
         if period is None or (text.period is not None and abs(period - text.period) == 0):
             return text
         return motion(text.expr, period, **text.values)
@@ -405,7 +404,7 @@ def motion(text: str | sp.Expr | Motion, period: float | None = None,
         P, source = _derived_period(expr), "derived"
         if P is None:
             source = ""
-    m = Motion(expr, shown, P, source, nums)
+    m = PrescribedMotion(expr, shown, P, source, nums)
     if P is not None:
         _check_period(m, P, source)
     return m
@@ -480,14 +479,14 @@ def _derived_period(expr: sp.Expr) -> float | None:
     return P if math.isfinite(P) and P > 0 else None
 
 
-def _check_period(m: Motion, P: float, source: str) -> None:
+def _check_period(m: PrescribedMotion, P: float, source: str) -> None:
     ts = np.linspace(0.0, P, GRID_PER_PERIOD + 1)
     with np.errstate(all="ignore"):
         a, b = m.y(ts), m.y(ts + P)
     scale = 1.0 + float(np.nanmax(np.abs(a))) if np.isfinite(a).any() else 1.0
     diff = np.abs(a - b)
     if not np.all(np.isfinite(diff)):
-        return  # the finiteness check (Motion.check) says where
+        return  # the finiteness check (PrescribedMotion.check) says where
     worst = int(np.argmax(diff))
     which = f"{_arg('period')}" if source == "given" else "period"
     if diff[worst] > PERIOD_TOL * scale:
@@ -513,8 +512,22 @@ def _check_period(m: Motion, P: float, source: str) -> None:
             f"values [{_fmt(lo)}, {_fmt(hi)}] it takes over one period")
 
 
-def describe_values(values: Mapping[str, float]) -> str:
-    return ", ".join(f"{k}={v:g}" for k, v in values.items())
+def free_bar_motion(k: float, y_b: float, v_b: float) -> PrescribedMotion:
+    """The harmonic motion a free springy bar of spring constant ``k`` makes from
+    ``(y_b, v_b)``: ``R cos(w t + phi)``, ``w = sqrt(k)`` (a bar at rest gets a small
+    motion through its rest point). ``slowfast stress --driven`` moves its walls so: the
+    springy cases' hard states (a bar at its turning point, a particle riding it) carry
+    over."""
+    w = math.sqrt(k)
+    R = math.hypot(y_b, v_b / w)
+    if not R > 0.0:
+        R, phi = 1e-3, 0.5 * math.pi
+    else:
+        phi = math.atan2(-v_b / w, y_b)
+    if phi <= 0.0:
+        phi += 2.0 * math.pi  # a float phase that is not 0, so every motion has one structure
+    return motion(sp.Float(R) * sp.cos(sp.Float(w) * t_symbol + sp.Float(phi)),
+                  period=2 * math.pi / w)
 
 
-__all__ = ["Motion", "motion"]
+__all__ = ["PrescribedMotion", "free_bar_motion", "motion"]

@@ -26,7 +26,7 @@ import numpy as np
 from .. import __version__
 from ..analysis.ensembles import run_generators
 from ._layout import D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH
-from .motion import Motion
+from .motion import PrescribedMotion
 from .motion import motion as make_motion
 from .results import CURVES, reduce_log_energy
 
@@ -34,7 +34,7 @@ from .results import CURVES, reduce_log_energy
 MAX_SAMPLES = 4000
 
 
-def default_sample_dt(motion: Motion, schedule_period: float, t_max: float
+def default_sample_dt(motion: PrescribedMotion, schedule_period: float, t_max: float
                       ) -> tuple[float, int]:
     """``(sample_dt, fit_stride)``: about an eighth of the shortest period in play (motion,
     schedule), at most :data:`MAX_SAMPLES` samples over ``t_max``; for a periodic motion
@@ -66,7 +66,7 @@ def snapshot_indices(n_t: int, snapshots: int) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, n_t - 1, snapshots + 1)[1:]).astype(np.int64))
 
 
-def particle_speed(motion: Motion, epsilon: float, t_max: float | None = None) -> float:
+def particle_speed(motion: PrescribedMotion, epsilon: float, t_max: float | None = None) -> float:
     """The particle's initial speed for the direct simulation: ``epsilon`` is the largest
     wall speed over the particle's speed at ``t = 0``, so ``max|y'| / epsilon``
     (the largest speed over one period, or over ``[0, t_max]`` for an aperiodic motion)."""
@@ -105,7 +105,7 @@ def _system(name: str):
     return registry().get(name)
 
 
-def model_run_of(system, mot: Motion, members: int, run: int, runs: int, seed: int,
+def model_run_of(system, mot: PrescribedMotion, members: int, run: int, runs: int, seed: int,
                  t_max: float, params: Mapping[str, float] | None = None,
                  sample_dt: float | None = None, phase: str | float = "random",
                  initial: str = "volume", snapshots: int = 5, E_p0: float | None = None,
@@ -113,11 +113,11 @@ def model_run_of(system, mot: Motion, members: int, run: int, runs: int, seed: i
     """Run ``run`` of the driven model of ``system`` (a :class:`~slowfast.spec.System`)."""
     import xarray as xr
 
-    from .engine import DriveConventions, compile_driven
+    from .engine import DriveConventions, compile_driven_model
 
     t0 = time.perf_counter()
     conv = DriveConventions(phase=phase, initial=initial, E_p0=E_p0)
-    model = compile_driven(system, mot, params, t_max)
+    model = compile_driven_model(system, mot, params, t_max)
     if sample_dt:
         dts, stride = float(sample_dt), 1
     else:

@@ -57,7 +57,7 @@ from ..spec import LeakyCapture, ReturnRelease, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic import codegen
 from ..symbolic.derive import Derivation
-from .motion import Motion
+from .motion import PrescribedMotion
 from .results import DriveTheory
 
 QUAD = {"limit": 400, "epsabs": 1e-15, "epsrel": 1e-12}
@@ -125,7 +125,7 @@ def _phase_average(f, P: float) -> tuple[float, float]:
     return val / P, err / P
 
 
-def theory(system: System, motion: Motion, params: Mapping[str, float] | None = None,
+def theory(system: System, motion: PrescribedMotion, params: Mapping[str, float] | None = None,
            derivation: Derivation | None = None) -> DriveTheory:
     """The growth rates of ``system`` driven by ``motion`` (see the module docstring).
 
@@ -189,7 +189,7 @@ def theory(system: System, motion: Motion, params: Mapping[str, float] | None = 
                        max(l_err, v_err, m_err) / P_s, notes)
 
 
-def autocorrelation(motion: Motion, mean: float, lag: float) -> float:
+def autocorrelation(motion: PrescribedMotion, mean: float, lag: float) -> float:
     """``C(lag) = <u(t) u(t + lag)>`` over one period, ``u = y - mean``."""
     P = motion.need_period("the autocorrelation")
     y = motion.y
@@ -197,7 +197,8 @@ def autocorrelation(motion: Motion, mean: float, lag: float) -> float:
     return val / P
 
 
-def small_amplitude(gains: list[StageGain], motion: Motion, P_s: float) -> dict[str, object]:
+def small_amplitude(gains: list[StageGain], motion: PrescribedMotion, P_s: float
+                    ) -> dict[str, object]:
     """Second-order expansion in ``s`` of the three rates (``y = ybar + s u(t)``)."""
     ybar = motion.mean()
     eps, a, b = sp.symbols("s a b", real=True)
@@ -232,7 +233,7 @@ def small_amplitude(gains: list[StageGain], motion: Motion, P_s: float) -> dict[
     return out
 
 
-def rate_curve(system: System, motion: Motion, scales: np.ndarray,
+def rate_curve(system: System, motion: PrescribedMotion, scales: np.ndarray,
                params: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
     """The three rates for the motion's deviation from its mean scaled by each of ``scales``."""
     ybar = motion.mean()

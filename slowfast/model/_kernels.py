@@ -82,7 +82,7 @@ def build_kernel(laws, motion: str | None = None) -> Kernel:
     """:mod:`.kernel_template` bound to the laws module of ``laws`` and a slow law.
 
     ``motion`` (the name of a prescribed motion's generated module,
-    :meth:`slowfast.driven.motion.Motion.module`) selects the prescribed path;
+    :meth:`slowfast.driven.motion.PrescribedMotion.module`) selects the prescribed path;
     without it the slow law is the springy wall of the description's potential.
 
     Why templates: numba caches a function by its source file and cannot cache

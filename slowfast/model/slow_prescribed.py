@@ -1,7 +1,7 @@
 """Slow law of the model kernel: the prescribed path ``y = y(t)`` (the driven regime).
 
 A template bound to a system's laws module (``laws``) and to the generated module of
-the prescribed motion (``motion``, :meth:`slowfast.driven.motion.Motion.module`), and
+the prescribed motion (``motion``, :meth:`slowfast.driven.motion.PrescribedMotion.module`), and
 then into :mod:`.kernel_template` as its ``slow`` module by
 :func:`._kernels.build_kernel`; it is not imported directly.
 

@@ -9,7 +9,7 @@ from scipy import integrate, optimize
 from slowfast.api.driven import drive_runs
 from slowfast.driven import _layout as K  # noqa: N812
 from slowfast.driven import motion
-from slowfast.driven.engine import DriveConventions, compile_driven
+from slowfast.driven.engine import DriveConventions, compile_driven_model
 from slowfast.driven.results import drive_set
 from slowfast.driven.runs import model_run_of
 from slowfast.driven.theory import theory
@@ -76,7 +76,7 @@ def test_stadium_model_does_not_grow():
 
 @pytest.fixture(scope="module")
 def mushroom(registry):
-    return compile_driven(registry.get("mushroom"), motion("sin(t)"))
+    return compile_driven_model(registry.get("mushroom"), motion("sin(t)"))
 
 
 @pytest.mark.slow  # the mushroom's driven model (4 s cold, 10 s for the three)
