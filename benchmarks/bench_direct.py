@@ -15,6 +15,9 @@ with the current one, alternately, each in a fresh process (``--rounds`` times,
 with their ratio. Only the public API is used
 (``run_ensemble(..., kernel=...)`` and the plugins' tables), so any revision runs.
 
+``--walls`` times the generic kernel on the ROB with each slow wall: the harmonic
+spring, the general wall on the same ``U = k y^2/2``, and two anharmonic potentials.
+
 ``--records`` times the record layouts the toolkit chose between on the shortest
 dependency chain (a disk-bounce chain): loose scalars, named tuples through hook
 functions, and a numba record (structured-array element) in memory.
@@ -47,21 +50,43 @@ ROOT = Path(__file__).resolve().parents[1]
 ROWS = [("rob", "generic", 600.0), ("rob", "rob", 3000.0), ("stadium", "generic", 1200.0),
         ("stadium", "stem-cap", 1500.0), ("mushroom", "generic", 1200.0),
         ("mushroom", "stem-cap", 1500.0)]
+#: ``--versus``: each table's specialised kernel (the example sinai plugin's too)
+SPECIALISED = {"rob": "rob", "stadium": "stem-cap", "mushroom": "stem-cap", "sinai": "box-disk"}
+
+
+def described_table(name: str, potential=None):
+    """The paper table ``name`` with its bar in the description's potential (or in
+    ``potential``, a sympy expression in ``y``), at the default parameters. (A revision
+    from before the walls came from the description builds the plugin's own table.)"""
+    import dataclasses
+
+    from slowfast.plugins import registry
+
+    s = registry().get(name)
+    if potential is not None:
+        s = dataclasses.replace(s, potential=potential)
+    p = s.resolve({})
+    try:
+        from slowfast.direct.engine import system_table
+    except ImportError:
+        return s.table(p)
+    return system_table(s, p)
 
 
 def tables() -> dict:
-    from slowfast_mushroom.table import build_table as mushroom
-    from slowfast_rob.table import build_table as rob
-    from slowfast_stadium.table import build_table as stadium
+    from slowfast.plugins import registry
 
-    return {"rob": rob({}), "stadium": stadium({}), "mushroom": mushroom({})}
+    names = [n for n in ("rob", "stadium", "mushroom", "sinai") if n in registry().systems]
+    return {n: described_table(n) for n in names}
 
 
-def measure(table, m, members, t_max, seed=1, kernel=None):
+def measure(table, m, members, t_max, seed=1, kernel=None, lanes=None):
     """``(cpu_s, wall_s, bar collisions, other boundary events, max |drift|)``."""
     from slowfast.direct import run_ensemble
 
     kw = {"kernel": kernel} if kernel else {}
+    if lanes:
+        kw["lanes"] = lanes
     run_ensemble(table, m, 1.0, 0.9, 1, 1e-3, 2, np.random.default_rng(0), **kw)  # compile
     w0, c0 = time.perf_counter(), time.process_time()
     s = run_ensemble(table, m, 1.0, 0.9, members, t_max, 11, np.random.default_rng(seed), **kw)
@@ -147,6 +172,42 @@ def baseline(rev: str, rounds: int, rows_arg: str, scale: float, as_json: bool,
         print(f"{key:18s} {e['old']['bar_per_s']:10.3g} {e['new']['bar_per_s']:10.3g} "
               f"{e['ratio_bar']:6.3f}   {e['old']['events_per_s']:12.3g} "
               f"{e['new']['events_per_s']:12.3g} {e['ratio_events']:6.3f}")
+
+
+def versus(names: list[str], rounds: int, scale: float, lanes: int | None = None) -> None:
+    """Each table's specialised kernel beside the generic one in one process, one thread:
+    the two alternate ``rounds`` times (under the same load on a shared host), and the
+    ratio of each round's pair of rates is reported (median and range); with ``lanes``,
+    the specialised kernel's lanes version (``K = lanes``) too, where it has one."""
+    from slowfast.direct import kernels as kn
+
+    numba.set_num_threads(1)
+    tabs = tables()
+    t_gen = {n: t for n, k, t in ROWS if k == "generic"}
+    t_spec = {n: t for n, k, t in ROWS if k != "generic"}
+    res = {}
+    for name in names:
+        if name not in tabs:
+            raise SystemExit(f"--versus: unknown table {name!r} (known: {sorted(tabs)})")
+        spec = SPECIALISED[name]
+        K = lanes if lanes and spec in kn.with_lanes() else None
+        pairs, lane_pairs = [], []
+        for _ in range(rounds):
+            g = measure(tabs[name], 1e-7, 8, t_gen.get(name, 1200.0) * scale, kernel="generic")
+            s = measure(tabs[name], 1e-7, 8, t_spec.get(name, 1500.0) * scale, kernel=spec)
+            pairs.append(((s[2] + s[3]) / s[0]) / ((g[2] + g[3]) / g[0]))
+            if K:
+                # 8 members would leave most lanes of a K-wide block empty: 8 K members
+                q = measure(tabs[name], 1e-7, 8 * K, t_spec.get(name, 1500.0) * scale / K,
+                            kernel=spec, lanes=K)
+                lane_pairs.append(((q[2] + q[3]) / q[0]) / ((g[2] + g[3]) / g[0]))
+        res[name] = {"kernel": spec, "ratio_events": statistics.median(pairs),
+                     "low": min(pairs), "high": max(pairs), "rounds": pairs}
+        if lane_pairs:
+            res[name]["lanes"] = {"K": K, "ratio_events": statistics.median(lane_pairs),
+                                  "low": min(lane_pairs), "high": max(lane_pairs),
+                                  "rounds": lane_pairs}
+    print(json.dumps(res))
 
 
 # ---------------------------------------------------------------------- records
@@ -402,6 +463,38 @@ def overview() -> None:
     print(f"(threads: {numba.get_num_threads()}; expected slope -0.5 = m^-1/2)")
 
 
+def walls(rounds: int, scale: float) -> None:
+    """``--walls``: the generic kernel on the ROB with each slow wall, interleaved
+    (``rounds`` runs each, medians): the harmonic wall, the general wall on the same
+    ``U = k y^2/2``, the quartic ``U = k^2 y^4/4`` and ``k y^2/2 + 100 y^4``."""
+    import sympy as sp
+
+    from slowfast.direct.walls import Smooth
+    from slowfast.spec import y
+
+    numba.set_num_threads(1)
+    k = sp.Symbol("k", real=True)
+    harm = described_table("rob")
+    rows = {"harmonic wall": harm,
+            "general wall, k y^2/2": harm.with_wall(
+                Smooth((0.0, 0.0, 0.5 * harm.k), 1.0, "k y**2/2")),
+            "general wall, k^2 y^4/4": described_table("rob", k**2 * y**4 / 4),
+            "general wall, k y^2/2 + 100 y^4": described_table("rob", k * y**2 / 2 + 100 * y**4)}
+    rates: dict[str, list[float]] = {n: [] for n in rows}
+    drifts: dict[str, float] = {}
+    for _ in range(rounds):
+        for name, table in rows.items():
+            cpu, _, nb, no, drift = measure(table, 1e-7, 8, 200.0 * scale, kernel="generic")
+            rates[name].append(nb / cpu)
+            drifts[name] = max(drifts.get(name, 0.0), drift)
+    ref = statistics.median(rates["harmonic wall"])
+    print(f"== ROB, generic kernel, m = 1e-7, E_b(0) = 0.9, 8 members, {rounds} rounds (CPU)")
+    for name, r in rates.items():
+        med = statistics.median(r)
+        print(f"{name:33s} bar {med:9.3g}/s  {med / ref:5.2f}x the harmonic wall  "
+              f"|drift| max {drifts[name]:.1e}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full-rob", nargs="?", type=float, const=1.0, default=None,
@@ -421,6 +514,15 @@ def main() -> None:
                     help="scale the run lengths of --baseline rows (default 1: ~1 s CPU each)")
     ap.add_argument("--json", action="store_true", help="--baseline: one JSON object")
     ap.add_argument("--records", action="store_true", help="time the record layouts")
+    ap.add_argument("--walls", action="store_true",
+                    help="the generic kernel on the ROB with each slow wall")
+    ap.add_argument("--versus", metavar="TABLES",
+                    help="each table's specialised kernel beside the generic one in one "
+                    "process (comma-separated tables, e.g. rob,stadium,mushroom,sinai; "
+                    "--rounds pairs, --scale run lengths): the ratio of their events per "
+                    "CPU-second as JSON")
+    ap.add_argument("--lanes", type=int, metavar="K",
+                    help="--versus: the specialised kernels' lanes versions (K lanes) too")
     ap.add_argument("--worker", metavar="ROWS", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker is not None:
@@ -429,6 +531,10 @@ def main() -> None:
     elif args.baseline:
         baseline(args.baseline, args.rounds, args.rows, args.scale, args.json, args.old_tree,
                  args.repeats)
+    elif args.versus:
+        versus(args.versus.split(","), args.rounds, args.scale, args.lanes)
+    elif args.walls:
+        walls(args.rounds, args.scale)
     elif args.records:
         numba.set_num_threads(1)
         records(args.rounds + 2)

@@ -7,9 +7,9 @@ which stays honest on a shared machine (wall time printed too). Each table runs 
 
 * the springy kernels (``slowfast.direct.run_ensemble``, m = 1e-7, E_b(0) = 0.9 E: a
   particle about 1000 times faster than the bar), generic and specialised;
-* the driven kernels (:func:`slowfast.direct.toolkit.driven.simulate_driven`, the
+* the driven kernels (:func:`slowfast.direct.kernels.simulate_driven`, the
   plugin's motion at epsilon = 1e-3: the same speed ratio), generic and specialised
-  (``rob:driven`` for the ROB, ``stem-cap:driven`` for the stadium and the mushroom);
+  (``rob:driven`` for the ROB; the stadium and the mushroom run the generic one);
 * ``matched``, both kernels of every table: the wall moved as the springy bar moves
   freely with E_b = 0.9 E (``sqrt(1.8/k) sin(sqrt(k) t)``, :func:`matched_motion`) and
   the particle as fast as the springy one (epsilon = the wall's top speed over
@@ -43,14 +43,13 @@ ROWS = [
     ("rob", "springy", "generic", 8, 600.0), ("rob", "springy", "rob", 8, 3000.0),
     ("rob", "driven", "generic", 400, 40.0), ("rob", "driven", "rob", 2000, 40.0),
     ("rob", "matched", "generic", 100, 40.0), ("rob", "matched", "rob", 500, 40.0),
+    # the stem-cap kernel is springy only (its driven hooks beat the generic driven kernel by
+    # 1.13-1.14x, below the 1.15x a specialised kernel must: benchmarks/results)
     ("stadium", "springy", "generic", 8, 1200.0), ("stadium", "springy", "stem-cap", 8, 1500.0),
-    ("stadium", "driven", "generic", 64, 250.0), ("stadium", "driven", "stem-cap", 64, 300.0),
-    ("stadium", "matched", "generic", 64, 250.0), ("stadium", "matched", "stem-cap", 64, 300.0),
+    ("stadium", "driven", "generic", 64, 250.0), ("stadium", "matched", "generic", 64, 250.0),
     ("mushroom", "springy", "generic", 8, 1200.0),
     ("mushroom", "springy", "stem-cap", 8, 1500.0),
-    ("mushroom", "driven", "generic", 64, 250.0), ("mushroom", "driven", "stem-cap", 64, 300.0),
-    ("mushroom", "matched", "generic", 64, 250.0),
-    ("mushroom", "matched", "stem-cap", 64, 300.0),
+    ("mushroom", "driven", "generic", 64, 250.0), ("mushroom", "matched", "generic", 64, 250.0),
 ]
 MOTIONS = {"rob": "0.1*sin(9*t)", "stadium": "sin(t)", "mushroom": "sin(t)"}
 M_SPRINGY = 1e-7
@@ -93,7 +92,7 @@ def driven(table, name: str, kernel: str, members: int, t_max: float, same_bar: 
            ) -> tuple[float, float, int, int]:
     """The same for a driven run (the plugin's motion, epsilon = :data:`EPSILON`; or, with
     ``same_bar``, the springy bar's motion and particle speed, :func:`matched_motion`)."""
-    from slowfast.direct.toolkit.driven import simulate_driven
+    from slowfast.direct.kernels import simulate_driven
     from slowfast.driven.direct import initial_states
     from slowfast.driven.motion import motion
 
@@ -123,7 +122,7 @@ def speed_scan(repeats: int) -> None:
     interleaved ``repeats`` times and the medians printed with boundary events and root
     iterations per bar collision."""
     from slowfast.direct import run_ensemble
-    from slowfast.direct.toolkit.driven import simulate_driven
+    from slowfast.direct.kernels import simulate_driven
     from slowfast.driven.direct import initial_states
     from slowfast.driven.motion import motion
 
@@ -173,10 +172,19 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="interleaved timed runs per row")
     ap.add_argument("--tables", default="rob,stadium,mushroom")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--motion", action="append", default=[], metavar="TABLE=Y(t)",
+                    help="the driven rows' motion of TABLE instead of its default (e.g. "
+                    "rob='0.1*sin(9*t)+0.02*sin(27*t)': a wall that is not one harmonic, "
+                    "so the ROB's Taylor-cache hooks run instead of its harmonic ones)")
     ap.add_argument("--scan", action="store_true",
                     help="the ROB kernels' speed against the particle's speed instead")
     args = ap.parse_args()
     numba.set_num_threads(1)
+    for item in args.motion:
+        name, sep, text = item.partition("=")
+        if not sep or name not in MOTIONS:
+            ap.error(f"--motion must be TABLE=Y(t) with TABLE one of {sorted(MOTIONS)}")
+        MOTIONS[name] = text
     if args.scan:
         speed_scan(args.repeats)
         return
@@ -219,6 +227,16 @@ def main() -> None:
             o["ratio_bar"] = statistics.median(bar)
             o["ratio_bar_range"] = [min(bar), max(bar)]
             o["ratio_events"] = statistics.median(ev)
+    # each specialised row against the generic row of the same table and regime, paired
+    # within each round (what decides whether a specialised kernel is worth keeping)
+    for o in out:
+        if o["kernel"] == "generic":
+            continue
+        mine = runs[row_of[(o["table"], o["regime"], o["kernel"])]]
+        ref = runs[row_of[(o["table"], o["regime"], "generic")]]
+        ev = [(x[3] / x[0]) / (y[3] / y[0]) for x, y in zip(mine, ref, strict=True)]
+        o["vs_generic_events"] = statistics.median(ev)
+        o["vs_generic_events_range"] = [min(ev), max(ev)]
     if args.json:
         json.dump({"rows": out, "repeats": args.repeats, "threads": 1,
                    "m_springy": M_SPRINGY, "epsilon": EPSILON}, sys.stdout, indent=1)
@@ -227,13 +245,16 @@ def main() -> None:
     print(f"one thread, process CPU time, medians of {args.repeats} interleaved runs; springy "
           f"m = {M_SPRINGY:g}, E_b(0) = 0.9 E; driven epsilon = {EPSILON:g}")
     print(f"{'table':9s} {'regime':8s} {'kernel':9s} {'bar coll./s':>12s} {'events/s':>10s} "
-          f"{'cpu s':>6s}  driven/springy: bar (range), events; per-round pairs")
+          f"{'cpu s':>6s}  driven/springy: bar (range), events; per-round pairs; "
+          "events against the generic kernel's")
     for o in out:
         ratio = (f"{o['ratio_bar']:8.3f}x ({o['ratio_bar_range'][0]:.3f}-"
                  f"{o['ratio_bar_range'][1]:.3f}) {o['ratio_events']:7.3f}x"
                  if "ratio_bar" in o else "")
         print(f"{o['table']:9s} {o['regime']:8s} {o['kernel']:9s} {o['bar_per_s']:12.3g} "
-              f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f} {ratio}")
+              f"{o['events_per_s']:10.3g} {o['cpu_s']:6.2f} {ratio}"
+              + (f"  {o['vs_generic_events']:.3f}x vs generic" if "vs_generic_events" in o
+                 else ""))
 
 
 if __name__ == "__main__":

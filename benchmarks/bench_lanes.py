@@ -84,18 +84,19 @@ class _Run:
 def run_once(table, m, state, t_grid, lanes=None, bits=None):
     """``(cpu seconds, run, lane stats)``: the table's kernel, or its lanes version with
     lane width ``lanes`` and vector width ``bits``, called as ``simulate`` calls it."""
+    from slowfast.direct import kernels as kn
     from slowfast.direct import lanes as ln_
-    from slowfast.direct.engine import get_kernel
     from slowfast.direct.toolkit import Options, new_tally
 
-    fn = get_kernel(table.kernel) if lanes is None else ln_.lanes_kernel(table.kernel, lanes,
-                                                                       bits)
+    kernel = kn.get(table.kernel)
+    width = None if lanes is None else ln_.lane_width(kernel, lanes, bits or ln_.DEFAULT_BITS)
     state0 = np.stack([np.asarray(a, float) for a in state], axis=1)
     out = np.empty((3, state0.shape[0], t_grid.size))
     tally = new_tally(state0.shape[0])
     packed = table.pack()
     c0 = time.process_time()
-    fn(packed, Options(m, False, 1e15), state0, t_grid, out, tally)
+    kn.run_springy(kernel, packed, Options(m, False, 1e15), state0, t_grid, out, tally,
+                   lanes=width)
     cpu = time.process_time() - c0
     return cpu, _Run(tally), (ln_.LAST_STATS.copy() if lanes else None)
 
@@ -125,10 +126,11 @@ def step_cost(table, m, state, t_grid, K, bits, n=20000) -> float:
     members, afresh every 500 rounds (lanes it flags stay as they are until then).
     """
     from slowfast.direct import lanes as ln_
+    from slowfast.direct.kernels import lane_parts
     from slowfast.direct.lanes import block as bk
     from slowfast.direct.toolkit import Options, new_tally, run_constants
 
-    hooks, lane_hooks, tab, mod = ln_.LANE_PARTS[table.kernel](table.pack())
+    hooks, lane_hooks, tab, mod = lane_parts(table.kernel, table.pack())
     loop = ln_.compile_lanes(hooks, lane_hooks, K, mod, bits)
     run = run_constants(Options(m, False, 1e15), tab.k)
     state0 = np.stack([np.asarray(a, float) for a in state], axis=1)[:K]
@@ -334,21 +336,12 @@ def instruction_mix(asm: str) -> tuple[int, Counter]:
 def step_asm(name: str, K: int, bits: int) -> tuple[str, str]:
     """(assembly, LLVM IR) of the compiled lane step of ``name`` (compiled fresh here)."""
     from slowfast.direct import lanes as ln_
-    from slowfast.direct.toolkit import Options, run_constants, table_module
+    from slowfast.direct.kernels import lane_parts
+    from slowfast.direct.toolkit import Options, run_constants
 
     table = tables()[name]
-    packed = table.pack()
-    if name == "rob":
-        from slowfast_rob.kernel import HOOKS, rob_table
-
-        tab, _ = rob_table(packed)
-        loop = ln_.compile_lanes(HOOKS, "slowfast.direct.lanes.rob", K, None, bits)
-    else:
-        from slowfast_stadium.kernel import HOOKS, stem_cap_table
-
-        tab = stem_cap_table(packed)
-        loop = ln_.compile_lanes(HOOKS, "slowfast.direct.lanes.stem_cap", K,
-                               table_module(packed), bits)
+    hooks, lane_hooks, tab, mod = lane_parts(table.kernel, table.pack())
+    loop = ln_.compile_lanes(hooks, lane_hooks, K, mod, bits)
     step = loop.lanes.step
     run = run_constants(Options(1e-7, False, 1e15), tab.k)
     step(tab, run, np.zeros(loop.lanes.NF * K))

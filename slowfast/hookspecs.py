@@ -20,14 +20,16 @@ def slowfast_systems(register: Callable[[object], None]) -> None:
 
 
 @hookspec
-def slowfast_direct_kernels(register: Callable[[str, Callable], None]) -> None:
-    """Call ``register(kernel_name, kernel)`` to offer a specialised direct-simulation kernel.
+def slowfast_direct_kernels(register: Callable[[object], None]) -> None:
+    """Call ``register(kernel)`` with a :class:`slowfast.direct.kernels.Kernel` for every
+    specialised direct-simulation kernel you provide.
 
-    A table selects it by setting ``Table.kernel = kernel_name``. The kernel takes
-    ``(packed, opt, state0, t_grid, out, tally)`` and fills the same arrays as the
-    generic one (see :mod:`slowfast.direct.engine` and the kernel toolkit,
-    :mod:`slowfast.direct.toolkit`); the generic kernel still runs every table
-    (``kernel="generic"``).
+    A table selects it by setting ``Table.kernel = kernel.name``. The record names the
+    kernel's hooks modules (the springy event loop's and, optionally, the prescribed wall's
+    and the lanes driver's), its table record and its shape check; slowfast compiles and
+    runs it (and builds its checked variant for ``slowfast stress``), so a plugin writes no
+    entry point. The generic kernel still runs every table (``kernel="generic"``); see the
+    kernel toolkit, :mod:`slowfast.direct.toolkit`, and ``docs/toolkit.md``.
     """
 
 

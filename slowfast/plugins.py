@@ -32,6 +32,7 @@ class Registry:
 
     systems: dict[str, System] = field(default_factory=dict)
     origin: dict[str, str] = field(default_factory=dict)
+    #: name -> :class:`slowfast.direct.kernels.Kernel` (checked there: the engines sit above)
     direct_kernels: dict[str, object] = field(default_factory=dict)
     experiments: list[Experiment] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
@@ -127,8 +128,23 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                                             else []) + bad)
 
     for impl in pm.hook.slowfast_direct_kernels.get_hookimpls():
+        found_k: list[object] = []
+
+        def register_kernel(kernel, _found=found_k):
+            if not isinstance(getattr(kernel, "name", None), str):
+                raise PluginError(f"registered {type(kernel).__name__}, not a direct kernel "
+                                  "(slowfast.direct.kernels.Kernel)")
+            _found.append(kernel)
+
         try:
-            impl.function(register=reg.direct_kernels.__setitem__)
+            impl.function(register=register_kernel)
+            for kernel in found_k:
+                # a plugin may register another's kernel too (the mushroom names the
+                # stadium's): the same record twice is one kernel
+                if reg.direct_kernels.get(kernel.name, kernel) != kernel:
+                    raise PluginError(f"direct kernel {kernel.name!r} is already registered "
+                                      "as a different kernel")
+                reg.direct_kernels[kernel.name] = kernel
         except Exception as exc:
             reg.failures[impl.plugin_name] = _one_line(
                 f"direct kernel hook: {type(exc).__name__}: {exc}")

@@ -101,7 +101,7 @@ def test_a_run_loads_the_plugins_once(monkeypatch):
     # the API, the direct-kernel lookup and the run task share one registry per process
     import slowfast
     import slowfast.plugins as plugins
-    from slowfast.direct import engine
+    from slowfast.direct import kernels
     from slowfast.report import runs
 
     calls = []
@@ -114,12 +114,47 @@ def test_a_run_loads_the_plugins_once(monkeypatch):
     monkeypatch.setattr(plugins, "load", counting)
     plugins.registry.cache_clear()
     runs._system.cache_clear()
-    monkeypatch.setattr(engine, "_PLUGINS_LOADED", False)
-    monkeypatch.setattr(engine, "KERNELS", {k: v for k, v in engine.KERNELS.items()
-                                            if k == "generic"})
+    monkeypatch.setattr(kernels, "_PLUGINS_LOADED", False)
+    monkeypatch.setattr(kernels, "KERNELS", {k: v for k, v in kernels.KERNELS.items()
+                                             if k == "generic"})
     try:
         slowfast.direct_runs(slowfast.system("rob"), m=1e-3, members=2, runs=1, t_max=0.1)
     finally:
         plugins.registry.cache_clear()
         runs._system.cache_clear()
     assert len(calls) == 1
+
+
+def test_a_kernel_is_registered_as_one_record(monkeypatch):
+    """``register(kernel)`` takes a Kernel; anything else fails that plugin alone, and the
+    same kernel registered by two plugins (the mushroom names the stadium's) is one."""
+    from slowfast import hookimpl
+    from slowfast.direct import kernels
+    from slowfast.errors import ParameterError
+
+    class Callables:
+        @hookimpl
+        def slowfast_direct_kernels(self, register):
+            register("old-style", lambda *args: None)
+
+    mine = kernels.Kernel("mine", "slowfast.direct.toolkit.generic",
+                          "slowfast.direct.toolkit:generic_table")
+
+    class Twice:
+        @hookimpl
+        def slowfast_direct_kernels(self, register):
+            register(mine)
+            register(mine)
+
+    reg = load({"callables": Callables(), "twice": Twice()})
+    assert "callables" in reg.failures and "not a direct kernel" in reg.failures["callables"]
+    assert "twice" not in reg.failures and reg.direct_kernels["mine"] is mine
+    assert reg.direct_kernels["stem-cap"].lane_hooks == "slowfast_stadium.lanes"
+    monkeypatch.setattr(kernels, "KERNELS", dict(kernels.KERNELS))
+    kernels.register(mine)
+    with pytest.raises(ParameterError, match="already registered"):
+        kernels.register(kernels.Kernel("mine", "elsewhere.hooks", mine.table_record))
+    for bad in ({"name": "a:driven"}, {"name": ""}, {"walls": "harmonic"}):
+        with pytest.raises(ParameterError):
+            kernels.Kernel(**{"name": "x", "hooks": "h", "table_record": "m:f", **bad})
+    assert not mine.supports("smooth") and kernels.GENERIC.supports("smooth")

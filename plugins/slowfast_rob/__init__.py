@@ -3,6 +3,7 @@
 import sympy as sp
 
 from slowfast import hookimpl
+from slowfast.direct.kernels import Kernel
 from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, lazy_table, y
 
 L, h, lam, k, u_p, E = sp.symbols("L h lam k u_p E", real=True)
@@ -45,24 +46,22 @@ def slowfast_systems(register):
     register(SYSTEM)
 
 
-def _rob_kernel(*args):
-    # imported on first use: loading the plugin must not import numba
-    from .kernel import rob_kernel
-
-    rob_kernel(*args)
-
-
-def _rob_driven_kernel(*args):
-    # the driven-wall kernel, found by slowfast.direct.toolkit.driven.driven_kernel
-    from .driven import rob_driven_kernel
-
-    rob_driven_kernel(*args)
+#: the ROB's specialised direct kernel (springy, driven and lanes); its code is imported
+#: when it first runs, so loading the plugin does not import numba
+KERNEL = Kernel(
+    name="rob",
+    hooks="slowfast_rob.kernel",
+    table_record="slowfast_rob.kernel:rob_record",
+    frame="slowfast_rob.kernel:rob_frame",
+    driven_hooks="slowfast_rob.driven_hooks",
+    driven_harmonic_hooks="slowfast_rob.driven_harmonic",
+    lane_hooks="slowfast_rob.lanes",
+)
 
 
 @hookimpl
 def slowfast_direct_kernels(register):
-    register("rob", _rob_kernel)
-    register("rob:driven", _rob_driven_kernel)
+    register(KERNEL)
 
 
 @hookimpl

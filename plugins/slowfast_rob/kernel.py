@@ -2,8 +2,9 @@
 
 Written on the public kernel toolkit (:mod:`slowfast.direct.toolkit`): this module
 is the kernel's hooks module (``setup``, ``next_event``, ``apply``, ``finish``,
-bound into the toolkit's shared event loop) plus its table record and Python entry
-point :func:`rob_kernel`.
+bound into the toolkit's shared event loop) plus its table record (:func:`rob_record`)
+and frame (:func:`rob_frame`), which the plugin's :class:`~slowfast.direct.kernels.Kernel`
+names.
 
 Why a second kernel: in the ROB the horizontal motion never changes speed, so the
 times at which the particle reaches the bar's free end ``x = lam`` and the end
@@ -334,13 +335,13 @@ def apply(tab, run, mem, P, S, ev, tally):
 
 
 # ---------------------------------------------------------------------- Python side
-def rob_table(packed) -> tuple[RobTable, bool]:
-    """``(record, mirrored)`` for a packed ROB-shaped table, or :class:`ParameterError`.
+def rob_record(packed) -> RobTable:
+    """The kernel's record of a packed ROB-shaped table, or :class:`ParameterError`.
 
     ROB-shaped: ``d = 1``, no arcs, disks or gaps, four segments forming an
     axis-aligned rectangle, and a two-sided bar that starts at one end wall and ends
-    inside. ``mirrored`` means the bar hangs from the right wall (the kernel then runs
-    in ``x -> x_0 + x_1 - x``).
+    inside. A bar that hangs from the right wall is mirrored into the record (the kernel
+    then runs in ``x -> x_0 + x_1 - x``, :func:`rob_frame`).
     """
     segs, bar = packed.segs, packed.bar
     why = None
@@ -369,26 +370,22 @@ def rob_table(packed) -> tuple[RobTable, bool]:
             why = "the bar's rest height is outside the rectangle"
         elif bx0 == xa and bx1 < xz:
             return RobTable(float(packed.k), 1, float(rest), float(ya), float(yz), float(xa),
-                            float(bx1), float(xz)), False
+                            float(bx1), float(xz))
         elif bx1 == xz and bx0 > xa:
             return RobTable(float(packed.k), 1, float(rest), float(ya), float(yz), float(xa),
-                            float(xa + xz - bx0), float(xz)), True
+                            float(xa + xz - bx0), float(xz))
         else:
             why = "the bar does not hang from an end wall"
     raise ParameterError(f"the 'rob' direct kernel needs a ROB-shaped table: {why}; "
                          "use kernel='generic'")
 
 
-def rob_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray, out: np.ndarray,
-               tally: np.ndarray) -> None:
-    """Direct kernel ``"rob"``: fills ``out`` and ``tally`` as the generic kernel does."""
-    tab, mirrored = rob_table(packed)
-    if mirrored:
-        state0 = state0.copy()
-        state0[:, 2] = tab.x0 + tab.x1 - state0[:, 2]
-        state0[:, 4] = -state0[:, 4]
-    tk.run_kernel(HOOKS, tab, opt, state0, t_grid, out, tally, name="rob")
+def rob_frame(packed, tab: RobTable, x: np.ndarray, vx: np.ndarray):
+    """``(x, v_x)`` mirrored where the bar hangs from the right wall (else ``None``)."""
+    if packed.bar.x_min == tab.x0:
+        return None
+    return tab.x0 + tab.x1 - x, -vx
 
 
 __all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "chamber_flight", "far_wall_first",
-           "fold", "free_flight", "next_leg", "off_the_bar", "rob_kernel", "rob_table"]
+           "fold", "free_flight", "next_leg", "off_the_bar", "rob_frame", "rob_record"]

@@ -1,6 +1,7 @@
 """Slanted half-stadium with a springy floor: one ergodic component."""
 
 from slowfast import hookimpl
+from slowfast.direct.kernels import Kernel
 from slowfast.spec import Ergodic, System, lazy_table, y
 
 from .geometry import CONSTRAINTS, PARAMETERS, E, k, volume
@@ -23,26 +24,22 @@ def slowfast_systems(register):
     register(SYSTEM)
 
 
-def stem_cap_kernel(*args):
-    """The ``"stem-cap"`` direct kernel (:mod:`.kernel`), imported on first use."""
-    # loading the plugin must not import numba
-    from .kernel import stem_cap_kernel as kernel
-
-    kernel(*args)
-
-
-def stem_cap_driven_kernel(*args):
-    """The ``"stem-cap:driven"`` kernel of a driven floor (:mod:`.driven`), found by
-    slowfast.direct.toolkit.driven.driven_kernel; imported on first use."""
-    from .driven import stem_cap_driven_kernel as kernel
-
-    kernel(*args)
+#: the stem-and-cap kernel (the stadium's and the mushroom's), springy and in lanes; its
+#: code is imported when it first runs, so loading the plugin does not import numba. (No
+#: driven hooks: they beat the generic driven kernel by 1.13-1.14x, below the 1.15x a
+#: specialised kernel must, so a driven floor runs the generic driven kernel.)
+KERNEL = Kernel(
+    name="stem-cap",
+    hooks="slowfast_stadium.kernel_hooks",
+    table_record="slowfast_stadium.kernel:stem_cap_table",
+    check_shape="slowfast_stadium.kernel:stem_cap_shape",
+    lane_hooks="slowfast_stadium.lanes",
+)
 
 
 @hookimpl
 def slowfast_direct_kernels(register):
-    register("stem-cap", stem_cap_kernel)
-    register("stem-cap:driven", stem_cap_driven_kernel)
+    register(KERNEL)
 
 
 @hookimpl

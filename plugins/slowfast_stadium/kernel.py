@@ -3,8 +3,9 @@
 Written on the public kernel toolkit (:mod:`slowfast.direct.toolkit`): the hooks
 (``setup``, ``next_event``, ``apply``, ``finish``) are in
 ``slowfast_stadium/kernel_hooks.py``, a template bound with the table's walls and
-throat function; this module holds the table record :class:`StemCapTable`, the shape check
-and the entry point :func:`stem_cap_kernel`.
+throat function; this module holds the table record :class:`StemCapTable` and the shape
+checks (:func:`stem_cap_table`, :func:`stem_cap_shape` per member), which the plugin's
+:class:`~slowfast.direct.kernels.Kernel` names.
 
 The shape (checked by :func:`stem_cap_table`): a half-disk *cap* of radius ``r``
 above its diameter (the line ``y = c_y``), and below it a *stem* bounded by two
@@ -66,7 +67,7 @@ def _near(a: float, b: float) -> bool:
 def stem_cap_table(packed) -> StemCapTable:
     """The record for a packed stem-and-cap table (module docstring), or :class:`ParameterError`.
 
-    The bar's reach is checked per member by :func:`stem_cap_kernel`.
+    The bar's reach is checked per member by :func:`stem_cap_shape`.
     """
     segs, arcs, bar, gap = packed.segs, packed.arcs, packed.bar, packed.gap
     why = None
@@ -109,31 +110,14 @@ def stem_cap_table(packed) -> StemCapTable:
                          "use kernel='generic'")
 
 
-def stem_cap_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
-                    out: np.ndarray, tally: np.ndarray) -> None:
-    """Direct kernel ``"stem-cap"``: fills ``out`` and ``tally`` as the generic one does.
-
-    A member whose energy would let the bar reach the diameter, or sink to the other
-    walls (states far from the table's design energy), runs with the generic kernel.
-    """
-    tab = stem_cap_table(packed)
-    k, rest, cy = tab.k, tab.rest, tab.cy
-    Y, V, vx, vy = state0[:, 0], state0[:, 1], state0[:, 4], state0[:, 5]
-    E2 = (V**2 + k * Y**2 + opt.m * (vx**2 + vy**2)) * (1.0 + 1e-9)
-    reach = np.sqrt(E2 / k) * (1.0 + 1e-9) if k > 0 else np.abs(Y)
+def stem_cap_shape(packed, tab: StemCapTable, reach: np.ndarray) -> np.ndarray:
+    """Per member: the bar, reaching ``|y_b| <= reach``, stays below the cap's diameter and
+    above the other walls (else the member runs with the generic kernel: states far from
+    the table's design energy)."""
     others = [j for j in range(packed.segs.shape[0]) if j not in (tab.w0, tab.w1)]
     top_other = max((max(packed.segs["ay"][j], packed.segs["by"][j]) for j in others),
                     default=-np.inf)
-    ok = (rest + reach < cy) & (rest - reach > top_other)
-    mod = tk.table_module(packed)
-
-    def fast(st, o, tl):
-        tk.run_kernel(HOOKS, tab, opt, st, t_grid, o, tl, mod, name="stem-cap")
-
-    def slow(st, o, tl):
-        tk.generic_kernel(packed, opt, st, t_grid, o, tl)
-
-    tk.split_members(ok, fast, slow, state0, out, tally)
+    return (tab.rest + reach < tab.cy) & (tab.rest - reach > top_other)
 
 
-__all__ = ["HOOKS", "StemCapTable", "stem_cap_kernel", "stem_cap_table"]
+__all__ = ["HOOKS", "StemCapTable", "stem_cap_shape", "stem_cap_table"]

@@ -119,7 +119,10 @@ def run(args: argparse.Namespace) -> int:
         log(f"case {s['cases_done']}: {s['bar_collisions']:.3e} of {c.collisions:.3e} bar "
             f"collisions, {s['violations']} violations, {s['wall_s']:.0f} s")
 
-    summary = run_campaign(c, out, reg, progress=progress, log=log)
+    from ..driven.motion import free_bar_motion
+
+    summary = run_campaign(c, out, reg, progress=progress, log=log,
+                           motion_of=free_bar_motion)
     if args.json:
         print_json(summary)
     else:
@@ -168,8 +171,9 @@ def replay_file(path: str) -> int:
         raise ParameterError(f"--replay {path}: system {rep['system']!r} is not installed")
     from ..direct.stress.records import MEANING
     from ..direct.stress.replay import replay
+    from ..driven.motion import free_bar_motion
 
-    res, again = replay(rep, reg)
+    res, again = replay(rep, reg, motion_of=free_bar_motion)
     v = rep["violation"]
     print(f"reproducer {path}: {rep['system']} {rep['params']}")
     print(f"  kernel {rep['kernel']} (ran {res.kernel}), m = {rep['m']:.6g}, "

@@ -3,12 +3,11 @@
 Why this split (as in QuantEcon's Markov code): everything that can go wrong
 with user input is caught and explained here, in Python; the kernels
 (:mod:`slowfast.direct.toolkit`) take plain arrays and records and trust them.
-Alternative kernels (e.g. one specialised to a table) are registered by name with
-:func:`register_kernel`, or by a plugin's ``slowfast_direct_kernels`` hook (looked
-up the first time a name is not known, then cached), and chosen by
-``Table.kernel`` or ``simulate(kernel=...)``; they must fill the same output
-arrays. ``kernel="generic"`` always forces the generic kernel, which runs every
-table.
+Alternative kernels (e.g. one specialised to a table, a
+:class:`~slowfast.direct.kernels.Kernel`) are registered with :func:`register_kernel`,
+or by a plugin's ``slowfast_direct_kernels`` hook (looked up the first time a name is
+not known, then cached), and chosen by ``Table.kernel`` or ``simulate(kernel=...)``.
+``kernel="generic"`` always forces the generic kernel, which runs every table.
 
 What :func:`run_ensemble` draws, in this order, from ``rng``:
 
@@ -24,7 +23,8 @@ What :func:`run_ensemble` draws, in this order, from ``rng``:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import sys
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -32,52 +32,66 @@ from ..analysis.ensembles import bar_states, check_fraction
 from ..analysis.samples import Samples
 from ..errors import ParameterError
 from .geometry import Table
-from .toolkit import COUNTERS, DIAGNOSTICS, Options, generic_kernel, new_tally
+from .kernels import KERNELS, get, register, run_springy
+from .toolkit import COUNTERS, DIAGNOSTICS, Options, new_tally
+from .walls import Harmonic, wall_for
 
-#: Kernel signature: ``fn(packed, opt, state0, t_grid, out, tally) -> None`` with
-#: ``packed`` a :class:`~slowfast.direct.geometry.PackedTable`, ``opt`` the
-#: :class:`~slowfast.direct.toolkit.Options`, ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``,
+#: what :func:`simulate` fills: ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``,
 #: ``out[0|1|2, i, j] = y_b, v_b, E_p`` at ``t_grid[j]`` and ``tally`` the members'
-#: :data:`~slowfast.direct.toolkit.TALLY` records.
-KernelFn = Callable[..., None]
-
-KERNELS: dict[str, KernelFn] = {"generic": generic_kernel}
-
-
-def register_kernel(name: str, fn: KernelFn) -> None:
-    """Make ``fn`` available to tables whose ``kernel`` is ``name``."""
-    if name in KERNELS and KERNELS[name] is not fn:
-        raise ParameterError(f"a different direct kernel is already registered as {name!r}")
-    KERNELS[name] = fn
+#: :data:`~slowfast.direct.toolkit.TALLY` records; the kernels are
+#: :class:`~slowfast.direct.kernels.Kernel` records (:mod:`slowfast.direct.kernels`)
+register_kernel = register
+get_kernel = get
 
 
-_PLUGINS_LOADED = False
+def system_table(system, params: Mapping[str, float]) -> Table:
+    """The direct simulation's table of ``system`` at resolved ``params``: the plugin's
+    geometry (``system.table(params)``) with the slow wall made from the description's
+    own potential (:func:`slowfast.direct.walls.wall_for`): harmonic when ``U`` is
+    quadratic, the general wall otherwise. A potential whose minimum is not the table's
+    bar rest is refused (:class:`ParameterError`)."""
+    if system.table is None:
+        raise ParameterError(f"system {system.name!r} has no billiard table (System.table): "
+                             "it can only be modelled")
+    table = system.table(params)
+    lo, hi = table.y_range
+    scale = max(abs(lo), abs(hi)) if math.isfinite(lo) and math.isfinite(hi) else 1.0
+    wall = wall_for(system.potential, params, table.name, scale)
+    # the plugin sized its walls for some reach: the description's bar must stay inside it
+    E = float(system.total_energy(params))
+    r_lo, r_hi = wall.reach(E)
+    if not (lo < r_lo and r_hi < hi):
+        raise ParameterError(f"at E = {E:g} the bar reaches y = {r_lo:.6g} .. {r_hi:.6g} in "
+                             f"the description's potential, beyond table {table.name}'s bar "
+                             f"range ({lo:.6g}, {hi:.6g}): a table that disagrees with the "
+                             "description cannot be built")
+    return table.with_wall(wall)
 
 
-def _load_plugin_kernels() -> None:
-    """Add the kernels of the plugins' ``slowfast_direct_kernels`` hooks (once per process).
-
-    Explicitly registered kernels win over plugin ones of the same name.
-    """
-    global _PLUGINS_LOADED
-    if _PLUGINS_LOADED:
-        return
-    _PLUGINS_LOADED = True
-    from ..plugins import registry
-
-    for name, fn in registry().direct_kernels.items():
-        KERNELS.setdefault(name, fn)
+_NOTED: set[tuple[str, str]] = set()
 
 
-def get_kernel(name: str) -> KernelFn:
-    """The kernel registered as ``name``, looking at the plugins' hooks if needed."""
-    if name not in KERNELS:
-        _load_plugin_kernels()
-    if name not in KERNELS:
-        raise ParameterError(f"unknown direct kernel {name!r}; known: {sorted(KERNELS)} "
-                             "(is the plugin that provides it installed? kernel='generic' "
-                             "runs any table)")
-    return KERNELS[name]
+def _own_kernel(table: Table, kernel: str | None, lanes: int | None = None):
+    """The kernel to run: ``kernel``, else the table's. A kernel not written for the table's
+    slow wall (``Kernel.walls``; the specialised ones are harmonic only) is refused when
+    asked for by name; the table's own choice falls back to the generic kernel, with one
+    note on stderr."""
+    own = get_kernel(kernel or table.kernel or "generic")
+    kind = table.wall.kind if table.wall is not None else "harmonic"
+    if own.supports(kind):
+        return own
+    if kernel is not None or lanes is not None:
+        what = "lanes version" if kernel is None else "kernel"
+        raise ParameterError(f"the {own.name!r} direct {what} runs the harmonic wall only, "
+                             f"and table {table.name}'s bar moves in U = {table.wall.text}: "
+                             + ("use lanes=None" if kernel is None else "use kernel='generic'"))
+    from ..cache import notice
+
+    if notice.ENABLED and (table.name, own.name) not in _NOTED:
+        _NOTED.add((table.name, own.name))
+        print(f"note: the {own.name!r} direct kernel runs the harmonic wall only; table "
+              f"{table.name} (U = {table.wall.text}) runs the generic kernel", file=sys.stderr)
+    return get_kernel("generic")
 
 
 def check_mass(m: float) -> float:
@@ -142,19 +156,21 @@ def simulate(
             bad = int(np.flatnonzero(~ins)[0])
             raise ParameterError(f"member {bad}: particle ({arrs[2][bad]}, {arrs[3][bad]}) "
                                  f"is outside table {table.name} for y_b = {arrs[0][bad]}")
-    if lanes is None:
-        fn = get_kernel(kernel or table.kernel or "generic")
-    else:
-        from .lanes import lanes_kernel
+    if table.wall is None and not frozen:
+        raise ParameterError(f"table {table.name} has no slow wall: build it from its "
+                             "description (slowfast.direct.system_table) or run it frozen")
+    own = _own_kernel(table, kernel, lanes)
+    if lanes is not None:
+        from .lanes import lane_width
 
-        fn = lanes_kernel(kernel or table.kernel or "generic", lanes)
+        lanes = lane_width(own, lanes)
     state0 = np.stack(arrs, axis=1)
     if frozen:
         state0[:, 1] = 0.0
     opt = Options(m, bool(frozen), float(max_events))
     out = np.empty((3, n, t_grid.size))
     tally = new_tally(n)
-    fn(table.pack(), opt, state0, t_grid, out, tally)
+    run_springy(own, table.pack(), opt, state0, t_grid, out, tally, lanes=lanes)
     counters = {nm: int(tally[f].sum()) for nm, f in COUNTERS.items()}
     diagnostics = {nm: tally[f].copy() for nm, f in DIAGNOSTICS.items()}
     diagnostics["events_per_member"] = (tally["bar"] + tally["wall"] + tally["arc"]
@@ -173,8 +189,11 @@ def initial_states(
         raise ParameterError(f"members must be >= 1, got {members}")
     if not (E > 0 and math.isfinite(E)):
         raise ParameterError(f"energy E must be finite and > 0, got {E}")
-    y0, v0 = bar_states(rng, E, table.k, fraction, members)
-    E_p = E - (0.5 * v0**2 + 0.5 * table.k * y0**2)
+    y0, v0 = bar_states(rng, E, _bar_potential(table, E), fraction, members)
+    if isinstance(table.wall, Harmonic):
+        E_p = E - (0.5 * v0**2 + 0.5 * table.k * y0**2)  # (bit for bit as before)
+    else:
+        E_p = E - (0.5 * v0**2 + table.wall.U(y0))
     px, py = table.sample_positions(rng, y0)
     speed = np.sqrt(2.0 * np.maximum(E_p, 0.0) / m)
     if table.d == 1:
@@ -187,6 +206,20 @@ def initial_states(
         pvx = speed * np.cos(ang)
         pvy = speed * np.sin(ang)
     return y0, v0, px, py, pvx, pvy
+
+
+def _bar_potential(table: Table, E: float):
+    """The bar's potential as the initial draws read it
+    (:class:`slowfast.spec.orbit.BarPotential`), from the table's wall."""
+    from ..spec.orbit import BarPotential
+
+    w = table.wall
+    if w is None:
+        raise ParameterError(f"table {table.name} has no slow wall: build it from its "
+                             "description (slowfast.direct.system_table)")
+    if isinstance(w, Harmonic):
+        return BarPotential.harmonic_spring(w.k, E)
+    return BarPotential(w.U, 0.0, w.reach(E), float(E))
 
 
 def run_ensemble(
@@ -211,4 +244,4 @@ def run_ensemble(
 
 
 __all__ = ["KERNELS", "check_mass", "get_kernel", "initial_states", "register_kernel",
-           "run_ensemble", "simulate"]
+           "run_ensemble", "simulate", "system_table"]

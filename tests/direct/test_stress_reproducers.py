@@ -18,6 +18,7 @@ from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
     EPS,
 )
+from slowfast.driven.motion import free_bar_motion
 from slowfast.errors import ParameterError
 from slowfast.plugins import load
 
@@ -36,7 +37,7 @@ def test_found_bugs_stay_fixed(path, registry):
     """Each file made a kernel fail (energy trends: see docs/reliability.md); not any more."""
     rep = load_reproducer(str(path))
     assert rep["violation"]["kind"] in KINDS
-    res, again = replay(rep, registry)
+    res, again = replay(rep, registry, motion_of=free_bar_motion)
     assert not again and res.n_violations == 0, res.violations
     assert res.checks["events"] >= rep["event_index"] - 1
 

@@ -21,7 +21,7 @@ from direct.naive import arc_hit, reflect, seg_hit  # the springy tests' plain-P
 import slowfast
 from slowfast.api.systems import system
 from slowfast.cli import main
-from slowfast.direct.toolkit.driven import simulate_driven
+from slowfast.direct.kernels import simulate_driven
 from slowfast.driven.direct import check_table_range, initial_states
 from slowfast.driven.motion import motion
 from slowfast.errors import ParameterError
@@ -165,15 +165,15 @@ def test_the_harmonic_rob_wall_stays_on_its_motion():
     assert np.max(dr["bookkeeping_error"]) < 1e-13
 
 
-@pytest.mark.slow  # compiles stem-cap:driven (13 s cold) or the generic driven kernel
-@pytest.mark.parametrize("kernel, expected", [(None, "stem-cap:driven"), ("generic", "generic")])
-def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):
-    """The throat opens and closes with y(t) = sin t; walls, arc, gap and floor."""
+@pytest.mark.slow  # compiles the generic driven kernel for the mushroom (13 s cold)
+def test_the_generic_kernel_matches_the_naive_twin_on_the_mushroom():
+    """The throat opens and closes with y(t) = sin t; walls, arc, gap and floor. (The
+    mushroom's table has no driven kernel of its own: its stem-cap kernel is springy.)"""
     mot = motion("sin(t)")
     table, st = _states("mushroom", mot, 0.2, 3)
     t = np.linspace(0.0, 6.0, 7)
-    E, W, counts, diag, name = simulate_driven(table, mot, st, t, kernel=kernel)
-    assert name == expected
+    E, W, counts, diag, name = simulate_driven(table, mot, st, t)
+    assert name == "generic"
     n_bar = 0
     for i in range(len(st)):
         e_ref, nb = naive_driven(table, mot, st[i], t, h=1e-3)
@@ -184,7 +184,7 @@ def test_kernels_match_the_naive_twin_on_the_mushroom(kernel, expected):
 
 @pytest.mark.parametrize("name, motion_text, eps", [
     ("rob", ROB_MOTION, 1e-2),
-    # stem-cap:driven builds for their tables, 10-13 s cold each
+    # generic driven builds for their tables, 10-13 s cold each
     pytest.param("mushroom", "sin(t)", 1e-2, marks=pytest.mark.slow),
     pytest.param("stadium", "sin(t)", 1e-2, marks=pytest.mark.slow),
 ])
@@ -213,22 +213,6 @@ def test_rob_kernel_makes_the_generic_kernels_events():
     for key in ("bar_collisions", "wall_events", "sticking_episodes"):
         assert cg[key] == cr[key], key
     np.testing.assert_allclose(Er, Eg, rtol=1e-6)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["mushroom", "stadium"])
-def test_stem_cap_kernel_makes_the_generic_kernels_events(name):
-    """From the same states (slow particles, over a period: the throat closes and opens)."""
-    mot = motion("sin(t)")
-    table, st = _states(name, mot, 0.3, 64, seed=4)
-    t = np.linspace(0.0, 6.0, 11)
-    Eg, _, cg, _, ng = simulate_driven(table, mot, st, t, kernel="generic")
-    Es, _, cs, _, ns = simulate_driven(table, mot, st, t)
-    assert (ng, ns) == ("generic", "stem-cap:driven")
-    for key in ("bar_collisions", "wall_events", "arc_events", "gap_events"):
-        assert cg[key] == cs[key], key
-    assert cs["bar_collisions"] > 100 and (name == "stadium" or cs["gap_events"] > 0)
-    np.testing.assert_allclose(Es, Eg, rtol=1e-9)
 
 
 @pytest.mark.slow
@@ -339,3 +323,24 @@ def test_cli_direct_text_and_json(capsys):
     d = json.loads(out)
     assert d["method"] == "direct" and d["epsilon"] == 0.01 and d["log_energy_rate"] == \
         pytest.approx(d["log_energy_rates"][0] / 2 + d["log_energy_rates"][1] / 2)
+
+
+def test_drive_runs_direct_goes_through_the_checked_simulation(monkeypatch):
+    # one path: the runs of drive_runs(method="direct") are simulate_driven's, whose checks
+    # of the states and the sample grid they share (no kernel runs: the call is stopped)
+    import slowfast.direct.kernels as kernels
+
+    seen = {}
+
+    class ReachedError(Exception):
+        pass
+
+    def stop(table, mot, state0, t_grid, **kw):
+        seen.update(kw, members=state0.shape[0], samples=len(t_grid))
+        raise ReachedError
+
+    monkeypatch.setattr(kernels, "simulate_driven", stop)
+    with pytest.raises(ReachedError):
+        slowfast.drive_runs("rob", motion=ROB_MOTION, method="direct", epsilon=0.01,
+                            members=3, runs=1, t_max=1.0, stop_ratio=50.0, progress=False)
+    assert seen["members"] == 3 and seen["stop_ratio"] == 50.0 and seen["t_max"] == 1.0

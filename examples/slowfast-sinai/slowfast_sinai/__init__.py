@@ -18,6 +18,7 @@ toolkit (:mod:`slowfast.direct.toolkit`, see :mod:`.kernel`).
 import sympy as sp
 
 from slowfast import hookimpl
+from slowfast.direct.kernels import Kernel
 from slowfast.spec import Constraint, Ergodic, Parameter, System, lazy_table, y
 
 a, top, l0, r, cy, k, E = sp.symbols("a top l0 r cy k E", real=True)
@@ -58,14 +59,16 @@ def slowfast_systems(register):
     register(SYSTEM)
 
 
-def box_disk_kernel(*args):
-    """The ``"box-disk"`` direct kernel (:mod:`.kernel`), imported on first use."""
-    # loading the plugin must not import numba
-    from .kernel import box_disk_kernel as kernel
-
-    kernel(*args)
+#: the ``"box-disk"`` kernel (:mod:`.kernel`); named by module, so that loading the plugin
+#: imports none of its kernel code (nor numba)
+KERNEL = Kernel(
+    name="box-disk",
+    hooks="slowfast_sinai.kernel_hooks",
+    table_record="slowfast_sinai.kernel:box_disk_table",
+    check_shape="slowfast_sinai.kernel:box_disk_shape",
+)
 
 
 @hookimpl
 def slowfast_direct_kernels(register):
-    register("box-disk", box_disk_kernel)
+    register(KERNEL)

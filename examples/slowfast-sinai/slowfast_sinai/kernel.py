@@ -3,8 +3,9 @@
 Written on slowfast's public kernel toolkit (:mod:`slowfast.direct.toolkit`) and
 nothing else. The kernel's *hooks* (``setup``, ``next_event``, ``apply``, ``finish``)
 are in ``kernel_hooks.py``, a template the toolkit binds with the table's walls and
-then into its shared event loop; this module holds the table record, the shape
-check and the entry point :func:`box_disk_kernel` that the plugin registers.
+then into its shared event loop; this module holds the table record and the shape
+checks (:func:`box_disk_table`, :func:`box_disk_shape` per member) that the plugin's
+:class:`~slowfast.direct.kernels.Kernel` names.
 
 What is special about the shape, and why it is faster than the generic kernel:
 
@@ -48,7 +49,7 @@ def box_disk_table(packed) -> BoxDiskTable:
     The shape: ``d = 2``; a one-sided bar (the floor) spanning exactly between a left
     and a right vertical wall; a horizontal ceiling between them; one disk; no arcs or
     gaps. Other walls (a closing floor) must lie below the bar's reach, which
-    :func:`box_disk_kernel` checks per member.
+    :func:`box_disk_shape` checks per member.
     """
     segs, bar = packed.segs, packed.bar
     why = None
@@ -90,32 +91,15 @@ def box_disk_table(packed) -> BoxDiskTable:
                          f"one disk: {why}; use kernel='generic'")
 
 
-def box_disk_kernel(packed, opt, state0: np.ndarray, t_grid: np.ndarray, out: np.ndarray,
-                    tally: np.ndarray) -> None:
-    """Direct kernel ``"box-disk"``: fills ``out`` and ``tally`` as the generic one does.
-
-    A member whose energy would let the bar reach the disk or sink to the closing
-    floor (far from the table's design energy) runs with the generic kernel.
-    """
-    tab = box_disk_table(packed)
-    Y, V, vx, vy = state0[:, 0], state0[:, 1], state0[:, 4], state0[:, 5]
-    E2 = (V**2 + tab.k * Y**2 + opt.m * (vx**2 + vy**2)) * (1.0 + 1e-9)
-    reach = np.sqrt(E2 / tab.k) * (1.0 + 1e-9)
+def box_disk_shape(packed, tab: BoxDiskTable, reach: np.ndarray) -> np.ndarray:
+    """Per member: the bar, reaching ``|y_b| <= reach``, stays below the disk and above the
+    closing floor (else the member runs with the generic kernel: states far from the
+    table's design energy)."""
     walls = {i for i, s in enumerate(packed.segs)
              if s["ax"] == s["bx"] or (s["ay"] == s["by"] == tab.top)}
     floor = max((max(s["ay"], s["by"]) for i, s in enumerate(packed.segs) if i not in walls),
                 default=-np.inf)
-    ok = (tab.rest + reach < tab.cy - tab.r) & (tab.rest - reach > floor)
-
-    mod = tk.table_module(packed)
-
-    def fast(st, o, tl):
-        tk.run_kernel(HOOKS, tab, opt, st, t_grid, o, tl, mod, name="box-disk")
-
-    def slow(st, o, tl):
-        tk.generic_kernel(packed, opt, st, t_grid, o, tl)
-
-    tk.split_members(ok, fast, slow, state0, out, tally)
+    return (tab.rest + reach < tab.cy - tab.r) & (tab.rest - reach > floor)
 
 
-__all__ = ["HOOKS", "BoxDiskTable", "box_disk_kernel", "box_disk_table"]
+__all__ = ["HOOKS", "BoxDiskTable", "box_disk_shape", "box_disk_table"]

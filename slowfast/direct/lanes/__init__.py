@@ -10,16 +10,17 @@ iterations, samples -- is done by the kernel's own scalar hooks, one event, and 
 lane comes back: the members make the scalar kernel's events.
 
 A kernel gets lanes by supplying a *lane hooks* module beside its toolkit hooks
-(``NF``, ``store``, ``load``, ``step``; see :mod:`.loop`): this package has them for
-``rob`` (:mod:`.rob`) and ``stem-cap`` (:mod:`.stem_cap`). :func:`lanes_kernel` gives
-the lanes version of a registered kernel, with the scalar kernel's signature.
+(``NF``, ``store``, ``load``, ``step``; see :mod:`.loop`), named in its
+:class:`~slowfast.direct.kernels.Kernel` (``lane_hooks``; the ROB's and the stem-cap
+kernel's live in their plugins). ``simulate(..., lanes=K)`` runs a kernel's lanes version
+(:func:`slowfast.direct.kernels.run_springy`);
+:func:`slowfast.direct.kernels.lanes_kernel` gives it with the scalar kernels' signature.
 """
 
 from __future__ import annotations
 
 import importlib
 import types
-from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -109,85 +110,15 @@ def run_lanes(hooks: str, lane_hooks: str, tab: tuple, opt: tuple, state0: np.nd
 
 
 # ---------------------------------------------------------------------- the kernels
-def rob_parts(packed):
-    """``(scalar hooks, lane hooks, table record, table module)`` of the ROB's lanes."""
-    from slowfast_rob.kernel import HOOKS, rob_table
-
-    return HOOKS, "slowfast.direct.lanes.rob", rob_table(packed)[0], None
-
-
-def stem_cap_parts(packed):
-    """``(scalar hooks, lane hooks, table record, table module)`` of the stem-cap lanes."""
-    from slowfast_stadium.kernel import HOOKS, stem_cap_table
-
-    from ..toolkit import table_module
-
-    return HOOKS, "slowfast.direct.lanes.stem_cap", stem_cap_table(packed), table_module(packed)
-
-
-def rob_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH,
-              bits: int = DEFAULT_BITS) -> None:
-    """The ``rob`` kernel in lanes: fills ``out`` and ``tally`` as it does."""
-    from slowfast_rob.kernel import HOOKS, rob_table
-
-    tab, mirrored = rob_table(packed)
-    if mirrored:
-        state0 = state0.copy()
-        state0[:, 2] = tab.x0 + tab.x1 - state0[:, 2]
-        state0[:, 4] = -state0[:, 4]
-    run_lanes(HOOKS, "slowfast.direct.lanes.rob", tab, opt, state0, t_grid, out, tally, K,
-              name="rob", bits=bits)
-
-
-def stem_cap_lanes(packed, opt, state0, t_grid, out, tally, K: int = DEFAULT_WIDTH,
-                   bits: int = DEFAULT_BITS) -> None:
-    """The ``stem-cap`` kernel in lanes (stadium, mushroom): fills ``out`` and ``tally`` as
-    it does; members it hands to the generic kernel still go there."""
-    from slowfast_stadium.kernel import HOOKS, stem_cap_table
-
-    from .. import toolkit as tk
-
-    tab = stem_cap_table(packed)
-    k, rest, cy = tab.k, tab.rest, tab.cy
-    Y, V, vx, vy = state0[:, 0], state0[:, 1], state0[:, 4], state0[:, 5]
-    E2 = (V**2 + k * Y**2 + opt.m * (vx**2 + vy**2)) * (1.0 + 1e-9)
-    reach = np.sqrt(E2 / k) * (1.0 + 1e-9) if k > 0 else np.abs(Y)
-    others = [j for j in range(packed.segs.shape[0]) if j not in (tab.w0, tab.w1)]
-    top_other = max((max(packed.segs["ay"][j], packed.segs["by"][j]) for j in others),
-                    default=-np.inf)
-    ok = (rest + reach < cy) & (rest - reach > top_other)
-    mod = tk.table_module(packed)
-
-    def fast(st, o, tl):
-        run_lanes(HOOKS, "slowfast.direct.lanes.stem_cap", tab, opt, st, t_grid, o, tl, K,
-                  mod, name="stem-cap", bits=bits)
-
-    def slow(st, o, tl):
-        tk.generic_kernel(packed, opt, st, t_grid, o, tl)
-
-    tk.split_members(ok, fast, slow, state0, out, tally)
-
-
-#: kernel name -> its lanes version ``fn(packed, opt, state0, t_grid, out, tally, K, bits)``
-LANE_KERNELS: dict[str, Callable] = {"rob": rob_lanes, "stem-cap": stem_cap_lanes}
-#: kernel name -> ``parts(packed)``: its hooks, lane hooks, record and table module (checks)
-LANE_PARTS: dict[str, Callable] = {"rob": rob_parts, "stem-cap": stem_cap_parts}
-
-
-def lanes_kernel(name: str, K: int = DEFAULT_WIDTH, bits: int = DEFAULT_BITS) -> Callable:
-    """The lanes version of the direct kernel ``name`` with the scalar kernels' signature."""
-    fn = LANE_KERNELS.get(name)
-    if fn is None:
-        raise ParameterError(f"no lanes version of the direct kernel {name!r} (lanes exist "
-                             f"for {sorted(LANE_KERNELS)}); use lanes=None")
+def lane_width(kernel, K: int = DEFAULT_WIDTH, bits: int = DEFAULT_BITS) -> tuple[int, int]:
+    """``(K, bits)`` checked for the :class:`~slowfast.direct.kernels.Kernel` ``kernel``,
+    which must have lane hooks (:func:`slowfast.direct.kernels.with_lanes` lists them)."""
+    if kernel.lane_hooks is None:
+        raise ParameterError(f"no lanes version of the direct kernel {kernel.name!r}; use "
+                             "lanes=None")
     width_module(K, bits)
-
-    def kernel(packed, opt, state0, t_grid, out, tally):
-        fn(packed, opt, state0, t_grid, out, tally, K, bits)
-
-    return kernel
+    return K, bits
 
 
-__all__ = ["DEFAULT_BITS", "DEFAULT_WIDTH", "LANE_KERNELS", "LANE_PARTS", "LAST_STATS", "LOOP",
-           "VECTOR_BITS", "WIDTHS", "compile_lanes", "lanes_kernel", "rob_lanes", "rob_parts",
-           "run_lanes", "stem_cap_lanes", "stem_cap_parts", "width_module"]
+__all__ = ["DEFAULT_BITS", "DEFAULT_WIDTH", "LAST_STATS", "LOOP", "VECTOR_BITS", "WIDTHS",
+           "compile_lanes", "lane_width", "run_lanes", "width_module"]

@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import lane_parts
 from ..toolkit import Options, new_tally, run_constants
-from . import DEFAULT_BITS, DEFAULT_WIDTH, LANE_PARTS, compile_lanes
+from . import DEFAULT_BITS, DEFAULT_WIDTH, compile_lanes
 from . import block as bk
 
 #: driver counters and the tally fields they add to
@@ -37,7 +38,7 @@ def walk(kernel: str, table, m: float, state0: np.ndarray, events: int,
     field, lane, scalar)`` for every field beyond :data:`RTOL` and every counter that
     differs.
     """
-    hooks, lane_hooks, tab, mod = LANE_PARTS[kernel](table.pack())
+    hooks, lane_hooks, tab, mod = lane_parts(kernel, table.pack())
     loop = compile_lanes(hooks, lane_hooks, K, mod, bits)
     opt = Options(float(m), bool(frozen), 1e15)
     run = run_constants(opt, tab.k)

@@ -40,9 +40,17 @@ import numpy as np
 
 from ...cache.state import atomic_write
 from ...errors import ParameterError
-from ..toolkit import driven as dk
+from ..engine import system_table
+from ..kernels import driven_kernel
 from .records import KINDS as VIOLATIONS
-from .runner import EPS, MemberResult, Tolerances, checked_driven_member, checked_member
+from .runner import (
+    EPS,
+    MemberResult,
+    MotionOf,
+    Tolerances,
+    checked_driven_member,
+    checked_member,
+)
 from .states import Setting, draw_kinds, draw_mass, draw_params, draw_state
 
 FORMAT = "slowfast-stress"
@@ -65,21 +73,23 @@ RUN_EVENTS = 3.0
 
 def kernels_for(table, driven: bool = False) -> list[str]:
     """The table's own kernel (if it has one) and the generic kernel; ``driven``: their
-    driven counterparts (``"<own>:driven"`` where the plugin registers one, and
+    driven counterparts (``"<own>:driven"`` where the kernel has driven hooks, and
     ``"generic:driven"``)."""
     own = table.kernel or "generic"
     if driven:
-        name, _ = dk.driven_kernel(own)
+        name, _ = driven_kernel(own)
         return ["generic:driven"] if name == "generic" else [name, "generic:driven"]
     return [own] if own == "generic" else [own, "generic"]
 
 
-def member_check(kernel: str):
-    """``(check, kernel name)``: the checking function of a :func:`kernels_for` name."""
-    if kernel == "generic:driven":
-        return checked_driven_member, "generic"
+def member_check(kernel: str, motion_of: MotionOf | None = None):
+    """``(check, kernel name)``: the checking function of a :func:`kernels_for` name (a
+    driven one moves the wall as ``motion_of`` says, :func:`.runner.checked_driven_member`)."""
     if kernel.endswith(":driven"):
-        return checked_driven_member, kernel
+        def check(*args, **kw):
+            return checked_driven_member(*args, motion_of=motion_of, **kw)
+
+        return check, "generic" if kernel == "generic:driven" else kernel
     return checked_member, kernel
 
 
@@ -247,7 +257,8 @@ def member_budget(case_budget: float, members: int, index: int) -> float:
 
 
 def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: float,
-               tol: Tolerances) -> tuple[MemberResult, float, float]:
+               tol: Tolerances, motion_of: MotionOf | None = None
+               ) -> tuple[MemberResult, float, float]:
     """Probe, then the member's run sized to ``budget`` bar collisions:
     ``(result, t_end, max_events)`` (the probe's, if the probe already failed)."""
     k = setting.table.k
@@ -257,7 +268,7 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     speed = max(math.hypot(state[4], state[5]) if setting.table.d == 2 else abs(state[5]),
                 math.sqrt(2 * setting.E))
     t_probe = min(period, PROBE_FLIGHTS * size / speed)
-    check, kernel = member_check(kernel)
+    check, kernel = member_check(kernel, motion_of)
     probe = check(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
     _capped(probe, t_probe)  # the probe's event limit: the probe ends there
     t_seen = probe.trace[-1]["t"] if probe.capped else t_probe
@@ -318,8 +329,13 @@ def reproducer(setting: Setting, name: str, kernel: str, m: float, state, t_end:
 
 
 def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=None,
-                 log=None) -> dict:
-    """Run (or continue) campaign ``c``, checkpointing to ``out_dir/stress.json``."""
+                 log=None, motion_of: MotionOf | None = None) -> dict:
+    """Run (or continue) campaign ``c``, checkpointing to ``out_dir/stress.json``;
+    ``motion_of(k, y_b, v_b)`` builds the prescribed wall of a driven campaign's members
+    (``slowfast.driven.motion.free_bar_motion``; a driven campaign needs it)."""
+    if c.driven and motion_of is None:
+        raise ParameterError("a driven stress campaign needs motion_of (the wall's motion, "
+                             "e.g. slowfast.driven.motion.free_bar_motion)")
     out = Path(out_dir)
     ckpt = out / "stress.json"
     totals: dict[str, Totals] = {}
@@ -369,7 +385,7 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
         table_no = (case // len(c.systems)) % c.tables
         trng = np.random.default_rng([c.seed, 1, c.systems.index(name), table_no])
         params = draw_params(system, trng)
-        table = system.table(params)
+        table = system_table(system, params)
         packed = table.pack()
         E = system.total_energy(params)
         rng = np.random.default_rng([c.seed, 2, case])
@@ -388,13 +404,14 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
             # compile (or load) the checking build first: its time is not the kernel's
             t0 = time.process_time()
             m, kind, state, st = members[0]
-            check, kname = member_check(kernel)
+            check, kname = member_check(kernel, motion_of)
             check(packed, kname, m, state, 0.0, 1.0, c.tol)
             tot.compile_s += time.process_time() - t0
             for i, (m, kind, state, st) in enumerate(members):
                 t0 = time.process_time()
                 r, T, max_ev = run_member(st, packed, kernel, m, state,
-                                          member_budget(budget, c.members, i), c.tol)
+                                          member_budget(budget, c.members, i), c.tol,
+                                          motion_of)
                 tot.add(table_id, m, kind, r, time.process_time() - t0)
                 if r.n_violations:
                     rdir = out / "reproducers"

@@ -16,9 +16,10 @@ import math
 from pathlib import Path
 
 from ...errors import ParameterError
+from ..engine import system_table
 from .campaign import REPRODUCER, VERSION, kernels_for, member_check
 from .records import MEANING
-from .runner import MemberResult, Tolerances
+from .runner import MemberResult, MotionOf, Tolerances
 
 #: Most events a replay runs: a hundred times the largest limit a campaign case sets
 #: (its reproducers stop below 1e9), so a damaged or hand-edited index cannot hang it.
@@ -107,26 +108,28 @@ def _check_system(rep: dict, where: str) -> None:
         params = system.resolve(rep["params"])
     except ParameterError as exc:
         raise ParameterError(f"{where}: reproducer field 'params': {exc}") from None
-    table = system.table(params)
+    table = system_table(system, params)
     known = set(kernels_for(table)) | set(kernels_for(table, driven=True))
     if rep["kernel"] not in known:
         raise ParameterError(f"{where}: reproducer kernel {rep['kernel']!r} is not one of "
                              f"{', '.join(sorted(known))} (the kernels of {rep['system']})")
 
 
-def replay(rep: dict, registry, trace: int = 12) -> tuple[MemberResult, bool]:
+def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = None
+           ) -> tuple[MemberResult, bool]:
     """Rerun a reproducer's member to its failing event: ``(result, reproduced)``.
 
     ``reproduced``: the same kind of violation first appears at the same event (an
-    ``abort`` at the event limit the replay itself sets is not one)."""
+    ``abort`` at the event limit the replay itself sets is not one). ``motion_of``: the
+    wall's motion of a driven reproducer (:func:`.campaign.run_campaign`)."""
     system = registry.get(rep["system"])
     params = system.resolve(rep["params"])
-    table = system.table(params)
+    table = system_table(system, params)
     tol = Tolerances(**rep["tolerances"])
     first = rep["event_index"]
     want = rep["violation"].get("kind")
     limit = float(first) if want != "abort" and first > 0 else float(rep["max_events"])
-    check, kernel = member_check(rep["kernel"])
+    check, kernel = member_check(rep["kernel"], motion_of)
     res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"], limit, tol,
                 trace=trace)
     if want != "abort" and res.violations.get("abort"):

@@ -4,34 +4,36 @@
 invariant checked after every event, and returns what the checks found
 (:class:`MemberResult`).
 
-How a kernel gets its checking build without a change to it: a kernel's Python
-entry point (the function its plugin registers) builds its table record and calls
-:func:`slowfast.direct.toolkit.run_kernel` (and ``toolkit.generic_kernel`` for the
-members its shape cannot hold), as ``docs/toolkit.md`` says kernels do. While
-:func:`checking` is active those two names point to :func:`checked_run_kernel`,
-which binds the same hooks module into the same event loop with the check hooks
-(:mod:`.hooks`) wrapped around it -- a separate specialisation, cached like every
-kernel -- and runs that. So every kernel written on the toolkit, including a
-plugin's, is fuzzed through its own entry point, shape check and generic fallback.
-A kernel that does not go through ``toolkit.run_kernel`` cannot be checked: its
-members are reported as not checked (:class:`NotCheckableError`). Driven kernels alike:
-their entry points call ``toolkit.driven.run_driven`` (and ``driven_generic_kernel``),
-which :func:`checking` points to :func:`checked_run_driven` (the driven check hooks,
-:mod:`.driven_hooks`, in the unchanged driven loop; :func:`checked_driven_member`).
+How a kernel gets its checking build without a change to it: a registered kernel is a
+:class:`~slowfast.direct.kernels.Kernel` record, which the framework runs
+(:func:`slowfast.direct.kernels.run_springy`): its record, frame and shape check, the
+generic kernel for the members the shape cannot hold, and each hooks module handed to a
+*build*. The production build is :func:`slowfast.direct.toolkit.run_kernel`; the
+checking build is :func:`checked_run_kernel`, which binds the same hooks module into the
+same event loop with the check hooks (:mod:`.hooks`) wrapped around it -- a separate
+specialisation, cached like every kernel -- and runs that. So every registered kernel,
+including a plugin's, is fuzzed through its own record, shape check and generic
+fallback, exactly as it runs. Driven kernels alike (:func:`checked_run_driven`, the
+driven check hooks, :mod:`.driven_hooks`, in the unchanged driven loop, through
+:func:`slowfast.direct.kernels.run_prescribed`; :func:`checked_driven_member`), the
+wall moved as a motion the caller builds (``motion_of``: this layer holds no motion).
 """
 
 from __future__ import annotations
 
 import contextlib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ...cache import compiling, specialise
 from ...errors import ParameterError
+from .. import kernels as kn
 from .. import toolkit as tk
 from ..toolkit import driven as dk
+from ..toolkit.driver import HARMONIC_WALL
 from ..toolkit.records import COUNTERS
 from .records import (
     EPS,
@@ -44,6 +46,9 @@ from .records import (
     read_trace,
 )
 
+#: ``motion_of(k, y_b, v_b) -> motion``: the prescribed wall a driven checked member runs
+#: against (a :mod:`slowfast.driven.motion` motion; built by the layer above)
+MotionOf = Callable[[float, float, float], object]
 #: the check hooks template
 CHECK_HOOKS = "slowfast.direct.stress.hooks"
 #: the driven check hooks template
@@ -77,7 +82,7 @@ class Tolerances:
 
 
 class NotCheckableError(ParameterError):
-    """The kernel ran without going through ``toolkit.run_kernel``: nothing was checked."""
+    """The kernel cannot be run in its checking build: nothing was checked."""
 
 
 @dataclass
@@ -92,40 +97,44 @@ class _Context:
 _CTX: list[_Context] = []
 
 
-def _bound_hooks(hooks: str, tmod: str, wall: str | None = None) -> str:
+def _bound_hooks(hooks: str, tmod: str, wall: str) -> str:
     names = tk.bind_names(hooks)
     if not names:
         return hooks
-    given = {"table": tmod, "wall": wall} if wall else {"table": tmod}
+    given = {"table": tmod, "wall": wall}
     if not names <= set(given):
         raise NotCheckableError(f"hooks module {hooks} binds {sorted(names)}: the checking build "
                                 f"binds only {sorted(given)}")
     return specialise(hooks, {n: given[n] for n in names}).__name__
 
 
-def check_loop(hooks: str, packed, table: str | None = None):
+def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = None):
     """The checking build of kernel ``hooks`` for table ``packed`` (compiled, cached).
 
-    ``table``: the module the kernel's hooks are bound to (what the kernel passed to
-    ``run_kernel``; default :func:`~slowfast.direct.toolkit.table_module`). The check
-    hooks read the table at run time (``table_module(packed, runtime=True)``), so the
-    checking build of a kernel that can be bound so too (its record carries the
-    :data:`~slowfast.direct.toolkit.FIELDS`: the generic kernel) compiles once for
-    every table instead of once per table.
+    ``table``: the module the kernel's hooks are bound to (default
+    :func:`~slowfast.direct.toolkit.table_module`); ``wall``: the slow wall's module
+    (default the harmonic spring). The check hooks read the table at run time
+    (``table_module(packed, runtime=True)``), so the checking build of a kernel that can
+    be bound so too (its record carries the :data:`~slowfast.direct.toolkit.FIELDS`: the
+    generic kernel) compiles once for every table instead of once per table.
     """
-    inner = _bound_hooks(hooks, table or tk.table_module(packed))
+    wall = wall or HARMONIC_WALL
+    inner = _bound_hooks(hooks, table or tk.table_module(packed), wall)
     return tk.compile_kernel(CHECK_HOOKS, table=tk.table_module(packed, runtime=True),
-                             bindings={"inner": inner})
+                             bindings={"inner": inner, "wall": wall})
 
 
-def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None):
-    """:func:`slowfast.direct.toolkit.run_kernel`'s stand-in while :func:`checking`."""
+def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None,
+                       wall=None):
+    """The checking build (a :data:`slowfast.direct.kernels.SpringyBuild`, what
+    :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
+    one member per call, each member's findings kept in the context."""
     if not _CTX:
         raise RuntimeError("checked_run_kernel outside slowfast.direct.stress.checking()")
     ctx = _CTX[-1]
     if all(hasattr(tab, f) for f in tk.FIELDS.split()):
         table = tk.table_module(ctx.packed, runtime=True)
-    loop = check_loop(hooks, ctx.packed, table)
+    loop = check_loop(hooks, ctx.packed, table, wall)
     for i in range(state0.shape[0]):
         ctab = _check_table(CheckTable, ctx, tab)
         buf = ctab.buf
@@ -164,9 +173,10 @@ def harmonic_wall(run) -> tuple[float, float, float, float]:
 
 def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, wall=None,
                        name=None):
-    """:func:`slowfast.direct.toolkit.driven.run_driven`'s stand-in while :func:`checking`:
-    the driven loop bound to the driven check hooks around the kernel's own, one member
-    per call."""
+    """The driven checking build (a :data:`slowfast.direct.kernels.DrivenBuild`, what
+    :func:`slowfast.direct.toolkit.driven.run_driven` is in production): inside
+    :func:`checking`, the driven loop bound to the driven check hooks around the kernel's
+    own, one member per call."""
     if not _CTX:
         raise RuntimeError("checked_run_driven outside slowfast.direct.stress.checking()")
     ctx = _CTX[-1]
@@ -193,31 +203,16 @@ def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, 
         ctx.runs.append((f"{name or hooks}:driven", ctab.buf))
 
 
-def checked_driven_generic(packed, run, wall, state0, t_grid, out, tally):
-    """The generic driven kernel's checking build (``driven_generic_kernel``'s stand-in)."""
-    checked_run_driven(dk.DRIVEN_GENERIC, dk.driven_table(packed, run), run, state0, t_grid,
-                       out, tally, tk.table_module(packed), wall, name="generic")
-
-
-def checked_generic(packed, opt, state0, t_grid, out, tally):
-    """The generic kernel's checking build (``toolkit.generic_kernel``'s stand-in)."""
-    checked_run_kernel(tk.GENERIC, tk.generic_table(packed), opt, state0, t_grid, out, tally,
-                       tk.table_module(packed), name="generic")
-
-
 @contextlib.contextmanager
 def checking(packed, t_end: float, tol: Tolerances, trace: int = 0):
-    """Kernels called inside run their checking build (see the module docstring)."""
+    """The context the checking builds run in (the table, the tolerances, and what each
+    checked member found); nothing outside it changes."""
     ctx = _Context(packed, t_end, tol, trace)
-    saved = tk.run_kernel, tk.generic_kernel, dk.run_driven, dk.driven_generic_kernel
-    tk.run_kernel, tk.generic_kernel = checked_run_kernel, checked_generic
-    dk.run_driven, dk.driven_generic_kernel = checked_run_driven, checked_driven_generic
     _CTX.append(ctx)
     try:
         yield ctx
     finally:
         _CTX.pop()
-        tk.run_kernel, tk.generic_kernel, dk.run_driven, dk.driven_generic_kernel = saved
 
 
 @dataclass
@@ -248,24 +243,21 @@ def checked_member(packed, kernel: str, m: float, state, t_end: float, max_event
     """Run one member (``state = (y_b, v_b, x, y, v_x, v_y)``) to ``t_end`` with every
     invariant checked after every event (at most ``max_events`` events: beyond, the
     member is aborted, which counts as an ``abort`` violation)."""
-    from ..engine import get_kernel
-
     opt = tk.Options(float(m), False, float(max_events))
     state0 = np.ascontiguousarray(np.asarray(state, float).reshape(1, 6))
     t_grid = np.array([0.0, float(t_end)])
     out = np.empty((3, 1, 2))
     tally = tk.new_tally(1)
-    fn = checked_generic if kernel == "generic" else get_kernel(kernel)
     with checking(packed, t_end, tol, trace) as ctx:
-        fn(packed, opt, state0, t_grid, out, tally)
+        kn.run_springy(kn.get(kernel), packed, opt, state0, t_grid, out, tally,
+                       build=checked_run_kernel)
     return _result(ctx, kernel, tally, COUNTERS, max_events, t_end, trace)
 
 
 def _result(ctx, kernel, tally, counters, max_events, t_end, trace) -> MemberResult:
-    if not ctx.runs:
-        raise NotCheckableError(f"the {kernel!r} direct kernel does not run through "
-                                "slowfast.direct.toolkit.run_kernel (or driven.run_driven): "
-                                "its checking build cannot be made")
+    if not ctx.runs:  # a build that ran no member (nothing to judge)
+        raise NotCheckableError(f"the {kernel!r} direct kernel ran no member in its checking "
+                                "build")
     ran, buf = ctx.runs[-1]
     checks = read_buffer(buf)
     viol = dict(checks.pop("violations"))
@@ -280,50 +272,33 @@ def _result(ctx, kernel, tally, counters, max_events, t_end, trace) -> MemberRes
                         read_trace(buf, trace))
 
 
-def bar_motion(k: float, y_b: float, v_b: float):
-    """The harmonic motion a free springy bar of spring constant ``k`` makes from
-    ``(y_b, v_b)``: ``R cos(w t + phi)``, ``w = sqrt(k)`` (a bar at rest gets a small
-    motion through its rest point). The driven fuzz cases move the wall so: the springy
-    cases' hard states (a bar at its turning point, a particle riding it) carry over."""
-    import sympy as sp
-
-    from ...driven.motion import motion
-    from ...spec.symbols import t
-
-    w = math.sqrt(k)
-    R = math.hypot(y_b, v_b / w)
-    if not R > 0.0:
-        R, phi = 1e-3, 0.5 * math.pi
-    else:
-        phi = math.atan2(-v_b / w, y_b)
-    if phi <= 0.0:
-        phi += 2.0 * math.pi  # a float phase that is not 0, so every motion has one structure
-    return motion(sp.Float(R) * sp.cos(sp.Float(w) * t + sp.Float(phi)), period=2 * math.pi / w)
-
-
 def checked_driven_member(packed, kernel: str, m: float, state, t_end: float,
                           max_events: float, tol: Tolerances = Tolerances(),
-                          trace: int = 0) -> MemberResult:
+                          trace: int = 0, *, motion_of: MotionOf | None = None
+                          ) -> MemberResult:
     """:func:`checked_member` for a driven kernel (``"generic"`` or ``"<name>:driven"``):
-    the wall moved as the free springy bar would move from the state's ``(y_b, v_b)``
-    (:func:`bar_motion`), the particle from ``(x, y, v_x, v_y)``. ``m`` only names the
-    mass the state was drawn for."""
-    from ..engine import get_kernel
-
+    the wall moved as ``motion_of(k, y_b, v_b)`` gives from the state's ``(y_b, v_b)`` (the
+    free springy bar's motion, ``slowfast.driven.motion.free_bar_motion``: the springy
+    cases' hard states carry over), the particle from ``(x, y, v_x, v_y)``. ``m`` only
+    names the mass the state was drawn for."""
+    if motion_of is None:
+        raise ParameterError("a driven checking build needs the wall's motion: pass "
+                             "motion_of (e.g. slowfast.driven.motion.free_bar_motion)")
     st = np.asarray(state, float)
-    mo = bar_motion(float(packed.k), float(st[0]), float(st[1]))
+    mo = motion_of(float(packed.k), float(st[0]), float(st[1]))
     run = dk.driven_run(mo, max(float(t_end), 1e-300), None, float(max_events))
     state0 = np.ascontiguousarray(st[2:].reshape(1, 4))
     t_grid = np.array([0.0, float(t_end)])
     out = np.empty((2, 1, 2))
     tally = dk.new_driven_tally(1)
+    own = kn.get(kernel.removesuffix(":driven"))
     with checking(packed, t_end, tol, trace) as ctx:
-        fn = dk.driven_generic_kernel if kernel == "generic" else get_kernel(kernel)
-        fn(packed, run, dk.wall_module(mo), state0, t_grid, out, tally)
+        kn.run_prescribed(own, packed, run, dk.wall_module(mo), state0, t_grid, out, tally,
+                          build=checked_run_driven)
     return _result(ctx, kernel, tally, dk.DRIVEN_COUNTERS, max_events, t_end, trace)
 
 
-__all__ = ["CHECK_HOOKS", "DRIVEN_CHECK_HOOKS", "EPS", "MemberResult", "NotCheckableError",
-           "Tolerances", "bar_motion", "check_loop", "checked_driven_generic",
-           "checked_driven_member", "checked_generic", "checked_member", "checked_run_driven",
-           "checked_run_kernel", "checking", "harmonic_wall"]
+__all__ = ["CHECK_HOOKS", "DRIVEN_CHECK_HOOKS", "EPS", "MemberResult", "MotionOf",
+           "NotCheckableError", "Tolerances", "check_loop", "checked_driven_member",
+           "checked_member", "checked_run_driven", "checked_run_kernel", "checking",
+           "harmonic_wall"]

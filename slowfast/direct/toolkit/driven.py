@@ -23,8 +23,8 @@ A kernel entry point has the signature
 ``state0[i] = (x, y, v_x, v_y)`` at ``t = 0``, ``out[0|1, i, j] = E_p, W`` at
 ``t_grid[j]`` (W: the work of the wall's collisions so far), ``tally`` the members'
 :data:`DRIVEN_TALLY` records. :func:`driven_generic_kernel` runs every table; a
-plugin may register a specialised one as ``"<table.kernel>:driven"`` through its
-``slowfast_direct_kernels`` hook (:func:`driven_kernel` finds it).
+specialised kernel's driven hooks are named in its :class:`~slowfast.direct.kernels.Kernel`
+(``driven_hooks``), which :func:`slowfast.direct.kernels.run_prescribed` runs.
 """
 
 from __future__ import annotations
@@ -333,20 +333,6 @@ def driven_generic_kernel(packed, run: DrivenRun, wall: str, state0: np.ndarray,
                table_module(packed), wall, name="generic")
 
 
-def driven_kernel(name: str | None) -> tuple[str, DrivenKernelFn]:
-    """``(name, fn)`` of the driven kernel for a table whose springy kernel is ``name``:
-    the plugin's ``"<name>:driven"`` if one is registered, else the generic one
-    (``"generic"`` forces it)."""
-    if name and name != "generic":
-        from ..engine import get_kernel
-
-        try:
-            return f"{name}:driven", get_kernel(f"{name}:driven")
-        except ParameterError:
-            pass
-    return "generic", driven_generic_kernel
-
-
 def tally_summary(tally: np.ndarray) -> tuple[dict[str, int], dict[str, np.ndarray]]:
     """Counters (sums over members) and per-member diagnostics of driven tallies."""
     counters = {nm: int(tally[f].sum()) for nm, f in DRIVEN_COUNTERS.items()}
@@ -364,36 +350,10 @@ def check_state(state0: np.ndarray) -> np.ndarray:
     return state0
 
 
-def simulate_driven(table, motion, state0: np.ndarray, t_grid: np.ndarray, *,
-                    stop_ratio: float | None = None, max_events: float = 1e15,
-                    kernel: str | None = None, t_max: float | None = None):
-    """Exact event-driven motion of independent members with the table's bar moved as
-    ``motion`` prescribes, sampled at ``t_grid``: ``(E_p, W, counters, diagnostics,
-    kernel name)`` with ``E_p``, ``W`` arrays (members x times; NaN after a stop).
-
-    ``kernel``: ``None`` for the table's (its driven counterpart, else generic),
-    ``"generic"`` to force the generic one.
-    """
-    state0 = check_state(state0)
-    t_grid = np.ascontiguousarray(np.asarray(t_grid, dtype=np.float64))
-    if t_grid.ndim != 1 or t_grid.size == 0 or t_grid[0] < 0 or np.any(np.diff(t_grid) < 0):
-        raise ParameterError("t_grid must be a non-empty, non-negative, non-decreasing 1-d "
-                             "array")
-    run = driven_run(motion, t_max if t_max is not None else float(t_grid[-1]), stop_ratio,
-                     max_events)
-    name, fn = driven_kernel("generic" if kernel == "generic" else (kernel or table.kernel))
-    n = state0.shape[0]
-    out = np.empty((2, n, t_grid.size))
-    tally = new_driven_tally(n)
-    fn(table.pack(), run, wall_module(motion), state0, t_grid, out, tally)
-    counters, diagnostics = tally_summary(tally)
-    return out[0], out[1], counters, diagnostics, name
-
-
 __all__ = ["BOUND_MARGIN", "DRIVEN_COUNTERS", "DRIVEN_DIAGNOSTICS", "DRIVEN_GENERIC",
            "DRIVEN_HOOKS", "DRIVEN_LOOP", "DRIVEN_TALLY", "DrivenKernelFn", "DrivenMember",
            "DrivenRun", "DrivenTable", "WALL", "check_state", "compile_driven",
-           "driven_generic_kernel", "driven_kernel", "driven_run", "driven_table", "gap_bounds",
-           "motion_functions", "new_driven_tally", "run_driven", "simulate_driven",
-           "tally_summary", "taylor_degree", "wall_module", "N_TAYLOR", "cache_radius", "harmonic"]
+           "driven_generic_kernel", "driven_run", "driven_table", "gap_bounds",
+           "motion_functions", "new_driven_tally", "run_driven", "tally_summary",
+           "taylor_degree", "wall_module", "N_TAYLOR", "cache_radius", "harmonic"]
 
