@@ -184,9 +184,9 @@ def test_unwritable_out_is_refused_before_any_work(tmp_path, capsys, monkeypatch
     def no_work(*a, **k):
         raise AssertionError("the work started")
 
-    # the system is bound, and its laws loaded, only after the check
-    monkeypatch.setattr(importlib.import_module(f"slowfast.cli.{command}"), "bound_system",
-                        no_work)
+    # the system is bound, and its laws loaded, only after the check (every run command
+    # goes through slowfast.cli.common.run_command)
+    monkeypatch.setattr(importlib.import_module("slowfast.cli.common"), "bound_system", no_work)
     argv = {"model": MODEL, "direct": ["direct", "rob", "--m", "1e-4", "-q"],
             "drive": ["drive", "rob", "--motion", "0.1*sin(9*t)", "-q"]}[command]
     ro = tmp_path / "ro.nc"

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
 from . import budget
-from .runs import _call, _progress
+from .runs import _call, check_span, each_run
 from .systems import BoundSystem, as_bound, installed
 
 if TYPE_CHECKING:
@@ -132,27 +132,14 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     if method == "theory":
         raise ParameterError(f"{A.arg('method')} theory: use drive_theory (no runs)")
     bound = as_bound(system)
-    members = A.integer("members", members, low=2)
-    runs = A.integer("runs", runs)
-    t_max = A.positive("t_max", t_max)
-    seed = A.integer("seed", seed, low=0)
-    fit_start = A.non_negative("fit_start", fit_start)
-    if fit_start >= t_max:
-        raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
-                             f"{A.arg('t_max')} = {t_max}")
+    # sample_dt goes on as given: the call's provenance and the sample grid use it so
+    checked = check_span(members, runs, t_max, seed, sample_dt, fit_start, members_low=2)
+    members, runs, t_max, seed, fit_start = (checked[k] for k in (
+        "members", "runs", "t_max", "seed", "fit_start"))
     if fit_end is not None and not fit_start < A.positive("fit_end", fit_end) <= t_max:
         raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must lie in "
                              f"({A.arg('fit_start')} = {fit_start:g}, {A.arg('t_max')} = "
                              f"{t_max:g}]")
-    if sample_dt is not None:
-        A.positive("sample_dt", sample_dt)
-        if sample_dt >= t_max:
-            raise ParameterError(f"{A.arg('sample_dt')} = {sample_dt} must be below "
-                                 f"{A.arg('t_max')} = {t_max}")
-        if t_max / sample_dt > A.MAX_SAMPLES:
-            raise ParameterError(f"{A.arg('t_max')} / {A.arg('sample_dt')} = "
-                                 f"{t_max / sample_dt:.3g} samples, more than "
-                                 f"{A.MAX_SAMPLES:g}: use a larger {A.arg('sample_dt')}")
     budget.max_events(max_events)  # a bad budget is refused before the motion's checks
     snapshots = A.integer("snapshots", snapshots, low=0)
     _check_conventions(phase, initial)
@@ -177,7 +164,6 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
                  sample_dt=sample_dt, fit_start=fit_start, fit_end=fit_end, phase=phase,
                  initial=initial, stop_ratio=stop)
     t0 = time.perf_counter()
-    dss = []
     if method == "direct":
         if not bound.has_table:
             raise ParameterError(f"system {name!r} has no billiard table (System.table): "
@@ -189,20 +175,15 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
                                  "uniformly in the table")
         from ..driven.direct import direct_run_of
 
-        with _progress(runs, f"drive {name} direct", progress) as tick:
-            for r in range(runs):
-                dss.append(direct_run_of(bound.spec, mot, eps, members, r, runs, seed, t_max,
-                                         dict(bound.params), sample_dt, stop, snapshots))
-                tick()
+        dss = each_run(runs, f"drive {name} direct", progress, lambda r: direct_run_of(
+            bound.spec, mot, eps, members, r, runs, seed, t_max, dict(bound.params),
+            sample_dt, stop, snapshots))
     else:
         from ..driven.runs import model_run_of
 
-        with _progress(runs, f"drive {name} model", progress) as tick:
-            for r in range(runs):
-                dss.append(model_run_of(bound.spec, mot, members, r, runs, seed, t_max,
-                                        dict(bound.params), sample_dt, phase, initial,
-                                        snapshots))
-                tick()
+        dss = each_run(runs, f"drive {name} model", progress, lambda r: model_run_of(
+            bound.spec, mot, members, r, runs, seed, t_max, dict(bound.params), sample_dt,
+            phase, initial, snapshots))
     rs = drive_set(dss, fit_start, fit_end)
     rs.attrs.update(call=call, elapsed_s=time.perf_counter() - t0)
     return rs

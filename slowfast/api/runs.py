@@ -29,17 +29,17 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("slowfast.api")
 
-def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int,
-               sample_dt: float | None, threshold: float, fit_start: float) -> dict:
-    """The arguments both runners share, checked; messages name them as the caller did."""
+def check_span(members: int, runs: int, t_max: float, seed: int, sample_dt: float | None,
+               fit_start: float, members_low: int = 1) -> dict:
+    """The arguments every runner shares, springy wall or prescribed (:func:`model_runs`,
+    :func:`direct_runs`, :func:`slowfast.drive_runs`), checked; messages name them as the
+    caller did. ``members_low``: the fewest members a run may have."""
     out = {
-        "ensemble": A.open_interval("ensemble", ensemble, 0.0, 1.0),
-        "members": A.integer("members", members),
+        "members": A.integer("members", members, low=members_low),
         "runs": A.integer("runs", runs),
         "t_max": A.positive("t_max", t_max),
         "seed": A.integer("seed", seed, low=0),
         "sample_dt": None if sample_dt is None else A.positive("sample_dt", sample_dt),
-        "threshold": A.positive("threshold", threshold),
         "fit_start": A.non_negative("fit_start", fit_start),
     }
     if out["fit_start"] >= out["t_max"]:
@@ -53,6 +53,27 @@ def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int
             raise ParameterError(f"{A.arg('t_max')} / {A.arg('sample_dt')} = "
                                  f"{out['t_max'] / out['sample_dt']:.3g} samples, more than "
                                  f"{A.MAX_SAMPLES:g}: use a larger {A.arg('sample_dt')}")
+    return out
+
+
+def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int,
+               sample_dt: float | None, threshold: float, fit_start: float) -> dict:
+    """The arguments both springy runners share, checked: :func:`check_span`, the
+    ensemble and the fit threshold."""
+    ens = A.open_interval("ensemble", ensemble, 0.0, 1.0)
+    out = check_span(members, runs, t_max, seed, sample_dt, fit_start)
+    return {"ensemble": ens, **out, "threshold": A.positive("threshold", threshold)}
+
+
+def each_run(runs: int, desc: str, progress: bool | None,
+             one_run: Callable[[int], object]) -> list:
+    """``one_run(r)`` for every run ``r`` in order, under one progress bar: the loop of
+    every runner, whatever moves the wall."""
+    out = []
+    with _progress(runs, desc, progress) as tick:
+        for r in range(runs):
+            out.append(one_run(r))
+            tick()
     return out
 
 
@@ -158,15 +179,11 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
                  until_fit=until_fit, phase=phase, initial=initial, dt=dt, bar_phase=bar_phase,
                  keep=keep)
     t0 = time.perf_counter()
-    dss = []
-    with _progress(checked["runs"], f"model {name}", progress) as tick:
-        for r in range(checked["runs"]):
-            dss.append(model_curves(name, checked["ensemble"], checked["members"], r,
-                                 checked["runs"], checked["seed"], checked["t_max"],
-                                 dict(bound.params), checked["sample_dt"], phase=phase,
-                                 initial=initial, dt=dt, until_fit=stop_early,
-                                 bar_phase=bar_phase, keep_members=keep_members))
-            tick()
+    dss = each_run(checked["runs"], f"model {name}", progress, lambda r: model_curves(
+        name, checked["ensemble"], checked["members"], r, checked["runs"], checked["seed"],
+        checked["t_max"], dict(bound.params), checked["sample_dt"], phase=phase,
+        initial=initial, dt=dt, until_fit=stop_early, bar_phase=bar_phase,
+        keep_members=keep_members))
     rs = _gather(dss, checked, call, t0)
     if keep_members:
         _attach_members(rs, dss, name, dict(bound.params))
@@ -213,14 +230,10 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
                  t_max=t_max, seed=seed, sample_dt=sample_dt, threshold=threshold,
                  fit_start=fit_start, batch=batch, lanes=lanes, keep=keep)
     t0 = time.perf_counter()
-    dss = []
-    with _progress(checked["runs"], f"direct {name} m={mass:g}", progress) as tick:
-        for r in range(checked["runs"]):
-            dss.append(direct_curves(name, mass, checked["ensemble"], checked["members"], r,
-                                  checked["runs"], checked["seed"], checked["t_max"],
-                                  dict(bound.params), checked["sample_dt"], batch,
-                                  lanes=lanes, keep_members=keep_members))
-            tick()
+    dss = each_run(checked["runs"], f"direct {name} m={mass:g}", progress, lambda r: direct_curves(
+        name, mass, checked["ensemble"], checked["members"], r, checked["runs"],
+        checked["seed"], checked["t_max"], dict(bound.params), checked["sample_dt"], batch,
+        lanes=lanes, keep_members=keep_members))
     rs = _gather(dss, checked, call, t0)
     if keep_members:
         _attach_members(rs, dss, name, dict(bound.params))

@@ -89,31 +89,77 @@ def saved_summary(rs: Any, system: Any, out: str | None) -> dict[str, Any]:
     return summary
 
 
+# ---------------------------------------------------------------------- run commands
+# ``model``, ``direct`` and ``drive`` run ensembles, whatever moves the wall (the springy
+# bar or a prescribed path): they share their options, and end the same way.
+def add_size_args(p: argparse.ArgumentParser, d: dict[str, Any], *, members_low: int = 1,
+                  sample_dt_help: str) -> None:
+    """``--members``, ``--runs``, ``--t-max``, ``--seed``, ``--sample-dt``; ``d``: the
+    runner's defaults (:func:`slowfast.api.runs.defaults`)."""
+    p.add_argument("--members", type=int, default=d["members"],
+                   help=f"members per run (>= {members_low})")
+    p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
+    p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
+    p.add_argument("--seed", type=int, default=d["seed"],
+                   help="root seed (>= 0); run r draws from SeedSequence(seed).spawn(runs)[r]")
+    p.add_argument("--sample-dt", type=float, default=None, help=sample_dt_help)
+
+
+def add_fit_start_arg(p: argparse.ArgumentParser, d: dict[str, Any]) -> None:
+    p.add_argument("--fit-start", type=float, default=d["fit_start"],
+                   help="start of the fit window (>= 0)")
+
+
+def add_output_args(p: argparse.ArgumentParser, *, out_metavar: str, out_help: str) -> None:
+    """``--json``, ``--out``, ``--max-events``, ``--progress``: how a run command ends."""
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.add_argument("--out", default=None, metavar=out_metavar, help=out_help)
+    add_max_events_arg(p)
+    add_progress_arg(p)
+
+
 def add_ensemble_args(p: argparse.ArgumentParser, runner: Callable) -> None:
-    """Options every ensemble command shares (``model``, ``direct``); the defaults are the
-    Python API's (``runner`` is :func:`slowfast.model_runs` or ``direct_runs``)."""
+    """Options every springy ensemble command shares (``model``, ``direct``); the defaults
+    are the Python API's (``runner`` is :func:`slowfast.model_runs` or ``direct_runs``)."""
     from ..api.runs import defaults
 
     d = defaults(runner)
     p.add_argument("--ensemble", type=float, default=d["ensemble"],
                    help="initial bar energy fraction E_b(0)/E, in (0, 1)")
-    p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 1)")
-    p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
-    p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
-    p.add_argument("--seed", type=int, default=d["seed"],
-                   help="root seed (>= 0); run r draws from SeedSequence(seed).spawn(runs)[r]")
-    p.add_argument("--sample-dt", type=float, default=None,
-                   help="spacing of the Delta KE samples (default: shortest period / 8)")
+    add_size_args(p, d, sample_dt_help="spacing of the Delta KE samples (default: shortest "
+                                       "period / 8)")
     p.add_argument("--threshold", type=float, default=d["threshold"],
                    help="the fit window ends where ln|dKE(0)/dKE(T)| first reaches this (> 0)")
-    p.add_argument("--fit-start", type=float, default=d["fit_start"],
-                   help="start of the fit window (>= 0)")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    p.add_argument("--out", default=None, metavar="FILE.nc",
-                   help="also write every run's Delta KE(t) and fit to this netCDF file "
-                        "(read it back with slowfast.open_results; default: none)")
-    add_max_events_arg(p)
-    add_progress_arg(p)
+    add_fit_start_arg(p, d)
+    add_output_args(p, out_metavar="FILE.nc",
+                    out_help="also write every run's Delta KE(t) and fit to this netCDF file "
+                             "(read it back with slowfast.open_results; default: none)")
+
+
+def run_command(args: argparse.Namespace, call: Callable[[BoundSystem], Any],
+                text: Callable[[Any, BoundSystem, dict[str, Any]], None], *,
+                extra: Callable[[Any], dict[str, Any]] | None = None,
+                write: Callable[[Any], Callable[[str], object]] | None = None) -> int:
+    """The one path of every run command: ``--out`` checked before any work, the system
+    bound from ``NAME --param``, the result of ``call(system)``, its summary (with the
+    parameters, and ``extra(result)``) printed as one JSON object (``--json``) or as
+    ``text(result, system, summary)``, then ``--out`` written: after the printing, so that a
+    failed write loses nothing. ``write(result)``: the writer (default ``to_netcdf``)."""
+    from .output import check_out, save
+
+    check_out(args.out)
+    system = bound_system(args)
+    result = call(system)
+    summary = saved_summary(result, system, None)
+    if extra is not None:
+        summary.update(extra(result))
+    if args.json:
+        print_json(summary)
+    else:
+        text(result, system, summary)
+    save(args.out, result.to_netcdf if write is None else write(result),
+         announce=not args.json)
+    return 0
 
 
 def add_max_events_arg(p: argparse.ArgumentParser) -> None:

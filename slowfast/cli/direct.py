@@ -14,13 +14,11 @@ from .common import (
     add_ensemble_args,
     add_lanes_arg,
     add_system_args,
-    bound_system,
     describe,
-    print_json,
     print_rates,
-    saved_summary,
+    run_command,
 )
-from .output import check_out, progress, save
+from .output import progress
 from .stress import ReplayAction
 
 
@@ -40,26 +38,29 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def counts(rs) -> dict:
+    """What the direct simulation adds to a summary: its event counts and energy drift."""
+    return {"collisions": rs.attrs.get("count_bar_collisions", 0),
+            "boundary_events": sum(int(rs.attrs.get(f"count_{k}", 0)) for k in
+                                   ("bar_collisions", "wall_events", "arc_events",
+                                    "gap_events")),
+            "max_energy_drift": rs.attrs.get("max_energy_drift")}
+
+
 def run(args: argparse.Namespace) -> int:
-    check_out(args.out)
-    system = bound_system(args)
-    rs = api_runs.direct_runs(
-        system, m=args.m, ensemble=args.ensemble, members=args.members, runs=args.runs,
-        t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt, threshold=args.threshold,
-        fit_start=args.fit_start, batch=args.batch, lanes=args.lanes,
-        max_events=getattr(args, "max_events", None), progress=progress(args))
-    summary = saved_summary(rs, system, None)  # written after printing: nothing is lost
-    summary["collisions"] = rs.attrs.get("count_bar_collisions", 0)
-    summary["boundary_events"] = sum(int(rs.attrs.get(f"count_{k}", 0)) for k in
-                                     ("bar_collisions", "wall_events", "arc_events", "gap_events"))
-    summary["max_energy_drift"] = rs.attrs.get("max_energy_drift")
-    if args.json:
-        print_json(summary)
-    else:
+    def call(system):
+        return api_runs.direct_runs(
+            system, m=args.m, ensemble=args.ensemble, members=args.members, runs=args.runs,
+            t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt,
+            threshold=args.threshold, fit_start=args.fit_start, batch=args.batch,
+            lanes=args.lanes, max_events=getattr(args, "max_events", None),
+            progress=progress(args))
+
+    def text(rs, system, summary):
         print_rates(f"{system.name}: direct, m = {args.m:g}, E_b(0) = {args.ensemble} E, "
                     f"{args.runs} runs x {args.members} members", rs, None)
         print(f"  bar collisions {summary['collisions']:.3e}, boundary events "
               f"{summary['boundary_events']:.3e}, worst relative energy drift "
               f"{summary['max_energy_drift']:.2e}")
-    save(args.out, rs.to_netcdf, announce=not args.json)
-    return 0
+
+    return run_command(args, call, text, extra=counts)

@@ -20,15 +20,15 @@ import argparse
 from ..api import driven as api
 from ..api.runs import defaults
 from .common import (
-    add_max_events_arg,
+    add_fit_start_arg,
+    add_output_args,
+    add_size_args,
     add_system_args,
-    bound_system,
     describe,
     parse_params,
-    print_json,
-    saved_summary,
+    run_command,
 )
-from .output import add_progress_arg, check_out, progress, save
+from .output import progress
 
 
 def register(sub) -> None:
@@ -55,17 +55,11 @@ def register(sub) -> None:
                    help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; "
                         "default: e^18 = 6.6e7); each run's fit window ends before its first "
                         "stop")
-    p.add_argument("--members", type=int, default=d["members"], help="members per run (>= 2)")
-    p.add_argument("--runs", type=int, default=d["runs"], help="independent runs (>= 1)")
-    p.add_argument("--t-max", type=float, default=d["t_max"], help="end time (> 0)")
-    p.add_argument("--seed", type=int, default=d["seed"],
-                   help="root seed (>= 0); run r draws from SeedSequence(seed).spawn(runs)[r]")
-    p.add_argument("--sample-dt", type=float, default=None,
-                   help="spacing of the curves (default: about the shortest period / 8, "
-                        "on a grid through every multiple of the motion's period, which the "
-                        "fits use; at most 4000 samples)")
-    p.add_argument("--fit-start", type=float, default=d["fit_start"],
-                   help="start of the fit window (>= 0)")
+    add_size_args(p, d, members_low=2,
+                  sample_dt_help="spacing of the curves (default: about the shortest period "
+                                 "/ 8, on a grid through every multiple of the motion's "
+                                 "period, which the fits use; at most 4000 samples)")
+    add_fit_start_arg(p, d)
     p.add_argument("--fit-end", type=float, default=None,
                    help="end of the fit window (default: t-max)")
     p.add_argument("--phase", default=d["phase"],
@@ -73,13 +67,9 @@ def register(sub) -> None:
                         "fraction in [0, 1)")
     p.add_argument("--initial", default=d["initial"], choices=("volume", "chaotic"),
                    help="initial component draw: by phase volume, or never trapped")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    p.add_argument("--out", default=None, metavar="FILE",
-                   help="also write the result: netCDF for runs (read back with "
-                        "slowfast.driven.results.open_drive_results), JSON for the theory "
-                        "(default: none)")
-    add_max_events_arg(p)
-    add_progress_arg(p)
+    add_output_args(p, out_metavar="FILE",
+                    out_help="also write the result: netCDF for runs (read back with "
+                             "slowfast.open_results), JSON for the theory (default: none)")
     p.set_defaults(func=run)
 
 
@@ -109,38 +99,35 @@ def run(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     api.check_epsilon(args.method, args.epsilon)
     api.check_stop_ratio(args.method, args.stop_ratio)
-    check_out(args.out)
-    system = bound_system(args)
-    values = _motion_values(args.motion_param)
     if args.method == "theory":
-        th = api.drive_theory(system, motion=args.motion, period=args.period,
-                              motion_values=values)
-        summary = th.summary()
-        summary["parameters"] = dict(system.params)
-        if args.json:  # printed before the file is written: a failed write loses nothing
-            print_json(summary)
-            save(args.out, th.to_json, announce=False)
-            return 0
-        sa = th.small_amplitude
-        print(f"{system.name}: theory, y(t) = {th.attrs['motion']}")
-        for key in ("log_energy_rate", "mean_energy_rate", "variance_rate"):
-            small = f" (small amplitude: {sa[key]:.6g})" if key in sa else ""
-            print(f"  {key:17s} = {getattr(th, key):.6g} per unit time{small}")
-        for note in th.notes:
-            print(f"  note: {note}")
-        save(args.out, th.to_json)
-        return 0
-    rs = api.drive_runs(system, motion=args.motion, method=args.method, epsilon=args.epsilon,
-                        members=args.members, runs=args.runs, t_max=args.t_max, seed=args.seed,
-                        period=args.period, motion_values=values, sample_dt=args.sample_dt,
-                        fit_start=args.fit_start, fit_end=args.fit_end, phase=args.phase,
-                        initial=args.initial, stop_ratio=args.stop_ratio,
-                        max_events=getattr(args, "max_events", None), progress=progress(args))
-    summary = saved_summary(rs, system, None)  # written after printing: nothing is lost
-    if args.json:
-        print_json(summary)
-        save(args.out, rs.to_netcdf, announce=False)
-        return 0
+        return run_command(args, lambda system: api.drive_theory(
+            system, motion=args.motion, period=args.period,
+            motion_values=_motion_values(args.motion_param)), _theory_text,
+            write=lambda th: th.to_json)
+
+    def call(system):
+        return api.drive_runs(
+            system, motion=args.motion, method=args.method, epsilon=args.epsilon,
+            members=args.members, runs=args.runs, t_max=args.t_max, seed=args.seed,
+            period=args.period, motion_values=_motion_values(args.motion_param),
+            sample_dt=args.sample_dt, fit_start=args.fit_start, fit_end=args.fit_end,
+            phase=args.phase, initial=args.initial, stop_ratio=args.stop_ratio,
+            max_events=getattr(args, "max_events", None), progress=progress(args))
+
+    return run_command(args, call, lambda rs, system, summary: _runs_text(args, rs, system))
+
+
+def _theory_text(th, system, summary) -> None:
+    sa = th.small_amplitude
+    print(f"{system.name}: theory, y(t) = {th.attrs['motion']}")
+    for key in ("log_energy_rate", "mean_energy_rate", "variance_rate"):
+        small = f" (small amplitude: {sa[key]:.6g})" if key in sa else ""
+        print(f"  {key:17s} = {getattr(th, key):.6g} per unit time{small}")
+    for note in th.notes:
+        print(f"  note: {note}")
+
+
+def _runs_text(args: argparse.Namespace, rs, system) -> None:
     print(f"{system.name}: driven {rs.method}, y(t) = {rs.attrs['motion']}, {args.runs} runs x "
           f"{args.members} members, t_max {args.t_max:g}, fit window [{rs.fit_start:g}, "
           f"{float(rs.windows[:, 1].min()):g}]")
@@ -164,5 +151,3 @@ def _run(args: argparse.Namespace) -> int:
               if n > 1 else f"  {key:17s} = {getattr(rs, key):.6g} per unit time "
               f"({no_error(n)})")
     print(f"  (wall {float(rs.attrs.get('elapsed_s', 0.0)):.1f} s)")
-    save(args.out, rs.to_netcdf)
-    return 0

@@ -14,16 +14,8 @@ from __future__ import annotations
 import argparse
 
 from ..api import runs as api_runs
-from .common import (
-    add_ensemble_args,
-    add_system_args,
-    bound_system,
-    describe,
-    print_json,
-    print_rates,
-    saved_summary,
-)
-from .output import check_out, progress, save
+from .common import add_ensemble_args, add_system_args, describe, print_rates, run_command
+from .output import progress
 
 
 def register(sub) -> None:
@@ -45,20 +37,18 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_out(args.out)
-    system = bound_system(args)
-    rs = api_runs.model_runs(
-        system, ensemble=args.ensemble, members=args.members, runs=args.runs,
-        t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt, threshold=args.threshold,
-        fit_start=args.fit_start, until_fit=getattr(args, "until_fit", False),
-        phase=args.phase, initial=args.initial, dt=args.dt,
-        max_events=getattr(args, "max_events", None), progress=progress(args))
-    summary = saved_summary(rs, system, None)  # written after printing: nothing is lost
-    if args.json:
-        print_json(summary)
-    else:
+    def call(system):
+        return api_runs.model_runs(
+            system, ensemble=args.ensemble, members=args.members, runs=args.runs,
+            t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt,
+            threshold=args.threshold, fit_start=args.fit_start,
+            until_fit=getattr(args, "until_fit", False), phase=args.phase,
+            initial=args.initial, dt=args.dt, max_events=getattr(args, "max_events", None),
+            progress=progress(args))
+
+    def text(rs, system, summary):
         print_rates(f"{system.name}: model, E_b(0) = {args.ensemble} E, {args.runs} runs x "
                     f"{args.members} members, phase {args.phase}, initial {args.initial}, "
                     f"dt {float(rs.attrs['dt']):.4g}", rs, None)
-    save(args.out, rs.to_netcdf, announce=not args.json)
-    return 0
+
+    return run_command(args, call, text)
