@@ -13,6 +13,7 @@ import numba
 import pytest
 
 from slowfast.cli import main
+from slowfast.direct import system_table
 from slowfast.direct.stress.campaign import Campaign, fuzzable, kernels_for, run_campaign
 from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
@@ -139,7 +140,7 @@ def test_a_whispering_gallery_member_is_sized_by_its_events(registry, monkeypatc
     rep = json.loads((REPRODUCERS / "stadium-wall-normal-bias.json").read_text())
     system = registry.get("stadium")
     params = system.resolve(rep["params"])
-    table = system.table(params)
+    table = system_table(system, params)
     m, budget = 3e-7, 1e4
     st = Setting(system, params, table, system.total_energy(params), m)
     a = table.arcs[0]

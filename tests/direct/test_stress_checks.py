@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from slowfast.direct import system_table
 from slowfast.direct import toolkit as tk
 from slowfast.direct.stress import numerics as cn
 from slowfast.direct.stress.runner import (
@@ -28,7 +29,7 @@ def registry():
 def _setting(registry, name, m=1e-5, seed=0):
     s = registry.get(name)
     p = s.resolve({})
-    return Setting(s, p, s.table(p), s.total_energy(p), m)
+    return Setting(s, p, system_table(s, p), s.total_energy(p), m)
 
 
 def _run_with(packed, tab, m, state, t_end, tol=None):
@@ -115,7 +116,7 @@ def test_every_state_kind_is_drawn_inside_the_table(registry, name):
     s = registry.get(name)
     rng = np.random.default_rng(5)
     p = draw_params(s, rng)
-    st = Setting(s, p, s.table(p), s.total_energy(p), 1e-6)
+    st = Setting(s, p, system_table(s, p), s.total_energy(p), 1e-6)
     lo, hi = st.table.y_range
     for kind in STATE_KINDS:
         if kind == "throat" and not st.table.gaps:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from slowfast.direct import kernels as kn
+from slowfast.direct import system_table
 from slowfast.direct.stress.campaign import Campaign, kernels_for, run_campaign
 from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
@@ -46,7 +47,7 @@ def driven_slice(registry, tmp_path_factory):
 def _member(registry, name, kind, seed=1, m=1e-5):
     s = registry.get(name)
     p = s.resolve({})
-    table = s.table(p)
+    table = system_table(s, p)
     st = Setting(s, p, table, s.total_energy(p), m)
     return table, draw_state(st, kind, np.random.default_rng(seed))[1]
 
