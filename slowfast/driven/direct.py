@@ -97,13 +97,7 @@ def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, r
     """Run ``run`` of the driven direct simulation of ``system`` (a
     :class:`~slowfast.spec.System`): a dataset of :func:`slowfast.driven.runs.run_dataset`
     (``method="direct"``), what :func:`slowfast.driven.results.drive_set` gathers."""
-    from ..direct.toolkit.driven import (
-        driven_kernel,
-        driven_run,
-        new_driven_tally,
-        tally_summary,
-        wall_module,
-    )
+    from ..direct.kernels import simulate_driven
 
     t0 = time.perf_counter()
     params = system.resolve(params)
@@ -117,21 +111,15 @@ def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, r
         dts, stride = default_sample_dt(mot, sp, t_max)
     t = sample_times(t_max, dts)
     state0 = initial_states(table, mot, epsilon, members, run_generators(seed, runs)[run], t_max)
-    drun = driven_run(mot, t_max, stop, max_events)
-    name, fn = driven_kernel("generic" if kernel == "generic" else (kernel or table.kernel))
-    out = np.empty((2, members, len(t)))
-    tally = new_driven_tally(members)
-    wall = wall_module(mot)
-    packed = table.pack()
     c0 = time.process_time()
     k0 = time.perf_counter()
-    fn(packed, drun, wall, state0, t, out, tally)
+    E_p, _, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
+                                                   max_events=max_events, kernel=kernel,
+                                                   t_max=t_max)
     kernel_s = time.perf_counter() - k0
     cpu_s = time.process_time() - c0
-    E0 = out[0][:, :1]
     with np.errstate(divide="ignore", invalid="ignore"):
-        log_energy = np.log(out[0] / E0)
-    counters, diag = tally_summary(tally)
+        log_energy = np.log(E_p / E_p[:, :1])
     book = diag["bookkeeping_error"]
     attrs = dict(
         system=system.name, method="direct", **mot.as_dict(), members=int(members),
