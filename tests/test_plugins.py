@@ -158,3 +158,13 @@ def test_a_kernel_is_registered_as_one_record(monkeypatch):
         with pytest.raises(ParameterError):
             kernels.Kernel(**{"name": "x", "hooks": "h", "table_record": "m:f", **bad})
     assert not mine.supports("smooth") and kernels.GENERIC.supports("smooth")
+
+
+def test_loading_the_kernel_records_imports_no_numba():
+    """Plugins import ``slowfast.direct.kernels.Kernel`` when they load; a command that only
+    reads the registry (``slowfast list``, ``derive``) must not pay numba's import for it."""
+    code = ("import sys, slowfast.plugins as p; r = p.load(); "
+            "print(sorted(r.direct_kernels), 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "SLOWFAST_PLUGINS": "rob,stadium"})
+    assert out.stdout.split() == ["['rob',", "'stem-cap']", "False"], out.stdout
