@@ -190,31 +190,64 @@ def test_the_general_wall_sticks_and_catches_slow_particles_as_the_harmonic_one(
     assert rest_run.counters["sticking_episodes"] >= n
 
 
+QUARTIC = Smooth((0.0, 0.0, 0.0, 0.0, 1.0), 1.0, "y**4")
+MIXED = Smooth((0.0, 0.0, 2.0, 0.0, 1.0), 1.0, "2 y**2 + y**4")
+
+
+def _reference(w, Y, V, T):
+    """The bar by DOP853 to 1e-13: an integration independent of the wall's series."""
+    from scipy.integrate import solve_ivp
+
+    d1 = np.polynomial.polynomial.polyder(np.array(w.coef))
+    return solve_ivp(lambda t, s: [s[1], -np.polynomial.polynomial.polyval(s[0], d1)],
+                     (0.0, T), [Y, V], method="DOP853", rtol=1e-13, atol=1e-16,
+                     dense_output=True)
+
+
+@pytest.mark.slow  # compiles the general wall's functions (a few seconds) and integrates
+@pytest.mark.parametrize("w", [QUARTIC, MIXED], ids=["y4", "2y2+y4"])
+def test_the_general_wall_advances_as_an_independent_integration(w):
+    # from the rest too, where the quartic's series has only every fourth term: a test of
+    # its last two terms alone took a zero pair there for convergence
+    import importlib
+    import math
+
+    mod = importlib.import_module(w.module())
+    worst = 0.0
+    hi = w.reach(1.0)[1]
+    for Y in (0.0, 1e-8, 1e-5, 1e-3, 0.3 * hi, 0.9 * hi):
+        V = math.sqrt(2.0 * (1.0 - w.U(Y)))
+        sol = _reference(w, Y, V, 2.0)
+        for dt in (1e-3, 0.05, 0.3, 2.0):
+            Ya, Va = mod.advance(Y, V, 1.0, dt)
+            Yr, Vr = sol.sol(dt)
+            worst = max(worst, abs(Ya - Yr), abs(Va - Vr))
+    assert worst < 1e-11
+
+
 @pytest.mark.slow  # compiles the general wall's root search (a few seconds) and integrates
-def test_the_general_walls_root_search_never_steps_over_a_root():
+@pytest.mark.parametrize("w", [QUARTIC, MIXED], ids=["y4", "2y2+y4"])
+def test_the_general_walls_root_search_never_steps_over_a_root(w):
     # against an independent reference: the bar by DOP853 to 1e-13, f scanned on a fine grid;
     # paths built to cross the bar at a chosen time with relative speeds down to 1e-7
     # (grazing), some of which cross it earlier, or touch it within TOL first
     import importlib
     import math
 
-    from scipy.integrate import solve_ivp
     from scipy.optimize import brentq
 
     from slowfast.direct.toolkit.numerics import TOL
 
-    w = Smooth((0.0, 0.0, 2.0, 0.0, 1.0), 1.0, "2 y**2 + y**4")
     mod = importlib.import_module(w.module())
     rng = np.random.default_rng(0)
     exact = touched = 0
-    for _ in range(150):
+    for i in range(150):
         Eb = rng.uniform(0.05, 1.0)
         lo, hi = w.reach(Eb)
-        Y = rng.uniform(lo, hi) * 0.999
+        Y = 0.0 if i % 5 == 0 else rng.uniform(lo, hi) * 0.999  # (the rest: a fifth)
         V = math.copysign(math.sqrt(max(2.0 * (Eb - w.U(Y)), 0.0)), rng.uniform(-1, 1))
         T = 6.0
-        sol = solve_ivp(lambda t, s: [s[1], -4.0 * s[0] - 4.0 * s[0] ** 3], (0.0, T), [Y, V],
-                        method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+        sol = _reference(w, Y, V, T)
         ts = rng.uniform(0.05, 0.9 * T)
         yb, vb = sol.sol(ts)
         beta = vb - 10.0 ** rng.uniform(-7, 0)

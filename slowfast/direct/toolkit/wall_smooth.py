@@ -14,8 +14,9 @@ rides the bar, 0 frozen) is integrated by Taylor series: at an anchor ``(Y, V)``
 coefficients ``a_n = y^(n)/n!`` up to ``N = 24`` follow from the recurrence ``a_{n+2} =
 -kk [U'(y(t))]_n / ((n+1)(n+2))``, the composition's coefficients by Horner's scheme in
 series arithmetic (:func:`expand`: exact products of the polynomial's coefficients, no
-sympy at run time). The series is used within the radius ``h`` where its last two terms
-are below ``2^-53 SCALE / N`` (:func:`radius`; the series of a polynomial field is
+sympy at run time). The series is used within the radius ``h`` where its last ``D + 1``
+terms are below ``2^-53 SCALE / N`` (``D`` the degree of ``U'``: at the rest only every
+``(D + 1)``-th may be nonzero; :func:`radius`; the series of a polynomial field is
 analytic and its terms fall geometrically there, so the truncation is below round-off:
 the standard test of Taylor integrators, Jorba and Zou 2005); beyond it the anchor moves
 to the end of the radius and the series is expanded again. Every new anchor, every
@@ -76,12 +77,17 @@ _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 KIND = "smooth"
 #: the Taylor series' degree
 N = 24
-#: the series' last two terms stay below this times ``SCALE`` within its radius
+#: the series' last ``L`` terms stay below this times ``SCALE`` within its radius
 EPS = 2.0 ** -53 / N
 C = potential.C
 D = C.shape[0] - 1
 #: the series' coefficients ``j C_j`` of ``U''``, for the bound of ``|y'''|``
 _C2 = np.array([j * C[j] for j in range(1, D + 1)] or [0.0])
+#: how many of the series' last terms the truncation test reads: at the rest (``Y = 0``)
+#: every coefficient but each ``(p + 1)``-th vanishes (``U' ~ y^p``, ``p <= D``; the
+#: quartic's ``y = V t - C V^3 t^5/20 + ...``), so two terms could both be zero with the
+#: series far from converged; ``D + 1`` consecutive ones always hold a nonzero one
+L = max(2, D + 1)
 
 
 # ---------------------------------------------------------------------- set-up
@@ -173,7 +179,7 @@ def expand(Y, V, kk, span):
 
     ``s[j]`` is the series of Horner's ``j``-th stage ``C_j + y (C_{j+1} + ...)``, so
     ``s[0]`` is ``U'(y(t))``; its ``n``-th coefficient needs ``a[0..n]`` only, which gives
-    ``a[n + 2]``. The series stops early, at the first degree whose last two terms are
+    ``a[n + 2]``. The series stops early, at the first degree whose last ``L`` terms are
     below ``EPS SCALE`` at ``span`` (``h = span``: most steps are far shorter than the
     full series' radius); else all ``N`` terms, with :func:`radius`."""
     span = abs(span)
@@ -184,7 +190,7 @@ def expand(Y, V, kk, span):
     a[0] = Y
     a[1] = V
     tol = EPS * potential.SCALE
-    last = abs(V) * span
+    small = 1 if abs(V) * span <= tol else 0  # how many of the last terms are below tol
     for n in range(N - 1):
         s[D, n] = C[D] if n == 0 else 0.0
         for j in range(D - 1, -1, -1):
@@ -194,20 +200,19 @@ def expand(Y, V, kk, span):
             s[j, n] = acc
         c = -kk * s[0, n] / ((n + 1) * (n + 2))
         a[n + 2] = c
-        term = abs(c) * span ** (n + 2)
-        if n >= 2 and term <= tol and last <= tol:
+        small = small + 1 if abs(c) * span ** (n + 2) <= tol else 0
+        if small >= L and n >= 2:
             return a, n + 2, span
-        last = term
     return a, N, radius(a)
 
 
 @_jit
 def radius(a):
-    """The step within which the full series is exact to round-off: its last two terms
+    """The step within which the full series is exact to round-off: its last ``L`` terms
     below ``EPS SCALE`` (INF for a polynomial motion that the series holds exactly)."""
     tol = EPS * potential.SCALE
     h = INF
-    for j in range(N - 1, N + 1):
+    for j in range(N - L + 1, N + 1):
         c = abs(a[j])
         if c > 0.0:
             h = min(h, (tol / c) ** (1.0 / j))
