@@ -143,6 +143,31 @@ def test_lanes_are_checked_before_any_work(rob):
         slowfast.direct_runs("sinai", m=1e-4, lanes=8)
 
 
+def test_every_command_has_its_api_function_checked_before_any_work(rob, tmp_path):
+    # the commands only parse, call these and print: the checks are the functions' own,
+    # and name the Python argument here
+    for name in ("reproduce", "scan", "stress", "replay_reproducer", "warm_cache",
+                 "DriveSet", "Reproduction", "Scan"):
+        assert name in slowfast.__all__ and getattr(slowfast, name) is not None
+    for call, needle in (
+            (lambda: slowfast.warm_cache(["no-such"]), "unknown system(s) ['no-such']"),
+            (lambda: slowfast.warm_cache(["rob"], jobs=0), "jobs = 0 must be an integer >= 1"),
+            (lambda: slowfast.stress(["rob"], tables=0),
+             "tables = 0 must be an integer in [1, 1000]"),
+            (lambda: slowfast.stress(["plate"]), "system 'plate' has no direct-simulation"),
+            (lambda: slowfast.scan(rob, vary={"k": [60, 60]}), "vary k: 60 is given twice"),
+            (lambda: slowfast.scan(rob, vary={"phase": ["later"]}), "vary phase=later: "),
+            (lambda: slowfast.reproduce(["rob", "rob"]), "systems: rob is given twice"),
+            (lambda: slowfast.reproduce(["plate"]), "no experiments declared for ['plate']"),
+            (lambda: slowfast.reproduce(["rob"], members=0, out_dir=tmp_path),
+             "members = 0 must be an integer >= 1"),
+            (lambda: slowfast.replay_reproducer(tmp_path / "none.json"),
+             f"replay {tmp_path / 'none.json'}: no such file")):
+        with pytest.raises(ParameterError, match=re.escape(needle)):
+            call()
+    assert not list(tmp_path.iterdir())  # nothing written
+
+
 def test_an_uninstalled_system_derives_but_does_not_run(rob):
     from dataclasses import replace
 
