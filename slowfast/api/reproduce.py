@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
 from .cluster import sweep_cluster
-from .runs import lane_width, lanes_kernel_name, progress_enabled
+from .runs import check_lane_width, lanes_kernel_name, progress_enabled
 from .systems import as_bound, registry
 
 if TYPE_CHECKING:
@@ -173,7 +173,7 @@ def reproduce(systems: Sequence[str] | None = None, *, full: bool = False,
     given = dict(zip(SIZES, (members, runs, model_members, model_runs), strict=True))
     overrides = {k: A.integer(k, v) for k, v in given.items() if v is not None}
     seed = A.integer("seed", seed, low=0)
-    width = lane_width(lanes)
+    width = check_lane_width(lanes)
     # lanes where a system's kernel has them: the others run one member at a time
     by_system = {e.system: width if width and reg.get(e.system).table is not None
                  and lanes_kernel_name(as_bound(reg.get(e.system))) else None for e in exps}

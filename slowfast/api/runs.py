@@ -240,7 +240,7 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     return rs
 
 
-def lane_width(lanes: object) -> int | None:
+def check_lane_width(lanes: object) -> int | None:
     """``lanes`` as a lane width (one of :data:`slowfast.direct.lanes.WIDTHS`), or ``None``."""
     if lanes is None:
         return None
@@ -263,7 +263,7 @@ def lanes_kernel_name(bound: BoundSystem) -> str | None:
 def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
     """``lanes`` as a lane width for ``bound``'s direct kernel, or ``None``; raises
     :class:`~slowfast.errors.ParameterError` before any compile or run."""
-    K = lane_width(lanes)
+    K = check_lane_width(lanes)
     if K is not None and lanes_kernel_name(bound) is None:
         from ..direct.kernels import with_lanes
 

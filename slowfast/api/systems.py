@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -112,7 +111,3 @@ def installed(bound: BoundSystem) -> str:
 def as_bound(value: str | System | BoundSystem) -> BoundSystem:
     """What the runners accept: a bound system, a System, or an installed name."""
     return value if isinstance(value, BoundSystem) else system(value)
-
-
-def parameters_text(params: Mapping[str, float]) -> str:
-    return ", ".join(f"{k}={v:g}" for k, v in params.items())

@@ -181,14 +181,6 @@ def add_lanes_arg(p: argparse.ArgumentParser) -> None:
                         "member at a time)")
 
 
-def check_out_file(path: str | None) -> None:
-    """Refuse an ``--out`` file that could not be written *before* a long run."""
-    if path is not None:
-        from .output import check_out
-
-        check_out(path)
-
-
 def print_rates(label: str, rs: RunSet, out: str | None) -> None:
     """The human-readable summary of a RunSet."""
     print(label)
