@@ -18,10 +18,13 @@ as jitted functions of its module:
 * ``energy(c, logJ, e, y, v)``: ``e`` of the current state (trapped: frozen) and
   ``log_invariant(c, e, y)``: ``ln J`` of component ``c`` there;
 * ``segment_end(c, logJ, e, y, v, diag)``: its checks where a segment ends;
-* ``advance(c, r, rc, logJ, e, y, v, H, theta, label, fresh, t, t_target, law,
-  count)``: one move towards ``t_target`` (a sample time or a stage boundary),
-  returning ``(event, t, y, v, H, reached, fresh, converged, f)`` with a capture
-  (event 1) or release (2) located on the path and ``f`` the event function there.
+* ``advance(c, r, rc, logJ, e, y, v, H, theta, label, fresh, t, t_target, law)``: one
+  move towards ``t_target`` (a sample time or a stage boundary), returning ``(event, t,
+  y, v, H, reached, fresh, converged, f, moved, note)`` with a capture (event 1) or
+  release (2) located on the path, ``f`` the event function there, ``moved`` the moves
+  made (counted in ``N_ADVANCE``) and ``note`` a counter column of the law's to add one
+  to (-1: none). It takes no arrays but those in ``law``: an array passed to a function
+  inlined in the loop costs a reference count on every move.
 
 ``law`` is the slow law's run-time arguments (a tuple) and ``rec`` the tuple of
 sample arrays it writes.
@@ -47,6 +50,7 @@ from slowfast.model._kernels import (
     HAZ,
     LABEL,
     LOGJ,
+    N_ADVANCE,
     N_CAPTURE,
     N_EVENT_FAIL,
     N_RELEASE,
@@ -145,8 +149,11 @@ def member(i, fs, ist, rng, t_start, t_out, law, rec, oc, count, diag):
                 bound = True
         r = cap_rule[c] if kinds[c] == 1 else -1
         rc = rel_ctrl[c] if kinds[c] == 2 else -1
-        ev, t, y, v, H, reached, fresh, ok, f = slow.advance(
-            c, r, rc, logJ, e, y, v, H, theta, label, fresh, t, t_target, law, cnt)
+        ev, t, y, v, H, reached, fresh, ok, f, moved, note = slow.advance(
+            c, r, rc, logJ, e, y, v, H, theta, label, fresh, t, t_target, law)
+        cnt[N_ADVANCE] += moved
+        if note >= 0:
+            cnt[note] += 1
         if ev != 0:
             if not ok:
                 cnt[N_EVENT_FAIL] += 1

@@ -35,7 +35,7 @@ import motion  # slowfast: bind
 import numpy as np
 
 from slowfast.cache import jit
-from slowfast.model._kernels import ENERGY, N_ADVANCE
+from slowfast.model._kernels import ENERGY
 
 META = laws.META
 logG = laws.logG
@@ -46,6 +46,10 @@ y_of_t = motion.y_of_t
 two_d = 2.0 / float(META["d"])
 half_d = 0.5 * float(META["d"])
 kinds = np.array(META["kinds"], dtype=np.int64)
+# The functions the kernel template calls in its member loop are inlined there at
+# numba-IR level: left to LLVM they stay out of line, and each call then passes the
+# member's arrays (reference counts included) on every step.
+_contract = jit(inline="always")
 
 
 @jit
@@ -119,7 +123,7 @@ def locate(kind, r, ta, ya, tb, H, theta, label, mp):
     return hi, False
 
 
-@jit
+@_contract
 def energy(c, logJ, lnEp, y, v):
     """``ln E_p`` at ``y`` on the member's invariant (trapped: the frozen value)."""
     if kinds[c] == 2:
@@ -127,35 +131,37 @@ def energy(c, logJ, lnEp, y, v):
     return two_d * (logJ - logG(c, y))
 
 
-@jit
+@_contract
 def log_invariant(c, lnEp, y):
     return half_d * lnEp + logG(c, y)
 
 
-@jit
+@_contract
 def segment_end(c, logJ, lnEp, y, v, diag):
     """Nothing to check: ``ln E_p`` follows the invariant exactly."""
 
 
-@jit
+@_contract
 def load(row, t, law):
     """``(y(t), 0, ln E_p)``: the path's position, no velocity state, the member's energy."""
     return y_of_t(t, law[2]), 0.0, row[ENERGY]
 
 
-@jit
+@_contract
 def store(row, y, v, lnEp):
     row[ENERGY] = lnEp
 
 
-@jit
+@_contract
 def record(rec, i, j, tj, c, logJ, lnEp, y, v, law):
     """Sample ``j`` of member ``i``: ``ln E_p`` at ``y(t_j)`` into ``rec = (oln,)``."""
     rec[0][i, j] = energy(c, logJ, lnEp, y_of_t(tj, law[2]), v)
 
 
+# a plain call, not inlined: ``law`` holds arrays, and inlined into the member loop each
+# piece took their reference counts (measured on the ROB: 0.86x the speed of a call)
 @jit
-def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law, cnt):
+def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law):
     """One piece of the path towards ``t_target`` (``law = (breaks, period, mp)``), cut
     at an event located on the path; returns as :func:`slow_springy.advance` does."""
     breaks, mperiod, mp = law
@@ -165,7 +171,6 @@ def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law
     if t_brk < tb:
         tb = t_brk
         reached = False
-    cnt[N_ADVANCE] += 1
     yb = y_of_t(tb, mp)
     if r >= 0:
         dH = path_hazard(r, y, yb)
@@ -174,10 +179,10 @@ def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law
             # event_value (the whole capture law inlined) once per kind
             te, ok = locate(np.int64(1), r, t, y, tb, H, theta, label, mp)
             ye = y_of_t(te, mp)
-            return 1, te, ye, v, H, False, False, ok, H + path_hazard(r, y, ye) - theta
+            return 1, te, ye, v, H, False, False, ok, H + path_hazard(r, y, ye) - theta, 1, -1
         H += dH
     elif rc >= 0 and control(rc, yb) >= label:
         te, ok = locate(np.int64(2), rc, t, y, tb, H, theta, label, mp)
         ye = y_of_t(te, mp)
-        return 2, te, ye, v, H, False, False, ok, control(rc, ye) - label
-    return 0, tb, yb, v, H, reached, False, True, 0.0
+        return 2, te, ye, v, H, False, False, ok, control(rc, ye) - label, 1, -1
+    return 0, tb, yb, v, H, reached, False, True, 0.0, 1, -1

@@ -58,7 +58,6 @@ from slowfast.model._kernels import (
     D_JDRIFT,
     EP,
     N_QUICK_RETURN,
-    N_STEP,
     N_TURNING_RETURN,
     V,
     Y,
@@ -77,6 +76,10 @@ two_d = 2.0 / float(META["d"])
 half_d = 0.5 * float(META["d"])
 E = float(META["E"])
 kinds = np.array(META["kinds"], dtype=np.int64)
+# The functions the kernel template calls in its member loop are inlined there at
+# numba-IR level: left to LLVM they stay out of line, and each call then passes the
+# member's arrays (reference counts included) on every step.
+_contract = jit(inline="always")
 
 
 @jit
@@ -275,7 +278,7 @@ def segment_end(c, logJ, Ep, y, v, diag):
         diag[D_EDRIFT] = de
 
 
-@jit
+@_contract
 def energy(c, logJ, Ep, y, v):
     """``E_p`` of the state (trapped: the frozen value)."""
     if kinds[c] == 2:
@@ -283,20 +286,20 @@ def energy(c, logJ, Ep, y, v):
     return E - 0.5 * v * v - U(y)
 
 
-@jit
+@_contract
 def load(row, t, law):
     """``(y, v, E_p)`` of a member's float state."""
     return row[Y], row[V], row[EP]
 
 
-@jit
+@_contract
 def store(row, y, v, Ep):
     row[Y] = y
     row[V] = v
     row[EP] = Ep
 
 
-@jit
+@_contract
 def record(rec, i, j, tj, c, logJ, Ep, y, v, law):
     """Sample ``j`` of member ``i``: ``y``, ``v`` and ``E_p`` into ``rec = (oy, ov, oep)``."""
     oy, ov, oep = rec
@@ -305,25 +308,26 @@ def record(rec, i, j, tj, c, logJ, Ep, y, v, law):
     oep[i, j] = energy(c, logJ, Ep, y, v)
 
 
-@jit
-def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law, cnt):
+@_contract
+def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law):
     """One RK4 step towards ``t_target`` (``law = (dt, project)``), cut at an event.
 
     ``r``/``rc``: the capture rule of a leaky member, the release control of a trapped
     one (-1: none); ``fresh``: captured at ``t`` (the control may be at its label and
-    falling). Returns ``(event, t, y, v, H, reached, fresh, converged, f)``: event 0
-    (none), 1 (capture) or 2 (release) with ``f`` the event function at the located
-    instant; ``reached``: the step landed on ``t_target``.
+    falling). Returns ``(event, t, y, v, H, reached, fresh, converged, f, moved,
+    note)``: event 0 (none), 1 (capture) or 2 (release) with ``f`` the event function at
+    the located instant; ``reached``: the step landed on ``t_target``; ``moved``: 1 for
+    a step taken; ``note``: a counter column of this law to add one to (-1: none).
     """
     dt, proj = law
     remaining = t_target - t
     land = remaining <= 1.000001 * dt
     h = remaining if land else dt
     if h <= 0.0:
-        return 0, t, y, v, H, land, fresh, True, 0.0
+        return 0, t, y, v, H, land, fresh, True, 0.0, 0, -1
     yn, vn, Hn = step(c, r, logJ, Ep, y, v, H, h, proj)
-    cnt[N_STEP] += 1
     ev = 0
+    note = -1
     h_hi = h
     if r >= 0 and Hn >= theta:
         ev = 1
@@ -335,7 +339,7 @@ def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law, 
             # captured at the start of this step with w falling, and w is back at its
             # capture value by the end: a return inside the step
             ev = 2
-            cnt[N_QUICK_RETURN] += 1
+            note = N_QUICK_RETURN
     elif rc >= 0 and v * vn < 0.0 and control(rc, y) < label:
         # w may peak inside the step, at the bar's turning point: where a trapped
         # orbit's largest w is, so labels just below it sit there
@@ -346,9 +350,9 @@ def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law, 
             if control(rc, ys) >= label:
                 ev = 2
                 h_hi = st * h
-                cnt[N_TURNING_RETURN] += 1
+                note = N_TURNING_RETURN
     if ev == 0:
-        return 0, (t_target if land else t + h), yn, vn, Hn, land, False, True, 0.0
+        return 0, (t_target if land else t + h), yn, vn, Hn, land, False, True, 0.0, 1, -1
     if h_hi < h:
         yn, _, Hn = step(c, r, logJ, Ep, y, v, H, h_hi, proj)
     f_hi = (Hn - theta) if ev == 1 else control(rc, yn) - label
@@ -356,4 +360,4 @@ def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law, 
     if hs > 0.0:
         y, v, H = step(c, r, logJ, Ep, y, v, H, hs, proj)
     f = (H - theta) if ev == 1 else control(rc, y) - label
-    return ev, t + hs, y, v, H, False, False, ok, f
+    return ev, t + hs, y, v, H, False, False, ok, f, 1, note
