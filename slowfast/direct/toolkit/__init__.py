@@ -45,7 +45,6 @@ from .driver import (
     HOOKS,
     LOOP,
     NO_GAP,
-    KernelFn,
     bind_names,
     compile_kernel,
     run_kernel,
@@ -114,17 +113,17 @@ from .records import (
     Run,
     new_tally,
 )
-from .tables import GENERIC, GenericTable, generic_kernel, generic_table
+from .tables import GENERIC, GenericTable, generic_table
 from .views import FIELDS, fields
 
 __all__ = [
     "ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "DITHER", "EV_ARC", "EV_BAR",
     "EV_DISK", "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC",
     "HOOKS", "INF", "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
-    "FIELDS", "GenericTable", "KernelFn", "Member", "Motion", "Options", "Run", "abort_samples",
+    "FIELDS", "GenericTable", "Member", "Motion", "Options", "Run", "abort_samples",
     "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
     "bind_names", "collide", "collide_c", "compile_kernel", "disk_time", "energy", "first_root",
-    "fields", "first_root_b", "first_root_inline", "generic_kernel", "generic_table", "impulse",
+    "fields", "first_root_b", "first_root_inline", "generic_table", "impulse",
     "member_start", "near_wall", "new_tally", "on_arc", "record_samples", "reflect_arc",
     "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "run_constants",
     "run_kernel", "seg_time", "separation_time", "split_members", "sticking_end",

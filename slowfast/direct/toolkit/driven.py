@@ -16,15 +16,16 @@ of the springy loop. Its bindings:
     the table's walls and gap function (:func:`slowfast.direct.toolkit.table_module`),
     for hooks that read them.
 
-A kernel entry point has the signature
-``fn(packed, run, wall, state0, t_grid, out, tally)``: ``packed`` a
+A driven kernel runs as :func:`slowfast.direct.kernels.run_prescribed` ``(kernel, packed,
+run, wall, state0, t_grid, out, tally)``: ``packed`` a
 :class:`~slowfast.direct.geometry.PackedTable`, ``run`` a :class:`DrivenRun`
 (:func:`driven_run`), ``wall`` the name :func:`wall_module` gives,
 ``state0[i] = (x, y, v_x, v_y)`` at ``t = 0``, ``out[0|1, i, j] = E_p, W`` at
 ``t_grid[j]`` (W: the work of the wall's collisions so far), ``tally`` the members'
-:data:`DRIVEN_TALLY` records. :func:`driven_generic_kernel` runs every table; a
-specialised kernel's driven hooks are named in its :class:`~slowfast.direct.kernels.Kernel`
-(``driven_hooks``), which :func:`slowfast.direct.kernels.run_prescribed` runs.
+:data:`DRIVEN_TALLY` records. The generic driven hooks (:data:`DRIVEN_GENERIC`, with
+:func:`driven_table`) run every table; a specialised kernel's driven hooks are named in
+its :class:`~slowfast.direct.kernels.Kernel` (``driven_hooks``), which
+:func:`slowfast.direct.kernels.run_prescribed` runs.
 """
 
 from __future__ import annotations
@@ -34,7 +35,6 @@ import importlib
 import math
 import types
 from collections import namedtuple
-from collections.abc import Callable
 
 import numpy as np
 
@@ -48,7 +48,7 @@ from .driven_records import (
     DrivenRun,
     new_driven_tally,
 )
-from .driver import HOOKS, bind_names, table_module
+from .driver import HOOKS, bind_names
 from .numerics import STICK_DT
 from .views import FIELDS, fields
 
@@ -71,9 +71,6 @@ DrivenTable = namedtuple("DrivenTable", "k d xmin xmax rest two has_gap gh gc gx
                          + FIELDS)
 
 _KERNELS: dict[tuple, types.ModuleType] = {}
-
-#: A driven kernel: ``fn(packed, run, wall, state0, t_grid, out, tally) -> None``.
-DrivenKernelFn = Callable[..., None]
 
 
 # ---------------------------------------------------------------------- the motion
@@ -326,13 +323,6 @@ def driven_table(packed, run: DrivenRun) -> DrivenTable:
                        float(g.extent) if g else 0.0, w_lo, w_hi, *fields(packed))
 
 
-def driven_generic_kernel(packed, run: DrivenRun, wall: str, state0: np.ndarray,
-                          t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray) -> None:
-    """The generic driven kernel: every wall, arc and disk of any table after every event."""
-    run_driven(DRIVEN_GENERIC, driven_table(packed, run), run, state0, t_grid, out, tally,
-               table_module(packed), wall, name="generic")
-
-
 def tally_summary(tally: np.ndarray) -> tuple[dict[str, int], dict[str, np.ndarray]]:
     """Counters (sums over members) and per-member diagnostics of driven tallies."""
     counters = {nm: int(tally[f].sum()) for nm, f in DRIVEN_COUNTERS.items()}
@@ -351,9 +341,9 @@ def check_state(state0: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["BOUND_MARGIN", "DRIVEN_COUNTERS", "DRIVEN_DIAGNOSTICS", "DRIVEN_GENERIC",
-           "DRIVEN_HOOKS", "DRIVEN_LOOP", "DRIVEN_TALLY", "DrivenKernelFn", "DrivenMember",
+           "DRIVEN_HOOKS", "DRIVEN_LOOP", "DRIVEN_TALLY", "DrivenMember",
            "DrivenRun", "DrivenTable", "WALL", "check_state", "compile_driven",
-           "driven_generic_kernel", "driven_run", "driven_table", "gap_bounds",
+           "driven_run", "driven_table", "gap_bounds",
            "motion_functions", "new_driven_tally", "run_driven", "tally_summary",
            "taylor_degree", "wall_module", "N_TAYLOR", "cache_radius", "harmonic"]
 

@@ -45,9 +45,6 @@ _BIND = re.compile(r"^\s*import\s+(\w+)\s*#\s*slowfast:\s*bind\s*$", re.MULTILIN
 _KERNELS: dict[tuple, types.ModuleType] = {}
 _TABLE_FNS: dict[int, tuple[object, str]] = {}
 
-#: A direct kernel as the engine calls it: ``fn(packed, opt, state0, t_grid, out, tally)``.
-KernelFn = Callable[..., None]
-
 
 def bind_names(module: str) -> set[str]:
     """The names module ``module`` leaves to be bound (``import NAME  # slowfast: bind``)."""
@@ -239,5 +236,5 @@ def _half_width_source(hw) -> str:
 _NOT_BINDABLE = ("SlidingGap.half_width must be a jitted function defined at module level "
                  "(e.g. slowfast.symbolic.codegen.njit) so that kernels can import it")
 
-__all__ = ["HARMONIC_WALL", "HOOKS", "LOOP", "NO_GAP", "KernelFn", "bind_names",
+__all__ = ["HARMONIC_WALL", "HOOKS", "LOOP", "NO_GAP", "bind_names",
            "compile_kernel", "run_kernel", "split_members", "table_module", "wall_module"]

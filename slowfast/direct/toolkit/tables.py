@@ -1,4 +1,5 @@
-"""The generic kernel's table record and its Python entry point.
+"""The generic kernel's table record (the kernel itself is
+:data:`slowfast.direct.kernels.GENERIC`, run like every registered kernel).
 
 Every kernel turns a :class:`~slowfast.direct.geometry.PackedTable` into its own
 table record, a named tuple of numbers whose fields its hooks read by name (the
@@ -10,9 +11,6 @@ from __future__ import annotations
 
 from collections import namedtuple
 
-import numpy as np
-
-from .driver import run_kernel, table_module, wall_module
 from .views import FIELDS, fields
 
 #: hooks module of the generic kernel
@@ -35,12 +33,4 @@ def generic_table(packed) -> GenericTable:
                         *fields(packed))
 
 
-def generic_kernel(packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
-                   out: np.ndarray, tally: np.ndarray) -> None:
-    """The generic kernel: every wall, arc and disk of any table after every event, with
-    the table's own slow wall (harmonic, or any smooth potential)."""
-    run_kernel(GENERIC, generic_table(packed), opt, state0, t_grid, out, tally,
-               table_module(packed), name="generic", wall=wall_module(packed))
-
-
-__all__ = ["GENERIC", "GenericTable", "generic_kernel", "generic_table"]
+__all__ = ["GENERIC", "GenericTable", "generic_table"]
