@@ -247,12 +247,15 @@ def test_compare_with_lanes_makes_the_plain_comparisons_direct_runs():
 def test_reproduce_with_lanes_says_which_systems_ran_them(tmp_path, capsys, monkeypatch):
     """``reproduce --lanes 8``: lanes where a system's kernel has them (the ROB), one member
     at a time where not (the Sinai example's box-disk kernel), and the report says which."""
+    import importlib
     from dataclasses import replace
 
-    import slowfast.cli.reproduce as rp
     from slowfast.plugins import load
     from slowfast.spec.experiments import Experiment, Sizes
     from slowfast.testing import run_cli
+
+    # the module, not the function slowfast.api.reproduce that shadows it
+    rp = importlib.import_module("slowfast.api.reproduce")
 
     reg = load()
     tiny = Sizes(members=16, runs=1, model_members=16, model_runs=1)
