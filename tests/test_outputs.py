@@ -383,12 +383,15 @@ def test_a_read_only_file_system_is_refused_before_any_work(tmp_path, capsys):
 def test_reproduce_report_on_a_full_disk(tmp_path, capsys, monkeypatch):
     """reproduce: the report cannot be written after the sweep; the rates go to stdout, the
     previous report is intact, and the rerun computes nothing."""
+    import importlib
     from dataclasses import replace
 
-    import slowfast.cli.reproduce as rp
     import slowfast.sweeps.runner as runner
     from slowfast.plugins import load
     from slowfast.spec.experiments import Sizes
+
+    # the module, not the function slowfast.api.reproduce that shadows it
+    rp = importlib.import_module("slowfast.api.reproduce")
 
     reg = load()
     tiny = Sizes(members=2, runs=2, model_members=2, model_runs=2)

@@ -99,8 +99,12 @@ def test_compare_bad_masses(capsys):
 
 
 def test_reproduce_tiny(tmp_path, capsys, monkeypatch):
-    import slowfast.cli.reproduce as rp
+    import importlib
+
     from slowfast.plugins import load
+
+    # the module, not the function slowfast.api.reproduce that shadows it
+    rp = importlib.import_module("slowfast.api.reproduce")
 
     reg = load()
     tiny = Sizes(members=30, runs=2, model_members=60, model_runs=2)
