@@ -158,9 +158,7 @@ def record(rec, i, j, tj, c, logJ, lnEp, y, v, law):
     rec[0][i, j] = energy(c, logJ, lnEp, y_of_t(tj, law[2]), v)
 
 
-# a plain call, not inlined: ``law`` holds arrays, and inlined into the member loop each
-# piece took their reference counts (measured on the ROB: 0.86x the speed of a call)
-@jit
+@_contract
 def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law):
     """One piece of the path towards ``t_target`` (``law = (breaks, period, mp)``), cut
     at an event located on the path; returns as :func:`slow_springy.advance` does."""
