@@ -17,49 +17,25 @@ check is the bookkeeping E_p - E_p(0) = work of the wall.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
 from ..errors import ParameterError
 from .common import describe, print_json, registry
 
-#: most collisions one command may be asked for (about a week on one core)
-MAX_COLLISIONS = 1e13
 
+def _systems(words: list[str], reg=None) -> tuple[str, ...]:
+    """The positional words as system names (a comma separates names too), checked by
+    :func:`slowfast.api.stress.stress_systems`; none: every installed system with a table."""
+    from ..api.stress import stress_systems
 
-def _systems(words: list[str], reg) -> tuple[str, ...]:
-    from ..direct.stress.campaign import fuzzable
-
-    known = fuzzable(reg)
-    if not words:
-        return tuple(known)
     names = []
     for word in words:
         parts = [w.strip() for w in word.split(",")]
         if not any(parts):
             raise ParameterError(f"system list {word!r} names no system")
-        for w in parts:
-            if not w:
-                continue
-            if w not in reg.systems:
-                raise ParameterError(f"unknown system {w!r}; known: "
-                                     f"{', '.join(sorted(reg.systems))}")
-            if w not in known:
-                raise ParameterError(f"system {w!r} has no direct-simulation table to fuzz")
-            if w not in names:
-                names.append(w)
-    return tuple(names)
-
-
-def _check_out_dir(path: str) -> Path:
-    if not path.strip():
-        raise ParameterError("--out-dir is empty")
-    p = Path(path)
-    for parent in (p, *p.parents):
-        if parent.exists() and not parent.is_dir():
-            raise ParameterError(f"--out-dir {path}: {parent} is a file, not a directory")
-    return p
+        names += [w for w in parts if w]
+    return stress_systems(names)
 
 
 def register(sub) -> None:
@@ -83,32 +59,11 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _check(args) -> None:
-    c = args.collisions
-    if not (math.isfinite(c) and 1.0 <= c <= MAX_COLLISIONS):
-        raise ParameterError(f"--collisions = {c} must be a number in [1, {MAX_COLLISIONS:g}]")
-    if args.seed < 0:
-        raise ParameterError(f"--seed = {args.seed} must be >= 0")
-    if not 1 <= args.tables <= 1000:
-        raise ParameterError(f"--tables = {args.tables} must be an integer in [1, 1000]")
-    if not 1 <= args.members <= 100_000:
-        raise ParameterError(f"--members = {args.members} must be an integer in [1, 100000]")
-
-
 def run(args: argparse.Namespace) -> int:
-    _check(args)
-    out = _check_out_dir(args.out_dir)
-    reg = registry()
-    systems = _systems(args.systems, reg)
-    if not systems:
-        raise ParameterError("no installed system has a direct-simulation table")
-    import numba
+    from ..api.stress import stress
+    from ..direct.stress.campaign import markdown_table
 
-    from ..direct.stress.campaign import Campaign, markdown_table, run_campaign
-
-    numba.set_num_threads(1)  # one member at a time: one core
-    c = Campaign(systems, args.collisions, seed=args.seed, tables=args.tables,
-                 members=args.members, driven=args.driven)
+    registry()  # a plugin that failed to load is a warning, before any work
     quiet = args.quiet
 
     def log(msg):
@@ -116,17 +71,18 @@ def run(args: argparse.Namespace) -> int:
             print(f"slowfast stress: {msg}", file=sys.stderr, flush=True)
 
     def progress(s):
-        log(f"case {s['cases_done']}: {s['bar_collisions']:.3e} of {c.collisions:.3e} bar "
+        log(f"case {s['cases_done']}: {s['bar_collisions']:.3e} of {args.collisions:.3e} bar "
             f"collisions, {s['violations']} violations, {s['wall_s']:.0f} s")
 
-    from ..driven.motion import free_bar_motion
-
-    summary = run_campaign(c, out, reg, progress=progress, log=log,
-                           motion_of=free_bar_motion)
+    systems = _systems(args.systems) if args.systems else None
+    summary = stress(systems, collisions=args.collisions, seed=args.seed, tables=args.tables,
+                     members=args.members, out_dir=args.out_dir, driven=args.driven,
+                     progress=progress, log=log)
+    out = Path(args.out_dir)
     if args.json:
         print_json(summary)
     else:
-        print(f"slowfast stress: {', '.join(systems)}, seed {args.seed}: "
+        print(f"slowfast stress: {', '.join(summary['config']['systems'])}, seed {args.seed}: "
               f"{summary['bar_collisions']:.3e} bar collisions, {summary['events']:.3e} "
               f"boundary events, {summary['violations']} violations "
               f"({summary['wall_s']:.0f} s; {out / 'stress.json'})")
@@ -163,17 +119,13 @@ class ReplayAction(argparse.Action):
 
 
 def replay_file(path: str) -> int:
-    from ..direct.stress.replay import load_reproducer
-
-    rep = load_reproducer(path)
-    reg = registry()
-    if rep["system"] not in reg.systems:
-        raise ParameterError(f"--replay {path}: system {rep['system']!r} is not installed")
+    from ..api.stress import replay_reproducer
+    from ..arguments import cli_flag, named_as
     from ..direct.stress.records import MEANING
-    from ..direct.stress.replay import replay
-    from ..driven.motion import free_bar_motion
 
-    res, again = replay(rep, reg, motion_of=free_bar_motion)
+    with named_as(cli_flag):  # read while parsing, before the command names its flags
+        found = replay_reproducer(path)
+    rep, res, again = found.reproducer, found.result, found.reproduced
     v = rep["violation"]
     print(f"reproducer {path}: {rep['system']} {rep['params']}")
     print(f"  kernel {rep['kernel']} (ran {res.kernel}), m = {rep['m']:.6g}, "
