@@ -166,11 +166,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    from ..cache import notice
+
     quiet = getattr(args, "quiet", False)
     configure_logging(quiet=quiet, verbose=getattr(args, "verbose", 0))
-    if quiet:  # the compile cache's "compiling ..." status lines
-        from ..cache import notice
-
+    enabled = notice.ENABLED
+    if quiet:  # the compile cache's "compiling ..." status lines, for this command only
         notice.ENABLED = False
     from ..arguments import cli_flag, named_as
 
@@ -189,3 +190,5 @@ def _run(args) -> int:
     except KeyboardInterrupt:
         print(f"slowfast {args.command}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        notice.ENABLED = enabled  # main() called from Python leaves the process as it was

@@ -18,10 +18,11 @@ SCRIPT = textwrap.dedent("""
     import numpy as np
     from slowfast.cache import cache_stats
     from slowfast.cache.compiled import DISPATCHERS
-    from slowfast.direct import run_ensemble, toolkit
-    from slowfast_mushroom.table import build_table
+    from slowfast.direct import run_ensemble, system_table, toolkit
+    from slowfast.plugins import registry
 
-    table = build_table({})
+    mushroom = registry().get("mushroom")
+    table = system_table(mushroom, mushroom.resolve({}))
     s = run_ensemble(table, 1e-5, 1.0, 0.9, 8, 0.1, 3, np.random.default_rng(0))
     assert s.counters["bar_collisions"] + s.counters["arc_events"] > 0
     loop = toolkit.compile_kernel("slowfast_stadium.kernel_hooks",
