@@ -43,7 +43,7 @@ COMMANDS = (
     "derive mushroom --json",
     "direct rob --m 1e-5 --members 8 --t-max 0.1",
     "model rob --members 10 --t-max 1",
-    "direct mushroom --m 1e-5 --members 8 --t-max 0.1",
+    "direct mushroom --m 1e-5 --members 8 --t-max 1",
     "model mushroom --members 10 --t-max 1",
 )
 
