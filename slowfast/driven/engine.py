@@ -45,15 +45,20 @@ import sympy as sp
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..model import _kernels as K  # noqa: N812 - column constants
 from ..model._kernels import build_kernel
 from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
-from . import _layout as K  # noqa: N812 - column constants
 from .motion import PrescribedMotion
 
 PHASES = ("random", "synchronised")
 INITIALS = ("volume", "chaotic")
+
+
+#: the prescribed model's counters, by name -> column
+COUNTERS = {"splits": K.N_SPLIT, "captures": K.N_CAPTURE, "releases": K.N_RELEASE,
+            "pieces": K.N_ADVANCE, "unbracketed_events": K.N_EVENT_FAIL}
 
 
 @dataclass(frozen=True)
@@ -86,7 +91,7 @@ class DriveConventions:
 
 @dataclass
 class DriveState:
-    """Every member's state at time ``t`` (column layout in :mod:`._layout`)."""
+    """Every member's state at time ``t`` (column layout in :mod:`slowfast.model._kernels`)."""
 
     t: float
     floats: np.ndarray
@@ -99,9 +104,9 @@ class DriveState:
     def __post_init__(self) -> None:
         n = self.floats.shape[0]
         if self.counts is None:
-            self.counts = np.zeros((n, K.N_COUNT), dtype=np.int64)
+            self.counts = np.zeros((n, K.N_COUNT_PRESCRIBED), dtype=np.int64)
         if self.diag is None:
-            self.diag = np.zeros((n, K.N_DIAG))
+            self.diag = np.zeros((n, K.N_DIAG_PRESCRIBED))
             self.diag[:, K.D_FIRST_CAPTURE] = -1.0
             self.diag[:, K.D_FIRST_RELEASE] = -1.0
 
@@ -210,9 +215,9 @@ class DrivenModel:
         laws = self.laws
         E0 = float(conv.E_p0) if conv.E_p0 is not None else float(laws.E)
         y0 = float(self.motion.y(0.0))
-        fs = np.zeros((members, K.N_FLOAT))
+        fs = np.zeros((members, K.N_FLOAT_PRESCRIBED))
         ist = np.zeros((members, K.N_INT), dtype=np.int64)
-        fs[:, K.LNEP] = math.log(E0)
+        fs[:, K.ENERGY] = math.log(E0)
         comp = np.zeros(members, dtype=np.int64)
         u = rng.uniform(size=members)
         n_comp = len(laws.names)
@@ -290,7 +295,7 @@ class DrivenModel:
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         tot = state.counts.sum(axis=0)
-        counters = {name: int(tot[k]) for name, k in K.COUNTERS.items()}
+        counters = {name: int(tot[k]) for name, k in COUNTERS.items()}
         return DriveChunk(t_out, oln - state.lnE0, oc, counters, wall)
 
     def ensure_compiled(self) -> None:

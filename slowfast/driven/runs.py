@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
-from ._layout import D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH
+from ..model._kernels import D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH
 from .motion import PrescribedMotion
 from .motion import motion as make_motion
 from .results import CURVES, reduce_log_energy

@@ -7,12 +7,12 @@ import pytest
 from scipy import integrate, optimize
 
 from slowfast.api.driven import drive_runs
-from slowfast.driven import _layout as K  # noqa: N812
 from slowfast.driven import motion
 from slowfast.driven.engine import DriveConventions, compile_driven_model
 from slowfast.driven.results import drive_set
 from slowfast.driven.runs import model_run_of
 from slowfast.driven.theory import theory
+from slowfast.model import _kernels as K  # noqa: N812
 
 ROB = "0.1*sin(9*t)"
 
