@@ -146,6 +146,9 @@ class DriveSet(Results):
     fits: dict[str, list[SlopeFit]] = field(default_factory=dict)
     fit_stride: int = 1
     windows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # start, end, mean end
+    #: per-member variables over ``(run, member, t)`` (``keep="members"``), else ``None``:
+    #: :mod:`slowfast.analysis.members`
+    members: xr.Dataset | None = None
 
     def __post_init__(self) -> None:
         if not self.fits:
@@ -153,7 +156,8 @@ class DriveSet(Results):
 
     # ------------------------------------------------------------------ fitting
     @property
-    def members(self) -> int:
+    def member_count(self) -> int:
+        """Members per run (what the fit windows hold whole; ``attrs["members"]``)."""
         return int(self.attrs.get("members", int(np.nanmax(self.curves["members_in_average"]))))
 
     def _fit(self) -> None:
@@ -161,7 +165,8 @@ class DriveSet(Results):
         wins = np.full((runs, 3), np.nan)
         fits: dict[str, list[SlopeFit]] = {k: [] for k in RATES}
         for r in range(runs):
-            end = full_ensemble_end(self.t, self.curves["members_in_average"][r], self.members)
+            end = full_ensemble_end(self.t, self.curves["members_in_average"][r],
+                                    self.member_count)
             if self.fit_end is not None:
                 end = min(end, float(self.fit_end))
             end_mean = min(end, mean_estimate_end(self.t, self.curves["var_log_energy"][r],
@@ -321,7 +326,7 @@ class DriveSet(Results):
                                                                    "member").values)
         return cls(np.asarray(ds["t"].values, dtype=float), curves, snap_t, snaps, attrs,
                    float(ds.attrs.get("fit_start", 0.0)), None if fe < 0 else fe,
-                   fit_stride=int(ds.attrs.get("fit_stride", 1)))
+                   fit_stride=int(ds.attrs.get("fit_stride", 1)), members=cls._members_of(ds))
 
 
 __all__ = ["CURVES", "RATES", "DriveSet", "SlopeFit", "fit_slope", "full_ensemble_end",

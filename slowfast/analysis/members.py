@@ -1,13 +1,17 @@
 """Per-member histories on the sample grid: what ``keep="members"`` adds to a result.
 
-:func:`slowfast.model_runs` and :func:`slowfast.direct_runs` with ``keep="members"``
-keep, besides the ensemble curves, every member's bar energy ``E_b = v**2/2 + U(y)``,
-particle energy ``E_p``, adiabatic invariant ``J = E_p**(d/2) G_c(y)`` of its component
-(``G_c = V_c`` for an ergodic component, see the theory page) and the component index,
-on the same times ``t`` as ``delta_ke``, as variables with dims ``(run, member, t)``.
+:func:`slowfast.model_runs`, :func:`slowfast.direct_runs` and :func:`slowfast.drive_runs`
+with ``keep="members"`` keep, besides the ensemble curves, every member's particle energy
+``E_p``, adiabatic invariant ``J = E_p**(d/2) G_c(y)`` of its component (``G_c = V_c`` for
+an ergodic component, see the theory page) and the component index, on the same times
+``t`` as the curves, as variables with dims ``(run, member, t)`` (``members`` of the
+result, an xarray Dataset, for a springy wall and a prescribed one alike).
 
 Which engine knows what:
 
+* a springy wall adds the bar energy ``E_b = v**2/2 + U(y)``; a prescribed one has no bar
+  energy (the bar is infinitely heavy), and its direct simulation adds the work ``W`` the
+  moving wall has done on the particle up to each sample and each member's stopping time.
 * the model knows each member's component at every sample, so ``component`` and ``J``
   are always filled; it also counts every member's captures, releases and splits over
   the run and records its first capture time (dims ``(run, member)``). Event *times*
@@ -16,19 +20,31 @@ Which engine knows what:
   one component (no schedule) the component is that one and ``J`` is computed; otherwise
   ``component`` is ``-1`` and ``J`` is NaN. No event counts per member.
 
-Memory: :data:`BYTES_PER_SAMPLE` = 25 bytes per (run, member, sample) (three float64
-and one int8), all held in memory while the runs go and while the file is written
-(the netCDF writer serialises the whole dataset before its atomic rename). The
-paper-size ``model_runs("rob")`` (its defaults: 10 runs x 6000 members x 966 samples)
-is 1.45 GB; 2 runs x 1000 members x 200 samples is 10 MB. On disk the per-member variables
-are chunked (:data:`CHUNKS`), so a reader can load slices with
-``xr.open_dataset(path, engine="h5netcdf")["E_b"].isel(run=0, t=slice(0, 10))``
-without reading the rest.
+**Memory and disk.** The per-member variables are written to a netCDF file as the runs
+make them (:class:`MemberSpool`: a file in the temporary directory, ``$TMPDIR``, removed
+when the process ends) and read back lazily, in chunks (:data:`CHUNKS`), so a result of
+any size never has to be in memory at once: ``members`` is a dask-backed Dataset,
+:meth:`~slowfast.analysis.stored.Results.histogram` reads one time slice, and
+``to_netcdf`` streams the chunks into its file. What is held while a run goes is one run
+of the springy model (its engine hands a run's members back at once: 25 bytes per member
+and sample, 145 MB for the paper-size ROB run of 6000 members x 966 samples), one batch
+of the springy direct simulation, 200 samples of the driven model, and the driven direct
+simulation's ``E_p`` and ``W`` of one run (16 bytes per member and sample). On disk a
+sample of a member costs :data:`BYTES_PER_SAMPLE` = 25 bytes for a springy wall (three
+float64 and one int8), 17 for a driven model run and 25 for a driven direct one, plus
+the chunks' few kB: the paper-size ``model_runs("rob")`` (10 runs x 6000 members x 966
+samples) is 1.45 GB on disk, a driven ROB run of 2 runs x 1000 members x 200 samples
+about 3.4 MB (model) or 5 MB (direct). A reader loads slices from a saved file too:
+``slowfast.open_results(path).members["E_p"].isel(run=0, t=slice(0, 10)).values``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import atexit
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -48,6 +64,8 @@ MEMBER_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
             "float64"),
     "E_p": (("run", "member", "t"), "particle (fast) energy of each member", ENERGY,
             "float64"),
+    "W": (("run", "member", "t"), "work of the moving wall on the particle since t = 0",
+          ENERGY, "float64"),
     "J": (("run", "member", "t"), "adiabatic invariant E_p**(d/2) G_c(y) of the member's "
           "component (NaN where the component is not known)",
           "energy unit**(d/2) * phase volume at E_p = 1", "float64"),
@@ -58,16 +76,24 @@ MEMBER_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "n_splits": (("run", "member"), "splits of the member over the run", "1", "int64"),
     "first_capture_t": (("run", "member"), "time of the member's first capture (NaN: none)",
                         TIME, "float64"),
+    "stop_time": (("run", "member"), "time the member stopped (E_p/E_p(0) reached "
+                  "stop_ratio; NaN: never)", TIME, "float64"),
 }
-
-#: Bytes per (run, member, sample) of the variables over ``(run, member, t)``.
-BYTES_PER_SAMPLE = sum(np.dtype(spec[3]).itemsize for spec in MEMBER_VARIABLES.values()
-                       if spec[0] == ("run", "member", "t"))
+_SPRINGY = ("E_b", "E_p", "J", "component")
+#: Bytes per (run, member, sample) of a springy wall's variables over ``(run, member, t)``.
+BYTES_PER_SAMPLE = sum(np.dtype(MEMBER_VARIABLES[k][3]).itemsize for k in _SPRINGY)
 
 #: netCDF chunk shape of the ``(run, member, t)`` variables (clipped to the sizes).
 CHUNKS = (1, 1024, 256)
 
 KEEPS = ("curves", "members")
+#: the per-member variables each (wall, method) keeps
+KEPT = {("springy", "model"): ("E_b", "E_p", "J", "component", "n_captures", "n_releases",
+                               "n_splits", "first_capture_t"),
+        ("springy", "direct"): ("E_b", "E_p", "J", "component"),
+        ("prescribed", "model"): ("E_p", "J", "component", "n_captures", "n_releases",
+                                  "n_splits", "first_capture_t"),
+        ("prescribed", "direct"): ("E_p", "W", "J", "component", "stop_time")}
 
 
 def member_arrays(s: Samples, laws: NumericLaws, components: np.ndarray | None
@@ -77,8 +103,18 @@ def member_arrays(s: Samples, laws: NumericLaws, components: np.ndarray | None
     ``components`` (members, n_t) from the model; ``None`` for an engine that does not
     know them: then the single component of a one-component system, else ``-1``.
     """
-    shape = s.E_p.shape
     E_b = 0.5 * s.v**2 + _per_point(lambda y: laws.U(y), s.y)
+    return {"E_b": E_b, **invariants(np.array(s.E_p, dtype=float), s.y, laws, components)}
+
+
+def invariants(E_p: np.ndarray, y: np.ndarray, laws: NumericLaws,
+               components: np.ndarray | None) -> dict[str, np.ndarray]:
+    """``E_p``, ``J`` and ``component`` of members (members x times) at bar positions
+    ``y`` (the same shape, or one row for a prescribed path); ``components`` as in
+    :func:`member_arrays`."""
+    shape = E_p.shape
+    path = np.ndim(y) < 2  # a prescribed path: one y per time, every member's
+    y = np.broadcast_to(np.asarray(y, dtype=float), shape[1:] if path else shape)
     if components is None:
         known = len(laws.names) == 1 and laws.period <= 0
         components = np.full(shape, 0 if known else -1, dtype=np.int8)
@@ -88,13 +124,15 @@ def member_arrays(s: Samples, laws: NumericLaws, components: np.ndarray | None
         if c < 0:
             continue
         sel = comp == c
-        logG = _per_point(lambda y, c=int(c): laws.logG(c, y), s.y[sel])
+        logG = _per_point(lambda v, c=int(c): laws.logG(c, v), y if path else y[sel])
+        if path:
+            logG = np.broadcast_to(logG, shape)[sel]
         with np.errstate(divide="ignore", invalid="ignore"):
-            J[sel] = np.exp(0.5 * s.d * np.log(s.E_p[sel]) + logG)
-    return {"E_b": E_b, "E_p": np.array(s.E_p, dtype=float), "J": J, "component": comp}
+            J[sel] = np.exp(0.5 * laws.d * np.log(E_p[sel]) + logG)
+    return {"E_p": E_p, "J": J, "component": comp}
 
 
-def _per_point(fn, y: np.ndarray) -> np.ndarray:
+def _per_point(fn: Callable[[float], float], y: np.ndarray) -> np.ndarray:
     # the compiled laws take scalars; one call per point (about a microsecond each)
     # rather than compiling an array version of every law
     flat = np.asarray(y, dtype=float).ravel()
@@ -107,36 +145,88 @@ def concat_chunks(chunks: Sequence[Mapping[str, np.ndarray]]) -> dict[str, np.nd
     return {k: np.concatenate([c[k] for c in chunks], axis=1) for k in chunks[0]}
 
 
+_SPOOL_DIR: list[str] = []
+
+
+def _spool_dir() -> str:
+    """One temporary directory per process for the spools, removed at exit."""
+    if not _SPOOL_DIR:
+        _SPOOL_DIR.append(tempfile.mkdtemp(prefix="slowfast-members-"))
+        atexit.register(shutil.rmtree, _SPOOL_DIR[0], True)
+    return _SPOOL_DIR[0]
+
+
+class MemberSpool:
+    """Per-member variables ``names`` of ``runs`` runs of ``members``, written to a netCDF
+    file as they come (:meth:`write`) and read back lazily (:meth:`dataset`).
+
+    The file is made at the first write, which gives the sample grid ``t`` and the laws
+    (component names, and ``d`` for the units of ``J``). Unwritten samples (a run that
+    stopped early) read as NaN (``component``: -1; event counts: 0).
+    """
+
+    def __init__(self, runs: int, members: int, names: Sequence[str]):
+        self.runs, self.members, self.names = runs, members, tuple(names)
+        self._file = None
+        self.path = ""
+
+    def _create(self, t: np.ndarray, component_names: Sequence[str], d: int) -> None:
+        import h5netcdf
+
+        fd, self.path = tempfile.mkstemp(suffix=".nc", dir=_spool_dir())
+        os.close(fd)
+        f = self._file = h5netcdf.File(self.path, "w")
+        t = np.asarray(t, dtype=float)
+        f.dimensions = {"run": self.runs, "member": self.members, "t": len(t)}
+        for name, data, attrs in (("run", np.arange(self.runs), {}),
+                                  ("member", np.arange(self.members),
+                                   {"long_name": "ensemble member", "units": "1"}),
+                                  ("t", t, {})):
+            f.create_variable(name, (name,), data=data).attrs.update(attrs)
+        for name in self.names:
+            dims, long, units, dtype = MEMBER_VARIABLES[name]
+            fill = -1 if name == "component" else (0 if dtype == "int64" else np.nan)
+            sizes = tuple(min(c, f.dimensions[k].size) for c, k in zip(CHUNKS, dims,
+                                                                       strict=False))
+            v = f.create_variable(name, dims, dtype, fillvalue=fill, chunks=sizes)
+            if dtype != "float64":  # the fill is a value here, not a mark of missing data
+                del v.attrs["_FillValue"]
+            v.attrs.update(long_name=long, units=units.replace("(d/2)", f"{d / 2:g}"))
+        f.attrs["component_names"] = ",".join(component_names)
+
+    def write(self, run: int, arrays: Mapping[str, np.ndarray], *, t: np.ndarray | None = None,
+              laws: NumericLaws | None = None, members: slice = slice(None),
+              start: int = 0) -> None:
+        """``arrays`` (members x times from sample ``start`` on, or one value per member)
+        of ``run``; the first write also gives ``t`` and ``laws``."""
+        if self._file is None:
+            self._create(t, laws.names, laws.d)
+        for name, arr in arrays.items():
+            var = self._file.variables[name]
+            if var.ndim == 3:
+                var[run, members, start:start + arr.shape[1]] = arr
+            else:
+                var[run, members] = arr
+
+    def dataset(self) -> xr.Dataset:
+        """Close the file and open it lazily (dask arrays over its chunks)."""
+        import xarray as xr
+
+        self._file.close()
+        return xr.open_dataset(self.path, engine="h5netcdf", chunks={})
+
+
 def members_dataset(t: np.ndarray, runs: Sequence[Mapping[str, np.ndarray]],
                     component_names: Sequence[str], d: int) -> xr.Dataset:
     """The per-member variables of ``runs`` (one dict each, in run order) on ``t``.
 
     Runs shorter than ``t`` (stopped early) are padded with NaN (``component``: -1).
     """
-    import xarray as xr
-
-    n_r, n_m, n_t = len(runs), runs[0]["E_p"].shape[0], len(t)
-    data = {}
-    for name, (dims, long, units, dtype) in MEMBER_VARIABLES.items():
-        if name not in runs[0]:
-            continue
-        fill = -1 if name == "component" else (0 if dtype == "int64" else np.nan)
-        shape = (n_r, n_m, n_t) if len(dims) == 3 else (n_r, n_m)
-        arr = np.full(shape, fill, dtype=dtype)
-        for i, r in enumerate(runs):
-            v = r[name]
-            if len(dims) == 3:
-                arr[i, :, :v.shape[1]] = v
-            else:
-                arr[i] = v
-        data[name] = (dims, arr, {"long_name": long,
-                                  "units": units.replace("(d/2)", f"{d / 2:g}")})
-    coords = {"run": ("run", np.arange(n_r)), "member": ("member", np.arange(n_m),
-                                                          {"long_name": "ensemble member",
-                                                           "units": "1"}),
-              "t": ("t", np.asarray(t, dtype=float))}
-    return xr.Dataset(data, coords=coords,
-                      attrs={"component_names": ",".join(component_names)})
+    spool = MemberSpool(len(runs), runs[0]["E_p"].shape[0], list(runs[0]))
+    spool._create(t, component_names, d)
+    for i, r in enumerate(runs):
+        spool.write(i, r)
+    return spool.dataset()
 
 
 def chunk_encoding(ds: xr.Dataset) -> None:
@@ -153,10 +243,12 @@ def histogram(ds: xr.Dataset, t_grid: np.ndarray, var: str, t: float,
     """Counts of ``var`` over all runs and members at the sample nearest ``t``.
 
     Returns ``(counts, edges, t_used)``; NaN values (runs that stopped early) are left
-    out, so the counts sum to runs x members when every run reached ``t``.
+    out, so the counts sum to runs x members when every run reached ``t``. Reads only
+    that sample's chunks of a lazily opened ``ds``.
     """
     if var not in ds or ds[var].dims != ("run", "member", "t"):
-        names = [k for k, v in MEMBER_VARIABLES.items() if v[0] == ("run", "member", "t")]
+        names = [k for k, v in MEMBER_VARIABLES.items()
+                 if v[0] == ("run", "member", "t") and k in ds]
         raise ValueError(f"var = {var!r} must be one of {', '.join(names)}")
     i = int(np.argmin(np.abs(np.asarray(t_grid) - float(t))))
     vals = np.asarray(ds[var].isel(t=i).values, dtype=float).ravel()

@@ -253,21 +253,6 @@ class RunSet(Results):
             fits.append(fit_rate(self.t[ok], c[ok], th, t0))
         return replace(self, fits=fits, threshold=th, fit_start=t0)
 
-    def histogram(self, var: str, t: float, bins: int | np.ndarray = 40,
-                  range: tuple[float, float] | None = None
-                  ) -> tuple[np.ndarray, np.ndarray, float]:
-        """Counts of the per-member variable ``var`` (``"E_b"``, ``"E_p"``, ``"J"``,
-        ``"component"``) over all runs and members at the sample nearest ``t``.
-
-        Returns ``(counts, edges, t_used)`` as :func:`numpy.histogram` does, plus the
-        sample time used. Needs a result kept with ``keep="members"``.
-        """
-        if self.members is None:
-            raise ValueError("no per-member data: run with keep=\"members\"")
-        from .members import histogram
-
-        return histogram(self.members, self.t, var, t, bins=bins, range=range)
-
     # ------------------------------------------------------------------ figures
     def plot(self, ax: Axes | None = None, *, label: str | None = None,
              band: bool = True) -> Axes:
@@ -314,14 +299,7 @@ class RunSet(Results):
                      fit_threshold=float(self.threshold), fit_start=float(self.fit_start),
                      units_convention="the system's own units: bar mass 1; lengths, energies "
                                       "and times as its parameters give them")
-        ds = self._dataset(data, self._coords(len(self.fits)), attrs)
-        if self.members is not None:
-            from .members import chunk_encoding
-
-            ds = ds.merge(self.members, combine_attrs="override")
-            ds.attrs["component_names"] = self.members.attrs.get("component_names", "")
-            chunk_encoding(ds)
-        return ds
+        return self._dataset(data, self._coords(len(self.fits)), attrs)
 
     @classmethod
     def from_dataset(cls, ds: xr.Dataset) -> RunSet:
@@ -332,12 +310,8 @@ class RunSet(Results):
         rs = cls(np.asarray(ds["t"].values, dtype=float),
                  *(np.asarray(ds[v].transpose("run", "t").values, dtype=float)
                    for v in ("delta_ke", "delta_ke_se", "mean_Eb")),
-                 fits=[], attrs=attrs, threshold=threshold, fit_start=fit_start)
-        if "E_p" in ds and "member" in ds.dims:
-            from .members import MEMBER_VARIABLES
-
-            rs.members = ds[[k for k in MEMBER_VARIABLES if k in ds]]
-            rs.members.attrs = {"component_names": attrs.pop("component_names", "")}
+                 fits=[], attrs=attrs, threshold=threshold, fit_start=fit_start,
+                 members=cls._members_of(ds))
         if all(v in ds for v in ("rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se",
                                  "fit_intercept")):
             rs.fits = [RateFit(float(r), float(T), bool(ok), int(n), float(se), float(b))

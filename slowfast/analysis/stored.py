@@ -8,7 +8,9 @@ A result holds its provenance as ``attrs`` (system, method, parameters as
 goes to and from xarray and netCDF with units on every coordinate and variable. Its files
 carry a ``kind`` attribute, on which :func:`slowfast.analysis.results.open_results`
 dispatches; files written before ``kind`` existed are told apart by the variable each kind
-always holds (:attr:`Results.marker`).
+always holds (:attr:`Results.marker`). Per-member data (``keep="members"``,
+:mod:`slowfast.analysis.members`) is :attr:`Results.members` for every kind, read and
+written in chunks, never all in memory.
 """
 
 from __future__ import annotations
@@ -61,6 +63,9 @@ class Results(Provenance):
     """
 
     t: np.ndarray
+    #: per-member variables over ``(run, member, t)`` (``keep="members"``), else ``None``:
+    #: :mod:`slowfast.analysis.members`
+    members: xr.Dataset | None
     #: the ``kind`` attribute of this type's files
     kind: ClassVar[str] = ""
     #: a variable over ``t`` that every file of this kind holds
@@ -77,6 +82,22 @@ class Results(Provenance):
     def summary(self) -> dict[str, object]:
         """A JSON-ready dictionary: the attributes, then what the kind adds."""
         return {k: _jsonable(v) for k, v in self.attrs.items()}
+
+    def histogram(self, var: str, t: float, bins: int | np.ndarray = 40,
+                  range: tuple[float, float] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, float]:
+        """Counts of the per-member variable ``var`` (``"E_p"``, ``"J"``, ``"component"``;
+        a springy wall's ``"E_b"``, a driven direct run's ``"W"``) over all runs and members
+        at the sample nearest ``t``.
+
+        Returns ``(counts, edges, t_used)`` as :func:`numpy.histogram` does, plus the
+        sample time used. Needs a result kept with ``keep="members"``.
+        """
+        if self.members is None:
+            raise ValueError("no per-member data: run with keep=\"members\"")
+        from .members import histogram
+
+        return histogram(self.members, self.t, var, t, bins=bins, range=range)
 
     # ------------------------------------------------------------------ storage
     def to_dataset(self) -> xr.Dataset:
@@ -101,7 +122,15 @@ class Results(Provenance):
         attrs = {k: _attr(v) for k, v in self.attrs.items()}
         attrs.update(derived)
         attrs["kind"] = self.kind
-        return xr.Dataset(dict(data), coords=dict(coords), attrs=attrs)
+        ds = xr.Dataset(dict(data), coords=dict(coords), attrs=attrs)
+        if self.members is None:
+            return ds
+        from .members import chunk_encoding
+
+        ds = ds.merge(self.members, combine_attrs="override")
+        ds.attrs["component_names"] = self.members.attrs.get("component_names", "")
+        chunk_encoding(ds)
+        return ds
 
     @classmethod
     def _read(cls, ds: xr.Dataset) -> tuple[xr.Dataset, dict[str, object]]:
@@ -111,17 +140,28 @@ class Results(Provenance):
             raise ValueError(f"not a {cls.what} dataset: it needs {cls.marker} over t")
         if "run" not in ds.dims:
             ds = ds.expand_dims("run")
-        skip = cls.derived_attrs | {"kind"}
+        skip = cls.derived_attrs | {"kind", "component_names"}
         return ds, {k: v for k, v in ds.attrs.items() if k not in skip}
+
+    @staticmethod
+    def _members_of(ds: xr.Dataset) -> xr.Dataset | None:
+        """The per-member variables of a stored result (``None`` without)."""
+        from .members import MEMBER_VARIABLES
+
+        if "E_p" not in ds:  # every kind's per-member data has E_p
+            return None
+        members = ds[[k for k in MEMBER_VARIABLES if k in ds]]
+        members.attrs = {"component_names": ds.attrs.get("component_names", "")}
+        return members
 
     def to_netcdf(self, path: str | Path) -> Path:
         """Write :meth:`to_dataset` to ``path`` (netCDF 4 via h5netcdf); return the path.
 
         Atomic: a failed write raises :class:`slowfast.io.OutputError` and leaves any
-        previous file at ``path`` unchanged."""
+        previous file at ``path`` unchanged. Per-member data goes chunk by chunk."""
         from ..io import write_netcdf
 
-        return write_netcdf(path, self.to_dataset())
+        return write_netcdf(path, self.to_dataset(), stream=self.members is not None)
 
 
 def kind_of(ds: xr.Dataset, kinds: tuple[type[Results], ...]) -> type[Results]:
@@ -150,7 +190,14 @@ def open_as(path: str | Path, kinds: tuple[type[Results], ...],
         raise SlowfastError(f"no results file at {path}")
     try:
         with xr.open_dataset(path, engine="h5netcdf") as ds:
-            return kind_of(ds, kinds).from_dataset(ds.load())
+            if "E_p" not in ds:
+                return kind_of(ds, kinds).from_dataset(ds.load())
+        # per-member data stays on disk, read in its chunks when used
+        from .members import MEMBER_VARIABLES
+
+        ds = xr.open_dataset(path, engine="h5netcdf", chunks={})
+        small = [k for k in ds.data_vars if k not in MEMBER_VARIABLES]
+        return kind_of(ds, kinds).from_dataset(ds.assign(ds[small].load()))
     except (OSError, ValueError) as exc:
         raise SlowfastError(f"{path} is not a {what} file ({exc})") from None
 

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
 from . import budget
-from .runs import _call, check_span, each_run
+from .runs import _call, check_span, each_run, keep_spool
 from .systems import BoundSystem, as_bound, installed
 
 if TYPE_CHECKING:
@@ -108,7 +108,7 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
                fit_end: float | None = None, phase: str | float = "random",
                initial: str = "volume", snapshots: int = 5,
                stop_ratio: float | None = None, max_events: float | None = None,
-               progress: bool | None = None) -> DriveSet:
+               progress: bool | None = None, keep: str = "curves") -> DriveSet:
     """``runs`` independent ensembles of ``members`` driven by ``motion`` up to ``t_max``.
 
     ``method="model"``: the Markov-switching model on the prescribed path
@@ -125,7 +125,11 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     ``E_p/E_p(0)`` reaches it) are for ``method="direct"`` only. ``max_events``: the
     budget of events (the model's path segments, the direct simulation's boundary
     events) over all members and runs, checked before anything runs (default
-    :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`).
+    :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`). ``keep="members"`` also keeps every
+    member's ``E_p``, ``J`` and component on the sample grid (the model adds its event
+    counts, the direct simulation the wall's work ``W`` and the stopping times) as
+    :attr:`DriveSet.members`, written to disk as the runs go and read lazily
+    (:mod:`slowfast.analysis.members`).
     """
     eps = check_epsilon(method, epsilon)
     stop = check_stop_ratio(method, stop_ratio)
@@ -136,6 +140,7 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     checked = check_span(members, runs, t_max, seed, sample_dt, fit_start, members_low=2)
     members, runs, t_max, seed, fit_start = (checked[k] for k in (
         "members", "runs", "t_max", "seed", "fit_start"))
+    spool = keep_spool(keep, "prescribed", method, runs, members)
     if fit_end is not None and not fit_start < A.positive("fit_end", fit_end) <= t_max:
         raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must lie in "
                              f"({A.arg('fit_start')} = {fit_start:g}, {A.arg('t_max')} = "
@@ -162,7 +167,7 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     call = _call(drive_runs, name, motion=mot.text, method=method, epsilon=eps,
                  members=members, runs=runs, t_max=t_max, seed=seed, period=period,
                  sample_dt=sample_dt, fit_start=fit_start, fit_end=fit_end, phase=phase,
-                 initial=initial, stop_ratio=stop)
+                 initial=initial, stop_ratio=stop, keep=keep)
     t0 = time.perf_counter()
     if method == "direct":
         if not bound.has_table:
@@ -177,14 +182,15 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
 
         dss = each_run(runs, f"drive {name} direct", progress, lambda r: direct_run_of(
             bound.spec, mot, eps, members, r, runs, seed, t_max, dict(bound.params),
-            sample_dt, stop, snapshots))
+            sample_dt, stop, snapshots, spool=spool))
     else:
         from ..driven.runs import model_run_of
 
         dss = each_run(runs, f"drive {name} model", progress, lambda r: model_run_of(
             bound.spec, mot, members, r, runs, seed, t_max, dict(bound.params), sample_dt,
-            phase, initial, snapshots))
+            phase, initial, snapshots, spool=spool))
     rs = drive_set(dss, fit_start, fit_end)
+    rs.members = None if spool is None else spool.dataset()
     rs.attrs.update(call=call, elapsed_s=time.perf_counter() - t0)
     return rs
 

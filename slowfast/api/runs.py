@@ -24,6 +24,7 @@ from . import budget
 from .systems import BoundSystem, as_bound, installed
 
 if TYPE_CHECKING:
+    from ..analysis.members import MemberSpool
     from ..analysis.results import RunSet
     from ..spec import System
 
@@ -77,23 +78,16 @@ def each_run(runs: int, desc: str, progress: bool | None,
     return out
 
 
-def check_keep(keep: str) -> bool:
-    """``keep`` (``"curves"`` or ``"members"``) as whether to keep per-member arrays."""
-    from ..analysis.members import KEEPS
+def keep_spool(keep: str, wall: str, method: str, runs: int, members: int
+               ) -> MemberSpool | None:
+    """``keep`` (``"curves"`` or ``"members"``) checked; for ``"members"`` the spool the
+    runs write every member's arrays to (:mod:`slowfast.analysis.members`)."""
+    from ..analysis.members import KEEPS, KEPT, MemberSpool
 
     if keep not in KEEPS:
         raise ParameterError(f"{A.arg('keep')} = {keep!r} must be one of "
                              f"{', '.join(map(repr, KEEPS))}")
-    return keep == "members"
-
-
-def _attach_members(rs: RunSet, datasets: list, name: str, params: dict) -> None:
-    """The runs' per-member arrays as ``rs.members`` (dims run, member, t)."""
-    from ..analysis.members import members_dataset
-    from ..report.runs import _key, _laws
-
-    laws = _laws(name, _key(params))
-    rs.members = members_dataset(rs.t, [d.members for d in datasets], laws.names, laws.d)
+    return MemberSpool(runs, members, KEPT[wall, method]) if keep == "members" else None
 
 
 def progress_enabled(progress: bool | None) -> bool:
@@ -122,11 +116,13 @@ def _call(fn: Callable, name: str, **kwargs: object) -> str:
     return f"slowfast.{fn.__name__}({name!r}{given})"
 
 
-def _gather(datasets: list, checked: dict, call: str, t0: float) -> RunSet:
+def _gather(datasets: list, checked: dict, call: str, t0: float,
+            spool: MemberSpool | None) -> RunSet:
     from ..report.aggregate import runset
 
     rs = runset(datasets, checked["threshold"], checked["fit_start"])
     rs.fit_start = checked["fit_start"]
+    rs.members = None if spool is None else spool.dataset()
     for key in {k for d in datasets for k in d.attrs if k.startswith("max_")}:
         # worst over the runs, not the first run's (runset keeps run 0's attributes)
         rs.attrs[key] = float(max(d.attrs.get(key, float("-inf")) for d in datasets))
@@ -157,12 +153,13 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
     checked before anything runs. ``progress``: a bar on stderr (default: only on a
     terminal). ``keep="members"`` also keeps every member's ``E_b``, ``E_p``, ``J``,
     component and event counts as :attr:`RunSet.members` (25 bytes per run, member and
-    sample, all in memory: :mod:`slowfast.analysis.members`). The first call in a process
-    compiles the model (numba).
+    sample, written to disk as the runs go and read lazily:
+    :mod:`slowfast.analysis.members`). The first call in a process compiles the model
+    (numba).
     """
     bound = as_bound(system)
-    keep_members = check_keep(keep)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
+    spool = keep_spool(keep, "springy", "model", checked["runs"], checked["members"])
     if dt is not None:
         A.positive("dt", dt, high=checked["t_max"])
     _check_conventions(phase, initial, dt, bar_phase)
@@ -182,11 +179,8 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
     dss = each_run(checked["runs"], f"model {name}", progress, lambda r: model_curves(
         name, checked["ensemble"], checked["members"], r, checked["runs"], checked["seed"],
         checked["t_max"], dict(bound.params), checked["sample_dt"], phase=phase,
-        initial=initial, dt=dt, until_fit=stop_early, bar_phase=bar_phase,
-        keep_members=keep_members))
-    rs = _gather(dss, checked, call, t0)
-    if keep_members:
-        _attach_members(rs, dss, name, dict(bound.params))
+        initial=initial, dt=dt, until_fit=stop_early, bar_phase=bar_phase, spool=spool))
+    rs = _gather(dss, checked, call, t0, spool)
     rs.attrs["until_fit"] = int(bool(until_fit))
     return rs
 
@@ -212,8 +206,8 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     not know components (``component = -1`` and ``J`` NaN unless the system has one).
     """
     bound = as_bound(system)
-    keep_members = check_keep(keep)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
+    spool = keep_spool(keep, "springy", "direct", checked["runs"], checked["members"])
     mass = A.open_interval("m", m, 0.0, 1.0)
     batch = A.integer("batch", batch)
     if not bound.has_table:
@@ -233,11 +227,8 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     dss = each_run(checked["runs"], f"direct {name} m={mass:g}", progress, lambda r: direct_curves(
         name, mass, checked["ensemble"], checked["members"], r, checked["runs"],
         checked["seed"], checked["t_max"], dict(bound.params), checked["sample_dt"], batch,
-        lanes=lanes, keep_members=keep_members))
-    rs = _gather(dss, checked, call, t0)
-    if keep_members:
-        _attach_members(rs, dss, name, dict(bound.params))
-    return rs
+        lanes=lanes, spool=spool))
+    return _gather(dss, checked, call, t0, spool)
 
 
 def check_lane_width(lanes: object) -> int | None:

@@ -38,6 +38,7 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
+from ..analysis.members import MemberSpool, invariants
 from ..errors import ParameterError
 from .motion import PrescribedMotion
 from .motion import motion as make_motion
@@ -93,10 +94,12 @@ def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, r
                   runs: int, seed: int, t_max: float, params: Mapping[str, float] | None = None,
                   sample_dt: float | None = None, stop_ratio: float | None = None,
                   snapshots: int = 5, kernel: str | None = None,
-                  max_events: float = 1e15):
+                  max_events: float = 1e15, spool: MemberSpool | None = None):
     """Run ``run`` of the driven direct simulation of ``system`` (a
     :class:`~slowfast.spec.System`): a dataset of :func:`slowfast.driven.runs.run_dataset`
-    (``method="direct"``), what :func:`slowfast.driven.results.drive_set` gathers."""
+    (``method="direct"``), what :func:`slowfast.driven.results.drive_set` gathers;
+    ``spool``: every member's ``E_p``, ``W`` and stopping time written there
+    (:mod:`slowfast.analysis.members`)."""
     from ..direct.kernels import simulate_driven
 
     t0 = time.perf_counter()
@@ -113,11 +116,17 @@ def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, r
     state0 = initial_states(table, mot, epsilon, members, run_generators(seed, runs)[run], t_max)
     c0 = time.process_time()
     k0 = time.perf_counter()
-    E_p, _, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
+    E_p, W, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
                                                    max_events=max_events, kernel=kernel,
                                                    t_max=t_max)
     kernel_s = time.perf_counter() - k0
     cpu_s = time.process_time() - c0
+    if spool is not None:
+        from ..symbolic.numeric import compile_laws
+
+        laws = compile_laws(system, params)  # the direct run knows no components: J where
+        spool.write(run, {"W": W, "stop_time": diag["stop_time"], **invariants(  # one is all
+            E_p, mot.y(t), laws, None)}, t=t, laws=laws)
     with np.errstate(divide="ignore", invalid="ignore"):
         log_energy = np.log(E_p / E_p[:, :1])
     book = diag["bookkeeping_error"]

@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
+from ..analysis.members import MemberSpool, invariants
 from ..model._kernels import D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH
 from .motion import PrescribedMotion
 from .motion import motion as make_motion
@@ -109,10 +110,13 @@ def model_run_of(system, mot: PrescribedMotion, members: int, run: int, runs: in
                  t_max: float, params: Mapping[str, float] | None = None,
                  sample_dt: float | None = None, phase: str | float = "random",
                  initial: str = "volume", snapshots: int = 5, E_p0: float | None = None,
-                 chunk_samples: int = 200):
-    """Run ``run`` of the driven model of ``system`` (a :class:`~slowfast.spec.System`)."""
+                 chunk_samples: int = 200, spool: MemberSpool | None = None):
+    """Run ``run`` of the driven model of ``system`` (a :class:`~slowfast.spec.System`);
+    ``spool``: every member's ``E_p``, ``J``, component and event counts written there as
+    the chunks of samples come (:mod:`slowfast.analysis.members`)."""
     import xarray as xr
 
+    from ..model import _kernels as K  # noqa: N812
     from .engine import DriveConventions, compile_driven_model
 
     t0 = time.perf_counter()
@@ -142,8 +146,18 @@ def model_run_of(system, mot: PrescribedMotion, members: int, run: int, runs: in
         for si, idx in enumerate(snap):
             if j <= idx < k:
                 snaps[si] = ch.log_energy[:, idx - j]
+        if spool is not None:
+            spool.write(run, invariants(np.exp(ch.log_energy + state.lnE0), mot.y(t[j:k]),
+                                        model.laws, ch.components), t=t, laws=model.laws,
+                        start=j)
         counters = ch.counters
         j = k
+    if spool is not None:
+        first = state.diag[:, K.D_FIRST_CAPTURE]
+        spool.write(run, {"n_captures": state.counts[:, K.N_CAPTURE],
+                          "n_releases": state.counts[:, K.N_RELEASE],
+                          "n_splits": state.counts[:, K.N_SPLIT],
+                          "first_capture_t": np.where(first < 0, np.nan, first)})
     data = {name: ("t", curves[name]) for name in (*CURVES, "members_in_average")}
     data["snapshot_log_energy"] = (("snapshot", "member"), snaps)
     ds = xr.Dataset(data, coords={"t": t, "snapshot": t[snap]})

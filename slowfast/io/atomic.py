@@ -130,12 +130,15 @@ def _alive(pid: int) -> bool:
 
 
 def write_bytes(path: str | os.PathLike, data: bytes, *,
-                check: Callable[[Path], None] | None = None) -> Path:
+                check: Callable[[Path], None] | None = None,
+                fill: Callable[[Path], None] | None = None) -> Path:
     """Write ``data`` to ``path`` atomically; return ``path``.
 
-    ``check(tmp)`` runs on the complete temporary file before the rename and raises
-    (anything) if it is unusable. On any failure the temporary file is removed, the
-    previous ``path`` is untouched and :class:`OutputError` names ``path`` and the reason.
+    ``fill(tmp)``, if given, writes the temporary file itself instead of ``data`` (output
+    too large to serialise in memory first). ``check(tmp)`` runs on the complete
+    temporary file before the rename and raises (anything) if it is unusable. On any
+    failure the temporary file is removed, the previous ``path`` is untouched and
+    :class:`OutputError` names ``path`` and the reason.
     """
     shown = Path(path)
     try:
@@ -152,9 +155,11 @@ def write_bytes(path: str | os.PathLike, data: bytes, *,
     try:
         with open(tmp, "xb") as fh:  # O_EXCL, and the umask's permissions
             _write_all(fh, data)
+            if fill is not None:
+                fill(tmp)
             fh.flush()
             os.fsync(fh.fileno())
-        if os.path.getsize(tmp) != len(data):  # a file system that lost bytes quietly
+        if fill is None and os.path.getsize(tmp) != len(data):  # bytes lost quietly
             raise OSError(errno.EIO, f"{os.path.getsize(tmp)} of {len(data)} bytes written")
         if check is not None:
             try:
@@ -192,23 +197,26 @@ def write_json(path: str | os.PathLike, obj: Any, **dumps: Any) -> Path:
     return write_bytes(path, data, check=lambda tmp: json.loads(tmp.read_bytes()))
 
 
-def write_netcdf(path: str | os.PathLike, ds: xr.Dataset) -> Path:
+def write_netcdf(path: str | os.PathLike, ds: xr.Dataset, *, stream: bool = False) -> Path:
     """``ds`` as netCDF 4 (h5netcdf) to ``path``, atomically; the file must reopen with the
-    same variables and sizes."""
+    same variables and sizes. ``stream``: xarray writes the temporary file chunk by chunk
+    (a dask-backed ``ds`` larger than memory) instead of serialising it in memory."""
     import dask
     import xarray as xr
 
-    # serialised in memory under a synchronous dask scheduler: on a dask worker
-    # xarray would otherwise take its write lock from the scheduler
+    # under a synchronous dask scheduler: on a dask worker xarray would otherwise take
+    # its write lock from the scheduler
     with dask.config.set(scheduler="synchronous"):
-        data = bytes(ds.to_netcdf(engine="h5netcdf"))
+        data = b"" if stream else bytes(ds.to_netcdf(engine="h5netcdf"))
 
     def check(tmp: Path) -> None:
         with xr.open_dataset(tmp, engine="h5netcdf") as back:
             if set(back.variables) != set(ds.variables) or dict(back.sizes) != dict(ds.sizes):
                 raise ValueError("its variables differ from what was written")
 
-    return write_bytes(path, data, check=check)
+    with dask.config.set(scheduler="synchronous"):
+        return write_bytes(path, data, check=check, fill=(lambda tmp: ds.to_netcdf(
+            tmp, engine="h5netcdf")) if stream else None)
 
 
 def save_figure(fig: Figure, path: str | os.PathLike, **savefig: Any) -> Path:

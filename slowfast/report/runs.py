@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import __version__
 from ..analysis.ensembles import run_generators
+from ..analysis.members import MemberSpool, member_arrays
 from ..analysis.results import add_units, param_attrs
 from ..analysis.samples import Samples
 from ..errors import ParameterError
@@ -119,11 +120,8 @@ class RunCurves:
     NAMES = ("delta_ke", "delta_ke_se", "mean_Eb")
 
     def __init__(self, t: np.ndarray, delta_ke: np.ndarray, delta_ke_se: np.ndarray,
-                 mean_Eb: np.ndarray, attrs: dict[str, Any],
-                 members: dict[str, np.ndarray] | None = None):
+                 mean_Eb: np.ndarray, attrs: dict[str, Any]):
         self.t = np.asarray(t, dtype=float)
-        #: per-member arrays (:mod:`slowfast.analysis.members`), kept on request only
-        self.members = members
         self.data = {"delta_ke": np.asarray(delta_ke), "delta_ke_se": np.asarray(delta_ke_se),
                      "mean_Eb": np.asarray(mean_Eb)}
         self.attrs = dict(attrs)
@@ -175,9 +173,10 @@ def model_curves(system: str, ensemble: float, members: int, run: int, runs: int
                  t_max: float, params: dict | None = None, sample_dt: float | None = None,
                  phase: str = "synchronised", initial: str = "volume",
                  dt: float | None = None, until_fit: bool = False,
-                 bar_phase: str | float = "uniform", keep_members: bool = False) -> RunCurves:
+                 bar_phase: str | float = "uniform", spool: MemberSpool | None = None
+                 ) -> RunCurves:
     """Run ``run`` of the Markov-switching model, exactly as ``slowfast model`` runs it
-    (``keep_members``: with every member's arrays, :mod:`slowfast.analysis.members`)."""
+    (``spool``: every member's arrays written there, :mod:`slowfast.analysis.members`)."""
     from ..model import Conventions
     from ..model.ensemble import single_run
 
@@ -186,21 +185,23 @@ def model_curves(system: str, ensemble: float, members: int, run: int, runs: int
     conv = Conventions(phase=phase, initial=initial, dt=dt, bar_phase=bar_phase)
     t = sample_times(system, params or {}, t_max, sample_dt)
     one = single_run(model, run_generators(seed, runs)[run], ensemble, members, t, conv,
-                     until_fit, keep_members=keep_members)
+                     until_fit, keep_members=spool is not None)
+    if spool is not None:
+        spool.write(run, one.members, t=t, laws=model.laws)
     t = t[:one.samples]
     return RunCurves(t, one.delta_ke, one.delta_ke_se, one.mean_Eb, _attrs(
         "model", system, model.params, ensemble, members, run, runs, seed, t_max, None, t0,
         convention_phase=str(phase), convention_initial=initial, dt=model.default_dt(conv),
-        max_J_drift=one.max_J_drift), members=one.members)
+        max_J_drift=one.max_J_drift))
 
 
 def direct_curves(system: str, m: float, ensemble: float, members: int, run: int, runs: int,
                   seed: int, t_max: float, params: dict | None = None,
                   sample_dt: float | None = None, batch: int = 2000,
-                  lanes: int | None = None, keep_members: bool = False) -> RunCurves:
+                  lanes: int | None = None, spool: MemberSpool | None = None) -> RunCurves:
     """Run ``run`` of the direct simulation at mass ratio ``m`` (``lanes``: the kernel's
     lanes version of that width, :func:`slowfast.direct.engine.simulate`;
-    ``keep_members``: with every member's arrays, :mod:`slowfast.analysis.members`)."""
+    ``spool``: every member's arrays written there, :mod:`slowfast.analysis.members`)."""
     from ..direct.engine import initial_states, simulate
 
     t0 = time.perf_counter()
@@ -212,15 +213,13 @@ def direct_curves(system: str, m: float, ensemble: float, members: int, run: int
     acc = _Accumulator(len(t))
     counters: dict[str, int] = {}
     drift = 0.0
-    kept = []
     for j in range(0, members, batch):
         s = simulate(table, m, E, *(a[j:j + batch] for a in state), t, lanes=lanes)
         acc.add(s)
-        if keep_members:
-            from ..analysis.members import member_arrays
-
-            # the direct simulation does not classify members into components
-            kept.append(member_arrays(s, _laws(system, _key(params)), None))
+        if spool is not None:  # the direct simulation does not classify members
+            laws = _laws(system, _key(params))
+            spool.write(run, member_arrays(s, laws, None), t=t, laws=laws,
+                        members=slice(j, j + batch))
         for k, val in s.counters.items():
             counters[k] = counters.get(k, 0) + int(val)
         drift = max(drift, float(np.max(np.abs(s.diagnostics["max_energy_drift"]))))
@@ -228,9 +227,7 @@ def direct_curves(system: str, m: float, ensemble: float, members: int, run: int
     return RunCurves(t, dke, se, eb, _attrs("direct", system, p, ensemble, members, run, runs,
                                             seed, t_max, m, t0, max_energy_drift=drift,
                                             lanes=int(lanes or 0),
-                                            **{f"count_{k}": v for k, v in counters.items()}),
-                     members=({k: np.concatenate([c[k] for c in kept]) for k in kept[0]}
-                              if kept else None))
+                                            **{f"count_{k}": v for k, v in counters.items()}))
 
 
 def _attrs(method, system, params, ensemble, members, run, runs, seed, t_max, m, t0,
