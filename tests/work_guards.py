@@ -39,12 +39,10 @@ def forbid_work(monkeypatch, *, kernel_runs: bool = False) -> None:
         return
     import slowfast.direct.stress.campaign as campaign
     import slowfast.direct.stress.replay as replay
-    import slowfast.driven.direct as driven_direct
-    import slowfast.driven.runs as driven_runs
     import slowfast.report.runs as report_runs
 
     for module, name in ((report_runs, "model_curves"), (report_runs, "direct_curves"),
-                         (driven_runs, "model_run_of"), (driven_direct, "direct_run_of"),
+                         (report_runs, "drive_model_run"), (report_runs, "drive_direct_run"),
                          (campaign, "run_campaign")):
         monkeypatch.setattr(module, name, _forbid(f"a kernel run ({name})"))
     real_check = replay.member_check

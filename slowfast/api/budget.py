@@ -185,14 +185,14 @@ def _check_first_sample(t_max: float, dts: float, spacing: str) -> None:
 def check_drive_samples(bound: BoundSystem, motion: PrescribedMotion, t_max: float,
                         sample_dt: float | None) -> None:
     """A driven run must reach its second sample time (the default spacing of
-    :func:`slowfast.driven.runs.default_sample_dt`), or no growth rate can be fitted."""
+    :func:`slowfast.report.runs.drive_sample_dt`), or no growth rate can be fitted."""
     if sample_dt is not None:
         return
     from ..driven.direct import schedule_period
-    from ..driven.runs import default_sample_dt
+    from ..report.runs import drive_sample_dt
 
     # the grid the run will take: the same period as the runs compute
-    dts, _ = default_sample_dt(motion, schedule_period(bound.spec, bound.params), t_max)
+    dts, _ = drive_sample_dt(motion, schedule_period(bound.spec, bound.params), t_max)
     _check_first_sample(t_max, dts, "from the motion's and the schedule's periods")
 
 
@@ -210,7 +210,7 @@ def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsil
     """A driven run's events (path segments of the model, boundary events of the direct
     simulation), checked against the budget."""
     if method == "direct":
-        from ..driven.runs import particle_speed
+        from ..driven.direct import particle_speed
 
         table = bound.table()
         speed = particle_speed(motion, float(epsilon), t_max)

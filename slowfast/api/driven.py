@@ -178,15 +178,15 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
             raise ParameterError(f"{A.arg('phase')} and {A.arg('initial')} are the model's "
                                  "conventions; the direct simulation draws its particles "
                                  "uniformly in the table")
-        from ..driven.direct import direct_run_of
+        from ..report.runs import drive_direct_run
 
-        dss = each_run(runs, f"drive {name} direct", progress, lambda r: direct_run_of(
+        dss = each_run(runs, f"drive {name} direct", progress, lambda r: drive_direct_run(
             bound.spec, mot, eps, members, r, runs, seed, t_max, dict(bound.params),
             sample_dt, stop, snapshots, spool=spool))
     else:
-        from ..driven.runs import model_run_of
+        from ..report.runs import drive_model_run
 
-        dss = each_run(runs, f"drive {name} model", progress, lambda r: model_run_of(
+        dss = each_run(runs, f"drive {name} model", progress, lambda r: drive_model_run(
             bound.spec, mot, members, r, runs, seed, t_max, dict(bound.params), sample_dt,
             phase, initial, snapshots, spool=spool))
     rs = drive_set(dss, fit_start, fit_end)

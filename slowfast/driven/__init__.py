@@ -4,9 +4,10 @@
 * :mod:`.engine` -- the Markov-switching model on the prescribed path
   (:class:`~.engine.DrivenModel`, the model kernel with the prescribed slow law);
 * :mod:`.theory` -- the growth rates in closed form where the switches are scheduled;
-* :mod:`.results` -- :class:`~.results.DriveSet` (runs of the model, later of the
-  direct simulation) and :class:`~.results.DriveTheory`;
-* :mod:`.runs` -- one run as a dataset, and the runners behind ``slowfast drive``.
+* :mod:`.results` -- :class:`~.results.DriveSet` (runs of the model and of the direct
+  simulation) and :class:`~.results.DriveTheory`;
+* :mod:`.direct` -- the direct simulation's initial states, checks and stopping rule
+  (one run of either method is :mod:`slowfast.report.runs`, as a springy wall's is).
 
 Nothing here imports numba until a model is built.
 """

@@ -1,4 +1,5 @@
-"""The direct simulation of a driven wall: one run as a dataset.
+"""The direct simulation of a driven wall: its initial states, checks and stopping rule
+(one run of it is :func:`slowfast.report.runs.drive_direct_run`).
 
 The table is the system's own (``System.table``: the ROB, the stadium, the mushroom,
 any plugin's), its bar moved as the motion prescribes -- infinitely heavy, unaffected
@@ -14,7 +15,7 @@ springy direct runs do, with the bar at ``y(0)`` for every member):
    ``v_x = +-u_p`` and ``v_y = +-v_0`` with independent fair signs.
 
 The speed ``v_0`` (``d = 1``: the vertical speed, the one that exchanges energy) is set by
-``epsilon`` = largest wall speed / ``v_0`` (:func:`slowfast.driven.runs.particle_speed`).
+``epsilon`` = largest wall speed / ``v_0`` (:func:`particle_speed`).
 
 **The stopping rule.** Events per unit time grow like ``sqrt(E_p)``, so a member stops
 at the first event after which ``E_p/E_p(0) >= stop_ratio`` (default
@@ -31,18 +32,15 @@ Aborted members (the event limit) leave the averages the same way.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import __version__
-from ..analysis.ensembles import run_generators
-from ..analysis.members import MemberSpool, invariants
 from ..errors import ParameterError
-from .motion import PrescribedMotion
-from .motion import motion as make_motion
-from .runs import _system, default_sample_dt, particle_speed, run_dataset, sample_times
+
+if TYPE_CHECKING:
+    from .motion import PrescribedMotion
 
 #: default ``stop_ratio``: a member stops once ``E_p/E_p(0)`` reaches ``e^18`` (about 6.6e7,
 #: a speed ratio of 8100)
@@ -90,72 +88,12 @@ def initial_states(table, mot: PrescribedMotion, epsilon: float, members: int,
     return np.ascontiguousarray(np.stack([px, py, vx, vy], axis=1))
 
 
-def direct_run_of(system, mot: PrescribedMotion, epsilon: float, members: int, run: int,
-                  runs: int, seed: int, t_max: float, params: Mapping[str, float] | None = None,
-                  sample_dt: float | None = None, stop_ratio: float | None = None,
-                  snapshots: int = 5, kernel: str | None = None,
-                  max_events: float = 1e15, spool: MemberSpool | None = None):
-    """Run ``run`` of the driven direct simulation of ``system`` (a
-    :class:`~slowfast.spec.System`): a dataset of :func:`slowfast.driven.runs.run_dataset`
-    (``method="direct"``), what :func:`slowfast.driven.results.drive_set` gathers;
-    ``spool``: every member's ``E_p``, ``W`` and stopping time written there
-    (:mod:`slowfast.analysis.members`)."""
-    from ..direct.kernels import simulate_driven
-
-    t0 = time.perf_counter()
-    params = system.resolve(params)
-    table = system.table(params)
-    check_table_range(table, mot, t_max)
-    stop = DEFAULT_STOP_RATIO if stop_ratio is None else float(stop_ratio)
-    sp = schedule_period(system, params)
-    if sample_dt:
-        dts, stride = float(sample_dt), 1
-    else:
-        dts, stride = default_sample_dt(mot, sp, t_max)
-    t = sample_times(t_max, dts)
-    state0 = initial_states(table, mot, epsilon, members, run_generators(seed, runs)[run], t_max)
-    c0 = time.process_time()
-    k0 = time.perf_counter()
-    E_p, W, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
-                                                   max_events=max_events, kernel=kernel,
-                                                   t_max=t_max)
-    kernel_s = time.perf_counter() - k0
-    cpu_s = time.process_time() - c0
-    if spool is not None:
-        from ..symbolic.numeric import compile_laws
-
-        laws = compile_laws(system, params)  # the direct run knows no components: J where
-        spool.write(run, {"W": W, "stop_time": diag["stop_time"], **invariants(  # one is all
-            E_p, mot.y(t), laws, None)}, t=t, laws=laws)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        log_energy = np.log(E_p / E_p[:, :1])
-    book = diag["bookkeeping_error"]
-    attrs = dict(
-        system=system.name, method="direct", **mot.as_dict(), members=int(members),
-        run=int(run), runs=int(runs), seed=int(seed), t_max=float(t_max), sample_dt=dts,
-        fit_stride=int(stride), epsilon=float(epsilon), stop_ratio=float(stop),
-        particle_speed=float(particle_speed(mot, epsilon, t_max)),
-        wall_speed=float(mot.max_speed(t_max)), kernel=name, schedule_period=sp,
-        **{f"param_{k}": float(v) for k, v in params.items()}, version=__version__,
-        wall_time_s=time.perf_counter() - t0, kernel_time_s=kernel_s, kernel_cpu_s=cpu_s,
-        max_bookkeeping_error=float(np.nanmax(book)) if len(book) else 0.0,
-        max_violation=float(np.nanmax(diag["max_violation"])) if members else 0.0,
-        first_stop_time=float(np.nanmin(diag["stop_time"])) if counters["stopped_members"]
-        else float("nan"),
-        **{f"count_{k}": int(v) for k, v in counters.items()})
-    return run_dataset(t, log_energy, snapshots, attrs)
+def particle_speed(motion: PrescribedMotion, epsilon: float, t_max: float | None = None) -> float:
+    """The particle's initial speed for the direct simulation: ``epsilon`` is the largest
+    wall speed over the particle's speed at ``t = 0``, so ``max|y'| / epsilon``
+    (the largest speed over one period, or over ``[0, t_max]`` for an aperiodic motion)."""
+    return motion.max_speed(t_max) / float(epsilon)
 
 
-def direct_run(system: str, motion: str, epsilon: float, members: int, run: int, runs: int,
-               seed: int, t_max: float, params: dict | None = None,
-               period: float | None = None, motion_values: dict | None = None,
-               sample_dt: float | None = None, stop_ratio: float | None = None,
-               snapshots: int = 5):
-    """:func:`direct_run_of` for an installed system by name (what sweep workers call)."""
-    mot = make_motion(motion, period, **(motion_values or {}))
-    return direct_run_of(_system(system), mot, epsilon, members, run, runs, seed, t_max,
-                         params, sample_dt, stop_ratio, snapshots)
-
-
-__all__ = ["DEFAULT_STOP_RATIO", "check_table_range", "direct_run", "direct_run_of",
-           "initial_states", "schedule_period"]
+__all__ = ["DEFAULT_STOP_RATIO", "check_table_range", "initial_states", "particle_speed",
+           "schedule_period"]

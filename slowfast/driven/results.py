@@ -48,8 +48,8 @@ def reduce_log_energy(log_energy: np.ndarray) -> dict[str, np.ndarray]:
 
 def drive_set(datasets: Iterable[xr.Dataset], fit_start: float = 0.0,
               fit_end: float | None = None) -> DriveSet:
-    """One-run datasets (:func:`slowfast.driven.runs.model_run`, or a direct run with the
-    same variables) -> a :class:`DriveSet`, in run order."""
+    """One-run datasets (:func:`slowfast.report.runs.drive_model_run`,
+    :func:`~slowfast.report.runs.drive_direct_run`) -> a :class:`DriveSet`, in run order."""
     dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
     if not dss:
         raise ValueError("no runs to aggregate")

@@ -10,9 +10,9 @@ from slowfast.api.driven import drive_runs
 from slowfast.driven import motion
 from slowfast.driven.engine import DriveConventions, compile_driven_model
 from slowfast.driven.results import drive_set
-from slowfast.driven.runs import model_run_of
 from slowfast.driven.theory import theory
 from slowfast.model import _kernels as K  # noqa: N812
+from slowfast.report.runs import drive_model_run
 
 ROB = "0.1*sin(9*t)"
 
@@ -61,7 +61,7 @@ def test_rob_model_10_runs_of_2000_within_two_standard_errors(registry):
 def test_toy_schedule_model_matches_its_theory(toy_schedule):
     m = motion("0.3*sin(2*t) + 0.1*cos(5*t)")
     th = theory(toy_schedule, m)
-    rs = drive_set([model_run_of(toy_schedule, m, 1000, r, 4, 11, 150.0) for r in range(4)])
+    rs = drive_set([drive_model_run(toy_schedule, m, 1000, r, 4, 11, 150.0) for r in range(4)])
     within(rs, th.log_energy_rate, 3)
     assert rs.variance_rate == pytest.approx(th.variance_rate, rel=0.1)
 

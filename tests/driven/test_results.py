@@ -79,7 +79,8 @@ def test_netcdf_round_trip(tmp_path):
 
 def test_run_dataset_is_what_drive_set_gathers():
     from slowfast.driven import motion
-    from slowfast.driven.runs import particle_speed, run_dataset
+    from slowfast.driven.direct import particle_speed
+    from slowfast.report.runs import run_dataset
 
     rng = np.random.default_rng(2)
     t = np.linspace(0.0, 10.0, 51)
