@@ -23,10 +23,23 @@ the description says, one :class:`Row` per check and point:
   (exactly the measure Santalo's formula averages over) against ``pi A / P``;
 * ``spring``: the description's ``U(y) - U(0)`` against the table's slow wall (made
   from the description, :func:`slowfast.direct.system_table`: a table whose bar rest
-  disagrees with it is refused before any check).
+  disagrees with it is refused before any check);
+* ``dimension``: the table's ``d`` against the description's (a table of another
+  dimension measures no volume of the description: its volume rows are refused).
 
 A Monte Carlo row's tolerance is ``4`` statistical errors plus round-off; an exact
-row's is round-off (``1e-9`` relative). Nothing here compiles a kernel.
+row's is round-off (``1e-9`` relative). Nothing here compiles a kernel, except the
+optional dynamics rows (``dynamics=True``, :func:`dynamics_checks`): a short seeded
+direct run of the system itself (its own kernel, the springy wall of its potential)
+whose relative energy drift (``energy``, within ``1e-10``), distance found outside the
+walls (``containment:walls``, within ``1e-9`` of the table's size), lowest particle
+height against the lowest the bar reaches (``containment:bar``, a one-sided bar) and
+aborted members (``aborted``, none) are held to round-off.
+
+A row that cannot be measured is *refused*, its reason shown in the table: a system
+without a table (``d = 3``: the direct simulation takes planar tables only, so its
+volumes have nothing to be measured on) or a table of another dimension. A refused row
+is not a failure.
 """
 
 from __future__ import annotations
@@ -47,19 +60,22 @@ from .billiard import FrozenBilliard
 from .engine import system_table
 from .geometry import Table
 
-__all__ = ["Row", "table_checks", "format_rows"]
+__all__ = ["Row", "dynamics_checks", "format_rows", "table_checks"]
 
 #: Monte Carlo tolerance in statistical errors
 SIGMAS = 4.0
 #: relative round-off allowed for exact comparisons
 ROUND = 1e-9
+#: relative energy drift a direct run may show (round-off over its events)
+ENERGY_DRIFT = 1e-10
 
 
 @dataclass(frozen=True)
 class Row:
     """One check at one bar position: ``|value - expected| <= tolerance`` passes.
 
-    ``error`` is the statistical error of ``value`` (0 for an exact one)."""
+    ``error`` is the statistical error of ``value`` (0 for an exact one); ``refused``
+    says why the row could not be measured (then it neither passes nor fails)."""
 
     check: str
     y: float
@@ -68,16 +84,31 @@ class Row:
     tolerance: float
     error: float
     note: str = ""
+    refused: str = ""
 
     @property
     def passed(self) -> bool:
-        return bool(math.isfinite(self.value) and math.isfinite(self.expected)
+        return bool(not self.refused and math.isfinite(self.value)
+                    and math.isfinite(self.expected)
                     and abs(self.value - self.expected) <= self.tolerance)
 
+    @property
+    def failed(self) -> bool:
+        return not (self.refused or self.passed)
+
     def to_dict(self) -> dict:
-        return {"check": self.check, "y": self.y, "value": self.value,
-                "expected": self.expected, "tolerance": self.tolerance, "error": self.error,
-                "passed": self.passed, "note": self.note}
+        """The row as JSON values (``null`` where nothing was measured)."""
+        def num(x: float) -> float | None:
+            return x if math.isfinite(x) else None
+
+        return {"check": self.check, "y": num(self.y), "value": num(self.value),
+                "expected": num(self.expected), "tolerance": num(self.tolerance),
+                "error": num(self.error), "passed": None if self.refused else self.passed,
+                "note": self.note, "refused": self.refused}
+
+
+def _refused(check: str, reason: str) -> Row:
+    return Row(check, math.nan, math.nan, math.nan, math.nan, math.nan, refused=reason)
 
 
 def _mc(value: float, error: float, expected: float) -> float:
@@ -210,13 +241,21 @@ def check_points(system: System, p: Mapping[str, float], table: Table,
 
 def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                  at: Sequence[float] = (), samples: int = 200_000, flights: int = 20_000,
-                 seed: int = 0) -> list[Row]:
+                 seed: int = 0, dynamics: bool = False) -> list[Row]:
     """Every check of the module docstring at ``points`` positions of the reachable range
-    and at the bar positions ``at`` (each inside it).
+    and at the bar positions ``at`` (each inside it), and the dynamics rows
+    (:func:`dynamics_checks`) when ``dynamics``.
 
     ``system`` is the description, ``p`` every parameter value (``System.resolve``);
     ``samples`` Monte Carlo points per area and fraction, ``flights`` boundary states
     for Santalo's mean free path."""
+    volumes = [f"volume:{c.name}" for c in system.components if not isinstance(c, Trapped)]
+    if system.table is None:
+        why = ("no table: the direct simulation takes planar tables (d = 1, 2) only, and "
+               f"this description is d = {system.d}" if system.d not in (1, 2) else
+               "no table (System.table)")
+        return [_refused(v, why) for v in volumes] + (
+            [_refused("energy", why), _refused("containment", why)] if dynamics else [])
     table = system_table(system, p)
     lo, hi = system.reachable_range(p)
     tlo, thi = table.y_range
@@ -226,6 +265,13 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                                  f"({max(lo, tlo):.6g}, {min(hi, thi):.6g})")
     rng = np.random.default_rng(seed)
     rows: list[Row] = []
+    other_d = ""
+    if table.d != system.d:
+        rows.append(Row("dimension", math.nan, table.d, system.d, 0.0, 0.0,
+                        "the table's d vs the description's"))
+        other_d = (f"the table is d = {table.d} and the description d = {system.d}: its "
+                   "volumes are not measured on this table")
+        rows += [_refused(v, other_d) for v in volumes]
     for yy in sorted({*check_points(system, p, table, points), *map(float, at)}):
         area, da = _free_area(table, yy, samples, rng)
         want = float(table.area_fn(yy))
@@ -234,7 +280,7 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         if table.d == 1:
             chords, dy = _chords(table, yy)
         for c in system.components:
-            if isinstance(c, Trapped):
+            if isinstance(c, Trapped) or other_d:
                 continue
             V = _value(c.volume, system, p, yy)
             if table.d == 2:
@@ -272,6 +318,44 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         half = float(table.wall.U(yy))
         rows.append(Row("spring:U", yy, u, half, _exact(u, half), 0.0,
                         f"U(y) - U(0) vs the table's {table.wall.kind} wall"))
+    if dynamics:
+        rows += dynamics_checks(system, p, table, seed=seed)
+    return rows
+
+
+def dynamics_checks(system: System, p: Mapping[str, float], table: Table | None = None, *,
+                    members: int = 4, m: float = 1e-3, t_max: float = 20.0,
+                    seed: int = 0) -> list[Row]:
+    """A short seeded direct run of the system (its own kernel, the springy wall of its
+    potential; ``members`` members at mass ratio ``m`` to ``t_max``, ``E_b(0)`` drawn at
+    half the energy): energy drift and containment held to round-off.
+
+    Compiles the table's kernel on its first use (then cached)."""
+    from .engine import run_ensemble
+
+    table = table or system_table(system, p)
+    E = float(system.total_energy(p))
+    s = run_ensemble(table, m, E, 0.5, members, t_max, 2, np.random.default_rng(seed))
+    dg, c = s.diagnostics, s.counters
+    events = int(dg["events_per_member"].sum())
+    run = f"{members} members, m = {m:g}, t = {t_max:g}, {events} events"
+    drift = float(np.max(np.abs(dg["max_energy_drift"])))
+    x0, x1, y0, y1 = table.bounding_box()
+    size = max(x1 - x0, y1 - y0)
+    viol = float(np.max(dg["max_violation"]))
+    rows = [Row("energy", math.nan, drift, 0.0, ENERGY_DRIFT, 0.0,
+                f"largest relative energy drift ({run})"),
+            Row("containment:walls", math.nan, viol, 0.0, ROUND * size, 0.0,
+                "largest distance found outside the walls (put back)"),
+            Row("aborted", math.nan, float(c["aborted_members"]), 0.0, 0.0, 0.0,
+                "members stopped by the event limit")]
+    if not table.bar.two_sided:
+        # the particle lives above a one-sided bar, which never goes below its reach
+        low = min(table.bar.rest_height + table.wall.reach(E)[0], y0)
+        ymin = float(np.min(dg["min_particle_height"]))
+        rows.append(Row("containment:bar", math.nan, max(0.0, low - ymin), 0.0,
+                        ROUND * size, 0.0, f"depth below the bar's lowest reach "
+                        f"(lowest particle height {ymin:.6g}, bound {low:.6g})"))
     return rows
 
 
@@ -281,7 +365,12 @@ def format_rows(rows: list[Row]) -> str:
             f"{'stat.err':>9}  result")
     lines = [head]
     for r in rows:
-        lines.append(f"{r.check:<26} {r.y:>9.4f} {r.value:>12.6g} {r.expected:>12.6g} "
+        if r.refused:
+            lines.append(f"{r.check:<26} {'':>9} {'':>12} {'':>12} {'':>10} {'':>9}  "
+                         f"refused  {r.refused}")
+            continue
+        y = f"{r.y:>9.4f}" if math.isfinite(r.y) else f"{'-':>9}"
+        lines.append(f"{r.check:<26} {y} {r.value:>12.6g} {r.expected:>12.6g} "
                      f"{r.tolerance:>10.2g} {r.error:>9.2g}  {'ok' if r.passed else 'FAIL'}"
                      f"  {r.note}")
     return "\n".join(lines)

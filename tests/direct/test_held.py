@@ -91,3 +91,36 @@ def test_cli_check_exits_1_naming_the_area_mismatch(monkeypatch, capsys):
     assert code == 1
     assert "volume:billiard" in err and "fail" in err
     assert sum("FAIL" in line for line in out.splitlines()) == 2
+
+
+def test_a_system_without_a_table_refuses_its_volumes_for_a_reason(capsys):
+    # the plate is d = 3: the direct simulation takes planar tables only
+    code = main(["check", "plate", "--json"])
+    out, err = capsys.readouterr()
+    rows = json.loads(out)["rows"]
+    assert code == 0 and {r["check"] for r in rows} == {"volume:up", "volume:down",
+                                                         "volume:open"}
+    assert all(r["passed"] is None and "d = 3" in r["refused"] for r in rows)
+    assert "no row could be measured" in err
+    code = main(["check", "plate"])
+    assert code == 0 and capsys.readouterr().out.count("refused") == 3
+
+
+def test_a_table_of_another_dimension_fails_and_refuses_the_volumes():
+    spec, p = described(slowfast.system("sinai"))
+    wrong = dataclasses.replace(spec, d=3)
+    rows = table_checks(wrong, p, points=1, samples=20000, flights=2000)
+    assert {r.check for r in rows if r.failed} == {"dimension"}
+    (vol,) = [r for r in rows if r.check == "volume:billiard"]
+    assert vol.refused and not vol.failed and "d = 2" in vol.refused
+
+
+@pytest.mark.slow  # runs the sinai's own direct kernel (a compile on an empty cache)
+def test_dynamics_rows_hold_energy_and_containment(capsys):
+    code = main(["check", "sinai", "--points", "1", "--samples", "20000", "--flights",
+                 "2000", "--dynamics", "--json"])
+    rows = {r["check"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
+    assert code == 0
+    for name in ("energy", "containment:walls", "containment:bar", "aborted"):
+        assert rows[name]["passed"], rows[name]
+    assert 0 < rows["energy"]["value"] < 1e-10 and "events" in rows["energy"]["note"]
