@@ -27,9 +27,8 @@ from .cache import warm_cache
 from .cluster import Cluster, check_scheduler, sweep_cluster
 from .compare import Comparison, compare
 from .derive import Derived, derive
-from .driven import drive_runs, drive_theory
 from .reproduce import Reproduction, reproduce
-from .runs import direct_runs, model_runs
+from .runs import direct_runs, drive_runs, drive_theory, model_runs
 from .scan import Scan, scan
 from .stress import Replay, replay_reproducer, stress
 from .systems import BoundSystem, registry, system, systems

@@ -5,8 +5,8 @@ methods it names (the theory where the system has a closed form, the model with
 the quick or full sizes; the direct simulation once it exists) and gives a row of
 the report's "Driven walls" table, a stored result (``<system>_driven_<i>.nc`` /
 ``.json``) and a figure of ``<ln(E_p/E_p(0))>(t)`` with the theory's slope. The runs go
-through :func:`~slowfast.api.driven.drive_runs` and
-:func:`~slowfast.api.driven.drive_theory`, checked as any caller's are.
+through :func:`~slowfast.api.runs.drive_runs` and
+:func:`~slowfast.api.runs.drive_theory`, checked as any caller's are.
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ class DriveRow:
 def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out: Path,
               progress: bool = False) -> tuple[list[DriveRow], list]:
     """Every method of one declared driven experiment: rows and results."""
-    from .driven import drive_runs, drive_theory
+    from .runs import drive_runs, drive_theory
 
     members, runs, t_max = drive.sizes(quick)
     rows: list[DriveRow] = []

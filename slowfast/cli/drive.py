@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..api import driven as api
+from ..api import runs as api
 from ..api.runs import defaults
 from .common import (
     add_fit_start_arg,

@@ -145,10 +145,10 @@ def test_driveset_sem_and_its_cli_text(capsys, monkeypatch):
     for key in RATES:
         assert s[f"{key}_sem"] == pytest.approx(getattr(ds, f"{key}_sem"))
         assert s[f"{key}_err"] == s[f"{key}_sem"] and s[f"{key}_runs"] == 4
-    from slowfast.api import driven as api_driven
+    from slowfast.api import runs as api_runs
 
-    monkeypatch.setattr(api_driven, "drive_runs",
-                        functools.wraps(api_driven.drive_runs)(lambda *a, **k: ds))
+    monkeypatch.setattr(api_runs, "drive_runs",
+                        functools.wraps(api_runs.drive_runs)(lambda *a, **k: ds))
     assert main(["drive", "rob", "--motion", "0.1*sin(9*t)", "--runs", "4",
                  "--no-progress"]) == 0
     text = capsys.readouterr().out

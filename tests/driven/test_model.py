@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from slowfast.api.driven import drive_runs
+from slowfast.api.runs import drive_runs
 from slowfast.driven import motion
 from slowfast.driven.engine import DriveConventions, compile_driven_model
 from slowfast.driven.results import drive_set
