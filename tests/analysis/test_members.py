@@ -71,6 +71,9 @@ def test_netcdf_round_trip(kept, tmp_path):
     assert back.members.equals(kept.members)
     assert back.members.attrs["component_names"] == "free,up,down"
     np.testing.assert_array_equal(back.delta_ke, kept.delta_ke)
+    # read back lazily (dask over the file's chunks); the histogram reads one time slice
+    assert back.members["E_b"].chunks is not None
+    assert (back.histogram("E_b", 0.7, bins=7)[0] == kept.histogram("E_b", 0.7, bins=7)[0]).all()
     import h5py
 
     with h5py.File(path) as f:
