@@ -89,14 +89,18 @@ def _out_dir(path: str | Path) -> Path:
 
 def stress(systems: Sequence[str] | None = None, *, collisions: float = 1e7, seed: int = 0,
            tables: int = 8, members: int = 16, out_dir: str | Path = "slowfast-stress",
-           driven: bool = False, progress: Callable[[dict], None] | None = None,
+           driven: bool = False, potential: str | None = None,
+           progress: Callable[[dict], None] | None = None,
            log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Run (or continue) a fuzzing campaign over ``systems`` (default: every installed
     system with a table) until ``collisions`` bar collisions (the last case is finished).
 
     ``tables`` random tables per system, drawn in turn; ``members`` members per case and
     kernel, each with its own mass and state; ``seed`` the campaign's seed. ``driven``:
-    the driven kernels instead (a prescribed wall). ``progress(summary)`` is called after
+    the driven kernels instead (a prescribed wall). ``potential``: the slow potential
+    ``U(y)`` (text, in ``y`` and the systems' parameters, e.g. ``"k**2*y**4/4"``) every
+    system is fuzzed with in place of its description's; any polynomial well runs the
+    general wall (springy kernels only). ``progress(summary)`` is called after
     every case, ``log(message)`` with what the campaign does. Returns the summary that
     ``out_dir/stress.json`` holds: counts, ``violations`` and the ``reproducers`` written.
     """
@@ -105,12 +109,21 @@ def stress(systems: Sequence[str] | None = None, *, collisions: float = 1e7, see
     names = stress_systems(systems)
     import numba
 
-    from ..direct.stress.campaign import Campaign, run_campaign
+    from ..direct.engine import system_table
+    from ..direct.stress.campaign import Campaign, run_campaign, with_potential
     from ..driven.motion import free_bar_motion
 
+    if potential is not None:
+        if driven:
+            raise ParameterError(f"{A.arg('potential')} fuzzes the springy kernels; "
+                                 f"{A.arg('driven')} moves the wall as prescribed")
+        reg = registry()
+        for name in names:  # a potential no table can hold is refused before any work
+            s = with_potential(reg.get(name), potential, A.arg("potential"))
+            system_table(s, s.resolve({}))
     numba.set_num_threads(1)  # one member at a time: one core
     c = Campaign(names, float(collisions), seed=seed, tables=tables, members=members,
-                 driven=driven)
+                 driven=driven, potential=potential)
     return run_campaign(c, out, registry(), progress=progress, log=log,
                         motion_of=free_bar_motion)
 

@@ -11,7 +11,9 @@ after every case (run again to continue); each failing member writes a reproduce
 that `slowfast direct --replay FILE` reruns to the failing event. Exit status 1 if any
 invariant was violated. With --driven, the driven kernels (the wall moved as
 prescribed): the wall follows the free springy bar from each drawn state, and the energy
-check is the bookkeeping E_p - E_p(0) = work of the wall.
+check is the bookkeeping E_p - E_p(0) = work of the wall. With --potential EXPR, every
+system's bar moves in U(y) = EXPR instead of its description's potential (any polynomial
+well: the general wall, checked against an independent integration of U).
 """
 
 from __future__ import annotations
@@ -55,6 +57,10 @@ def register(sub) -> None:
                    help="checkpoint DIR/stress.json and reproducers DIR/reproducers/")
     p.add_argument("--driven", action="store_true",
                    help="fuzz the driven kernels instead (a prescribed harmonic wall)")
+    p.add_argument("--potential", default=None, metavar="EXPR",
+                   help="fuzz with this slow potential U(y) in place of the description's "
+                        "(in y and the system's parameters, e.g. 'k**2*y**4/4' or "
+                        "'k*y**2/2 + 100*y**4': the general wall)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -77,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     systems = _systems(args.systems) if args.systems else None
     summary = stress(systems, collisions=args.collisions, seed=args.seed, tables=args.tables,
                      members=args.members, out_dir=args.out_dir, driven=args.driven,
-                     progress=progress, log=log)
+                     potential=args.potential, progress=progress, log=log)
     out = Path(args.out_dir)
     if args.json:
         print_json(summary)
@@ -139,7 +145,7 @@ def replay_file(path: str) -> int:
         prev = None
         for row in res.trace:
             what = "" if prev is None else "+".join(
-                f for f in ("bar", "wall", "arc", "gap", "stick") if row[f] != prev[f])
+                f for f in ("bar", "wall", "arc", "disk", "gap", "stick") if row[f] != prev[f])
             print(f"    {int(row['event']):>6} {row['t']:.17g} {row['x']:.17g} {row['y']:.17g} "
                   f"{row['vy']:.10g} {row['y_b']:.17g} {row['v_b']:.10g} {what}"
                   f"{' stuck' if row['stuck'] else ''}")

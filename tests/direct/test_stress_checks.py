@@ -93,12 +93,16 @@ def test_bar_scan_finds_a_grazing_double_crossing():
     yb = Y * np.cos(9 * ts)
     b0 = -0.05
     a0 = float(np.max(yb - b0 * ts)) - 1e-9
-    fmin, it, un = cn.bar_scan(a0, b0, 1.0, Y, V, k, k * 0.1, 0.0, 0.2, 1e-10, 20000)
     assert a0 + b0 * 0.0 - Y > 0 and a0 + b0 * 0.2 - Y * math.cos(1.8) > 0
-    assert fmin < -1e-10 and un == 0
-    # the same path 1e-9 higher never touches: certified
-    fmin, it, un = cn.bar_scan(a0 + 2e-9, b0, 1.0, Y, V, k, k * 0.1, 0.0, 0.2, 1e-10, 20000)
-    assert fmin > 0 and un == 0
+    # the harmonic rotation (no U'), and the same spring integrated as U' = k y (the
+    # general wall's independent propagation)
+    for kk, uc in ((k, np.zeros(0)), (1.0, np.array([0.0, k]))):
+        fmin, it, un = cn.bar_scan(a0, b0, 1.0, Y, V, kk, k * 0.1, 0.0, 0.2, 1e-10, 20000, uc)
+        assert fmin < -1e-10 and un == 0
+        # the same path 1e-9 higher never touches: certified
+        fmin, it, un = cn.bar_scan(a0 + 2e-9, b0, 1.0, Y, V, kk, k * 0.1, 0.0, 0.2, 1e-10,
+                                   20000, uc)
+        assert fmin > 0 and un == 0
 
 
 def test_outside_depth_is_zero_inside_and_on_walls(registry):

@@ -56,7 +56,8 @@ def test_any_other_polynomial_well_is_the_general_wall():
                                          "a table that disagrees with the description cannot "
                                          "be built"),
     (y**4 + y**3, "minimum at y = -0.75.*cannot be built"),
-    (3 * y, "does not confine"),
+    (3 * y, r"U = 3\*y of table rob is linear in y: the bar has no well.*needs U to confine"),
+    (3 * y + y**3, "does not confine"),
     (-y**4, "does not confine"),
     (y**4 - y**2, "minimum at y = -0.707107.*cannot be built"),
     (y**4 - 2 * y**3 + sp.Rational(11, 10) * y**2, "second stationary point at y = 0.63"),

@@ -28,6 +28,7 @@ reruns to the failing event.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -42,6 +43,7 @@ from ...cache.state import atomic_write
 from ...errors import ParameterError
 from ..engine import system_table
 from ..kernels import driven_kernel
+from ..kernels import get as get_kernel
 from .records import KINDS as VIOLATIONS
 from .runner import (
     EPS,
@@ -79,6 +81,8 @@ def kernels_for(table, driven: bool = False) -> list[str]:
     if driven:
         name, _ = driven_kernel(own)
         return ["generic:driven"] if name == "generic" else [name, "generic:driven"]
+    if own != "generic" and not get_kernel(own).supports(getattr(table.wall, "kind", "harmonic")):
+        own = "generic"  # (it would hand every member to the generic kernel)
     return [own] if own == "generic" else [own, "generic"]
 
 
@@ -91,6 +95,24 @@ def member_check(kernel: str, motion_of: MotionOf | None = None):
 
         return check, "generic" if kernel == "generic:driven" else kernel
     return checked_member, kernel
+
+
+def with_potential(system, potential: str | None, what: str = "--potential"):
+    """``system`` with its slow potential replaced by the text ``potential`` (an
+    expression in ``y`` and the system's parameters; none: ``system`` itself)."""
+    if not potential:
+        return system
+    from ...spec.expressions import parse_expression
+    from ...spec.symbols import y
+
+    U = parse_expression(potential, what=what, symbols={**system.symbols, "y": y},
+                         kind="an expression in y and the system's parameters")
+    unknown = sorted(str(s) for s in U.free_symbols if s != y and s.name not in system.symbols)
+    if unknown:
+        raise ParameterError(f"{what} = {potential!r} names {', '.join(unknown)}, not a "
+                             f"parameter of {system.name} (its parameters: "
+                             f"{', '.join(system.symbols) or 'none'})")
+    return dataclasses.replace(system, potential=U)
 
 
 def fuzzable(registry) -> list[str]:
@@ -235,12 +257,16 @@ class Campaign:
     members: int = 16
     tol: Tolerances = field(default_factory=Tolerances)
     driven: bool = False  # the driven kernels, the wall moved as the free springy bar
+    #: the slow potential ``U(y)`` every system is fuzzed with in place of its own
+    potential: str | None = None
 
     def config(self) -> dict:
         cfg = {"systems": list(self.systems), "seed": self.seed, "tables": self.tables,
                "members": self.members, "tolerances": self.tol.as_dict()}
         if self.driven:
             cfg["regime"] = "driven"
+        if self.potential:
+            cfg["potential"] = self.potential
         return cfg
 
     def case_budget(self) -> float:
@@ -261,8 +287,7 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
                ) -> tuple[MemberResult, float, float]:
     """Probe, then the member's run sized to ``budget`` bar collisions:
     ``(result, t_end, max_events)`` (the probe's, if the probe already failed)."""
-    k = setting.table.k
-    period = 2 * math.pi / math.sqrt(k)
+    period = setting.period
     x0, x1, y0, y1 = setting.table.bounding_box()
     size = math.hypot(x1 - x0, y1 - y0)
     speed = max(math.hypot(state[4], state[5]) if setting.table.d == 2 else abs(state[5]),
@@ -315,8 +340,8 @@ def write_json(path: Path, obj: dict) -> None:
 
 def reproducer(setting: Setting, name: str, kernel: str, m: float, state, t_end: float,
                max_events: float, tol: Tolerances, seed: int, case: int, member: int,
-               kind: str, r: MemberResult) -> dict:
-    return {
+               kind: str, r: MemberResult, potential: str | None = None) -> dict:
+    return {**({"potential": potential} if potential else {}),
         "format": REPRODUCER, "version": VERSION, "system": name,
         "params": dict(setting.params), "m": m, "kernel": kernel, "ran": r.kernel,
         "state": list(state), "t_end": t_end, "max_events": max_events,
@@ -381,7 +406,7 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
     while total_collisions() < c.collisions:
         case = done
         name = c.systems[case % len(c.systems)]
-        system = registry.get(name)
+        system = with_potential(registry.get(name), c.potential)
         table_no = (case // len(c.systems)) % c.tables
         trng = np.random.default_rng([c.seed, 1, c.systems.index(name), table_no])
         params = draw_params(system, trng)
@@ -418,7 +443,7 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
                     rdir.mkdir(exist_ok=True)
                     path = rdir / f"{name}-{kernel}-s{c.seed}-c{case}-m{i}.json"
                     write_json(path, reproducer(st, name, kernel, m, state, T, max_ev, c.tol,
-                                                c.seed, case, i, kind, r))
+                                                c.seed, case, i, kind, r, c.potential))
                     reproducers.append(str(path))
                     if log:
                         log(f"violation: {key} case {case} member {i} ({kind}, m = {m:.3g}): "
@@ -462,4 +487,5 @@ def markdown_table(summary: dict) -> str:
 __all__ = ["Campaign", "CampaignError", "EVENT_CAP", "FORMAT", "PROBE_EVENTS",
            "PROBE_MIN_ADVANCE", "REPRODUCER", "RUN_EVENTS", "T_CAP", "Totals",
            "fuzzable", "kernels_for", "markdown_table", "member_budget", "member_check",
-           "reproducer", "run_campaign", "run_member", "table_rows", "write_json"]
+           "reproducer", "run_campaign", "run_member", "table_rows", "with_potential",
+           "write_json"]

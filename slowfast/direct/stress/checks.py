@@ -9,8 +9,9 @@ apart. The gap's opening is the one number a template has to evaluate itself (it
 reads it from its bound ``table``); these functions take it as an argument.
 
 A harmonic bar ``y'' = -k (y - a)`` is passed to :func:`check_flight` as the springy
-bar it is about ``rest + a``: the propagation (:func:`.numerics.flight`) assumes
-``y'' = -k y``.
+bar it is about ``rest + a``: the propagation (:func:`.numerics.flight`) takes
+``y'' = -k U'(y)`` about the rest, ``U'`` from the check record's ``ucoef`` (empty: the
+harmonic spring, ``U' = y``).
 """
 
 from __future__ import annotations
@@ -113,8 +114,9 @@ def initial_side(buf, segs, arcs, disks, tab, x, y, Yt):
 def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, T, Yt, Vt,
                  k, M2, A, rest, side, side_ok):
     """The flight of duration ``T`` from ``(x0, y0)``, propagated independently through the
-    fixed walls with the bar (at ``rest + Yt``, ``y_b'' = -k y_b``, ``|y_b''| <= M2``,
-    ``|y_b| <= A``) scanned along it. A stuck particle's flight is its horizontal motion
+    fixed walls with the bar (at ``rest + Yt``, ``y_b'' = -k U'(y_b)``, ``U'`` from
+    ``tab.ucoef`` as :func:`.numerics.bar_at` takes it, ``|y_b''| <= M2``, ``|y_b| <= A``)
+    scanned along it. A stuck particle's flight is its horizontal motion
     only (d = 1: for the shadow's ``x``). Returns ``(px, py, pvx, pvy, side, side_ok,
     t_gap, x_gap, y_b_gap)``: the predicted state at the event and the first crossing of
     the gap's line (``t_gap < 0``: none; ``y_b_gap`` relative to ``rest``)."""
@@ -125,7 +127,7 @@ def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, 
          capped) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two,
                              tab.has_gap, tab.gh, tab.gc, tab.gx, x0, y0, vx0, vy0, Yt, Vt, k,
                              M2, A, side, side_ok, T, tab.tol, tab.tol_x, True, MAX_REFL,
-                             MAX_SCAN, nev > 1.0)
+                             MAX_SCAN, nev > 1.0, tab.ucoef)
         buf[I_REFLECTIONS] += nr
         buf[I_SCAN_ITERS] += its
         buf[I_UNRESOLVED] += un
@@ -140,7 +142,8 @@ def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, 
         (px, _, pvx, _, _, _, nr, _, _, _, _, _, _, _,
          _) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two, tab.has_gap,
                         tab.gh, tab.gc, tab.gx, x0, y0, vx0, 0.0, Yt, Vt, k, M2, A, side,
-                        side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN, nev > 1.0)
+                        side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN, nev > 1.0,
+                        tab.ucoef)
         buf[I_REFLECTIONS] += nr
     return px, py, pvx, pvy, side, side_ok, tg, xg, ybg
 
@@ -291,9 +294,10 @@ def trace(buf, tab, nev, t, x, y, vx, vy, Yt, Vt, tally, stuck):
         buf[b + 8] = tally.bar
         buf[b + 9] = tally.wall
         buf[b + 10] = tally.arc
-        buf[b + 11] = tally.gap
-        buf[b + 12] = tally.stick
-        buf[b + 13] = 1.0 if stuck else 0.0
+        buf[b + 11] = tally.disk
+        buf[b + 12] = tally.gap
+        buf[b + 13] = tally.stick
+        buf[b + 14] = 1.0 if stuck else 0.0
         buf[I_TRACE_NEXT] = j + 1
 
 

@@ -10,21 +10,25 @@ as itself. Its table record is :class:`~slowfast.direct.stress.records.CheckTabl
 state :class:`~slowfast.direct.stress.records.Shadow` (the kernel's own state inside).
 
 After the kernel's ``next_event``: the flight to the event is propagated independently
-through the fixed walls and the bar gap is scanned along it (:func:`.numerics.flight`),
+through the fixed walls and the bar gap is scanned along it (:func:`.numerics.flight`;
+the bar by its own motion, :func:`.numerics.bar_at`: the harmonic rotation, or for the
+general wall an integration of ``U`` independent of the wall's),
 and the first crossing of a gap's line is judged against ``half_width``. After the
 kernel's ``apply``: no NaN, time not decreasing (and no stall of zero-time events), the
 position against the propagation, inside the walls, on the particle's side of the bar,
-and the energy within the bound. Every finding goes to the member's check buffer
-``tab.buf`` (:mod:`.records`).
+the general wall's bar against its independent integration, and the energy (the wall's
+own, ``wall.energy`` of ``wall.advance``) within the bound. Every finding goes to the
+member's check buffer ``tab.buf`` (:mod:`.records`).
 """
 
 import inner  # slowfast: bind
 import table  # slowfast: bind
+import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.stress import checks as ck
-from slowfast.direct.stress.records import Shadow
-from slowfast.direct.toolkit import numerics as nm
+from slowfast.direct.stress import numerics as cn
+from slowfast.direct.stress.records import I_WORST_POS, V_SHADOW, Shadow
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
@@ -50,7 +54,7 @@ def next_event(tab, run, mem, P, S, tally):
     ev, P, Si = inner.next_event(tab.inner, run, mem, P, S.inner, tally)
     segs, arcs, disks = walls(tab)
     kk = run.ks if P.stuck else run.k
-    Yt, Vt = nm.advance_bar(P.Y, P.V, kk, P.t - P.t_ref)
+    Yt, Vt = cn.bar_at(P.Y, P.V, kk, tab.ucoef, P.t - P.t_ref)
     px, py, pvx, pvy, side, side_ok, ok, tg, xg, ybg = ck.flight_to_event(
         tab.buf, segs, arcs, disks, tab, P, S, ev.dt, Yt, Vt, run.k, mem.M2, mem.A, tab.rest)
     if tg >= 0.0:
@@ -65,12 +69,19 @@ def apply(tab, run, mem, P, S, ev, tally):
     P2, Si = inner.apply(tab.inner, run, mem, P, S.inner, ev, tally)
     segs, arcs, disks = walls(tab)
     kk = run.ks if P2.stuck else run.k
-    Yt, Vt = nm.advance_bar(P2.Y, P2.V, kk, P2.t - P2.t_ref)
+    Yt, Vt = cn.bar_at(P2.Y, P2.V, kk, tab.ucoef, P2.t - P2.t_ref)
     w = table.half_width(Yt, tab) if tab.has_gap else 0.0
     nev, x, vx, side, side_ok = ck.at_event(tab.buf, segs, arcs, disks, tab, P2, S, ev.dt,
                                             Yt, Vt, w, tally)
-    vyE = Vt if P2.stuck else P2.vy
-    E, _ = nm.energy(Yt, Vt, P2.vx, vyE, run.k, run.m, tab.d)
+    Yw, Vw = Yt, Vt
+    if tab.ucoef.shape[0] > 0:  # the general wall: its bar against the independent one
+        Yw, Vw = wall.advance(P2.Y, P2.V, kk, P2.t - P2.t_ref)
+        err = max(abs(Yw - Yt), abs(Vw - Vt))
+        ck.worst(tab.buf, I_WORST_POS, err)
+        if not err <= tab.tol_pos:
+            ck.violate(tab.buf, V_SHADOW, nev, err)
+    vyE = Vw if P2.stuck else P2.vy
+    E, _ = wall.energy(Yw, Vw, P2.vx, vyE, run.k, run.m, tab.d)
     ck.check_energy(tab.buf, tab, nev, (E - mem.E0) / mem.E0)
     # the shadow follows the kernel
     return P2, Shadow(Si, x, vx, side, side_ok, x, P2.y, vx, P2.vy, False, nev, P2.t)

@@ -16,6 +16,13 @@ only the thin check hooks (:mod:`.hooks`) are compiled with each kernel.
   curvature's bound holds on the half next to it. An interval is accepted once the
   bound is above ``-tol``; a point below ``-tol`` is a crossing, however briefly the
   particle was across (a grazing miss included).
+* :func:`bar_at`: the bar's own motion, independent of the kernels' walls: the harmonic
+  spring by its exact rotation (``uc`` empty), any polynomial ``U`` (``U' = sum_j uc[j]
+  y^j``) by :func:`series_advance`, a Taylor integrator of its own (another degree,
+  another step rule and another evaluation of the series than the general wall's
+  :mod:`slowfast.direct.toolkit.wall_smooth`, and no energy projection), whose error over
+  a flight is far below the checks' tolerances (``tests/direct/test_stress_checks.py``
+  holds it against DOP853).
 * :func:`flight`: the independent propagation of one flight between two events: the
   straight path from the state after an event, reflected at every fixed wall on the
   way (the toolkit's wall times and corner repair; a kernel may fold walls into one
@@ -27,8 +34,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ...cache import jit
 from ..toolkit import numerics as nm
+from ..toolkit import obstacles as ob
+from ..toolkit.records import EV_NONE, TALLY
 
 INF = math.inf
 _jit = jit(fastmath={"contract"}, error_model="numpy")
@@ -55,7 +66,7 @@ def inside_walls(segs, arcs, x, y):
         if abs(dy) < r:
             dx = math.sqrt(r * r - dy * dy)
             for sgn in (1.0, -1.0):
-                if arcs[j].cx + sgn * dx > x and nm.on_arc(arcs, j, sgn * dx, dy):
+                if arcs[j].cx + sgn * dx > x and ob.arc.on_arc(arcs, j, sgn * dx, dy):
                     cross += 1
     return cross % 2 == 1
 
@@ -76,7 +87,7 @@ def wall_distance(segs, arcs, disks, x, y):
         qx = x - arcs[j].cx
         qy = y - arcs[j].cy
         r = arcs[j].r
-        if nm.on_arc(arcs, j, qx, qy):
+        if ob.arc.on_arc(arcs, j, qx, qy):
             best = min(best, abs(math.hypot(qx, qy) - r))
         else:  # the nearer end point
             e0 = math.hypot(qx - r * arcs[j].a0x, qy - r * arcs[j].a0y)
@@ -101,19 +112,107 @@ def outside_depth(segs, arcs, disks, x, y):
     return wall_distance(segs, arcs, disks, x, y)
 
 
+#: the check's Taylor series: its degree, and its step as a fraction of the series' radius
+#: (estimated by the root test over the last half of the terms, which a few zero terms at
+#: the rest do not fool): the truncation is then about ``(1/4)^SERIES_N`` of the motion
+SERIES_N = 28
+SERIES_STEP = 0.25
+
+
 @_jit
-def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
+def series_coef(Y, V, k, uc, a, pw):
+    """The Taylor series ``a[0..SERIES_N]`` of the bar ``y'' = -k sum_j uc[j] y^j`` from
+    ``(Y, V)``, and the step within which :func:`series_at` uses it (``SERIES_STEP`` of its
+    radius). The coefficients from the powers ``y(t)^j`` (rows of the scratch ``pw``) as
+    Cauchy products, term by term (the general wall composes ``U'`` by Horner's scheme)."""
+    n_c = uc.shape[0]
+    a[0] = Y
+    a[1] = V
+    for n in range(SERIES_N - 1):
+        pw[0, n] = 1.0 if n == 0 else 0.0
+        f = uc[0] * pw[0, n]
+        for j in range(1, n_c):
+            acc = 0.0
+            for i in range(n + 1):
+                acc += pw[j - 1, i] * a[n - i]
+            pw[j, n] = acc
+            f += uc[j] * acc
+        a[n + 2] = -k * f / ((n + 1) * (n + 2))
+    lr = INF  # log of the radius (table lengths are O(1))
+    for n in range(SERIES_N // 2, SERIES_N + 1):
+        c = abs(a[n])
+        if c > 0.0:
+            lr = min(lr, -math.log(c) / n)
+    return SERIES_STEP * math.exp(lr)
+
+
+@_jit
+def series_at(a, tau):
+    """``(y, y')`` of the series ``a`` at ``tau`` (Horner)."""
+    y = a[SERIES_N]
+    v = SERIES_N * a[SERIES_N]
+    for j in range(SERIES_N - 1, 0, -1):
+        y = y * tau + a[j]
+        v = v * tau + j * a[j]
+    return y * tau + a[0], v
+
+
+@_jit
+def series_advance(Y, V, k, uc, dt):
+    """The bar moved by ``dt >= 0`` on ``y'' = -k U'(y)``: steps of :func:`series_coef`'s
+    length, each from the state the last one reached (no projection)."""
+    if k == 0.0 or dt <= 0.0:
+        return Y + V * max(dt, 0.0), V
+    a = np.empty(SERIES_N + 1)
+    pw = np.empty((uc.shape[0], SERIES_N + 1))
+    while dt > 0.0:
+        h = series_coef(Y, V, k, uc, a, pw)
+        if h >= dt:
+            return series_at(a, dt)
+        Y, V = series_at(a, h)
+        dt -= h
+    return Y, V
+
+
+@_jit
+def bar_at(Y, V, k, uc, dt):
+    """The bar ``dt`` after ``(Y, V)``: the harmonic spring ``k`` (``uc`` empty) exactly,
+    else ``y'' = -k sum_j uc[j] y^j`` (:func:`series_advance`)."""
+    if uc.shape[0] == 0:
+        return nm.advance_bar(Y, V, k, dt)
+    return series_advance(Y, V, k, uc, dt)
+
+
+@_jit
+def bar_curvature(Y, V, k, uc, M, h):
+    """A bound of ``|y_b''|`` on ``[0, h]`` from ``(Y, V)``, ``M >= |y_b''|`` everywhere:
+    ``|y_b| <= r = |Y| + |V| h + M h^2/2`` there, so ``|y_b''| <= k sum_j |uc_j| r^j``
+    (harmonic: ``k r``); at most ``M``."""
+    r = abs(Y) + abs(V) * h + 0.5 * M * h * h
+    if uc.shape[0] == 0:
+        Ml = k * r
+    else:
+        Ml = 0.0
+        for j in range(uc.shape[0] - 1, -1, -1):
+            Ml = Ml * r + abs(uc[j])
+        Ml *= k
+    return min(Ml, M)
+
+
+@_jit
+def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter, uc):
     """Validated minimum of ``f(t) = side (a0 + b0 t - y_b(t))`` on ``[ta, tb]``.
 
-    ``y_b`` starts at ``(Y0, V0)`` at ``t = 0`` (harmonic, ``k``); ``M >= |y_b''|``.
+    ``y_b`` starts at ``(Y0, V0)`` at ``t = 0`` (:func:`bar_at`: ``k``, ``uc``); ``M >=
+    |y_b''|``.
     Returns ``(f_min, iterations, unresolved)``: the least value of ``f`` evaluated,
     which is below ``-tol`` if and only if the scan found a crossing (it stops there),
     and ``unresolved = 1`` if the bound could not be brought above ``-tol`` within
     ``max_iter`` evaluations or a relative time step of 1e-15 (never observed at the
     campaign's tolerance; counted). The local bound of ``|f''|`` on ``[u, w]`` is
-    ``k (|y_b(u)| + |v_b(u)| h) + k M h^2/2`` when that is below ``M``.
+    :func:`bar_curvature`.
     """
-    Yu, Vu = nm.advance_bar(Y0, V0, k, ta)
+    Yu, Vu = bar_at(Y0, V0, k, uc, ta)
     fu = side * (a0 + b0 * ta - Yu)
     fpu = side * (b0 - Vu)
     fmin = fu
@@ -123,6 +222,13 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
     h = tb - ta
     it = 0
     hmin = 1e-15 * max(1.0, abs(tb))
+    # an integrated bar: one series serves every trial point within its reach from its
+    # anchor ua; beyond, the anchor moves to the last accepted point
+    n_c = uc.shape[0]
+    a = np.empty(SERIES_N + 1)
+    pw = np.empty((max(n_c, 1), SERIES_N + 1))
+    ua = u
+    hu = series_coef(Yu, Vu, k, uc, a, pw) if n_c > 0 and k != 0.0 else INF
     while u < tb:
         if it >= max_iter:
             return fmin, it, 1
@@ -131,16 +237,25 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
         if w >= tb:
             w = tb
         hh = w - u
-        Yw, Vw = nm.advance_bar(Y0, V0, k, w)
+        if n_c == 0:
+            Yw, Vw = nm.advance_bar(Y0, V0, k, w)
+        elif k == 0.0:
+            Yw, Vw = Yu + Vu * hh, Vu
+        else:
+            if w - ua > hu and u > ua:
+                ua = u
+                hu = series_coef(Yu, Vu, k, uc, a, pw)
+            if w - ua <= hu:
+                Yw, Vw = series_at(a, w - ua)
+            else:
+                Yw, Vw = series_advance(Yu, Vu, k, uc, hh)
         fw = side * (a0 + b0 * w - Yw)
         fpw = side * (b0 - Vw)
         if fw < fmin:
             fmin = fw
         if fw < -tol:
             return fmin, it, 0
-        Ml = k * (abs(Yu) + abs(Vu) * hh + 0.5 * M * hh * hh)
-        if Ml > M:
-            Ml = M
+        Ml = bar_curvature(Yu, Vu, k, uc, M, hh)
         q = 0.125 * Ml * hh * hh
         lb = min(fu, fw, fu + 0.5 * fpu * hh - q, fw - 0.5 * fpw * hh - q)
         if lb >= -tol or hh <= hmin:
@@ -158,9 +273,24 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter):
 
 
 @_jit
+def bar_along(Y0, V0, Yc, Vc, sc, k, uc, s, dt):
+    """``(Yc, Vc, sc, y_b, v_b)``: the bar at ``s + dt`` of a flight that started at
+    ``(Y0, V0)``; ``(Yc, Vc)`` at ``sc <= s`` is carried along (moved on to ``s``) for a
+    bar that is integrated (:func:`bar_at`), so a flight of many pieces integrates once."""
+    if uc.shape[0] == 0:
+        yb, vb = nm.advance_bar(Y0, V0, k, s + dt)
+        return Yc, Vc, sc, yb, vb
+    if s > sc:
+        Yc, Vc = series_advance(Yc, Vc, k, uc, s - sc)
+        sc = s
+    yb, vb = series_advance(Yc, Vc, k, uc, dt)
+    return Yc, Vc, sc, yb, vb
+
+
+@_jit
 def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, vx, vy,
            Y0, V0, k, M2, A, side, side_ok, T, tol, tol_x, check_bar, max_refl, max_iter,
-           repair):
+           repair, uc):
     """Propagate one flight of duration ``T`` through the fixed walls, checking the bar.
 
     From ``(x, y)`` with velocity ``(vx, vy)`` and the bar at ``(Y0, V0)``, straight
@@ -178,7 +308,8 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
     line more than ``tol_x`` from both ends of the flight (``t_gap = -1`` if none), with
     the bar's position then; ``capped`` if ``max_refl`` reflections did not reach ``T``.
     ``repair``: first push a start within ``NEAR`` of a wall back inside as the kernels do
-    after an event (every flight but a member's first).
+    after an event (every flight but a member's first). ``uc``: the bar's ``U'``
+    (:func:`bar_at`).
     """
     s = 0.0
     s_lo = 0.0  # the time reached is s + s_lo (compensated: a ROB leg folds thousands of walls)
@@ -193,34 +324,17 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
     speed = math.sqrt(vx * vx + vy * vy)
     lo = xmin + tol_x
     hi = xmax - tol_x
-    if repair and nm.near_wall(segs, arcs, disks, x, y, -1, -1, -1):
+    Yc, Vc, sc = Y0, V0, 0.0
+    walls = (segs, arcs, disks)
+    counts = np.zeros(1, TALLY)[0]  # the shadow's wall hits (not compared with the kernel's)
+    if repair and ob.near(walls, x, y, EV_NONE, -1):
         # a shadow that reached a wall exactly at the last event (d = 1: its own x); not
         # the initial state, which kernels take as it is: a start 5e-15 outside a disk,
         # moving in at 1e-9 of its speed, misses the disk in exact arithmetic, and the
         # repair's reflection made a false alarm (seed 16, cases 358 and 374)
-        x, y, vx, vy, _, _, _ = nm.relocate(segs, arcs, disks, x, y, vx, vy)
+        x, y, vx, vy = ob.relocate(walls, x, y, vx, vy, counts)
     while True:
-        tw = INF
-        kind = 0
-        idx = -1
-        for i in range(segs.shape[0]):
-            ts = nm.seg_time(segs, i, x, y, vx, vy)
-            if ts < tw:
-                tw = ts
-                kind = 1
-                idx = i
-        for j in range(arcs.shape[0]):
-            ta_ = nm.arc_time(arcs, j, x, y, vx, vy)
-            if ta_ < tw:
-                tw = ta_
-                kind = 2
-                idx = j
-        for j in range(disks.shape[0]):
-            td = nm.disk_time(disks, j, x, y, vx, vy)
-            if td < tw:
-                tw = td
-                kind = 3
-                idx = j
+        tw, kind, idx = ob.earliest(walls, x, y, vx, vy)
         rem = (T - s) - s_lo
         last = tw >= rem
         dtp = rem if last else tw
@@ -229,7 +343,7 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
             ta, tb = nm.bar_range(x, vx, lo, hi, dtp)
             if ta < tb:
                 if two and (ta > 0.0 or not side_ok):
-                    Ya, _ = nm.advance_bar(Y0, V0, k, s + ta)
+                    Yc, Vc, sc, Ya, _ = bar_along(Y0, V0, Yc, Vc, sc, k, uc, s, ta)
                     g = y + vy * ta - rest - Ya
                     if abs(g) > tol:
                         side = 1.0 if g > 0.0 else -1.0
@@ -242,9 +356,9 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
                     za = sd * (y + vy * ta - rest)
                     zb = sd * (y + vy * tb - rest)
                     if not (za > A + tol and zb > A + tol):  # within the bar's reach
-                        Ys, Vs = nm.advance_bar(Y0, V0, k, s)
+                        Yc, Vc, sc, Ys, Vs = bar_along(Y0, V0, Yc, Vc, sc, k, uc, s, 0.0)
                         fm, it, un = bar_scan(y - rest, vy, sd, Ys, Vs, k, M2, ta, tb, tol,
-                                              max_iter)
+                                              max_iter, uc)
                         its += it
                         unres += un
                         if fm < f_min:
@@ -259,7 +373,7 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
                     if away_start and away_end and abs(xc - gc) <= gx:
                         t_gap = s + tg
                         x_gap = xc
-                        yb_gap, _ = nm.advance_bar(Y0, V0, k, s + tg)
+                        Yc, Vc, sc, yb_gap, _ = bar_along(Y0, V0, Yc, Vc, sc, k, uc, s, tg)
         if last:
             x += vx * dtp
             y += vy * dtp
@@ -272,21 +386,15 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
         bb = s2 - s
         s_lo += (s - (s2 - bb)) + (tw - bb)
         s = s2
-        if kind == 1:
-            vx, vy = nm.reflect_seg(segs, idx, vx, vy)
-        elif kind == 2:
-            vx, vy = nm.reflect_arc(arcs, idx, x, y, vx, vy)
-        else:
-            vx, vy = nm.reflect_disk(disks, idx, x, y, vx, vy)
+        vx, vy = ob.reflect(walls, kind, idx, x, y, vx, vy, counts)
         n_refl += 1
-        sk_s = idx if kind == 1 else -1
-        sk_a = idx if kind == 2 else -1
-        sk_d = idx if kind == 3 else -1
-        if nm.near_wall(segs, arcs, disks, x, y, sk_s, sk_a, sk_d):
-            x, y, vx, vy, _, _, _ = nm.relocate(segs, arcs, disks, x, y, vx, vy)
+        if ob.near(walls, x, y, kind, idx):
+            x, y, vx, vy = ob.relocate(walls, x, y, vx, vy, counts)
         if n_refl >= max_refl:
             return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap,
                     yb_gap, True)
 
 
-__all__ = ["bar_scan", "flight", "inside_walls", "outside_depth", "wall_distance"]
+__all__ = ["SERIES_N", "SERIES_STEP", "bar_along", "bar_at", "bar_curvature", "bar_scan",
+           "flight", "inside_walls", "outside_depth", "series_advance", "series_at",
+           "series_coef", "wall_distance"]

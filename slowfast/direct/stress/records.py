@@ -29,9 +29,11 @@ from ..toolkit.views import FIELDS
 #: ends and the throat's edges are not judged within ``tol_x`` of them) and ``tol_pos``
 #: (the particle's position at an event against the independent propagation); the
 #: energy bound ``e0 + e1 sqrt(n)`` after ``n`` events (relative); ``trace`` events
-#: kept in the ring; ``buf``: the member's check buffer (layout below).
+#: kept in the ring; ``buf``: the member's check buffer (layout below); ``ucoef``: the
+#: coefficients of the bar's ``U'(y) = sum_j ucoef[j] y^j`` that the independent
+#: propagation integrates (empty: the harmonic spring, followed by its exact rotation).
 CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh gc gx t_end "
-                        "tol tol_x tol_pos e0 e1 trace buf " + FIELDS)
+                        "tol tol_x tol_pos e0 e1 trace buf ucoef " + FIELDS)
 
 #: The driven check hooks' table record (:mod:`.driven_hooks`): :class:`CheckTable` and the
 #: prescribed wall as the harmonic motion ``y'' = -wk (y - wa)`` it must be (the
@@ -69,7 +71,8 @@ MEANING = {
               "few roundings of the flight's length) from an "
               "independent propagation of the previous event's state through the fixed "
               "walls (a missed wall), or its velocity changed away from every wall, the bar "
-              "and a closed gap (a spurious one)",
+              "and a closed gap (a spurious one), or the general wall's bar differs by more "
+              "than tol_pos from an independent integration of its potential",
     "throat": "the path crossed the sliding gap's line where the gap was closed",
     "stall": "more than STALL consecutive events at the same time",
     "abort": "the member reached its event limit (a loop that does not advance)",
@@ -93,9 +96,9 @@ _FIELDS = (
 F = {name: i for i, name in enumerate(_FIELDS)}
 NF = len(_FIELDS)
 #: per traced event: event index, t, x, y, vx, vy, y_b, v_b, and the counters bar, wall,
-#: arc, gap, stick after it, and the kernel's stuck flag
-TRACE_FIELDS = ("event", "t", "x", "y", "vx", "vy", "y_b", "v_b", "bar", "wall", "arc", "gap",
-                "stick", "stuck")
+#: arc, disk, gap, stick after it, and the kernel's stuck flag
+TRACE_FIELDS = ("event", "t", "x", "y", "vx", "vy", "y_b", "v_b", "bar", "wall", "arc", "disk",
+                "gap", "stick", "stuck")
 TW = len(TRACE_FIELDS)
 
 

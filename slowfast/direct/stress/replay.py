@@ -1,7 +1,8 @@
 """Reproducers: what a failing member needs to fail again, and its replay.
 
 A reproducer (written by :func:`slowfast.direct.stress.campaign.run_campaign`) is a
-JSON file with the system and its parameters, the mass, the kernel, the member's
+JSON file with the system and its parameters (and the potential it was fuzzed with, where
+the campaign replaced the description's), the mass, the kernel, the member's
 initial state (floats written exactly), its run time and event limit, the
 tolerances, the campaign's seed, case and member, and the first violation (kind,
 value, event index). :func:`replay` runs the same member with the same checking build
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ..engine import system_table
-from .campaign import REPRODUCER, VERSION, kernels_for, member_check
+from .campaign import REPRODUCER, VERSION, kernels_for, member_check, with_potential
 from .records import MEANING
 from .runner import MemberResult, MotionOf, Tolerances
 
@@ -104,11 +105,16 @@ def _check_system(rep: dict, where: str) -> None:
         raise ParameterError(f"{where}: system {rep['system']!r} is not installed")
     if system.table is None:
         raise ParameterError(f"{where}: system {rep['system']!r} has no billiard table")
+    pot = rep.get("potential")
+    if pot is not None and not isinstance(pot, str):
+        raise ParameterError(f"{where}: reproducer field 'potential' is not a string")
+    system = with_potential(system, pot, f"{where}: reproducer field 'potential'")
     try:
         params = system.resolve(rep["params"])
+        table = system_table(system, params)
     except ParameterError as exc:
-        raise ParameterError(f"{where}: reproducer field 'params': {exc}") from None
-    table = system_table(system, params)
+        fields = "'params'" if pot is None else "'params' or 'potential'"
+        raise ParameterError(f"{where}: reproducer field {fields}: {exc}") from None
     known = set(kernels_for(table)) | set(kernels_for(table, driven=True))
     if rep["kernel"] not in known:
         raise ParameterError(f"{where}: reproducer kernel {rep['kernel']!r} is not one of "
@@ -122,7 +128,7 @@ def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = No
     ``reproduced``: the same kind of violation first appears at the same event (an
     ``abort`` at the event limit the replay itself sets is not one). ``motion_of``: the
     wall's motion of a driven reproducer (:func:`.campaign.run_campaign`)."""
-    system = registry.get(rep["system"])
+    system = with_potential(registry.get(rep["system"]), rep.get("potential"))
     params = system.resolve(rep["params"])
     table = system_table(system, params)
     tol = Tolerances(**rep["tolerances"])

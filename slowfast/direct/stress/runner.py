@@ -14,7 +14,7 @@ same event loop with the check hooks (:mod:`.hooks`) wrapped around it -- a sepa
 specialisation, cached like every kernel -- and runs that. So every registered kernel,
 including a plugin's, is fuzzed through its own record, shape check and generic
 fallback, exactly as it runs. Driven kernels alike (:func:`checked_run_driven`, the
-driven check hooks, :mod:`.driven_hooks`, in the unchanged driven loop, through
+driven check hooks, :mod:`.driven_hooks`, in the same event loop, through
 :func:`slowfast.direct.kernels.run_prescribed`; :func:`checked_driven_member`), the
 wall moved as a motion the caller builds (``motion_of``: this layer holds no motion).
 """
@@ -35,6 +35,7 @@ from .. import toolkit as tk
 from ..toolkit import driven as dk
 from ..toolkit.driver import HARMONIC_WALL
 from ..toolkit.records import COUNTERS
+from ..walls import Smooth
 from .records import (
     EPS,
     KINDS,
@@ -113,9 +114,11 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
 
     ``table``: the module the kernel's hooks are bound to (default
     :func:`~slowfast.direct.toolkit.table_module`); ``wall``: the slow wall's module
-    (default the harmonic spring). The check hooks read the table at run time
-    (``table_module(packed, runtime=True)``), so the checking build of a kernel that can
-    be bound so too (its record carries the :data:`~slowfast.direct.toolkit.FIELDS`: the
+    (default the harmonic spring; the check hooks take the energy from it and hold the
+    general wall's bar against an independent integration, :mod:`.hooks`). The check
+    hooks read the table at run time (``table_module(packed, runtime=True)``), so the
+    checking build of a kernel that can be bound so too (its record carries the
+    :data:`~slowfast.direct.toolkit.FIELDS`: the
     generic kernel) compiles once for every table instead of once per table.
     """
     wall = wall or HARMONIC_WALL
@@ -126,7 +129,7 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
 
 def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None,
                        wall=None):
-    """The checking build (a :data:`slowfast.direct.kernels.SpringyBuild`, what
+    """The checking build (a :data:`slowfast.direct.kernels.Build`, what
     :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
     one member per call, each member's findings kept in the context."""
     if not _CTX:
@@ -145,19 +148,22 @@ def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, 
         # holding a record); one member per call, so the buffer is that member's
         with compiling(f"the checking build of the {name or hooks} direct kernel",
                        [loop.member]):
-            loop.member(0, ctab, opt, st, t_grid, o, tl)
+            loop.member(0, ctab, *tk.loop_options(opt), st, t_grid, o, tl)
         out[:, i:i + 1] = o
         tally[i:i + 1] = tl
         ctx.runs.append((name or hooks, buf))
 
 
-def _check_table(record, ctx, tab, extra=()):
+def _check_table(record, ctx, tab, extra=(), springy=True):
     g = tk.generic_table(ctx.packed)
     t = ctx.tol
+    wall = getattr(ctx.packed, "wall", None)
+    # the general wall's U' for the independent propagation; the harmonic spring: none
+    uc = np.array(wall.dU if springy and isinstance(wall, Smooth) else (), dtype=np.float64)
     return record(float(tab.k), int(tab.d), tab, g.xmin, g.xmax, g.rest, g.two, g.has_gap,
                   g.gh, g.gc, g.gx, float(ctx.t_end), t.tol, t.tol_x, t.tol_pos, EPS * t.e0,
-                  EPS * t.e1, int(ctx.trace), new_buffer(ctx.trace), *tk.fields(ctx.packed),
-                  *extra)
+                  EPS * t.e1, int(ctx.trace), new_buffer(ctx.trace), uc,
+                  *tk.fields(ctx.packed), *extra)
 
 
 def harmonic_wall(run) -> tuple[float, float, float, float]:
@@ -171,27 +177,24 @@ def harmonic_wall(run) -> tuple[float, float, float, float]:
     return k, a, amp, k * amp
 
 
-def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, wall=None,
-                       name=None):
-    """The driven checking build (a :data:`slowfast.direct.kernels.DrivenBuild`, what
-    :func:`slowfast.direct.toolkit.driven.run_driven` is in production): inside
-    :func:`checking`, the driven loop bound to the driven check hooks around the kernel's
-    own, one member per call."""
+def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, name=None,
+                       wall=None):
+    """The driven checking build (a :data:`slowfast.direct.kernels.Build`, what
+    :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
+    the one event loop bound to the driven check hooks around the kernel's own, one member
+    per call."""
     if not _CTX:
         raise RuntimeError("checked_run_driven outside slowfast.direct.stress.checking()")
     ctx = _CTX[-1]
     if all(hasattr(tab, f) for f in tk.FIELDS.split()):
         table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
     inner = _bound_hooks(hooks, table or tk.table_module(ctx.packed), wall)
-    check = specialise(DRIVEN_CHECK_HOOKS, {"inner": inner, "wall": wall,
-                                            "table": tk.table_module(ctx.packed, runtime=True)})
-    loop = specialise(dk.DRIVEN_LOOP, {"kernel": check.__name__, "wall": wall},
-                      stem="dloop_check")
-    mparr = np.array(run.mp, dtype=np.float64)
-    r0 = run._replace(mp=0.0)
+    loop = tk.compile_kernel(DRIVEN_CHECK_HOOKS, table=tk.table_module(ctx.packed, runtime=True),
+                             bindings={"inner": inner, "wall": wall})
+    r0, mparr = tk.loop_options(run)
     wk = harmonic_wall(run)
     for i in range(state0.shape[0]):
-        ctab = _check_table(DrivenCheckTable, ctx, tab, wk)
+        ctab = _check_table(DrivenCheckTable, ctx, tab, wk, springy=False)
         st = np.ascontiguousarray(state0[i:i + 1])
         o = np.ascontiguousarray(out[:, i:i + 1])
         tl = np.ascontiguousarray(tally[i:i + 1])
@@ -231,7 +234,8 @@ class MemberResult:
     @property
     def events(self) -> int:
         c = self.counters
-        return c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+        return (c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["disk_events"]
+                + c["gap_events"])
 
     @property
     def n_violations(self) -> int:
@@ -290,7 +294,7 @@ def checked_driven_member(packed, kernel: str, m: float, state, t_end: float,
     state0 = np.ascontiguousarray(st[2:].reshape(1, 4))
     t_grid = np.array([0.0, float(t_end)])
     out = np.empty((2, 1, 2))
-    tally = dk.new_driven_tally(1)
+    tally = tk.new_tally(1)
     own = kn.get(kernel.removesuffix(":driven"))
     with checking(packed, t_end, tol, trace) as ctx:
         kn.run_prescribed(own, packed, run, dk.wall_module(mo), state0, t_grid, out, tally,

@@ -49,7 +49,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParameterError
+from ...spec.orbit import BarPotential
 from ..engine import system_table
+from ..walls import Smooth
 
 KINDS = ("ensemble", "slow", "rest", "riding", "grazing-bar", "grazing-wall", "corner",
          "bar-end", "throat", "turning")
@@ -116,8 +118,11 @@ class Setting:
     m: float
 
     @property
-    def k(self):
-        return self.table.k
+    def period(self) -> float:
+        """The bar's shortest period up to the energy ``E`` (harmonic: ``2 pi/sqrt(k)``)."""
+        if isinstance(self.table.wall, Smooth):
+            return self.system.bar_period(self.params)
+        return 2 * math.pi / math.sqrt(self.table.k)
 
 
 class _Draw:
@@ -125,7 +130,10 @@ class _Draw:
         self.s = s
         self.t = s.table
         self.rng = rng
-        self.k = s.table.k
+        w = s.table.wall
+        # the harmonic spring's closed forms (the draws as before); else the wall's U
+        self.k = s.table.k if not isinstance(w, Smooth) else None
+        self.wall = w
         self.d = s.table.d
         self.bar = s.table.bar
         self.h0 = self.bar.rest_height
@@ -141,13 +149,26 @@ class _Draw:
         f = self.rng.uniform(0.05, 0.95) if f is None else f
         Eb = f * self.E
         phi = self.rng.uniform(0, 2 * math.pi) if phase is None else phase
+        if self.k is None:
+            bar = BarPotential(self.wall.U, 0.0, self.wall.reach(self.E), float(self.E))
+            y, v = bar.states(Eb, np.array([phi]))
+            return float(y[0]), float(v[0])
         return math.sqrt(2 * Eb / self.k) * math.cos(phi), -math.sqrt(2 * Eb) * math.sin(phi)
 
     def yb_at(self, Y, V, t):
+        if self.k is None:
+            from .numerics import series_advance
+
+            return series_advance(Y, V, 1.0, np.array(self.wall.dU), t)[0]
         w = math.sqrt(self.k)
         return Y * math.cos(w * t) + V * math.sin(w * t) / w
 
+    def U(self, Y):
+        return 0.5 * self.k * Y * Y if self.k is not None else float(self.wall.U(Y))
+
     def energy_left(self, Y, V):
+        if self.k is None:
+            return self.E - 0.5 * V * V - self.U(Y)
         return self.E - 0.5 * V * V - 0.5 * self.k * Y * Y
 
     def position(self, Y):
@@ -248,9 +269,14 @@ class _Draw:
         s = self.side()
         f = self.rng.uniform(0.05, 0.95)
         # the bar accelerates into the particle: -s k Y > 0
-        A = math.sqrt(2 * f * self.E / self.k)
-        Y = -s * A * self.rng.uniform(0.05, 1.0)
-        V = math.sqrt(max(2 * f * self.E - self.k * Y * Y, 0.0))
+        if self.k is None:
+            A = abs(self.wall.reach(f * self.E)[0 if s > 0 else 1])
+            Y = -s * A * self.rng.uniform(0.05, 1.0)
+            V = math.sqrt(max(2 * (f * self.E - self.U(Y)), 0.0))
+        else:
+            A = math.sqrt(2 * f * self.E / self.k)
+            Y = -s * A * self.rng.uniform(0.05, 1.0)
+            V = math.sqrt(max(2 * f * self.E - self.k * Y * Y, 0.0))
         V = V if self.rng.random() < 0.5 else -V
         rel = -_loguniform(self.rng, 1e-15, 1e-6) if self.rng.random() < 0.8 else 0.0
         return self._on_bar(Y, V, s, rel)
