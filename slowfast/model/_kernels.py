@@ -30,6 +30,9 @@ from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..cache import jit
 
@@ -56,6 +59,34 @@ D_CAPTURE_MISMATCH, D_RELEASE_MISMATCH, D_FIRST_CAPTURE, D_FIRST_RELEASE = range
 D_JDRIFT, D_EDRIFT = 4, 5
 N_DIAG = 6  # springy
 N_DIAG_PRESCRIBED = 4
+
+@intrinsic
+def borrowed(typingctx, tup):
+    """``tup`` (a tuple of arrays and scalars) with each array replaced by a view that
+    holds no reference (a null meminfo), for a caller that keeps the arrays alive.
+
+    Why: an array reaching a function inlined into a loop is bound to a new name on
+    every pass, and each binding costs an atomic reference count pair (measured: 8 %
+    of the driven ROB model, whose pieces cost about 45 ns); a view without a meminfo
+    costs none.
+    """
+    if not isinstance(tup, types.BaseTuple):
+        return None
+
+    def codegen(context, builder, sig, args):
+        out = args[0]
+        for k, ty in enumerate(sig.args[0].types):
+            val = builder.extract_value(out, k)
+            if isinstance(ty, types.Array):
+                ary = context.make_array(ty)(context, builder, value=val)
+                ary.meminfo = cgutils.get_null_value(ary.meminfo.type)
+                out = builder.insert_value(out, ary._getvalue(), k)
+            else:  # the result is a new reference: whatever is kept is counted
+                context.nrt.incref(builder, ty, val)
+        return out
+
+    return tup(tup), codegen
+
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)

@@ -23,8 +23,8 @@ as jitted functions of its module:
   y, v, H, reached, fresh, converged, f, moved, note)`` with a capture (event 1) or
   release (2) located on the path, ``f`` the event function there, ``moved`` the moves
   made (counted in ``N_ADVANCE``) and ``note`` a counter column of the law's to add one
-  to (-1: none). It takes no arrays but those in ``law``: an array passed to a function
-  inlined in the loop costs a reference count on every move.
+  to (-1: none). It takes no arrays but those in ``law``, which the template hands it
+  as views without a reference count (:func:`._kernels.borrowed`).
 
 ``law`` is the slow law's run-time arguments (a tuple) and ``rec`` the tuple of
 sample arrays it writes.
@@ -58,6 +58,7 @@ from slowfast.model._kernels import (
     OFFSET,
     STAGE,
     THETA,
+    borrowed,
     splitmix_next,
 )
 
@@ -126,6 +127,10 @@ def member(i, fs, ist, rng, t_start, t_out, law, rec, oc, count, diag):
     s = rng[i]
     cnt = count[i]
     dg = diag[i]
+    # the law's and the samples' arrays reach functions inlined into the loop below:
+    # views without a reference count (the caller holds the arrays)
+    law = borrowed(law)
+    rec = borrowed(rec)
     y, v, e = slow.load(fs[i], t_start, law)
     fresh = False  # captured at t, by the event that ended the last move
     t = t_start
