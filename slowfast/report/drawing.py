@@ -16,9 +16,12 @@ Where a path comes from (:func:`member_path`, said in :attr:`MemberPath.source`)
   checking build (:mod:`slowfast.direct.stress`), which records every event's state
   ``(t, x, y, v_x, v_y, y_b, v_b)`` and checks every invariant after each; a violation
   is an error. Its first use compiles that build (about half a minute, then cached).
-  Between events the particle flies straight and the bar moves on its spring, which is
-  how frames between events are placed; a sticking episode's flight (the particle
-  riding the bar) is drawn as its chord.
+  Between events the particle flies straight and the bar moves alone in the table's own
+  slow wall (``table.wall``, :mod:`slowfast.direct.walls`): the exact rotation of a
+  harmonic spring, ``y'' = -U'(y)`` integrated (:func:`bar_motion`) for any other
+  potential. That is how frames
+  between events are placed; a sticking episode's flight (the particle riding the bar)
+  is drawn as its chord.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ if TYPE_CHECKING:
 
     from ..api.systems import BoundSystem
     from ..direct.geometry import Table
+    from ..direct.walls import Harmonic, Smooth
 
 log = logging.getLogger("slowfast")
 
@@ -215,7 +219,8 @@ class MemberPath:
     """One member's path: its states at the window's start, at every event inside the
     window and at its end (``t``, position ``x, y``, velocity after the event
     ``vx, vy``, the bar's ``y_b, v_b``). ``frozen``: the bar held still; ``source``
-    says what computed it; ``sticking``: sticking episodes inside the window."""
+    says what computed it; ``wall``: the slow wall the bar moves in between events
+    (``table.wall``; ``None``: none); ``sticking``: sticking episodes inside the window."""
 
     t: np.ndarray
     x: np.ndarray
@@ -226,7 +231,7 @@ class MemberPath:
     v_b: np.ndarray
     frozen: bool
     source: str
-    k: float
+    wall: Harmonic | Smooth | None
     sticking: int = 0
 
     @property
@@ -237,18 +242,55 @@ class MemberPath:
 
     def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Particle ``(x, y)`` and bar ``y_b`` at ``times`` inside the window: straight
-        flight from the last event, the bar on its spring (``omega = sqrt(k)``)."""
+        flight from the last event, the bar alone in its wall (:func:`bar_motion`)."""
+        return self._at(times)[:3]
+
+    def _at(self, times):
         times = np.asarray(times, float)
         j = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, self.t.size - 1)
         dt = times - self.t[j]
         x = self.x[j] + dt * self.vx[j]
         y = self.y[j] + dt * self.vy[j]
-        if self.frozen or self.k <= 0:
-            yb = self.y_b[j] + dt * self.v_b[j]
-        else:
-            w = math.sqrt(self.k)
-            yb = self.y_b[j] * np.cos(w * dt) + self.v_b[j] / w * np.sin(w * dt)
-        return x, y, yb
+        yb, vb = bar_motion(None if self.frozen else self.wall, self.y_b[j], self.v_b[j], dt)
+        return x, y, yb, vb, j
+
+
+def bar_motion(wall: Harmonic | Smooth | None, y: np.ndarray, v: np.ndarray,
+               dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The bar's ``(y, v)`` a time ``dt`` after ``(y, v)``, alone in ``wall``: the exact
+    rotation for a harmonic spring, RK4 on ``y'' = -U'(y)`` for another potential (the
+    same number of steps for every entry, at least 200 per radian of the fastest
+    frequency ``sqrt(U'')`` the bars' energy reaches: on the quartic ROB, measured 2e-12
+    over a bar period and 6e-12 over four), free flight without a wall."""
+    from ..direct.walls import Harmonic
+
+    y, v, dt = (np.asarray(a, float) for a in np.broadcast_arrays(y, v, dt))
+    if wall is None or (isinstance(wall, Harmonic) and wall.k <= 0):
+        return y + dt * v, v.copy()
+    if isinstance(wall, Harmonic):
+        w = math.sqrt(wall.k)
+        c, s = np.cos(w * dt), np.sin(w * dt)
+        return y * c + v / w * s, -y * w * s + v * c
+    dU = np.array(wall.dU, float)
+
+    def acc(q):
+        return -np.polynomial.polynomial.polyval(q, dU)
+
+    # the well's fastest frequency where these bars can go: sqrt(max U'') up to their energy
+    lo, hi = wall.reach(float(np.max(0.5 * v * v + wall.U(y), initial=0.0)))
+    curv = np.polynomial.polynomial.polyval(np.linspace(lo, hi, 201),
+                                            np.polynomial.polynomial.polyder(dU))
+    span = float(np.max(np.abs(dt), initial=0.0)) * math.sqrt(max(float(curv.max()), 0.0))
+    n = max(8, math.ceil(200.0 * span))
+    h = dt / n
+    for _ in range(n):
+        a1 = acc(y)
+        a2 = acc(y + 0.5 * h * v)
+        a3 = acc(y + 0.5 * h * (v + 0.5 * h * a1))
+        a4 = acc(y + h * (v + 0.5 * h * a2))
+        y, v = (y + h * (v + h / 6.0 * (a1 + a2 + a3)),
+                v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4))
+    return y, v
 
 
 def _window(t_max: float, t_start: float) -> tuple[float, float]:
@@ -312,7 +354,7 @@ def member_path(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
         rows["y_b"], rows["v_b"] = np.full(n, y_b), np.zeros(n)
         source = (f"frozen billiard, bar held at y_b = {y_b:.6g} (exact tracer, "
                   "slowfast.direct.billiard)")
-        path = MemberPath(frozen=True, source=source, k=float(table.k), **rows)
+        path = MemberPath(frozen=True, source=source, wall=table.wall, **rows)
     else:
         m = open_interval("m", m, 0.0, 1.0)
         ensemble = open_interval("ensemble", ensemble, 0.0, 1.0)
@@ -325,6 +367,9 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
     from ..direct.stress.runner import checked_member
 
     m = check_mass(float(m))
+    if table.wall is None:
+        raise ParameterError(f"table {table.name} has no slow wall: pass a system, or a "
+                             "table built by slowfast.direct.system_table")
     if state is None:
         if bound is None:
             raise ParameterError("a Table has no energy: pass a system, or state=")
@@ -341,7 +386,7 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
                              "the particle inside the free table")
     n = int(max_events)
     # the particle's speed never exceeds the one it has with all the energy
-    energy = 0.5 * state[1] ** 2 + 0.5 * table.k * state[0] ** 2 + 0.5 * m * (
+    energy = 0.5 * state[1] ** 2 + float(table.wall.U(state[0])) + 0.5 * m * (
         state[4] ** 2 + state[5] ** 2)
     _check_events(table, 0.0 if table.y_range[0] < 0.0 < table.y_range[1] else state[0],
                   math.sqrt(2.0 * energy / m), t1, n)
@@ -363,7 +408,7 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
     arr = {f: np.asarray(v, float) for f, v in cols.items()}
     source = (f"direct simulation, m = {m:g}, generic kernel's checking build "
               f"(slowfast.direct.stress; {r.events} events, every one checked)")
-    p = MemberPath(frozen=False, source=source, k=float(table.k), **arr)
+    p = MemberPath(frozen=False, source=source, wall=table.wall, **arr)
     return _with_sticking(p, np.asarray(stick))
 
 
@@ -379,14 +424,7 @@ def _cut(p: MemberPath, t0: float, t1: float) -> MemberPath:
 
     inside = (p.t > t0) & (p.t < t1)
     ends = np.array([t0, t1])
-    x, y, yb = p.at(ends)
-    j = np.clip(np.searchsorted(p.t, ends, side="right") - 1, 0, p.t.size - 1)
-    if p.frozen or p.k <= 0:
-        vb = p.v_b[j]
-    else:
-        w = math.sqrt(p.k)
-        dt = ends - p.t[j]
-        vb = -p.y_b[j] * w * np.sin(w * dt) + p.v_b[j] * np.cos(w * dt)
+    x, y, yb, vb, j = p._at(ends)
 
     def join(f, a):
         return np.concatenate([a[:1], getattr(p, f)[inside], a[1:]])

@@ -223,3 +223,76 @@ def test_direct_path_follows_the_recorded_events():
     yb = path.y_b[:-1] * np.cos(dt) + path.v_b[:-1] * np.sin(dt)
     assert np.allclose(yb, path.y_b[1:], atol=1e-12)
     assert np.ptp(path.y_b) > 0.1
+
+
+# ----------------------------------------------------------- a wall of any potential
+def _quartic_rob():
+    """The installed ROB with ``U = k**2 y**4 / 4`` (the harmonic ROB's reach at E = 1)."""
+    import dataclasses
+
+    import sympy as sp
+
+    from slowfast.spec import y
+
+    rob = slowfast.system("rob").spec
+    k = sp.Symbol("k", real=True)
+    return slowfast.system(dataclasses.replace(rob, potential=k**2 * y**4 / 4))
+
+
+def _free_bar(system, y0, v0, times):
+    """``y(t)`` of ``y'' = -U'(y)`` from the description's own ``U``, by scipy (DOP853)."""
+    import sympy as sp
+    from scipy.integrate import solve_ivp
+
+    from slowfast.spec import y
+
+    spec = system.spec
+    p = spec.resolve(system.params)
+    dU = sp.lambdify(y, sp.diff(spec.potential, y).subs(
+        {q.symbol: p[q.name] for q in spec.parameters}), "math")
+    sol = solve_ivp(lambda _t, s: [s[1], -dU(s[0])], (0.0, times[-1]), [y0, v0],
+                    method="DOP853", rtol=1e-13, atol=1e-14, t_eval=times)
+    return sol.y[0]
+
+
+def test_the_bar_follows_the_tables_own_wall_between_two_events():
+    system = _quartic_rob()
+    table = system.table()
+    assert table.wall.kind == "smooth"
+    # two events 1.3 apart (about one bar period at this energy); between them the bar
+    # is alone in U = k**2 y**4/4, which no harmonic rotation follows
+    t = np.array([0.0, 1.3])
+    path = drawing.MemberPath(t=t, x=np.zeros(2), y=np.zeros(2), vx=np.zeros(2),
+                              vy=np.zeros(2), y_b=np.array([0.05, 0.0]),
+                              v_b=np.array([0.9, 0.0]), frozen=False, source="test",
+                              wall=table.wall)
+    times = np.linspace(0.0, 1.29, 40)
+    yb = path.at(times)[2]
+    want = _free_bar(system, 0.05, 0.9, times)
+    assert np.max(np.abs(yb - want)) < 1e-10
+    assert np.ptp(want) > 0.2  # it crossed its well, there and back
+    # a harmonic spring of the same curvature at the energy's reach would be far off
+    harm = drawing.bar_motion(slowfast.direct.walls.Harmonic(49.0), 0.05, 0.9, times)[0]
+    assert np.max(np.abs(harm - want)) > 0.05
+
+
+def test_a_frozen_path_on_a_table_with_a_general_wall():
+    path = drawing.member_path(_quartic_rob(), 3.0, y_b=0.1, seed=2)
+    assert path.frozen and path.wall.kind == "smooth" and np.all(path.y_b == 0.1)
+    ax = drawing.plot_trajectory(_quartic_rob(), 3.0, y_b=0.1, seed=2, ax=axes())
+    assert len(gids(ax, "path")) == 1
+
+
+@pytest.mark.slow  # compiles the generic kernel's checking build bound to the general wall
+def test_direct_path_on_a_quartic_spring_follows_its_wall():
+    system = _quartic_rob()
+    path = drawing.member_path(system, 2.0, m=0.01, seed=3)
+    assert not path.frozen and path.wall.kind == "smooth"
+    # between each pair of consecutive events the drawn bar is the free bar of the
+    # description's own potential: checked on the longest flight against scipy
+    j = int(np.argmax(np.diff(path.t)))
+    times = np.linspace(0.0, path.t[j + 1] - path.t[j], 12)
+    drawn = path.at(path.t[j] + times[:-1])[2]
+    want = _free_bar(system, path.y_b[j], path.v_b[j], times)
+    assert np.max(np.abs(drawn - want[:-1])) < 1e-9
+    assert abs(want[-1] - path.y_b[j + 1]) < 1e-9  # and it meets the next event's bar
