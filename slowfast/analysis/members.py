@@ -20,22 +20,20 @@ Which engine knows what:
   one component (no schedule) the component is that one and ``J`` is computed; otherwise
   ``component`` is ``-1`` and ``J`` is NaN. No event counts per member.
 
-**Memory and disk.** The per-member variables are written to a netCDF file as the runs
-make them (:class:`MemberSpool`: a file in the temporary directory, ``$TMPDIR``, removed
-when the process ends) and read back lazily, in chunks (:data:`CHUNKS`), so a result of
-any size never has to be in memory at once: ``members`` is a dask-backed Dataset,
-:meth:`~slowfast.analysis.stored.Results.histogram` reads one time slice, and
-``to_netcdf`` streams the chunks into its file. What is held while a run goes is one run
-of the springy model (its engine hands a run's members back at once: 25 bytes per member
-and sample, 145 MB for the paper-size ROB run of 6000 members x 966 samples), one batch
-of the springy direct simulation, 200 samples of the driven model, and the driven direct
-simulation's ``E_p`` and ``W`` of one run (16 bytes per member and sample). On disk a
-sample of a member costs :data:`BYTES_PER_SAMPLE` = 25 bytes for a springy wall (three
-float64 and one int8), 17 for a driven model run and 25 for a driven direct one, plus
-the chunks' few kB: the paper-size ``model_runs("rob")`` (10 runs x 6000 members x 966
-samples) is 1.45 GB on disk, a driven ROB run of 2 runs x 1000 members x 200 samples
-about 3.4 MB (model) or 5 MB (direct). A reader loads slices from a saved file too:
-``slowfast.open_results(path).members["E_p"].isel(run=0, t=slice(0, 10)).values``.
+**Memory and disk.** The runs write the per-member variables to a netCDF file as they
+make them (:class:`MemberSpool`, in ``$TMPDIR``, removed when the process ends) and the
+result reads them back lazily in chunks (:data:`CHUNKS`): ``members`` is a dask-backed
+Dataset, :meth:`~slowfast.analysis.stored.Results.histogram` reads one time slice and
+``to_netcdf`` streams the chunks, so no result has to be in memory at once. Held while a
+run goes: one run of the springy model (its engine hands a run's members back at once,
+145 MB for the paper-size ROB run of 6000 members x 966 samples), one batch of the
+springy direct simulation, 200 samples of the driven model, one run's ``E_p`` and ``W``
+of the driven direct simulation. On disk a member's sample costs
+:data:`BYTES_PER_SAMPLE` = 25 bytes for a springy wall (three float64, one int8), 17 for
+a driven model run, 25 for a driven direct one, and chunks at the edges are padded: the
+paper-size ``model_runs("rob")`` (10 runs x 6000 members x 966 samples) is 1.58 GB, the
+paper-size ``drive_runs("rob", motion="0.1*sin(9*t)")`` (10 x 2000 x 3152) 1.16 GB. A saved file
+is read the same way: ``slowfast.open_results(path).members["E_p"].isel(run=0).values``.
 """
 
 from __future__ import annotations
@@ -79,9 +77,9 @@ MEMBER_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "stop_time": (("run", "member"), "time the member stopped (E_p/E_p(0) reached "
                   "stop_ratio; NaN: never)", TIME, "float64"),
 }
-_SPRINGY = ("E_b", "E_p", "J", "component")
 #: Bytes per (run, member, sample) of a springy wall's variables over ``(run, member, t)``.
-BYTES_PER_SAMPLE = sum(np.dtype(MEMBER_VARIABLES[k][3]).itemsize for k in _SPRINGY)
+BYTES_PER_SAMPLE = sum(np.dtype(MEMBER_VARIABLES[k][3]).itemsize
+                       for k in ("E_b", "E_p", "J", "component"))
 
 #: netCDF chunk shape of the ``(run, member, t)`` variables (clipped to the sizes).
 CHUNKS = (1, 1024, 256)
@@ -214,19 +212,6 @@ class MemberSpool:
 
         self._file.close()
         return xr.open_dataset(self.path, engine="h5netcdf", chunks={})
-
-
-def members_dataset(t: np.ndarray, runs: Sequence[Mapping[str, np.ndarray]],
-                    component_names: Sequence[str], d: int) -> xr.Dataset:
-    """The per-member variables of ``runs`` (one dict each, in run order) on ``t``.
-
-    Runs shorter than ``t`` (stopped early) are padded with NaN (``component``: -1).
-    """
-    spool = MemberSpool(len(runs), runs[0]["E_p"].shape[0], list(runs[0]))
-    spool._create(t, component_names, d)
-    for i, r in enumerate(runs):
-        spool.write(i, r)
-    return spool.dataset()
 
 
 def chunk_encoding(ds: xr.Dataset) -> None:

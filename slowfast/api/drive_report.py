@@ -55,7 +55,6 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
     """Every method of one declared driven experiment: rows and results."""
     from .runs import drive_runs, drive_theory
 
-    members, runs, t_max = drive.sizes(quick)
     rows: list[DriveRow] = []
     results = []
     theory = None
@@ -72,27 +71,22 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
             row.rates = {k: getattr(theory, k) for k in RATE_KEYS}
             theory.to_json(out / f"{system}_driven_{index}_theory.json")
             results.append(theory)
-        elif method == "model":
-            rs = drive_runs(system, motion=drive.motion, members=members, runs=runs,
-                            t_max=t_max, seed=seed, period=drive.period, progress=progress)
-            rs.to_netcdf(out / f"{system}_driven_{index}_model.nc")
-            row.members, row.runs, row.t_max = members, runs, t_max
-            row.rates = {k: getattr(rs, k) for k in RATE_KEYS}
-            row.errors = {k: getattr(rs, f"{k}_sem") for k in RATE_KEYS}
-            results.append(rs)
         else:
-            members, runs, t_max = drive.direct_sizes(quick)
-            rs = drive_runs(system, motion=drive.motion, method="direct",
-                            epsilon=drive.epsilon, stop_ratio=drive.stop_ratio,
-                            members=members, runs=runs, t_max=t_max, seed=seed,
-                            period=drive.period, progress=progress)
-            rs.to_netcdf(out / f"{system}_driven_{index}_direct.nc")
+            direct = method == "direct"
+            members, runs, t_max = (drive.direct_sizes if direct else drive.sizes)(quick)
+            rs = drive_runs(system, motion=drive.motion, members=members, runs=runs,
+                            t_max=t_max, seed=seed, period=drive.period, progress=progress,
+                            **(dict(method="direct", epsilon=drive.epsilon,
+                                    stop_ratio=drive.stop_ratio) if direct else {}))
+            rs.to_netcdf(out / f"{system}_driven_{index}_{method}.nc")
             row.members, row.runs, row.t_max = members, runs, t_max
             row.rates = {k: getattr(rs, k) for k in RATE_KEYS}
             row.errors = {k: getattr(rs, f"{k}_sem") for k in RATE_KEYS}
-            row.note = (f"epsilon {drive.epsilon:g}, stop ratio {float(rs.attrs['stop_ratio']):.3g}"
-                        f" ({int(rs.attrs['count_stopped_members'])} stopped; fits end at "
-                        f"t = {float(rs.windows[:, 1].min()):g} or later)")
+            if direct:
+                row.note = (f"epsilon {drive.epsilon:g}, stop ratio "
+                            f"{float(rs.attrs['stop_ratio']):.3g} "
+                            f"({int(rs.attrs['count_stopped_members'])} stopped; fits end at "
+                            f"t = {float(rs.windows[:, 1].min()):g} or later)")
             results.append(rs)
         row.wall_s = time.perf_counter() - t0
         rows.append(row)

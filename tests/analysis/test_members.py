@@ -122,12 +122,17 @@ def test_direct_members_without_components():
 
 
 def test_a_run_that_stopped_early_is_padded():
-    from slowfast.analysis.members import members_dataset
+    from types import SimpleNamespace
+
+    from slowfast.analysis.members import MemberSpool
 
     short = {"E_b": np.ones((3, 2)), "E_p": np.zeros((3, 2)), "J": np.ones((3, 2)),
              "component": np.zeros((3, 2), dtype=np.int8)}
     full = {k: np.concatenate([v, v], axis=1) for k, v in short.items()}
-    ds = members_dataset(np.arange(4.0), [full, short], ["free"], 2)
+    spool = MemberSpool(2, 3, list(full))
+    spool.write(0, full, t=np.arange(4.0), laws=SimpleNamespace(names=("free",), d=2))
+    spool.write(1, short)
+    ds = spool.dataset()
     assert np.isnan(ds["E_b"].values[1, :, 2:]).all()
     assert (ds["component"].values[1, :, 2:] == -1).all()
     assert (ds["E_b"].values[0] == 1).all()
