@@ -67,6 +67,9 @@ class Smooth:
     scale: float = 1.0
     #: where the potential came from, for messages
     text: str = ""
+    #: the system's total energy: the bar's reach at it bounds the well's frequency that
+    #: sets the sticking threshold (:meth:`omega`; None: the table's scale bounds it)
+    energy: float | None = None
     kind: str = field(default="smooth", init=False)
 
     def U(self, y: np.ndarray | float) -> np.ndarray | float:
@@ -89,10 +92,18 @@ class Smooth:
                 float(hi.min()) if hi.size else math.inf)
 
     def omega(self) -> float:
-        """A frequency of the well: ``sqrt(max U'')`` over ``|y| <= scale`` (it only sets
-        the sticking threshold, ``STICK_DT`` of its period)."""
+        """A frequency of the well: ``sqrt(max U'')`` over the bar's reach at ``energy``
+        (``|y| <= scale`` without one). It only sets the sticking threshold, ``STICK_DT``
+        of its period, as the harmonic spring's ``sqrt(k)`` does. (Over the ROB's whole
+        scale the quartic spring's was 40 times its frequency at the bar's reach, and a
+        particle chattering 5e-14 above a rising bar bounced 1e6 times without sticking,
+        its energy trending by 0.01 ulp per bounce: ``slowfast stress --potential``.)"""
         d2 = np.polynomial.polynomial.polyder(np.array(self.coef, float), 2)
-        ys = np.linspace(-self.scale, self.scale, 401)
+        lo, hi = -self.scale, self.scale
+        if self.energy is not None:
+            r_lo, r_hi = self.reach(self.energy)
+            lo, hi = max(lo, r_lo), min(hi, r_hi)
+        ys = np.linspace(lo, hi, 401)
         return math.sqrt(max(float(np.max(np.polynomial.polynomial.polyval(ys, d2))), 1e-300))
 
     def module(self) -> str:
@@ -125,11 +136,12 @@ Wall = Harmonic | Smooth
 
 
 def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "table",
-             scale: float = 1.0) -> Wall:
+             scale: float = 1.0, energy: float | None = None) -> Wall:
     """The slow wall of ``potential`` at ``params`` for the table named ``table``.
 
     Quadratic in ``y``: :class:`Harmonic` with ``k = U''``; a confining polynomial with one
-    well: :class:`Smooth`. The minimum must be at ``y = 0`` (the table's bar rest);
+    well: :class:`Smooth` (``energy``: the system's total energy, for its sticking
+    threshold, :meth:`Smooth.omega`). The minimum must be at ``y = 0`` (the table's bar rest);
     otherwise, or for a potential the general wall cannot integrate (not a polynomial in
     ``y``, not confining, more than one well), :class:`ParameterError` with one line.
     """
@@ -178,7 +190,8 @@ def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "tabl
                              "well, at the bar's rest y = 0")
     if deg == 2:
         return Harmonic(2.0 * coef[2])
-    return Smooth(tuple([0.0] + coef[1: deg + 1]), float(scale), str(U))
+    return Smooth(tuple([0.0] + coef[1: deg + 1]), float(scale), str(U),
+                  None if energy is None else float(energy))
 
 
 __all__ = ["Harmonic", "Smooth", "Wall", "wall_for"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,6 +29,9 @@ from slowfast.spec import y
 
 QUARTIC = "k**2*y**4/4"
 MIXED = "k*y**2/2 + 100*y**4"
+#: what the first campaigns on the general wall found (kept out of the directory every
+#: harmonic reproducer is replayed from: their members now take other paths)
+FOUND = Path(__file__).parent / "reproducers" / "general-wall"
 
 
 @pytest.fixture(scope="module")
@@ -148,6 +152,36 @@ def test_stress_fuzzes_a_quartic_rob_from_the_command_line(capsys, tmp_path):
     # the checkpoint is the quartic campaign's: the harmonic one is another campaign
     assert main(["stress", "rob", "--collisions", "2e4", "--out-dir", str(out)]) == 2
     assert "holds a campaign with other settings" in capsys.readouterr().err
+
+
+def test_the_sticking_threshold_follows_the_well_at_the_bars_reach(registry):
+    """``STICK_DT`` of the well's period at the bar's reach, as ``sqrt(k)`` sets it on the
+    spring: over the ROB's whole scale the quartic's frequency was 40 times too high."""
+    w = _setting(registry, QUARTIC).table.wall
+    hi = w.reach(w.energy)[1]
+    k2 = w.coef[4] * 4.0  # U = k^2 y^4/4
+    assert w.omega() == pytest.approx(math.sqrt(3.0 * k2) * hi, rel=1e-3)
+    assert dataclasses.replace(w, energy=None).omega() > 5.0 * w.omega()
+
+
+@pytest.mark.slow  # replays through the general wall's checking build (a compile per table)
+@pytest.mark.parametrize("name", ["rob-quartic-chatter-without-sticking-generic",
+                                  "rob-quartic-riding-shadow-generic"])
+def test_what_the_general_walls_first_campaign_found_replays_clean(registry, name):
+    """Seed 0 of ``slowfast stress rob --potential k**2*y**4/4``: a particle 5e-14 above a
+    rising bar bounced 1e6 times without sticking (the threshold's frequency was the
+    table scale's), its energy trending 0.01 ulp per bounce; and a rider whose bar left the
+    independent integration by 4e-9. With the threshold from the bar's reach the first
+    sticks at once; the second's path changed with it (not proven fixed: see
+    docs/reliability.md)."""
+    from slowfast.direct.stress.replay import load_reproducer, replay
+
+    rep = load_reproducer(str(FOUND / f"{name}.json"))
+    assert rep["potential"] == QUARTIC
+    res, again = replay(rep, registry)
+    assert not again and res.n_violations == 0, res.violations
+    if "chatter" in name:
+        assert res.counters["sticking_episodes"] >= 1
 
 
 def test_with_potential_keeps_the_description_otherwise(registry):
