@@ -49,7 +49,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: (table, kernel, t_max at m = 1e-7): about 1 s of CPU each, so timer noise stays below 1 %
 ROWS = [("rob", "generic", 600.0), ("rob", "rob", 3000.0), ("stadium", "generic", 1200.0),
         ("stadium", "stem-cap", 1500.0), ("mushroom", "generic", 1200.0),
-        ("mushroom", "stem-cap", 1500.0)]
+        ("mushroom", "stem-cap", 1500.0), ("sinai", "generic", 1200.0),
+        ("sinai", "box-disk", 1500.0)]
 #: ``--versus``: each table's specialised kernel (the example sinai plugin's too)
 SPECIALISED = {"rob": "rob", "stadium": "stem-cap", "mushroom": "stem-cap", "sinai": "box-disk"}
 
@@ -92,7 +93,7 @@ def measure(table, m, members, t_max, seed=1, kernel=None, lanes=None):
     s = run_ensemble(table, m, 1.0, 0.9, members, t_max, 11, np.random.default_rng(seed), **kw)
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     c = s.counters
-    other = c["wall_events"] + c["arc_events"] + c["gap_events"]
+    other = c["wall_events"] + c["arc_events"] + c.get("disk_events", 0) + c["gap_events"]
     drift = float(np.abs(s.diagnostics["max_energy_drift"]).max())
     return cpu, wall, c["bar_collisions"], other, drift
 
@@ -115,9 +116,10 @@ def worker(rows: list[tuple[str, str, float]], scale: float, repeats: int) -> No
 
 def _run_worker(tree: Path, rows: str, scale: float, repeats: int) -> dict:
     env = dict(os.environ)
-    env["PYTHONPATH"] = f"{tree}{os.pathsep}{tree / 'plugins'}"
+    env["PYTHONPATH"] = os.pathsep.join(
+        str(p) for p in (tree, tree / "plugins", tree / "examples" / "slowfast-sinai"))
     # outside plugins built for the current tree may not load on an old one
-    env["SLOWFAST_PLUGINS"] = "rob,stadium,mushroom"
+    env["SLOWFAST_PLUGINS"] = "rob,stadium,mushroom,sinai"
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", rows, "--scale",
            str(scale), "--repeats", str(repeats)]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)

@@ -85,7 +85,8 @@ def springy(table, kernel: str, members: int, t_max: float) -> tuple[float, floa
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     c = s.counters
     return cpu, wall, c["bar_collisions"], (c["bar_collisions"] + c["wall_events"]
-                                            + c["arc_events"] + c["gap_events"])
+                                            + c["arc_events"] + c.get("disk_events", 0)
+                                            + c["gap_events"])
 
 
 def driven(table, name: str, kernel: str, members: int, t_max: float, same_bar: bool = False
@@ -109,7 +110,8 @@ def driven(table, name: str, kernel: str, members: int, t_max: float, same_bar: 
     if kernel != "generic" and used == "generic":
         raise SystemExit(f"{name}: no specialised driven kernel is registered")
     return cpu, wall, c["bar_collisions"], (c["bar_collisions"] + c["wall_events"]
-                                            + c["arc_events"] + c["gap_events"])
+                                            + c["arc_events"] + c.get("disk_events", 0)
+                                            + c["gap_events"])
 
 
 def speed_scan(repeats: int) -> None:

@@ -69,7 +69,8 @@ def main(argv=None) -> int:
                    for i in range(a.members)]
             chk.append(time.process_time() - t0)
         c = s.counters
-        ev = c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+        ev = (c["bar_collisions"] + c["wall_events"] + c["arc_events"]
+              + c.get("disk_events", 0) + c["gap_events"])
         ev_chk = sum(r.events for r in res)
         viol = sum(r.n_violations for r in res)
         tp, tc = statistics.median(prod), statistics.median(chk)

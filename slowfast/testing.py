@@ -35,6 +35,9 @@ from .spec import System
 from .spec.symbols import E_p, J, v, y
 from .symbolic.derive import Derivation
 
+#: the direct simulation's counters of boundary events
+BOUNDARY_EVENTS = ("bar_collisions", "wall_events", "arc_events", "disk_events", "gap_events")
+
 #: What every helper takes as a system: the description or a bound system from the API.
 SystemLike = System | BoundSystem
 
@@ -179,7 +182,7 @@ def mean_free_path(table: Any, y_b: float, n: int, t_run: float, rng: np.random.
     s = simulate(table, 0.5, 1.0, yb, np.zeros(n), px, py, np.cos(ang), np.sin(ang),
                  np.array([0.0, t_run]), frozen=True)
     c = s.counters
-    hits = c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+    hits = sum(c[k] for k in BOUNDARY_EVENTS)
     return n * t_run / hits, math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b), s
 
 
@@ -200,11 +203,11 @@ def check_direct(system: SystemLike, params: Mapping[str, float] | None = None,
     for m in masses:
         probe = run_ensemble(table, m, E, 0.5, members, 1.0, 2, rng)
         c = probe.counters
-        rate = max(c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"], 1)
+        rate = max(sum(c[k] for k in BOUNDARY_EVENTS), 1)
         t_max = max(1.0, events / len(masses) / rate)
         s = run_ensemble(table, m, E, float(rng.uniform(0.1, 0.9)), members, t_max, 5, rng)
         c = s.counters
-        total += c["bar_collisions"] + c["wall_events"] + c["arc_events"] + c["gap_events"]
+        total += sum(c[k] for k in BOUNDARY_EVENTS)
         assert c.get("aborted_members", 0) == 0, f"m={m}: members aborted"
         drift = float(np.abs(s.diagnostics["max_energy_drift"]).max())
         assert drift < 1e-10, f"m={m}: relative energy drift {drift:.2e}"
@@ -230,17 +233,20 @@ def check_santalo(system: SystemLike, params: Mapping[str, float] | None = None,
 
 def check_table(system: SystemLike, params: Mapping[str, float] | None = None, *,
                 points: int = 5, at: tuple[float, ...] = (), samples: int = 200_000,
-                seed: int = 0) -> list:
+                seed: int = 0, dynamics: bool = False) -> list:
     """The table held against the description at ``points`` bar positions of the
     reachable range (and at ``at``): areas against ``V_c/2 pi``, a leaky component's
-    trapped fraction against ``V_ell/V``, perimeter, Santalo and the spring
-    (:func:`slowfast.direct.held.table_checks`). Returns the rows; raises
-    AssertionError naming every failing row."""
+    trapped fraction against ``V_ell/V``, perimeter, Santalo and the spring, and with
+    ``dynamics`` a short direct run's energy drift and containment
+    (:func:`slowfast.direct.held.table_checks`). Returns the rows (a row that cannot be
+    measured is refused, its reason in ``Row.refused``); raises AssertionError naming
+    every failing row."""
     from .direct.held import format_rows, table_checks
 
     system, p = described(system, params)
-    rows = table_checks(system, p, points=points, at=at, samples=samples, seed=seed)
-    bad = [r for r in rows if not r.passed]
+    rows = table_checks(system, p, points=points, at=at, samples=samples, seed=seed,
+                        dynamics=dynamics)
+    bad = [r for r in rows if r.failed]
     assert not bad, (f"{system.name}: the table and the description disagree in "
                      f"{', '.join(sorted({r.check for r in bad}))}\n" + format_rows(bad))
     return rows

@@ -32,7 +32,7 @@ so one loop iteration still makes one boundary event. The piece the particle is
 in is carried as state (flipped when a path crosses), not read from the sign of
 ``y - c_y``, so round-off at the diameter cannot put a particle in the wrong
 piece. Corners are repaired only where they exist (the ends of the diameter and
-the bar's ends on the walls), with :func:`slowfast.direct.toolkit.relocate`.
+the bar's ends on the walls), with :func:`slowfast.direct.toolkit.obstacles.relocate`.
 
 Everything else is the toolkit's: collision law, sticking episodes, samples,
 counters and diagnostics. Short runs from the same states make the same events as

@@ -13,6 +13,9 @@ import table  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG, INF, Motion
+from slowfast.direct.toolkit import obstacles as ob
+from slowfast.direct.toolkit.numerics import to_event
+from slowfast.direct.toolkit.obstacles import arc, segment
 from slowfast_stadium.arc import CREEPING, arc_exit, creep_inside
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
@@ -51,9 +54,9 @@ def stem_event(tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, t_from, t_u
     segs = table.segments(tab)
     w0 = tab.w0
     w1 = tab.w1
-    tw = tk.seg_time(segs, w0, x, yp, vx, vy)
+    tw = segment.time(segs, w0, x, yp, vx, vy)
     iw = w0
-    tw1 = tk.seg_time(segs, w1, x, yp, vx, vy)
+    tw1 = segment.time(segs, w1, x, yp, vx, vy)
     if tw1 < tw:
         tw = tw1
         iw = w1
@@ -155,30 +158,14 @@ def next_event(tab, run, mem, P, S, tally):
 @_hook
 def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event, apply it; repair only at the corners this shape has."""
-    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     cap, a, inv_a, vbar = S
     segs = table.segments(tab)
     cx, cy, rest = tab.cx, tab.cy, tab.rest
     k = run.k
-    kk = run.ks if stuck else k
-    t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
-    # ------------------------------------------------ advance to the event
-    t += t_ev
-    x += vx * t_ev
-    if kind == EV_BAR and not stuck:
-        Y = ev.Yb
-        V = ev.Vb
-        t_ref = t
-    elif stuck:
-        Y, V = tk.advance_bar(Y, V, kk, t - t_ref)
-        t_ref = t
-    if stuck:
-        yp = rest + Y
-        vy = V
-    else:
-        yp += vy * t_ev
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = to_event(P, ev.dt, kind == EV_BAR, ev.Yb,
+                                                              ev.Vb, rest, run.ks)
     if ev.crossed:
         cap = not cap
     # ------------------------------------------------ apply it
@@ -192,14 +179,14 @@ def apply(tab, run, mem, P, S, ev, tally):
         inv_a = 1.0 / a if a > 0.0 else 0.0
     elif kind == EV_SEG:
         tally.wall += 1
-        vx, vy = tk.reflect_seg(segs, idx, vx, vy)
+        vx, vy = segment.reflect(segs, idx, x, yp, vx, vy)
         skip_bar = False
         repair = yp - cy > -CORNER  # the wall's top end: the diameter and the arc
     elif kind == EV_ARC:
         tally.arc += 1
         if idx == CREEPING:
             x, yp = creep_inside(x, yp, cx, cy, tab.r)
-        vx, vy = tk.reflect_arc(table.arcs(tab), 0, x, yp, vx, vy)
+        vx, vy = arc.reflect(table.arcs(tab), 0, x, yp, vx, vy)
         skip_bar = False
         repair = yp - cy < CORNER
     elif kind == EV_GAP:
@@ -223,12 +210,8 @@ def apply(tab, run, mem, P, S, ev, tally):
             dist = segs[s_i].nx * (x - segs[s_i].ax) + segs[s_i].ny * (yp - segs[s_i].ay)
             repair = repair or dist < CORNER
     if repair and not stuck:
-        x, yp, vx, vy, vl, nw, na = tk.relocate(segs, table.arcs(tab), table.disks(tab), x, yp, vx,
-                                                 vy)
-        tally.wall += nw
-        tally.arc += na
-        if vl > tally.max_violation:
-            tally.max_violation = vl
+        x, yp, vx, vy = ob.relocate((segs, table.arcs(tab), table.disks(tab)), x, yp, vx, vy,
+                                    tally)
         if abs(yp - cy) > CORNER:  # at the diameter the piece stays what it was
             cap = yp > cy
         a = vx * vx + vy * vy

@@ -29,6 +29,8 @@ from slowfast.direct import toolkit as tk
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.lanes.block import INF
 from slowfast.direct.toolkit import EV_ARC, EV_BAR, EV_GAP, EV_NONE, EV_SEG
+from slowfast.direct.toolkit.obstacles import segment
+from slowfast.direct.toolkit.obstacles.arc import reflect_circle
 
 K = width.K
 #: root-search iterations the step runs
@@ -119,8 +121,8 @@ def step(tab, run, B):
         # the stem's boundary: from the diameter on (coming down from the cap) or up to it
         t_from = tl if cap else 0.0
         t_until = INF if cap else tl
-        tw = tk.seg_time(segs, w0, x, yp, vx, vy)
-        tw1 = tk.seg_time(segs, w1, x, yp, vx, vy)
+        tw = segment.time(segs, w0, x, yp, vx, vy)
+        tw1 = segment.time(segs, w1, x, yp, vx, vy)
         first_w0 = not (tw1 < tw)
         if tw1 < tw:
             tw = tw1
@@ -185,12 +187,12 @@ def step(tab, run, B):
         yp_n = yp + vy * t_ev
         cap_n = (not cap) if crossed else cap
         # a wall (both: the lane's own is selected)
-        vx_0, vy_0 = tk.reflect_seg(segs, w0, vx, vy)
-        vx_1, vy_1 = tk.reflect_seg(segs, w1, vx, vy)
+        vx_0, vy_0 = segment.reflect(segs, w0, x_n, yp_n, vx, vy)
+        vx_1, vy_1 = segment.reflect(segs, w1, x_n, yp_n, vx, vy)
         vx_w = vx_0 if first_w0 else vx_1
         vy_w = vy_0 if first_w0 else vy_1
         # the arc
-        vx_a, vy_a = tk.reflect_circle(cx, cy, x_n, yp_n, vx, vy)
+        vx_a, vy_a = reflect_circle(cx, cy, x_n, yp_n, vx, vy)
         # the bar
         yp_b = rest + Y2
         vy_b, V_b, hit, sticks = tk.bar_hit_rounded(vy, V2, Y2, 1.0, k, m, cm, stick_dt,

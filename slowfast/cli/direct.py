@@ -43,7 +43,7 @@ def counts(rs) -> dict:
     return {"collisions": rs.attrs.get("count_bar_collisions", 0),
             "boundary_events": sum(int(rs.attrs.get(f"count_{k}", 0)) for k in
                                    ("bar_collisions", "wall_events", "arc_events",
-                                    "gap_events")),
+                                    "disk_events", "gap_events")),
             "max_energy_drift": rs.attrs.get("max_energy_drift")}
 
 

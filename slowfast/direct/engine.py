@@ -33,7 +33,7 @@ from ..analysis.samples import Samples
 from ..errors import ParameterError
 from .geometry import Table
 from .kernels import KERNELS, get, register, run_springy
-from .toolkit import COUNTERS, DIAGNOSTICS, Options, new_tally
+from .toolkit import BOUNDARY, COUNTERS, DIAGNOSTICS, Options, new_tally
 from .walls import Harmonic, wall_for
 
 #: what :func:`simulate` fills: ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``,
@@ -56,9 +56,9 @@ def system_table(system, params: Mapping[str, float]) -> Table:
     table = system.table(params)
     lo, hi = table.y_range
     scale = max(abs(lo), abs(hi)) if math.isfinite(lo) and math.isfinite(hi) else 1.0
-    wall = wall_for(system.potential, params, table.name, scale)
-    # the plugin sized its walls for some reach: the description's bar must stay inside it
     E = float(system.total_energy(params))
+    wall = wall_for(system.potential, params, table.name, scale, E)
+    # the plugin sized its walls for some reach: the description's bar must stay inside it
     r_lo, r_hi = wall.reach(E)
     if not (lo < r_lo and r_hi < hi):
         raise ParameterError(f"at E = {E:g} the bar reaches y = {r_lo:.6g} .. {r_hi:.6g} in "
@@ -173,8 +173,7 @@ def simulate(
     run_springy(own, table.pack(), opt, state0, t_grid, out, tally, lanes=lanes)
     counters = {nm: int(tally[f].sum()) for nm, f in COUNTERS.items()}
     diagnostics = {nm: tally[f].copy() for nm, f in DIAGNOSTICS.items()}
-    diagnostics["events_per_member"] = (tally["bar"] + tally["wall"] + tally["arc"]
-                                        + tally["gap"]).astype(float)
+    diagnostics["events_per_member"] = sum(tally[f] for f in BOUNDARY).astype(float)
     return Samples(t=t_grid, y=out[0], v=out[1], E_p=out[2], d=table.d, E=float(E),
                    counters=counters, diagnostics=diagnostics)
 

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from slowfast.direct import Bar, Disk, Segment, Table, run_ensemble
-from slowfast.direct import toolkit as tk
+from slowfast.direct.toolkit.obstacles import disk
+from slowfast.direct.toolkit.records import DISK
 from slowfast.direct.walls import Harmonic
 from slowfast.errors import ParameterError
 from slowfast.testing import mean_free_path
@@ -45,9 +46,9 @@ def test_disk_time_is_the_first_positive_time_or_inf(ang, dist, aim, speed):
     # aim at the centre, turned by `aim` radians
     phi = math.atan2(-q[1], -q[0]) + aim
     v = (speed * math.cos(phi), speed * math.sin(phi))
-    disks = np.zeros(1, tk.DISK)
+    disks = np.zeros(1, DISK)
     disks[0] = (0.0, 0.0, r)
-    t = tk.disk_time(disks, 0, q[0], q[1], v[0], v[1])
+    t = disk.time(disks, 0, q[0], q[1], v[0], v[1])
     ref = _brute_disk_time(q, v, r, t_max=30.0 / speed)
     if math.isinf(ref):
         # brute force may only miss a sub-grid graze
@@ -57,8 +58,8 @@ def test_disk_time_is_the_first_positive_time_or_inf(ang, dist, aim, speed):
         assert math.hypot(q[0] + v[0] * t, q[1] + v[1] * t) == pytest.approx(r, abs=1e-12)
         # reflected at the hit point, it leaves: no second hit
         x, y = q[0] + v[0] * t, q[1] + v[1] * t
-        vx, vy = tk.reflect_disk(disks, 0, x, y, v[0], v[1])
-        assert tk.disk_time(disks, 0, x, y, vx, vy) == math.inf
+        vx, vy = disk.reflect(disks, 0, x, y, v[0], v[1])
+        assert disk.time(disks, 0, x, y, vx, vy) == math.inf
 
 
 def test_table_checks_disks():
@@ -84,11 +85,12 @@ def test_generic_kernel_conserves_energy_and_keeps_out_of_disks():
     for m in (1e-4, 1e-2):
         s = run_ensemble(t, m, 1.0, 0.5, 8, 40.0 * math.sqrt(m / 1e-4), 5, rng)
         c = s.counters
-        total += c["arc_events"]
+        assert c["arc_events"] == 0  # disks count on their own
+        total += c["disk_events"]
         assert c["aborted_members"] == 0
         assert np.abs(s.diagnostics["max_energy_drift"]).max() < 1e-10
         assert s.diagnostics["max_violation"].max() < 1e-9
-    assert total > 10_000  # disk hits count as arc events
+    assert total > 10_000
 
 
 @pytest.mark.slow  # the generic kernel for this table (6 s cold); the sinai example's Santalo

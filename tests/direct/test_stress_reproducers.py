@@ -18,6 +18,7 @@ from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
     EPS,
 )
+from slowfast.direct.toolkit import obstacles as ob
 from slowfast.driven.motion import free_bar_motion
 from slowfast.errors import ParameterError
 from slowfast.plugins import load
@@ -102,7 +103,7 @@ def test_wall_reflections_are_unbiased(registry):
     def reflect(segs, i, vx, vy):
         ox, oy = np.empty_like(vx), np.empty_like(vy)
         for j in range(vx.shape[0]):
-            ox[j], oy[j] = tk.reflect_seg(segs, i, vx[j], vy[j])
+            ox[j], oy[j] = ob.segment.reflect(segs, i, 0.0, 0.0, vx[j], vy[j])
         return ox, oy
 
     rng = np.random.default_rng(1)
@@ -185,7 +186,7 @@ def test_long_bar_steps_take_no_fixed_energy_defect():
 
 
 def test_circle_reflections_are_unbiased(registry):
-    """Trend 4 of commit 3733cb3: at hit points found by ``disk_time`` the denominator
+    """Trend 4 of commit 3733cb3: at hit points found by ``disk.time`` the denominator
     ``q.q`` of ``2 (q.v)/(q.q)`` rounds to the same few doubles next to ``r^2`` with a
     fixed sign of error, and ``|v|`` grew by ~0.04 ulp per hit on the Sinai disk."""
     @numba.njit
@@ -193,9 +194,9 @@ def test_circle_reflections_are_unbiased(registry):
         n = x.shape[0]
         ox, oy = np.full(n, np.nan), np.full(n, np.nan)
         for j in range(n):
-            t = tk.disk_time(disks, 0, x[j], y[j], vx[j], vy[j])
+            t = ob.disk.time(disks, 0, x[j], y[j], vx[j], vy[j])
             if t < np.inf:
-                ox[j], oy[j] = tk.reflect_disk(disks, 0, x[j] + vx[j] * t, y[j] + vy[j] * t,
+                ox[j], oy[j] = ob.disk.reflect(disks, 0, x[j] + vx[j] * t, y[j] + vy[j] * t,
                                                vx[j], vy[j])
         return ox, oy
 
@@ -258,8 +259,8 @@ def test_a_path_through_the_joint_of_two_walls_hits_one(registry):
     s = registry.get("mushroom")
     packed = s.table(s.resolve(rep["params"])).pack()
     _, _, x, y, vx, vy = rep["state"]
-    ts = min(tk.seg_time(packed.segs, i, x, y, vx, vy) for i in range(len(packed.segs)))
-    ta = min(tk.arc_time(packed.arcs, j, x, y, vx, vy) for j in range(len(packed.arcs)))
+    ts = min(ob.segment.time(packed.segs, i, x, y, vx, vy) for i in range(len(packed.segs)))
+    ta = min(ob.arc.time(packed.arcs, j, x, y, vx, vy) for j in range(len(packed.arcs)))
     t = min(ts, ta)
     assert math.isfinite(t)
     assert abs(x + vx * t - packed.arcs[0]["cx"] - packed.arcs[0]["r"]) < 1e-12
@@ -281,6 +282,8 @@ def test_relocate_claims_a_particle_a_hair_past_a_joint(registry):
     x, y = np.nextafter(top[0], -np.inf), top[1]
     vx, vy = -429.0, -405.0  # out through the wall's line, down and to the left
     assert s["nx"] * vx + s["ny"] * vy < 0.0
-    x2, y2, vx2, vy2, _, nw, na = tk.relocate(segs, arcs, disks, x, y, vx, vy)
-    assert nw == 1 and s["nx"] * vx2 + s["ny"] * vy2 > 0.0  # turned back into the stem
+    tally = np.zeros(1, tk.TALLY)
+    x2, y2, vx2, vy2 = ob.relocate((segs, arcs, disks), x, y, vx, vy, tally[0])
+    assert tally["wall"][0] == 1
+    assert s["nx"] * vx2 + s["ny"] * vy2 > 0.0  # turned back into the stem
     assert math.hypot(vx2, vy2) == pytest.approx(math.hypot(vx, vy), rel=1e-15)

@@ -11,12 +11,12 @@ What is special about the shape, and why it is faster than the generic kernel:
 
 * the side walls and the ceiling are axis-parallel, so their hitting times are one
   division each, and a reflection flips one velocity component exactly;
-* there is one disk (:func:`slowfast.direct.toolkit.disk_time`, one square root);
+* there is one disk (:func:`slowfast.direct.toolkit.obstacles.disk.time`, one square root);
 * the bar is the floor and spans the box, so it is searched over the whole flight
   (:func:`slowfast.direct.toolkit.first_root_b`, the conservative root search), and
   only when the path comes within the bar's reach;
 * corners exist only where the side walls meet the ceiling and the bar, so the
-  corner repair (:func:`slowfast.direct.toolkit.relocate`) runs only there.
+  corner repair (:func:`slowfast.direct.toolkit.obstacles.relocate`) runs only there.
 
 Everything else -- the collision law and sticking episodes, samples, counters,
 energy bookkeeping -- is the toolkit's, so the kernel makes the same events as the

@@ -13,6 +13,9 @@ import table  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit import EV_BAR, EV_DISK, EV_NONE, EV_SEG, INF, Motion
+from slowfast.direct.toolkit import obstacles as ob
+from slowfast.direct.toolkit.numerics import to_event
+from slowfast.direct.toolkit.obstacles import disk
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
@@ -59,7 +62,7 @@ def next_event(tab, run, mem, P, S, tally):
         ty = max(0.0, (tab.top - yp) / vy)
         if ty < t_ev:
             t_ev, kind, idx = ty, EV_SEG, CEILING
-    td = tk.disk_time(table.disks(tab), 0, x, yp, vx, vy)
+    td = disk.time(table.disks(tab), 0, x, yp, vx, vy)
     if td < t_ev:
         t_ev, kind, idx = td, EV_DISK, 0
     Yb = 0.0
@@ -81,26 +84,11 @@ def next_event(tab, run, mem, P, S, tally):
 @_hook
 def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event and apply it; repair corners and round-off at the bar."""
-    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     k = run.k
     rest = tab.rest
-    kk = run.ks if stuck else k
-    dt = ev.dt
     kind = ev.kind
-    t += dt
-    x += vx * dt
-    if kind == EV_BAR and not stuck:
-        Y = ev.Yb
-        V = ev.Vb
-        t_ref = t
-    elif stuck:
-        Y, V = tk.advance_bar(Y, V, kk, t - t_ref)
-        t_ref = t
-    if stuck:
-        yp = rest + Y
-        vy = V
-    else:
-        yp += vy * dt
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = to_event(P, ev.dt, kind == EV_BAR, ev.Yb,
+                                                              ev.Vb, rest, run.ks)
     repair = False
     if stuck:
         if kind == EV_SEG:
@@ -117,8 +105,8 @@ def apply(tab, run, mem, P, S, ev, tally):
             x = tab.xr if ev.index == RIGHT else tab.xl
             vx = -vx
     elif kind == EV_DISK:
-        tally.arc += 1  # disks count with the circular walls
-        vx, vy = tk.reflect_disk(table.disks(tab), 0, x, yp, vx, vy)
+        tally.disk += 1
+        vx, vy = disk.reflect(table.disks(tab), 0, x, yp, vx, vy)
         skip_bar = False
     elif kind == EV_BAR:
         yp = rest + Y
@@ -130,12 +118,8 @@ def apply(tab, run, mem, P, S, ev, tally):
             tally.stick += 1
     near_side = x - tab.xl < CORNER or tab.xr - x < CORNER
     if not stuck and near_side and (repair or kind == EV_BAR or tab.top - yp < CORNER):
-        x, yp, vx, vy, vl, nw, na = tk.relocate(table.segments(tab), table.arcs(tab),
-                                                table.disks(tab), x, yp, vx, vy)
-        tally.wall += nw
-        tally.arc += na
-        if vl > tally.max_violation:
-            tally.max_violation = vl
+        x, yp, vx, vy = ob.relocate((table.segments(tab), table.arcs(tab), table.disks(tab)),
+                                    x, yp, vx, vy, tally)
     if not stuck and yp - rest - Y <= S.vbar * (t - t_ref) + CORNER:
         # round-off at the bar's ends may leave the particle a hair below it
         if t_ref != t:

@@ -88,7 +88,7 @@ def test_kernel_makes_the_generic_kernels_events(m, fraction):
     """Same initial states: the same events of each kind, the same samples to round-off."""
     st = initial_states(TABLE, m, 1.0, fraction, 60, np.random.default_rng(4))
     a, b = both(TABLE, m, st, np.linspace(0.0, 0.3 * math.sqrt(m / 1e-3), 7))
-    assert b.counters["arc_events"] > 50 and b.counters["bar_collisions"] > 50
+    assert b.counters["disk_events"] > 50 and b.counters["bar_collisions"] > 50
     assert_same_run(a, b)
 
 

@@ -14,8 +14,8 @@ import numpy as np
 from ..engine import initial_states, simulate
 
 #: the counters that must agree exactly
-EVENTS = ("bar_collisions", "wall_events", "arc_events", "gap_events", "sticking_episodes",
-          "aborted_members")
+EVENTS = ("bar_collisions", "wall_events", "arc_events", "disk_events", "gap_events",
+          "sticking_episodes", "aborted_members")
 
 
 def both(table, m: float, state, t_grid: np.ndarray, **kw):

@@ -1,4 +1,6 @@
-"""Compiled numerics every direct kernel shares: bar motion, root search, collisions, walls.
+"""Compiled numerics every direct kernel shares: bar motion, root search, collisions, sticking.
+
+The fixed walls (segments, arcs, disks) are :mod:`.obstacles`.
 
 All functions are jitted (:func:`slowfast.cache.jit`, cached across processes) and
 take plain scalars, :mod:`.records` named tuples and structured arrays, so a kernel
@@ -7,14 +9,14 @@ calls them as globals and numba inlines them.
 Contracts
 ---------
 * Every collision-time routine returns the first strictly positive time or
-  ``inf``. Only :func:`relocate` repairs floating-point drift: after an event that
-  leaves the particle within ``1e-13`` of a second wall (a corner; :func:`near_wall`
-  tests that without branches) it pushes a particle that round-off left outside a
-  wall (or inside a disk) back onto it, and reflects it there if it is still moving
-  out (a simultaneous corner hit). The wall just reflected from needs no repair:
-  the particle moves away from it. The single exception is the bar routine, which
-  returns ``0`` when the particle already touches the bar and moves into it (the
-  kernel then collides at once).
+  ``inf``. Only :func:`.obstacles.relocate` repairs floating-point drift: after an
+  event that leaves the particle within ``1e-13`` of a second wall (a corner;
+  :func:`.obstacles.near` tests that without branches) it pushes a particle that
+  round-off left outside a wall (or inside a disk) back onto it, and reflects it
+  there if it is still moving out (a simultaneous corner hit). The wall just
+  reflected from needs no repair: the particle moves away from it. The single
+  exception is the bar routine, which returns ``0`` when the particle already touches
+  the bar and moves into it (the kernel then collides at once).
 * The bar ``y_b`` is harmonic, ``y_b'' = -k y_b``, advanced exactly (rotation by
   ``cos``/``sin(omega dt)/omega``; Taylor polynomials of degree 2 to 14 by the size
   of ``omega dt`` below 0.3, exact to round-off and much cheaper than libm, see
@@ -41,8 +43,8 @@ Contracts
   ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
   unbiased round-off per collision: a random walk, not a trend (tests, benchmark).
   Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` with ``2 (v.n)/(n.n)`` rounded
-  once from its exact value (:func:`reflect_seg`), so that neither a normal that is
-  not exactly unit nor the rounding of ``2/(n.n)`` biases ``|v|``. Both were trends
+  once from its exact value (:func:`.obstacles.segment.reflect`), so that neither a
+  normal that is not exactly unit nor the rounding of ``2/(n.n)`` biases ``|v|``. Both were trends
   before (``slowfast stress`` found them; ``docs/reliability.md``).
 
 Sticking (chattering)
@@ -69,47 +71,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from llvmlite import ir
 from numba.core import types
 from numba.extending import intrinsic
 
-from ...cache import jit
+from . import obstacles as _ob
+from .arith import END, INF, NEAR, exact, fast, fma, inline
+from .obstacles import segment
 from .records import EV_EXIT, EV_SEG, EV_SEP, Member, Motion, Run
+from .records import TALLY as _TALLY
 
 TOL = 1e-12  # accept a bar root when the gap is below this (table lengths are O(1))
 STICK_DT = 1e-9  # sticking when the next bounce would come within this many bar periods
 MAX_ITER = 10_000
-NEAR = 1e-13  # a second wall this close after an event is a corner: relocate repairs it
-#: hits within this fraction of a segment's length (an arc's radius) beyond its ends count:
-#: a path through the joint of two walls must not miss both by round-off (the fuzzer's
-#: seed-14 finding: a mushroom member aimed at the stem-cap joint left the table)
-END = 1e-12
-INF = math.inf
-
-_jit = jit(fastmath={"contract"}, error_model="numpy")
-#: for the few helpers the event loop calls once per event: inlined in numba's IR, because
-#: LLVM keeps large callees out of line and the call then passes the records through memory
-_inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
-#: for error-free transformations: no contraction, so every product and sum rounds as written.
-#: ``fastmath=False`` must be explicit: numba compiles a callee whose options leave
-#: ``fastmath`` unset with its *caller's* flags (``Flags.inherit_if_not_set``), so inside a
-#: kernel (``fastmath={"contract"}``) LLVM fused these products into FMAs and the error
-#: terms were not exact; and numba's cache does not key on the flags, so which build a
-#: later process loaded depended on who compiled first
-_exact = jit(error_model="numpy", fastmath=False)
-
-
-@intrinsic
-def fma(typingctx, a, b, c):
-    """``a b + c`` with one rounding (``llvm.fma``): the exact error of a product."""
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        f64 = ir.DoubleType()
-        fn = builder.module.declare_intrinsic("llvm.fma", [f64], ir.FunctionType(f64, [f64] * 3))
-        return builder.call(fn, args)
-
-    return sig, codegen
+_jit = fast
+_inline = inline
+_exact = exact
 
 
 @intrinsic
@@ -278,6 +254,23 @@ def advance_bar(Y, V, k, dt):
 
 
 @_inline
+def to_event(P, dt, at_bar, Yb, Vb, rest, ks):
+    """The :class:`~.records.Motion` ``P`` moved on by ``dt`` to its event on the harmonic
+    bar: the particle flies straight, or rides the bar (spring ``ks``) while stuck; at a
+    bar collision (``at_bar``) the bar is the root search's ``(Yb, Vb)``, else it stays
+    at ``t_ref``."""
+    t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
+    t += dt
+    x += vx * dt
+    if stuck:
+        Y, V = advance_bar(Y, V, ks, t - t_ref)
+        return Motion(t, t, Y, V, x, rest + Y, vx, V, stuck, skip_bar)
+    if at_bar:
+        return Motion(t, t, Yb, Vb, x, yp + vy * dt, vx, vy, stuck, skip_bar)
+    return Motion(t, t_ref, Y, V, x, yp + vy * dt, vx, vy, stuck, skip_bar)
+
+
+@_inline
 def advance_inc(Y, V, k, dt, x2):
     """:func:`advance_bar`'s increments ``(dY, dV)`` for a short step (``x2 = k dt^2 <
     5e-3``), not yet added: the root search accumulates them from its anchor."""
@@ -403,8 +396,16 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     particle whose next bounce would come within ``stick_dt``) starts an episode in
     which particle and bar move as one body of mass ``1 + m`` with the vertical
     energy kept exactly. An impulse below ``DITHER`` of ``|V|`` is rounded without
-    bias (:func:`impulse`).
+    bias (:func:`impulse`). The harmonic spring's :func:`bar_hit_force` (the general
+    wall calls it with its own force).
     """
+    return bar_hit_force(vy, V, Y, side, k * Y, m, cm, stick_dt, frozen)
+
+
+@_inline
+def bar_hit_force(vy, V, Y, side, force, m, cm, stick_dt, frozen):
+    """:func:`bar_hit` on any slow wall: ``force = kk U'(Y)``, the bar's restoring force
+    per unit mass (``-y_b''``), for the sticking test (:func:`stick_test`)."""
     collided = False
     if side * (vy - V) < 0.0:
         collided = True
@@ -413,7 +414,7 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
         # collide_c's impulse, V + d: out of line and rarely, rounded without bias
         V = impulse(V, d, Y) if abs(d) < DITHER * abs(V) else V + d
         vy = V - u
-    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+    return stick_test(vy, V, side, force, m, stick_dt, frozen, collided)
 
 
 @_jit
@@ -425,15 +426,18 @@ def bar_hit_rounded(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     if side * (vy - V) < 0.0:
         collided = True
         vy, V = collide_c(vy, V, cm)
-    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+    return stick_test(vy, V, side, k * Y, m, stick_dt, frozen, collided)
 
 
 @_jit
-def stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided):
-    """:func:`bar_hit`'s sticking test after the collision (``collided``): ``(vy, V,
-    collided, stuck)``."""
+def stick_test(vy, V, side, force, m, stick_dt, frozen, collided):
+    """:func:`bar_hit`'s sticking test after the collision (``collided``), the bar's
+    restoring force ``force = kk U'(y_b)`` (``k y_b`` on the spring): ``(vy, V, collided,
+    stuck)``."""
     u = vy - V
-    a_push = -side * k * Y
+    # -side * force: the push of the bar's acceleration into the particle (side = +-1, so
+    # the product is exact: the same double as -side * k * Y)
+    a_push = -side * force
     if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
         ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
         vc = (V + m * vy) / (1.0 + m)
@@ -630,318 +634,6 @@ def particle_energy(vx, vy, d):
     return e
 
 
-# ---------------------------------------------------------------------- fixed walls
-@_jit
-def seg_time(segs, i, x, y, vx, vy):
-    """First strictly positive hitting time of segment ``i`` (approach from inside) or inf."""
-    s = segs[i]
-    nx = s.nx
-    ny = s.ny
-    vn = nx * vx + ny * vy
-    if vn >= 0.0:
-        return INF
-    ax = s.ax
-    ay = s.ay
-    t = (nx * (x - ax) + ny * (y - ay)) / (-vn)
-    if not t > 0.0:
-        return INF
-    hx = x + vx * t - ax
-    hy = y + vy * t - ay
-    p = (hx * (s.bx - ax) + hy * (s.by - ay)) * s.inv_len2
-    if p < -END or p > 1.0 + END:
-        return INF
-    return t
-
-
-@_jit
-def on_arc(arcs, j, qx, qy):
-    """Is the direction ``q`` (from the centre) within arc ``j``'s angular range?"""
-    a = arcs[j]
-    c0 = a.a0x * qy - a.a0y * qx >= 0.0  # cross(a0, q)
-    c1 = qx * a.a1y - qy * a.a1x >= 0.0  # cross(q, a1)
-    big = a.big
-    return (big & (c0 | c1)) | ((not big) & c0 & c1)
-
-
-@_jit
-def on_arc_near(arcs, j, qx, qy):
-    """:func:`on_arc` with the range widened by ``END`` of the radius at both ends, for hits."""
-    a = arcs[j]
-    tol = -END * a.r
-    c0 = a.a0x * qy - a.a0y * qx >= tol
-    c1 = qx * a.a1y - qy * a.a1x >= tol
-    big = a.big
-    return (big & (c0 | c1)) | ((not big) & c0 & c1)
-
-
-@_jit
-def arc_time(arcs, j, x, y, vx, vy):
-    """First strictly positive time the particle reaches arc ``j`` from inside, or inf."""
-    qx = x - arcs[j].cx
-    qy = y - arcs[j].cy
-    r = arcs[j].r
-    a = vx * vx + vy * vy
-    if a == 0.0:
-        return INF
-    b = qx * vx + qy * vy
-    c = qx * qx + qy * qy - r * r
-    disc = b * b - a * c
-    if disc < 0.0:
-        return INF
-    sq = math.sqrt(disc)
-    if b <= 0.0:
-        t = (sq - b) / a
-    elif c < 0.0:
-        t = -c / (b + sq)
-    else:
-        return INF
-    if not t > 0.0:
-        return INF
-    if not on_arc_near(arcs, j, qx + vx * t, qy + vy * t):
-        return INF
-    return t
-
-
-@_jit
-def disk_time(disks, j, x, y, vx, vy):
-    """First strictly positive time the particle reaches disk ``j`` from outside, or inf.
-
-    The smaller root of ``|q + v t|^2 = r^2`` (``q`` from the centre) in its
-    cancellation-free form ``c/(-b + sqrt(b^2 - a c))``; only an approaching path
-    (``b = q.v < 0``) can hit. A particle that round-off left inside the disk gets
-    ``t <= 0``, hence inf: :func:`relocate` repairs it.
-    """
-    qx = x - disks[j].cx
-    qy = y - disks[j].cy
-    b = qx * vx + qy * vy
-    if b >= 0.0:
-        return INF
-    r = disks[j].r
-    a = vx * vx + vy * vy
-    c = qx * qx + qy * qy - r * r
-    disc = b * b - a * c
-    if disc < 0.0:
-        return INF
-    t = c / (math.sqrt(disc) - b)
-    if not t > 0.0:
-        return INF
-    return t
-
-
-@_exact
-def nn_minus_1(nx, ny):
-    """``n.n - 1`` exactly (to ~1e-32): products by ``fma``, the sum by Knuth's two-sum.
-    A constant of the wall: where the walls are compile-time constants it folds away."""
-    p1 = nx * nx
-    p2 = ny * ny
-    sm = p1 + p2
-    bb = sm - p1
-    lo = ((p1 - (sm - bb)) + (p2 - bb)) + (fma(nx, nx, -p1) + fma(ny, ny, -p2))
-    return (sm - 1.0) + lo
-
-
-@_exact
-def reflect_seg(segs, i, vx, vy):
-    """Specular reflection at segment ``i``: ``v - f n`` with ``f = 2 (v.n)/(n.n)`` rounded
-    once, from its exact value.
-
-    Why not ``f = (v.n) * two_nn``: for the unit normals of :meth:`Table.pack
-    <slowfast.direct.geometry.Table.pack>`, ``n.n`` is a fraction of an ulp from 1 and
-    ``2/(n.n)`` rounds to the same double at every hit (2, or 2 + 1 ulp), so ``|v|^2``
-    changed by ``4 (n.n two_nn/2 - 1) v_n^2`` at *every* reflection, one sign per wall:
-    the energy drifted linearly with the number of wall hits (0.29 ulp per hit on the
-    default stadium's slanted walls; found by the fuzzer, ``docs/reliability.md``). And
-    a product by ``2 + 1 ulp`` rounds with a bias of its own (its rounding error is a
-    function of the mantissa, and mantissas are not uniform): 0.08 ulp per hit. Here
-    ``v.n`` is carried to twice the precision (``fma``, Fast2Sum), divided by
-    ``1 + (n.n - 1)`` to first order (:func:`nn_minus_1`, exact) and doubled: ``f`` takes
-    one fresh, unbiased rounding. (A normal far from unit, which ``Table.pack`` never
-    makes, keeps ``(v.n) * two_nn``.) Compiled without contraction: the error-free
-    transformations need every operation rounded as written.
-    """
-    s = segs[i]
-    nx = s.nx
-    ny = s.ny
-    a = nx * vx
-    b = ny * vy
-    p = a + b
-    dn = nn_minus_1(nx, ny)
-    if abs(dn) < 1e-8:
-        # the exact error of p = a + b by Fast2Sum (the larger magnitude first: a select,
-        # not a branch), shorter than the two-sum's chain; the products' by fma
-        a_big = abs(a) >= abs(b)
-        big = a if a_big else b
-        small = b if a_big else a
-        e = (small - (p - big)) + ((fma(nx, vx, -a) + fma(ny, vy, -b)) - p * dn)
-        g = p + e  # (v.n)/(n.n), rounded once
-        return fma(-g, 2.0 * nx, vx), fma(-g, 2.0 * ny, vy)
-    f = p * s.two_nn
-    return vx - f * nx, vy - f * ny
-
-
-@_exact
-def reflect_circle(cx, cy, x, y, vx, vy):
-    """Specular reflection at the point ``(x, y)`` of a circle of centre ``(cx, cy)``:
-    ``v - f q``, ``q = (x, y) - c``, with ``f = 2 (q.v)/(q.q)`` rounded once from its exact
-    value.
-
-    Why not ``2 (q.v)/(q.q)`` as written: every hit point lies on the circle, so
-    ``q.q`` rounds to the same few doubles next to ``r^2`` at every hit; where the hit
-    points lie on one side of the circle by round-off (they do, by a fraction of an ulp),
-    the denominator's rounding is a fixed relative error and ``|v|`` grew by 0.04 ulp per
-    hit on the Sinai disk (found by the fuzzer, ``docs/reliability.md``). Here ``q.v``
-    and ``q.q`` are carried to twice the precision (``fma``, two-sum) and the quotient
-    gets one correction step: ``f`` is the exact quotient to ~1e-32, rounded once.
-    (Any ``q`` gives an exact reflection; only the rounding of ``f`` mattered.)
-    Compiled without contraction, as the error-free transformations need.
-    """
-    qx = x - cx
-    qy = y - cy
-    return _reflect_q(qx, qy, 1.0 / (qx * qx + qy * qy), vx, vy)
-
-
-@_exact
-def _reflect_q(qx, qy, inv, vx, vy):
-    """:func:`reflect_circle`'s ``v - f q`` given ``inv``, any approximation of ``1/(q.q)``
-    to within ~1e-13 relative (``1/r^2`` of the circle: the hit point is on it).
-
-    ``f0 = 2 (q.v) inv`` is off by that much; the residual ``2 (q.v) - f0 (q.q)``,
-    exact to first order from ``q.v`` and ``q.q`` carried to twice the precision
-    (``fma``; Fast2Sum, the larger magnitude first), times ``inv`` corrects it to
-    ~1e-29: ``f`` is rounded once from its exact value, with no division on the chain.
-    """
-    a = qx * vx
-    b = qy * vy
-    p = a + b
-    a_big = abs(a) >= abs(b)
-    big = a if a_big else b
-    small = b if a_big else a
-    p_lo = (small - (p - big)) + (fma(qx, vx, -a) + fma(qy, vy, -b))
-    c = qx * qx
-    d = qy * qy
-    D = c + d
-    D_lo = (min(c, d) - (D - max(c, d))) + (fma(qx, qx, -c) + fma(qy, qy, -d))
-    p2 = 2.0 * p
-    f0 = p2 * inv
-    # 2 (p + p_lo) - f0 (D + D_lo), exactly to first order: the quotient's residual
-    res = fma(-f0, D, p2) + (2.0 * p_lo - f0 * D_lo)
-    f = fma(res, inv, f0)
-    return fma(-f, qx, vx), fma(-f, qy, vy)
-
-
-@_jit
-def reflect_arc(arcs, j, x, y, vx, vy):
-    """Specular reflection at arc ``j``."""
-    r = arcs[j].r
-    return _reflect_q(x - arcs[j].cx, y - arcs[j].cy, 1.0 / (r * r), vx, vy)
-
-
-@_jit
-def reflect_disk(disks, j, x, y, vx, vy):
-    """Specular reflection at disk ``j``."""
-    r = disks[j].r
-    return _reflect_q(x - disks[j].cx, y - disks[j].cy, 1.0 / (r * r), vx, vy)
-
-
-@_jit
-def near_wall(segs, arcs, disks, x, y, skip_seg, skip_arc, skip_disk):
-    """Could :func:`relocate` have anything to do? Branch-free, so cheap after every event.
-
-    The wall just reflected from (``skip_*``, ``-1`` for none) is left out: the
-    particle sits on it but moves away from it, so its next hitting time is found
-    correctly even if round-off left it a few ulps outside; only a *second* wall
-    within ``NEAR`` (a corner hit) needs the repair.
-    """
-    near = False
-    for i in range(segs.shape[0]):
-        dist = segs[i].nx * (x - segs[i].ax) + segs[i].ny * (y - segs[i].ay)
-        near = near | ((dist < NEAR) & (i != skip_seg))
-    for j in range(arcs.shape[0]):
-        qx = x - arcs[j].cx
-        qy = y - arcs[j].cy
-        r_in = arcs[j].r * (1.0 - NEAR)
-        out = qx * qx + qy * qy > r_in * r_in
-        near = near | (out & (j != skip_arc) & on_arc(arcs, j, qx, qy))
-    for j in range(disks.shape[0]):
-        qx = x - disks[j].cx
-        qy = y - disks[j].cy
-        r_out = disks[j].r * (1.0 + NEAR)
-        near = near | ((qx * qx + qy * qy < r_out * r_out) & (j != skip_disk))
-    return near
-
-
-@_jit
-def relocate(segs, arcs, disks, x, y, vx, vy):
-    """Repair round-off: push the particle back inside fixed walls; reflect if moving out.
-
-    Returns ``(x, y, vx, vy, violation, extra_wall_events, extra_circle_events)``
-    (arcs and disks count together). The cheap distance test comes first, so a
-    particle away from every wall (nearly all calls) costs one dot product per
-    segment and one squared radius per arc or disk.
-    """
-    viol = 0.0
-    nw = 0
-    na = 0
-    for i in range(segs.shape[0]):
-        s = segs[i]
-        ax = s.ax
-        ay = s.ay
-        nx = s.nx
-        ny = s.ny
-        dist = nx * (x - ax) + ny * (y - ay)
-        if dist >= NEAR:
-            continue
-        p = ((x - ax) * (s.bx - ax) + (y - ay) * (s.by - ay)) * s.inv_len2
-        if p < -END or p > 1.0 + END:
-            # (the ends widened as for hits: a particle at a joint a hair past both walls'
-            # ends, moving out, was claimed by neither; the fuzzer's seed-16 finding)
-            continue
-        if dist < 0.0:
-            viol = max(viol, -dist)
-            x -= dist * nx
-            y -= dist * ny
-        if nx * vx + ny * vy < 0.0:
-            vx, vy = reflect_seg(segs, i, vx, vy)
-            nw += 1
-    for j in range(arcs.shape[0]):
-        qx = x - arcs[j].cx
-        qy = y - arcs[j].cy
-        r = arcs[j].r
-        q2 = qx * qx + qy * qy
-        r_in = r * (1.0 - NEAR)
-        if q2 <= r_in * r_in:
-            continue
-        if not on_arc_near(arcs, j, qx, qy):
-            continue
-        rr = math.sqrt(q2)
-        if rr > r_in:
-            if rr > r:
-                viol = max(viol, rr - r)
-                x = arcs[j].cx + qx * (r / rr)
-                y = arcs[j].cy + qy * (r / rr)
-            if qx * vx + qy * vy > 0.0:
-                vx, vy = reflect_arc(arcs, j, x, y, vx, vy)
-                na += 1
-    for j in range(disks.shape[0]):
-        qx = x - disks[j].cx
-        qy = y - disks[j].cy
-        r = disks[j].r
-        q2 = qx * qx + qy * qy
-        r_out = r * (1.0 + NEAR)
-        if q2 >= r_out * r_out:
-            continue
-        rr = math.sqrt(q2)
-        if rr < r:
-            viol = max(viol, r - rr)
-            if rr > 0.0:
-                x = disks[j].cx + qx * (r / rr)
-                y = disks[j].cy + qy * (r / rr)
-        if qx * vx + qy * vy < 0.0:
-            vx, vy = reflect_disk(disks, j, x, y, vx, vy)
-            na += 1
-    return x, y, vx, vy, viol, nw, na
-
-
 # ---------------------------------------------------------------------- sticking episodes
 @_jit
 def separation_time(Y, V, ks):
@@ -1001,7 +693,7 @@ def sticking_end(segs, ev, idx, vx, V):
     ``v_p = v_b = V``, which keeps ``(1 + m) V^2/2`` exactly.
     """
     if ev == EV_SEG:
-        vx2, vy2 = reflect_seg(segs, idx, vx, V)
+        vx2, vy2 = segment.reflect(segs, idx, 0.0, 0.0, vx, V)
         if abs(vy2 - V) > 0.0:
             return False, False, vx2, vy2
         return True, False, vx2, V
@@ -1046,12 +738,46 @@ def abort_samples(i, ig, out, tally):
     tally.drift = np.nan
 
 
+# ---------------------------------------------------------------------- old names
+# The obstacle steps under their names before :mod:`.obstacles`, while callers move over.
+seg_time = segment.time
+arc_time = _ob.arc.time
+disk_time = _ob.disk.time
+on_arc = _ob.arc.on_arc
+reflect_arc = _ob.arc.reflect
+reflect_disk = _ob.disk.reflect
+reflect_circle = _ob.arc.reflect_circle
+
+
+@_exact
+def reflect_seg(segs, i, vx, vy):
+    """:func:`.obstacles.segment.reflect`."""
+    return segment.reflect(segs, i, 0.0, 0.0, vx, vy)
+
+
+@_jit
+def near_wall(segs, arcs, disks, x, y, skip_seg, skip_arc, skip_disk):
+    """:func:`.obstacles.near` with one skipped index per kind."""
+    kind, i = EV_SEG, skip_seg
+    if skip_arc >= 0:
+        kind, i = _ob.arc.EVENT, skip_arc
+    elif skip_disk >= 0:
+        kind, i = _ob.disk.EVENT, skip_disk
+    return _ob.near((segs, arcs, disks), x, y, kind, i)
+
+
+@_jit
+def relocate(segs, arcs, disks, x, y, vx, vy):
+    """:func:`.obstacles.relocate` returning ``(x, y, vx, vy, violation, walls, circles)``."""
+    t = np.zeros(1, _TALLY)
+    x, y, vx, vy = _ob.relocate((segs, arcs, disks), x, y, vx, vy, t[0])
+    return x, y, vx, vy, t[0].max_violation, t[0].wall, t[0].arc + t[0].disk
+
+
 __all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
-           "abort_samples", "advance_bar", "advance_far", "advance_long", "arc_time",
-           "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range", "collide",
-           "collide_c", "disk_time", "energy", "first_root", "first_root_b",
-           "first_root_inline", "fma", "impulse", "member_start", "near_wall",
-           "nn_minus_1", "on_arc", "on_arc_near", "particle_energy", "record_samples",
-           "reflect_arc", "reflect_circle", "reflect_disk", "reflect_seg", "relocate",
-           "rot", "rot_defect", "rot_m1", "run_constants", "seg_time",
-           "separation_time", "stick_test", "sticking_end", "sticking_event"]
+           "abort_samples", "advance_bar", "advance_far", "advance_long", "bar_bounds",
+           "bar_hit", "bar_hit_force", "bar_hit_rounded", "bar_range", "collide", "collide_c",
+           "energy", "first_root", "first_root_b", "first_root_inline", "fma", "impulse",
+           "member_start", "particle_energy", "record_samples", "rot", "rot_defect", "rot_m1",
+           "run_constants", "separation_time", "stick_test", "sticking_end", "sticking_event",
+           "to_event"]
