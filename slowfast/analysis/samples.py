@@ -42,8 +42,3 @@ class Samples:
     @property
     def members(self) -> int:
         return self.y.shape[0]
-
-    @property
-    def K_b(self) -> np.ndarray:
-        """Bar kinetic energy ``v**2/2`` (mass 1)."""
-        return 0.5 * self.v**2
