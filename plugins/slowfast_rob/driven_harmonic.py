@@ -31,19 +31,16 @@ import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct import toolkit as tk
-from slowfast.direct.toolkit import EV_BAR, EV_SEP, INF, Motion
+from slowfast.direct.toolkit import EV_BAR, EV_SEP, Motion
 from slowfast_rob.driven import ANCHOR_EVENTS
 from slowfast_rob.kernel import (
     EV_HOR,
     H_EXIT,
-    H_WALL0,
     RobEvent,
-    chamber_flight,
-    far_wall_first,
+    bar_event,
     finish,  # noqa: F401  (the hook itself: it reads what these records hold too)
-    free_flight,
-    next_leg,
-    off_the_bar,
+    move,
+    schedule,
 )
 from slowfast_rob.kernel import setup as springy_setup
 
@@ -71,71 +68,14 @@ def energy_at(tab, run, mem, P, S, t_s):
 
 
 @_hook
-def energy_changes(tab, P, ev):
-    """Only the wall changes ``E_p = v_y^2/2``: the fixed walls and the fold negate ``v_y``."""
-    return ev.kind == EV_BAR or P.stuck
-
-
-@_hook
 def next_event(tab, run, mem, P, S, tally):
-    """The springy kernel's events (:func:`slowfast_rob.kernel.next_event`) on the
-    wall's spring ``k = Omega^2``."""
+    """The springy kernel's events (:func:`slowfast_rob.kernel.bar_event`) on the wall's
+    spring ``k = Omega^2`` about its centre ``a``."""
     t, _, Y, V, _, yp, _, vy, stuck, skip_bar = P
-    te = S.th - t
-    side = S.side
-    k = run.wk
     a = run.wa
-    U = Y - a
-    t_w = INF
-    Zw = 0.0
-    z = 0.0
-    w = 0.0
-    Ub = 0.0
-    Vb = 0.0
-    if stuck:
-        tsep = tk.separation_time(U, V, k)
-        if tsep < te:
-            ev = EV_SEP
-            t_ev = tsep
-        else:
-            ev = EV_HOR
-            t_ev = te
-    elif S.in_bar:
-        Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
-        z = side * (yp - tab.rest)
-        w = side * vy
-        tb = INF
-        search = False
-        alpha = z
-        beta = w
-        t0 = 0.0
-        if w > 0.0:
-            t_w = (Zw - z) / w
-            if not skip_bar and w * w <= mem.E2max:
-                tb, Ub, Vb, it = tk.first_root_b(z - side * a, w, -side, U, V, k, mem.M2,
-                                                 mem.M3, 0.0, min(t_w, te))
-                tally.iters += it
-            if tb == INF and t_w < te:
-                search = True
-                alpha = 2.0 * Zw - z
-                beta = -w
-                t0 = 0.0 if S.safe else t_w
-        elif not skip_bar:
-            search = True
-        if search:
-            tb, Ub, Vb, it = tk.first_root_inline(alpha - side * a, beta, -side, U, V, k,
-                                                  mem.M2, mem.M3, t0, te)
-            tally.iters += it
-        if tb < te:
-            ev = EV_BAR
-            t_ev = tb
-        else:
-            ev = EV_HOR
-            t_ev = te
-    else:
-        ev = EV_HOR
-        t_ev = te
-    return RobEvent(t_ev, ev, Ub + a, Vb, t_w, Zw, z, w), P, S
+    ev = bar_event(tab, mem, S, S.th - t, Y - a, V, yp, vy, stuck, skip_bar, run.wk, run.wk, a,
+                   tally)
+    return RobEvent(ev.dt, ev.kind, ev.Yb + a, ev.Vb, ev.t_w, ev.Zw, ev.z, ev.w), P, S
 
 
 @_hook
@@ -143,8 +83,6 @@ def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event (walls folded in) and apply it."""
     t, _, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     th, hk, in_bar, side, leg_bar, leg_free, safe, tau, hits = S
-    rest, ybot, ytop = tab.rest, tab.ybot, tab.ytop
-    k = run.wk
     t_ev = ev.dt
     kind = ev.kind
     # ------------------------------------------------ advance to the event
@@ -157,28 +95,19 @@ def apply(tab, run, mem, P, S, ev, tally):
         Y = ev.Yb
         V = ev.Vb
     else:
-        U, V = tk.advance_bar(Y - run.wa, V, k, t_ev)
+        U, V = tk.advance_bar(Y - run.wa, V, run.wk, t_ev)
         Y = U + run.wa
     hits += 1
     if hits >= ANCHOR_EVENTS:
         hits = 0
         Y, V, _, _ = wall.exact(tau, run)
-    if kind == EV_BAR:
-        yp = rest + Y
-        vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
-    elif stuck:
-        yp = rest + Y
+    if stuck:
         tally.work += 0.5 * (V * V - vy * vy)
-        vy = V
-    elif in_bar:
-        zn, vy = chamber_flight(ev, t_ev, vy, side, ybot, tally)
-        yp = rest + side * off_the_bar(zn, side, Y, tally)
-    else:
-        yp, vy = free_flight(yp, vy, t_ev, ybot, ytop, tally)
+    yp, vy = move(tab, ev, t_ev, Y, yp, vy, V, stuck, in_bar, side, tally)
     skip_bar = False
     # ------------------------------------------------ apply it
     if kind == EV_BAR:
-        vy, work, hit, stick = wall.hit(vy, V, -k * (Y - run.wa), side, run.stick_dt)
+        vy, work, hit, stick = wall.hit(vy, V, -run.wk * (Y - run.wa), side, run.stick_dt)
         tally.work += work
         tally.bar += hit
         if stick:
@@ -190,8 +119,6 @@ def apply(tab, run, mem, P, S, ev, tally):
     else:
         if hk == H_EXIT:
             stuck = False  # a ride ends where the bar does (vy = the wall's, set above)
-        hk, th, in_bar = next_leg(hk, t, in_bar, leg_bar, leg_free, tally)
-        if hk == H_WALL0:
-            side = 1.0 if yp - rest - Y >= 0.0 else -1.0
+        hk, th, in_bar, side = schedule(S, t, yp - tab.rest, Y, tally)
     return (Motion(t, tau, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobHState(th, hk, in_bar, side, leg_bar, leg_free, safe, tau, hits))

@@ -32,6 +32,7 @@ from slowfast_rob.kernel import (
     free_flight,
     next_leg,
     off_the_bar,
+    sooner,
 )
 from slowfast_rob.kernel import setup as springy_setup
 
@@ -69,12 +70,6 @@ def energy_at(tab, run, mem, P, S, t_s):
 
 
 @_hook
-def energy_changes(tab, P, ev):
-    """Only the wall changes ``E_p = v_y^2/2``: the fixed walls and the fold negate ``v_y``."""
-    return ev.kind == EV_BAR or P.stuck
-
-
-@_hook
 def next_event(tab, run, mem, P, S, tally):
     """The bar (one root search per collision and wall hit) or the next horizontal event."""
     t, _, Y, V, _, yp, _, vy, stuck, _ = P
@@ -90,12 +85,7 @@ def next_event(tab, run, mem, P, S, tally):
     if stuck:
         tsep, _, _, _, _, it = wall.separation(side, tau, te, run)
         tally.iters += it
-        if tsep < te:
-            ev = EV_SEP
-            t_ev = tsep
-        else:
-            ev = EV_HOR
-            t_ev = te
+        t_ev, ev = sooner(tsep, EV_SEP, te)
     elif S.in_bar:
         Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
         z = side * (yp - tab.rest)
@@ -135,12 +125,7 @@ def next_event(tab, run, mem, P, S, tally):
                 alpha, beta, -side, tau, s0, te, S.have and s0 == 0.0, Y, V, S.Ac, S.eA, wc,
                 run)
             tally.iters += it
-        if tb < te:
-            ev = EV_BAR
-            t_ev = tb
-        else:
-            ev = EV_HOR
-            t_ev = te
+        t_ev, ev = sooner(tb, EV_BAR, te)
     else:
         ev = EV_HOR
         t_ev = te

@@ -105,7 +105,8 @@ def fold(yp, vy, dt, ybot, ytop):
 
 
 # ---------------------------------------------------------------------- the moves the
-# springy hooks share with the driven ones (slowfast_rob.driven_hooks, .driven_harmonic)
+# springy hooks share with the driven ones (slowfast_rob.driven_hooks, .driven_harmonic;
+# the harmonic wall's hooks share the event search and the moves, bar_event, move, schedule)
 @_hook
 def far_wall_first(ev, t_ev, vy, side, ybot, tally):
     """``v_y`` at a bar collision that the chamber's far wall came before (``ev.t_w``),
@@ -175,6 +176,15 @@ def next_leg(hk, t, in_bar, leg_bar, leg_free, tally):
 
 
 @_hook
+def sooner(t_ev, ev, te):
+    """``(t, kind)``: the event ``ev`` after ``t_ev`` if it comes before the horizontal one
+    (after ``te``), else that one."""
+    if t_ev < te:
+        return t_ev, ev
+    return te, EV_HOR
+
+
+@_hook
 def setup(tab, run, mem, P):
     """The horizontal schedule from the start and the chamber's side."""
     x0, xb, x1 = tab.x0, tab.xb, tab.x1
@@ -206,12 +216,12 @@ def setup(tab, run, mem, P):
 
 
 @_hook
-def next_event(tab, run, mem, P, S, tally):
-    """The bar (one root search per collision and wall hit) or the next horizontal event."""
-    t, _, Y, V, _, yp, _, vy, stuck, skip_bar = P
-    te = S.th - t
+def bar_event(tab, mem, S, te, Y, V, yp, vy, stuck, skip_bar, k, ks, a, tally):
+    """The bar (one root search per collision and wall hit) or the next horizontal event,
+    ``te`` from now, on a harmonic bar ``y_b'' = -k (y_b - a)`` at ``(Y + a, V)`` (``ks``
+    while a particle rides it): the springy bar (``a = 0``) and a prescribed harmonic
+    wall (:mod:`slowfast_rob.driven_harmonic`). ``Yb`` is returned centred, ``y_b - a``."""
     side = S.side
-    k = run.k
     t_w = INF
     Zw = 0.0
     z = 0.0
@@ -219,13 +229,7 @@ def next_event(tab, run, mem, P, S, tally):
     Yb = 0.0
     Vb = 0.0
     if stuck:
-        tsep = tk.separation_time(Y, V, run.ks)
-        if tsep < te:
-            ev = EV_SEP
-            t_ev = tsep
-        else:
-            ev = EV_HOR
-            t_ev = te
+        t_ev, ev = sooner(tk.separation_time(Y, V, ks), EV_SEP, te)
     elif S.in_bar:
         Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
         z = side * (yp - tab.rest)
@@ -241,8 +245,8 @@ def next_event(tab, run, mem, P, S, tally):
             t_w = (Zw - z) / w
             if not skip_bar and w * w <= mem.E2max:
                 # slow: the bar may catch the particle before the wall
-                tb, Yb, Vb, it = tk.first_root_b(z, w, -side, Y, V, k, mem.M2, mem.M3, 0.0,
-                                                 min(t_w, te))
+                tb, Yb, Vb, it = tk.first_root_b(z - side * a, w, -side, Y, V, k, mem.M2,
+                                                 mem.M3, 0.0, min(t_w, te))
                 tally.iters += it
             if tb == INF and t_w < te:
                 search = True
@@ -252,19 +256,22 @@ def next_event(tab, run, mem, P, S, tally):
         elif not skip_bar:
             search = True
         if search:
-            tb, Yb, Vb, it = tk.first_root_inline(alpha, beta, -side, Y, V, k, mem.M2, mem.M3,
-                                                  t0, te)
+            tb, Yb, Vb, it = tk.first_root_inline(alpha - side * a, beta, -side, Y, V, k,
+                                                  mem.M2, mem.M3, t0, te)
             tally.iters += it
-        if tb < te:
-            ev = EV_BAR
-            t_ev = tb
-        else:
-            ev = EV_HOR
-            t_ev = te
+        t_ev, ev = sooner(tb, EV_BAR, te)
     else:
         ev = EV_HOR
         t_ev = te
-    return RobEvent(t_ev, ev, Yb, Vb, t_w, Zw, z, w), P, S
+    return RobEvent(t_ev, ev, Yb, Vb, t_w, Zw, z, w)
+
+
+@_hook
+def next_event(tab, run, mem, P, S, tally):
+    """The bar (one root search per collision and wall hit) or the next horizontal event."""
+    t, _, Y, V, _, yp, _, vy, stuck, skip_bar = P
+    return (bar_event(tab, mem, S, S.th - t, Y, V, yp, vy, stuck, skip_bar, run.k, run.ks, 0.0,
+                      tally), P, S)
 
 
 @_hook
@@ -281,13 +288,36 @@ def finish(tab, run, mem, P, S, ev, tally, t_end):
 
 
 @_hook
+def move(tab, ev, t_ev, Y, yp, vy, V, stuck, in_bar, side, tally):
+    """``(y, v_y)`` at the event, the bar (or wall) there at ``(Y, V)``: on it at a
+    collision or riding it, else the flight's walls folded in."""
+    if ev.kind == EV_BAR:
+        return tab.rest + Y, far_wall_first(ev, t_ev, vy, side, tab.ybot, tally)
+    if stuck:
+        return tab.rest + Y, V
+    if in_bar:
+        zn, vy = chamber_flight(ev, t_ev, vy, side, tab.ybot, tally)
+        return tab.rest + side * off_the_bar(zn, side, Y, tally), vy
+    return free_flight(yp, vy, t_ev, tab.ybot, tab.ytop, tally)
+
+
+@_hook
+def schedule(S, t, h, Y, tally):
+    """``(hk, th, in_bar, side)`` after the horizontal event at ``t``: the next one, and
+    where the bar's span begins the particle's side (at ``h`` above the rest, the bar at
+    ``Y``)."""
+    hk, th, in_bar = next_leg(S.hk, t, S.in_bar, S.leg_bar, S.leg_free, tally)
+    side = S.side
+    if hk == H_WALL0:
+        side = 1.0 if h - Y >= 0.0 else -1.0
+    return hk, th, in_bar, side
+
+
+@_hook
 def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event (walls folded in) and apply it."""
     t, _, Y, V, x, yp, vx, vy, stuck, skip_bar = P
     th, hk, in_bar, side, leg_bar, leg_free, safe = S
-    rest, ybot, ytop = tab.rest, tab.ybot, tab.ytop
-    k = run.k
-    kk = run.ks if stuck else k
     t_ev = ev.dt
     kind = ev.kind
     # ------------------------------------------------ advance to the event
@@ -298,22 +328,13 @@ def apply(tab, run, mem, P, S, ev, tally):
     if kind == EV_BAR:
         Y = ev.Yb
         V = ev.Vb
-        yp = rest + Y
-        vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
     else:
-        Y, V = tk.advance_bar(Y, V, kk, t_ev)
-        if stuck:
-            yp = rest + Y
-            vy = V
-        elif in_bar:
-            zn, vy = chamber_flight(ev, t_ev, vy, side, ybot, tally)
-            yp = rest + side * off_the_bar(zn, side, Y, tally)
-        else:
-            yp, vy = free_flight(yp, vy, t_ev, ybot, ytop, tally)
+        Y, V = tk.advance_bar(Y, V, run.ks if stuck else run.k, t_ev)
+    yp, vy = move(tab, ev, t_ev, Y, yp, vy, V, stuck, in_bar, side, tally)
     skip_bar = False
     # ------------------------------------------------ apply it
     if kind == EV_BAR:
-        vy, V, hit, stick = tk.bar_hit(vy, V, Y, side, k, run.m, run.cm, run.stick_dt,
+        vy, V, hit, stick = tk.bar_hit(vy, V, Y, side, run.k, run.m, run.cm, run.stick_dt,
                                        run.frozen)
         tally.bar += hit
         if stick:
@@ -327,9 +348,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         if hk == H_EXIT and stuck:
             stuck = False
             vy = V
-        hk, th, in_bar = next_leg(hk, t, in_bar, leg_bar, leg_free, tally)
-        if hk == H_WALL0:
-            side = 1.0 if yp - rest - Y >= 0.0 else -1.0
+        hk, th, in_bar, side = schedule(S, t, yp - tab.rest, Y, tally)
     return (Motion(t, t, Y, V, x, yp, vx, vy, stuck, skip_bar),
             RobState(th, hk, in_bar, side, leg_bar, leg_free, safe))
 
@@ -387,5 +406,6 @@ def rob_frame(packed, tab: RobTable, x: np.ndarray, vx: np.ndarray):
     return tab.x0 + tab.x1 - x, -vx
 
 
-__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "chamber_flight", "far_wall_first",
-           "fold", "free_flight", "next_leg", "off_the_bar", "rob_frame", "rob_record"]
+__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "bar_event", "chamber_flight",
+           "far_wall_first", "fold", "free_flight", "move", "next_leg", "off_the_bar",
+           "rob_frame", "rob_record", "schedule"]

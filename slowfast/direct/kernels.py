@@ -9,7 +9,7 @@ the record, puts the states in the kernel's frame, sends the members the shape c
 to the generic kernel (:data:`GENERIC`, a :class:`Kernel` too), binds the table's module
 where the hooks ask for it, and hands each hooks module to a *build*: the production event
 loop by default (:func:`slowfast.direct.toolkit.run_kernel`,
-:func:`slowfast.direct.toolkit.driven.run_driven`), the lanes driver with ``lanes=``, or
+:func:`slowfast.direct.toolkit.run_kernel` on every wall), the lanes driver with ``lanes=``, or
 the checking build of ``slowfast stress`` (:mod:`slowfast.direct.stress.runner`), which
 binds the same hooks inside its check hooks. A kernel's code never chooses its build, so
 every registered kernel is checked exactly as it runs.
@@ -35,11 +35,8 @@ HARMONIC = "harmonic"
 ANY_WALL = "any"
 
 #: ``build(hooks, record, opt, state0, t_grid, out, tally, table, name, wall)``: runs members
-#: with a springy hooks module (the signature of :func:`slowfast.direct.toolkit.run_kernel`)
-SpringyBuild = Callable[..., None]
-#: ``build(hooks, record, run, state0, t_grid, out, tally, table, wall, name)`` (the
-#: signature of :func:`slowfast.direct.toolkit.driven.run_driven`)
-DrivenBuild = Callable[..., None]
+#: with a hooks module on any wall (the signature of :func:`slowfast.direct.toolkit.run_kernel`)
+Build = Callable[..., None]
 
 
 @dataclass(frozen=True)
@@ -124,7 +121,7 @@ def _generic_driven_record(packed, run):
 
 #: the generic kernel: every wall, arc, disk and gap of any table after every event
 GENERIC = Kernel("generic", "slowfast.direct.toolkit.generic", _generic_record,
-                 walls=(ANY_WALL,), driven_hooks="slowfast.direct.toolkit.driven_generic",
+                 walls=(ANY_WALL,), driven_hooks="slowfast.direct.toolkit.generic",
                  driven_record=_generic_driven_record)
 
 
@@ -162,7 +159,7 @@ def _in_frame(kernel: Kernel, packed, tab, state0: np.ndarray, ix: int, ivx: int
 
 def run_springy(kernel: Kernel, packed, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
                 out: np.ndarray, tally: np.ndarray, *, lanes: tuple[int, int] | None = None,
-                build: SpringyBuild | None = None) -> None:
+                build: Build | None = None) -> None:
     """Run every member of ``state0`` (rows ``(y_b, v_b, x, y, v_x, v_y)``) with ``kernel``
     on ``packed``, filling ``out`` and ``tally`` as :func:`slowfast.direct.simulate`
     describes.
@@ -172,10 +169,36 @@ def run_springy(kernel: Kernel, packed, opt: tuple, state0: np.ndarray, t_grid: 
     generic kernel run in the scalar loop). A kernel not written for the table's slow wall
     (``Kernel.walls``) leaves every member to the generic kernel.
     """
-    from .toolkit import run_kernel, split_members, wall_module
-
     if not kernel.supports(_wall_of(packed)):
         kernel = GENERIC
+    _run(kernel, packed, opt, None, state0, t_grid, out, tally, lanes, build)
+
+
+def run_prescribed(kernel: Kernel, packed, run, wall: str, state0: np.ndarray,
+                   t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray, *,
+                   build: Build | None = None) -> None:
+    """Run every member of ``state0`` (rows ``(x, y, v_x, v_y)``) with ``kernel``'s driven
+    hooks, the table's bar moved as the motion of ``run`` prescribes (``wall``: its wall
+    module, :func:`slowfast.direct.toolkit.driven.wall_module`); a kernel without driven
+    hooks runs the generic kernel."""
+    _run(kernel if kernel.driven_hooks is not None else GENERIC, packed, run, wall, state0,
+         t_grid, out, tally, None, build)
+
+
+def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tally, lanes,
+         build) -> None:
+    """The one body of :func:`run_springy` (``wall`` None: the table's own slow wall) and
+    :func:`run_prescribed` (``wall``: the prescribed wall's module, ``opt`` its run)."""
+    from .toolkit import run_kernel, split_members, wall_module
+
+    driven = wall is not None
+
+    def parts(k: Kernel) -> tuple[str, tuple]:
+        if not driven:
+            return k.hooks, k.record(packed)
+        if opt.wk > 0.0 and k.driven_harmonic_hooks is not None:
+            return k.driven_harmonic_hooks, k.driven_table(packed, opt)
+        return k.driven_hooks, k.driven_table(packed, opt)
 
     scalar = build or run_kernel
     fast = scalar
@@ -191,64 +214,28 @@ def run_springy(kernel: Kernel, packed, opt: tuple, state0: np.ndarray, t_grid: 
             run_lanes(hooks, kernel.lane_hooks, tab, opt, st, t_grid, o, tl, K, table,
                       name=name, bits=bits)
 
-    tab = kernel.record(packed)
-    state0 = _in_frame(kernel, packed, tab, state0, 2, 4)
-    ok = None
-    if kernel.check_shape is not None:
-        ok = np.asarray(_resolve(kernel.check_shape)(packed, tab,
-                                                     bar_reach(state0, opt.m, tab.k)), bool)
-    table = _table_for(kernel.hooks, packed)
-    # the specialised kernels are written for the harmonic spring, the loop's default wall
-    wall = wall_module(packed) if kernel is GENERIC else None
-
-    def own(st, o, tl):
-        fast(kernel.hooks, tab, opt, st, t_grid, o, tl, table, kernel.name, wall)
-
-    if ok is None:
-        own(state0, out, tally)
-        return
-
-    def generic(st, o, tl):
-        scalar(GENERIC.hooks, GENERIC.record(packed), opt, st, t_grid, o, tl,
-               _table_for(GENERIC.hooks, packed), GENERIC.name, wall_module(packed))
-
-    split_members(ok, own, generic, state0, out, tally)
-
-
-def run_prescribed(kernel: Kernel, packed, run, wall: str, state0: np.ndarray,
-                   t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray, *,
-                   build: DrivenBuild | None = None) -> None:
-    """Run every member of ``state0`` (rows ``(x, y, v_x, v_y)``) with ``kernel``'s driven
-    hooks, the table's bar moved as the motion of ``run`` prescribes (``wall``: its wall
-    module, :func:`slowfast.direct.toolkit.driven.wall_module`); a kernel without driven
-    hooks runs the generic driven kernel."""
-    from .toolkit import split_members
-    from .toolkit.driven import run_driven
-
-    build = build or run_driven
-
-    def generic(st, o, tl):
-        build(GENERIC.driven_hooks, GENERIC.driven_table(packed, run), run, st, t_grid, o, tl,
-              _table_for(GENERIC.driven_hooks, packed), wall, GENERIC.name)
-
-    if kernel.driven_hooks is None:
-        generic(state0, out, tally)
-        return
-    tab = kernel.driven_table(packed, run)
-    hooks = kernel.driven_hooks
-    if run.wk > 0.0 and kernel.driven_harmonic_hooks is not None:
-        hooks = kernel.driven_harmonic_hooks
-    state0 = _in_frame(kernel, packed, tab, state0, 0, 2)
+    hooks, tab = parts(kernel)
+    # a springy state's (x, v_x) are its columns 2 and 4, a prescribed one's 0 and 2
+    state0 = _in_frame(kernel, packed, tab, state0, *((0, 2) if driven else (2, 4)))
+    # the specialised springy kernels are written for the harmonic spring, the loop's default
+    own_wall = wall if driven else (wall_module(packed) if kernel is GENERIC else None)
     table = _table_for(hooks, packed)
 
     def own(st, o, tl):
-        build(hooks, tab, run, st, t_grid, o, tl, table, wall, kernel.name)
+        fast(hooks, tab, opt, st, t_grid, o, tl, table, kernel.name, own_wall)
 
     if kernel.check_shape is None:
         own(state0, out, tally)
         return
-    reach = np.full(state0.shape[0], float(run.A))
+    reach = np.full(state0.shape[0], float(opt.A)) if driven else bar_reach(state0, opt.m,
+                                                                            tab.k)
     ok = np.asarray(_resolve(kernel.check_shape)(packed, tab, reach), bool)
+
+    def generic(st, o, tl):
+        g_hooks, g_tab = parts(GENERIC)
+        scalar(g_hooks, g_tab, opt, st, t_grid, o, tl, _table_for(g_hooks, packed),
+               GENERIC.name, wall or wall_module(packed))
+
     split_members(ok, own, generic, state0, out, tally)
 
 
@@ -282,13 +269,8 @@ def simulate_driven(table, motion, state0: np.ndarray, t_grid: np.ndarray, *,
     ``kernel``: ``None`` for the table's (its driven hooks, else generic),
     ``"generic"`` to force the generic one.
     """
-    from .toolkit.driven import (
-        check_state,
-        driven_run,
-        new_driven_tally,
-        tally_summary,
-        wall_module,
-    )
+    from .toolkit import new_tally
+    from .toolkit.driven import check_state, driven_run, tally_summary, wall_module
 
     state0 = check_state(state0)
     t_grid = np.ascontiguousarray(np.asarray(t_grid, dtype=np.float64))
@@ -300,7 +282,7 @@ def simulate_driven(table, motion, state0: np.ndarray, t_grid: np.ndarray, *,
     name, fn = driven_kernel("generic" if kernel == "generic" else (kernel or table.kernel))
     n = state0.shape[0]
     out = np.empty((2, n, t_grid.size))
-    tally = new_driven_tally(n)
+    tally = new_tally(n)
     fn(table.pack(), run, wall_module(motion), state0, t_grid, out, tally)
     counters, diagnostics = tally_summary(tally)
     return out[0], out[1], counters, diagnostics, name
@@ -387,6 +369,6 @@ def with_lanes() -> list[str]:
     return sorted(n for n, k in KERNELS.items() if k.lane_hooks is not None)
 
 
-__all__ = ["ANY_WALL", "GENERIC", "HARMONIC", "KERNELS", "DrivenBuild", "Kernel",
-           "SpringyBuild", "bar_reach", "driven_kernel", "get", "lane_parts", "lanes_kernel",
+__all__ = ["ANY_WALL", "GENERIC", "HARMONIC", "KERNELS", "Build", "Kernel", "bar_reach",
+           "driven_kernel", "get", "lane_parts", "lanes_kernel",
            "register", "run_prescribed", "run_springy", "simulate_driven", "with_lanes"]

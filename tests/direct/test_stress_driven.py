@@ -9,6 +9,7 @@ import pytest
 
 from slowfast.direct import kernels as kn
 from slowfast.direct import system_table
+from slowfast.direct import toolkit as tk
 from slowfast.direct.stress.campaign import Campaign, kernels_for, run_campaign
 from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
@@ -87,7 +88,7 @@ def test_a_driven_wall_in_the_wrong_place_is_caught(registry):
     mo = free_bar_motion(packed.k, state[0], state[1])
     run = dk.driven_run(mo, 1.0)
     wrong = dk.driven_table(packed, run)._replace(rest=packed.bar.rest_height - 1e-8)
-    out, tally = np.empty((2, 1, 2)), dk.new_driven_tally(1)
+    out, tally = np.empty((2, 1, 2)), tk.new_tally(1)
     with checking(packed, 1.0, Tolerances()) as ctx:
         checked_run_driven(dk.DRIVEN_GENERIC, wrong, run, np.array([state[2:]]),
                            np.array([0.0, 1.0]), out, tally, wall=dk.wall_module(mo),
@@ -138,7 +139,7 @@ def test_only_a_harmonic_wall_can_be_checked(registry):
     run = dk.driven_run(mo, 1.0)
     with checking(packed, 1.0, Tolerances()), pytest.raises(NotCheckableError, match="harmonic"):
         kn.run_prescribed(kn.GENERIC, packed, run, dk.wall_module(mo), np.array([state[2:]]),
-                          np.array([0.0, 1.0]), np.empty((2, 1, 2)), dk.new_driven_tally(1),
+                          np.array([0.0, 1.0]), np.empty((2, 1, 2)), tk.new_tally(1),
                           build=checked_run_driven)
 
 

@@ -3,8 +3,8 @@
 
 Bound by :func:`slowfast.direct.stress.runner.checked_run_driven` with ``inner`` (the
 checked driven kernel's hooks, bound as the kernel asked), ``table`` (the table read at
-run time) and ``wall`` (the motion's numerics), then into the driven event loop
-(:mod:`slowfast.direct.toolkit.driven_loop`, unchanged). Never imported as itself. Its
+run time) and ``wall`` (the motion's numerics), then into the one event loop
+(:mod:`slowfast.direct.toolkit.loop`, unchanged). Never imported as itself. Its
 table record is :class:`~slowfast.direct.stress.records.DrivenCheckTable`, its state
 :class:`~slowfast.direct.stress.records.DrivenShadow`.
 
@@ -94,8 +94,3 @@ def finish(tab, run, mem, P, S, ev, tally, t_end):
 @_hook
 def energy_at(tab, run, mem, P, S, t_s):
     return inner.energy_at(tab.inner, run, mem, P, S.inner, t_s)
-
-
-@_hook
-def energy_changes(tab, P, ev):
-    return inner.energy_changes(tab.inner, P, ev)

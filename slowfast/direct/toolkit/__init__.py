@@ -18,8 +18,9 @@ special to its tables, as four jitted *hooks* in one module::
 ``tally`` the member's :data:`TALLY` record (``tally.wall += 1``). Hooks return new
 records (named tuples are immutable and stay in registers). The physics is shared:
 :mod:`.numerics` (bar motion, the conservative root search, the collision law,
-walls, arcs, disks, corner repair, sticking episodes) -- use it and a kernel's
-contract is the generic kernel's. The slow wall (the bar's motion in the description's
+sticking episodes) and :mod:`.obstacles` (segments, arcs, disks: hitting times,
+reflections, corner repair; one module per kind) -- use them and a kernel's contract
+is the generic kernel's. The slow wall (the bar's motion in the description's
 potential) is a bound module too (``import wall  # slowfast: bind``, :func:`wall_module`):
 :mod:`.wall_harmonic` for a quadratic ``U``, :mod:`.wall_smooth` for any other polynomial
 well; the loop and the generic kernel call only its contract (``docs/toolkit.md``).
@@ -41,12 +42,14 @@ the table and builds the record, raising :class:`~slowfast.errors.ParameterError
 that names what does not fit. See ``docs/toolkit.md`` for a worked example.
 """
 
+from . import obstacles
 from .driver import (
     HOOKS,
     LOOP,
     NO_GAP,
     bind_names,
     compile_kernel,
+    loop_options,
     run_kernel,
     split_members,
     table_module,
@@ -61,31 +64,21 @@ from .numerics import (
     TOL,
     abort_samples,
     advance_bar,
-    arc_time,
     bar_bounds,
     bar_hit,
     bar_hit_rounded,
     bar_range,
     collide,
     collide_c,
-    disk_time,
     energy,
     first_root,
     first_root_b,
     first_root_inline,
     impulse,
     member_start,
-    near_wall,
-    on_arc,
     record_samples,
-    reflect_arc,
-    reflect_circle,
-    reflect_disk,
-    reflect_seg,
-    relocate,
     rot,
     run_constants,
-    seg_time,
     separation_time,
     sticking_end,
     sticking_event,
@@ -121,11 +114,10 @@ __all__ = [
     "EV_DISK", "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "GENERIC",
     "HOOKS", "INF", "LOOP", "MAX_ITER", "NEAR", "NO_GAP", "SEGMENT", "STICK_DT", "TALLY", "TOL",
     "FIELDS", "GenericTable", "Member", "Motion", "Options", "Run", "abort_samples",
-    "advance_bar", "arc_time", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
-    "bind_names", "collide", "collide_c", "compile_kernel", "disk_time", "energy", "first_root",
+    "advance_bar", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
+    "bind_names", "collide", "collide_c", "compile_kernel", "loop_options", "energy", "first_root",
     "fields", "first_root_b", "first_root_inline", "generic_table", "impulse",
-    "member_start", "near_wall", "new_tally", "on_arc", "record_samples", "reflect_arc",
-    "reflect_circle", "reflect_disk", "reflect_seg", "relocate", "rot", "run_constants",
-    "run_kernel", "seg_time", "separation_time", "split_members", "sticking_end",
+    "member_start", "new_tally", "obstacles", "record_samples", "rot", "run_constants",
+    "run_kernel", "separation_time", "split_members", "sticking_end",
     "sticking_event", "table_module", "wall_module"
 ]

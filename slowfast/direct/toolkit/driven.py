@@ -2,9 +2,9 @@
 
 The bar is infinitely heavy and moves as prescribed, ``y = y(t)``; the particle
 bounces off it with ``v_n -> 2 v_wall - v_n`` and off the fixed walls specularly. A
-driven kernel is a toolkit hooks module (``setup``, ``next_event``, ``apply``,
-``finish``, ``energy_at`` and ``energy_changes``) bound into :mod:`.driven_loop` instead
-of the springy loop. Its bindings:
+driven kernel is a toolkit hooks module (``setup``, ``next_event``, ``apply``, ``finish``
+and ``energy_at``) bound into the one event loop (:mod:`.loop`,
+:func:`~.driver.compile_kernel`) with the prescribed wall as its ``wall``. Its bindings:
 
 ``wall``
     :mod:`.driven_wall` bound to the motion's generated functions
@@ -22,7 +22,7 @@ run, wall, state0, t_grid, out, tally)``: ``packed`` a
 (:func:`driven_run`), ``wall`` the name :func:`wall_module` gives,
 ``state0[i] = (x, y, v_x, v_y)`` at ``t = 0``, ``out[0|1, i, j] = E_p, W`` at
 ``t_grid[j]`` (W: the work of the wall's collisions so far), ``tally`` the members'
-:data:`DRIVEN_TALLY` records. The generic driven hooks (:data:`DRIVEN_GENERIC`, with
+:data:`~.records.TALLY` records. The generic driven hooks (:data:`DRIVEN_GENERIC`, with
 :func:`driven_table`) run every table; a specialised kernel's driven hooks are named in
 its :class:`~slowfast.direct.kernels.Kernel` (``driven_hooks``), which
 :func:`slowfast.direct.kernels.run_prescribed` runs.
@@ -31,46 +31,27 @@ its :class:`~slowfast.direct.kernels.Kernel` (``driven_hooks``), which
 from __future__ import annotations
 
 import functools
-import importlib
 import math
-import types
-from collections import namedtuple
 
 import numpy as np
 
-from ...cache import compiling, generated_module, specialise
+from ...cache import generated_module, specialise
 from ...errors import ParameterError
-from .driven_records import (
-    DRIVEN_COUNTERS,
-    DRIVEN_DIAGNOSTICS,
-    DRIVEN_TALLY,
-    DrivenMember,
-    DrivenRun,
-    new_driven_tally,
-)
-from .driver import HOOKS, bind_names
 from .numerics import STICK_DT
-from .views import FIELDS, fields
+from .records import DRIVEN_COUNTERS, DRIVEN_DIAGNOSTICS, DrivenRun
+from .tables import GENERIC, GenericTable, generic_table
 
-#: the event-loop template of driven kernels
-DRIVEN_LOOP = "slowfast.direct.toolkit.driven_loop"
 #: the wall numerics template (bound per motion)
 WALL = "slowfast.direct.toolkit.driven_wall"
-#: hooks module of the generic driven kernel
-DRIVEN_GENERIC = "slowfast.direct.toolkit.driven_generic"
-#: the hooks a driven kernel defines (the springy ones, ``energy_at`` and ``energy_changes``)
-DRIVEN_HOOKS = (*HOOKS, "energy_at", "energy_changes")
+#: hooks module of the generic kernel, which runs a driven wall too
+DRIVEN_GENERIC = GENERIC
 #: margin on the motion's derivative bounds (they are grid maxima refined by a search)
 BOUND_MARGIN = 1e-6
 
-#: The generic driven kernel's table record: :class:`~slowfast.direct.toolkit.GenericTable`
-#: and the gap's smallest and largest opening over the motion's range (``w_lo``, ``w_hi``:
-#: a crossing closer to the gap's centre than ``w_lo`` passes, one beyond ``w_hi`` hits,
-#: without evaluating the wall).
-DrivenTable = namedtuple("DrivenTable", "k d xmin xmax rest two has_gap gh gc gx w_lo w_hi "
-                         + FIELDS)
+#: The generic kernel's record for a driven wall: :class:`~slowfast.direct.toolkit.GenericTable`
+#: with the gap's smallest and largest opening over the motion's range (``w_lo``, ``w_hi``).
+DrivenTable = GenericTable
 
-_KERNELS: dict[tuple, types.ModuleType] = {}
 
 
 # ---------------------------------------------------------------------- the motion
@@ -258,46 +239,6 @@ def driven_run(motion, t_max: float | None = None, stop_ratio: float | None = No
                      weA, wk, wa)
 
 
-# ---------------------------------------------------------------------- compiling
-def compile_driven(hooks: str, table: str | None = None, wall: str | None = None
-                   ) -> types.ModuleType:
-    """The driven event loop bound to the hooks module ``hooks`` (a module with
-    ``run_members``); ``table`` and ``wall`` are bound if the hooks ask for them.
-    Memoised per process; compiled code is cached across processes."""
-    key = (hooks, table, wall)
-    hit = _KERNELS.get(key)
-    if hit is not None:
-        return hit
-    names = bind_names(hooks)
-    given = {k: v for k, v in (("table", table), ("wall", wall)) if v}
-    missing = names - set(given)
-    if missing:
-        raise ValueError(f"driven hooks module {hooks} binds {sorted(missing)}: pass them")
-    bound = specialise(hooks, {n: given[n] for n in names}).__name__ if names else hooks
-    mod = importlib.import_module(bound)
-    absent = [h for h in DRIVEN_HOOKS if not hasattr(mod, h)]
-    if absent:
-        raise ValueError(f"driven hooks module {hooks} does not define {absent} "
-                         f"(needs {list(DRIVEN_HOOKS)})")
-    if not wall:
-        raise ValueError("a driven kernel needs the motion's wall module (wall_module)")
-    loop = specialise(DRIVEN_LOOP, {"kernel": bound, "wall": wall},
-                      stem="dloop_" + hooks.rsplit(".", 1)[-1])
-    _KERNELS[key] = loop
-    return loop
-
-
-def run_driven(hooks: str, tab: tuple, run: DrivenRun, state0: np.ndarray,
-               t_grid: np.ndarray, out: np.ndarray, tally: np.ndarray,
-               table: str | None = None, wall: str | None = None,
-               name: str | None = None) -> None:
-    """Run every member of ``state0`` with the driven kernel ``hooks``."""
-    entry = compile_driven(hooks, table, wall).run_members
-    mparr = np.array(run.mp, dtype=np.float64)
-    with compiling(f"the {name or hooks} driven kernel", [entry]):
-        entry(tab, run._replace(mp=0.0), mparr, state0, t_grid, out, tally)
-
-
 # ---------------------------------------------------------------------- the generic kernel
 def gap_bounds(gap, ylo: float, yhi: float) -> tuple[float, float]:
     """``(w_lo, w_hi)``: bounds of the gap's opening ``half_width(y)`` for ``y`` in
@@ -315,12 +256,7 @@ def gap_bounds(gap, ylo: float, yhi: float) -> tuple[float, float]:
 
 def driven_table(packed, run: DrivenRun) -> DrivenTable:
     """The generic driven kernel's record of ``packed`` for the motion of ``run``."""
-    b, g = packed.bar, packed.gap
-    w_lo, w_hi = gap_bounds(g, run.ylo, run.yhi)
-    return DrivenTable(float(packed.k), int(packed.d), float(b.x_min), float(b.x_max),
-                       float(b.rest_height), bool(b.two_sided), g is not None,
-                       float(g.height) if g else 0.0, float(g.center) if g else 0.0,
-                       float(g.extent) if g else 0.0, w_lo, w_hi, *fields(packed))
+    return generic_table(packed, *gap_bounds(packed.gap, run.ylo, run.yhi))
 
 
 def tally_summary(tally: np.ndarray) -> tuple[dict[str, int], dict[str, np.ndarray]]:
@@ -341,9 +277,7 @@ def check_state(state0: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["BOUND_MARGIN", "DRIVEN_COUNTERS", "DRIVEN_DIAGNOSTICS", "DRIVEN_GENERIC",
-           "DRIVEN_HOOKS", "DRIVEN_LOOP", "DRIVEN_TALLY", "DrivenMember",
-           "DrivenRun", "DrivenTable", "WALL", "check_state", "compile_driven",
-           "driven_run", "driven_table", "gap_bounds",
-           "motion_functions", "new_driven_tally", "run_driven", "tally_summary",
+           "DrivenRun", "DrivenTable", "WALL", "check_state",
+           "driven_run", "driven_table", "gap_bounds", "motion_functions", "tally_summary",
            "taylor_degree", "wall_module", "N_TAYLOR", "cache_radius", "harmonic"]
 

@@ -37,6 +37,11 @@ Contracts (those of :mod:`slowfast.direct.toolkit.numerics`, for a prescribed wa
   it rides the wall (``v_y = y'(t)``) until the wall's acceleration towards it vanishes
   (:func:`separation`), it leaves the wall's span, or a fixed wall turns it
   (:func:`stick_event`); the ride's work ``(V_end^2 - V_start^2)/2`` is booked.
+
+**The bar-facing names** of every slow wall (:mod:`.wall_harmonic`), which the generic
+kernel (:mod:`.generic`) calls: the wall's own per-member state ``ws = (tau, t_free,
+wc)`` (the phase time now, the time before which no search is needed after a
+separation, the cache), and at a hit ``hx = (y'', eA)``.
 """
 
 import math
@@ -44,8 +49,16 @@ import math
 import wallfn  # slowfast: bind
 
 from slowfast.cache import jit
-from slowfast.direct.toolkit.numerics import INF, MAX_ITER, TOL
-from slowfast.direct.toolkit.records import EV_EXIT, EV_SEG, EV_SEP
+from slowfast.direct.toolkit.numerics import INF, MAX_ITER, NEAR, TOL, particle_energy
+from slowfast.direct.toolkit.records import (
+    EV_BAR,
+    EV_EXIT,
+    EV_SEG,
+    EV_SEP,
+    DrivenMember,
+    DrivenRun,
+    Motion,
+)
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 #: for a kernel's hot call site (see :func:`first_root_inline`)
@@ -53,12 +66,6 @@ _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 #: the degree-3 Taylor step replaces an evaluation when its error is below this times vmax
 TAYLOR = 2.0 ** -53
-
-
-@_jit
-def constants(mparr):
-    """The motion's constants as a tuple (from the array ``mparr``)."""
-    return wallfn.pack(mparr)
 
 
 @_jit
@@ -347,8 +354,9 @@ def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
 
 
 @_jit
-def stick_end(segs, ev, idx, vx, V):
-    """Apply a ride's event with the wall's velocity ``V`` there: ``(still stuck, vx, vy)``.
+def ride_end(segs, ev, idx, vx, V):
+    """Apply a ride's event with the wall's velocity ``V`` there: ``(still stuck, skip the
+    bar next, vx, vy)`` (never skip: :func:`free_time` says when a search may start).
 
     A segment that only flips ``vx`` keeps the particle on the wall; one that changes
     ``vy`` ends the ride (specular reflection of ``(vx, V)``); separation and leaving
@@ -360,9 +368,9 @@ def stick_end(segs, ev, idx, vx, V):
         vx2 = vx - f * s.nx
         vy2 = V - f * s.ny
         if abs(vy2 - V) > 0.0:
-            return False, vx2, vy2
-        return True, vx2, V
-    return False, vx, V
+            return False, False, vx2, vy2
+        return True, False, vx2, V
+    return False, False, vx, V
 
 
 @_jit
@@ -375,3 +383,187 @@ def stuck_energy(d, vx, vy, tau, run):
     if d == 2:
         e += 0.5 * vx * vx
     return e, 0.5 * (V * V - vy * vy)
+
+
+# ---------------------------------------------------------------------- bar-facing names
+#: the wall's extra at a hit (its acceleration there and that value's error bound)
+NO_HIT = (0.0, 0.0)
+
+
+@_inline
+def own(run):
+    """``ws`` at the start: phase time 0, a search may start at once, a fresh cache."""
+    return (0.0, -INF, start(0.0, run))
+
+
+@_inline
+def tick(ws, dt, run):
+    """Time moved on by ``dt``: the phase time."""
+    return (phase(ws[0], dt, run.period), ws[1], ws[2])
+
+
+@_inline
+def y_after(ws, Y, V, t_ref, t, dt, run):
+    """``(ws, y)`` ``dt`` after now (:func:`y_at`)."""
+    tau, t_free, wc = ws
+    wc, Yi = y_at(wc, phase(tau, dt, run.period), run)
+    return (tau, t_free, wc), Yi
+
+
+@_inline
+def search(ws, Y, V, t_ref, t, alpha, beta, gamma, z0, w, t_in, t_out, mem, run):
+    """The first root in ``[t_in, t_out)`` of ``alpha + beta s + gamma y(tau + s)`` (the
+    path at height ``z0`` beyond the rest on its side, moving at ``w``), searched from where
+    the path enters the band ``|y| <= A`` and not before ``t_free``: ``(s, Yb, Vb, (y'', eA),
+    iterations, ws, Y, V, t_ref)``."""
+    tau, t_free, wc = ws
+    A = mem.A
+    tb, Yb, Vb, Ab, eA, it = INF, 0.0, 0.0, 0.0, 0.0, 0
+    s0 = t_in
+    if z0 > A and w < 0.0:
+        s0 = t_in + (z0 - A) / (-w)  # where the path enters the band
+    if t_free - t > s0:
+        s0 = t_free - t
+    if s0 < t_out:
+        # (the one search per event: inlined)
+        tb, Yb, Vb, Ab, eA, it, wc = first_root_inline(alpha, beta, gamma, tau, s0, t_out,
+                                                       False, 0.0, 0.0, 0.0, 0.0, wc, run)
+    return tb, Yb, Vb, (Ab, eA), it, (tau, t_free, wc), Y, V, t_ref
+
+
+@_inline
+def collide(ws, t, ev, vy, side, run, tally):
+    """At the collision event ``ev``: ``(Y, V, t_ref, vy, collided, stuck, ws)``, the wall's
+    state there (the cache moved to it) and :func:`hit`, its work booked."""
+    tau, t_free, wc = ws
+    vy, work, collided, stick = hit(vy, ev.Vb, ev.hx[0], side, run.stick_dt)
+    tally.work += work
+    return ev.Yb, ev.Vb, tau, vy, collided, stick, (tau, t_free, hop(wc, tau, ev.Yb, ev.Vb, run))
+
+
+@_inline
+def ride_event(ws, segs, x, vx, Y, V, side, tab, mem, run):
+    """A ride's next event (:func:`stick_event`): ``(s, kind, segment, iterations, ws)``."""
+    tau, t_free, wc = ws
+    s, kind, idx, it, wc = stick_event(segs, x, vx, tau, tab.rest, tab.xmin, tab.xmax, side,
+                                       wc, run)
+    return s, kind, idx, it, (tau, t_free, wc)
+
+
+@_inline
+def ride_at(ws, Y, V, t_ref, t, kind, vy, mem, run, tally):
+    """``(Y, V, t_ref, ws)`` of a ride's event at ``t``: the wall from the motion itself, the
+    ride's work booked, and after a separation the time before which no search is needed."""
+    tau, t_free, wc = ws
+    Y, V, A2, J3 = exact(tau, run)
+    tally.work += 0.5 * (V * V - vy * vy)
+    if kind == EV_SEP:
+        t_free = t + free_time(J3, mem.M4)
+    return Y, V, tau, (tau, t_free, wc)
+
+
+@_inline
+def bar_now(ws, kind, side, h, Y, V, t_ref, t, mem, run):
+    """``(known, Y, V, t_ref, ws)``: the wall now where the particle, at height ``h`` above
+    the rest, may be behind it by round-off (not at a collision, which put it there, nor
+    where the cached state bounds the gap: the wall cannot have moved that far)."""
+    tau, t_free, wc = ws
+    if kind == EV_BAR or (tau >= t_ref and side * (h - Y) > mem.vmax * (tau - t_ref) + NEAR):
+        return False, Y, V, t_ref, ws
+    wc, Y, V, _, _ = at(wc, tau, run)
+    return True, Y, V, tau, (tau, t_free, wc)
+
+
+@_inline
+def after(ws, kind, vy, vy_in):
+    """:func:`free_time` bounds the gap for the velocity the particle left the wall with
+    only (a disk sent one back down before it: seed 20, sinai case 14)."""
+    if kind != EV_SEP and vy != vy_in:
+        return (ws[0], -INF, ws[2])
+    return ws
+
+
+@_inline
+def ride_energy(ws, d, P, t_s, run):
+    """``(E_p, pending work)`` at time ``t_s`` of a particle riding the wall."""
+    return stuck_energy(d, P.vx, P.vy, phase(ws[0], t_s - P.t, run.period), run)
+
+
+# ---------------------------------------------------------------------- loop-facing names
+#: the hooks a kernel needs on this wall beyond the loop's four: ``energy_at(tab, run, mem,
+#: P, S, t) -> (E_p, pending work)`` of a particle riding the wall (its energy then changes
+#: between events)
+HOOKS = ("energy_at",)
+
+
+@_inline
+def run_constants(opt, consts, k):
+    """The :class:`~.records.DrivenRun` ``opt`` with the motion's constants, passed as the
+    array ``consts``, back in as a tuple (which stays in registers)."""
+    return DrivenRun(opt.period, wallfn.pack(consts), opt.max_events, opt.stop_ratio,
+                     opt.stick_dt, opt.Y0, opt.V0, opt.M2, opt.M3, opt.M4, opt.A, opt.vmax,
+                     opt.ylo, opt.yhi, opt.wr, opt.weA, opt.wk, opt.wa)
+
+
+@_inline
+def member_start(i, state0, run, d):
+    """Member ``i``'s :class:`~.records.Motion` (``state0[i] = (x, y, v_x, v_y)``, the wall
+    where the motion puts it at ``t = 0``) and :class:`~.records.DrivenMember`."""
+    vx0 = state0[i, 2]
+    vy0 = state0[i, 3]
+    E0 = particle_energy(vx0, vy0, d)
+    stopE = run.stop_ratio * E0 if run.stop_ratio > 0.0 else math.inf
+    mem = DrivenMember(E0, run.vmax * run.vmax * (1.0 + 1e-9), run.M2, run.M3, run.A, run.M4,
+                       run.vmax, stopE)
+    return Motion(0.0, 0.0, run.Y0, run.V0, state0[i, 0], state0[i, 1], vx0, vy0, False,
+                  False), mem
+
+
+@_inline
+def book_start(mem):
+    """The loop's bookkeeping: ``E_p``, the largest ``E_p`` so far, the largest error."""
+    return mem.E0, mem.E0, 0.0
+
+
+@_inline
+def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, energy_at):
+    """``out[0|1, i, ig...] = E_p, W`` up to ``t_until`` (``W``: the work the wall's
+    collisions did so far, so ``E_p - E_p(0) - W`` is the bookkeeping error, round-off
+    only; the largest relative to the largest energy so far is kept): ``(ig, B)``."""
+    Ep, Emax, book = B
+    n_t = t_grid.shape[0]
+    while ig < n_t and t_grid[ig] <= t_until:
+        if P.stuck:
+            e, dw = energy_at(tab, run, mem, P, S, t_grid[ig])
+        else:
+            e, dw = Ep, 0.0
+        w = tally.work + dw
+        out[0, i, ig] = e
+        out[1, i, ig] = w
+        b = abs(e - mem.E0 - w) / max(e, Emax)
+        if b > book:
+            book = b
+        ig += 1
+    return ig, (Ep, Emax, book)
+
+
+@_inline
+def book_event(tab, run, mem, P, B, tally):
+    """``E_p`` after an event, its largest value, and the stopping rule: after the event at
+    which ``E_p >= stop_ratio E_p(0)`` the member stops (``tally.stop``, ``tally.t_stop``;
+    its later samples NaN): ``(B, stop)``."""
+    _, Emax, book = B
+    Ep = particle_energy(P.vx, P.vy, tab.d)
+    if Ep > Emax:
+        Emax = Ep
+    stop = Ep >= mem.stopE
+    if stop:
+        tally.stop = 1
+        tally.t_stop = P.t
+    return (Ep, Emax, book), stop
+
+
+@_inline
+def book_end(B, tally):
+    tally.E_end = B[0]
+    tally.max_book = B[2]

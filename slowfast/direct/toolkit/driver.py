@@ -76,9 +76,11 @@ def compile_kernel(hooks: str, table: str | None = None,
     # a template is copied with its names bound; a plain hooks module is used as it is
     bound = specialise(hooks, {n: given[n] for n in names}).__name__ if names else hooks
     mod = importlib.import_module(bound)
-    absent = [h for h in HOOKS if not hasattr(mod, h)]
+    needs = (*HOOKS, *importlib.import_module(given["wall"]).HOOKS)
+    absent = [h for h in needs if not hasattr(mod, h)]
     if absent:
-        raise ValueError(f"hooks module {hooks} does not define {absent} (needs {list(HOOKS)})")
+        raise ValueError(f"hooks module {hooks} does not define {absent} (needs {list(needs)} "
+                         f"on the wall {given['wall']})")
     loop = specialise(LOOP, {"kernel": bound, "wall": given["wall"]},
                       stem="loop_" + hooks.rsplit(".", 1)[-1])
     _KERNELS[key] = loop
@@ -90,15 +92,31 @@ def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: n
                name: str | None = None, wall: str | None = None) -> None:
     """Run every member of ``state0`` with the kernel ``hooks`` on table record ``tab``
     (and the table's module ``table``, if the hooks bind it; the slow wall's module
-    ``wall``, :func:`wall_module`, default the harmonic spring).
+    ``wall``, :func:`wall_module` or :func:`.driven.wall_module`, default the harmonic
+    spring). ``opt``: an :class:`~.records.Options` on a springy wall, the
+    :class:`~.records.DrivenRun` on a prescribed one.
 
     A cold kernel (not compiled in this process or the cache) is announced with one
     status line on stderr before it compiles (:func:`slowfast.cache.compiling`), which
     calls it ``name`` (the kernel's registered name; default: the hooks module).
     """
     entry = compile_kernel(hooks, table, {"wall": wall} if wall else None).run_members
-    with compiling(f"the {name or hooks} direct kernel", [entry]):
-        entry(tab, opt, state0, t_grid, out, tally)
+    opt, consts = loop_options(opt)
+    what = "driven" if hasattr(opt, "mp") else "direct"
+    with compiling(f"the {name or hooks} {what} kernel", [entry]):
+        entry(tab, opt, consts, state0, t_grid, out, tally)
+
+
+def loop_options(opt: tuple) -> tuple[tuple, np.ndarray]:
+    """``(opt, consts)`` as the loop takes them: a prescribed motion's constants ``opt.mp``
+    (a tuple) as an array, since a parallel loop cannot take a tuple inside a record."""
+    mp = getattr(opt, "mp", None)
+    if mp is None:
+        return opt, _NO_CONSTS
+    return opt._replace(mp=0.0), np.array(mp, dtype=np.float64)
+
+
+_NO_CONSTS = np.zeros(0)
 
 
 def split_members(ok: np.ndarray, fast: Callable, slow: Callable, state0: np.ndarray,
@@ -237,4 +255,5 @@ _NOT_BINDABLE = ("SlidingGap.half_width must be a jitted function defined at mod
                  "(e.g. slowfast.symbolic.codegen.njit) so that kernels can import it")
 
 __all__ = ["HARMONIC_WALL", "HOOKS", "LOOP", "NO_GAP", "bind_names",
-           "compile_kernel", "run_kernel", "split_members", "table_module", "wall_module"]
+           "compile_kernel", "loop_options", "run_kernel", "split_members", "table_module",
+           "wall_module"]

@@ -1,19 +1,29 @@
 """Hooks of the generic kernel: every wall of every table after every event (a template).
 
-Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the
-table's wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its
+Bound by :func:`slowfast.direct.toolkit.compile_kernel` (a springy bar) or
+:func:`slowfast.direct.toolkit.driven.compile_driven` (a prescribed one) with ``table``
+(the table's wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its
 functions of the bar position, e.g. the gap's ``half_width``) and ``wall`` (the slow
-wall's module: the bar's motion, its root search, collision law and sticking, see
-:mod:`.wall_harmonic`), then bound into :mod:`.loop`; never imported as itself. Its table record is
+wall's module: :mod:`.wall_harmonic`, :mod:`.wall_smooth` or :mod:`.driven_wall`), then
+bound into the event loop; never imported as itself. Its table record is
 :class:`slowfast.direct.toolkit.tables.GenericTable`.
 
-Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at time ``t_ref``
-and advanced (one rotation) only when an event needs it; the bounds of ``y_b''``,
-``y_b'''`` and the bar's reach ``A`` (``|y_b| <= A``) come once from the member's
-conserved total energy; a particle whose straight path stays farther than ``A``
-from the bar's rest line cannot meet the bar, and one on its side of the bar that
-moves away from it faster than the bar's top speed (``sqrt(E2max)``)
-cannot be caught, so neither the bar state nor a root search is needed then.
+The hooks are written against the wall's *bar-facing contract* (``docs/toolkit.md``):
+the bar's height a time after now (``y_after``), the first crossing of the particle's
+path with it (``search``), the collision law (``collide``), sticking
+(``ride_event``, ``ride_at``, ``ride_end``), and the wall's own per-member state ``ws``
+and extra at a hit ``hx`` (a springy bar: nothing; a prescribed one: its phase time,
+the time before which no search is needed after a separation and its Taylor cache; its
+acceleration at a hit).
+
+Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at ``t_ref`` and
+moved on only when an event needs it; the bounds of ``y_b''``, ``y_b'''`` and the bar's
+reach ``A`` (``|y_b| <= A``) come once per member; a particle whose straight path stays
+farther than ``A`` from the bar's rest line cannot meet the bar, and one on its side of
+the bar that moves away from it faster than the bar's top speed (``sqrt(E2max)``)
+cannot be caught, so neither the bar state nor a root search is needed then. The gap's
+opening ``half_width(y_b)`` is evaluated only where the crossing lies between its
+smallest and largest value (``tab.w_lo``, ``tab.w_hi``).
 """
 
 from collections import namedtuple
@@ -34,20 +44,21 @@ from slowfast.direct.toolkit.records import (
     Motion,
 )
 
-_jit = jit(fastmath={"contract"}, error_model="numpy")
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
-#: The generic kernel's own state: which side of a two-sided bar the particle is on.
-State = namedtuple("State", "side")
-#: The next event: ``dt`` from now, its kind and wall, the bar state at a bar collision,
-#: and the bar side the path is on when it enters the bar's span (at ``t_in``).
-Event = namedtuple("Event", "dt kind index Yb Vb side_new t_in")
+#: The generic kernel's own state: which side of a two-sided bar the particle is on, and
+#: the wall's own per-member state.
+State = namedtuple("State", "side ws")
+#: The next event: ``dt`` from now, its kind and wall, the bar state at a bar collision
+#: (and the wall's extra there, ``hx``), and the bar side the path is on when it enters
+#: the bar's span (at ``t_in``).
+Event = namedtuple("Event", "dt kind index Yb Vb hx side_new t_in")
 
 
 @_hook
 def setup(tab, run, mem, P):
-    """The particle's side of a two-sided bar (+1 above)."""
-    return State(-1.0 if tab.two and P.y < tab.rest + P.Y else 1.0)
+    """The particle's side of a two-sided bar (+1 above), the wall's state at the start."""
+    return State(-1.0 if tab.two and P.y < tab.rest + P.Y else 1.0, wall.own(run))
 
 
 @_hook
@@ -57,15 +68,20 @@ def finish(tab, run, mem, P, S, ev, tally, t_end):
 
 
 @_hook
+def energy_at(tab, run, mem, P, S, t_s):
+    """``(E_p, pending work)`` at time ``t_s`` of a particle riding a prescribed wall."""
+    return wall.ride_energy(S.ws, tab.d, P, t_s, run)
+
+
+@_hook
 def next_event(tab, run, mem, P, S, tally):
     """Earliest of every wall, arc, disk, the gap and the bar (or a sticking episode's event)."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
-    side = S.side
+    side, ws = S
     rest = tab.rest
     two = tab.two
-    k = run.k
     A = mem.A
-    ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
+    ev, idx, t_ev, Yb, Vb, hx = EV_NONE, -1, INF, 0.0, 0.0, wall.NO_HIT
     side_new = side
     t_in = INF
     segs = table.segments(tab)
@@ -107,17 +123,15 @@ def next_event(tab, run, mem, P, S, tally):
                     elif h0 < -A:
                         side_new = -1.0
                     else:
-                        Yi, _ = wall.advance(Y, V, k, t + t_in - t_ref)
+                        ws, Yi = wall.y_after(ws, Y, V, t_ref, t, t_in, run)
                         side_new = 1.0 if h0 - Yi >= 0.0 else -1.0
-                h0 *= side_new
-                h1 = h0 + side_new * vy * (t_out - t_in) if vy != 0.0 else h0
-                if (h0 <= A or h1 <= A) and not (side_new * vy > 0.0 and vy * vy > mem.E2max):
-                    if t_ref != t:
-                        Y, V = wall.advance(Y, V, k, t - t_ref)
-                        t_ref = t
-                    tb, Yb, Vb, it = wall.first_root(side_new * (yp - rest), side_new * vy,
-                                                     -side_new, Y, V, k, mem.M2, mem.M3, t_in,
-                                                     t_out)
+                z0 = side_new * h0
+                w = side_new * vy
+                z1 = z0 + w * (t_out - t_in) if vy != 0.0 else z0
+                if (z0 <= A or z1 <= A) and not (w > 0.0 and vy * vy > mem.E2max):
+                    tb, Yb, Vb, hx, it, ws, Y, V, t_ref = wall.search(
+                        ws, Y, V, t_ref, t, side_new * (yp - rest), w, -side_new, z0, w,
+                        t_in, t_out, mem, run)
                     tally.iters += it
                     if tb < t_ev:
                         t_ev = tb
@@ -126,80 +140,74 @@ def next_event(tab, run, mem, P, S, tally):
             tg = (tab.gh - yp) / vy
             if tg > 0.0 and tg < t_ev:
                 dx = abs(x + vx * tg - tab.gc)
-                if dx <= tab.gx:
-                    Yg, _ = wall.advance(Y, V, k, t + tg - t_ref)
-                    if dx >= table.half_width(Yg, tab):
+                if dx <= tab.gx and dx >= tab.w_lo:
+                    closed = dx >= tab.w_hi
+                    if not closed:
+                        ws, Yg = wall.y_after(ws, Y, V, t_ref, t, tg, run)
+                        closed = dx >= table.half_width(Yg, tab)
+                    if closed:
                         t_ev = tg
                         ev = EV_GAP
     else:
-        t_ev, ev, idx, it = wall.sticking_event(segs, x, vx, Y, V, run.ks, rest, tab.xmin,
-                                              tab.xmax, mem.M2, mem.M3)
+        t_ev, ev, idx, it, ws = wall.ride_event(ws, segs, x, vx, Y, V, side, tab, mem, run)
         tally.iters += it
-    return (Event(t_ev, ev, idx, Yb, Vb, side_new, t_in),
-            Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side))
+    return (Event(t_ev, ev, idx, Yb, Vb, hx, side_new, t_in),
+            Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side, ws))
 
 
 @_hook
 def apply(tab, run, mem, P, S, ev, tally):
     """Move to the event, apply it, repair corners and round-off at the bar."""
     t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar = P
-    side = S.side
+    side, ws = S
     rest = tab.rest
-    k = run.k
-    kk = run.ks if stuck else k
     segs = table.segments(tab)
     arcs = table.arcs(tab)
     disks = table.disks(tab)
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
+    vy_in = vy
     # ------------------------------------------------ advance to the event
     if tab.two and ev.t_in <= t_ev:
         side = ev.side_new
     t += t_ev
+    ws = wall.tick(ws, t_ev, run)
     x += vx * t_ev
-    if kind == EV_BAR and not stuck:
-        Y = ev.Yb
-        V = ev.Vb
-        t_ref = t
-    elif stuck:
-        Y, V = wall.advance(Y, V, kk, t - t_ref)
-        t_ref = t
-    if stuck:
-        yp = rest + Y
-        vy = V
-    else:
-        yp += vy * t_ev
     # ------------------------------------------------ apply it
     if stuck:
+        Y, V, t_ref, ws = wall.ride_at(ws, Y, V, t_ref, t, kind, vy, mem, run, tally)
+        yp = rest + Y
+        vy = V
         if kind == EV_SEG:
             tally.wall += 1
-        stuck, skip_bar, vx, vy = nm.sticking_end(segs, kind, idx, vx, V)
-    elif kind == EV_SEG:
-        tally.wall += 1
-        vx, vy = nm.reflect_seg(segs, idx, vx, vy)
-        skip_bar = False
-    elif kind == EV_ARC:
-        tally.arc += 1
-        vx, vy = nm.reflect_arc(arcs, idx, x, yp, vx, vy)
-        skip_bar = False
-    elif kind == EV_DISK:
-        tally.arc += 1  # disks count as circular walls
-        vx, vy = nm.reflect_disk(disks, idx, x, yp, vx, vy)
-        skip_bar = False
-    elif kind == EV_GAP:
-        tally.gap += 1
-        yp = tab.gh
-        vy = -vy
-        skip_bar = False
-    elif kind == EV_BAR:
-        yp = rest + Y
-        vy, V, hit, stick = wall.bar_hit(vy, V, Y, side, k, run.m, run.cm, run.stick_dt,
-                                       run.frozen)
-        tally.bar += hit
-        if stick:
-            stuck = True
-            tally.stick += 1
+        stuck, skip_bar, vx, vy = wall.ride_end(segs, kind, idx, vx, V)
+    else:
+        yp += vy * t_ev
+        if kind == EV_SEG:
+            tally.wall += 1
+            vx, vy = nm.reflect_seg(segs, idx, vx, vy)
+            skip_bar = False
+        elif kind == EV_ARC:
+            tally.arc += 1
+            vx, vy = nm.reflect_arc(arcs, idx, x, yp, vx, vy)
+            skip_bar = False
+        elif kind == EV_DISK:
+            tally.arc += 1  # disks count as circular walls
+            vx, vy = nm.reflect_disk(disks, idx, x, yp, vx, vy)
+            skip_bar = False
+        elif kind == EV_GAP:
+            tally.gap += 1
+            yp = tab.gh
+            vy = -vy
+            skip_bar = False
+        elif kind == EV_BAR:
+            Y, V, t_ref, vy, hit, stick, ws = wall.collide(ws, t, ev, vy, side, run, tally)
+            yp = rest + Y
+            tally.bar += hit
+            if stick:
+                stuck = True
+                tally.stick += 1
     if not stuck:
         skip_seg = idx if kind == EV_SEG else -1
         skip_arc = idx if kind == EV_ARC else -1
@@ -210,13 +218,14 @@ def apply(tab, run, mem, P, S, ev, tally):
             tally.arc += na
             if vl > tally.max_violation:
                 tally.max_violation = vl
+        # round-off at the bar's ends may leave the particle a hair behind it
         if tab.xmin <= x <= tab.xmax and side * (yp - rest) <= mem.A:
-            if t_ref != t:
-                Y, V = wall.advance(Y, V, k, t - t_ref)
-                t_ref = t
+            known, Y, V, t_ref, ws = wall.bar_now(ws, kind, side, yp - rest, Y, V, t_ref, t,
+                                                  mem, run)
             g = side * (yp - rest - Y)
-            if g < 0.0:
+            if known and g < 0.0:
                 if -g > tally.max_violation:
                     tally.max_violation = -g
                 yp = rest + Y
-    return Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), State(side)
+    return (Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar),
+            State(side, wall.after(ws, kind, vy, vy_in)))

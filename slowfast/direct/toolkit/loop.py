@@ -1,21 +1,28 @@
-"""The event loop every toolkit kernel runs (a template: compiled once per kernel).
+"""The event loop every toolkit kernel runs, on every slow wall (a template).
 
 This module is never imported as itself. :func:`slowfast.direct.toolkit.compile_kernel`
 copies it with the line ``import kernel  # slowfast: bind`` replaced by an import of
 the kernel's hooks module and ``import wall  # slowfast: bind`` by the slow wall's
-module (:mod:`.wall_harmonic`, or :mod:`.wall_smooth` bound to a potential;
-:func:`slowfast.cache.specialise`), so the hooks are module globals: numba inlines them
-into this loop and caches the result per kernel and wall.
-The hooks (see :mod:`slowfast.direct.toolkit`)::
+module (:mod:`.wall_harmonic`; :mod:`.wall_smooth` bound to a potential; the prescribed
+wall :mod:`.driven_wall` bound to a motion; :func:`slowfast.cache.specialise`), so the
+hooks are module globals: numba inlines them into this loop and caches the result per
+kernel and wall. The hooks (see :mod:`slowfast.direct.toolkit`)::
 
     setup(tab, run, mem, P) -> S
     next_event(tab, run, mem, P, S, tally) -> (ev, P, S)      # ev.dt: time to the event
     apply(tab, run, mem, P, S, ev, tally) -> (P, S)           # move there and apply it
     finish(tab, run, mem, P, S, ev, tally, t_end) -> None     # the last, partial stretch
 
-The loop owns what every kernel shares: the per-run and per-member constants, the
-samples on the time grid (exact free motion between events, energy drift), the
-event limit (abort), the lowest particle height and the parallel loop over members.
+plus those the wall names in ``wall.HOOKS`` (the prescribed wall: ``energy_at``).
+
+The loop owns what every kernel on every wall shares: the event limit (abort), the
+lowest particle height and the parallel loop over members. What differs between walls
+is the wall's *loop contract*: the per-run constants (``run_constants``), the member's
+start (``member_start``), what a sample records (``record_samples``: a springy bar's
+``y_b, v_b, E_p`` and the energy drift; a prescribed wall's ``E_p``, the work ``W`` and
+the bookkeeping error), the bookkeeping after each event (``book_event``: a prescribed
+wall's largest energy and stopping rule) and what the member writes at its end
+(``book_end``); the bookkeeping ``B`` is the wall's own tuple, kept in registers.
 """
 
 import kernel  # slowfast: bind
@@ -24,46 +31,71 @@ import numpy as np
 import wall  # slowfast: bind
 
 from slowfast.cache import jit
-from slowfast.direct.toolkit import numerics as nm
+
+_jit = jit(fastmath={"contract"}, error_model="numpy")
+
+#: the kernel's energy of a particle riding the wall, for walls that ask for it
+#: (handed to ``wall.record_samples`` as a function: only a prescribed wall calls it)
+ENERGY_AT = getattr(kernel, "energy_at", None)
 
 
-@jit(fastmath={"contract"}, error_model="numpy")
-def member(i, tab, opt, state0, t_grid, out, tally):
-    """Event loop of member ``i``; writes ``out[:, i, :]`` and ``tally[i]``."""
-    run = wall.run_constants(opt, tab.k)
+@_jit
+def stop_samples(i, ig, out, tally):
+    """A member aborted at its event limit, or stopped: NaN from grid index ``ig`` on."""
+    for jg in range(ig, out.shape[2]):
+        for r in range(out.shape[0]):
+            out[r, i, jg] = np.nan
+    tally.drift = np.nan
+
+
+@_jit
+def member(i, tab, opt, consts, state0, t_grid, out, tally):
+    """Event loop of member ``i``; writes ``out[:, i, :]`` and ``tally[i]``.
+
+    ``consts``: the wall's run-time constants as an array (a prescribed motion's; a
+    parallel loop cannot take a tuple inside a record), empty for the springy walls.
+    """
+    run = wall.run_constants(opt, consts, tab.k)
     P, mem = wall.member_start(i, state0, run, tab.d)
     S = kernel.setup(tab, run, mem, P)
     rec = tally[i]
     rec.min_y = P.y
+    # in a register: hooks may write rec.min_y too, so a record field would be stored and
+    # reloaded at every event (the smaller of the two is the same minimum)
+    ymin = P.y
+    B = wall.book_start(mem)
     n_t = t_grid.shape[0]
     ig = np.int64(0)  # (a literal 0 would compile record_samples twice)
     nev = 0.0
-    maxdrift = 0.0
     while ig < n_t:
-        kk = run.ks if P.stuck else run.k
         ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
         if t_grid[ig] <= P.t + ev.dt:  # (most events: no sample due, and no call)
-            ig, maxdrift = wall.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref,
-                                             kk, P.stuck, P.vx, P.vy, run.k, run.m, tab.d,
-                                             mem.E0, maxdrift, out, rec)
+            ig, B = wall.record_samples(i, t_grid, ig, P.t + ev.dt, tab, run, mem, P, S, B,
+                                        out, rec, ENERGY_AT)
         if ig >= n_t:
             kernel.finish(tab, run, mem, P, S, ev, rec, t_grid[n_t - 1])
             break
         nev += 1.0
         if nev > run.max_events:
             rec.abort += 1
-            nm.abort_samples(i, ig, out, rec)
+            stop_samples(i, ig, out, rec)
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
-        if P.y < rec.min_y:
-            rec.min_y = P.y
-    rec.max_drift = maxdrift
+        if P.y < ymin:
+            ymin = P.y
+        B, stop = wall.book_event(tab, run, mem, P, B, rec)
+        if stop:
+            stop_samples(i, ig, out, rec)
+            break
+    wall.book_end(B, rec)
+    if ymin < rec.min_y:
+        rec.min_y = ymin
 
 
 @jit(parallel=True)
-def run_members(tab, opt, state0, t_grid, out, tally):
+def run_members(tab, opt, consts, state0, t_grid, out, tally):
     """All members in parallel (``numba.prange``); see :func:`member`."""
     for i in numba.prange(state0.shape[0]):
         # one index type: prange's is uint64 inside the parallel loop and int64 when
         # typed first, and each would compile the whole member loop
-        member(np.int64(i), tab, opt, state0, t_grid, out, tally)
+        member(np.int64(i), tab, opt, consts, state0, t_grid, out, tally)

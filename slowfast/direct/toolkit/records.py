@@ -26,6 +26,10 @@ Records
     the member's shared dynamic state: time, the bar (kept at time ``t_ref``), the
     particle, and the sticking flags. Every kernel carries it; the loop reads it to
     record samples.
+:class:`DrivenRun`, :class:`DrivenMember`
+    the same for a prescribed wall ``y(t)`` (:mod:`.driven_wall`): the motion's constants
+    and bounds are per run; ``Motion.t_ref`` is then the *phase time* of the cached wall
+    state ``(Y, V)`` (a kernel keeps the current phase time in its own state).
 """
 
 from __future__ import annotations
@@ -65,23 +69,49 @@ ARC = np.dtype([("cx", "f8"), ("cy", "f8"), ("r", "f8"), ("a0x", "f8"), ("a0y", 
 #: Fixed disks seen from outside (dispersing scatterers): centre and radius.
 DISK = np.dtype([("cx", "f8"), ("cy", "f8"), ("r", "f8")], align=True)
 
+#: A prescribed wall's run (shared by every member): the motion's period (0: aperiodic)
+#: and constants ``mp`` (a tuple of floats, :attr:`slowfast.driven.motion.Motion.constants`),
+#: the event limit, the stopping ratio (``E_p/E_p(0)``; 0: none), ``stick_dt``, the wall at
+#: ``t = 0`` (``Y0, V0``), its bounds ``M2 >= |y''|``, ``M3``, ``M4``, the reach ``A >= |y|``,
+#: the top speed ``vmax``, its range ``[ylo, yhi]``, the wall cache's radius ``wr`` (-1: no
+#: cache) and second-derivative error bound ``weA``, and for a harmonic motion
+#: (``y'' = -k (y - a)``) its ``wk = k`` and ``wa = a``.
+DrivenRun = namedtuple("DrivenRun", "period mp max_events stop_ratio stick_dt Y0 V0 "
+                                    "M2 M3 M4 A vmax ylo yhi wr weA wk wa")
+#: A member on a prescribed wall: ``E0 = E_p(0)``, ``E2max = vmax^2`` (1e-9 margin: a
+#: particle receding faster is never caught), the wall's bounds (the :class:`Member`
+#: names, so hooks read them alike) and the energy at which it stops (``inf``: never).
+DrivenMember = namedtuple("DrivenMember", "E0 E2max M2 M3 A M4 vmax stopE")
+
 # ---------------------------------------------------------------------- per member
-#: Counters and diagnostics of one member. Disks count as ``arc`` events (both are
-#: circular walls), so every sum of boundary events stays ``bar + wall + arc + gap``.
+#: Counters and diagnostics of one member, on every wall (each wall's loop contract fills
+#: its own; the public names below pick them); every sum of boundary events is over
+#: :data:`BOUNDARY` (``bar + wall + arc + disk + gap``). A prescribed wall adds the work of
+#: its collisions ``work``, the stopping rule (``stop``, ``t_stop``), the bookkeeping error
+#: ``max_book = max |E_p - E_p(0) - W| / max E_p`` and the final energy ``E_end``.
 TALLY = np.dtype([
-    ("bar", "i8"), ("wall", "i8"), ("arc", "i8"), ("gap", "i8"), ("stick", "i8"),
-    ("abort", "i8"), ("iters", "i8"),
+    ("bar", "i8"), ("wall", "i8"), ("arc", "i8"), ("disk", "i8"), ("gap", "i8"),
+    ("stick", "i8"), ("abort", "i8"), ("iters", "i8"), ("stop", "i8"),
     ("drift", "f8"), ("max_drift", "f8"), ("min_y", "f8"), ("max_violation", "f8"),
+    ("t_stop", "f8"), ("work", "f8"), ("max_book", "f8"), ("E_end", "f8"),
 ], align=True)
 #: public counter name -> :data:`TALLY` field
 COUNTERS = {"bar_collisions": "bar", "wall_events": "wall", "arc_events": "arc",
-            "gap_events": "gap", "sticking_episodes": "stick", "aborted_members": "abort",
-            "root_iterations": "iters"}
+            "disk_events": "disk", "gap_events": "gap", "sticking_episodes": "stick",
+            "aborted_members": "abort", "root_iterations": "iters"}
 #: public diagnostic name -> :data:`TALLY` field
 DIAGNOSTICS = {"energy_drift": "drift", "max_energy_drift": "max_drift",
                "min_particle_height": "min_y", "max_violation": "max_violation"}
+#: the same on a prescribed wall
+DRIVEN_COUNTERS = {"bar_collisions": "bar", "wall_events": "wall", "arc_events": "arc",
+                   "disk_events": "disk", "gap_events": "gap", "sticking_episodes": "stick",
+                   "aborted_members": "abort", "stopped_members": "stop",
+                   "root_iterations": "iters"}
+DRIVEN_DIAGNOSTICS = {"bookkeeping_error": "max_book", "stop_time": "t_stop",
+                      "work": "work", "min_particle_height": "min_y",
+                      "max_violation": "max_violation", "final_energy": "E_end"}
 #: the counters that are boundary events
-BOUNDARY = ("bar", "wall", "arc", "gap")
+BOUNDARY = ("bar", "wall", "arc", "disk", "gap")
 
 # ---------------------------------------------------------------------- event kinds
 #: Event kinds shared by the kernels (a kernel may add its own above ``EV_USER``).
@@ -90,10 +120,13 @@ EV_USER = 16
 
 
 def new_tally(n: int) -> np.ndarray:
-    """Zeroed :data:`TALLY` records for ``n`` members."""
-    return np.zeros(n, TALLY)
+    """Zeroed :data:`TALLY` records for ``n`` members (``t_stop`` NaN: none stopped)."""
+    tl = np.zeros(n, TALLY)
+    tl["t_stop"] = np.nan
+    return tl
 
 
-__all__ = ["ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "EV_ARC", "EV_BAR", "EV_DISK",
+__all__ = ["ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "DRIVEN_COUNTERS",
+           "DRIVEN_DIAGNOSTICS", "DrivenMember", "DrivenRun", "EV_ARC", "EV_BAR", "EV_DISK",
            "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "Member", "Motion",
            "Options", "Run", "SEGMENT", "TALLY", "new_tally"]

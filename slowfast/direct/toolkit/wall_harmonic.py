@@ -4,7 +4,8 @@ A *wall module* is what the event loop (:mod:`.loop`) and the generic kernel
 (:mod:`.generic`) bind as ``wall`` (``import wall  # slowfast: bind``): everything they
 need from the slow wall, under one set of names (the *wall contract*)::
 
-    run_constants(opt, k) -> Run                 per-run constants (k: the table record's)
+    run_constants(opt, consts, k) -> Run         per-run constants (k: the table record's;
+                                                 consts: nothing, an empty array)
     member_start(i, state0, run, d) -> (Motion, Member)   bounds from the total energy
     advance(Y, V, kk, dt) -> (Y, V)              the bar moved by dt (kk = run.k, or run.ks
                                                  while a particle rides it: mass 1 + m)
@@ -13,22 +14,31 @@ need from the slow wall, under one set of names (the *wall contract*)::
                                                  the first root of alpha + beta t + gamma y_b(t)
     bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen) -> (vy, V, collided, stuck)
     sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3) -> (t, kind, seg, it)
-    record_samples(...), energy(Y, V, vx, vy, k, m, d) -> (E, E_p)
+    energy(Y, V, vx, vy, k, m, d) -> (E, E_p)
+
+and the loop's bookkeeping (:mod:`.loop`): ``book_start``, ``record_samples`` (``y_b, v_b,
+E_p`` at each grid time and the largest energy drift, ``B``), ``book_event`` (nothing to
+book, never a stop), ``book_end`` (``tally.max_drift``), ``HOOKS`` (none beyond the four).
+
+and, for the generic kernel (:mod:`.generic`), the *bar-facing* names every slow wall
+has (the prescribed wall of :mod:`.driven_wall` too): ``own``, ``tick``, ``y_after``,
+``search``, ``collide``, ``ride_event``, ``ride_at``, ``ride_end``,
+``bar_now``, ``after`` and ``NO_HIT`` (``docs/toolkit.md``), written once for both springy
+walls in :mod:`.springy_bar`.
 
 This module is that contract for the harmonic spring: the names are today's numerics of
 :mod:`.numerics` themselves (the same compiled functions), so a kernel bound to it runs
 bit for bit as before. The general wall (any smooth ``U(y)``) is :mod:`.wall_smooth`.
 """
 
-from slowfast.cache import jit
+from slowfast.cache import jit, specialise
+from slowfast.direct.toolkit import numerics as nm
 from slowfast.direct.toolkit.numerics import (
     advance_bar,
     bar_hit,
     energy,
     first_root_b,
     member_start,
-    record_samples,
-    run_constants,
     sticking_event,
 )
 
@@ -38,13 +48,59 @@ first_root = first_root_b
 
 #: the wall's kind, as :attr:`slowfast.direct.walls.Harmonic.kind`
 KIND = "harmonic"
+#: the hooks a kernel needs on this wall beyond the loop's four
+HOOKS = ()
+
+_inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 
-@jit(fastmath={"contract"}, error_model="numpy", inline="always")
+@_inline
 def accel(Y, kk):
     """``y_b'' = -k y_b``."""
     return -kk * Y
 
 
-__all__ = ["KIND", "accel", "advance", "bar_hit", "energy", "first_root", "member_start",
-           "record_samples", "run_constants", "sticking_event"]
+# ---------------------------------------------------------------------- bar-facing names
+# written once for both springy walls (:mod:`.springy_bar`, bound to this module)
+_bar = specialise("slowfast.direct.toolkit.springy_bar", {"spring": __name__}, stem="bar")
+NO_HIT, after, bar_now, collide, own, ride_at, ride_end, ride_event, search, tick, y_after = (
+    _bar.NO_HIT, _bar.after, _bar.bar_now, _bar.collide, _bar.own, _bar.ride_at, _bar.ride_end,
+    _bar.ride_event, _bar.search, _bar.tick, _bar.y_after)
+
+
+# ---------------------------------------------------------------------- loop-facing names
+@_inline
+def run_constants(opt, consts, k):
+    """:func:`~.numerics.run_constants` (a spring has no run-time constants)."""
+    return nm.run_constants(opt, k)
+
+
+@_inline
+def book_start(mem):
+    """The loop's bookkeeping: the largest relative energy drift of the samples."""
+    return 0.0
+
+
+@_inline
+def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, energy_at):
+    """:func:`~.numerics.record_samples` from the member's state: ``(ig, B)``."""
+    kk = run.ks if P.stuck else run.k
+    return nm.record_samples(i, t_grid, ig, t_until, P.Y, P.V, P.t_ref, kk, P.stuck, P.vx,
+                             P.vy, run.k, run.m, tab.d, mem.E0, B, out, tally)
+
+
+@_inline
+def book_event(tab, run, mem, P, B, tally):
+    """Nothing to book after an event, and no stopping rule: ``(B, False)``."""
+    return B, False
+
+
+@_inline
+def book_end(B, tally):
+    tally.max_drift = B
+
+
+__all__ = ["HOOKS", "KIND", "NO_HIT", "accel", "advance", "after", "bar_hit", "bar_now",
+           "book_end", "book_event", "book_start", "collide", "energy", "first_root",
+           "member_start", "own", "record_samples", "ride_at", "ride_end", "ride_event",
+           "run_constants", "search", "sticking_event", "tick", "y_after"]

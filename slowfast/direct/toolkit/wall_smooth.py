@@ -55,9 +55,8 @@ import math
 import numpy as np
 import potential  # slowfast: bind
 
-from slowfast.cache import jit
+from slowfast.cache import jit, specialise
 from slowfast.direct.toolkit.numerics import (
-    DITHER,
     EV_EXIT,
     EV_SEG,
     EV_SEP,
@@ -65,10 +64,16 @@ from slowfast.direct.toolkit.numerics import (
     MAX_ITER,
     STICK_DT,
     TOL,
-    impulse,
+    bar_hit_force,
     particle_energy,
 )
 from slowfast.direct.toolkit.records import Member, Motion, Run
+from slowfast.direct.toolkit.wall_harmonic import (  # noqa: F401 (the loop-facing names)
+    HOOKS,
+    book_end,
+    book_event,
+    book_start,
+)
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
@@ -92,7 +97,7 @@ L = max(2, D + 1)
 
 # ---------------------------------------------------------------------- set-up
 @_jit
-def run_constants(opt, k):
+def run_constants(opt, consts, k):
     """:class:`~.records.Run` from the options (``k``, the table record's, is not used: the
     potential is the bound module's; ``run.k = 1`` scales its force, 0 when frozen)."""
     m = opt.m
@@ -354,31 +359,10 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
 
 # ---------------------------------------------------------------------- collisions
 @_jit
-def stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided):
-    """The sticking test after a collision (:func:`~.numerics.stick_test` with the
-    potential's force): ``(vy, V, collided, stuck)``."""
-    u = vy - V
-    a_push = -side * k * potential.dU(Y)
-    if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
-        ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
-        vc = (V + m * vy) / (1.0 + m)
-        vc = math.copysign(math.sqrt(2.0 * ev_vert / (1.0 + m)), vc)
-        return vc, vc, collided, True
-    return vy, V, collided, False
-
-
-@_jit
 def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
-    """The particle meets the bar: the collision law of :func:`~.numerics.bar_hit` (an
-    impulse below ``DITHER`` of ``|V|`` rounded without bias), then :func:`stick_test`."""
-    collided = False
-    if side * (vy - V) < 0.0:
-        collided = True
-        u = vy - V
-        d = cm * u
-        V = impulse(V, d, Y) if abs(d) < DITHER * abs(V) else V + d
-        vy = V - u
-    return stick_test(vy, V, Y, side, k, m, stick_dt, frozen, collided)
+    """The particle meets the bar: :func:`~.numerics.bar_hit` with the potential's force
+    ``k U'(Y)`` (the collision law, then the sticking test)."""
+    return bar_hit_force(vy, V, Y, side, k * potential.dU(Y), m, cm, stick_dt, frozen)
 
 
 @_jit
@@ -423,10 +407,13 @@ def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
 
 # ---------------------------------------------------------------------- samples
 @_jit
-def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0,
-                   maxdrift, out, tally):
+def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, maxdrift, out, tally,
+                   energy_at):
     """:func:`~.numerics.record_samples` on this wall: the samples up to ``t_until`` and
     their energy drift, ``(ig, maxdrift)``."""
+    Y, V, t_ref, stuck, vx, vy = P.Y, P.V, P.t_ref, P.stuck, P.vx, P.vy
+    kk = run.ks if stuck else run.k
+    k, m, d, E0 = run.k, run.m, tab.d, mem.E0
     n_t = t_grid.shape[0]
     while ig < n_t and t_grid[ig] <= t_until:
         Yg, Vg = advance(Y, V, kk, t_grid[ig] - t_ref)
@@ -442,3 +429,11 @@ def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m,
             tally.drift = (Eg - E0) / E0
         ig += 1
     return ig, maxdrift
+
+
+# ---------------------------------------------------------------------- bar-facing names
+# those of the harmonic wall, on this wall's numerics (:mod:`.springy_bar`)
+_bar = specialise("slowfast.direct.toolkit.springy_bar", {"spring": __name__}, stem="bar")
+NO_HIT, after, bar_now, collide, own, ride_at, ride_end, ride_event, search, tick, y_after = (
+    _bar.NO_HIT, _bar.after, _bar.bar_now, _bar.collide, _bar.own, _bar.ride_at, _bar.ride_end,
+    _bar.ride_event, _bar.search, _bar.tick, _bar.y_after)
