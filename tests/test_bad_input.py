@@ -89,6 +89,8 @@ BAD_TEXT: dict[str, list[str]] = {
     "initial": ["", "bogus"],
     "method": ["", "bogus"],
     "motion": ["", "sin(", "t**", "no_such_function(t)", "nan", "zoo"],
+    # a slow potential: not an expression, an unknown name, no well, not confining
+    "potential": ["", "y**", "__import__('os')", "y**2 + z", "2*y", "-y**2", "nan"],
     "out": ["", "{dir}", "{dir}/no-such-dir/x.nc", "{file}/x.nc"],
     "out_dir": ["", "{file}", "{file}/sub"],
     "scheduler": ["", "notanaddress", "tcp://:x", "tcp://127.0.0.1:{closed}"],

@@ -60,7 +60,7 @@ def register(sub) -> None:
     p.add_argument("--potential", default=None, metavar="EXPR",
                    help="fuzz with this slow potential U(y) in place of the description's "
                         "(in y and the system's parameters, e.g. 'k**2*y**4/4' or "
-                        "'k*y**2/2 + 100*y**4': the general wall)")
+                        "'k*y**2/2 + 100*y**4': the general wall; default: the description's own)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 

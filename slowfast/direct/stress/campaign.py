@@ -100,7 +100,7 @@ def member_check(kernel: str, motion_of: MotionOf | None = None):
 def with_potential(system, potential: str | None, what: str = "--potential"):
     """``system`` with its slow potential replaced by the text ``potential`` (an
     expression in ``y`` and the system's parameters; none: ``system`` itself)."""
-    if not potential:
+    if potential is None:
         return system
     from ...spec.expressions import parse_expression
     from ...spec.symbols import y

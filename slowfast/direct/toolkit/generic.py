@@ -1,12 +1,13 @@
 """Hooks of the generic kernel: every wall of every table after every event (a template).
 
-Bound by :func:`slowfast.direct.toolkit.compile_kernel` (a springy bar) or
-:func:`slowfast.direct.toolkit.driven.compile_driven` (a prescribed one) with ``table``
-(the table's wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its
-functions of the bar position, e.g. the gap's ``half_width``) and ``wall`` (the slow
-wall's module: :mod:`.wall_harmonic`, :mod:`.wall_smooth` or :mod:`.driven_wall`), then
-bound into the event loop; never imported as itself. Its table record is
-:class:`slowfast.direct.toolkit.tables.GenericTable`.
+Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the table's
+wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its functions of
+the bar position, e.g. the gap's ``half_width``) and ``wall`` (the slow wall's module:
+:mod:`.wall_harmonic`, :mod:`.wall_smooth` or :mod:`.driven_wall`), then bound into the
+event loop; never imported as itself. Its table record is
+:class:`slowfast.direct.toolkit.tables.GenericTable`. The fixed obstacles are searched,
+reflected and repaired through their contract (:mod:`.obstacles`), the sliding gap by
+:mod:`.obstacles.gap`.
 
 The hooks are written against the wall's *bar-facing contract* (``docs/toolkit.md``):
 the bar's height a time after now (``y_after``), the first crossing of the particle's
@@ -33,16 +34,10 @@ import wall  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit import numerics as nm
+from slowfast.direct.toolkit import obstacles as ob
 from slowfast.direct.toolkit.numerics import INF
-from slowfast.direct.toolkit.records import (
-    EV_ARC,
-    EV_BAR,
-    EV_DISK,
-    EV_GAP,
-    EV_NONE,
-    EV_SEG,
-    Motion,
-)
+from slowfast.direct.toolkit.obstacles import gap
+from slowfast.direct.toolkit.records import EV_BAR, EV_GAP, EV_NONE, EV_SEG, Motion
 
 _hook = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
@@ -86,26 +81,8 @@ def next_event(tab, run, mem, P, S, tally):
     t_in = INF
     segs = table.segments(tab)
     if not stuck:
-        arcs = table.arcs(tab)
-        disks = table.disks(tab)
-        for s_i in range(segs.shape[0]):
-            ts = nm.seg_time(segs, s_i, x, yp, vx, vy)
-            if ts < t_ev:
-                t_ev = ts
-                ev = EV_SEG
-                idx = s_i
-        for a_j in range(arcs.shape[0]):
-            ta = nm.arc_time(arcs, a_j, x, yp, vx, vy)
-            if ta < t_ev:
-                t_ev = ta
-                ev = EV_ARC
-                idx = a_j
-        for d_j in range(disks.shape[0]):
-            td = nm.disk_time(disks, d_j, x, yp, vx, vy)
-            if td < t_ev:
-                t_ev = td
-                ev = EV_DISK
-                idx = d_j
+        walls = (segs, table.arcs(tab), table.disks(tab))
+        t_ev, ev, idx = ob.earliest(walls, x, yp, vx, vy)
         # the bar matters only if the path enters the band |y - rest| <= A, and then
         # only while the particle does not recede faster than the bar can move
         hb0 = yp - rest
@@ -136,18 +113,16 @@ def next_event(tab, run, mem, P, S, tally):
                     if tb < t_ev:
                         t_ev = tb
                         ev = EV_BAR
-        if tab.has_gap and vy != 0.0:
-            tg = (tab.gh - yp) / vy
-            if tg > 0.0 and tg < t_ev:
-                dx = abs(x + vx * tg - tab.gc)
-                if dx <= tab.gx and dx >= tab.w_lo:
-                    closed = dx >= tab.w_hi
-                    if not closed:
-                        ws, Yg = wall.y_after(ws, Y, V, t_ref, t, tg, run)
-                        closed = dx >= table.half_width(Yg, tab)
-                    if closed:
-                        t_ev = tg
-                        ev = EV_GAP
+        if tab.has_gap:
+            tg, dx = gap.time(tab.gh, tab.gc, tab.gx, x, yp, vx, vy, t_ev)
+            if tg < t_ev and dx >= tab.w_lo:
+                closed = dx >= tab.w_hi
+                if not closed:
+                    ws, Yg = wall.y_after(ws, Y, V, t_ref, t, tg, run)
+                    closed = dx >= table.half_width(Yg, tab)
+                if closed:
+                    t_ev = tg
+                    ev = EV_GAP
     else:
         t_ev, ev, idx, it, ws = wall.ride_event(ws, segs, x, vx, Y, V, side, tab, mem, run)
         tally.iters += it
@@ -162,8 +137,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     side, ws = S
     rest = tab.rest
     segs = table.segments(tab)
-    arcs = table.arcs(tab)
-    disks = table.disks(tab)
+    walls = (segs, table.arcs(tab), table.disks(tab))
     t_ev = ev.dt
     kind = ev.kind
     idx = ev.index
@@ -184,22 +158,12 @@ def apply(tab, run, mem, P, S, ev, tally):
         stuck, skip_bar, vx, vy = wall.ride_end(segs, kind, idx, vx, V)
     else:
         yp += vy * t_ev
-        if kind == EV_SEG:
-            tally.wall += 1
-            vx, vy = nm.reflect_seg(segs, idx, vx, vy)
-            skip_bar = False
-        elif kind == EV_ARC:
-            tally.arc += 1
-            vx, vy = nm.reflect_arc(arcs, idx, x, yp, vx, vy)
-            skip_bar = False
-        elif kind == EV_DISK:
-            tally.arc += 1  # disks count as circular walls
-            vx, vy = nm.reflect_disk(disks, idx, x, yp, vx, vy)
+        if ob.fixed(kind):
+            vx, vy = ob.reflect(walls, kind, idx, x, yp, vx, vy, tally)
             skip_bar = False
         elif kind == EV_GAP:
             tally.gap += 1
-            yp = tab.gh
-            vy = -vy
+            yp, vy = gap.reflect(tab.gh, vy)
             skip_bar = False
         elif kind == EV_BAR:
             Y, V, t_ref, vy, hit, stick, ws = wall.collide(ws, t, ev, vy, side, run, tally)
@@ -209,15 +173,8 @@ def apply(tab, run, mem, P, S, ev, tally):
                 stuck = True
                 tally.stick += 1
     if not stuck:
-        skip_seg = idx if kind == EV_SEG else -1
-        skip_arc = idx if kind == EV_ARC else -1
-        skip_disk = idx if kind == EV_DISK else -1
-        if nm.near_wall(segs, arcs, disks, x, yp, skip_seg, skip_arc, skip_disk):
-            x, yp, vx, vy, vl, nw, na = nm.relocate(segs, arcs, disks, x, yp, vx, vy)
-            tally.wall += nw
-            tally.arc += na
-            if vl > tally.max_violation:
-                tally.max_violation = vl
+        if ob.near(walls, x, yp, kind, idx):
+            x, yp, vx, vy = ob.relocate(walls, x, yp, vx, vy, tally)
         # round-off at the bar's ends may leave the particle a hair behind it
         if tab.xmin <= x <= tab.xmax and side * (yp - rest) <= mem.A:
             known, Y, V, t_ref, ws = wall.bar_now(ws, kind, side, yp - rest, Y, V, t_ref, t,

@@ -74,11 +74,9 @@ import numpy as np
 from numba.core import types
 from numba.extending import intrinsic
 
-from . import obstacles as _ob
 from .arith import END, INF, NEAR, exact, fast, fma, inline
 from .obstacles import segment
 from .records import EV_EXIT, EV_SEG, EV_SEP, Member, Motion, Run
-from .records import TALLY as _TALLY
 
 TOL = 1e-12  # accept a bar root when the gap is below this (table lengths are O(1))
 STICK_DT = 1e-9  # sticking when the next bounce would come within this many bar periods
@@ -736,42 +734,6 @@ def abort_samples(i, ig, out, tally):
         out[1, i, jg] = np.nan
         out[2, i, jg] = np.nan
     tally.drift = np.nan
-
-
-# ---------------------------------------------------------------------- old names
-# The obstacle steps under their names before :mod:`.obstacles`, while callers move over.
-seg_time = segment.time
-arc_time = _ob.arc.time
-disk_time = _ob.disk.time
-on_arc = _ob.arc.on_arc
-reflect_arc = _ob.arc.reflect
-reflect_disk = _ob.disk.reflect
-reflect_circle = _ob.arc.reflect_circle
-
-
-@_exact
-def reflect_seg(segs, i, vx, vy):
-    """:func:`.obstacles.segment.reflect`."""
-    return segment.reflect(segs, i, 0.0, 0.0, vx, vy)
-
-
-@_jit
-def near_wall(segs, arcs, disks, x, y, skip_seg, skip_arc, skip_disk):
-    """:func:`.obstacles.near` with one skipped index per kind."""
-    kind, i = EV_SEG, skip_seg
-    if skip_arc >= 0:
-        kind, i = _ob.arc.EVENT, skip_arc
-    elif skip_disk >= 0:
-        kind, i = _ob.disk.EVENT, skip_disk
-    return _ob.near((segs, arcs, disks), x, y, kind, i)
-
-
-@_jit
-def relocate(segs, arcs, disks, x, y, vx, vy):
-    """:func:`.obstacles.relocate` returning ``(x, y, vx, vy, violation, walls, circles)``."""
-    t = np.zeros(1, _TALLY)
-    x, y, vx, vy = _ob.relocate((segs, arcs, disks), x, y, vx, vy, t[0])
-    return x, y, vx, vy, t[0].max_violation, t[0].wall, t[0].arc + t[0].disk
 
 
 __all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
