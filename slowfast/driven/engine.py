@@ -39,6 +39,7 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import sympy as sp
@@ -47,6 +48,14 @@ from scipy import optimize
 from ..errors import ParameterError
 from ..model import _kernels as K  # noqa: N812 - column constants
 from ..model._kernels import build_kernel
+from ..model.engine import (
+    ModelState,
+    check_phase,
+    leaky_tables,
+    sample_times,
+    schedule_start,
+    start_labels,
+)
 from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
@@ -70,15 +79,7 @@ class DriveConventions:
     E_p0: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.phase, str) and self.phase not in PHASES:
-            try:
-                object.__setattr__(self, "phase", float(self.phase))
-            except ValueError:
-                raise ParameterError(f"phase {self.phase!r} must be one of {', '.join(PHASES)} "
-                                     "or a number in [0, 1)") from None
-        if not isinstance(self.phase, str) and not 0.0 <= float(self.phase) < 1.0:
-            raise ParameterError(f"phase = {self.phase} must lie in [0, 1) (fraction of the "
-                                 "schedule period)")
+        object.__setattr__(self, "phase", check_phase(self.phase, PHASES))
         if self.initial not in INITIALS:
             raise ParameterError(f"initial = {self.initial!r} must be one of "
                                  f"{', '.join(INITIALS)}")
@@ -90,29 +91,14 @@ class DriveConventions:
 
 
 @dataclass
-class DriveState:
-    """Every member's state at time ``t`` (column layout in :mod:`slowfast.model._kernels`)."""
+class DriveState(ModelState):
+    """Every member's state at time ``t`` (column layout in :mod:`slowfast.model._kernels`)
+    and the members' common ``ln E_p(0)``, which the samples are taken relative to."""
 
-    t: float
-    floats: np.ndarray
-    ints: np.ndarray
-    rng: np.ndarray
-    lnE0: float
-    counts: np.ndarray = field(default=None)
-    diag: np.ndarray = field(default=None)
+    n_count: ClassVar[int] = K.N_COUNT_PRESCRIBED
+    n_diag: ClassVar[int] = K.N_DIAG_PRESCRIBED
 
-    def __post_init__(self) -> None:
-        n = self.floats.shape[0]
-        if self.counts is None:
-            self.counts = np.zeros((n, K.N_COUNT_PRESCRIBED), dtype=np.int64)
-        if self.diag is None:
-            self.diag = np.zeros((n, K.N_DIAG_PRESCRIBED))
-            self.diag[:, K.D_FIRST_CAPTURE] = -1.0
-            self.diag[:, K.D_FIRST_RELEASE] = -1.0
-
-    @property
-    def members(self) -> int:
-        return self.floats.shape[0]
+    lnE0: float = field(kw_only=True)
 
 
 @dataclass(frozen=True)
@@ -195,16 +181,11 @@ class DrivenModel:
         self.t_max = t_max
         self.breaks, self.mperiod = path_breaks(system, self.laws, motion, t_max)
         self.kernel = build_kernel(self.laws, motion.module().__name__)
-        self._leaky = self._leaky_tables()
+        self._leaky = leaky_tables(self.laws)
 
     @property
     def schedule_period(self) -> float:
         return float(self.laws.period)
-
-    def _leaky_tables(self) -> dict[int, dict[str, object]]:
-        from ..model.engine import leaky_tables
-
-        return leaky_tables(self.laws)
 
     # ------------------------------------------------------------------ initial state
     def initial_state(self, rng: np.random.Generator, members: int,
@@ -222,17 +203,7 @@ class DrivenModel:
         u = rng.uniform(size=members)
         n_comp = len(laws.names)
         if laws.period > 0 and len(laws.stage_fractions):
-            P = laws.period
-            if conv.phase == "random":
-                off = rng.uniform(0.0, P, members)
-            elif conv.phase == "synchronised":
-                off = np.zeros(members)
-            else:
-                off = np.full(members, float(conv.phase) * P)
-            cum = np.concatenate([[0.0], np.cumsum(laws.stage_fractions)])
-            cum[-1] = 1.0
-            stage = np.clip(np.searchsorted(cum, off / P, side="right") - 1, 0,
-                            len(laws.stage_fractions) - 1)
+            off, stage = schedule_start(laws, conv.phase, members, rng)
             fs[:, K.OFFSET] = off
             ist[:, K.STAGE] = stage
             for st in np.unique(stage):
@@ -252,17 +223,7 @@ class DrivenModel:
             w = np.array(wts, dtype=float)
             pick = np.searchsorted(np.cumsum(w) / w.sum(), u, side="right")
             comp = np.array(cands)[np.minimum(pick, len(cands) - 1)]
-        u2 = rng.uniform(size=members)
-        for tc, e in self._leaky.items():
-            idx = np.nonzero(comp == tc)[0]
-            if len(idx) == 0:
-                continue
-            if "cdf" not in e:
-                raise ParameterError("a member starts trapped but the release rule has no labels")
-            w0 = laws.control(e["rule"], y0)
-            F0 = np.interp(w0, e["w_grid"], e["cdf"])
-            F = F0 + u2[idx] * (e["cdf"][-1] - F0)
-            fs[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
+        start_labels(laws, self._leaky, comp, y0, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
         for c in range(n_comp):
             if laws.kinds[c] != 2:
@@ -271,17 +232,12 @@ class DrivenModel:
         fs[:, K.THETA] = rng.exponential(1.0, members)
         seeds = rng.integers(0, np.iinfo(np.uint64).max, size=members, dtype=np.uint64,
                              endpoint=True)
-        return DriveState(0.0, fs, ist, seeds, math.log(E0))
+        return DriveState(0.0, fs, ist, seeds, lnE0=math.log(E0))
 
     # ------------------------------------------------------------------ running
     def advance(self, state: DriveState, t_out: Sequence[float] | np.ndarray) -> DriveChunk:
         """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
-        t_out = np.ascontiguousarray(t_out, dtype=np.float64)
-        if t_out.ndim != 1 or len(t_out) == 0 or np.any(np.diff(t_out) <= 0):
-            raise ParameterError("sample times must be a non-empty increasing sequence")
-        if t_out[0] < state.t:
-            raise ParameterError(f"sample times start at {t_out[0]}, before the state's "
-                                 f"t = {state.t}")
+        t_out = sample_times(t_out, state.t)
         if self.mperiod <= 0 and self.t_max is not None and t_out[-1] > self.t_max * (1 + 1e-12):
             raise ParameterError(f"the aperiodic motion was checked up to t = {self.t_max}, "
                                  f"not {t_out[-1]}")

@@ -40,6 +40,7 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -83,16 +84,7 @@ class Conventions:
     bar_phase: str | float = "uniform"
 
     def __post_init__(self) -> None:
-        if isinstance(self.phase, str) and self.phase not in PHASES:
-            try:
-                object.__setattr__(self, "phase", float(self.phase))
-            except ValueError:
-                raise ParameterError(
-                    f"phase {self.phase!r} must be one of {', '.join(PHASES)} or a "
-                    "number in [0, 1)") from None
-        if not isinstance(self.phase, str) and not 0.0 <= float(self.phase) < 1.0:
-            raise ParameterError(
-                f"phase = {self.phase} must lie in [0, 1) (fraction of the period)")
+        object.__setattr__(self, "phase", check_phase(self.phase, PHASES))
         if self.initial not in INITIALS:
             raise ParameterError(f"initial = {self.initial!r} must be one of {', '.join(INITIALS)}")
         if self.dt is not None and not self.dt > 0:
@@ -106,23 +98,42 @@ class Conventions:
                 "steps_per_period": self.steps_per_period, "bar_phase": str(self.bar_phase)}
 
 
+def check_phase(phase: str | float, phases: tuple[str, ...]) -> str | float:
+    """A schedule phase as both models take it: one of ``phases``, or a fraction of the
+    schedule's period in ``[0, 1)``."""
+    if isinstance(phase, str) and phase not in phases:
+        try:
+            phase = float(phase)
+        except ValueError:
+            raise ParameterError(f"phase {phase!r} must be one of {', '.join(phases)} or a "
+                                 "number in [0, 1)") from None
+    if not isinstance(phase, str) and not 0.0 <= float(phase) < 1.0:
+        raise ParameterError(f"phase = {phase} must lie in [0, 1) (fraction of the schedule "
+                             "period)")
+    return phase
+
+
 @dataclass
 class ModelState:
     """Every member's state at time ``t`` (column layout in :mod:`._kernels`)."""
+
+    #: the slow law's counter and diagnostic widths: the kernel writes that many columns
+    n_count: ClassVar[int] = K.N_COUNT
+    n_diag: ClassVar[int] = K.N_DIAG
 
     t: float
     floats: np.ndarray  # (members, N_FLOAT)
     ints: np.ndarray  # (members, N_INT)
     rng: np.ndarray  # (members,) uint64
-    counts: np.ndarray = field(default=None)  # (members, N_COUNT) int64
-    diag: np.ndarray = field(default=None)  # (members, N_DIAG)
+    counts: np.ndarray = field(default=None)  # (members, n_count) int64
+    diag: np.ndarray = field(default=None)  # (members, n_diag)
 
     def __post_init__(self) -> None:
         n = self.floats.shape[0]
         if self.counts is None:
-            self.counts = np.zeros((n, K.N_COUNT), dtype=np.int64)
+            self.counts = np.zeros((n, self.n_count), dtype=np.int64)
         if self.diag is None:
-            self.diag = np.zeros((n, K.N_DIAG))
+            self.diag = np.zeros((n, self.n_diag))
             self.diag[:, K.D_FIRST_CAPTURE] = -1.0
             self.diag[:, K.D_FIRST_RELEASE] = -1.0
 
@@ -134,9 +145,52 @@ class ModelState:
     def components(self) -> np.ndarray:
         return self.ints[:, K.COMP]
 
-    def copy(self) -> ModelState:
-        return ModelState(self.t, self.floats.copy(), self.ints.copy(), self.rng.copy(),
-                          self.counts.copy(), self.diag.copy())
+
+def schedule_start(laws: NumericLaws, phase: str | float, members: int,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``(offset, stage)`` of every member at ``t = 0`` on the schedule: its offset into
+    the period (drawn for ``phase="random"``) and the stage active there."""
+    P = laws.period
+    if phase == "synchronised":
+        off = np.zeros(members)
+    elif phase == "random":
+        off = rng.uniform(0.0, P, members)
+    else:
+        off = np.full(members, float(phase) * P)
+    cum = np.concatenate([[0.0], np.cumsum(laws.stage_fractions)])
+    cum[-1] = 1.0
+    stage = np.clip(np.searchsorted(cum, off / P, side="right") - 1, 0,
+                    len(laws.stage_fractions) - 1)
+    return off, stage
+
+
+def start_labels(laws: NumericLaws, leaky: Mapping[int, dict], comp: np.ndarray,
+                 y: float | np.ndarray, u: np.ndarray, floats: np.ndarray) -> None:
+    """The release labels of the members that start trapped, into ``floats``: ``u``
+    (uniform, one per member) inverts the label CDF above the control at each member's
+    ``y`` (one ``y`` for all members on a prescribed path)."""
+    for tc, e in leaky.items():
+        idx = np.nonzero(comp == tc)[0]
+        if len(idx) == 0:
+            continue
+        if "cdf" not in e:
+            raise ParameterError("a member starts trapped but the release rule has no labels")
+        w0 = (laws.control(e["rule"], y) if np.ndim(y) == 0
+              else np.array([laws.control(e["rule"], y[i]) for i in idx]))
+        F0 = np.interp(w0, e["w_grid"], e["cdf"])
+        F = F0 + u[idx] * (e["cdf"][-1] - F0)
+        floats[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
+
+
+def sample_times(t_out: Sequence[float] | np.ndarray, t: float) -> np.ndarray:
+    """``t_out`` as the kernels take it, checked: increasing, none before the state's
+    time ``t``."""
+    t_out = np.ascontiguousarray(t_out, dtype=np.float64)
+    if t_out.ndim != 1 or len(t_out) == 0 or np.any(np.diff(t_out) <= 0):
+        raise ParameterError("sample times must be a non-empty increasing sequence")
+    if t_out[0] < t:
+        raise ParameterError(f"sample times start at {t_out[0]}, before the state's t = {t}")
+    return t_out
 
 
 @dataclass(frozen=True)
@@ -196,17 +250,7 @@ class Model:
         comp = np.zeros(members, dtype=np.int64)
         u = rng.uniform(size=members)
         if laws.period > 0 and len(laws.stage_fractions):
-            P = laws.period
-            if conv.phase == "synchronised":
-                off = np.zeros(members)
-            elif conv.phase == "random":
-                off = rng.uniform(0.0, P, members)
-            else:
-                off = np.full(members, float(conv.phase) * P)
-            cum = np.concatenate([[0.0], np.cumsum(laws.stage_fractions)])
-            cum[-1] = 1.0
-            stage = np.clip(np.searchsorted(cum, off / P, side="right") - 1, 0,
-                            len(laws.stage_fractions) - 1)
+            off, stage = schedule_start(laws, conv.phase, members, rng)
             fs[:, K.OFFSET] = off
             ist[:, K.STAGE] = stage
             for i in range(members):
@@ -230,18 +274,7 @@ class Model:
                 wts = np.array(wts, dtype=float)
                 comp[i] = cands[min(int(np.searchsorted(np.cumsum(wts) / wts.sum(), u[i],
                                                          side="right")), len(cands) - 1)]
-        # release labels of members that start trapped
-        u2 = rng.uniform(size=members)
-        for tc, e in self._leaky.items():
-            idx = np.nonzero(comp == tc)[0]
-            if len(idx) == 0:
-                continue
-            if "cdf" not in e:
-                raise ParameterError("a member starts trapped but the release rule has no labels")
-            w0 = np.array([laws.control(e["rule"], y[i]) for i in idx])
-            F0 = np.interp(w0, e["w_grid"], e["cdf"])
-            F = F0 + u2[idx] * (e["cdf"][-1] - F0)
-            fs[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
+        start_labels(laws, self._leaky, comp, y, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
         kinds = laws.kinds
         for i in range(members):
@@ -258,12 +291,7 @@ class Model:
                 conventions: Conventions | None = None) -> Chunk:
         """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
         conv = conventions or Conventions()
-        t_out = np.ascontiguousarray(t_out, dtype=np.float64)
-        if t_out.ndim != 1 or len(t_out) == 0 or np.any(np.diff(t_out) <= 0):
-            raise ParameterError("sample times must be a non-empty increasing sequence")
-        if t_out[0] < state.t:
-            raise ParameterError(
-                f"sample times start at {t_out[0]}, before the state's t = {state.t}")
+        t_out = sample_times(t_out, state.t)
         n, n_t = state.members, len(t_out)
         oy, ov, oep = (np.empty((n, n_t)) for _ in range(3))
         oc = np.empty((n, n_t), dtype=np.int8)
