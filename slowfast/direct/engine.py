@@ -195,16 +195,20 @@ def initial_states(
         E_p = E - (0.5 * v0**2 + table.wall.U(y0))
     px, py = table.sample_positions(rng, y0)
     speed = np.sqrt(2.0 * np.maximum(E_p, 0.0) / m)
+    return (y0, v0, px, py, *directions(table, speed, members, rng))
+
+
+def directions(table: Table, speed: float | np.ndarray, members: int,
+               rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``(v_x, v_y)`` of ``members`` particles of ``speed``, drawn after their positions:
+    ``d = 2``, an angle uniform in ``[0, 2 pi)``; ``d = 1``, ``v_x = +-u_p`` (the table's
+    horizontal speed) and ``v_y = +-speed`` with independent fair signs."""
     if table.d == 1:
         sx = rng.choice([-1.0, 1.0], members)
         sy = rng.choice([-1.0, 1.0], members)
-        pvx = sx * table.horizontal_speed
-        pvy = sy * speed
-    else:
-        ang = rng.uniform(0.0, 2.0 * np.pi, members)
-        pvx = speed * np.cos(ang)
-        pvy = speed * np.sin(ang)
-    return y0, v0, px, py, pvx, pvy
+        return sx * table.horizontal_speed, sy * speed
+    ang = rng.uniform(0.0, 2.0 * np.pi, members)
+    return speed * np.cos(ang), speed * np.sin(ang)
 
 
 def _bar_potential(table: Table, E: float):
@@ -242,5 +246,5 @@ def run_ensemble(
     return simulate(table, m, E, *state, t, **kwargs)
 
 
-__all__ = ["KERNELS", "check_mass", "get_kernel", "initial_states", "register_kernel",
-           "run_ensemble", "simulate", "system_table"]
+__all__ = ["KERNELS", "check_mass", "directions", "get_kernel", "initial_states",
+           "register_kernel", "run_ensemble", "simulate", "system_table"]

@@ -37,8 +37,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import ParameterError
-
 if TYPE_CHECKING:
     from .motion import PrescribedMotion
 
@@ -59,32 +57,19 @@ def schedule_period(system, params: Mapping[str, float]) -> float:
 def check_table_range(table, mot: PrescribedMotion, t_max: float) -> None:
     """The motion stays strictly inside the range of bar positions the table supports."""
     lo, hi = table.y_range
-    (t_lo, y_lo), (t_hi, y_hi) = mot.extremes(t_max)
-    from ..arguments import arg
-
-    for t_at, y_at in ((t_hi, y_hi), (t_lo, y_lo)):
-        if not lo < y_at < hi:
-            raise ParameterError(
-                f"{arg('motion')} y(t) = {mot.text} reaches y = {y_at:.6g} at t = {t_at:.6g}, "
-                f"outside the bar positions ({lo:.6g}, {hi:.6g}) the table of {table.name} "
-                "supports")
+    mot.check_inside(lo, hi, t_max, f"the bar positions ({lo:.6g}, {hi:.6g}) the table of "
+                     f"{table.name} supports")
 
 
 def initial_states(table, mot: PrescribedMotion, epsilon: float, members: int,
                    rng: np.random.Generator, t_max: float | None = None) -> np.ndarray:
     """``(members, 4)`` states ``(x, y, v_x, v_y)`` at ``t = 0``, drawn as the module says."""
+    from ..direct.engine import directions
+
     y0 = float(mot.y(0.0))
     v0 = particle_speed(mot, epsilon, t_max)
     px, py = table.sample_positions(rng, np.full(members, y0))
-    if table.d == 1:
-        sx = rng.choice([-1.0, 1.0], members)
-        sy = rng.choice([-1.0, 1.0], members)
-        vx = sx * table.horizontal_speed
-        vy = sy * v0
-    else:
-        ang = rng.uniform(0.0, 2.0 * np.pi, members)
-        vx = v0 * np.cos(ang)
-        vy = v0 * np.sin(ang)
+    vx, vy = directions(table, v0, members, rng)
     return np.ascontiguousarray(np.stack([px, py, vx, vy], axis=1))
 
 

@@ -87,10 +87,6 @@ class PrescribedMotion:
     def d2y(self, t: np.ndarray | float) -> np.ndarray:
         return self._funcs[2](t)
 
-    @property
-    def periodic(self) -> bool:
-        return self.period is not None
-
     def span(self, t_max: float | None = None) -> tuple[float, float]:
         """The times a check covers: one period, else ``[0, t_max]``."""
         if self.period is not None:
@@ -135,7 +131,6 @@ class PrescribedMotion:
         roots = np.mod(_sign_changes(f, np.concatenate([[-h], ts[:-1]])), P)
         roots[roots > P * (1.0 - 1e-13)] = 0.0  # a root at P is the root at 0
         return np.unique(roots)
-        return roots
 
     def extremes(self, t_max: float | None = None) -> tuple[tuple[float, float],
                                                              tuple[float, float]]:
@@ -201,14 +196,19 @@ class PrescribedMotion:
                 raise ParameterError(
                     f"{_arg('motion')} y(t) = {self.text}: {name} is not a finite real number "
                     f"at t = {_fmt(t_bad)}; a motion must be finite and differentiable")
+        self.check_inside(lo, hi, t_max, f"the allowed range ({_fmt(lo)}, {_fmt(hi)}) of "
+                          f"{where} (its reachable range U(y) < E, where every component's "
+                          "volume and the table are checked)")
+
+    def check_inside(self, lo: float, hi: float, t_max: float | None, within: str) -> None:
+        """``y(t)`` strictly inside ``(lo, hi)`` over the span (the higher end is checked
+        first); ``within`` names the range in the message."""
         (t_lo, y_lo), (t_hi, y_hi) = self.extremes(t_max)
         for t_at, y_at in ((t_hi, y_hi), (t_lo, y_lo)):
             if not lo < y_at < hi:
                 raise ParameterError(
                     f"{_arg('motion')} y(t) = {self.text} reaches y = {_fmt(y_at)} at t = "
-                    f"{_fmt(t_at)}, outside the allowed range ({_fmt(lo)}, {_fmt(hi)}) of "
-                    f"{where} (its reachable range U(y) < E, where every component's volume "
-                    "and the table are checked)")
+                    f"{_fmt(t_at)}, outside {within}")
 
     @cached_property
     def structure(self) -> tuple[sp.Expr, tuple[sp.Symbol, ...], np.ndarray]:
