@@ -1,7 +1,11 @@
 """Hook specifications: what a slowfast plugin may implement.
 
 A plugin is a module (or object) exposed through the entry-point group
-``slowfast.plugins`` whose functions carry :data:`slowfast.hookimpl`.
+``slowfast.plugins`` whose functions carry :data:`slowfast.hookimpl`. A hook that only
+registers what the plugin defines is one line, :func:`provides`::
+
+    slowfast_systems = provides(SYSTEM)
+    slowfast_direct_kernels = provides(KERNEL)
 """
 
 from __future__ import annotations
@@ -12,6 +16,21 @@ import pluggy
 
 hookspec = pluggy.HookspecMarker("slowfast")
 hookimpl = pluggy.HookimplMarker("slowfast")
+
+
+def provides(*items: object) -> Callable[[Callable[[object], None]], None]:
+    """An implementation of any of the hooks below that registers ``items``, in order.
+
+    pluggy finds a hook by the name it has in the plugin, so bind the result to the
+    hook's name: ``slowfast_experiments = provides(EXPERIMENT)``.
+    """
+
+    @hookimpl
+    def hook(register: Callable[[object], None]) -> None:
+        for item in items:
+            register(item)
+
+    return hook
 
 
 @hookspec

@@ -12,7 +12,7 @@ import sympy as sp
 from slowfast_stadium import slowfast_direct_kernels  # noqa: F401
 from slowfast_stadium.geometry import CONSTRAINTS, PARAMETERS, E, h, k, volume
 
-from slowfast import hookimpl
+from slowfast.hookspecs import provides
 from slowfast.spec import (
     Leaky,
     LeakyCapture,
@@ -25,6 +25,7 @@ from slowfast.spec import (
     y,
 )
 
+from .experiments import EXPERIMENT
 from .throat import half_width
 
 lost_volume = 2 * sp.pi * h**2 * (sp.acos(w / h) - (w / h) * sp.sqrt(1 - (w / h) ** 2))
@@ -55,14 +56,5 @@ SYSTEM = System(
     table=lazy_table(f"{__name__}.table"),
 )
 
-
-@hookimpl
-def slowfast_systems(register):
-    register(SYSTEM)
-
-
-@hookimpl
-def slowfast_experiments(register):
-    from .experiments import EXPERIMENT
-
-    register(EXPERIMENT)
+slowfast_systems = provides(SYSTEM)
+slowfast_experiments = provides(EXPERIMENT)

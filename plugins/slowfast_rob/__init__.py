@@ -2,9 +2,11 @@
 
 import sympy as sp
 
-from slowfast import hookimpl
 from slowfast.direct.kernels import Kernel
+from slowfast.hookspecs import provides
 from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, lazy_table, y
+
+from .experiments import EXPERIMENT
 
 L, h, lam, k, u_p, E = sp.symbols("L h lam k u_p E", real=True)
 
@@ -41,11 +43,6 @@ SYSTEM = System(
 )
 
 
-@hookimpl
-def slowfast_systems(register):
-    register(SYSTEM)
-
-
 #: the ROB's specialised direct kernel (springy, driven and lanes); its code is imported
 #: when it first runs, so loading the plugin does not import numba
 KERNEL = Kernel(
@@ -58,14 +55,6 @@ KERNEL = Kernel(
     lane_hooks="slowfast_rob.lanes",
 )
 
-
-@hookimpl
-def slowfast_direct_kernels(register):
-    register(KERNEL)
-
-
-@hookimpl
-def slowfast_experiments(register):
-    from .experiments import EXPERIMENT
-
-    register(EXPERIMENT)
+slowfast_systems = provides(SYSTEM)
+slowfast_direct_kernels = provides(KERNEL)
+slowfast_experiments = provides(EXPERIMENT)

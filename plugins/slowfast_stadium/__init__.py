@@ -1,9 +1,10 @@
 """Slanted half-stadium with a springy floor: one ergodic component."""
 
-from slowfast import hookimpl
 from slowfast.direct.kernels import Kernel
+from slowfast.hookspecs import provides
 from slowfast.spec import Ergodic, System, lazy_table, y
 
+from .experiments import EXPERIMENT
 from .geometry import CONSTRAINTS, PARAMETERS, E, k, volume
 
 SYSTEM = System(
@@ -19,11 +20,6 @@ SYSTEM = System(
 )
 
 
-@hookimpl
-def slowfast_systems(register):
-    register(SYSTEM)
-
-
 #: the stem-and-cap kernel (the stadium's and the mushroom's), springy and in lanes; its
 #: code is imported when it first runs, so loading the plugin does not import numba. (No
 #: driven hooks: they beat the generic driven kernel by 1.13-1.14x, below the 1.15x a
@@ -36,14 +32,6 @@ KERNEL = Kernel(
     lane_hooks="slowfast_stadium.lanes",
 )
 
-
-@hookimpl
-def slowfast_direct_kernels(register):
-    register(KERNEL)
-
-
-@hookimpl
-def slowfast_experiments(register):
-    from .experiments import EXPERIMENT
-
-    register(EXPERIMENT)
+slowfast_systems = provides(SYSTEM)
+slowfast_direct_kernels = provides(KERNEL)
+slowfast_experiments = provides(EXPERIMENT)

@@ -13,7 +13,7 @@ The paper does not treat this system; it shows what a plugin needs to provide.
 
 import sympy as sp
 
-from slowfast import hookimpl
+from slowfast.hookspecs import provides
 from slowfast.spec import Ergodic, Parameter, Schedule, Stage, System, y
 
 h, k, tau, T, E = sp.symbols("h k tau T E", real=True)
@@ -39,7 +39,4 @@ SYSTEM = System(
     rules=(Schedule(T, (Stage(tau, ("up", "down")), Stage(1 - tau, ("open",)))),),
 )
 
-
-@hookimpl
-def slowfast_systems(register):
-    register(SYSTEM)
+slowfast_systems = provides(SYSTEM)

@@ -17,8 +17,8 @@ toolkit (:mod:`slowfast.direct.toolkit`, see :mod:`.kernel`).
 
 import sympy as sp
 
-from slowfast import hookimpl
 from slowfast.direct.kernels import Kernel
+from slowfast.hookspecs import provides
 from slowfast.spec import Constraint, Ergodic, Parameter, System, lazy_table, y
 
 a, top, l0, r, cy, k, E = sp.symbols("a top l0 r cy k E", real=True)
@@ -54,11 +54,6 @@ SYSTEM = System(
 )
 
 
-@hookimpl
-def slowfast_systems(register):
-    register(SYSTEM)
-
-
 #: the ``"box-disk"`` kernel (:mod:`.kernel`); named by module, so that loading the plugin
 #: imports none of its kernel code (nor numba)
 KERNEL = Kernel(
@@ -68,7 +63,5 @@ KERNEL = Kernel(
     check_shape="slowfast_sinai.kernel:box_disk_shape",
 )
 
-
-@hookimpl
-def slowfast_direct_kernels(register):
-    register(KERNEL)
+slowfast_systems = provides(SYSTEM)
+slowfast_direct_kernels = provides(KERNEL)
