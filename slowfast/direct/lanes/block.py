@@ -57,6 +57,7 @@ from ..toolkit.numerics import (
     ANCHOR,
     INF,
     TOL,
+    local_curvature,
 )
 
 # ---------------------------------------------------------------------- driver fields
@@ -233,11 +234,7 @@ def root_iter(first, done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out, al
         ia_n = ia * (2.0 - r)
         newton = abs(1.0 - r) < 1e-4
     lin = f * ia_n
-    Mq = M3g * (2.0 / 3.0) * lin + gamma * k * Ys
-    if Mq > Mg:
-        Mq = Mg
-    elif Mq < 0.0:
-        Mq = 0.0
+    Mq = local_curvature(lin, M3g, gamma * k * Ys, -0.0, Mg)
     e = 0.5 * Mq * lin * ia_n
     zero = Mg == 0.0
     if first:

@@ -19,8 +19,9 @@ only the thin check hooks (:mod:`.hooks`) are compiled with each kernel.
 * :func:`bar_at`: the bar's own motion, independent of the kernels' walls: the harmonic
   spring by its exact rotation (``uc`` empty), any polynomial ``U`` (``U' = sum_j uc[j]
   y^j``) by :func:`series_advance`, a Taylor integrator of its own (another degree,
-  another step rule and another evaluation of the series than the general wall's
-  :mod:`slowfast.direct.toolkit.wall_smooth`, and no energy projection), whose error over
+  another step rule and another composition of the series than the general wall's
+  :mod:`slowfast.direct.toolkit.wall_smooth`, and no energy projection; only the Horner
+  evaluation of a series is the same function), whose error over
   a flight is far below the checks' tolerances (``tests/direct/test_stress_checks.py``
   holds it against DOP853).
 * :func:`flight`: the independent propagation of one flight between two events: the
@@ -39,6 +40,7 @@ import numpy as np
 from ...cache import jit
 from ..toolkit import numerics as nm
 from ..toolkit import obstacles as ob
+from ..toolkit.arith import two_sum
 from ..toolkit.records import EV_NONE, TALLY
 
 INF = math.inf
@@ -122,8 +124,8 @@ SERIES_STEP = 0.25
 @_jit
 def series_coef(Y, V, k, uc, a, pw):
     """The Taylor series ``a[0..SERIES_N]`` of the bar ``y'' = -k sum_j uc[j] y^j`` from
-    ``(Y, V)``, and the step within which :func:`series_at` uses it (``SERIES_STEP`` of its
-    radius). The coefficients from the powers ``y(t)^j`` (rows of the scratch ``pw``) as
+    ``(Y, V)``, and the step within which :func:`series_advance` uses it (``SERIES_STEP`` of
+    its radius). The coefficients from the powers ``y(t)^j`` (rows of the scratch ``pw``) as
     Cauchy products, term by term (the general wall composes ``U'`` by Horner's scheme)."""
     n_c = uc.shape[0]
     a[0] = Y
@@ -147,17 +149,6 @@ def series_coef(Y, V, k, uc, a, pw):
 
 
 @_jit
-def series_at(a, tau):
-    """``(y, y')`` of the series ``a`` at ``tau`` (Horner)."""
-    y = a[SERIES_N]
-    v = SERIES_N * a[SERIES_N]
-    for j in range(SERIES_N - 1, 0, -1):
-        y = y * tau + a[j]
-        v = v * tau + j * a[j]
-    return y * tau + a[0], v
-
-
-@_jit
 def series_advance(Y, V, k, uc, dt):
     """The bar moved by ``dt >= 0`` on ``y'' = -k U'(y)``: steps of :func:`series_coef`'s
     length, each from the state the last one reached (no projection)."""
@@ -168,8 +159,8 @@ def series_advance(Y, V, k, uc, dt):
     while dt > 0.0:
         h = series_coef(Y, V, k, uc, a, pw)
         if h >= dt:
-            return series_at(a, dt)
-        Y, V = series_at(a, h)
+            return nm.series_at(a, SERIES_N, dt)
+        Y, V = nm.series_at(a, SERIES_N, h)
         dt -= h
     return Y, V
 
@@ -246,7 +237,7 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter, uc):
                 ua = u
                 hu = series_coef(Yu, Vu, k, uc, a, pw)
             if w - ua <= hu:
-                Yw, Vw = series_at(a, w - ua)
+                Yw, Vw = nm.series_at(a, SERIES_N, w - ua)
             else:
                 Yw, Vw = series_advance(Yu, Vu, k, uc, hh)
         fw = side * (a0 + b0 * w - Yw)
@@ -382,10 +373,8 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
         # ---------------------------------------------- reflect at the wall
         x += vx * tw
         y += vy * tw
-        s2 = s + tw
-        bb = s2 - s
-        s_lo += (s - (s2 - bb)) + (tw - bb)
-        s = s2
+        s, e = two_sum(s, tw)
+        s_lo += e
         vx, vy = ob.reflect(walls, kind, idx, x, y, vx, vy, counts)
         n_refl += 1
         if ob.near(walls, x, y, kind, idx):
@@ -396,5 +385,5 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
 
 
 __all__ = ["SERIES_N", "SERIES_STEP", "bar_along", "bar_at", "bar_curvature", "bar_scan",
-           "flight", "inside_walls", "outside_depth", "series_advance", "series_at",
-           "series_coef", "wall_distance"]
+           "flight", "inside_walls", "outside_depth", "series_advance", "series_coef",
+           "wall_distance"]

@@ -76,7 +76,6 @@ from .numerics import (
     first_root_inline,
     impulse,
     member_start,
-    record_samples,
     rot,
     run_constants,
     separation_time,
@@ -117,7 +116,7 @@ __all__ = [
     "advance_bar", "bar_bounds", "bar_hit", "bar_hit_rounded", "bar_range",
     "bind_names", "collide", "collide_c", "compile_kernel", "loop_options", "energy", "first_root",
     "fields", "first_root_b", "first_root_inline", "generic_table", "impulse",
-    "member_start", "new_tally", "obstacles", "record_samples", "rot", "run_constants",
+    "member_start", "new_tally", "obstacles", "rot", "run_constants",
     "run_kernel", "separation_time", "split_members", "sticking_end",
     "sticking_event", "table_module", "wall_module"
 ]

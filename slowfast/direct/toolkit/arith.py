@@ -1,4 +1,5 @@
-"""What the bar numerics and the obstacles share: ``fma``, the tolerances, the compile flavours.
+"""What the bar numerics and the obstacles share: ``fma``, the error-free products and
+sums, the tolerances, the compile flavours.
 
 A module of its own below :mod:`.numerics` and :mod:`.obstacles`, so that the bar's
 sticking episodes can reflect at a segment and a segment can use the error-free
@@ -48,4 +49,23 @@ def fma(typingctx, a, b, c):
     return sig, codegen
 
 
-__all__ = ["END", "INF", "NEAR", "exact", "fast", "fma", "inline"]
+@inline
+def two_prod(a, b):
+    """``(p, e)``: ``p = fl(a b)`` and its exact error ``a b - p`` (one ``fma``)."""
+    p = a * b
+    return p, fma(a, b, -p)
+
+
+@inline
+def two_sum(a, b):
+    """``(s, e)``: ``s = fl(a + b)`` and its exact error ``a + b - s`` (Knuth's TwoSum).
+
+    Only additions, so no flavour's contraction can change it: inlined, it is exact in a
+    caller of any flavour but one that reassociates (none here does).
+    """
+    s = a + b
+    t = s - a
+    return s, (a - (s - t)) + (b - t)
+
+
+__all__ = ["END", "INF", "NEAR", "exact", "fast", "fma", "inline", "two_prod", "two_sum"]

@@ -49,16 +49,18 @@ import math
 import wallfn  # slowfast: bind
 
 from slowfast.cache import jit
-from slowfast.direct.toolkit.numerics import INF, MAX_ITER, NEAR, TOL, particle_energy
-from slowfast.direct.toolkit.records import (
-    EV_BAR,
-    EV_EXIT,
-    EV_SEG,
-    EV_SEP,
-    DrivenMember,
-    DrivenRun,
-    Motion,
+from slowfast.direct.toolkit.numerics import (
+    INF,
+    MAX_ITER,
+    NEAR,
+    TOL,
+    approach_step,
+    exit_time,
+    particle_energy,
+    recede_step,
+    ride_search,
 )
+from slowfast.direct.toolkit.records import EV_BAR, EV_SEG, EV_SEP, DrivenMember, DrivenRun, Motion
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 #: for a kernel's hot call site (see :func:`first_root_inline`)
@@ -183,37 +185,12 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
         if fp < 0.0:
             if f <= TOL:
                 return s, Y, V, A2, eA, it, wc
-            a = -fp
-            r = a * ia
-            if abs(1.0 - r) < 1e-4:
-                # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
-                ia *= 2.0 - r
-            else:
-                ia = 1.0 / a
-            lin = f * ia
-            if Mg == 0.0:
-                step = lin
-            else:
-                # local curvature bound on [s, s + 2 lin]: -f'' + M3 T/3, within [0, Mg]
-                Mq = M3g * (2.0 / 3.0) * lin - f2 + ag * eA
-                if Mq > Mg:
-                    Mq = Mg
-                elif Mq < 0.0:
-                    Mq = 0.0
-                e = 0.5 * Mq * lin * ia
-                if e < 1e-4:
-                    step = lin * (1.0 - e)
-                else:
-                    step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
-            # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step
-            accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
+            # y'' is known to eA only: the curvature's bounds widened by it
+            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, -f2, ag * eA)
         else:
             if Mg == 0.0:
                 return INF, Y, V, A2, eA, it, wc
-            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
-            f2s = f2 - ag * eA
-            if f2s > 0.0 and M3g > 0.0:
-                step = max(step, 3.0 * f2s / M3g)
+            step = recede_step(f, fp, Mg, M3g, f2 - ag * eA)
         if s + step == s:
             # no representable progress: exact contact; report a touch, the kernel decides
             return s, Y, V, A2, eA, it, wc
@@ -316,41 +293,27 @@ def separation(side, tau0, s1, run):
     return s, Y, V, A2, J3, it
 
 
+@_inline
+def ride_root(alpha, beta, gamma, t1, rs):
+    """:func:`~slowfast.direct.toolkit.numerics.ride_search`'s root on this wall, ``rs =
+    (tau, wc, run)`` (:func:`first_root` from phase time ``tau``, the cache handed on)."""
+    tau, wc, run = rs
+    t, _, _, _, _, it, wc = first_root(alpha, beta, gamma, tau, 0.0, t1, False, 0.0, 0.0, 0.0,
+                                       0.0, wc, run)
+    return t, it, (tau, wc, run)
+
+
 @_jit
 def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
     """Next event of a particle riding the wall (at ``rest + y``, moving with ``vx``):
     ``(s, EV_SEP | EV_EXIT | EV_SEG, segment, iterations, wc)``: separation
     (:func:`separation`), leaving the wall's span ``[xmin, xmax]``, or a fixed segment
-    (found by :func:`first_root` on the ridden path)."""
-    te = INF
-    if vx > 0.0:
-        te = (xmax - x) / vx
-    elif vx < 0.0:
-        te = (xmin - x) / vx
-    t_ev, _, _, _, _, n_iter = separation(side, tau, te, run)
-    ev = EV_SEP
-    if not t_ev < te:
-        t_ev = te
-        ev = EV_EXIT
-    idx = -1
-    for s_i in range(segs.shape[0]):
-        nx = segs[s_i].nx
-        ny = segs[s_i].ny
-        al = nx * (x - segs[s_i].ax) + ny * (rest - segs[s_i].ay)
-        be = nx * vx
-        if ny == 0.0:
-            ts = al / (-be) if be < 0.0 else INF
-            if not ts > 0.0:
-                ts = INF
-        else:
-            ts, _, _, _, _, it, wc = first_root(al, be, ny, tau, 0.0, t_ev, False, 0.0, 0.0,
-                                                0.0, 0.0, wc, run)
-            n_iter += it
-        if ts <= t_ev and ts < INF:  # a wall at the span's end comes first: it may only flip vx
-            t_ev = ts
-            ev = EV_SEG
-            idx = s_i
-    return t_ev, ev, idx, n_iter, wc
+    (:func:`~slowfast.direct.toolkit.numerics.ride_search`; at equal times the later one)."""
+    te = exit_time(x, vx, xmin, xmax)
+    t_sep, _, _, _, _, n_iter = separation(side, tau, te, run)
+    t, ev, idx, n_iter, rs = ride_search(segs, x, vx, rest, t_sep, te, n_iter, True, ride_root,
+                                         (tau, wc, run))
+    return t, ev, idx, n_iter, rs[1]
 
 
 @_jit

@@ -74,7 +74,7 @@ import numpy as np
 from numba.core import types
 from numba.extending import intrinsic
 
-from .arith import END, INF, NEAR, exact, fast, fma, inline
+from .arith import END, INF, NEAR, exact, fast, inline, two_prod, two_sum
 from .obstacles import segment
 from .records import EV_EXIT, EV_SEG, EV_SEP, Member, Motion, Run
 
@@ -206,18 +206,11 @@ def rot_defect(cm, s, k):
     """``(1 + cm)^2 + k s^2 - 1`` to ~1e-32: how far the rounded rotation is from
     conserving the bar's energy (error-free products and sums; no contraction)."""
     a = 2.0 * cm
-    b = cm * cm
-    eb = fma(cm, cm, -b)
-    ks = k * s
-    eks = fma(k, s, -ks)
-    c = ks * s
-    ec = fma(ks, s, -c)
-    s1 = a + b
-    t1 = s1 - a
-    e1 = (a - (s1 - t1)) + (b - t1)
-    s2 = s1 + c
-    t2 = s2 - s1
-    e2 = (s1 - (s2 - t2)) + (c - t2)
+    b, eb = two_prod(cm, cm)
+    ks, eks = two_prod(k, s)
+    c, ec = two_prod(ks, s)
+    s1, e1 = two_sum(a, b)
+    s2, e2 = two_sum(s1, c)
     return s2 + (((e1 + e2) + (eb + ec)) + eks * s)
 
 
@@ -249,6 +242,18 @@ def advance_bar(Y, V, k, dt):
         dY, dV = advance_inc(Y, V, k, dt, x2)
         return Y + dY, V + dV
     return advance_far(Y, V, k, dt)
+
+
+@_inline
+def series_at(a, n, tau):
+    """``(y, y')`` of the Taylor series ``a[0..n]`` at ``tau`` (Horner): the general wall's
+    and the checks' integrators (each with its own coefficients and steps)."""
+    y = a[n]
+    v = n * a[n]
+    for j in range(n - 1, 0, -1):
+        y = y * tau + a[j]
+        v = v * tau + j * a[j]
+    return y * tau + a[0], v
 
 
 @_inline
@@ -305,29 +310,17 @@ def advance_long(Y, V, k, cm, s):
     so that the rotation's fixed rounding does not scale the bar's energy (a correction
     below an ulp survives only inside the compensated sum)."""
     h = -0.5 * rot_defect(cm, s, k)
-    a = Y * cm
-    ea = fma(Y, cm, -a)
-    b = V * s
-    eb = fma(V, s, -b)
-    u = a + b
-    t = u - a
-    eu = (a - (u - t)) + (b - t)
-    y = Y + u
-    t = y - Y
-    ey = (Y - (y - t)) + (u - t)
+    a, ea = two_prod(Y, cm)
+    b, eb = two_prod(V, s)
+    u, eu = two_sum(a, b)
+    y, ey = two_sum(Y, u)
     Yn = y + (((ea + eb) + (eu + ey)) + h * y)
-    kY = k * Y
-    ekY = fma(k, Y, -kY)
-    c = V * cm
-    ec = fma(V, cm, -c)
-    d = kY * s
-    ed = fma(kY, s, -d) + ekY * s
-    w = c - d
-    t = w - c
-    ew = (c - (w - t)) + (-d - t)
-    v = V + w
-    t = v - V
-    ev = (V - (v - t)) + (w - t)
+    kY, ekY = two_prod(k, Y)
+    c, ec = two_prod(V, cm)
+    d, ed = two_prod(kY, s)
+    ed += ekY * s
+    w, ew = two_sum(c, -d)
+    v, ev = two_sum(V, w)
     Vn = v + (((ec - ed) + (ew + ev)) + h * v)
     return Yn, Vn
 
@@ -374,9 +367,7 @@ def impulse(V, d, salt):
     bits of ``salt`` (the bar's position, which moves by many ulps between bounces):
     deterministic, and the rounding errors average to zero.
     """
-    s = V + d
-    bb = s - V
-    e = (V - (s - bb)) + (d - bb)
+    s, e = two_sum(V, d)
     if e != 0.0:
         _, ex = math.frexp(s)
         ulp = math.ldexp(1.0, ex - 53)
@@ -531,38 +522,11 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         if fp < 0.0:
             if f <= TOL:
                 return s, Ys, Vs, it
-            a = -fp
-            r = a * ia
-            if abs(1.0 - r) < 1e-4:
-                # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
-                ia *= 2.0 - r
-            else:
-                ia = 1.0 / a
-            lin = f * ia
-            if Mg == 0.0:
-                step = lin
-            else:
-                Mq = M3g * (2.0 / 3.0) * lin + gamma * k * Ys
-                if Mq > Mg:
-                    Mq = Mg
-                elif Mq < 0.0:
-                    Mq = 0.0
-                e = 0.5 * Mq * lin * ia
-                if e < 1e-4:
-                    # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e)
-                    step = lin * (1.0 - e)
-                else:  # (e may have overflowed when the approach is very slow)
-                    step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
-            # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when
-            # these prove the acceptance test, the next evaluation is not needed
-            accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
+            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, gamma * k * Ys, -0.0)
         else:
             if Mg == 0.0:
                 return INF, Ys, Vs, it
-            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
-            f2 = -gamma * k * Ys
-            if f2 > 0.0 and M3g > 0.0:
-                step = max(step, 3.0 * f2 / M3g)
+            step = recede_step(f, fp, Mg, M3g, -gamma * k * Ys)
         if s + step == s:
             # no representable progress: exact contact (f = f' = 0) with the bar
             # accelerating into the particle; report a touch, the engine decides
@@ -596,6 +560,59 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         if accept:
             return s, Ys, Vs, it
     return s, Ys, Vs, it
+
+
+@_inline
+def local_curvature(lin, M3g, q, qe, Mg):
+    """``Mq``, the bound of ``-f''`` on an approaching step's interval ``[s, s + 2 lin]``:
+    ``-f''(s) + M3g T/3`` within ``[0, Mg]`` (``T = 2 lin``), from ``q = -f''(s)`` and
+    ``qe``, the error bound of a curvature known only to one (-0.0 where it is exact: an
+    addition the compiler drops, so those walls' roundings are as without it)."""
+    Mq = M3g * (2.0 / 3.0) * lin + q + qe
+    if Mq > Mg:
+        Mq = Mg
+    elif Mq < 0.0:
+        Mq = 0.0
+    return Mq
+
+
+@_inline
+def approach_step(f, a, ia, Mg, M3g, q, qe):
+    """A step of the conservative advancement while the path approaches the wall (``f >
+    TOL``, ``a = -f' > 0``): ``(step, accept, ia)``, a proven lower bound of the distance to
+    the first root (:func:`first_root_b`), whether the bounds at its end already prove the
+    acceptance test, and ``1/a`` (``ia``: the last step's, refined). ``q``, ``qe``: the
+    local curvature (:func:`local_curvature`). Every slow wall's search takes its steps."""
+    r = a * ia
+    if abs(1.0 - r) < 1e-4:
+        # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
+        ia *= 2.0 - r
+    else:
+        ia = 1.0 / a
+    lin = f * ia
+    if Mg == 0.0:
+        step = lin
+    else:
+        Mq = local_curvature(lin, M3g, q, qe, Mg)
+        e = 0.5 * Mq * lin * ia
+        # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e); that root itself
+        # where e is not small (it may have overflowed when the approach is very slow)
+        step = lin * (1.0 - e) if e < 1e-4 else 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
+    # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when these prove
+    # the acceptance test, the next evaluation is not needed
+    accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
+    return step, accept, ia
+
+
+@_inline
+def recede_step(f, fp, Mg, M3g, f2):
+    """A step while the path recedes (``f' = fp >= 0``, ``Mg > 0``): the first root of the
+    global quadratic bound, or of the cubic one when the curvature's lower bound ``f2``
+    separates path and wall."""
+    step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
+    if f2 > 0.0 and M3g > 0.0:
+        step = max(step, 3.0 * f2 / M3g)
+    return step
 
 
 @_jit
@@ -642,27 +659,36 @@ def separation_time(Y, V, ks):
     return (n_ * math.pi - phi) / math.sqrt(ks) if R > 0.0 else INF
 
 
-@_jit
-def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
-    """Next event of a sticking episode: ``(t, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``.
-
-    Particle and bar move as one body at ``y_p = rest + y_b`` (bar state ``(Y, V)``
-    now, stiffness ``ks``): separation when ``y_b`` next crosses 0, leaving the bar's
-    ``[xmin, xmax]``, or reaching a fixed segment (found by :func:`first_root_b`).
-    """
-    t_ev = separation_time(Y, V, ks)
-    ev = EV_SEP
-    idx = -1
-    n_iter = 0
+@_inline
+def exit_time(x, vx, xmin, xmax):
+    """The time until ``x + vx t`` leaves ``[xmin, xmax]`` (inf at ``vx = 0``)."""
     if vx > 0.0:
-        te = (xmax - x) / vx
-    elif vx < 0.0:
-        te = (xmin - x) / vx
-    else:
-        te = INF
-    if te < t_ev:
+        return (xmax - x) / vx
+    if vx < 0.0:
+        return (xmin - x) / vx
+    return INF
+
+
+@_inline
+def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, rs):
+    """Next event of a particle riding a slow wall at ``rest + y_b``, on every wall: ``(t,
+    EV_SEP | EV_EXIT | EV_SEG, segment, iterations, rs)``.
+
+    The wall's separation at ``t_sep``, leaving the bar's span at ``te``
+    (:func:`exit_time`), or the first fixed segment reached (a vertical one by the
+    horizontal motion, any other by the wall's own conservative search ``root(alpha,
+    beta, gamma, t1, rs) -> (t, iterations, rs)``: the first root in ``[0, t1)`` of
+    ``alpha + beta t + gamma y_b(t)``, ``rs`` the search's state, handed on). ``tie``:
+    whether a candidate as early as the earliest so far wins (the prescribed wall's rule,
+    where a segment at the span's end may only flip ``v_x``), else it loses.
+    """
+    if (not t_sep < te) if tie else te < t_sep:
         t_ev = te
         ev = EV_EXIT
+    else:
+        t_ev = t_sep
+        ev = EV_SEP
+    idx = -1
     for s_i in range(segs.shape[0]):
         nx = segs[s_i].nx
         ny = segs[s_i].ny
@@ -673,13 +699,37 @@ def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
             if not ts > 0.0:
                 ts = INF
         else:
-            ts, _, _, it = first_root_b(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
+            ts, it, rs = root(al, be, ny, t_ev, rs)
             n_iter += it
-        if ts < t_ev:
+        if (ts <= t_ev and ts < INF) if tie else ts < t_ev:
             t_ev = ts
             ev = EV_SEG
             idx = s_i
-    return t_ev, ev, idx, n_iter
+    return t_ev, ev, idx, n_iter, rs
+
+
+@_inline
+def ride_root(alpha, beta, gamma, t1, rs):
+    """:func:`ride_search`'s root on the spring, ``rs = (Y, V, ks, M2, M3)``
+    (:func:`first_root_b`)."""
+    Y, V, ks, M2, M3 = rs
+    t, _, _, it = first_root_b(alpha, beta, gamma, Y, V, ks, M2, M3, 0.0, t1)
+    return t, it, rs
+
+
+@_jit
+def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
+    """Next event of a sticking episode: ``(t, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``.
+
+    Particle and bar move as one body at ``y_p = rest + y_b`` (bar state ``(Y, V)``
+    now, stiffness ``ks``): separation when ``y_b`` next crosses 0, leaving the bar's
+    ``[xmin, xmax]``, or reaching a fixed segment (:func:`ride_search`).
+    """
+    t_sep = separation_time(Y, V, ks)
+    te = exit_time(x, vx, xmin, xmax)
+    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, 0, False, ride_root,
+                                        (Y, V, ks, M2, M3))
+    return t, ev, idx, n_iter
 
 
 @_jit
@@ -700,33 +750,6 @@ def sticking_end(segs, ev, idx, vx, V):
 
 # ---------------------------------------------------------------------- samples
 @_jit
-def record_samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0,
-                   maxdrift, out, tally):
-    """Write ``out[:, i, ig...]`` for every grid time up to ``t_until``: ``(ig, maxdrift)``.
-
-    The bar moves freely from ``(Y, V)`` at ``t_ref`` (stiffness ``kk``); the particle's
-    velocity is ``(vx, vy)``, or the bar's while ``stuck``. The relative energy error
-    of each sample updates ``maxdrift``; the last grid time's signed error goes to
-    ``tally.drift``.
-    """
-    n_t = t_grid.shape[0]
-    while ig < n_t and t_grid[ig] <= t_until:
-        Yg, Vg = advance_bar(Y, V, kk, t_grid[ig] - t_ref)
-        vyg = Vg if stuck else vy
-        Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
-        out[0, i, ig] = Yg
-        out[1, i, ig] = Vg
-        out[2, i, ig] = epg
-        dr = abs(Eg - E0) / E0
-        if dr > maxdrift:
-            maxdrift = dr
-        if ig == n_t - 1:
-            tally.drift = (Eg - E0) / E0
-        ig += 1
-    return ig, maxdrift
-
-
-@_jit
 def abort_samples(i, ig, out, tally):
     """A member that exceeded ``max_events``: NaN from grid index ``ig`` on."""
     for jg in range(ig, out.shape[2]):
@@ -737,9 +760,10 @@ def abort_samples(i, ig, out, tally):
 
 
 __all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
-           "abort_samples", "advance_bar", "advance_far", "advance_long", "bar_bounds",
-           "bar_hit", "bar_hit_force", "bar_hit_rounded", "bar_range", "collide", "collide_c",
-           "energy", "first_root", "first_root_b", "first_root_inline", "fma", "impulse",
-           "member_start", "particle_energy", "record_samples", "rot", "rot_defect", "rot_m1",
-           "run_constants", "separation_time", "stick_test", "sticking_end", "sticking_event",
-           "to_event"]
+           "abort_samples", "advance_bar", "advance_far", "advance_long", "approach_step",
+           "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded", "bar_range", "collide",
+           "collide_c", "energy", "exit_time", "first_root", "first_root_b",
+           "first_root_inline", "impulse", "local_curvature", "member_start",
+           "particle_energy", "recede_step", "ride_root", "ride_search", "rot",
+           "rot_defect", "rot_m1", "run_constants", "separation_time", "series_at", "stick_test",
+           "sticking_end", "sticking_event", "to_event"]

@@ -13,6 +13,7 @@ import spring  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct.toolkit.numerics import sticking_end
 
+_jit = jit(fastmath={"contract"}, error_model="numpy")
 _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 
 #: a ride's event applied: ``(still stuck, skip the bar next, v_x, v_y)``
@@ -86,3 +87,42 @@ def bar_now(ws, kind, side, h, Y, V, t_ref, t, mem, run):
     if t_ref != t:
         Y, V = spring.advance(Y, V, run.k, t - t_ref)
     return True, Y, V, t, ws
+
+
+# ---------------------------------------------------------------------- samples
+@_inline
+def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, energy_at):
+    """The loop's samples up to ``t_until`` from the member's state (:func:`samples`): ``(ig,
+    B)``, ``B`` the largest relative energy drift."""
+    kk = run.ks if P.stuck else run.k
+    return samples(i, t_grid, ig, t_until, P.Y, P.V, P.t_ref, kk, P.stuck, P.vx, P.vy, run.k,
+                   run.m, tab.d, mem.E0, B, out, tally)
+
+
+@_jit
+def samples(i, t_grid, ig, t_until, Y, V, t_ref, kk, stuck, vx, vy, k, m, d, E0, maxdrift,
+            out, tally):
+    """Write ``out[:, i, ig...] = y_b, v_b, E_p`` for every grid time up to ``t_until``: ``(ig,
+    maxdrift)``.
+
+    The bar moves freely from ``(Y, V)`` at ``t_ref`` (``kk``: ``k``, or ``ks`` while a
+    particle rides it); the particle's velocity is ``(vx, vy)``, or the bar's while
+    ``stuck``. The relative energy error of each sample updates ``maxdrift``; the last
+    grid time's signed error goes to ``tally.drift``. Out of line: the loop calls it only
+    when a sample is due.
+    """
+    n_t = t_grid.shape[0]
+    while ig < n_t and t_grid[ig] <= t_until:
+        Yg, Vg = spring.advance(Y, V, kk, t_grid[ig] - t_ref)
+        vyg = Vg if stuck else vy
+        Eg, epg = spring.energy(Yg, Vg, vx, vyg, k, m, d)
+        out[0, i, ig] = Yg
+        out[1, i, ig] = Vg
+        out[2, i, ig] = epg
+        dr = abs(Eg - E0) / E0
+        if dr > maxdrift:
+            maxdrift = dr
+        if ig == n_t - 1:
+            tally.drift = (Eg - E0) / E0
+        ig += 1
+    return ig, maxdrift

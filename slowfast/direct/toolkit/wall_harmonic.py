@@ -66,6 +66,8 @@ _bar = specialise("slowfast.direct.toolkit.springy_bar", {"spring": __name__}, s
 NO_HIT, after, bar_now, collide, own, ride_at, ride_end, ride_event, search, tick, y_after = (
     _bar.NO_HIT, _bar.after, _bar.bar_now, _bar.collide, _bar.own, _bar.ride_at, _bar.ride_end,
     _bar.ride_event, _bar.search, _bar.tick, _bar.y_after)
+#: the samples (the loop contract's): the bar's exact motion between events
+record_samples = _bar.record_samples
 
 
 # ---------------------------------------------------------------------- loop-facing names
@@ -79,14 +81,6 @@ def run_constants(opt, consts, k):
 def book_start(mem):
     """The loop's bookkeeping: the largest relative energy drift of the samples."""
     return 0.0
-
-
-@_inline
-def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, energy_at):
-    """:func:`~.numerics.record_samples` from the member's state: ``(ig, B)``."""
-    kk = run.ks if P.stuck else run.k
-    return nm.record_samples(i, t_grid, ig, t_until, P.Y, P.V, P.t_ref, kk, P.stuck, P.vx,
-                             P.vy, run.k, run.m, tab.d, mem.E0, B, out, tally)
 
 
 @_inline

@@ -56,24 +56,25 @@ import numpy as np
 import potential  # slowfast: bind
 
 from slowfast.cache import jit, specialise
+from slowfast.direct.toolkit import wall_harmonic as _harmonic
 from slowfast.direct.toolkit.numerics import (
-    EV_EXIT,
-    EV_SEG,
-    EV_SEP,
     INF,
     MAX_ITER,
     STICK_DT,
     TOL,
+    approach_step,
     bar_hit_force,
+    exit_time,
     particle_energy,
+    recede_step,
+    ride_search,
+    series_at,
 )
 from slowfast.direct.toolkit.records import Member, Motion, Run
-from slowfast.direct.toolkit.wall_harmonic import (  # noqa: F401 (the loop-facing names)
-    HOOKS,
-    book_end,
-    book_event,
-    book_start,
-)
+
+#: the loop-facing names: a springy wall's bookkeeping, the harmonic wall's
+HOOKS, book_end, book_event, book_start = (_harmonic.HOOKS, _harmonic.book_end,
+                                           _harmonic.book_event, _harmonic.book_start)
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
@@ -224,15 +225,6 @@ def radius(a):
     return h
 
 
-@_inline
-def at(a, n, tau):
-    """``(y, y')`` of the series ``a[0..n]`` at ``tau`` (Horner)."""
-    y = a[n]
-    v = n * a[n]
-    for j in range(n - 1, 0, -1):
-        y = y * tau + a[j]
-        v = v * tau + j * a[j]
-    return y * tau + a[0], v
 
 
 @_jit
@@ -258,12 +250,26 @@ def advance(Y, V, kk, dt):
     H0 = 0.5 * V * V + kk * potential.U(Y)
     a, n, h = expand(Y, V, kk, dt)
     while dt > h:
-        Y, V = at(a, n, h)
+        Y, V = series_at(a, n, h)
         Y, V = project(Y, V, kk, H0)
         dt -= h
         a, n, h = expand(Y, V, kk, dt)
-    Y, V = at(a, n, dt)
+    Y, V = series_at(a, n, dt)
     return project(Y, V, kk, H0)
+
+
+@_inline
+def along(a, n, h, sa, s, kk, H0, t1):
+    """The bar at ``s`` on the series ``a[0..n]`` anchored at ``sa`` (radius ``h``): ``(a, n,
+    h, sa, y_b, v_b)``, the anchor moved on by the radius until ``s`` is within it, each new
+    anchor projected onto the level ``H0`` and its series expanded for use up to ``t1``."""
+    while s - sa > h:
+        Ya, Va = series_at(a, n, h)
+        Ya, Va = project(Ya, Va, kk, H0)
+        sa += h
+        a, n, h = expand(Ya, Va, kk, t1 - sa)
+    Y, V = series_at(a, n, s - sa)
+    return a, n, h, sa, Y, V
 
 
 @_jit
@@ -292,12 +298,7 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     a, n, h = expand(Y, V, kk, span)
     sa = 0.0  # the anchor's time
     s = t0
-    while s - sa > h:
-        Ya, Va = at(a, n, h)
-        Ya, Va = project(Ya, Va, kk, H0)
-        sa += h
-        a, n, h = expand(Ya, Va, kk, t1 - sa)
-    Ys, Vs = at(a, n, s - sa)
+    a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, H0, t1)
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -312,45 +313,18 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
             if f <= TOL:
                 Ys, Vs = project(Ys, Vs, kk, H0)
                 return s, Ys, Vs, it
-            ap = -fp
-            r = ap * ia
-            if abs(1.0 - r) < 1e-4:
-                ia *= 2.0 - r
-            else:
-                ia = 1.0 / ap
-            lin = f * ia
-            if Mg == 0.0:
-                step = lin
-            else:
-                Mq = M3g * (2.0 / 3.0) * lin - f2
-                if Mq > Mg:
-                    Mq = Mg
-                elif Mq < 0.0:
-                    Mq = 0.0
-                e = 0.5 * Mq * lin * ia
-                if e < 1e-4:
-                    step = lin * (1.0 - e)
-                else:
-                    step = 2.0 * f / (ap + math.sqrt(ap * ap + 2.0 * Mq * f))
-            accept = f - ap * step + 0.5 * Mg * step * step <= TOL and ap > Mg * step
+            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, -f2, -0.0)
         else:
             if Mg == 0.0:
                 return INF, Ys, Vs, it
-            step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
-            if f2 > 0.0 and M3g > 0.0:
-                step = max(step, 3.0 * f2 / M3g)
+            step = recede_step(f, fp, Mg, M3g, f2)
         if s + step == s:
             Ys, Vs = project(Ys, Vs, kk, H0)
             return s, Ys, Vs, it
         s += step
         if s >= t1:
             return INF, Ys, Vs, it
-        while s - sa > h:
-            Ya, Va = at(a, n, h)
-            Ya, Va = project(Ya, Va, kk, H0)
-            sa += h
-            a, n, h = expand(Ya, Va, kk, t1 - sa)
-        Ys, Vs = at(a, n, s - sa)
+        a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, H0, t1)
         if accept:
             Ys, Vs = project(Ys, Vs, kk, H0)
             return s, Ys, Vs, it
@@ -365,70 +339,29 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     return bar_hit_force(vy, V, Y, side, k * potential.dU(Y), m, cm, stick_dt, frozen)
 
 
+@_inline
+def ride_root(alpha, beta, gamma, t1, rs):
+    """:func:`~.numerics.ride_search`'s root on this wall, ``rs = (Y, V, ks, M2, M3)``
+    (:func:`first_root`)."""
+    Y, V, ks, M2, M3 = rs
+    t, _, _, it = first_root(alpha, beta, gamma, Y, V, ks, M2, M3, 0.0, t1)
+    return t, it, rs
+
+
 @_jit
 def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
     """Next event of a sticking episode (as :func:`~.numerics.sticking_event`): separation
     where ``y_b`` crosses the rest, leaving ``[xmin, xmax]``, or a fixed segment."""
     n_iter = 0
     if Y == 0.0:
-        t_ev = 0.0
+        t_sep = 0.0
     else:
-        t_ev, _, _, n_iter = first_root(0.0, 0.0, 1.0 if Y > 0.0 else -1.0, Y, V, ks, M2, M3,
-                                        0.0, INF)
-    ev = EV_SEP
-    idx = -1
-    if vx > 0.0:
-        te = (xmax - x) / vx
-    elif vx < 0.0:
-        te = (xmin - x) / vx
-    else:
-        te = INF
-    if te < t_ev:
-        t_ev = te
-        ev = EV_EXIT
-    for s_i in range(segs.shape[0]):
-        nx = segs[s_i].nx
-        ny = segs[s_i].ny
-        al = nx * (x - segs[s_i].ax) + ny * (rest - segs[s_i].ay)
-        be = nx * vx
-        if ny == 0.0:
-            ts = al / (-be) if be < 0.0 else INF
-            if not ts > 0.0:
-                ts = INF
-        else:
-            ts, _, _, it = first_root(al, be, ny, Y, V, ks, M2, M3, 0.0, t_ev)
-            n_iter += it
-        if ts < t_ev:
-            t_ev = ts
-            ev = EV_SEG
-            idx = s_i
-    return t_ev, ev, idx, n_iter
-
-
-# ---------------------------------------------------------------------- samples
-@_jit
-def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, maxdrift, out, tally,
-                   energy_at):
-    """:func:`~.numerics.record_samples` on this wall: the samples up to ``t_until`` and
-    their energy drift, ``(ig, maxdrift)``."""
-    Y, V, t_ref, stuck, vx, vy = P.Y, P.V, P.t_ref, P.stuck, P.vx, P.vy
-    kk = run.ks if stuck else run.k
-    k, m, d, E0 = run.k, run.m, tab.d, mem.E0
-    n_t = t_grid.shape[0]
-    while ig < n_t and t_grid[ig] <= t_until:
-        Yg, Vg = advance(Y, V, kk, t_grid[ig] - t_ref)
-        vyg = Vg if stuck else vy
-        Eg, epg = energy(Yg, Vg, vx, vyg, k, m, d)
-        out[0, i, ig] = Yg
-        out[1, i, ig] = Vg
-        out[2, i, ig] = epg
-        dr = abs(Eg - E0) / E0
-        if dr > maxdrift:
-            maxdrift = dr
-        if ig == n_t - 1:
-            tally.drift = (Eg - E0) / E0
-        ig += 1
-    return ig, maxdrift
+        t_sep, _, _, n_iter = first_root(0.0, 0.0, 1.0 if Y > 0.0 else -1.0, Y, V, ks, M2, M3,
+                                         0.0, INF)
+    te = exit_time(x, vx, xmin, xmax)
+    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, n_iter, False, ride_root,
+                                        (Y, V, ks, M2, M3))
+    return t, ev, idx, n_iter
 
 
 # ---------------------------------------------------------------------- bar-facing names
@@ -437,3 +370,5 @@ _bar = specialise("slowfast.direct.toolkit.springy_bar", {"spring": __name__}, s
 NO_HIT, after, bar_now, collide, own, ride_at, ride_end, ride_event, search, tick, y_after = (
     _bar.NO_HIT, _bar.after, _bar.bar_now, _bar.collide, _bar.own, _bar.ride_at, _bar.ride_end,
     _bar.ride_event, _bar.search, _bar.tick, _bar.y_after)
+#: the samples (the loop contract's), on this wall's motion
+record_samples = _bar.record_samples
