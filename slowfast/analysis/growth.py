@@ -44,7 +44,7 @@ import numpy as np
 
 from .plots import new_axes
 from .stored import RATE, TIME, Results, _jsonable
-from .uncertainty import count, mean, plus_minus, sem, spread
+from .uncertainty import count, mean, over_runs, plus_minus, sem, spread
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -109,19 +109,13 @@ def fit_slope(t: np.ndarray, z: np.ndarray, start: float, end: float) -> SlopeFi
     return SlopeFit(slope, float(np.sqrt((resid**2).sum() / (n - 2) / sxx)), n)
 
 
-def _rate_family(key: str, doc: str) -> tuple[property, property, property, property]:
+def _rate_family(key: str, what: str) -> tuple[property, property, property, property]:
     """A rate of every run as four attributes: its mean over runs, spread, standard error
     of the mean, and the old name of the last."""
-    return (property(lambda self: self._mean(key), doc=doc),
-            property(lambda self: self._std(key),
-                     doc=f"Spread over runs of {key}: standard deviation, ddof = 1 (NaN for "
-                         "1 run)."),
-            property(lambda self: self._sem(key),
-                     doc=f"Standard error of the mean over runs of {key}: ``_std / sqrt(runs)`` "
-                         "(NaN for 1 run)."),
-            property(lambda self: self._sem(key),
-                     doc=f"Alias of {key}_sem, kept for scripts written against earlier "
-                         "versions."))
+    mean_of, sem_of, spread_of = over_runs(lambda ds: ds.rates_of(key), what)
+    return (mean_of, spread_of, sem_of,
+            property(sem_of.fget, doc=f"Alias of {key}_sem, kept for scripts written against "
+                                      "earlier versions."))
 
 
 # ---------------------------------------------------------------------- DriveSet
@@ -204,12 +198,11 @@ class DriveSet(Results):
         return count(self.rates_of(key))
 
     log_energy_rate, log_energy_rate_std, log_energy_rate_sem, log_energy_rate_err = \
-        _rate_family("log_energy_rate",
-                     "Mean over runs of the slope of <ln E_p> (per unit time).")
+        _rate_family("log_energy_rate", "the slope of <ln E_p> (per unit time)")
     mean_energy_rate, mean_energy_rate_std, mean_energy_rate_sem, mean_energy_rate_err = \
-        _rate_family("mean_energy_rate", "Mean over runs of the slope of ln <E_p>.")
+        _rate_family("mean_energy_rate", "the slope of ln <E_p>")
     variance_rate, variance_rate_std, variance_rate_sem, variance_rate_err = \
-        _rate_family("variance_rate", "Mean over runs of the slope of Var(ln E_p).")
+        _rate_family("variance_rate", "the slope of Var(ln E_p)")
 
     @property
     def rate(self) -> float:

@@ -36,7 +36,7 @@ from .observables import delta_ke, mean_bar_energy
 from .rates import RATE_RULE, LogFit, RateFit, fit_log_decay, fit_rate, rate_status, unreached_bound
 from .samples import Samples
 from .stored import ENERGY, RATE, TIME, Provenance, Results, _jsonable, open_as, param_attrs
-from .uncertainty import CONVENTION, count, mean, plus_minus, sem, spread
+from .uncertainty import CONVENTION, count, over_runs, plus_minus
 
 if TYPE_CHECKING:  # matplotlib and xarray are imported only when used
     import xarray as xr
@@ -158,27 +158,14 @@ class RunSet(Results):
         """The log-fit rate of every run (per unit time)."""
         return np.array([f.rate for f in self.logfits])
 
-    @property
-    def rate_logfit(self) -> float:
-        """The log-fit rate: mean over runs (NaN if none has one)."""
-        return mean(self.rates_logfit)
-
-    @property
-    def rate_logfit_sem(self) -> float:
-        """Standard error of the mean :attr:`rate_logfit` over runs (NaN with fewer than 2)."""
-        return sem(self.rates_logfit)
-
-    @property
-    def rate_logfit_std(self) -> float:
-        """The spread of the log-fit rates over runs (``ddof = 1``)."""
-        return spread(self.rates_logfit)
-
-    @property
-    def rate_sem(self) -> float:
-        """Standard error of the mean :attr:`rate`: :attr:`rate_std` / sqrt(:attr:`rate_runs`)
-        (NaN with fewer than 2 runs that have a rate); the ± of every printed rate, see
-        :mod:`slowfast.analysis.uncertainty`."""
-        return sem(self._reported_rates)
+    #: the log-fit rate (NaN if no run has one), its standard error and spread over runs
+    rate_logfit, rate_logfit_sem, rate_logfit_std = over_runs(
+        lambda rs: rs.rates_logfit, "the log-fit rates (per unit time)")
+    #: :attr:`rate`, its standard error (the ± of every printed rate, see
+    #: :mod:`slowfast.analysis.uncertainty`) and the spread of the rates (not the error of
+    #: :attr:`rate`); runs without a rate are left out
+    rate_mean, rate_sem, rate_std = over_runs(
+        lambda rs: rs._reported_rates, "the rates of the runs that have one (per unit time)")
 
     @property
     def rate_err(self) -> float:
@@ -199,17 +186,6 @@ class RunSet(Results):
     @property
     def reached(self) -> np.ndarray:
         return np.array([f.reached for f in self.fits])
-
-    @property
-    def rate_mean(self) -> float:
-        return mean(self._reported_rates)
-
-    @property
-    def rate_std(self) -> float:
-        """The spread of the rates: their standard deviation over runs (``ddof = 1``, runs
-        without a rate left out; NaN with fewer than 2). Not the error of :attr:`rate`:
-        that is :attr:`rate_sem`."""
-        return spread(self._reported_rates)
 
     def summary(self) -> dict[str, object]:
         """A JSON-ready dictionary: rates per run, their mean, its standard error

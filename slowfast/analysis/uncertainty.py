@@ -35,7 +35,7 @@ The per-member standard errors inside one run (``delta_ke_se``, a rate's OLS
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -73,6 +73,20 @@ def sem(values: Iterable[float]) -> float:
     fewer than 2."""
     v = _finite(values)
     return float(v.std(ddof=1)) / math.sqrt(v.size) if v.size > 1 else float("nan")
+
+
+def over_runs(values: Callable[[object], np.ndarray], what: str
+              ) -> tuple[property, property, property]:
+    """A per-run value of a result as three attributes: its :func:`mean` over runs, the
+    standard error of that mean (:func:`sem`) and the spread of the runs (:func:`spread`);
+    ``values(result)`` gives one value per run, ``what`` names them in the documentation."""
+    return (property(lambda self: mean(values(self)), doc=f"Mean over runs of {what}."),
+            property(lambda self: sem(values(self)),
+                     doc=f"Standard error of the mean over runs of {what}: the spread over "
+                         "sqrt(runs) (NaN with fewer than 2 runs)."),
+            property(lambda self: spread(values(self)),
+                     doc=f"Spread over runs of {what}: their standard deviation, ddof = 1 "
+                         "(NaN with fewer than 2 runs)."))
 
 
 def no_error(n: int) -> str:

@@ -132,8 +132,6 @@ class RunCurves:
     :meth:`to_dataset` is the stored form (units on everything).
     """
 
-    NAMES = ("delta_ke", "delta_ke_se", "mean_Eb")
-
     def __init__(self, t: np.ndarray, delta_ke: np.ndarray, delta_ke_se: np.ndarray,
                  mean_Eb: np.ndarray, attrs: dict[str, Any]):
         self.t = np.asarray(t, dtype=float)
@@ -317,24 +315,6 @@ class _DriveCurves:
         return ds
 
 
-def run_dataset(t: np.ndarray, log_energy: np.ndarray, snapshots: int = 5,
-                attrs: Mapping[str, object] | None = None) -> xr.Dataset:
-    """One driven run's dataset from every member's ``ln(E_p/E_p(0))`` at the times ``t``
-    (members x times; NaN once a member has stopped): the curves of
-    :func:`slowfast.driven.results.reduce_log_energy`, the snapshots, and ``attrs`` (which
-    must hold ``system``, ``method``, ``run`` and ``members``; a direct run adds
-    ``epsilon`` and ``stop_ratio``). What :func:`slowfast.driven.results.drive_set` gathers."""
-    x = np.asarray(log_energy, dtype=float)
-    if x.ndim != 2 or x.shape[1] != len(t):
-        raise ValueError(f"log_energy must be (members, {len(t)}), got {x.shape}")
-    missing = {"system", "method", "run", "members"} - set(attrs or {})
-    if missing:
-        raise ValueError(f"run_dataset: attrs lack {sorted(missing)}")
-    curves = _DriveCurves(t, x.shape[0], snapshots)
-    curves.add(0, x)
-    return curves.dataset(attrs or {})
-
-
 def _drive_grid(mot: PrescribedMotion, sched_period: float, t_max: float,
                 sample_dt: float | None) -> tuple[np.ndarray, dict[str, float]]:
     """The sample grid of a driven run, and its spacing and fit stride as attributes."""
@@ -407,7 +387,8 @@ def drive_direct_run(system, mot: PrescribedMotion, epsilon: float, members: int
                      spool: MemberSpool | None = None) -> xr.Dataset:
     """Run ``run`` of the driven direct simulation of ``system`` (a
     :class:`~slowfast.spec.System`; the draws and the stopping rule of
-    :mod:`slowfast.driven.direct`): a dataset of :func:`run_dataset` (``method="direct"``);
+    :mod:`slowfast.driven.direct`): its curves, snapshots and attributes, as
+    :func:`slowfast.driven.results.drive_set` gathers them;
     ``spool``: every member's ``E_p``, ``W`` and stopping time written there
     (:mod:`slowfast.analysis.members`)."""
     from ..direct.kernels import simulate_driven

@@ -77,22 +77,8 @@ def test_netcdf_round_trip(tmp_path):
     np.testing.assert_array_equal(back.snapshots, rs.snapshots)
 
 
-def test_run_dataset_is_what_drive_set_gathers():
+def test_particle_speed_is_the_largest_wall_speed_over_epsilon():
     from slowfast.driven import motion
     from slowfast.driven.direct import particle_speed
-    from slowfast.report.runs import run_dataset
 
-    rng = np.random.default_rng(2)
-    t = np.linspace(0.0, 10.0, 51)
-    runs = []
-    for r in range(2):
-        x = np.cumsum(rng.normal(0.01, 0.1, size=(80, 51)), axis=1)
-        x[:, 0] = 0.0
-        x[:5, 40:] = np.nan  # five members stopped at t = 8
-        runs.append(run_dataset(t, x, 3, {"system": "rob", "method": "direct", "run": r,
-                                          "members": 80, "epsilon": 1e-3, "stop_ratio": 1e3}))
-    rs = drive_set(runs)
-    assert np.all(rs.windows[:, 1] == t[39]) and rs.snapshots.shape == (2, 3, 80)
-    with pytest.raises(ValueError, match="attrs lack"):
-        run_dataset(t, x, 3, {"system": "rob"})
     assert particle_speed(motion("0.1*sin(9*t)"), 1e-3) == pytest.approx(900.0, rel=1e-12)
