@@ -1,21 +1,29 @@
 """Collision law, bar root finder against brute force, and the event loop against its twin."""
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from slowfast.cache import jit
 from slowfast.direct import simulate
 from slowfast.direct import toolkit as kern
+from slowfast.direct.toolkit import arith
+from slowfast.direct.toolkit import numerics as nm
+from slowfast.direct.toolkit.records import EV_EXIT, EV_SEG, EV_SEP
 
 from . import naive
 from .kernel_checks import slow_states
+from .test_obstacles import segments
 
 masses = st.floats(1e-12, 1 - 1e-9)
 vels = st.floats(-1e4, 1e4, allow_nan=False, allow_subnormal=False)
 TINY = 1e-290  # velocities this small underflow; no physical scale is near them
+#: the kernels' flavour (contraction allowed), compiled in memory
+kern_jit = jit(fastmath={"contract"}, error_model="numpy", cache=False)
 
 
 @given(m=masses, vp=vels, vb=st.floats(-10, 10, allow_subnormal=False))
@@ -129,3 +137,40 @@ def test_event_loop_agrees_with_slow_twin(tables, name, m):
         assert s.y[i, -1] == pytest.approx(Y, abs=1e-6)
         assert s.v[i, -1] == pytest.approx(V, abs=1e-6)
         assert s.E_p[i, -1] == pytest.approx(ep, abs=1e-6)
+
+
+@given(a=st.floats(-1e100, 1e100, allow_subnormal=False),
+       b=st.floats(-1e100, 1e100, allow_subnormal=False))
+@settings(max_examples=300, deadline=None)
+def test_error_free_products_and_sums_are_exact(a, b):
+    """Inlined into a contracting caller (the kernels' flavour), they stay exact."""
+    p, ep, s, es = _error_free(a, b)
+    if abs(p) > 1e-200:  # (below, the product's error is not representable)
+        assert Fraction(p) + Fraction(ep) == Fraction(a) * Fraction(b)
+    assert Fraction(s) + Fraction(es) == Fraction(a) + Fraction(b)
+
+
+def test_a_ride_ties_go_to_the_later_candidate_only_on_request():
+    """A vertical wall at the bar's end (x = 1) is met when the ride leaves the span: the
+    springy walls count the exit, the prescribed wall (``tie``) the wall; a separation at
+    the exit's time likewise."""
+    wall = segments((1.0, -1.0, 1.0, 1.0))
+    assert _ride(wall, 1.57, False)[:3] == (1.0, EV_EXIT, -1)
+    assert _ride(wall, 1.57, True)[:3] == (1.0, EV_SEG, 0)
+    none = segments()
+    assert _ride(none, 1.0, False)[:3] == (1.0, EV_SEP, -1)
+    assert _ride(none, 1.0, True)[:3] == (1.0, EV_EXIT, -1)
+
+
+@kern_jit
+def _error_free(a, b):
+    p, ep = arith.two_prod(a, b)
+    s, es = arith.two_sum(a, b)
+    return p, ep, s, es
+
+
+@kern_jit
+def _ride(segs, t_sep, tie):
+    # riding at x = 0 with vx = 1 on the span [-1, 1]: the exit at t = 1
+    return nm.ride_search(segs, 0.0, 1.0, 0.0, t_sep, 1.0, 0, tie, nm.spring_root,
+                          nm.first_root_b, (0.5, 0.0, 1.0, 1.0, 1.0))

@@ -294,12 +294,13 @@ def separation(side, tau0, s1, run):
 
 
 @_inline
-def ride_root(alpha, beta, gamma, t1, rs):
-    """:func:`~slowfast.direct.toolkit.numerics.ride_search`'s root on this wall, ``rs =
-    (tau, wc, run)`` (:func:`first_root` from phase time ``tau``, the cache handed on)."""
+def ride_root(alpha, beta, gamma, t1, finder, rs):
+    """:func:`~slowfast.direct.toolkit.numerics.ride_search`'s root on this wall: ``finder``
+    (:func:`first_root`) from phase time ``tau``, ``rs = (tau, wc, run)``, the cache handed
+    on."""
     tau, wc, run = rs
-    t, _, _, _, _, it, wc = first_root(alpha, beta, gamma, tau, 0.0, t1, False, 0.0, 0.0, 0.0,
-                                       0.0, wc, run)
+    t, _, _, _, _, it, wc = finder(alpha, beta, gamma, tau, 0.0, t1, False, 0.0, 0.0, 0.0, 0.0,
+                                   wc, run)
     return t, it, (tau, wc, run)
 
 
@@ -312,7 +313,7 @@ def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
     te = exit_time(x, vx, xmin, xmax)
     t_sep, _, _, _, _, n_iter = separation(side, tau, te, run)
     t, ev, idx, n_iter, rs = ride_search(segs, x, vx, rest, t_sep, te, n_iter, True, ride_root,
-                                         (tau, wc, run))
+                                         first_root, (tau, wc, run))
     return t, ev, idx, n_iter, rs[1]
 
 

@@ -670,15 +670,16 @@ def exit_time(x, vx, xmin, xmax):
 
 
 @_inline
-def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, rs):
+def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, finder, rs):
     """Next event of a particle riding a slow wall at ``rest + y_b``, on every wall: ``(t,
     EV_SEP | EV_EXIT | EV_SEG, segment, iterations, rs)``.
 
     The wall's separation at ``t_sep``, leaving the bar's span at ``te``
     (:func:`exit_time`), or the first fixed segment reached (a vertical one by the
-    horizontal motion, any other by the wall's own conservative search ``root(alpha,
-    beta, gamma, t1, rs) -> (t, iterations, rs)``: the first root in ``[0, t1)`` of
-    ``alpha + beta t + gamma y_b(t)``, ``rs`` the search's state, handed on). ``tie``:
+    horizontal motion, any other by the wall's own conservative search: ``root(alpha,
+    beta, gamma, t1, finder, rs) -> (t, iterations, rs)``, the first root in ``[0, t1)``
+    of ``alpha + beta t + gamma y_b(t)`` by the wall's ``finder`` from the search's state
+    ``rs``, which is handed on; :func:`spring_root` on a springy wall). ``tie``:
     whether a candidate as early as the earliest so far wins (the prescribed wall's rule,
     where a segment at the span's end may only flip ``v_x``), else it loses.
     """
@@ -699,7 +700,7 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, rs):
             if not ts > 0.0:
                 ts = INF
         else:
-            ts, it, rs = root(al, be, ny, t_ev, rs)
+            ts, it, rs = root(al, be, ny, t_ev, finder, rs)
             n_iter += it
         if (ts <= t_ev and ts < INF) if tie else ts < t_ev:
             t_ev = ts
@@ -709,11 +710,11 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, rs):
 
 
 @_inline
-def ride_root(alpha, beta, gamma, t1, rs):
-    """:func:`ride_search`'s root on the spring, ``rs = (Y, V, ks, M2, M3)``
-    (:func:`first_root_b`)."""
+def spring_root(alpha, beta, gamma, t1, finder, rs):
+    """:func:`ride_search`'s root on a springy wall: ``finder`` is the wall's ``first_root``
+    (:func:`first_root_b` on the harmonic spring), ``rs = (Y, V, ks, M2, M3)``."""
     Y, V, ks, M2, M3 = rs
-    t, _, _, it = first_root_b(alpha, beta, gamma, Y, V, ks, M2, M3, 0.0, t1)
+    t, _, _, it = finder(alpha, beta, gamma, Y, V, ks, M2, M3, 0.0, t1)
     return t, it, rs
 
 
@@ -727,8 +728,8 @@ def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
     """
     t_sep = separation_time(Y, V, ks)
     te = exit_time(x, vx, xmin, xmax)
-    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, 0, False, ride_root,
-                                        (Y, V, ks, M2, M3))
+    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, 0, False, spring_root,
+                                        first_root_b, (Y, V, ks, M2, M3))
     return t, ev, idx, n_iter
 
 
@@ -764,6 +765,6 @@ __all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TO
            "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded", "bar_range", "collide",
            "collide_c", "energy", "exit_time", "first_root", "first_root_b",
            "first_root_inline", "impulse", "local_curvature", "member_start",
-           "particle_energy", "recede_step", "ride_root", "ride_search", "rot",
-           "rot_defect", "rot_m1", "run_constants", "separation_time", "series_at", "stick_test",
+           "particle_energy", "recede_step", "ride_search", "rot", "rot_defect", "rot_m1",
+           "run_constants", "separation_time", "series_at", "spring_root", "stick_test",
            "sticking_end", "sticking_event", "to_event"]

@@ -69,6 +69,7 @@ from slowfast.direct.toolkit.numerics import (
     recede_step,
     ride_search,
     series_at,
+    spring_root,
 )
 from slowfast.direct.toolkit.records import Member, Motion, Run
 
@@ -339,15 +340,6 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     return bar_hit_force(vy, V, Y, side, k * potential.dU(Y), m, cm, stick_dt, frozen)
 
 
-@_inline
-def ride_root(alpha, beta, gamma, t1, rs):
-    """:func:`~.numerics.ride_search`'s root on this wall, ``rs = (Y, V, ks, M2, M3)``
-    (:func:`first_root`)."""
-    Y, V, ks, M2, M3 = rs
-    t, _, _, it = first_root(alpha, beta, gamma, Y, V, ks, M2, M3, 0.0, t1)
-    return t, it, rs
-
-
 @_jit
 def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
     """Next event of a sticking episode (as :func:`~.numerics.sticking_event`): separation
@@ -359,8 +351,8 @@ def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
         t_sep, _, _, n_iter = first_root(0.0, 0.0, 1.0 if Y > 0.0 else -1.0, Y, V, ks, M2, M3,
                                          0.0, INF)
     te = exit_time(x, vx, xmin, xmax)
-    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, n_iter, False, ride_root,
-                                        (Y, V, ks, M2, M3))
+    t, ev, idx, n_iter, _ = ride_search(segs, x, vx, rest, t_sep, te, n_iter, False,
+                                        spring_root, first_root, (Y, V, ks, M2, M3))
     return t, ev, idx, n_iter
 
 
