@@ -51,8 +51,8 @@ from ..model._kernels import build_kernel
 from ..model.engine import (
     ModelState,
     check_phase,
+    check_sample_times,
     leaky_tables,
-    sample_times,
     schedule_start,
     start_labels,
 )
@@ -237,7 +237,7 @@ class DrivenModel:
     # ------------------------------------------------------------------ running
     def advance(self, state: DriveState, t_out: Sequence[float] | np.ndarray) -> DriveChunk:
         """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
-        t_out = sample_times(t_out, state.t)
+        t_out = check_sample_times(t_out, state.t)
         if self.mperiod <= 0 and self.t_max is not None and t_out[-1] > self.t_max * (1 + 1e-12):
             raise ParameterError(f"the aperiodic motion was checked up to t = {self.t_max}, "
                                  f"not {t_out[-1]}")

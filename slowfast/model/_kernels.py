@@ -60,6 +60,18 @@ D_JDRIFT, D_EDRIFT = 4, 5
 N_DIAG = 6  # springy
 N_DIAG_PRESCRIBED = 4
 
+#: A slow law's functions that the template calls in its member loop are inlined there
+#: at numba-IR level: left to LLVM they stay out of line, and each call then passes the
+#: member's arrays (reference counts included) on every step.
+contract = jit(inline="always")
+
+
+def law_constants(meta: dict) -> tuple[float, float, np.ndarray]:
+    """``(2/d, d/2, kinds)`` of a laws module's ``META``: what both slow laws read on
+    every step, as module constants numba compiles in."""
+    d = float(meta["d"])
+    return 2.0 / d, 0.5 * d, np.array(meta["kinds"], dtype=np.int64)
+
 @intrinsic
 def borrowed(typingctx, tup):
     """``tup`` (a tuple of arrays and scalars) with each array replaced by a view that

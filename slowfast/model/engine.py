@@ -182,7 +182,7 @@ def start_labels(laws: NumericLaws, leaky: Mapping[int, dict], comp: np.ndarray,
         floats[idx, K.LABEL] = np.interp(F, e["cdf"], e["w_grid"])
 
 
-def sample_times(t_out: Sequence[float] | np.ndarray, t: float) -> np.ndarray:
+def check_sample_times(t_out: Sequence[float] | np.ndarray, t: float) -> np.ndarray:
     """``t_out`` as the kernels take it, checked: increasing, none before the state's
     time ``t``."""
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)
@@ -291,7 +291,7 @@ class Model:
                 conventions: Conventions | None = None) -> Chunk:
         """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
         conv = conventions or Conventions()
-        t_out = sample_times(t_out, state.t)
+        t_out = check_sample_times(t_out, state.t)
         n, n_t = state.members, len(t_out)
         oy, ov, oep = (np.empty((n, n_t)) for _ in range(3))
         oc = np.empty((n, n_t), dtype=np.int8)

@@ -35,7 +35,7 @@ import motion  # slowfast: bind
 import numpy as np
 
 from slowfast.cache import jit
-from slowfast.model._kernels import ENERGY
+from slowfast.model._kernels import ENERGY, contract, law_constants
 
 META = laws.META
 logG = laws.logG
@@ -43,13 +43,7 @@ cap_int = laws.capture_integrals
 control = laws.control
 y_of_t = motion.y_of_t
 
-two_d = 2.0 / float(META["d"])
-half_d = 0.5 * float(META["d"])
-kinds = np.array(META["kinds"], dtype=np.int64)
-# The functions the kernel template calls in its member loop are inlined there at
-# numba-IR level: left to LLVM they stay out of line, and each call then passes the
-# member's arrays (reference counts included) on every step.
-_contract = jit(inline="always")
+two_d, half_d, kinds = law_constants(META)
 
 
 @jit
@@ -123,7 +117,7 @@ def locate(kind, r, ta, ya, tb, H, theta, label, mp):
     return hi, False
 
 
-@_contract
+@contract
 def energy(c, logJ, lnEp, y, v):
     """``ln E_p`` at ``y`` on the member's invariant (trapped: the frozen value)."""
     if kinds[c] == 2:
@@ -131,34 +125,34 @@ def energy(c, logJ, lnEp, y, v):
     return two_d * (logJ - logG(c, y))
 
 
-@_contract
+@contract
 def log_invariant(c, lnEp, y):
     return half_d * lnEp + logG(c, y)
 
 
-@_contract
+@contract
 def segment_end(c, logJ, lnEp, y, v, diag):
     """Nothing to check: ``ln E_p`` follows the invariant exactly."""
 
 
-@_contract
+@contract
 def load(row, t, law):
     """``(y(t), 0, ln E_p)``: the path's position, no velocity state, the member's energy."""
     return y_of_t(t, law[2]), 0.0, row[ENERGY]
 
 
-@_contract
+@contract
 def store(row, y, v, lnEp):
     row[ENERGY] = lnEp
 
 
-@_contract
+@contract
 def record(rec, i, j, tj, c, logJ, lnEp, y, v, law):
     """Sample ``j`` of member ``i``: ``ln E_p`` at ``y(t_j)`` into ``rec = (oln,)``."""
     rec[0][i, j] = energy(c, logJ, lnEp, y_of_t(tj, law[2]), v)
 
 
-@_contract
+@contract
 def advance(c, r, rc, logJ, lnEp, y, v, H, theta, label, fresh, t, t_target, law):
     """One piece of the path towards ``t_target`` (``law = (breaks, period, mp)``), cut
     at an event located on the path; returns as :func:`slow_springy.advance` does."""

@@ -50,7 +50,6 @@ from __future__ import annotations
 import math
 
 import laws  # slowfast: bind
-import numpy as np
 
 from slowfast.cache import jit
 from slowfast.model._kernels import (
@@ -61,6 +60,8 @@ from slowfast.model._kernels import (
     N_TURNING_RETURN,
     V,
     Y,
+    contract,
+    law_constants,
 )
 
 META = laws.META
@@ -72,14 +73,8 @@ level_terms = laws.level_terms
 cap_int = laws.capture_integrals
 control = laws.control
 
-two_d = 2.0 / float(META["d"])
-half_d = 0.5 * float(META["d"])
+two_d, half_d, kinds = law_constants(META)
 E = float(META["E"])
-kinds = np.array(META["kinds"], dtype=np.int64)
-# The functions the kernel template calls in its member loop are inlined there at
-# numba-IR level: left to LLVM they stay out of line, and each call then passes the
-# member's arrays (reference counts included) on every step.
-_contract = jit(inline="always")
 
 
 @jit
@@ -278,7 +273,7 @@ def segment_end(c, logJ, Ep, y, v, diag):
         diag[D_EDRIFT] = de
 
 
-@_contract
+@contract
 def energy(c, logJ, Ep, y, v):
     """``E_p`` of the state (trapped: the frozen value)."""
     if kinds[c] == 2:
@@ -286,20 +281,20 @@ def energy(c, logJ, Ep, y, v):
     return E - 0.5 * v * v - U(y)
 
 
-@_contract
+@contract
 def load(row, t, law):
     """``(y, v, E_p)`` of a member's float state."""
     return row[Y], row[V], row[EP]
 
 
-@_contract
+@contract
 def store(row, y, v, Ep):
     row[Y] = y
     row[V] = v
     row[EP] = Ep
 
 
-@_contract
+@contract
 def record(rec, i, j, tj, c, logJ, Ep, y, v, law):
     """Sample ``j`` of member ``i``: ``y``, ``v`` and ``E_p`` into ``rec = (oy, ov, oep)``."""
     oy, ov, oep = rec
@@ -308,7 +303,7 @@ def record(rec, i, j, tj, c, logJ, Ep, y, v, law):
     oep[i, j] = energy(c, logJ, Ep, y, v)
 
 
-@_contract
+@contract
 def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law):
     """One RK4 step towards ``t_target`` (``law = (dt, project)``), cut at an event.
 
