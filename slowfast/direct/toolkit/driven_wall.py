@@ -50,15 +50,16 @@ import wallfn  # slowfast: bind
 
 from slowfast.cache import jit
 from slowfast.direct.toolkit.numerics import (
+    AT_ROOT,
     INF,
     MAX_ITER,
     NEAR,
+    NO_ROOT,
     TOL,
-    approach_step,
     exit_time,
     particle_energy,
-    recede_step,
     ride_search,
+    search_step,
 )
 from slowfast.direct.toolkit.records import EV_BAR, EV_SEG, EV_SEP, DrivenMember, DrivenRun, Motion
 
@@ -176,26 +177,13 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
     ia = 0.0
     while it < MAX_ITER:
         it += 1
-        f = alpha + beta * s + gamma * Y
-        fp = beta + gamma * V
+        # y'' is known to eA only: the curvature's bounds widened by it
         f2 = gamma * A2
-        if f < 0.0:
-            f = 0.0  # round-off: the particle touches the wall
-        accept = False
-        if fp < 0.0:
-            if f <= TOL:
-                return s, Y, V, A2, eA, it, wc
-            # y'' is known to eA only: the curvature's bounds widened by it
-            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, -f2, ag * eA)
-        else:
-            if Mg == 0.0:
-                return INF, Y, V, A2, eA, it, wc
-            step = recede_step(f, fp, Mg, M3g, f2 - ag * eA)
-        if s + step == s:
-            # no representable progress: exact contact; report a touch, the kernel decides
+        found, s, step, accept, ia = search_step(alpha, beta, gamma, s, Y, V, s1, ia, Mg, M3g,
+                                                 -f2, ag * eA, f2 - ag * eA)
+        if found == AT_ROOT:
             return s, Y, V, A2, eA, it, wc
-        s += step
-        if s >= s1:
+        if found == NO_ROOT:
             return INF, Y, V, A2, eA, it, wc
         hb += step
         dh += step

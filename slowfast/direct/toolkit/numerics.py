@@ -514,25 +514,11 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     ia = 0.0
     while it < MAX_ITER:
         it += 1
-        f = alpha + beta * s + gamma * Ys
-        fp = beta + gamma * Vs
-        if f < 0.0:
-            f = 0.0  # round-off: the particle touches the bar
-        accept = False
-        if fp < 0.0:
-            if f <= TOL:
-                return s, Ys, Vs, it
-            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, gamma * k * Ys, -0.0)
-        else:
-            if Mg == 0.0:
-                return INF, Ys, Vs, it
-            step = recede_step(f, fp, Mg, M3g, -gamma * k * Ys)
-        if s + step == s:
-            # no representable progress: exact contact (f = f' = 0) with the bar
-            # accelerating into the particle; report a touch, the engine decides
+        found, s, step, accept, ia = search_step(alpha, beta, gamma, s, Ys, Vs, t1, ia, Mg, M3g,
+                                                 gamma * k * Ys, -0.0, -gamma * k * Ys)
+        if found == AT_ROOT:
             return s, Ys, Vs, it
-        s += step
-        if s >= t1:
+        if found == NO_ROOT:
             return INF, Ys, Vs, it
         x2 = k * step * step
         if x2 < 1e-10 and ds > 0.0:
@@ -613,6 +599,47 @@ def recede_step(f, fp, Mg, M3g, f2):
     if f2 > 0.0 and M3g > 0.0:
         step = max(step, 3.0 * f2 / M3g)
     return step
+
+
+#: what a step of the search found (:func:`search_step`): go on, the root is where it
+#: stands, no root before the search's end
+GO, AT_ROOT, NO_ROOT = 0, 1, 2
+
+
+@_inline
+def search_step(alpha, beta, gamma, s, Y, V, t1, ia, Mg, M3g, q, qe, f2):
+    """A step of every slow wall's conservative search for the first root of ``f(s) = alpha
+    + beta s + gamma y(s)`` (``f >= 0`` up to round-off), the wall at ``(Y, V)`` at ``s``:
+    ``(found, s, step, accept, ia)``.
+
+    ``found``: ``AT_ROOT`` (``f <= TOL`` while approaching, or no representable progress:
+    a touch; ``s`` is the root), ``NO_ROOT`` (receding with no curvature, or the step
+    reaches ``t1``), else ``GO`` with ``s`` moved on by ``step`` (:func:`approach_step`,
+    whose ``accept`` says that the bounds already prove the acceptance test there, with
+    the local curvature ``q``, ``qe``; :func:`recede_step`, with the curvature's lower
+    bound ``f2``). ``ia``: the approach's reciprocal, carried from step to step.
+    """
+    f = alpha + beta * s + gamma * Y
+    fp = beta + gamma * V
+    if f < 0.0:
+        f = 0.0  # round-off: the particle touches the wall
+    accept = False
+    if fp < 0.0:
+        if f <= TOL:
+            return AT_ROOT, s, 0.0, accept, ia
+        step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, q, qe)
+    else:
+        if Mg == 0.0:
+            return NO_ROOT, s, 0.0, accept, ia
+        step = recede_step(f, fp, Mg, M3g, f2)
+    if s + step == s:
+        # no representable progress: exact contact (f = f' = 0) with the wall accelerating
+        # into the particle; report a touch, the kernel decides
+        return AT_ROOT, s, step, accept, ia
+    s += step
+    if s >= t1:
+        return NO_ROOT, s, step, accept, ia
+    return GO, s, step, accept, ia
 
 
 @_jit
@@ -760,11 +787,11 @@ def abort_samples(i, ig, out, tally):
     tally.drift = np.nan
 
 
-__all__ = ["ANCHOR", "DITHER", "END", "INF", "MAX_ITER", "NEAR", "STICK_DT", "TOL",
-           "abort_samples", "advance_bar", "advance_far", "advance_long", "approach_step",
-           "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded", "bar_range", "collide",
-           "collide_c", "energy", "exit_time", "first_root", "first_root_b",
-           "first_root_inline", "impulse", "local_curvature", "member_start",
+__all__ = ["ANCHOR", "AT_ROOT", "DITHER", "END", "GO", "INF", "MAX_ITER", "NEAR", "NO_ROOT",
+           "STICK_DT", "TOL", "abort_samples", "advance_bar", "advance_far", "advance_long",
+           "approach_step", "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded",
+           "bar_range", "collide", "collide_c", "energy", "exit_time", "first_root",
+           "first_root_b", "first_root_inline", "impulse", "local_curvature", "member_start",
            "particle_energy", "recede_step", "ride_search", "rot", "rot_defect", "rot_m1",
-           "run_constants", "separation_time", "series_at", "spring_root", "stick_test",
-           "sticking_end", "sticking_event", "to_event"]
+           "run_constants", "search_step", "separation_time", "series_at", "spring_root",
+           "stick_test", "sticking_end", "sticking_event", "to_event"]

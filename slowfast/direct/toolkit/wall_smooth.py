@@ -58,16 +58,16 @@ import potential  # slowfast: bind
 from slowfast.cache import jit, specialise
 from slowfast.direct.toolkit import wall_harmonic as _harmonic
 from slowfast.direct.toolkit.numerics import (
+    AT_ROOT,
     INF,
     MAX_ITER,
+    NO_ROOT,
     STICK_DT,
-    TOL,
-    approach_step,
     bar_hit_force,
     exit_time,
     particle_energy,
-    recede_step,
     ride_search,
+    search_step,
     series_at,
     spring_root,
 )
@@ -304,26 +304,13 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     ia = 0.0
     while it < MAX_ITER:
         it += 1
-        f = alpha + beta * s + gamma * Ys
-        fp = beta + gamma * Vs
         f2 = -gamma * kk * potential.dU(Ys)
-        if f < 0.0:
-            f = 0.0  # round-off: the particle touches the bar
-        accept = False
-        if fp < 0.0:
-            if f <= TOL:
-                Ys, Vs = project(Ys, Vs, kk, H0)
-                return s, Ys, Vs, it
-            step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, -f2, -0.0)
-        else:
-            if Mg == 0.0:
-                return INF, Ys, Vs, it
-            step = recede_step(f, fp, Mg, M3g, f2)
-        if s + step == s:
+        found, s, _, accept, ia = search_step(alpha, beta, gamma, s, Ys, Vs, t1, ia, Mg, M3g,
+                                              -f2, -0.0, f2)
+        if found == AT_ROOT:
             Ys, Vs = project(Ys, Vs, kk, H0)
             return s, Ys, Vs, it
-        s += step
-        if s >= t1:
+        if found == NO_ROOT:
             return INF, Ys, Vs, it
         a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, H0, t1)
         if accept:
