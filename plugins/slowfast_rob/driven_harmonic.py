@@ -34,10 +34,10 @@ from slowfast.direct import toolkit as tk
 from slowfast.direct.toolkit import EV_BAR, EV_SEP, Motion
 from slowfast_rob.driven import ANCHOR_EVENTS
 from slowfast_rob.kernel import (
-    EV_HOR,
     H_EXIT,
     RobEvent,
     bar_event,
+    event_time,
     finish,  # noqa: F401  (the hook itself: it reads what these records hold too)
     move,
     schedule,
@@ -87,10 +87,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     kind = ev.kind
     # ------------------------------------------------ advance to the event
     tau = wall.phase(tau, t_ev, run.period)
-    if kind == EV_HOR:
-        t = th
-    else:
-        t += t_ev
+    t = event_time(ev, t, th)
     if kind == EV_BAR:
         Y = ev.Yb
         V = ev.Vb

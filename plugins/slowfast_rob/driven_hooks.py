@@ -26,12 +26,15 @@ from slowfast_rob.kernel import (
     EV_HOR,
     H_EXIT,
     H_WALL0,
+    chamber,
     chamber_flight,
+    event_time,
     far_wall_first,
     finish,  # noqa: F401  (the hook itself: see below)
     free_flight,
     next_leg,
     off_the_bar,
+    return_leg,
     sooner,
 )
 from slowfast_rob.kernel import setup as springy_setup
@@ -87,9 +90,7 @@ def next_event(tab, run, mem, P, S, tally):
         tally.iters += it
         t_ev, ev = sooner(tsep, EV_SEP, te)
     elif S.in_bar:
-        Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
-        z = side * (yp - tab.rest)
-        w = side * vy
+        Zw, z, w, t_w = chamber(tab, side, yp, vy)
         s_free = S.t_free - t
         tb = INF
         # one search per event at one call site (inlined, as the springy kernel's): the
@@ -100,7 +101,6 @@ def next_event(tab, run, mem, P, S, tally):
         beta = w
         s0 = 0.0
         if w > 0.0:
-            t_w = (Zw - z) / w
             if w * w <= mem.E2max:
                 # slow: the bar may catch the particle before the wall
                 s0c = max(0.0, s_free)
@@ -111,10 +111,9 @@ def next_event(tab, run, mem, P, S, tally):
                         S.eA, wc, run)
                     tally.iters += it
             if tb == INF and t_w < te:
-                s0 = 0.0 if S.safe else t_w  # after the wall: s_free no longer holds
+                # after the wall: s_free no longer holds
+                alpha, beta, s0 = return_leg(Zw, z, w, t_w, S.safe)
                 search = s0 < te
-                alpha = 2.0 * Zw - z
-                beta = -w
         else:
             s0 = max(0.0, s_free)
             if not (S.have and s0 == 0.0) and z > mem.A:
@@ -143,13 +142,10 @@ def apply(tab, run, mem, P, S, ev, tally):
     t_ev = ev.dt
     kind = ev.kind
     vy_in = vy
-    # ------------------------------------------------ advance to the event
-    if kind == EV_HOR:
-        tau = wall.phase(tau, th - t, run.period)
-        t = th
-    else:
-        tau = wall.phase(tau, t_ev, run.period)
-        t += t_ev
+    # ------------------------------------------------ advance to the event (a horizontal
+    # event's dt is th - t: the phase moves alike)
+    tau = wall.phase(tau, t_ev, run.period)
+    t = event_time(ev, t, th)
     have = False
     if kind == EV_BAR:
         Y = ev.Yb

@@ -176,6 +176,32 @@ def next_leg(hk, t, in_bar, leg_bar, leg_free, tally):
 
 
 @_hook
+def chamber(tab, side, yp, vy):
+    """``(Zw, z, w, t_w)`` beside the bar, mirrored to the particle's side: the chamber's
+    fixed wall, the particle's height and speed (``z = side (y_p - rest)``, ``w = side v_y``),
+    and when it reaches the wall (``INF`` moving towards the bar)."""
+    Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
+    z = side * (yp - tab.rest)
+    w = side * vy
+    return Zw, z, w, (Zw - z) / w if w > 0.0 else INF
+
+
+@_hook
+def return_leg(Zw, z, w, t_w, safe):
+    """``(alpha, beta, t0)`` of the search after the wall: the path comes back along
+    ``z = alpha + beta t``, searched from the collision itself where the bar can never
+    reach the wall (``safe``), else from the wall."""
+    return 2.0 * Zw - z, -w, 0.0 if safe else t_w
+
+
+@_hook
+def event_time(ev, t, th):
+    """The time at the event: the horizontal one's own ``th`` (the schedule stays exact,
+    not summed up from ``dt``)."""
+    return th if ev.kind == EV_HOR else t + ev.dt
+
+
+@_hook
 def sooner(t_ev, ev, te):
     """``(t, kind)``: the event ``ev`` after ``t_ev`` if it comes before the horizontal one
     (after ``te``), else that one."""
@@ -231,9 +257,7 @@ def bar_event(tab, mem, S, te, Y, V, yp, vy, stuck, skip_bar, k, ks, a, tally):
     if stuck:
         t_ev, ev = sooner(tk.separation_time(Y, V, ks), EV_SEP, te)
     elif S.in_bar:
-        Zw = tab.ytop - tab.rest if side > 0.0 else tab.rest - tab.ybot
-        z = side * (yp - tab.rest)
-        w = side * vy
+        Zw, z, w, t_w = chamber(tab, side, yp, vy)
         tb = INF
         # one search per event, at one call site (inlined): the return leg after the wall
         # (nearly every event of a fast particle) or the approach to the bar
@@ -242,7 +266,6 @@ def bar_event(tab, mem, S, te, Y, V, yp, vy, stuck, skip_bar, k, ks, a, tally):
         beta = w
         t0 = 0.0
         if w > 0.0:
-            t_w = (Zw - z) / w
             if not skip_bar and w * w <= mem.E2max:
                 # slow: the bar may catch the particle before the wall
                 tb, Yb, Vb, it = tk.first_root_b(z - side * a, w, -side, Y, V, k, mem.M2,
@@ -250,9 +273,7 @@ def bar_event(tab, mem, S, te, Y, V, yp, vy, stuck, skip_bar, k, ks, a, tally):
                 tally.iters += it
             if tb == INF and t_w < te:
                 search = True
-                alpha = 2.0 * Zw - z
-                beta = -w
-                t0 = 0.0 if S.safe else t_w
+                alpha, beta, t0 = return_leg(Zw, z, w, t_w, S.safe)
         elif not skip_bar:
             search = True
         if search:
@@ -321,10 +342,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     t_ev = ev.dt
     kind = ev.kind
     # ------------------------------------------------ advance to the event
-    if kind == EV_HOR:
-        t = th
-    else:
-        t += t_ev
+    t = event_time(ev, t, th)
     if kind == EV_BAR:
         Y = ev.Yb
         V = ev.Vb
@@ -406,6 +424,6 @@ def rob_frame(packed, tab: RobTable, x: np.ndarray, vx: np.ndarray):
     return tab.x0 + tab.x1 - x, -vx
 
 
-__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "bar_event", "chamber_flight",
-           "far_wall_first", "fold", "free_flight", "move", "next_leg", "off_the_bar",
-           "rob_frame", "rob_record", "schedule"]
+__all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "bar_event", "chamber",
+           "chamber_flight", "event_time", "far_wall_first", "fold", "free_flight", "move",
+           "next_leg", "off_the_bar", "return_leg", "rob_frame", "rob_record", "schedule"]
