@@ -562,45 +562,6 @@ def local_curvature(lin, M3g, q, qe, Mg):
     return Mq
 
 
-@_inline
-def approach_step(f, a, ia, Mg, M3g, q, qe):
-    """A step of the conservative advancement while the path approaches the wall (``f >
-    TOL``, ``a = -f' > 0``): ``(step, accept, ia)``, a proven lower bound of the distance to
-    the first root (:func:`first_root_b`), whether the bounds at its end already prove the
-    acceptance test, and ``1/a`` (``ia``: the last step's, refined). ``q``, ``qe``: the
-    local curvature (:func:`local_curvature`). Every slow wall's search takes its steps."""
-    r = a * ia
-    if abs(1.0 - r) < 1e-4:
-        # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
-        ia *= 2.0 - r
-    else:
-        ia = 1.0 / a
-    lin = f * ia
-    if Mg == 0.0:
-        step = lin
-    else:
-        Mq = local_curvature(lin, M3g, q, qe, Mg)
-        e = 0.5 * Mq * lin * ia
-        # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e); that root itself
-        # where e is not small (it may have overflowed when the approach is very slow)
-        step = lin * (1.0 - e) if e < 1e-4 else 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
-    # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when these prove
-    # the acceptance test, the next evaluation is not needed
-    accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
-    return step, accept, ia
-
-
-@_inline
-def recede_step(f, fp, Mg, M3g, f2):
-    """A step while the path recedes (``f' = fp >= 0``, ``Mg > 0``): the first root of the
-    global quadratic bound, or of the cubic one when the curvature's lower bound ``f2``
-    separates path and wall."""
-    step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
-    if f2 > 0.0 and M3g > 0.0:
-        step = max(step, 3.0 * f2 / M3g)
-    return step
-
-
 #: what a step of the search found (:func:`search_step`): go on, the root is where it
 #: stands, no root before the search's end
 GO, AT_ROOT, NO_ROOT = 0, 1, 2
@@ -614,10 +575,11 @@ def search_step(alpha, beta, gamma, s, Y, V, t1, ia, Mg, M3g, q, qe, f2):
 
     ``found``: ``AT_ROOT`` (``f <= TOL`` while approaching, or no representable progress:
     a touch; ``s`` is the root), ``NO_ROOT`` (receding with no curvature, or the step
-    reaches ``t1``), else ``GO`` with ``s`` moved on by ``step`` (:func:`approach_step`,
-    whose ``accept`` says that the bounds already prove the acceptance test there, with
-    the local curvature ``q``, ``qe``; :func:`recede_step`, with the curvature's lower
-    bound ``f2``). ``ia``: the approach's reciprocal, carried from step to step.
+    reaches ``t1``), else ``GO`` with ``s`` moved on by ``step``, a proven lower bound of
+    the distance to the first root (:func:`first_root_b`); ``accept``: the bounds at the
+    step's end already prove the acceptance test there. The wall gives the local curvature
+    ``q``, ``qe`` (:func:`local_curvature`) and ``f2``, a lower bound of ``f''`` for a
+    receding path; ``ia``: the approach's reciprocal, carried from step to step.
     """
     f = alpha + beta * s + gamma * Y
     fp = beta + gamma * V
@@ -627,11 +589,35 @@ def search_step(alpha, beta, gamma, s, Y, V, t1, ia, Mg, M3g, q, qe, f2):
     if fp < 0.0:
         if f <= TOL:
             return AT_ROOT, s, 0.0, accept, ia
-        step, accept, ia = approach_step(f, -fp, ia, Mg, M3g, q, qe)
+        a = -fp
+        r = a * ia
+        if abs(1.0 - r) < 1e-4:
+            # one Newton step for 1/a from the last step's: x (2 - a x) <= 1/a
+            ia *= 2.0 - r
+        else:
+            ia = 1.0 / a
+        lin = f * ia
+        if Mg == 0.0:
+            step = lin
+        else:
+            Mq = local_curvature(lin, M3g, q, qe, Mg)
+            e = 0.5 * Mq * lin * ia
+            if e < 1e-4:
+                # 2 f/(a + sqrt(a^2 + 4 e a^2)) >= (f/a)/(1 + e) >= (f/a)(1 - e)
+                step = lin * (1.0 - e)
+            else:  # (e may have overflowed when the approach is very slow)
+                step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
+        # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when these
+        # prove the acceptance test, the next evaluation is not needed
+        accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
     else:
         if Mg == 0.0:
             return NO_ROOT, s, 0.0, accept, ia
-        step = recede_step(f, fp, Mg, M3g, f2)
+        # the first root of the global quadratic bound, or of the cubic one when the
+        # curvature's lower bound f2 separates path and wall
+        step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
+        if f2 > 0.0 and M3g > 0.0:
+            step = max(step, 3.0 * f2 / M3g)
     if s + step == s:
         # no representable progress: exact contact (f = f' = 0) with the wall accelerating
         # into the particle; report a touch, the kernel decides
@@ -789,9 +775,9 @@ def abort_samples(i, ig, out, tally):
 
 __all__ = ["ANCHOR", "AT_ROOT", "DITHER", "END", "GO", "INF", "MAX_ITER", "NEAR", "NO_ROOT",
            "STICK_DT", "TOL", "abort_samples", "advance_bar", "advance_far", "advance_long",
-           "approach_step", "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded",
+           "bar_bounds", "bar_hit", "bar_hit_force", "bar_hit_rounded",
            "bar_range", "collide", "collide_c", "energy", "exit_time", "first_root",
            "first_root_b", "first_root_inline", "impulse", "local_curvature", "member_start",
-           "particle_energy", "recede_step", "ride_search", "rot", "rot_defect", "rot_m1",
+           "particle_energy", "ride_search", "rot", "rot_defect", "rot_m1",
            "run_constants", "search_step", "separation_time", "series_at", "spring_root",
            "stick_test", "sticking_end", "sticking_event", "to_event"]
