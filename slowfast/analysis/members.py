@@ -238,5 +238,12 @@ def histogram(ds: xr.Dataset, t_grid: np.ndarray, var: str, t: float,
     i = int(np.argmin(np.abs(np.asarray(t_grid) - float(t))))
     vals = np.asarray(ds[var].isel(t=i).values, dtype=float).ravel()
     vals = vals[np.isfinite(vals)]
+    if range is None and vals.size and np.ndim(bins) == 0:
+        lo, hi = float(vals.min()), float(vals.max())
+        # members started on one level (E_b(0) = ensemble E) differ by round-off only, too
+        # little for numpy to cut into bins: a unit range from half below the level, so the
+        # level is one bin's left edge and every member falls in that bin
+        if hi - lo <= 1e-9 * max(abs(lo), abs(hi), 1.0):
+            range = (lo - 0.5, lo + 0.5)
     counts, edges = np.histogram(vals, bins=bins, range=range)
     return counts, edges, float(t_grid[i])

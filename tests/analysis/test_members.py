@@ -89,6 +89,15 @@ def test_histogram_counts(kept):
         kept.histogram("n_splits", 0.7)
 
 
+def test_histogram_at_the_start_holds_every_member_on_its_level(kept):
+    # E_b(0) = 0.9 E for every member, equal to round-off: one bin holds them all
+    counts, edges, t_used = kept.histogram("E_b", 0.0, bins=10)
+    assert t_used == 0.0 and counts.sum() == 2 * 20 and counts.max() == 2 * 20
+    e0 = float(kept.members["E_b"].isel(t=0).mean())
+    k = int(np.argmax(counts))
+    assert edges[k] <= e0 <= edges[k + 1]
+
+
 def test_histogram_needs_members(plain):
     with pytest.raises(ValueError, match="keep"):
         plain.histogram("E_b", 0.5)

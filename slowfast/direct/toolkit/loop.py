@@ -60,9 +60,6 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
     S = kernel.setup(tab, run, mem, P)
     rec = tally[i]
     rec.min_y = P.y
-    # in a register: hooks may write rec.min_y too, so a record field would be stored and
-    # reloaded at every event (the smaller of the two is the same minimum)
-    ymin = P.y
     B = wall.book_start(mem)
     n_t = t_grid.shape[0]
     ig = np.int64(0)  # (a literal 0 would compile record_samples twice)
@@ -81,15 +78,15 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
             stop_samples(i, ig, out, rec)
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
-        if P.y < ymin:
-            ymin = P.y
+        # (a register copy of the minimum, merged at the end, measured 2-3 % slower on
+        # the rob kernel: it lengthens the loop's live state)
+        if P.y < rec.min_y:
+            rec.min_y = P.y
         B, stop = wall.book_event(tab, run, mem, P, B, rec)
         if stop:
             stop_samples(i, ig, out, rec)
             break
     wall.book_end(B, rec)
-    if ymin < rec.min_y:
-        rec.min_y = ymin
 
 
 @jit(parallel=True)
