@@ -37,6 +37,7 @@ from slowfast_rob.kernel import (
     H_EXIT,
     RobEvent,
     bar_event,
+    count_hit,
     event_time,
     finish,  # noqa: F401  (the hook itself: it reads what these records hold too)
     move,
@@ -106,10 +107,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     if kind == EV_BAR:
         vy, work, hit, stick = wall.hit(vy, V, -run.wk * (Y - run.wa), side, run.stick_dt)
         tally.work += work
-        tally.bar += hit
-        if stick:
-            stuck = True
-            tally.stick += 1
+        stuck = count_hit(hit, stick, stuck, tally)
     elif kind == EV_SEP:
         stuck = False
         skip_bar = True

@@ -28,6 +28,7 @@ from slowfast_rob.kernel import (
     H_WALL0,
     chamber,
     chamber_flight,
+    count_hit,
     event_time,
     far_wall_first,
     finish,  # noqa: F401  (the hook itself: see below)
@@ -155,10 +156,7 @@ def apply(tab, run, mem, P, S, ev, tally):
         vy = far_wall_first(ev, t_ev, vy, side, ybot, tally)
         vy, work, hit, stick = wall.hit(vy, V, ev.Ab, side, run.stick_dt)
         tally.work += work
-        tally.bar += hit
-        if stick:
-            stuck = True
-            tally.stick += 1
+        stuck = count_hit(hit, stick, stuck, tally)
         have = True
         Ac = ev.Ab
         eA = ev.eA

@@ -202,6 +202,16 @@ def event_time(ev, t, th):
 
 
 @_hook
+def count_hit(hit, stick, stuck, tally):
+    """Whether the particle is stuck after a bar collision, the collision (``hit``: it met
+    the bar) and a sticking episode it begins (``stick``) counted."""
+    tally.bar += hit
+    if stick:
+        tally.stick += 1
+    return stuck or stick
+
+
+@_hook
 def sooner(t_ev, ev, te):
     """``(t, kind)``: the event ``ev`` after ``t_ev`` if it comes before the horizontal one
     (after ``te``), else that one."""
@@ -354,10 +364,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     if kind == EV_BAR:
         vy, V, hit, stick = tk.bar_hit(vy, V, Y, side, run.k, run.m, run.cm, run.stick_dt,
                                        run.frozen)
-        tally.bar += hit
-        if stick:
-            stuck = True
-            tally.stick += 1
+        stuck = count_hit(hit, stick, stuck, tally)
     elif kind == EV_SEP:
         stuck = False
         skip_bar = True
@@ -425,5 +432,6 @@ def rob_frame(packed, tab: RobTable, x: np.ndarray, vx: np.ndarray):
 
 
 __all__ = ["HOOKS", "RobEvent", "RobState", "RobTable", "bar_event", "chamber",
-           "chamber_flight", "event_time", "far_wall_first", "fold", "free_flight", "move",
-           "next_leg", "off_the_bar", "return_leg", "rob_frame", "rob_record", "schedule"]
+           "chamber_flight", "count_hit", "event_time", "far_wall_first", "fold",
+           "free_flight", "move", "next_leg", "off_the_bar", "return_leg", "rob_frame",
+           "rob_record", "schedule"]
