@@ -28,12 +28,11 @@ def slowfast_systems(register):
     ))
 '''
 BROKEN_IMPORT = "raise RuntimeError('this plugin is broken on purpose')\n"
+# written the short way: what provides() registers is checked as a hook's own registrations
 BROKEN_SYSTEM = '''
-from slowfast import hookimpl
+from slowfast.hookspecs import provides
 
-@hookimpl
-def slowfast_systems(register):
-    register("not a system")
+slowfast_systems = provides("not a system")
 '''
 
 
@@ -61,6 +60,14 @@ def test_outside_plugin_loads_and_broken_ones_are_skipped(outside):
     assert reg.origin["piston"] == "sf_piston"
     assert "broken on purpose" in reg.failures["sf_broken_import"]
     assert "not a slowfast System" in reg.failures["sf_broken_system"]
+
+
+def test_provides_registers_its_items_in_order():
+    from slowfast.hookspecs import provides
+
+    got = []
+    provides("first", "second")(register=got.append)
+    assert got == ["first", "second"]
 
 
 def test_builtins_come_through_entry_points():
