@@ -45,6 +45,7 @@ import width  # slowfast: bind
 from slowfast.cache import jit
 from slowfast.direct.lanes import block as bk
 from slowfast.direct.toolkit import numerics as nm
+from slowfast.direct.toolkit import wall_harmonic as wh
 
 K = width.K
 NF = lanes.NF
@@ -57,11 +58,9 @@ _inl = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 def scalar_event(i, tab, run, mem, P, S, t_grid, ig, nev, maxdrift, out, rec):
     """One iteration of the toolkit's loop for member ``i``: ``(P, S, ig, nev, maxdrift, end)``."""
     n_t = t_grid.shape[0]
-    kk = run.ks if P.stuck else run.k
     ev, P, S = kernel.next_event(tab, run, mem, P, S, rec)
-    ig, maxdrift = nm.record_samples(i, t_grid, ig, P.t + ev.dt, P.Y, P.V, P.t_ref, kk,
-                                     P.stuck, P.vx, P.vy, run.k, run.m, tab.d, mem.E0,
-                                     maxdrift, out, rec)
+    ig, maxdrift = wh.record_samples(i, t_grid, ig, P.t + ev.dt, tab, run, mem, P, S, maxdrift,
+                                     out, rec, None)
     if ig >= n_t:
         kernel.finish(tab, run, mem, P, S, ev, rec, t_grid[n_t - 1])
         return P, S, ig, nev, maxdrift, True

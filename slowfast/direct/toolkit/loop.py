@@ -31,21 +31,13 @@ import numpy as np
 import wall  # slowfast: bind
 
 from slowfast.cache import jit
+from slowfast.direct.toolkit.numerics import abort_samples
 
 _jit = jit(fastmath={"contract"}, error_model="numpy")
 
 #: the kernel's energy of a particle riding the wall, for walls that ask for it
 #: (handed to ``wall.record_samples`` as a function: only a prescribed wall calls it)
 ENERGY_AT = getattr(kernel, "energy_at", None)
-
-
-@_jit
-def stop_samples(i, ig, out, tally):
-    """A member aborted at its event limit, or stopped: NaN from grid index ``ig`` on."""
-    for jg in range(ig, out.shape[2]):
-        for r in range(out.shape[0]):
-            out[r, i, jg] = np.nan
-    tally.drift = np.nan
 
 
 @_jit
@@ -75,7 +67,7 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
         nev += 1.0
         if nev > run.max_events:
             rec.abort += 1
-            stop_samples(i, ig, out, rec)
+            abort_samples(i, ig, out, rec)
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
         # (a register copy of the minimum, merged at the end, measured 2-3 % slower on
@@ -84,7 +76,7 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
             rec.min_y = P.y
         B, stop = wall.book_event(tab, run, mem, P, B, rec)
         if stop:
-            stop_samples(i, ig, out, rec)
+            abort_samples(i, ig, out, rec)
             break
     wall.book_end(B, rec)
 

@@ -765,11 +765,11 @@ def sticking_end(segs, ev, idx, vx, V):
 # ---------------------------------------------------------------------- samples
 @_jit
 def abort_samples(i, ig, out, tally):
-    """A member that exceeded ``max_events``: NaN from grid index ``ig`` on."""
+    """A member aborted at its event limit, or stopped by its wall's rule: NaN in every
+    recorded quantity from grid index ``ig`` on."""
     for jg in range(ig, out.shape[2]):
-        out[0, i, jg] = np.nan
-        out[1, i, jg] = np.nan
-        out[2, i, jg] = np.nan
+        for r in range(out.shape[0]):
+            out[r, i, jg] = np.nan
     tally.drift = np.nan
 
 
