@@ -8,7 +8,7 @@ import math
 
 from ..arith import INF, NEAR, fast
 from ..records import EV_DISK
-from .arc import reflect_q
+from .arc import reflect  # a disk's row has the arc's centre and radius fields
 
 EVENT = EV_DISK
 COUNTER = "disk"
@@ -38,13 +38,6 @@ def time(w, j, x, y, vx, vy):
     if not t > 0.0:
         return INF
     return t
-
-
-@fast
-def reflect(w, j, x, y, vx, vy):
-    """Specular reflection at the point ``(x, y)`` of disk ``j`` (:func:`.arc.reflect_q`)."""
-    r = w[j].r
-    return reflect_q(x - w[j].cx, y - w[j].cy, 1.0 / (r * r), vx, vy)
 
 
 @fast
