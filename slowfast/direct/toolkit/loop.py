@@ -70,8 +70,8 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
             abort_samples(i, ig, out, rec)
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
-        # (a register copy of the minimum, merged at the end, measured 2-3 % slower on
-        # the rob kernel: it lengthens the loop's live state)
+        # (in the record: a register copy merged at the end was not faster on the rob
+        # kernel, and it is one more value live across every event)
         if P.y < rec.min_y:
             rec.min_y = P.y
         B, stop = wall.book_event(tab, run, mem, P, B, rec)
