@@ -693,8 +693,9 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, finder, rs):
     beta, gamma, t1, finder, rs) -> (t, iterations, rs)``, the first root in ``[0, t1)``
     of ``alpha + beta t + gamma y_b(t)`` by the wall's ``finder`` from the search's state
     ``rs``, which is handed on; :func:`spring_root` on a springy wall). ``tie``:
-    whether a candidate as early as the earliest so far wins (the prescribed wall's rule,
-    where a segment at the span's end may only flip ``v_x``), else it loses.
+    whether a candidate as early as the earliest so far wins (the prescribed wall's rule),
+    else it loses, except a segment as early as leaving the span: a wall at the bar's end
+    only flips ``v_x`` and the ride goes on, on every wall.
     """
     if (not t_sep < te) if tie else te < t_sep:
         t_ev = te
@@ -715,7 +716,10 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, finder, rs):
         else:
             ts, it, rs = root(al, be, ny, t_ev, finder, rs)
             n_iter += it
-        if (ts <= t_ev and ts < INF) if tie else ts < t_ev:
+        # a segment at the bar's end (the bar spans its walls) wins the tie with leaving
+        # the bar: the wall flips v_x and the ride goes on (leaving there would put the
+        # particle free on a bar that presses into it)
+        if (ts <= t_ev and ts < INF) if (tie or ev == EV_EXIT) else ts < t_ev:
             t_ev = ts
             ev = EV_SEG
             idx = s_i
