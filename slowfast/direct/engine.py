@@ -57,7 +57,8 @@ def system_table(system, params: Mapping[str, float]) -> Table:
     lo, hi = table.y_range
     scale = max(abs(lo), abs(hi)) if math.isfinite(lo) and math.isfinite(hi) else 1.0
     E = float(system.total_energy(params))
-    wall = wall_for(system.potential, params, table.name, scale, E)
+    wall = wall_for(system.potential, params, table.name, scale, E,
+                    held=lambda: _held_range(system, params, table.name))
     # the plugin sized its walls for some reach: the description's bar must stay inside it
     r_lo, r_hi = wall.reach(E)
     if not (lo < r_lo and r_hi < hi):
@@ -66,6 +67,25 @@ def system_table(system, params: Mapping[str, float]) -> Table:
                              f"range ({lo:.6g}, {hi:.6g}): a table that disagrees with the "
                              "description cannot be built")
     return table.with_wall(wall)
+
+
+def _held_range(system, params: Mapping[str, float], table: str) -> tuple[float, float]:
+    """The description's range for a linear ``U``, whose open side a vanishing volume ends:
+    the particle holds the bar back there only if it is in a component whose volume
+    vanishes at that end, so every component's must (else the bar, with the particle in
+    another, falls out of the table between two hits: refused)."""
+    bar = system.bar_potential(params)
+    side = 0 if bar.walls[0] else 1
+    end, other = bar.y_range[side], bar.y_range[1 - side]
+    for name, (at_end, inside) in system.volumes(params, [end, other]).items():
+        if not abs(at_end) <= 1e-9 * abs(inside):
+            raise ParameterError(
+                f"the potential U = {system.potential} of table {table} is linear in y: the "
+                f"bar has no well, and in component {name!r} nothing holds it back (that "
+                f"volume does not vanish at y = {end:.6g}, where U falls), so it would fall "
+                "out of the table between two hits (the model runs it; the direct "
+                "simulation needs U, or the particle, to confine the bar)")
+    return bar.y_range
 
 
 _NOTED: set[tuple[str, str]] = set()
@@ -222,7 +242,11 @@ def _bar_potential(table: Table, E: float):
                              "description (slowfast.direct.system_table)")
     if isinstance(w, Harmonic):
         return BarPotential.harmonic_spring(w.k, E)
-    return BarPotential(w.U, 0.0, w.reach(E), float(E))
+    lo, hi = w.reach(E)
+    walls = (math.isfinite(w.held[0]), math.isfinite(w.held[1]))
+    # U is least at the rest, or, linear, at the end it falls towards (held by the gas)
+    y_min = lo if walls[0] else hi if walls[1] else 0.0
+    return BarPotential(w.U, y_min, (lo, hi), float(E), walls)
 
 
 def run_ensemble(

@@ -11,7 +11,12 @@ table is refused.
   rotation numerics (:mod:`slowfast.direct.toolkit.wall_harmonic`).
 * :class:`Smooth` -- any other polynomial with one well at the rest that confines
   (even degree, positive leading coefficient): Taylor series of ``y'' = -U'(y)``
-  (:mod:`slowfast.direct.toolkit.wall_smooth`), compiled once per potential.
+  (:mod:`slowfast.direct.toolkit.wall_smooth`), compiled once per potential. A linear
+  ``U = g y`` (a piston pushed by a constant force) is the same wall: its series ends
+  at ``t^2``, the exact parabola. It has no well, so the particle must hold the bar
+  back on the side ``U`` falls towards: every component's volume must vanish at that
+  end of the description's range (the bar meets the particle before it gets there),
+  else no table can hold the bar's fall between two hits and it is refused.
 
 A kernel reads ``packed.wall.kind``; the specialised kernels support ``"harmonic"``
 only, the generic kernel both.
@@ -21,7 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,6 +75,9 @@ class Smooth:
     #: the system's total energy: the bar's reach at it bounds the well's frequency that
     #: sets the sticking threshold (:meth:`omega`; None: the table's scale bounds it)
     energy: float | None = None
+    #: where a vanishing volume holds the bar back whatever ``U`` does (a linear ``U``'s
+    #: open side: the particle stands between the bar and that end); infinite otherwise
+    held: tuple[float, float] = (-math.inf, math.inf)
     kind: str = field(default="smooth", init=False)
 
     def U(self, y: np.ndarray | float) -> np.ndarray | float:
@@ -82,14 +90,20 @@ class Smooth:
         return tuple(float((j + 1) * c) for j, c in enumerate(self.coef[1:]))
 
     def reach(self, E: float) -> tuple[float, float]:
-        """The bar positions with ``U(y) <= E`` (the real roots of ``U = E`` about 0)."""
+        """The bar positions with ``U(y) <= E`` (the real roots of ``U = E`` about 0) within
+        :attr:`held`."""
         c = np.array(self.coef, float)
         c[0] -= E
         r = np.polynomial.polynomial.polyroots(c)
         r = r[np.abs(r.imag) <= 1e-9 * np.maximum(1.0, np.abs(r.real))].real
         lo, hi = r[r < 0], r[r > 0]
-        return (float(lo.max()) if lo.size else -math.inf,
-                float(hi.min()) if hi.size else math.inf)
+        return (max(float(lo.max()) if lo.size else -math.inf, self.held[0]),
+                min(float(hi.min()) if hi.size else math.inf, self.held[1]))
+
+    @property
+    def linear(self) -> bool:
+        """``U = g y``: a constant force, no well."""
+        return len(self.coef) == 2
 
     def omega(self) -> float:
         """A frequency of the well: ``sqrt(max U'')`` over the bar's reach at ``energy``
@@ -97,7 +111,11 @@ class Smooth:
         of its period, as the harmonic spring's ``sqrt(k)`` does. (Over the ROB's whole
         scale the quartic spring's was 40 times its frequency at the bar's reach, and a
         particle chattering 5e-14 above a rising bar bounced 1e6 times without sticking,
-        its energy trending by 0.01 ulp per bounce: ``slowfast stress --potential``.)"""
+        its energy trending by 0.01 ulp per bounce: ``slowfast stress --potential``.) A
+        linear ``U = g y`` has no well: ``sqrt(|g| / scale)``, the rate of a fall over the
+        table's scale, stands in."""
+        if self.linear:
+            return math.sqrt(abs(self.coef[1]) / self.scale)
         d2 = np.polynomial.polynomial.polyder(np.array(self.coef, float), 2)
         lo, hi = -self.scale, self.scale
         if self.energy is not None:
@@ -125,6 +143,7 @@ def _smooth_module(wall: Smooth) -> str:
             'slowfast.direct.walls; do not edit)."""\n\n' + MODULE_HEADER
             + "import numpy as np\n\n"
             + f"C = np.array({dc!r})\nSCALE = {float(wall.scale)!r}\n"
+            + f"LO, HI = {float(wall.held[0])!r}, {float(wall.held[1])!r}\n"
             + f"OMEGA = {wall.omega()!r}\n\n\n"
             + function_source("U", U, [y_symbol]) + "\n\n"
             + function_source("dU", sp.diff(U, y_symbol), [y_symbol]))
@@ -136,7 +155,8 @@ Wall = Harmonic | Smooth
 
 
 def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "table",
-             scale: float = 1.0, energy: float | None = None) -> Wall:
+             scale: float = 1.0, energy: float | None = None,
+             held: Callable[[], tuple[float, float]] | None = None) -> Wall:
     """The slow wall of ``potential`` at ``params`` for the table named ``table``.
 
     Quadratic in ``y``: :class:`Harmonic` with ``k = U''``; a confining polynomial with one
@@ -144,6 +164,10 @@ def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "tabl
     threshold, :meth:`Smooth.omega`). The minimum must be at ``y = 0`` (the table's bar rest);
     otherwise, or for a potential the general wall cannot integrate (not a polynomial in
     ``y``, not confining, more than one well), :class:`ParameterError` with one line.
+    Linear in ``y``: :class:`Smooth` with the range ``held()`` returns (the description's,
+    its open side ended by a vanishing volume; :func:`slowfast.direct.engine.system_table`
+    refuses a description where the particle does not always hold the bar back there);
+    without ``held``, refused.
     """
     subs = {s: params[s.name] for s in sp.sympify(potential).free_symbols if s.name in params}
     U = sp.expand(sp.sympify(potential).subs(subs))
@@ -161,13 +185,15 @@ def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "tabl
     coef = (coef + [0.0, 0.0, 0.0])[: max(len(coef), 3)]
     deg = max((j for j, c in enumerate(coef) if c != 0.0), default=0)
     if deg == 1:
-        # the bar under gravity, held up by the gas: the model's range ends where a volume
-        # vanishes, but in the mechanics nothing bounds the bar's fall between two hits
-        # (U falls without end), so no table can hold its reach and the rest has no well
-        raise ParameterError(f"the potential U = {U} of table {table} is linear in y: the bar "
-                             "has no well, and below it only the gas holds it up, which the "
-                             "direct simulation cannot bound (the model runs it; the direct "
-                             "simulation needs U to confine the bar)")
+        if held is None:
+            raise ParameterError(f"the potential U = {U} of table {table} is linear in y: the "
+                                 "bar has no well, and no vanishing volume is given to hold "
+                                 "it back (the direct simulation needs U to confine the bar)")
+        lo, hi = held()
+        falls_up = coef[1] < 0.0  # U falls towards +inf: the vanishing volume is above
+        return Smooth((0.0, coef[1]), float(scale), str(U),
+                      None if energy is None else float(energy),
+                      (-math.inf, float(hi)) if falls_up else (float(lo), math.inf))
     if deg < 2 or deg % 2 or coef[deg] <= 0.0:
         raise ParameterError(f"the potential U = {U} of table {table} does not confine the "
                              "bar (the direct simulation needs a polynomial of even degree "

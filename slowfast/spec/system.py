@@ -378,13 +378,18 @@ class System:
                                        options={"xatol": 1e-12 * max(1.0, abs(b))})
         return float(res.x)
 
+    def volumes(self, params: Mapping[str, float], ys: np.ndarray) -> dict[str, np.ndarray]:
+        """Each component's phase volume at the slow positions ``ys`` (NaN where it is not
+        real), by name."""
+        ys = np.asarray(ys, dtype=float)
+        return {c.name: self._grid(c.volume, ys, params) for c in self.components
+                if isinstance(c, (Ergodic, Leaky))}
+
     def _inside(self, ys: np.ndarray, params) -> np.ndarray:
         """Where every component's volume is positive and finite."""
         ok = np.ones(ys.shape, dtype=bool)
-        for c in self.components:
-            if isinstance(c, (Ergodic, Leaky)):
-                vals = self._grid(c.volume, ys, params)
-                ok &= np.isfinite(vals) & (vals > 0)
+        for vals in self.volumes(params, ys).values():
+            ok &= np.isfinite(vals) & (vals > 0)
         return ok
 
     def _wall(self, inside: float, outside: float, params) -> float:

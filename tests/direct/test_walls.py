@@ -56,7 +56,8 @@ def test_any_other_polynomial_well_is_the_general_wall():
                                          "a table that disagrees with the description cannot "
                                          "be built"),
     (y**4 + y**3, "minimum at y = -0.75.*cannot be built"),
-    (3 * y, r"U = 3\*y of table rob is linear in y: the bar has no well.*needs U to confine"),
+    (3 * y, r"U = 3\*y of table rob is linear in y: the bar has no well, and in component "
+            r"'free' nothing holds it back.*needs U, or the particle, to confine"),
     (3 * y + y**3, "does not confine"),
     (-y**4, "does not confine"),
     (y**4 - y**2, "minimum at y = -0.707107.*cannot be built"),
@@ -272,3 +273,22 @@ def test_the_general_walls_root_search_never_steps_over_a_root(w):
             assert t < want and abs(f(t)) <= 1.5 * TOL, (t, want)
             touched += 1
     assert exact > 50 and touched > 0
+
+
+@pytest.mark.slow  # the Sinai table's kernels
+@pytest.mark.parametrize("kernel", ["generic", None])
+def test_a_rider_reaching_the_wall_at_the_bar_end_rides_on(kernel):
+    # the Sinai floor spans its box: a particle riding it meets a side wall just where it
+    # would leave the bar's span; the wall flips v_x and the ride goes on (it had left the
+    # bar there, free on a bar pressing into it: 6e5 chattering hits in 0.05, then the
+    # event limit)
+    from slowfast.direct.toolkit.checks import resting_states
+
+    t = system_table(registry().get("sinai"), registry().get("sinai").resolve({}))
+    st = resting_states(t, np.array([-0.3]), np.array([-0.05]), np.array([0.8]),
+                        np.array([3.0]))
+    r = simulate(t, 1e-3, 1.0, *st, np.linspace(0.0, 0.8, 5), kernel=kernel,
+                 check_inside=False, max_events=1e5)
+    assert r.counters["aborted_members"] == 0 and r.counters["wall_events"] == 2
+    assert r.counters["bar_collisions"] == 1 and r.counters["sticking_episodes"] == 1
+    assert np.max(r.diagnostics["max_energy_drift"]) < 1e-15

@@ -138,8 +138,9 @@ def test_a_system_that_does_not_confine_is_one_line(capsys, monkeypatch, tmp_pat
     _one_line_and_nothing_written(capsys, tmp_path, (*command, "-q"), ("loose",))
 
 
-@pytest.mark.slow  # compiles the model kernel of three new systems
-@pytest.mark.parametrize("name", ["rob_quartic", "rob_mixed", "rob_shifted"])
+@pytest.mark.slow  # compiles the model kernel of two new systems (a mixed spring takes the
+# quartic's path: not compiled a third time)
+@pytest.mark.parametrize("name", ["rob_quartic", "rob_shifted"])
 def test_the_model_runs_on_any_confining_spring(capsys, installed, name):
     code, out, err = run_cli(capsys, "model", name, "--members", "6", "--runs", "1",
                              "--t-max", "1.0", "--ensemble", "0.5", "--json")

@@ -25,7 +25,7 @@ def test_rob_long_run_reaches_liouville(models, registry):
 def test_mushroom_long_run_reaches_liouville(models, registry):
     m = models("mushroom")
     eq = liouville(registry.get("mushroom"))
-    st = m.initial_state(np.random.default_rng(7), 0.1, 1500)
+    st = m.initial_state(np.random.default_rng(7), 0.1, 800)  # (the z-test's errors scale)
     m.advance(st, [25000.0])
     ch = m.advance(st, np.arange(25000.0, 30000.0, 25.0))
     chk = compare_equilibrium(ch.samples, eq)

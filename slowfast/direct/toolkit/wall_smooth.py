@@ -33,8 +33,10 @@ needs only bounds of the bar's derivatives along the member's whole motion, whic
 conserved total energy ``E0`` gives for any share of it between particle and bar
 (:func:`member_start`): ``U(y_b) <= E0`` confines ``y_b`` to ``[lo, hi]``, found by
 bracketing outward from the rest (any ``y`` with ``U(y) > E0`` bounds the reach, since the
-bar cannot cross it), so ``|y_b| <= R``; ``|y_b''| = kk |U'(y_b)| <= sum_j |C_j| R^j =
-M2`` and ``|y_b'''| = kk |U''(y_b) v_b| <= (sum_j j |C_j| R^(j-1)) sqrt(2 E0) = M3``
+bar cannot cross it; on a linear ``U``'s open side the potential's ``LO``/``HI``, where the
+particle's component vanishes: the bar meets the particle before), so ``|y_b| <= R``;
+``|y_b''| = kk |U'(y_b)| <= sum_j |C_j| R^j = M2`` and ``|y_b'''| = kk |U''(y_b) v_b| <=
+(sum_j j |C_j| R^(j-1)) sqrt(2 E0) = M3``
 (``v_b^2 <= 2 E0``, the rest being the minimum). With ``M2`` bounding ``|f''|`` every step
 is to the first root of a quadratic below ``f`` (and with ``M3`` the cubic local bound on
 the step's own interval), so the search never steps over a root of ``f(t) = alpha +
@@ -47,7 +49,9 @@ is what the harmonic wall could miss too.
 ``1 + m`` (``kk = 1/(1+m)``); the contact force vanishes when the bar's acceleration
 towards the particle does, i.e. where ``y_b`` crosses the rest (``U'`` has the sign of
 ``y``: :class:`slowfast.direct.walls.Smooth` refuses a potential with another well), found
-by the same root search on ``f = sign(Y) y_b``.
+by the same root search on ``f = sign(Y) y_b``. A linear ``U = g y`` (``D = 0``) is a
+constant force, ``M2 = |g|``, ``M3 = 0``, its series the exact parabola: a rider pressed
+on stays on until the bar's end or a wall.
 """
 
 import math
@@ -123,11 +127,16 @@ def poly_abs(c, R):
 @_jit
 def reach_side(E, sgn):
     """A ``y`` on the side ``sgn`` with ``U(y) > E``, within a factor ``1 + 2^-40`` of the
-    first crossing (doubling outward from the rest, then bisection keeping ``U > E``)."""
+    first crossing (doubling outward from the rest, then bisection keeping ``U > E``), or
+    the potential's ``LO``/``HI`` where a vanishing volume holds the bar back first (a
+    linear ``U``'s open side)."""
+    held = potential.LO if sgn < 0.0 else potential.HI
     lo = 0.0
     hi = sgn * potential.SCALE * 1e-9
     n = 0
     while not potential.U(hi) > E:
+        if sgn * (hi - held) >= 0.0:
+            return held
         lo = hi
         hi *= 2.0
         n += 1
@@ -330,9 +339,14 @@ def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
 @_jit
 def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
     """Next event of a sticking episode (as :func:`~.numerics.sticking_event`): separation
-    where ``y_b`` crosses the rest, leaving ``[xmin, xmax]``, or a fixed segment."""
+    where ``y_b`` crosses the rest (never for a linear ``U``), leaving ``[xmin, xmax]``, or
+    a fixed segment."""
     n_iter = 0
-    if Y == 0.0:
+    if D == 0:
+        # a constant force: the bar that presses on its rider always will (the ride ends
+        # at the bar's end or a wall)
+        t_sep = INF
+    elif Y == 0.0:
         t_sep = 0.0
     else:
         t_sep, _, _, n_iter = first_root(0.0, 0.0, 1.0 if Y > 0.0 else -1.0, Y, V, ks, M2, M3,
