@@ -17,7 +17,10 @@ along the gradient onto the segment's orbit: ``J(y, v) = J`` fixed at the
 segment's start (trapped: ``E_b`` fixed). That orbit is also the level
 ``v**2/2 + U_eff(y; J) = E``, so ``J`` and the effective energy stay at their
 segment values to round-off, and what remains of the RK4 error is a phase error
-of order ``dt**4`` per unit time (measured by a convergence test). Projection
+of order ``dt**4`` per unit time (measured by a convergence test). A step that ends
+far off the orbit (``STIFF``) is halved until it does not: where a gas holds the bar at
+a vanishing volume its force has no bound, and a step at the bar's own pace blew up
+there (members of a piston under a constant force started a hair from the ceiling). Projection
 reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on the
 step's dependency chain). Each stage gets ``g`` from one ``force_terms`` call, a
 read of the component's shared cubic table where :func:`compile_laws` built one
@@ -75,6 +78,9 @@ control = laws.control
 
 two_d, half_d, kinds = law_constants(META)
 E = float(META["E"])
+#: a step whose end is this far off the segment's orbit (relative to ``E``; RK4 at 24
+#: steps per bar period leaves about 1e-5) is taken again at half the length
+STIFF = 1e-2
 
 
 @jit
@@ -106,9 +112,11 @@ def project(c, logJ, Ep, y, v):
     ``J(y, v) = J``. ``F`` measures the error in absolute energy, so the step is
     well conditioned even where ``E_p`` is tiny (there the relative precision of
     ``J`` is limited to ``1e-16 E / E_p``).
-    A second step is taken only when the first residual is large.
+    A second step is taken only when the first residual is large. Returns ``(y, v,
+    res)``, ``res`` the first residual (how far the step left the orbit).
     """
     Jp = math.exp(two_d * logJ)  # J**(2/d): independent of y, off the critical path
+    res0 = 0.0
     for _it in range(3):
         if kinds[c] == 2:
             P = Ep
@@ -118,6 +126,8 @@ def project(c, logJ, Ep, y, v):
             P = Jp * q
             dP = Jp * dq
         res = 0.5 * v * v + U(y) + P - E
+        if _it == 0:
+            res0 = res
         fy = dU(y) + dP
         g2 = fy * fy + v * v
         if g2 < 1e-300:
@@ -127,7 +137,7 @@ def project(c, logJ, Ep, y, v):
         v = v - lam * v
         if abs(res) < 1e-9 * E:
             break
-    return y, v
+    return y, v, res0
 
 
 @jit
@@ -178,7 +188,8 @@ def hazard_path(r, y0, v0, y1, v1, h):
 
 
 @jit
-def step(c, r, logJ, Ep, y, v, H, h, proj):
+def rk4(c, y, v, h):
+    """One classical RK4 step of the averaged equation."""
     a1 = rhs(c, y, v)
     y2 = y + 0.5 * h * v
     v2 = v + 0.5 * h * a1
@@ -191,8 +202,15 @@ def step(c, r, logJ, Ep, y, v, H, h, proj):
     a4 = rhs(c, y4, v4)
     yn = y + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
     vn = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return yn, vn
+
+
+@jit
+def step(c, r, logJ, Ep, y, v, H, h, proj):
+    """RK4, the projection onto the orbit and the hazard over the step."""
+    yn, vn = rk4(c, y, v, h)
     if proj:
-        yn, vn = project(c, logJ, Ep, yn, vn)
+        yn, vn, _ = project(c, logJ, Ep, yn, vn)
     Hn = H + hazard_path(r, y, v, yn, vn, h)
     return yn, vn, Hn
 
@@ -320,7 +338,19 @@ def advance(c, r, rc, logJ, Ep, y, v, H, theta, label, fresh, t, t_target, law):
     h = remaining if land else dt
     if h <= 0.0:
         return 0, t, y, v, H, land, fresh, True, 0.0, 0, -1
-    yn, vn, Hn = step(c, r, logJ, Ep, y, v, H, h, proj)
+    yn, vn = rk4(c, y, v, h)
+    if proj:
+        yn, vn, res = project(c, logJ, Ep, yn, vn)
+        # a step across a stiff stretch leaves the orbit by far more than RK4's error at
+        # the bar's pace: where a gas holds the bar at a vanishing volume (a piston
+        # under a constant force) its pressure grows without bound; halved until it
+        # stays on the orbit (see STIFF)
+        while abs(res) > STIFF * E and h > 1e-9 * dt:
+            h *= 0.5
+            land = False
+            yn, vn = rk4(c, y, v, h)
+            yn, vn, res = project(c, logJ, Ep, yn, vn)
+    Hn = H + hazard_path(r, y, v, yn, vn, h)
     ev = 0
     note = -1
     h_hi = h

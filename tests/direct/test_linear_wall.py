@@ -128,3 +128,21 @@ def test_a_particle_resting_on_the_pushed_floor_rides_it_and_is_thrown_off_at_th
     assert np.max(r.diagnostics["max_energy_drift"]) < 1e-13
     assert np.max(r.diagnostics["max_violation"]) < 1e-12
     assert np.all(r.y < 1.0)
+
+
+@pytest.mark.slow  # compiles the piston's model kernel
+def test_the_model_and_the_direct_simulation_agree_on_the_piston():
+    # independent ensembles on the level E_b = E/2: <y>(t) of the averaged motion and of the
+    # mechanics at m = 1e-5 within errors at every sample (measured with 2000 members: |z|
+    # <= 0.9), while <y> swings by many errors. Members start up to a hair from the ceiling,
+    # where the gas's force has no bound: the model's steps are halved there
+    from slowfast.model.engine import compile_model
+
+    n, tg = 1000, np.linspace(0.0, 3.0, 13)
+    s = compile_model(PISTON).simulate(np.random.default_rng(0), 0.5, n, tg).samples
+    assert np.all(np.isfinite(s.y)) and np.all(s.y < 1.0)
+    t = system_table(PISTON, PISTON.resolve({}))
+    _, r = _run(t, 1e-5, n, 3.0, seed=1, samples=13)
+    se = np.hypot(s.y.std(axis=0), r.y.std(axis=0)) / math.sqrt(n)
+    assert np.all(np.abs(r.y.mean(axis=0) - s.y.mean(axis=0)) < 4.0 * se)
+    assert np.ptp(s.y.mean(axis=0)) > 10 * se.max()
