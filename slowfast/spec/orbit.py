@@ -39,6 +39,9 @@ from ..errors import ParameterError
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(12)
 _PANELS = 8
 _MAX_PANELS = 1024
+#: two successive half periods this close (relative) that the next refinement moves
+#: further apart have reached the rounding floor of ``E_b - U``
+_FLOOR = 1e-8
 #: bar energies, as fractions of ``E - U_min``, at which the shortest period is sought
 _PERIOD_LEVELS = tuple(2.0**-j for j in range(11))
 
@@ -149,7 +152,8 @@ class BarPotential:
         E_b = self._level(E_b)
         a, b = self.turning_points(E_b)
         c, h = 0.5 * (a + b), 0.5 * (b - a)
-        previous = None
+        previous = older = None
+        last_diff = math.inf
         panels = _PANELS
         while True:
             edges = np.linspace(-0.5 * np.pi, 0.5 * np.pi, panels + 1)
@@ -161,14 +165,21 @@ class BarPotential:
                     f"the bar's orbit at E_b = {E_b:.6g} between y = {a:.6g} and {b:.6g} is "
                     "not a single well of U(y)")
             orbit = _Orbit(E_b, (a, b), edges, np.concatenate([[0.0], np.cumsum(panel)]))
-            if previous is not None and (abs(orbit.half_period - previous.half_period)
-                                         <= 1e-11 * orbit.half_period):
+            diff = math.inf if previous is None else abs(orbit.half_period
+                                                         - previous.half_period)
+            if diff <= 1e-11 * orbit.half_period:
                 return previous
+            if diff >= last_diff and last_diff <= _FLOOR * orbit.half_period:
+                # refining no longer helps: the rounding of E_b - U near the ends, where
+                # U is large beside E_b - U_min (a piston's shallowest orbits against
+                # its gas), is what the finer panels add; the coarser of the closest
+                # pair is the better estimate
+                return older
             if panels >= _MAX_PANELS:
                 raise ParameterError(
                     f"the bar's period at E_b = {E_b:.6g} does not converge: U(y) is not "
                     f"smooth enough between y = {a:.6g} and {b:.6g}")
-            previous, panels = orbit, 2 * panels
+            older, previous, last_diff, panels = previous, orbit, diff, 2 * panels
 
     def period(self, E_b: float) -> float:
         """``T(E_b) = 2 ∫ dy / sqrt(2 (E_b - U))`` between the ends (closed form if harmonic)."""

@@ -82,7 +82,11 @@ def apply(tab, run, mem, P, S, ev, tally):
             ck.violate(tab.buf, V_SHADOW, nev, err)
     vyE = Vw if P2.stuck else P2.vy
     E, _ = wall.energy(Yw, Vw, P2.vx, vyE, run.k, run.m, tab.d)
-    ck.check_energy(tab.buf, tab, nev, (E - mem.E0) / mem.E0)
+    # relative to the energy above the least potential the bar reaches: E0 in a well (U >=
+    # 0 = U(rest)); where a linear U falls below 0, E0 - U_min (E2max = 2 (E0 - U_min)):
+    # the events round terms of that size
+    scale = mem.E0 if 0.5 * mem.E2max <= mem.E0 * (1.0 + 2e-9) else 0.5 * mem.E2max
+    ck.check_energy(tab.buf, tab, nev, (E - mem.E0) / scale)
     # the shadow follows the kernel
     return P2, Shadow(Si, x, vx, side, side_ok, x, P2.y, vx, P2.vy, False, nev, P2.t)
 

@@ -37,7 +37,8 @@ bar cannot cross it; on a linear ``U``'s open side the potential's ``LO``/``HI``
 particle's component vanishes: the bar meets the particle before), so ``|y_b| <= R``;
 ``|y_b''| = kk |U'(y_b)| <= sum_j |C_j| R^j = M2`` and ``|y_b'''| = kk |U''(y_b) v_b| <=
 (sum_j j |C_j| R^(j-1)) sqrt(2 E0) = M3``
-(``v_b^2 <= 2 E0``, the rest being the minimum). With ``M2`` bounding ``|f''|`` every step
+(``v_b^2 <= 2 E0``, the rest being the minimum; a linear ``U``'s least value is at its held
+end, and ``E2max = 2 (E0 - U_min)`` there). With ``M2`` bounding ``|f''|`` every step
 is to the first root of a quadratic below ``f`` (and with ``M3`` the cubic local bound on
 the step's own interval), so the search never steps over a root of ``f(t) = alpha +
 beta t + gamma y_b(t)``: slow particles, grazing hits and corners included, with no
@@ -167,7 +168,14 @@ def member_start(i, state0, run, d):
     if run.k == 0.0:
         return P, Member(E0, E2max, 0.0, 0.0, abs(Y))
     Eb = 0.5 * E2max
-    R = max(-reach_side(Eb, -1.0), reach_side(Eb, 1.0), abs(Y)) * (1.0 + 1e-12)
+    lo = reach_side(Eb, -1.0)
+    hi = reach_side(Eb, 1.0)
+    R = max(-lo, hi, abs(Y)) * (1.0 + 1e-12)
+    if D == 0:
+        # v_b^2 <= 2 (E0 - min U) over the reach: a well's least U is its rest's, 0, but a
+        # linear U falls to its held end, and the bar is faster there than sqrt(2 E0)
+        Umin = min(0.0, potential.U(lo), potential.U(hi))
+        E2max = 2.0 * (E0 - Umin) * (1.0 + 1e-9)
     M2 = poly_abs(C, R) * (1.0 + 1e-9)
     M3 = poly_abs(_C2, R) * math.sqrt(E2max) * (1.0 + 1e-9)
     return P, Member(E0, E2max, M2, M3, R)
