@@ -109,13 +109,15 @@ def _bound_hooks(hooks: str, tmod: str, wall: str) -> str:
     return specialise(hooks, {n: given[n] for n in names}).__name__
 
 
-def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = None):
+def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = None,
+               template: str = CHECK_HOOKS):
     """The checking build of kernel ``hooks`` for table ``packed`` (compiled, cached).
 
     ``table``: the module the kernel's hooks are bound to (default
     :func:`~slowfast.direct.toolkit.table_module`); ``wall``: the slow wall's module
     (default the harmonic spring; the check hooks take the energy from it and hold the
-    general wall's bar against an independent integration, :mod:`.hooks`). The check
+    general wall's bar against an independent integration, :mod:`.hooks`); ``template``:
+    the check hooks (:data:`DRIVEN_CHECK_HOOKS` around a driven kernel). The check
     hooks read the table at run time (``table_module(packed, runtime=True)``), so the
     checking build of a kernel that can be bound so too (its record carries the
     :data:`~slowfast.direct.toolkit.FIELDS`: the
@@ -123,8 +125,37 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
     """
     wall = wall or HARMONIC_WALL
     inner = _bound_hooks(hooks, table or tk.table_module(packed), wall)
-    return tk.compile_kernel(CHECK_HOOKS, table=tk.table_module(packed, runtime=True),
+    return tk.compile_kernel(template, table=tk.table_module(packed, runtime=True),
                              bindings={"inner": inner, "wall": wall})
+
+
+def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, table, name,
+                 wall) -> None:
+    """The body of both checking builds: one member per call of the loop's per-member
+    function (``run_members``' prange cannot take a record holding a record), so each
+    check buffer is that member's; each member's findings kept in the context."""
+    caller = "checked_run_driven" if driven else "checked_run_kernel"
+    if not _CTX:
+        raise RuntimeError(f"{caller} outside slowfast.direct.stress.checking()")
+    ctx = _CTX[-1]
+    if all(hasattr(tab, f) for f in tk.FIELDS.split()):
+        table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
+    loop = check_loop(hooks, ctx.packed, table, wall,
+                      DRIVEN_CHECK_HOOKS if driven else CHECK_HOOKS)
+    options = tk.loop_options(opt)
+    record, extra = (DrivenCheckTable, harmonic_wall(opt)) if driven else (CheckTable, ())
+    label = f"{name or hooks}:driven" if driven else name or hooks
+    what = f"the checking build of the {name or hooks} {'driven' if driven else 'direct'} kernel"
+    for i in range(state0.shape[0]):
+        ctab = _check_table(record, ctx, tab, extra, springy=not driven)
+        st = np.ascontiguousarray(state0[i:i + 1])
+        o = np.ascontiguousarray(out[:, i:i + 1])
+        tl = np.ascontiguousarray(tally[i:i + 1])
+        with compiling(what, [loop.member]):
+            loop.member(0, ctab, *options, st, t_grid, o, tl)
+        out[:, i:i + 1] = o
+        tally[i:i + 1] = tl
+        ctx.runs.append((label, ctab.buf))
 
 
 def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None,
@@ -132,26 +163,7 @@ def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, 
     """The checking build (a :data:`slowfast.direct.kernels.Build`, what
     :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
     one member per call, each member's findings kept in the context."""
-    if not _CTX:
-        raise RuntimeError("checked_run_kernel outside slowfast.direct.stress.checking()")
-    ctx = _CTX[-1]
-    if all(hasattr(tab, f) for f in tk.FIELDS.split()):
-        table = tk.table_module(ctx.packed, runtime=True)
-    loop = check_loop(hooks, ctx.packed, table, wall)
-    for i in range(state0.shape[0]):
-        ctab = _check_table(CheckTable, ctx, tab)
-        buf = ctab.buf
-        st = np.ascontiguousarray(state0[i:i + 1])
-        o = np.ascontiguousarray(out[:, i:i + 1])
-        tl = np.ascontiguousarray(tally[i:i + 1])
-        # the loop's per-member function (run_members' prange cannot take a record
-        # holding a record); one member per call, so the buffer is that member's
-        with compiling(f"the checking build of the {name or hooks} direct kernel",
-                       [loop.member]):
-            loop.member(0, ctab, *tk.loop_options(opt), st, t_grid, o, tl)
-        out[:, i:i + 1] = o
-        tally[i:i + 1] = tl
-        ctx.runs.append((name or hooks, buf))
+    _run_checked(False, hooks, tab, opt, state0, t_grid, out, tally, table, name, wall)
 
 
 def _check_table(record, ctx, tab, extra=(), springy=True):
@@ -183,27 +195,7 @@ def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, 
     :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
     the one event loop bound to the driven check hooks around the kernel's own, one member
     per call."""
-    if not _CTX:
-        raise RuntimeError("checked_run_driven outside slowfast.direct.stress.checking()")
-    ctx = _CTX[-1]
-    if all(hasattr(tab, f) for f in tk.FIELDS.split()):
-        table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
-    inner = _bound_hooks(hooks, table or tk.table_module(ctx.packed), wall)
-    loop = tk.compile_kernel(DRIVEN_CHECK_HOOKS, table=tk.table_module(ctx.packed, runtime=True),
-                             bindings={"inner": inner, "wall": wall})
-    r0, mparr = tk.loop_options(run)
-    wk = harmonic_wall(run)
-    for i in range(state0.shape[0]):
-        ctab = _check_table(DrivenCheckTable, ctx, tab, wk, springy=False)
-        st = np.ascontiguousarray(state0[i:i + 1])
-        o = np.ascontiguousarray(out[:, i:i + 1])
-        tl = np.ascontiguousarray(tally[i:i + 1])
-        with compiling(f"the checking build of the {name or hooks} driven kernel",
-                       [loop.member]):
-            loop.member(0, ctab, r0, mparr, st, t_grid, o, tl)
-        out[:, i:i + 1] = o
-        tally[i:i + 1] = tl
-        ctx.runs.append((f"{name or hooks}:driven", ctab.buf))
+    _run_checked(True, hooks, tab, run, state0, t_grid, out, tally, table, name, wall)
 
 
 @contextlib.contextmanager
