@@ -90,11 +90,11 @@ def draw_params(system, rng: np.random.Generator, spread: float = 0.3,
 
 
 def draw_mass(rng: np.random.Generator, lo: float = M_RANGE[0], hi: float = M_RANGE[1]) -> float:
+    """Log-uniform in ``[lo, hi]``."""
     return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
 
 
-def _loguniform(rng, lo, hi):
-    return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+_loguniform = draw_mass
 
 
 def fold_y(y, vy, t, ybot, ytop):
@@ -145,6 +145,9 @@ class _Draw:
         self.ybot, self.ytop = min(ys), max(ys)
 
     # ------------------------------------------------------------------ pieces
+    def sign(self):
+        return 1 if self.rng.random() < 0.5 else -1
+
     def bar_state(self, f=None, phase=None):
         f = self.rng.uniform(0.05, 0.95) if f is None else f
         Eb = f * self.E
@@ -166,22 +169,19 @@ class _Draw:
     def U(self, Y):
         return 0.5 * self.k * Y * Y if self.k is not None else float(self.wall.U(Y))
 
-    def energy_left(self, Y, V):
-        if self.k is None:
-            return self.E - 0.5 * V * V - self.U(Y)
-        return self.E - 0.5 * V * V - 0.5 * self.k * Y * Y
+    def speed(self, Y, V):
+        """The particle's speed with the energy the bar at ``(Y, V)`` leaves it."""
+        return math.sqrt(2 * max(self.E - 0.5 * V * V - self.U(Y), 0.0) / self.m)
 
     def position(self, Y):
         px, py = self.t.sample_positions(self.rng, np.array([Y]))
         return float(px[0]), float(py[0])
 
-    def velocity(self, Ep, ang=None):
-        """A velocity of particle energy ``Ep`` (``d = 1``: ``+-u_p`` and ``+-|v_y|``)."""
-        sp = math.sqrt(2 * max(Ep, 0.0) / self.m)
+    def direction(self, sp):
+        """A velocity of speed ``sp`` (``d = 1``: ``+-u_p`` and ``+-sp``)."""
         if self.d == 1:
-            u = self.t.horizontal_speed
-            return (u if self.rng.random() < 0.5 else -u), (sp if self.rng.random() < 0.5 else -sp)
-        ang = self.rng.uniform(0, 2 * math.pi) if ang is None else ang
+            return self.t.horizontal_speed * self.sign(), sp * self.sign()
+        ang = self.rng.uniform(0, 2 * math.pi)
         return sp * math.cos(ang), sp * math.sin(ang)
 
     def side(self):
@@ -190,11 +190,12 @@ class _Draw:
     def offset(self, lo=1e-15, hi=1e-8, zero=0.2):
         if self.rng.random() < zero:
             return 0.0
-        return _loguniform(self.rng, lo, hi) * (1 if self.rng.random() < 0.5 else -1)
+        return _loguniform(self.rng, lo, hi) * self.sign()
 
-    def aim(self, x, y, target, speed):
-        """A velocity of magnitude ``speed`` from ``(x, y)`` at ``target(t)`` (a moving point),
-        ``target`` reached at the arrival time (three fixed-point passes)."""
+    def aim(self, Y, V, x, y, target):
+        """The state from ``(x, y)`` with the particle's speed aimed at ``target(t)`` (a
+        moving point), ``target`` reached at the arrival time (three fixed-point passes)."""
+        speed = self.speed(Y, V)
         t = 0.0
         for _ in range(4):
             cx, cy = target(t)
@@ -205,11 +206,10 @@ class _Draw:
         cx, cy = target(t)
         dx, dy = cx - x, cy - y
         n = math.hypot(dx, dy)
-        return speed * dx / n, speed * dy / n
+        return Y, V, x, y, speed * dx / n, speed * dy / n
 
     def aim_d1(self, target_x, target_y, Y, V):
-        """``d = 1``: a start ``(x, y, v_x, v_y)`` that reaches ``(target_x, target_y(t))``."""
-        Ep = self.energy_left(Y, V)
+        """``d = 1``: the state from a start that reaches ``(target_x, target_y(t))``."""
         u = self.t.horizontal_speed
         x0, x1 = self.box[0], self.box[1]
         x = self.rng.uniform(x0, x1)
@@ -217,37 +217,28 @@ class _Draw:
             return None
         vx = u if x < target_x else -u
         t = abs(target_x - x) / u
-        vy = math.sqrt(2 * max(Ep, 0.0) / self.m) * (1 if self.rng.random() < 0.5 else -1)
+        vy = self.speed(Y, V) * self.sign()
         y = fold_y(target_y(t), -vy, t, self.ybot, self.ytop)
         # the path reaches the target moving with +-vy: the fold decides which
-        return x, y, vx, vy
+        return Y, V, x, y, vx, vy
 
     # ------------------------------------------------------------------ kinds
     def ensemble(self):
         Y, V = self.bar_state()
         x, y = self.position(Y)
-        vx, vy = self.velocity(self.energy_left(Y, V))
-        return Y, V, x, y, vx, vy
+        return (Y, V, x, y, *self.direction(self.speed(Y, V)))
 
     def slow(self, Y=None, V=None):
         if Y is None:
             Y, V = self.bar_state()
         x, y = self.position(Y)
         sp = _loguniform(self.rng, 0.003, 3.0) * math.sqrt(2 * self.E)
-        if self.d == 1:
-            vx = self.t.horizontal_speed * (1 if self.rng.random() < 0.5 else -1)
-            vy = sp * (1 if self.rng.random() < 0.5 else -1)
-        else:
-            a = self.rng.uniform(0, 2 * math.pi)
-            vx, vy = sp * math.cos(a), sp * math.sin(a)
-        return Y, V, x, y, vx, vy
+        return (Y, V, x, y, *self.direction(sp))
 
     def rest(self):
         Y, V = self.bar_state()
         x, y = self.position(Y)
-        vx = 0.0
-        if self.d == 1:
-            vx = self.t.horizontal_speed * (1 if self.rng.random() < 0.5 else -1)
+        vx = self.t.horizontal_speed * self.sign() if self.d == 1 else 0.0
         return Y, V, x, y, vx, 0.0
 
     def _on_bar(self, Y, V, s, rel_v):
@@ -259,10 +250,9 @@ class _Draw:
             y = math.nextafter(self.h0 + Y, s * math.inf)
         vy = V + s * rel_v
         if self.d == 1:
-            vx = self.t.horizontal_speed * (1 if self.rng.random() < 0.5 else -1)
+            vx = self.t.horizontal_speed * self.sign()
         else:
-            vx = _loguniform(self.rng, 1e-3, 3.0) * math.sqrt(2 * self.E) * \
-                (1 if self.rng.random() < 0.5 else -1)
+            vx = _loguniform(self.rng, 1e-3, 3.0) * math.sqrt(2 * self.E) * self.sign()
         return Y, V, x, y, vx, vy
 
     def riding(self):
@@ -271,12 +261,10 @@ class _Draw:
         # the bar accelerates into the particle: -s k Y > 0
         if self.k is None:
             A = abs(self.wall.reach(f * self.E)[0 if s > 0 else 1])
-            Y = -s * A * self.rng.uniform(0.05, 1.0)
-            V = math.sqrt(max(2 * (f * self.E - self.U(Y)), 0.0))
         else:
             A = math.sqrt(2 * f * self.E / self.k)
-            Y = -s * A * self.rng.uniform(0.05, 1.0)
-            V = math.sqrt(max(2 * f * self.E - self.k * Y * Y, 0.0))
+        Y = -s * A * self.rng.uniform(0.05, 1.0)
+        V = math.sqrt(max(2 * (f * self.E - self.U(Y)), 0.0))
         V = V if self.rng.random() < 0.5 else -V
         rel = -_loguniform(self.rng, 1e-15, 1e-6) if self.rng.random() < 0.8 else 0.0
         return self._on_bar(Y, V, s, rel)
@@ -285,7 +273,7 @@ class _Draw:
         if Y is None:
             Y, V = self.bar_state()
         s = self.side()
-        rel = _loguniform(self.rng, 1e-12, 1e-2) * (1 if self.rng.random() < 0.5 else -1)
+        rel = _loguniform(self.rng, 1e-12, 1e-2) * self.sign()
         st = self._on_bar(Y, V, s, rel)
         gap = _loguniform(self.rng, 1e-14, 1e-4)
         Y, V, x, _, vx, vy = st
@@ -293,16 +281,15 @@ class _Draw:
 
     def grazing_wall(self):
         Y, V = self.bar_state()
-        Ep = self.energy_left(Y, V)
-        sp = math.sqrt(2 * max(Ep, 0.0) / self.m)
+        sp = self.speed(Y, V)
         tab = self.t
         choices = [("seg", i) for i in range(len(tab.segments))]
         choices += [("arc", j) for j in range(len(tab.arcs))]
         choices += [("disk", j) for j in range(len(tab.disks))]
         what, i = choices[int(self.rng.integers(len(choices)))]
         delta = _loguniform(self.rng, 1e-14, 1e-3)
-        alpha = _loguniform(self.rng, 1e-12, 1e-3) * (1 if self.rng.random() < 0.5 else -1)
-        fwd = 1 if self.rng.random() < 0.5 else -1
+        alpha = _loguniform(self.rng, 1e-12, 1e-3) * self.sign()
+        fwd = self.sign()
         if what == "seg":
             sg = tab.segments[i]
             p = self.rng.uniform(0.01, 0.99)
@@ -312,27 +299,18 @@ class _Draw:
             nx, ny = -ty, tx  # inward (the table is on the left)
             x = sg.x0 + p * dx + delta * nx
             y = sg.y0 + p * dy + delta * ny
-            ca, sa = math.cos(alpha), math.sin(alpha)
-            ux, uy = fwd * tx, fwd * ty
-            ux, uy = ux * ca - uy * sa, ux * sa + uy * ca
-        elif what == "arc":
-            a = tab.arcs[i]
-            th = self.rng.uniform(a.theta0, a.theta1)
-            r = a.r * (1 - delta)
-            x, y = a.cx + r * math.cos(th), a.cy + r * math.sin(th)
-            tx, ty = -math.sin(th), math.cos(th)
-            ca, sa = math.cos(alpha), math.sin(alpha)
-            ux, uy = fwd * tx, fwd * ty
-            ux, uy = ux * ca - uy * sa, ux * sa + uy * ca
         else:
-            c = tab.disks[i]
-            th = self.rng.uniform(0, 2 * math.pi)
-            r = c.r * (1 + delta)
+            if what == "arc":  # just inside it
+                c = tab.arcs[i]
+                th, r = self.rng.uniform(c.theta0, c.theta1), c.r * (1 - delta)
+            else:  # just outside the disk
+                c = tab.disks[i]
+                th, r = self.rng.uniform(0, 2 * math.pi), c.r * (1 + delta)
             x, y = c.cx + r * math.cos(th), c.cy + r * math.sin(th)
             tx, ty = -math.sin(th), math.cos(th)
-            ca, sa = math.cos(alpha), math.sin(alpha)
-            ux, uy = fwd * tx, fwd * ty
-            ux, uy = ux * ca - uy * sa, ux * sa + uy * ca
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        ux, uy = fwd * tx, fwd * ty
+        ux, uy = ux * ca - uy * sa, ux * sa + uy * ca
         if self.d == 1:
             vx = tab.horizontal_speed * (1 if ux >= 0 else -1)
             vy = sp * uy  # along a horizontal wall: a slow vertical motion
@@ -349,18 +327,14 @@ class _Draw:
 
     def corner(self):
         Y, V = self.bar_state()
-        cx, cy = self._corners()[int(self.rng.integers(len(self._corners())))]
+        corners = self._corners()
+        cx, cy = corners[int(self.rng.integers(len(corners)))]
         z = self.offset()
         zx, zy = self.offset(), z
         if self.d == 1:
-            r = self.aim_d1(cx + zx, lambda t: cy + zy, Y, V)
-            return None if r is None else (Y, V, *r)
+            return self.aim_d1(cx + zx, lambda t: cy + zy, Y, V)
         x, y = self.position(Y)
-        sp = math.sqrt(2 * max(self.energy_left(Y, V), 0.0) / self.m)
-        v = self.aim(x, y, lambda t: (cx + zx, cy + zy), sp)
-        if v is None:
-            return None
-        return Y, V, x, y, v[0], v[1]
+        return self.aim(Y, V, x, y, lambda t: (cx + zx, cy + zy))
 
     def _wall_at(self, yy):
         """The x of each segment crossing height ``yy`` (the bar's ends on the walls)."""
@@ -379,10 +353,8 @@ class _Draw:
             ends = [e for e in (b.x_min, b.x_max) if not any(
                 abs(s.x0 - e) < 1e-12 and s.x0 == s.x1 for s in self.t.segments)] or [b.x_min]
             ex = ends[int(self.rng.integers(len(ends)))]
-            r = self.aim_d1(ex + zx, lambda t: self.h0 + self.yb_at(Y, V, t) + zy, Y, V)
-            return None if r is None else (Y, V, *r)
+            return self.aim_d1(ex + zx, lambda t: self.h0 + self.yb_at(Y, V, t) + zy, Y, V)
         x, y = self.position(Y)
-        sp = math.sqrt(2 * max(self.energy_left(Y, V), 0.0) / self.m)
         which = int(self.rng.integers(2))
 
         def target(t):
@@ -391,10 +363,7 @@ class _Draw:
             ex = (xs[0] if which == 0 else xs[-1]) if xs else (b.x_min if which == 0 else b.x_max)
             ex = min(max(ex, b.x_min), b.x_max)
             return ex + zx, yy + zy
-        v = self.aim(x, y, target, sp)
-        if v is None:
-            return None
-        return Y, V, x, y, v[0], v[1]
+        return self.aim(Y, V, x, y, target)
 
     def throat(self):
         gaps = self.t.gaps
@@ -403,22 +372,18 @@ class _Draw:
         g = gaps[0]
         Y, V = self.bar_state()
         x, y = self.position(Y)
-        sp = math.sqrt(2 * max(self.energy_left(Y, V), 0.0) / self.m)
-        sgn = 1 if self.rng.random() < 0.5 else -1
+        sgn = self.sign()
         zx = self.offset(1e-15, 1e-8, zero=0.3)
 
         def target(t):
             w = min(float(g.width(self.yb_at(Y, V, t))), g.extent)
             return g.center + sgn * w + zx, g.height
-        v = self.aim(x, y, target, sp)
-        if v is None:
-            return None
-        return Y, V, x, y, v[0], v[1]
+        return self.aim(Y, V, x, y, target)
 
     def turning(self):
         f = self.rng.uniform(0.05, 0.95)
         phase = (0.0 if self.rng.random() < 0.5 else math.pi) + \
-            _loguniform(self.rng, 1e-12, 1e-3) * (1 if self.rng.random() < 0.5 else -1)
+            _loguniform(self.rng, 1e-12, 1e-3) * self.sign()
         Y, V = self.bar_state(f, phase)
         return self.grazing_bar(Y, V) if self.rng.random() < 0.5 else self.slow(Y, V)
 
