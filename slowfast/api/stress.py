@@ -146,12 +146,8 @@ def replay_reproducer(path: str | Path, *, trace: int = 12) -> Replay:
     from ..direct.stress.replay import load_reproducer, replay
     from ..driven.motion import free_bar_motion
 
-    rep = load_reproducer(str(path), A.arg("replay"))
-    reg = registry()
-    if rep["system"] not in reg.systems:
-        raise ParameterError(f"{A.arg('replay')} {path}: system {rep['system']!r} is not "
-                             "installed")
-    res, again = replay(rep, reg, trace=trace, motion_of=free_bar_motion)
+    rep = load_reproducer(str(path), A.arg("replay"))  # its system installed, or refused
+    res, again = replay(rep, registry(), trace=trace, motion_of=free_bar_motion)
     return Replay(str(path), rep, res, again)
 
 

@@ -151,13 +151,10 @@ def replay_file(path: str) -> int:
                   f"{' stuck' if row['stuck'] else ''}")
             prev = row
     found = res.checks["first_kind"]
-    if again:
-        print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
-              f"{res.checks['first_value']}): reproduced")
-        return 1
     if found:
         print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
-              f"{res.checks['first_value']}): a different failure")
+              f"{res.checks['first_value']}): "
+              f"{'reproduced' if again else 'a different failure'}")
         return 1
     print(f"  replayed to event {int(res.checks['events'])}: no violation (fixed)")
     return 0

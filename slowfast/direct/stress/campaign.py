@@ -163,8 +163,7 @@ class Totals:
         self.bar_collisions += r.counters["bar_collisions"]
         n = r.events
         self.events += n
-        for k, v in r.violations.items():
-            self.violations[k] += v
+        self.violations.update(r.violations)  # (adds the counts)
         self.failing_members += r.n_violations > 0
         if c["worst_drift"] > self.worst_drift:
             self.worst_drift, self.worst_drift_events = c["worst_drift"], n
@@ -174,15 +173,11 @@ class Totals:
             self.drift_members += 1
         if n >= 1e7:
             self.long_drift.append((n, c["drift_end"], c["worst_drift"]))
-        self.worst_ratio = max(self.worst_ratio, c["worst_ratio"])
-        self.worst_bar = max(self.worst_bar, c["worst_bar"])
-        self.worst_outside = max(self.worst_outside, c["worst_outside"])
-        self.worst_pos = max(self.worst_pos, c["worst_pos"])
+        for k in ("worst_ratio", "worst_bar", "worst_outside", "worst_pos"):
+            setattr(self, k, max(getattr(self, k), c[k]))
         self.worst_repair = max(self.worst_repair, r.max_violation)
-        self.unresolved += int(c["unresolved"])
-        self.ambiguous += int(c["ambiguous"])
-        self.zero_dt += int(c["zero_dt"])
-        self.reflections += int(c["reflections"])
+        for k in ("unresolved", "ambiguous", "zero_dt", "reflections"):
+            setattr(self, k, getattr(self, k) + int(c[k]))
         self.capped += int(r.capped)
         self.cpu_s += cpu
 

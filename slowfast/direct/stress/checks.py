@@ -122,13 +122,18 @@ def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, 
     the gap's line (``t_gap < 0``: none; ``y_b_gap`` relative to ``rest``)."""
     px, py, pvx, pvy = x0, y0, vx0, vy0
     tg, xg, ybg = -1.0, 0.0, 0.0
+    if stuck and not d1:
+        return px, py, pvx, pvy, side, side_ok, tg, xg, ybg
+    # riding the bar (d = 1): only the horizontal motion, for the shadow's x, unchecked
+    (fx, fy, fvx, fvy, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
+     capped) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two, tab.has_gap,
+                         tab.gh, tab.gc, tab.gx, x0, y0, vx0, 0.0 if stuck else vy0, Yt, Vt,
+                         k, M2, A, side, side_ok, T, tab.tol, tab.tol_x, not stuck, MAX_REFL,
+                         MAX_SCAN, nev > 1.0, tab.ucoef)
+    buf[I_REFLECTIONS] += nr
+    px, pvx = fx, fvx
     if not stuck:
-        (px, py, pvx, pvy, side, side_ok, nr, fmin, its, un, amb, tg, xg, ybg,
-         capped) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two,
-                             tab.has_gap, tab.gh, tab.gc, tab.gx, x0, y0, vx0, vy0, Yt, Vt, k,
-                             M2, A, side, side_ok, T, tab.tol, tab.tol_x, True, MAX_REFL,
-                             MAX_SCAN, nev > 1.0, tab.ucoef)
-        buf[I_REFLECTIONS] += nr
+        py, pvy = fy, fvy
         buf[I_SCAN_ITERS] += its
         buf[I_UNRESOLVED] += un
         buf[I_AMBIGUOUS] += amb
@@ -138,13 +143,6 @@ def check_flight(buf, segs, arcs, disks, tab, nev, x0, y0, vx0, vy0, stuck, d1, 
                 violate(buf, V_BAR, nev, -fmin)
         if capped:
             violate(buf, V_SHADOW, nev, float(nr))
-    elif d1:  # riding the bar: only the horizontal motion, for the shadow's x
-        (px, _, pvx, _, _, _, nr, _, _, _, _, _, _, _,
-         _) = cn.flight(segs, arcs, disks, tab.xmin, tab.xmax, rest, tab.two, tab.has_gap,
-                        tab.gh, tab.gc, tab.gx, x0, y0, vx0, 0.0, Yt, Vt, k, M2, A, side,
-                        side_ok, T, tab.tol, tab.tol_x, False, MAX_REFL, MAX_SCAN, nev > 1.0,
-                        tab.ucoef)
-        buf[I_REFLECTIONS] += nr
     return px, py, pvx, pvy, side, side_ok, tg, xg, ybg
 
 
@@ -283,21 +281,11 @@ def trace(buf, tab, nev, t, x, y, vx, vy, Yt, Vt, tally, stuck):
     if tab.trace > 0:
         j = int(buf[I_TRACE_NEXT])
         b = NF + TW * (j % tab.trace)
-        buf[b] = nev
-        buf[b + 1] = t
-        buf[b + 2] = x
-        buf[b + 3] = y
-        buf[b + 4] = vx
-        buf[b + 5] = vy
-        buf[b + 6] = Yt
-        buf[b + 7] = Vt
-        buf[b + 8] = tally.bar
-        buf[b + 9] = tally.wall
-        buf[b + 10] = tally.arc
-        buf[b + 11] = tally.disk
-        buf[b + 12] = tally.gap
-        buf[b + 13] = tally.stick
-        buf[b + 14] = 1.0 if stuck else 0.0
+        row = (nev, t, x, y, vx, vy, Yt, Vt, float(tally.bar), float(tally.wall),
+               float(tally.arc), float(tally.disk), float(tally.gap), float(tally.stick),
+               1.0 if stuck else 0.0)  # records.TRACE_FIELDS
+        for i, v in enumerate(row):
+            buf[b + i] = v
         buf[I_TRACE_NEXT] = j + 1
 
 

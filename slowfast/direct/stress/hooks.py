@@ -1,6 +1,6 @@
 """The check hooks: a kernel's own hooks wrapped with the invariant checks (a template).
 
-Bound by :func:`slowfast.direct.stress.runner.checked_run` with ``inner`` (the checked
+Bound by :func:`slowfast.direct.stress.runner.check_loop` with ``inner`` (the checked
 kernel's hooks module, itself bound to the table if it asks for it) and ``table`` (the
 table's module: its walls as constants and the gap's ``half_width``), then into the
 toolkit's own event loop (:mod:`slowfast.direct.toolkit.loop`, unchanged): the checking

@@ -368,8 +368,7 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
         if last:
             x += vx * dtp
             y += vy * dtp
-            return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap,
-                    yb_gap, False)
+            break
         # ---------------------------------------------- reflect at the wall
         x += vx * tw
         y += vy * tw
@@ -380,8 +379,9 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
         if ob.near(walls, x, y, kind, idx):
             x, y, vx, vy = ob.relocate(walls, x, y, vx, vy, counts)
         if n_refl >= max_refl:
-            return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap,
-                    yb_gap, True)
+            break
+    return (x, y, vx, vy, side, side_ok, n_refl, f_min, its, unres, amb, t_gap, x_gap, yb_gap,
+            not last)
 
 
 __all__ = ["SERIES_N", "SERIES_STEP", "bar_along", "bar_at", "bar_curvature", "bar_scan",
