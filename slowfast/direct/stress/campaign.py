@@ -120,6 +120,20 @@ def fuzzable(registry) -> list[str]:
     return sorted(n for n, s in registry.systems.items() if s.table is not None)
 
 
+#: the :class:`Totals` figures a checkpoint holds as they are: attribute -> key
+_STORED = {**{a: a for a in ("members", "bar_collisions", "events", "failing_members",
+                             "worst_drift", "worst_drift_events", "worst_outside", "cpu_s")},
+           "worst_drift_1e9": "worst_drift_per_1e9", "worst_ratio": "worst_energy_ratio",
+           "worst_bar": "worst_bar_depth", "worst_pos": "worst_position",
+           "worst_repair": "worst_kernel_repair", "unresolved": "unresolved_scans",
+           "ambiguous": "ambiguous_sides", "zero_dt": "zero_time_events",
+           "reflections": "shadow_reflections"}
+#: the same, added since the first checkpoints (absent: the attribute's default)
+_STORED_LATER = {"sum_drift2_per_event": "sum_drift2_per_event",
+                 "drift_members": "drift_members", "capped": "event_capped_members",
+                 "compile_s": "compile_s"}
+
+
 @dataclass
 class Totals:
     """The campaign's figures for one (system, kernel) pair."""
@@ -208,29 +222,13 @@ class Totals:
 
     @classmethod
     def from_dict(cls, d: dict) -> Totals:
-        t = cls()
-        t.members = d["members"]
-        t.tables = set(d.get("table_ids", []))
+        t = cls(tables=set(d.get("table_ids", [])), kinds=Counter(d["states"]),
+                ran=Counter(d["kernels_ran"]), violations=Counter(d["violations"]),
+                long_drift=[tuple(x) for x in d["long_members"]],
+                **{a: d[key] for a, key in _STORED.items()},
+                **{a: d.get(key, getattr(cls, a)) for a, key in _STORED_LATER.items()})
         if d["masses"]:
             t.m_min, t.m_max = d["masses"]
-        t.kinds = Counter(d["states"])
-        t.ran = Counter(d["kernels_ran"])
-        t.bar_collisions, t.events = d["bar_collisions"], d["events"]
-        t.violations = Counter(d["violations"])
-        t.failing_members = d["failing_members"]
-        t.worst_drift, t.worst_drift_events = d["worst_drift"], d["worst_drift_events"]
-        t.worst_drift_1e9 = d["worst_drift_per_1e9"]
-        t.sum_drift2_per_event = d.get("sum_drift2_per_event", 0.0)
-        t.drift_members = d.get("drift_members", 0)
-        t.long_drift = [tuple(x) for x in d["long_members"]]
-        t.worst_ratio, t.worst_bar = d["worst_energy_ratio"], d["worst_bar_depth"]
-        t.worst_outside, t.worst_pos = d["worst_outside"], d["worst_position"]
-        t.worst_repair = d["worst_kernel_repair"]
-        t.unresolved, t.ambiguous = d["unresolved_scans"], d["ambiguous_sides"]
-        t.zero_dt, t.reflections = d["zero_time_events"], d["shadow_reflections"]
-        t.capped = d.get("event_capped_members", 0)
-        t.cpu_s = d["cpu_s"]
-        t.compile_s = d.get("compile_s", 0.0)
         return t
 
     def state(self) -> dict:

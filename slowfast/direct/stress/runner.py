@@ -22,6 +22,7 @@ wall moved as a motion the caller builds (``motion_of``: this layer holds no mot
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -78,8 +79,7 @@ class Tolerances:
     e1: float = 8.0
 
     def as_dict(self) -> dict:
-        return {"tol": self.tol, "tol_x": self.tol_x, "tol_pos": self.tol_pos,
-                "e0": self.e0, "e1": self.e1}
+        return dataclasses.asdict(self)
 
 
 class NotCheckableError(ParameterError):

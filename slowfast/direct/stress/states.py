@@ -127,7 +127,6 @@ class Setting:
 
 class _Draw:
     def __init__(self, s: Setting, rng: np.random.Generator):
-        self.s = s
         self.t = s.table
         self.rng = rng
         w = s.table.wall
