@@ -43,16 +43,13 @@ def stress_systems(systems: Sequence[str] | None = None) -> tuple[str, ...]:
     if not systems:
         names: tuple[str, ...] = tuple(known)
     else:
-        out: list[str] = []
         for w in systems:
             if w not in reg.systems:
                 raise ParameterError(f"unknown system {w!r}; known: "
                                      f"{', '.join(sorted(reg.systems))}")
             if w not in known:
                 raise ParameterError(f"system {w!r} has no direct-simulation table to fuzz")
-            if w not in out:
-                out.append(w)
-        names = tuple(out)
+        names = tuple(dict.fromkeys(systems))
     if not names:
         raise ParameterError("no installed system has a direct-simulation table")
     return names

@@ -29,6 +29,7 @@ reruns to the failing event.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -90,9 +91,7 @@ def member_check(kernel: str, motion_of: MotionOf | None = None):
     """``(check, kernel name)``: the checking function of a :func:`kernels_for` name (a
     driven one moves the wall as ``motion_of`` says, :func:`.runner.checked_driven_member`)."""
     if kernel.endswith(":driven"):
-        def check(*args, **kw):
-            return checked_driven_member(*args, motion_of=motion_of, **kw)
-
+        check = functools.partial(checked_driven_member, motion_of=motion_of)
         return check, "generic" if kernel == "generic:driven" else kernel
     return checked_member, kernel
 

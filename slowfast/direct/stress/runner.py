@@ -22,10 +22,9 @@ wall moved as a motion the caller builds (``motion_of``: this layer holds no mot
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -79,7 +78,7 @@ class Tolerances:
     e1: float = 8.0
 
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        return asdict(self)
 
 
 class NotCheckableError(ParameterError):
