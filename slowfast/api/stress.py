@@ -43,16 +43,13 @@ def stress_systems(systems: Sequence[str] | None = None) -> tuple[str, ...]:
     if not systems:
         names: tuple[str, ...] = tuple(known)
     else:
-        out: list[str] = []
         for w in systems:
             if w not in reg.systems:
                 raise ParameterError(f"unknown system {w!r}; known: "
                                      f"{', '.join(sorted(reg.systems))}")
             if w not in known:
                 raise ParameterError(f"system {w!r} has no direct-simulation table to fuzz")
-            if w not in out:
-                out.append(w)
-        names = tuple(out)
+        names = tuple(dict.fromkeys(systems))
     if not names:
         raise ParameterError("no installed system has a direct-simulation table")
     return names
@@ -146,12 +143,8 @@ def replay_reproducer(path: str | Path, *, trace: int = 12) -> Replay:
     from ..direct.stress.replay import load_reproducer, replay
     from ..driven.motion import free_bar_motion
 
-    rep = load_reproducer(str(path), A.arg("replay"))
-    reg = registry()
-    if rep["system"] not in reg.systems:
-        raise ParameterError(f"{A.arg('replay')} {path}: system {rep['system']!r} is not "
-                             "installed")
-    res, again = replay(rep, reg, trace=trace, motion_of=free_bar_motion)
+    rep = load_reproducer(str(path), A.arg("replay"))  # its system installed, or refused
+    res, again = replay(rep, registry(), trace=trace, motion_of=free_bar_motion)
     return Replay(str(path), rep, res, again)
 
 

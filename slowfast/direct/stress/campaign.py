@@ -29,6 +29,7 @@ reruns to the failing event.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -90,9 +91,7 @@ def member_check(kernel: str, motion_of: MotionOf | None = None):
     """``(check, kernel name)``: the checking function of a :func:`kernels_for` name (a
     driven one moves the wall as ``motion_of`` says, :func:`.runner.checked_driven_member`)."""
     if kernel.endswith(":driven"):
-        def check(*args, **kw):
-            return checked_driven_member(*args, motion_of=motion_of, **kw)
-
+        check = functools.partial(checked_driven_member, motion_of=motion_of)
         return check, "generic" if kernel == "generic:driven" else kernel
     return checked_member, kernel
 
@@ -118,6 +117,20 @@ def with_potential(system, potential: str | None, what: str = "--potential"):
 def fuzzable(registry) -> list[str]:
     """Installed systems that have a direct-simulation table."""
     return sorted(n for n, s in registry.systems.items() if s.table is not None)
+
+
+#: the :class:`Totals` figures a checkpoint holds as they are: attribute -> key
+_STORED = {**{a: a for a in ("members", "bar_collisions", "events", "failing_members",
+                             "worst_drift", "worst_drift_events", "worst_outside", "cpu_s")},
+           "worst_drift_1e9": "worst_drift_per_1e9", "worst_ratio": "worst_energy_ratio",
+           "worst_bar": "worst_bar_depth", "worst_pos": "worst_position",
+           "worst_repair": "worst_kernel_repair", "unresolved": "unresolved_scans",
+           "ambiguous": "ambiguous_sides", "zero_dt": "zero_time_events",
+           "reflections": "shadow_reflections"}
+#: the same, added since the first checkpoints (absent: the attribute's default)
+_STORED_LATER = {"sum_drift2_per_event": "sum_drift2_per_event",
+                 "drift_members": "drift_members", "capped": "event_capped_members",
+                 "compile_s": "compile_s"}
 
 
 @dataclass
@@ -163,8 +176,7 @@ class Totals:
         self.bar_collisions += r.counters["bar_collisions"]
         n = r.events
         self.events += n
-        for k, v in r.violations.items():
-            self.violations[k] += v
+        self.violations.update(r.violations)  # (adds the counts)
         self.failing_members += r.n_violations > 0
         if c["worst_drift"] > self.worst_drift:
             self.worst_drift, self.worst_drift_events = c["worst_drift"], n
@@ -174,15 +186,11 @@ class Totals:
             self.drift_members += 1
         if n >= 1e7:
             self.long_drift.append((n, c["drift_end"], c["worst_drift"]))
-        self.worst_ratio = max(self.worst_ratio, c["worst_ratio"])
-        self.worst_bar = max(self.worst_bar, c["worst_bar"])
-        self.worst_outside = max(self.worst_outside, c["worst_outside"])
-        self.worst_pos = max(self.worst_pos, c["worst_pos"])
+        for k in ("worst_ratio", "worst_bar", "worst_outside", "worst_pos"):
+            setattr(self, k, max(getattr(self, k), c[k]))
         self.worst_repair = max(self.worst_repair, r.max_violation)
-        self.unresolved += int(c["unresolved"])
-        self.ambiguous += int(c["ambiguous"])
-        self.zero_dt += int(c["zero_dt"])
-        self.reflections += int(c["reflections"])
+        for k in ("unresolved", "ambiguous", "zero_dt", "reflections"):
+            setattr(self, k, getattr(self, k) + int(c[k]))
         self.capped += int(r.capped)
         self.cpu_s += cpu
 
@@ -213,29 +221,13 @@ class Totals:
 
     @classmethod
     def from_dict(cls, d: dict) -> Totals:
-        t = cls()
-        t.members = d["members"]
-        t.tables = set(d.get("table_ids", []))
+        t = cls(tables=set(d.get("table_ids", [])), kinds=Counter(d["states"]),
+                ran=Counter(d["kernels_ran"]), violations=Counter(d["violations"]),
+                long_drift=[tuple(x) for x in d["long_members"]],
+                **{a: d[key] for a, key in _STORED.items()},
+                **{a: d.get(key, getattr(cls, a)) for a, key in _STORED_LATER.items()})
         if d["masses"]:
             t.m_min, t.m_max = d["masses"]
-        t.kinds = Counter(d["states"])
-        t.ran = Counter(d["kernels_ran"])
-        t.bar_collisions, t.events = d["bar_collisions"], d["events"]
-        t.violations = Counter(d["violations"])
-        t.failing_members = d["failing_members"]
-        t.worst_drift, t.worst_drift_events = d["worst_drift"], d["worst_drift_events"]
-        t.worst_drift_1e9 = d["worst_drift_per_1e9"]
-        t.sum_drift2_per_event = d.get("sum_drift2_per_event", 0.0)
-        t.drift_members = d.get("drift_members", 0)
-        t.long_drift = [tuple(x) for x in d["long_members"]]
-        t.worst_ratio, t.worst_bar = d["worst_energy_ratio"], d["worst_bar_depth"]
-        t.worst_outside, t.worst_pos = d["worst_outside"], d["worst_position"]
-        t.worst_repair = d["worst_kernel_repair"]
-        t.unresolved, t.ambiguous = d["unresolved_scans"], d["ambiguous_sides"]
-        t.zero_dt, t.reflections = d["zero_time_events"], d["shadow_reflections"]
-        t.capped = d.get("event_capped_members", 0)
-        t.cpu_s = d["cpu_s"]
-        t.compile_s = d.get("compile_s", 0.0)
         return t
 
     def state(self) -> dict:
