@@ -67,15 +67,10 @@ def _entry_points() -> list[metadata.EntryPoint]:
     return sorted(eps, key=lambda ep: ep.name)
 
 
-def manager() -> pluggy.PluginManager:
-    pm = pluggy.PluginManager("slowfast")
-    pm.add_hookspecs(hookspecs)
-    return pm
-
-
 def load(extra: dict[str, object] | None = None) -> Registry:
     """Load every plugin; ``extra`` maps names to plugin objects registered directly (tests)."""
-    pm = manager()
+    pm = pluggy.PluginManager("slowfast")
+    pm.add_hookspecs(hookspecs)
     reg = Registry()
     for ep in _entry_points():
         try:

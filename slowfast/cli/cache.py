@@ -4,8 +4,8 @@ warm: :func:`slowfast.api.cache.warm_cache`)."""
 from __future__ import annotations
 
 import argparse
-import json
-import sys
+
+from .common import print_json, registry
 
 
 def register(sub) -> None:
@@ -46,16 +46,14 @@ def run(args: argparse.Namespace) -> int:
     if args.action == "clear":
         out = cache.clear()
         if args.json:
-            json.dump(out, sys.stdout, indent=2)
-            sys.stdout.write("\n")
+            print_json(out)
         else:
             print(f"removed {out['removed_files']} files ({_mb(out['removed_bytes'])}) "
                   f"from {out['root']}")
         return 0
     out = cache.info()
     if args.json:
-        json.dump(out, sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        print_json(out)
         return 0
     state = "on" if out["enabled"] else "off (SLOWFAST_CACHE=0)"
     print(f"compile cache: {out['root']} ({state})")
@@ -74,14 +72,12 @@ def run(args: argparse.Namespace) -> int:
 
 def _warm(args: argparse.Namespace) -> int:
     from ..api.cache import warm_cache
-    from .common import registry
 
     registry()  # a plugin that failed to load is a warning, before any compile
     out = warm_cache(args.systems, jobs=args.jobs, model=not args.no_model,
                      direct=not args.no_direct, lanes=args.lanes)
     if args.json:
-        json.dump(out, sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        print_json(out)
     else:
         for name, parts in out.items():
             what = ", ".join(f"{k} {v:.1f} s" if isinstance(v, float) else f"{k}: {v}"

@@ -80,13 +80,13 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def saved_summary(rs: Any, system: Any, out: str | None) -> dict[str, Any]:
-    """Write ``rs`` to ``--out`` if given; its JSON-ready summary with the parameters."""
-    if out:
-        rs.to_netcdf(out)
-    summary = rs.summary()
-    summary["parameters"] = dict(system.params)
-    return summary
+def api_arguments(args: argparse.Namespace, fn: Callable, **given: Any) -> dict[str, Any]:
+    """The keyword arguments of the API function ``fn`` that the command has options of the
+    same name for (``--t-max`` is ``t_max``), as parsed, and ``given`` (options that need
+    converting first, such as ``--progress``) over them."""
+    from ..api.runs import defaults
+
+    return {**{k: getattr(args, k) for k in defaults(fn) if hasattr(args, k)}, **given}
 
 
 # ---------------------------------------------------------------------- run commands
@@ -150,7 +150,7 @@ def run_command(args: argparse.Namespace, call: Callable[[BoundSystem], Any],
     check_out(args.out)
     system = bound_system(args)
     result = call(system)
-    summary = saved_summary(result, system, None)
+    summary = {**result.summary(), "parameters": dict(system.params)}
     if extra is not None:
         summary.update(extra(result))
     if args.json:

@@ -14,9 +14,16 @@ from pathlib import Path
 
 from ..api.compare import compare
 from ..api.runs import defaults
-from .common import add_lanes_arg, add_max_events_arg, add_system_args, bound_system, describe
+from .common import (
+    add_lanes_arg,
+    add_max_events_arg,
+    add_system_args,
+    api_arguments,
+    bound_system,
+    describe,
+)
 from .output import progress, sweep_outputs
-from .sweep_args import add_sweep_args, check_out_dir, float_list
+from .sweep_args import add_sweep_args, float_list
 
 
 def register(sub) -> None:
@@ -46,24 +53,19 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..io import check_directory
+    from ..sweeps import accepting_stale
+
     system = bound_system(args)
     out = Path(args.out_dir)
     ensembles = float_list(args.ensembles, "--ensembles")
-    check_out_dir(out, ("report.md", f"{system.name}_rates.json",  # before any work
-                        f"{system.name}_rates_vs_sqrt_m.png",
-                        *(f"{system.name}_delta_ke_Eb{e:g}.png" for e in ensembles)))
-    from ..sweeps import accepting_stale
-
+    check_directory(out, "--out-dir", ("report.md", f"{system.name}_rates.json",  # before any work
+                                       f"{system.name}_rates_vs_sqrt_m.png",
+                                       *(f"{system.name}_delta_ke_Eb{e:g}.png" for e in ensembles)))
     with accepting_stale(args.accept_stale):  # the run store that compare() opens
-        cmp = compare(
-            system, masses=float_list(args.masses, "--masses") if args.masses is not None else None,
-            ensembles=ensembles, members=args.members,
-            runs=args.runs, model_members=args.model_members, model_runs=args.model_runs,
-            t_max=args.t_max, model_t_max=args.model_t_max, seed=args.seed, store=out / "store",
-            scheduler=args.scheduler, workers=args.workers, local=args.local,
-            dashboard=args.dashboard, connect_timeout=args.connect_timeout, lanes=args.lanes,
-            max_events=getattr(args, "max_events", None),
-            progress=progress(args))
+        cmp = compare(system, **api_arguments(
+            args, compare, ensembles=ensembles, store=out / "store", progress=progress(args),
+            masses=float_list(args.masses, "--masses") if args.masses is not None else None))
     with sweep_outputs(out / "store", cmp.rows()):
         files = cmp.write_report(out)
     print(files[0].read_text())

@@ -14,6 +14,7 @@ from .common import (
     add_ensemble_args,
     add_lanes_arg,
     add_system_args,
+    api_arguments,
     describe,
     print_rates,
     run_command,
@@ -49,12 +50,8 @@ def counts(rs) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     def call(system):
-        return api_runs.direct_runs(
-            system, m=args.m, ensemble=args.ensemble, members=args.members, runs=args.runs,
-            t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt,
-            threshold=args.threshold, fit_start=args.fit_start, batch=args.batch,
-            lanes=args.lanes, max_events=getattr(args, "max_events", None),
-            progress=progress(args))
+        return api_runs.direct_runs(system, **api_arguments(args, api_runs.direct_runs,
+                                                            progress=progress(args)))
 
     def text(rs, system, summary):
         print_rates(f"{system.name}: direct, m = {args.m:g}, E_b(0) = {args.ensemble} E, "

@@ -24,6 +24,7 @@ from .common import (
     add_output_args,
     add_size_args,
     add_system_args,
+    api_arguments,
     describe,
     parse_params,
     run_command,
@@ -100,19 +101,14 @@ def _run(args: argparse.Namespace) -> int:
     api.check_epsilon(args.method, args.epsilon)
     api.check_stop_ratio(args.method, args.stop_ratio)
     if args.method == "theory":
-        return run_command(args, lambda system: api.drive_theory(
-            system, motion=args.motion, period=args.period,
-            motion_values=_motion_values(args.motion_param)), _theory_text,
-            write=lambda th: th.to_json)
+        return run_command(args, lambda system: api.drive_theory(system, **api_arguments(
+            args, api.drive_theory, motion_values=_motion_values(args.motion_param))),
+            _theory_text, write=lambda th: th.to_json)
 
     def call(system):
-        return api.drive_runs(
-            system, motion=args.motion, method=args.method, epsilon=args.epsilon,
-            members=args.members, runs=args.runs, t_max=args.t_max, seed=args.seed,
-            period=args.period, motion_values=_motion_values(args.motion_param),
-            sample_dt=args.sample_dt, fit_start=args.fit_start, fit_end=args.fit_end,
-            phase=args.phase, initial=args.initial, stop_ratio=args.stop_ratio,
-            max_events=getattr(args, "max_events", None), progress=progress(args))
+        return api.drive_runs(system, **api_arguments(
+            args, api.drive_runs, motion_values=_motion_values(args.motion_param),
+            progress=progress(args)))
 
     return run_command(args, call, lambda rs, system, summary: _runs_text(args, rs, system))
 

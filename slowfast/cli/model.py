@@ -14,7 +14,14 @@ from __future__ import annotations
 import argparse
 
 from ..api import runs as api_runs
-from .common import add_ensemble_args, add_system_args, describe, print_rates, run_command
+from .common import (
+    add_ensemble_args,
+    add_system_args,
+    api_arguments,
+    describe,
+    print_rates,
+    run_command,
+)
 from .output import progress
 
 
@@ -38,13 +45,8 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     def call(system):
-        return api_runs.model_runs(
-            system, ensemble=args.ensemble, members=args.members, runs=args.runs,
-            t_max=args.t_max, seed=args.seed, sample_dt=args.sample_dt,
-            threshold=args.threshold, fit_start=args.fit_start,
-            until_fit=getattr(args, "until_fit", False), phase=args.phase,
-            initial=args.initial, dt=args.dt, max_events=getattr(args, "max_events", None),
-            progress=progress(args))
+        return api_runs.model_runs(system, **api_arguments(args, api_runs.model_runs,
+                                                           progress=progress(args)))
 
     def text(rs, system, summary):
         print_rates(f"{system.name}: model, E_b(0) = {args.ensemble} E, {args.runs} runs x "

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import add_lanes_arg, add_max_events_arg, describe, registry
+from .common import add_lanes_arg, add_max_events_arg, api_arguments, describe, registry
 from .output import progress, sweep_outputs
 from .sweep_args import add_sweep_args
 
@@ -52,14 +52,9 @@ def run(args: argparse.Namespace) -> int:
     registry()  # a plugin that failed to load is a warning, before any work
     out = Path(args.out_dir)
     with accepting_stale(args.accept_stale):  # the run store that reproduce() opens
-        rep = reproduce(
-            None if args.systems is None else text_list("--systems", args.systems),
-            full=args.full, members=args.members, runs=args.runs,
-            model_members=args.model_members, model_runs=args.model_runs, seed=args.seed,
-            lanes=args.lanes, max_events=getattr(args, "max_events", None), out_dir=out,
-            scheduler=args.scheduler, workers=args.workers, local=args.local,
-            dashboard=args.dashboard, connect_timeout=args.connect_timeout,
-            progress=progress(args))
+        rep = reproduce(**api_arguments(
+            args, reproduce, out_dir=out, progress=progress(args),
+            systems=None if args.systems is None else text_list("--systems", args.systems)))
     with sweep_outputs(out / "store", rep.rows()):  # a figure or the report fails: one line
         path = rep.write_report(out, portraits=not args.no_portraits,
                                 driven=not args.no_driven, progress=progress(args))

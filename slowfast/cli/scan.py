@@ -16,6 +16,7 @@ from ..errors import ParameterError
 from .common import (
     add_max_events_arg,
     add_system_args,
+    api_arguments,
     describe,
     parse_params,
     print_json,
@@ -62,12 +63,9 @@ def run(args: argparse.Namespace) -> int:
         vary[key] = A.text_list(f"--vary {key}", vals)
     out = Path(args.out_dir)
     with accepting_stale(args.accept_stale):  # the run store that scan() opens
-        sc = scan(system.name, params=params, vary=vary,
-                  ensembles=float_list(args.ensembles, "--ensembles"), members=args.members,
-                  runs=args.runs, t_max=args.t_max, seed=args.seed, max_events=args.max_events,
-                  out_dir=out, scheduler=args.scheduler, workers=args.workers,
-                  local=args.local, dashboard=args.dashboard,
-                  connect_timeout=args.connect_timeout, progress=progress(args))
+        sc = scan(system.name, **api_arguments(
+            args, scan, params=params, vary=vary, out_dir=out, progress=progress(args),
+            ensembles=float_list(args.ensembles, "--ensembles")))
     rows = sc.rows
     if args.json:
         print_json({"system": sc.system, "rows": rows})

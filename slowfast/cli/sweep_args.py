@@ -13,7 +13,6 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-from ..errors import ParameterError
 from .output import add_progress_arg
 
 
@@ -94,24 +93,9 @@ def cluster(args: argparse.Namespace) -> Iterator[str | None]:
         yield found.scheduler
 
 
-def check_out_dir(out_dir: str | os.PathLike, files: tuple[str, ...] = ()) -> None:
-    """Refuse, before any work, an ``--out-dir`` where the command could not write: no
-    file can be created there (a read-only file system), or one of ``files`` in it is a
-    directory, a device or read-only."""
-    from ..io import check_directory
-
-    check_directory(out_dir, "--out-dir", files)
-
-
 def float_list(text: str, name: str) -> tuple[float, ...]:
     """``"0.9,0.1"`` -> ``(0.9, 0.1)``; empty entries and repeated values are refused
     (:func:`slowfast.arguments.number_list`), the ranges are the API's to check."""
     from ..arguments import number_list
 
     return number_list(name.lstrip("-").replace("-", "_"), text)
-
-
-def check_values(name: str, values: tuple[float, ...], low: float, high: float) -> None:
-    for v in values:
-        if not low < v < high:
-            raise ParameterError(f"{name} = {v} must lie in ({low:g}, {high:g})")

@@ -30,7 +30,7 @@ import os
 import secrets
 import socket
 import stat
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -106,15 +106,21 @@ def _fsync_dir(directory: Path) -> None:
             os.close(fd)
 
 
+def abandoned_parts(directory: Path, pattern: str) -> Iterator[Path]:
+    """The temporary files ``.<name>.<host>.<pid>.<token>.part`` in ``directory`` that match
+    ``pattern`` and were left by processes of this host that no longer run (killed
+    mid-write): this module's, and the sweep store's."""
+    host = socket.gethostname()
+    for part in directory.glob(pattern):
+        # read from the right: names and host names may both contain dots, pids do not
+        head, _, pid = part.name[1:-len(".part")].rpartition(".")[0].rpartition(".")
+        if pid.isdigit() and head.endswith(f".{host}") and not _alive(int(pid)):
+            yield part
+
+
 def _remove_stale_parts(target: Path) -> None:
     """Temporary files of ``target`` left by processes of this host that were killed."""
-    host = socket.gethostname()
-    for part in target.parent.glob(f".{glob.escape(target.name[:_STEM])}.*.part"):
-        # .<name>.<host>.<pid>.<token>.part: names and hosts may hold dots, pids do not
-        head, _, _token = part.name[:-len(".part")].rpartition(".")
-        head, _, pid = head.rpartition(".")
-        if not (pid.isdigit() and head.endswith(f".{host}")) or _alive(int(pid)):
-            continue
+    for part in abandoned_parts(target.parent, f".{glob.escape(target.name[:_STEM])}.*.part"):
         with contextlib.suppress(OSError):
             part.unlink()
 

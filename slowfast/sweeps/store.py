@@ -53,6 +53,7 @@ import dask
 import xarray as xr
 
 from ..errors import SlowfastError
+from ..io.atomic import abandoned_parts
 from .tasks import Task
 
 _DIGITS = 16  # hex digits of the SHA-256 kept in the name: 64 bits
@@ -227,13 +228,10 @@ class Store:
             n = len(whys)
             what = whys[0] + (f"; and {n - 1} more" if n > 1 else "")
             files = "1 store file" if n == 1 else f"{n} store files"
-            if kept:
-                print(f"slowfast: warning: {files} in {self.root} from other code or defaults "
-                      f"kept as stale (accept_stale / --accept-stale): {what}", file=sys.stderr)
-            else:
-                print(f"slowfast: warning: {files} in {self.root} from other code or defaults "
-                      f"moved aside to *.stale, to be computed again (--accept-stale keeps "
-                      f"them): {what}", file=sys.stderr)
+            done = ("kept as stale (accept_stale / --accept-stale)" if kept else
+                    "moved aside to *.stale, to be computed again (--accept-stale keeps them)")
+            print(f"slowfast: warning: {files} in {self.root} from other code or defaults "
+                  f"{done}: {what}", file=sys.stderr)
 
     def _load(self, task: Task, *, keep: bool) -> tuple[Path, xr.Dataset | None] | None:
         """The first of the task's files that checks out (opened if ``keep``)."""
@@ -337,26 +335,11 @@ class Store:
         """Remove ``.part`` files left by processes of this host that no longer run."""
         if not self.writable:  # nothing this process could remove
             return []
-        host, removed = socket.gethostname(), []
-        for part in self.root.glob(".*.part"):
-            # .<key>.<host>.<pid>.<token>.part, read from the right: keys and host
-            # names may both contain dots
-            head, _, rest = part.name[1:-len(".part")].rpartition(".")[0].rpartition(".")
-            if not (rest.isdigit() and head.endswith(f".{host}")) or _alive(int(rest)):
-                continue
+        removed = []
+        for part in abandoned_parts(self.root, ".*.part"):
             try:
                 part.unlink()
                 removed.append(part)
             except FileNotFoundError:
                 pass
         return removed
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # someone else's process
-        return True
-    return True
