@@ -63,33 +63,38 @@ def check(estimate: float, budget: object, what: str) -> float:
 
 
 def _product(*xs: float) -> float:
-    """A product that overflows to inf, not to an exception."""
-    out = 1.0
-    for x in xs:
-        out *= float(x)
-    return out
+    """A product that overflows to inf, not to an exception (floats, not integers)."""
+    return math.prod(map(float, xs))
 
 
 def event_rate(table, energy: float, m: float) -> float:
     """Boundary events per member and unit time at mass ratio ``m`` (an upper end)."""
+    return _rate_at(math.sqrt(2.0 * energy) / math.sqrt(m), table)  # no overflow of 2E/m
+
+
+def _rate_at(speed: float, table) -> float:
     area = float(table.area_fn(0.0))
     perimeter = float(table.perimeter_fn(0.0))
-    speed = math.sqrt(2.0 * energy) / math.sqrt(m)  # no overflow of 2E/m for tiny m
-    return _rate_at(speed, table, area, perimeter)
-
-
-def _rate_at(speed: float, table, area: float, perimeter: float) -> float:
     if not (area > 0 and math.isfinite(area) and math.isfinite(perimeter)):
         return speed  # a table without a usable area: one length unit per event
     per_length = perimeter / (2.0 * area) if table.d == 1 else perimeter / (math.pi * area)
     return speed * per_length
 
 
+def _direct_events(bound: BoundSystem, m: float, members: int, runs: int,
+                   t_max: float) -> float:
+    return _product(event_rate(bound.table(), bound.energy, m), members, runs, t_max)
+
+
+def _model_events(bound: BoundSystem, t_max: float, members: int, runs: int) -> float:
+    """RK4 steps at the model's default step."""
+    return _product(t_max / (bar_period(bound) / STEPS_PER_PERIOD), members, runs)
+
+
 def check_direct(bound: BoundSystem, m: float, members: int, runs: int, t_max: float,
                  budget: object) -> float:
     """The direct simulation's events, checked against the budget."""
-    rate = event_rate(bound.table(), bound.energy, m)
-    est = _product(rate, members, runs, t_max)
+    est = _direct_events(bound, m, members, runs, t_max)
     return check(est, budget, f"{A.arg('m')} = {m:g} with {members} members x {runs} runs "
                               f"to {A.arg('t_max')} = {t_max:g}")
 
@@ -124,15 +129,13 @@ def check_comparison(bound: BoundSystem, masses, ensembles: int, members: int, r
     total = 0.0
     if bound.has_table:
         for m in masses:
-            rate = event_rate(bound.table(), bound.energy, m)
             total += ensembles * check(
-                _product(rate, members, runs, t_max), budget,
+                _direct_events(bound, m, members, runs, t_max), budget,
                 f"the direct runs at {A.arg('masses')} {m:g} ({members} members x {runs} "
                 f"runs to t_max {t_max:g})")
     mt = model_t_max if model_t_max is not None else t_max
-    step = bar_period(bound) / STEPS_PER_PERIOD
     total += ensembles * check(
-        _product(mt / step, model_members, model_runs), budget,
+        _model_events(bound, mt, model_members, model_runs), budget,
         f"the model runs ({model_members} members x {model_runs} runs to t_max {mt:g})")
     return total
 
@@ -144,13 +147,11 @@ def check_case(case, budget: object) -> float:
 
     bound = system(case.system, **case.params)
     if case.method == "direct":
-        est = _product(event_rate(bound.table(), bound.energy, case.m), case.members,
-                       case.runs, case.t_max)
+        est = _direct_events(bound, case.m, case.members, case.runs, case.t_max)
         what = (f"{case.system}: the direct runs at m = {case.m:g} ({case.members} members x "
                 f"{case.runs} runs to t_max {case.t_max:g})")
     else:
-        step = bar_period(bound) / STEPS_PER_PERIOD
-        est = _product(case.t_max / step, case.members, case.runs)
+        est = _model_events(bound, case.t_max, case.members, case.runs)
         what = (f"{case.system}: the model runs ({case.members} members x {case.runs} runs "
                 f"to t_max {case.t_max:g})")
     return check(est, budget, what)
@@ -163,13 +164,8 @@ def check_samples(bound: BoundSystem, t_max: float, sample_dt: float | None) -> 
     ``t_max`` must be at least that spacing."""
     if sample_dt is not None:
         return  # checked against t_max by the runners
-    periods = [bar_period(bound)]
-    sched = bound.spec.schedule
-    if sched is not None:
-        P = float(bound.spec._subs(sched.period, bound.params))
-        if P > 0:
-            periods.append(P)
-    dts = min(periods) / 8.0
+    P = _schedule_period(bound)
+    dts = min(bar_period(bound), P if P > 0 else math.inf) / 8.0
     _check_first_sample(t_max, dts, "an eighth of the shortest period")
 
 
@@ -196,13 +192,16 @@ def check_drive_samples(bound: BoundSystem, motion: PrescribedMotion, t_max: flo
     _check_first_sample(t_max, dts, "from the motion's and the schedule's periods")
 
 
+def _schedule_period(bound: BoundSystem) -> float:
+    """The period of the system's schedule (0 without one)."""
+    sched = bound.spec.schedule
+    return 0.0 if sched is None else float(bound.spec._subs(sched.period, bound.params))
+
+
 def _schedule_rate(bound: BoundSystem) -> float:
     """Stage changes per unit time of the system's schedule (0 without one)."""
-    sched = bound.spec.schedule
-    if sched is None:
-        return 0.0
-    P = float(bound.spec._subs(sched.period, bound.params))
-    return len(sched.stages) / P if P > 0 else 0.0
+    P = _schedule_period(bound)
+    return len(bound.spec.schedule.stages) / P if P > 0 else 0.0
 
 
 def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsilon: float | None,
@@ -212,9 +211,8 @@ def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsil
     if method == "direct":
         from ..driven.direct import particle_speed
 
-        table = bound.table()
         speed = particle_speed(motion, float(epsilon), t_max)
-        rate = _rate_at(speed, table, float(table.area_fn(0.0)), float(table.perimeter_fn(0.0)))
+        rate = _rate_at(speed, bound.table())
         what = (f"the direct simulation at particle speed {speed:.3g} ({A.arg('motion')} and "
                 f"{A.arg('epsilon')})")
     else:

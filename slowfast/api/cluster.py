@@ -19,9 +19,11 @@ import importlib.util
 import logging
 import os
 import socket
+import tempfile
 import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from .. import arguments as A  # noqa: N812
@@ -43,10 +45,9 @@ SCHEMES = ("tcp", "tls", "ws", "wss")
 _REFUSED = {
     "inproc": "inproc:// addresses are those of a cluster inside one Python process, "
               "and no such cluster runs in this one",
-    "ucx": "dask's UCX transport is not usable in this installation",
-    "ucxx": "dask's UCX transport is not usable in this installation",
-    "http": "that is a web address (a dashboard's?), not a dask scheduler's",
-    "https": "that is a web address (a dashboard's?), not a dask scheduler's",
+    **dict.fromkeys(("ucx", "ucxx"), "dask's UCX transport is not usable in this installation"),
+    **dict.fromkeys(("http", "https"),
+                    "that is a web address (a dashboard's?), not a dask scheduler's"),
 }
 
 
@@ -215,6 +216,22 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
         if importlib.util.find_spec("bokeh") is None:
             log.info("the dashboard's pages need bokeh: pip install 'slowfast[dashboard]'")
         yield Cluster(cluster.scheduler_address, link)
+
+
+def sweep_store(stack: contextlib.ExitStack, store: str | os.PathLike | None,
+                out_dir: str | os.PathLike | None = None) -> str | os.PathLike:
+    """Where a sweep keeps its runs: ``store``, else ``out_dir/store``, else a temporary
+    directory that ``stack`` removes when it closes."""
+    if store is None and out_dir is not None:
+        return Path(out_dir) / "store"
+    if store is None:
+        return stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))
+    return store
+
+
+def default_workers(workers: int | None) -> int:
+    """The local cluster's worker processes: ``workers``, by default one per core."""
+    return workers if workers is not None else (os.cpu_count() or 1)
 
 
 def _link(client) -> str | None:

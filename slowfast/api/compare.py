@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,9 +17,9 @@ from typing import TYPE_CHECKING
 
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from .cluster import sweep_cluster
+from .cluster import default_workers, sweep_cluster, sweep_store
 from .runs import check_lanes, progress_enabled
-from .systems import BoundSystem, as_bound, installed, registry
+from .systems import BoundSystem, as_bound, installed, overrides, registry
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -157,7 +155,7 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
     elif exp is not None:
         model_t_max = exp.model_t_max
     seed = A.integer("seed", seed, low=0)
-    workers = A.integer("workers", workers if workers is not None else (os.cpu_count() or 1))
+    workers = A.integer("workers", default_workers(workers))
     lanes = check_lanes(lanes, bound)
     from .budget import check_comparison
 
@@ -165,12 +163,11 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
                      sizes["model_members"], sizes["model_runs"], model_t_max, max_events)
     cases = comparison_cases(
         name, masses, ensembles, **sizes, t_max=t_max, model_t_max=model_t_max, seed=seed,
-        params=_overrides(bound), direct=bound.has_table,
+        params=overrides(bound), direct=bound.has_table,
         # long runs: about 1500 samples, not one per eighth of a bar period
         sample_dt=t_max / 1500 if t_max > 200 else None, lanes=lanes)
     with contextlib.ExitStack() as stack:
-        if store is None:
-            store = stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))
+        store = sweep_store(stack, store)
         cluster = stack.enter_context(sweep_cluster(scheduler, workers=workers, local=local,
                                                     dashboard=dashboard,
                                                     connect_timeout=connect_timeout))
@@ -188,10 +185,3 @@ def _values(name: str, values: Sequence[float]) -> tuple[float, ...]:
     if not vals:
         raise ParameterError(f"{A.arg(name)} is empty")
     return tuple(A.distinct(name, [A.open_interval(name, v, 0.0, 1.0) for v in vals]))
-
-
-def _overrides(bound: BoundSystem) -> dict[str, float]:
-    """Only the parameters that differ from the defaults: the sweep tasks' keys stay those
-    of a plain ``slowfast compare``, so their stored runs are found again."""
-    defaults = {p.name: p.default for p in bound.spec.parameters}
-    return {k: v for k, v in bound.params.items() if v != defaults.get(k)}

@@ -18,7 +18,6 @@ uses the published ensemble sizes and every mass.
 from __future__ import annotations
 
 import contextlib
-import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -27,7 +26,7 @@ from typing import TYPE_CHECKING
 
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from .cluster import sweep_cluster
+from .cluster import default_workers, sweep_cluster, sweep_store
 from .runs import check_lane_width, lanes_kernel_name, progress_enabled
 from .systems import as_bound, registry
 
@@ -184,27 +183,18 @@ def reproduce(systems: Sequence[str] | None = None, *, full: bool = False,
                                        by_system[e.system])]
     for c in cases:  # each case as its own command would be, before any work
         check_case(c, max_events)
+    workers = default_workers(workers)
     with contextlib.ExitStack() as stack:
         cluster = stack.enter_context(sweep_cluster(
-            scheduler, workers=workers if workers is not None else _cores(), local=local,
-            dashboard=dashboard, connect_timeout=connect_timeout))
-        if store is None and out_dir is not None:
-            store = Path(out_dir) / "store"
-        if store is None:
-            store = stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))
+            scheduler, workers=workers, local=local, dashboard=dashboard,
+            connect_timeout=connect_timeout))
+        store = sweep_store(stack, store, out_dir)
         if out_dir is not None:
             Path(out_dir).mkdir(parents=True, exist_ok=True)
-        results = run_cases(cases, store, scheduler=cluster.scheduler,
-                            workers=workers if workers is not None else _cores(), local=local,
-                            progress=progress_enabled(progress))
+        results = run_cases(cases, store, scheduler=cluster.scheduler, workers=workers,
+                            local=local, progress=progress_enabled(progress))
     return Reproduction(exps, results, quick, seed, width, by_system, overrides,
                         cluster.dashboard, started)
-
-
-def _cores() -> int:
-    import os
-
-    return os.cpu_count() or 1
 
 
 __all__ = ["Reproduction", "experiments", "reproduce"]

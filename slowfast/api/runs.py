@@ -442,11 +442,11 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     mot = _motion(motion, period, motion_values)
     lo, hi = bound.reachable_range()
     mot.check(lo, hi, bound.name, t_max)
-    if method == "direct" and eps is None:
-        raise ParameterError(f"{A.arg('method')} direct needs {A.arg('epsilon')}: the largest "
-                             "wall speed over the particle's initial speed, in (0, 1) (e.g. "
-                             "0.01)")
     if method == "direct":
+        if eps is None:
+            raise ParameterError(f"{A.arg('method')} direct needs {A.arg('epsilon')}: the "
+                                 "largest wall speed over the particle's initial speed, in "
+                                 "(0, 1) (e.g. 0.01)")
         _need_table(bound, f"its driven wall can only be modelled ({A.arg('method')} model "
                            "or theory)")
         if phase != "random" or initial != "volume":

@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,9 +26,9 @@ from typing import TYPE_CHECKING
 
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
-from .cluster import sweep_cluster
+from .cluster import default_workers, sweep_cluster, sweep_store
 from .runs import _check_conventions, progress_enabled
-from .systems import BoundSystem, as_bound, installed, registry
+from .systems import BoundSystem, as_bound, installed, overrides, registry
 
 if TYPE_CHECKING:
     from ..spec import System
@@ -86,7 +84,7 @@ def scan(system: BoundSystem | System | str, *, params: Mapping[str, float] | No
     else:  # the tasks rebuild the system by name: it must be installed
         bound = as_bound(system)
         installed(bound)
-        spec, given = bound.spec, _overrides(bound) if isinstance(system, BoundSystem) else {}
+        spec, given = bound.spec, overrides(bound) if isinstance(system, BoundSystem) else {}
     params = {**given, **dict(params or {})}
     spec.resolve(params)
     checked = {key: _values(key, values) for key, values in dict(vary or {}).items()}
@@ -102,15 +100,11 @@ def scan(system: BoundSystem | System | str, *, params: Mapping[str, float] | No
 
         check_directory(out_dir, A.arg("out_dir"), (f"{spec.name}_scan.json",))
     plan = {v: variant_tasks(spec.name, v, members, runs, t_max, seed, params) for v in vs}
-    workers = workers if workers is not None else (os.cpu_count() or 1)
+    workers = default_workers(workers)
     with contextlib.ExitStack() as stack:
         with sweep_cluster(scheduler, workers=workers, local=local, dashboard=dashboard,
                            connect_timeout=connect_timeout) as cluster:
-            if store is None and out_dir is not None:
-                store = Path(out_dir) / "store"
-            if store is None:
-                store = stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))
-            kept = Store(store)
+            kept = Store(sweep_store(stack, store, out_dir))
             run_sweep([t for ts in plan.values() for t in ts], kept,
                       scheduler=cluster.scheduler, workers=workers, local=local,
                       progress=progress_enabled(progress))
@@ -149,13 +143,6 @@ def _values(key: str, values: Sequence[object]) -> list[str]:
             raise ParameterError(f"{label}={v}: the value must be a finite number")
     A.distinct(label, vals)
     return vals
-
-
-def _overrides(bound: BoundSystem) -> dict[str, float]:
-    """The parameters that differ from the defaults (the tasks' keys are those of a scan
-    that names only them)."""
-    defaults = {p.name: p.default for p in bound.spec.parameters}
-    return {k: v for k, v in bound.params.items() if v != defaults.get(k)}
 
 
 def _check_budget(system, params: dict, vs, members: int, runs: int, t_max: float,

@@ -108,6 +108,13 @@ def installed(bound: BoundSystem) -> str:
     return bound.name
 
 
+def overrides(bound: BoundSystem) -> dict[str, float]:
+    """Only the parameters that differ from the defaults: a sweep's task keys stay those of
+    the same sweep that names only them, so their stored runs are found again."""
+    defaults = {p.name: p.default for p in bound.spec.parameters}
+    return {k: v for k, v in bound.params.items() if v != defaults.get(k)}
+
+
 def as_bound(value: str | System | BoundSystem) -> BoundSystem:
     """What the runners accept: a bound system, a System, or an installed name."""
     return value if isinstance(value, BoundSystem) else system(value)

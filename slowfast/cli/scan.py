@@ -66,24 +66,19 @@ def run(args: argparse.Namespace) -> int:
         sc = scan(system.name, **api_arguments(
             args, scan, params=params, vary=vary, out_dir=out, progress=progress(args),
             ensembles=float_list(args.ensembles, "--ensembles")))
-    rows = sc.rows
     if args.json:
-        print_json({"system": sc.system, "rows": rows})
-        return _save(sc, out)
-    print(f"{sc.system}: model rate per unit time, {sc.runs} runs x {sc.members} members"
-          + ("; 1 run: no error" if sc.runs == 1 else
-             "; s.e.m.: standard error of the mean over runs, spread: their std"))
-    print(f"{'variant':28s} {'E_b(0)':>7s} {'rate':>10s} {'s.e.m.':>8s} {'spread':>8s} "
-          f"{'fit T':>7s}")
-    for r in rows:
-        print(f"{r['variant']:28s} {r['ensemble']:7.2f} {r['rate_mean']:10.4g} "
-              f"{r['rate_sem']:8.2g} {r['rate_std']:8.2g} {r['fit_T']:7.3g}")
-    return _save(sc, out)
-
-
-def _save(sc, out: Path) -> int:
-    """The table as JSON, after it is on stdout (an atomic write: a failure keeps the old
-    file, and the store keeps the runs)."""
+        print_json({"system": sc.system, "rows": sc.rows})
+    else:
+        print(f"{sc.system}: model rate per unit time, {sc.runs} runs x {sc.members} members"
+              + ("; 1 run: no error" if sc.runs == 1 else
+                 "; s.e.m.: standard error of the mean over runs, spread: their std"))
+        print(f"{'variant':28s} {'E_b(0)':>7s} {'rate':>10s} {'s.e.m.':>8s} {'spread':>8s} "
+              f"{'fit T':>7s}")
+        for r in sc.rows:
+            print(f"{r['variant']:28s} {r['ensemble']:7.2f} {r['rate_mean']:10.4g} "
+                  f"{r['rate_sem']:8.2g} {r['rate_std']:8.2g} {r['fit_T']:7.3g}")
+    # the table as JSON once it is on stdout (an atomic write: a failure keeps the old
+    # file, and the store keeps the runs)
     sys.stdout.flush()
     sc.to_json(out / f"{sc.system}_scan.json")
     return 0

@@ -210,17 +210,15 @@ def write_netcdf(path: str | os.PathLike, ds: xr.Dataset, *, stream: bool = Fals
     import dask
     import xarray as xr
 
-    # under a synchronous dask scheduler: on a dask worker xarray would otherwise take
-    # its write lock from the scheduler
-    with dask.config.set(scheduler="synchronous"):
-        data = b"" if stream else bytes(ds.to_netcdf(engine="h5netcdf"))
-
     def check(tmp: Path) -> None:
         with xr.open_dataset(tmp, engine="h5netcdf") as back:
             if set(back.variables) != set(ds.variables) or dict(back.sizes) != dict(ds.sizes):
                 raise ValueError("its variables differ from what was written")
 
+    # under a synchronous dask scheduler: on a dask worker xarray would otherwise take
+    # its write lock from the scheduler
     with dask.config.set(scheduler="synchronous"):
+        data = b"" if stream else bytes(ds.to_netcdf(engine="h5netcdf"))
         return write_bytes(path, data, check=check, fill=(lambda tmp: ds.to_netcdf(
             tmp, engine="h5netcdf")) if stream else None)
 
