@@ -93,7 +93,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
         name = impl.plugin_name
         found: list[System] = []
 
-        def register(system, _found=found, _name=name):
+        def register(system, _found=found):
             if not isinstance(system, System):
                 raise PluginError(f"registered {type(system).__name__}, not a slowfast System")
             _found.append(system)

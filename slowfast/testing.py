@@ -85,8 +85,7 @@ def states(system: SystemLike, params: Mapping[str, float] | None = None
     system, params = described(system, params)
     lo, hi = system.reachable_range(params)
     E = system.total_energy(params)
-    U = sp.lambdify(y, system.potential.subs({p.symbol: params[p.name]
-                                              for p in system.parameters}), "math")
+    U = sp.lambdify(y, _num(system.potential, system, params), "math")
 
     def make(pair):
         s, frac = pair
@@ -181,8 +180,7 @@ def mean_free_path(table: Any, y_b: float, n: int, t_run: float, rng: np.random.
     # frozen bar, unit speed: m only scales E_p
     s = simulate(table, 0.5, 1.0, yb, np.zeros(n), px, py, np.cos(ang), np.sin(ang),
                  np.array([0.0, t_run]), frozen=True)
-    c = s.counters
-    hits = sum(c[k] for k in BOUNDARY_EVENTS)
+    hits = sum(s.counters[k] for k in BOUNDARY_EVENTS)
     return n * t_run / hits, math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b), s
 
 
@@ -202,8 +200,7 @@ def check_direct(system: SystemLike, params: Mapping[str, float] | None = None,
     total = 0
     for m in masses:
         probe = run_ensemble(table, m, E, 0.5, members, 1.0, 2, rng)
-        c = probe.counters
-        rate = max(sum(c[k] for k in BOUNDARY_EVENTS), 1)
+        rate = max(sum(probe.counters[k] for k in BOUNDARY_EVENTS), 1)
         t_max = max(1.0, events / len(masses) / rate)
         s = run_ensemble(table, m, E, float(rng.uniform(0.1, 0.9)), members, t_max, 5, rng)
         c = s.counters

@@ -151,31 +151,33 @@ def check_scheduler(address: str, connect_timeout: float = 10.0) -> str | None:
                              f"address: {why}")
     from dask.distributed import Client
 
+    def refused(what: str) -> ParameterError:
+        return ParameterError(f"{A.arg('scheduler')} {address}: {what}")
+
+    def silent(what: str, exc: BaseException) -> ParameterError:
+        return refused(f"{what} within {timeout:g} s ({A.arg('connect_timeout')}): "
+                       f"{type(exc).__name__}")
+
     args = _connection_args(address)
     try:
         reply = _identify(address, timeout, args)
     except (OSError, TimeoutError) as exc:  # asyncio's timeout is TimeoutError since 3.11
-        what = ("accepts connections but gave no dask scheduler's answer"
-                if _accepts(address) else "no dask scheduler answered")
-        raise ParameterError(f"{A.arg('scheduler')} {address}: {what} within {timeout:g} s "
-                             f"({A.arg('connect_timeout')}): "
-                             f"{type(exc).__name__}") from None
+        raise silent("accepts connections but gave no dask scheduler's answer"
+                     if _accepts(address) else "no dask scheduler answered", exc) from None
     except Exception as exc:  # noqa: BLE001 - garbage from something that is not dask
-        raise ParameterError(f"{A.arg('scheduler')} {address}: the server there is not a dask "
-                             f"scheduler ({type(exc).__name__})") from None
+        raise refused("the server there is not a dask scheduler "
+                      f"({type(exc).__name__})") from None
     kind = reply.get("type") if isinstance(reply, dict) else None
     if kind != "Scheduler":
-        raise ParameterError(f"{A.arg('scheduler')} {address}: the server there is not a dask "
-                             f"scheduler (it says it is {kind or 'nothing dask knows'})")
+        raise refused("the server there is not a dask scheduler (it says it is "
+                      f"{kind or 'nothing dask knows'})")
     try:
         # never the process's default client: a failed one would stay default, and
         # xarray would take its netCDF locks from it (see slowfast.sweeps.runner)
         with Client(address, timeout=timeout, set_as_default=False) as client:
             return _link(client)
     except (OSError, TimeoutError) as exc:
-        raise ParameterError(f"{A.arg('scheduler')} {address}: no dask scheduler answered "
-                             f"within {timeout:g} s ({A.arg('connect_timeout')}): "
-                             f"{type(exc).__name__}") from None
+        raise silent("no dask scheduler answered", exc) from None
 
 
 @contextlib.contextmanager

@@ -30,6 +30,11 @@ if TYPE_CHECKING:
     from ..spec.experiments import Experiment, Reference
 
 
+#: what a row of rates gives after the rate and its s.e.m., as :class:`RunSet` names it
+SPREAD = ("rate_std", "rate_runs", "rate_status", "rate_flag", "rate_bound", "rate_logfit",
+          "rate_logfit_sem")
+
+
 @dataclass
 class Comparison:
     """Rates of both methods for one system: one :class:`RunSet` per (method, m, ensemble)."""
@@ -71,11 +76,8 @@ class Comparison:
         reported (:mod:`slowfast.analysis.rates`), ``rate_logfit`` and its s.e.m., sizes;
         ``rate_err`` is an alias of ``rate_sem``."""
         return [{"method": c.method, "m": c.m, "ensemble": c.ensemble, "rate": rs.rate,
-                 "rate_sem": rs.rate_sem, "rate_err": rs.rate_sem, "rate_std": rs.rate_std,
-                 "rate_runs": rs.rate_runs, "rate_status": rs.rate_status,
-                 "rate_flag": rs.rate_flag, "rate_bound": rs.rate_bound,
-                 "rate_logfit": rs.rate_logfit, "rate_logfit_sem": rs.rate_logfit_sem,
-                 "runs": rs.delta_ke.shape[0],
+                 "rate_sem": rs.rate_sem, "rate_err": rs.rate_sem,
+                 **{k: getattr(rs, k) for k in SPREAD}, "runs": rs.delta_ke.shape[0],
                  "members": c.members}
                 for c, rs in sorted(self.results.items(), key=lambda kv: _order(kv[0]))]
 

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 from .. import arguments as A  # noqa: N812
 from ..errors import ParameterError
 from .cluster import default_workers, sweep_cluster, sweep_store
+from .compare import SPREAD
 from .runs import _check_conventions, progress_enabled
 from .systems import BoundSystem, as_bound, installed, overrides, registry
 
@@ -115,10 +116,7 @@ def scan(system: BoundSystem | System | str, *, params: Mapping[str, float] | No
                 fit[v.key] = float(v.value)
             rs = runset([kept.get(t) for t in ts], fit["threshold"], fit["fit_start"])
             rows.append({"variant": v.label, "ensemble": v.ensemble, "rate_mean": rs.rate_mean,
-                         "rate_sem": rs.rate_sem, "rate_std": rs.rate_std,
-                         "rate_runs": rs.rate_runs, "rate_status": rs.rate_status,
-                         "rate_flag": rs.rate_flag, "rate_bound": rs.rate_bound,
-                         "rate_logfit": rs.rate_logfit, "rate_logfit_sem": rs.rate_logfit_sem,
+                         "rate_sem": rs.rate_sem, **{k: getattr(rs, k) for k in SPREAD},
                          "fit_T": float(sum(rs.fit_T) / len(rs.fit_T)),
                          "rates": [float(x) for x in rs.rates]})
     return Scan(spec.name, members, runs, rows, cluster.dashboard)

@@ -65,15 +65,6 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def _add_verbosity(p: argparse.ArgumentParser) -> None:
-    if "-q" in p._option_string_actions or "-v" in p._option_string_actions:
-        return  # a subcommand that defines its own
-    p.add_argument("-q", "--quiet", action="store_true",
-                   help="only results and errors: no progress bars, notes or warnings")
-    p.add_argument("-v", "--verbose", action="count", default=0,
-                   help="also timings and details on stderr (-vv: dask's own messages)")
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(
         prog="slowfast",
@@ -90,7 +81,10 @@ def build_parser() -> argparse.ArgumentParser:
             raise
         module.register(sub)
     for p in sub.choices.values():
-        _add_verbosity(p)
+        p.add_argument("-q", "--quiet", action="store_true",
+                       help="only results and errors: no progress bars, notes or warnings")
+        p.add_argument("-v", "--verbose", action="count", default=0,
+                       help="also timings and details on stderr (-vv: dask's own messages)")
     return parser
 
 

@@ -31,20 +31,21 @@ def describe(doc: str | None, paragraph: int = 1) -> str:
     return text.replace("``", "")
 
 
-def parse_params(items: list[str] | None) -> dict[str, float]:
-    """``["k=81", "E=1"]`` -> ``{"k": 81.0, "E": 1.0}``; malformed items are user errors."""
+def parse_params(items: list[str] | None, flag: str = "--param") -> dict[str, float]:
+    """``["k=81", "E=1"]`` -> ``{"k": 81.0, "E": 1.0}``; malformed items are user errors,
+    naming the option ``flag``."""
     out: dict[str, float] = {}
     for item in items or []:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ParameterError(f"--param {item!r} must look like KEY=VALUE")
+            raise ParameterError(f"{flag} {item!r} must look like KEY=VALUE")
         if key in out:  # the second would silently win
-            raise ParameterError(f"--param {key} is given twice")
+            raise ParameterError(f"{flag} {key} is given twice")
         try:
             out[key] = float(value)
         except ValueError:
-            raise ParameterError(f"--param {key}={value!r}: the value must be a number") from None
+            raise ParameterError(f"{flag} {key}={value!r}: the value must be a number") from None
     return out
 
 

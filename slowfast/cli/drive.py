@@ -74,15 +74,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _motion_values(items: list[str]) -> dict[str, float]:
-    from ..errors import ParameterError
-
-    try:
-        return parse_params(items)
-    except ParameterError as exc:
-        raise ParameterError(str(exc).replace("--param", "--motion-param")) from None
-
-
 def _flag(name: str) -> str:
     """How the command spells an API argument (``motion_values`` is ``--motion-param``)."""
     from ..arguments import cli_flag
@@ -94,23 +85,21 @@ def run(args: argparse.Namespace) -> int:
     from ..arguments import named_as
 
     with named_as(_flag):
-        return _run(args)
+        api.check_epsilon(args.method, args.epsilon)
+        api.check_stop_ratio(args.method, args.stop_ratio)
+        if args.method == "theory":
+            return run_command(args, lambda system: api.drive_theory(system, **api_arguments(
+                args, api.drive_theory,
+                motion_values=parse_params(args.motion_param, "--motion-param"))),
+                _theory_text, write=lambda th: th.to_json)
 
+        def call(system):
+            return api.drive_runs(system, **api_arguments(
+                args, api.drive_runs,
+                motion_values=parse_params(args.motion_param, "--motion-param"),
+                progress=progress(args)))
 
-def _run(args: argparse.Namespace) -> int:
-    api.check_epsilon(args.method, args.epsilon)
-    api.check_stop_ratio(args.method, args.stop_ratio)
-    if args.method == "theory":
-        return run_command(args, lambda system: api.drive_theory(system, **api_arguments(
-            args, api.drive_theory, motion_values=_motion_values(args.motion_param))),
-            _theory_text, write=lambda th: th.to_json)
-
-    def call(system):
-        return api.drive_runs(system, **api_arguments(
-            args, api.drive_runs, motion_values=_motion_values(args.motion_param),
-            progress=progress(args)))
-
-    return run_command(args, call, lambda rs, system, summary: _runs_text(args, rs, system))
+        return run_command(args, call, lambda rs, system, summary: _runs_text(args, rs, system))
 
 
 def _theory_text(th, system, summary) -> None:

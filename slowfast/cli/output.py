@@ -38,9 +38,8 @@ def configure_logging(quiet: bool = False, verbose: int = 0) -> None:
 def progress(args: argparse.Namespace) -> bool | None:
     """``--progress``/``--no-progress`` as given; ``None`` (only on a terminal) unless ``-q``."""
     value = getattr(args, "progress", None)
-    if value is None and getattr(args, "no_progress", False):  # older callers' Namespace
-        return False
-    if value is None and getattr(args, "quiet", False):
+    # no_progress: the Namespace of older callers
+    if value is None and (getattr(args, "no_progress", False) or getattr(args, "quiet", False)):
         return False
     return value
 
