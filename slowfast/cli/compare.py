@@ -23,7 +23,7 @@ from .common import (
     describe,
 )
 from .output import progress, sweep_outputs
-from .sweep_args import add_sweep_args, float_list
+from .sweep_args import add_sweep_args
 
 
 def register(sub) -> None:
@@ -53,19 +53,20 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..arguments import number_list
     from ..io import check_directory
     from ..sweeps import accepting_stale
 
     system = bound_system(args)
     out = Path(args.out_dir)
-    ensembles = float_list(args.ensembles, "--ensembles")
+    ensembles = number_list("--ensembles", args.ensembles)
     check_directory(out, "--out-dir", ("report.md", f"{system.name}_rates.json",  # before any work
                                        f"{system.name}_rates_vs_sqrt_m.png",
                                        *(f"{system.name}_delta_ke_Eb{e:g}.png" for e in ensembles)))
     with accepting_stale(args.accept_stale):  # the run store that compare() opens
         cmp = compare(system, **api_arguments(
             args, compare, ensembles=ensembles, store=out / "store", progress=progress(args),
-            masses=float_list(args.masses, "--masses") if args.masses is not None else None))
+            masses=number_list("--masses", args.masses) if args.masses is not None else None))
     with sweep_outputs(out / "store", cmp.rows()):
         files = cmp.write_report(out)
     print(files[0].read_text())

@@ -23,7 +23,7 @@ from .common import (
     registry,
 )
 from .output import progress
-from .sweep_args import add_sweep_args, float_list
+from .sweep_args import add_sweep_args
 
 
 def register(sub) -> None:
@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
     with accepting_stale(args.accept_stale):  # the run store that scan() opens
         sc = scan(system.name, **api_arguments(
             args, scan, params=params, vary=vary, out_dir=out, progress=progress(args),
-            ensembles=float_list(args.ensembles, "--ensembles")))
+            ensembles=A.number_list("--ensembles", args.ensembles)))
     if args.json:
         print_json({"system": sc.system, "rows": sc.rows})
     else:

@@ -91,11 +91,3 @@ def cluster(args: argparse.Namespace) -> Iterator[str | None]:
                        connect_timeout=args.connect_timeout) as found, \
             accepting_stale(args.accept_stale):  # the stores opened meanwhile follow it
         yield found.scheduler
-
-
-def float_list(text: str, name: str) -> tuple[float, ...]:
-    """``"0.9,0.1"`` -> ``(0.9, 0.1)``; empty entries and repeated values are refused
-    (:func:`slowfast.arguments.number_list`), the ranges are the API's to check."""
-    from ..arguments import number_list
-
-    return number_list(name.lstrip("-").replace("-", "_"), text)

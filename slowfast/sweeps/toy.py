@@ -56,7 +56,7 @@ def values(store, tasks: list) -> list[np.ndarray]:
 
 def main(argv: list[str] | None = None) -> int:
     from ..errors import SlowfastError
-    from .runner import run_sweep
+    from .runner import NO_WORKER_TIMEOUT_S, run_sweep
 
     p = argparse.ArgumentParser(prog="python -m slowfast.sweeps.toy")
     p.add_argument("store")
@@ -67,14 +67,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None)
     p.add_argument("--connect-timeout", type=float, default=10.0)
-    p.add_argument("--no-worker-timeout", type=float, default=None)
+    p.add_argument("--no-worker-timeout", type=float, default=NO_WORKER_TIMEOUT_S)
     args = p.parse_args(argv)
-    waits = {} if args.no_worker_timeout is None else {"no_worker_timeout":
-                                                        args.no_worker_timeout}
     try:
         status = run_sweep(tasks(args.tasks, delay=args.delay, log=args.log), args.store,
                            scheduler=args.scheduler, workers=args.workers, local=args.local,
-                           progress=False, connect_timeout=args.connect_timeout, **waits)
+                           progress=False, connect_timeout=args.connect_timeout,
+                           no_worker_timeout=args.no_worker_timeout)
     except SlowfastError as exc:
         print(f"toy sweep: error: {exc}", file=sys.stderr)
         return 2
