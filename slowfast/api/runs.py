@@ -406,21 +406,19 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     (:mod:`slowfast.driven.engine`). ``method="direct"``: the direct simulation of the
     table with its bar moved as prescribed (:mod:`slowfast.driven.direct`), particle
     speed ``max|y'|/epsilon``; a member stops when ``E_p/E_p(0)`` reaches ``stop_ratio``
-    (default ``e^18``) and each run's fit window ends before the first stop.
-    ``sample_dt``: spacing of the curves (default an eighth of the shortest period, at
-    most 4000 samples). The rates are OLS slopes on ``[fit_start, fit_end]`` (default:
-    the whole run). ``phase``, ``initial``: the model's conventions
-    (:class:`slowfast.driven.engine.DriveConventions`).
+    (default ``e^18``) and each run's fit window ends before the first stop (``epsilon``
+    and ``stop_ratio`` are for this method only). ``sample_dt``: spacing of the curves
+    (default an eighth of the shortest period, at most 4000 samples). The rates are OLS
+    slopes on ``[fit_start, fit_end]`` (default: the whole run). ``phase``, ``initial``:
+    the model's conventions (:class:`slowfast.driven.engine.DriveConventions`).
     ``snapshots``: how many times (evenly spread, the last at ``t_max``) keep every
-    member's ``ln E_p`` (histograms). ``epsilon`` and ``stop_ratio`` (a member stops when
-    ``E_p/E_p(0)`` reaches it) are for ``method="direct"`` only. ``max_events``: the
-    budget of events (the model's path segments, the direct simulation's boundary
-    events) over all members and runs, checked before anything runs (default
-    :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`). ``keep="members"`` also keeps every
-    member's ``E_p``, ``J`` and component on the sample grid (the model adds its event
-    counts, the direct simulation the wall's work ``W`` and the stopping times) as
-    :attr:`DriveSet.members`, written to disk as the runs go and read lazily
-    (:mod:`slowfast.analysis.members`).
+    member's ``ln E_p`` (histograms). ``max_events``: the budget of events (the model's
+    path segments, the direct simulation's boundary events) over all members and runs,
+    checked before anything runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`).
+    ``keep="members"`` also keeps every member's ``E_p``, ``J`` and component on the
+    sample grid (the model adds its event counts, the direct simulation the wall's work
+    ``W`` and the stopping times) as :attr:`DriveSet.members`, written to disk as the runs
+    go and read lazily (:mod:`slowfast.analysis.members`).
     """
     eps = check_epsilon(method, epsilon)
     stop = check_stop_ratio(method, stop_ratio)
