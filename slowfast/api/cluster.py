@@ -19,9 +19,11 @@ import importlib.util
 import logging
 import os
 import socket
+import tempfile
 import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from .. import arguments as A  # noqa: N812
@@ -43,10 +45,9 @@ SCHEMES = ("tcp", "tls", "ws", "wss")
 _REFUSED = {
     "inproc": "inproc:// addresses are those of a cluster inside one Python process, "
               "and no such cluster runs in this one",
-    "ucx": "dask's UCX transport is not usable in this installation",
-    "ucxx": "dask's UCX transport is not usable in this installation",
-    "http": "that is a web address (a dashboard's?), not a dask scheduler's",
-    "https": "that is a web address (a dashboard's?), not a dask scheduler's",
+    **dict.fromkeys(("ucx", "ucxx"), "dask's UCX transport is not usable in this installation"),
+    **dict.fromkeys(("http", "https"),
+                    "that is a web address (a dashboard's?), not a dask scheduler's"),
 }
 
 
@@ -150,31 +151,33 @@ def check_scheduler(address: str, connect_timeout: float = 10.0) -> str | None:
                              f"address: {why}")
     from dask.distributed import Client
 
+    def refused(what: str) -> ParameterError:
+        return ParameterError(f"{A.arg('scheduler')} {address}: {what}")
+
+    def silent(what: str, exc: BaseException) -> ParameterError:
+        return refused(f"{what} within {timeout:g} s ({A.arg('connect_timeout')}): "
+                       f"{type(exc).__name__}")
+
     args = _connection_args(address)
     try:
         reply = _identify(address, timeout, args)
     except (OSError, TimeoutError) as exc:  # asyncio's timeout is TimeoutError since 3.11
-        what = ("accepts connections but gave no dask scheduler's answer"
-                if _accepts(address) else "no dask scheduler answered")
-        raise ParameterError(f"{A.arg('scheduler')} {address}: {what} within {timeout:g} s "
-                             f"({A.arg('connect_timeout')}): "
-                             f"{type(exc).__name__}") from None
+        raise silent("accepts connections but gave no dask scheduler's answer"
+                     if _accepts(address) else "no dask scheduler answered", exc) from None
     except Exception as exc:  # noqa: BLE001 - garbage from something that is not dask
-        raise ParameterError(f"{A.arg('scheduler')} {address}: the server there is not a dask "
-                             f"scheduler ({type(exc).__name__})") from None
+        raise refused("the server there is not a dask scheduler "
+                      f"({type(exc).__name__})") from None
     kind = reply.get("type") if isinstance(reply, dict) else None
     if kind != "Scheduler":
-        raise ParameterError(f"{A.arg('scheduler')} {address}: the server there is not a dask "
-                             f"scheduler (it says it is {kind or 'nothing dask knows'})")
+        raise refused("the server there is not a dask scheduler (it says it is "
+                      f"{kind or 'nothing dask knows'})")
     try:
         # never the process's default client: a failed one would stay default, and
         # xarray would take its netCDF locks from it (see slowfast.sweeps.runner)
         with Client(address, timeout=timeout, set_as_default=False) as client:
             return _link(client)
     except (OSError, TimeoutError) as exc:
-        raise ParameterError(f"{A.arg('scheduler')} {address}: no dask scheduler answered "
-                             f"within {timeout:g} s ({A.arg('connect_timeout')}): "
-                             f"{type(exc).__name__}") from None
+        raise silent("no dask scheduler answered", exc) from None
 
 
 @contextlib.contextmanager
@@ -215,6 +218,22 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
         if importlib.util.find_spec("bokeh") is None:
             log.info("the dashboard's pages need bokeh: pip install 'slowfast[dashboard]'")
         yield Cluster(cluster.scheduler_address, link)
+
+
+def sweep_store(stack: contextlib.ExitStack, store: str | os.PathLike | None,
+                out_dir: str | os.PathLike | None = None) -> str | os.PathLike:
+    """Where a sweep keeps its runs: ``store``, else ``out_dir/store``, else a temporary
+    directory that ``stack`` removes when it closes."""
+    if store is None and out_dir is not None:
+        return Path(out_dir) / "store"
+    if store is None:
+        return stack.enter_context(tempfile.TemporaryDirectory(prefix="slowfast-"))
+    return store
+
+
+def default_workers(workers: int | None) -> int:
+    """The local cluster's worker processes: ``workers``, by default one per core."""
+    return workers if workers is not None else (os.cpu_count() or 1)
 
 
 def _link(client) -> str | None:

@@ -31,20 +31,21 @@ def describe(doc: str | None, paragraph: int = 1) -> str:
     return text.replace("``", "")
 
 
-def parse_params(items: list[str] | None) -> dict[str, float]:
-    """``["k=81", "E=1"]`` -> ``{"k": 81.0, "E": 1.0}``; malformed items are user errors."""
+def parse_params(items: list[str] | None, flag: str = "--param") -> dict[str, float]:
+    """``["k=81", "E=1"]`` -> ``{"k": 81.0, "E": 1.0}``; malformed items are user errors,
+    naming the option ``flag``."""
     out: dict[str, float] = {}
     for item in items or []:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise ParameterError(f"--param {item!r} must look like KEY=VALUE")
+            raise ParameterError(f"{flag} {item!r} must look like KEY=VALUE")
         if key in out:  # the second would silently win
-            raise ParameterError(f"--param {key} is given twice")
+            raise ParameterError(f"{flag} {key} is given twice")
         try:
             out[key] = float(value)
         except ValueError:
-            raise ParameterError(f"--param {key}={value!r}: the value must be a number") from None
+            raise ParameterError(f"{flag} {key}={value!r}: the value must be a number") from None
     return out
 
 
@@ -80,13 +81,13 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def saved_summary(rs: Any, system: Any, out: str | None) -> dict[str, Any]:
-    """Write ``rs`` to ``--out`` if given; its JSON-ready summary with the parameters."""
-    if out:
-        rs.to_netcdf(out)
-    summary = rs.summary()
-    summary["parameters"] = dict(system.params)
-    return summary
+def api_arguments(args: argparse.Namespace, fn: Callable, **given: Any) -> dict[str, Any]:
+    """The keyword arguments of the API function ``fn`` that the command has options of the
+    same name for (``--t-max`` is ``t_max``), as parsed, and ``given`` (options that need
+    converting first, such as ``--progress``) over them."""
+    from ..api.runs import defaults
+
+    return {**{k: getattr(args, k) for k in defaults(fn) if hasattr(args, k)}, **given}
 
 
 # ---------------------------------------------------------------------- run commands
@@ -150,7 +151,7 @@ def run_command(args: argparse.Namespace, call: Callable[[BoundSystem], Any],
     check_out(args.out)
     system = bound_system(args)
     result = call(system)
-    summary = saved_summary(result, system, None)
+    summary = {**result.summary(), "parameters": dict(system.params)}
     if extra is not None:
         summary.update(extra(result))
     if args.json:
