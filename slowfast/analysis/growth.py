@@ -43,8 +43,9 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 
 from .plots import new_axes
+from .rates import weighted_slope
 from .stored import RATE, TIME, Results, _jsonable
-from .uncertainty import count, mean, over_runs, plus_minus, sem, spread
+from .uncertainty import count, over_runs, plus_minus
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -65,14 +66,18 @@ RATES = {
 
 
 
+def _last_before(t: np.ndarray, bad: np.ndarray) -> float:
+    """The last sample time before the first ``bad`` one (``t[-1]`` if none is, NaN if the
+    first is)."""
+    over = np.nonzero(bad)[0]
+    if len(over) == 0:
+        return float(t[-1])
+    return float(t[over[0] - 1]) if over[0] > 0 else float("nan")
+
+
 def full_ensemble_end(t: np.ndarray, in_average: np.ndarray, members: int) -> float:
     """The last sample time up to which every one of ``members`` is in the average."""
-    short = np.nonzero(np.asarray(in_average) < members)[0]
-    if len(short) == 0:
-        return float(t[-1])
-    if short[0] == 0:
-        return float("nan")
-    return float(t[short[0] - 1])
+    return _last_before(t, np.asarray(in_average) < members)
 
 
 def mean_estimate_end(t: np.ndarray, var_log: np.ndarray, in_average: np.ndarray) -> float:
@@ -82,10 +87,7 @@ def mean_estimate_end(t: np.ndarray, var_log: np.ndarray, in_average: np.ndarray
     error of the mean of ``n`` members is ``sqrt((exp(s**2) - 1) / n)``; the rule stops
     the fit of ``ln <E_p>`` where that error reaches 1."""
     with np.errstate(invalid="ignore"):
-        over = np.nonzero(~(np.asarray(var_log) <= np.log1p(np.asarray(in_average))))[0]
-    if len(over) == 0:
-        return float(t[-1])
-    return float(t[over[0] - 1]) if over[0] > 0 else float("nan")
+        return _last_before(t, ~(np.asarray(var_log) <= np.log1p(np.asarray(in_average))))
 
 
 @dataclass(frozen=True)
@@ -102,11 +104,7 @@ def fit_slope(t: np.ndarray, z: np.ndarray, start: float, end: float) -> SlopeFi
     n = len(x)
     if n < 3:
         return SlopeFit(float("nan"), float("nan"), n)
-    xm = x.mean()
-    sxx = float(((x - xm) ** 2).sum())
-    slope = float(((x - xm) * (y - y.mean())).sum() / sxx)
-    resid = y - (y.mean() + slope * (x - xm))
-    return SlopeFit(slope, float(np.sqrt((resid**2).sum() / (n - 2) / sxx)), n)
+    return SlopeFit(*weighted_slope(x, y, np.ones_like(x)), n)
 
 
 def _rate_family(key: str, what: str) -> tuple[property, property, property, property]:
@@ -184,15 +182,6 @@ class DriveSet(Results):
     def rates_of(self, key: str) -> np.ndarray:
         return np.array([f.slope for f in self.fits[key]])
 
-    def _mean(self, key: str) -> float:
-        return mean(self.rates_of(key))
-
-    def _std(self, key: str) -> float:
-        return spread(self.rates_of(key))
-
-    def _sem(self, key: str) -> float:
-        return sem(self.rates_of(key))
-
     def runs_of(self, key: str) -> int:
         """How many runs have a ``key`` rate: the ``n`` of its standard error."""
         return count(self.rates_of(key))
@@ -225,9 +214,8 @@ class DriveSet(Results):
         runs with a rate), the per-run rates and fit windows."""
         out = super().summary()
         for key in RATES:
-            out[key] = _jsonable(self._mean(key))
-            out[f"{key}_sem"] = _jsonable(self._sem(key))
-            out[f"{key}_std"] = _jsonable(self._std(key))
+            for name in (key, f"{key}_sem", f"{key}_std"):
+                out[name] = _jsonable(getattr(self, name))
             out[f"{key}_err"] = out[f"{key}_sem"]
             out[f"{key}_runs"] = self.runs_of(key)
             out[f"{key}s"] = [_jsonable(x) for x in self.rates_of(key)]
@@ -245,7 +233,8 @@ class DriveSet(Results):
                 f"{self._pm('mean_energy_rate')} per unit time>")
 
     def _pm(self, key: str) -> str:
-        return plus_minus(self._mean(key), self._sem(key), self.runs_of(key), sign="+-")
+        return plus_minus(getattr(self, key), getattr(self, f"{key}_sem"), self.runs_of(key),
+                          sign="+-")
 
     # ------------------------------------------------------------------ figures
     def plot(self, ax: Axes | None = None, *, curve: str = "mean_log_energy",

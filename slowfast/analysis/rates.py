@@ -60,13 +60,17 @@ def fit_window_end(t: np.ndarray, dke: np.ndarray, threshold: float = 1.0,
     return float(t[i0 + hit[0]]) if len(hit) else float("nan")
 
 
+def _curve(t: np.ndarray, dke: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    t, dke = np.asarray(t, dtype=float), np.asarray(dke, dtype=float)
+    if t.shape != dke.shape or t.ndim != 1:
+        raise ValueError("t and dke must be 1-d arrays of the same length")
+    return t, dke
+
+
 def fit_rate(t: np.ndarray, dke: np.ndarray, threshold: float = 1.0,
              t_start: float = 0.0) -> RateFit:
     """Minus the OLS slope of ``ln|dke|`` on ``[t_start, T]`` (see the module docstring)."""
-    t = np.asarray(t, dtype=float)
-    dke = np.asarray(dke, dtype=float)
-    if t.shape != dke.shape or t.ndim != 1:
-        raise ValueError("t and dke must be 1-d arrays of the same length")
+    t, dke = _curve(t, dke)
     T = fit_window_end(t, dke, threshold, t_start)
     if not np.isfinite(T):
         return RateFit(float("nan"), float("nan"), False, 0, float("nan"), float("nan"))
@@ -124,10 +128,7 @@ def fit_log_decay(t: np.ndarray, dke: np.ndarray, se: np.ndarray | None = None,
     """Minus the weighted least-squares slope of ``ln|dke|`` on ``[t_start, last sample]``
     (see the module docstring); ``slope_se`` is scaled by the residuals, so that it does
     not rest on the weights' absolute size."""
-    t = np.asarray(t, dtype=float)
-    dke = np.asarray(dke, dtype=float)
-    if t.shape != dke.shape or t.ndim != 1:
-        raise ValueError("t and dke must be 1-d arrays of the same length")
+    t, dke = _curve(t, dke)
     sel = (t >= t_start) & np.isfinite(dke) & (dke != 0)
     w = np.ones_like(t)
     weighted = False
@@ -142,10 +143,16 @@ def fit_log_decay(t: np.ndarray, dke: np.ndarray, se: np.ndarray | None = None,
     if n < 3:
         return LogFit(float("nan"), float("nan"), n, float(t_start),
                       float(x[-1]) if n else float("nan"), weighted)
+    slope, se_slope = weighted_slope(x, z, w)
+    return LogFit(-slope, se_slope, n, float(t_start), float(x[-1]), weighted)
+
+
+def weighted_slope(x: np.ndarray, z: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """The weighted least-squares slope of ``z`` against ``x`` (at least 3 points) and its
+    standard error, scaled by the residuals (with unit weights: the OLS standard error)."""
     xm = float((w * x).sum() / w.sum())
     sxx = float((w * (x - xm) ** 2).sum())
     zm = float((w * z).sum() / w.sum())
     slope = float((w * (x - xm) * (z - zm)).sum() / sxx)
     resid = z - (zm + slope * (x - xm))
-    se_slope = float(np.sqrt((w * resid**2).sum() / (n - 2) / sxx))
-    return LogFit(-slope, se_slope, n, float(t_start), float(x[-1]), weighted)
+    return slope, float(np.sqrt((w * resid**2).sum() / (len(x) - 2) / sxx))
