@@ -16,7 +16,7 @@ written in chunks, never all in memory.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence, Set
 from pathlib import Path
 from typing import TYPE_CHECKING, ClassVar
 
@@ -231,6 +231,24 @@ def _jsonable(value: object) -> object:
     if isinstance(value, Mapping):
         return {k: _jsonable(v) for k, v in value.items()}
     return value
+
+
+def pool_runs(datasets: Iterable[xr.Dataset], per_run: Set[str], totals: Sequence[str]
+              ) -> tuple[list[xr.Dataset], dict[str, object]]:
+    """Stored runs of one case in run order, and the attributes of the whole: the first
+    run's without the ``per_run`` ones, ``runs``, the ``totals`` (times) and every
+    ``count_*`` summed over the runs."""
+    dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
+    if not dss:
+        raise ValueError("no runs to aggregate")
+    attrs = {k: v for k, v in dss[0].attrs.items() if k not in per_run}
+    attrs["runs"] = len(dss)
+    for key in totals:
+        attrs[key] = float(sum(float(d.attrs.get(key, 0.0)) for d in dss))
+    for key in attrs:
+        if key.startswith("count_"):
+            attrs[key] = int(sum(int(d.attrs.get(key, 0)) for d in dss))
+    return dss, attrs
 
 
 def param_attrs(params: Mapping[str, float]) -> dict[str, float]:

@@ -26,7 +26,7 @@ from ..analysis.growth import (
     full_ensemble_end,
     mean_estimate_end,
 )
-from ..analysis.stored import _jsonable, open_as
+from ..analysis.stored import _jsonable, open_as, pool_runs
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -50,9 +50,8 @@ def drive_set(datasets: Iterable[xr.Dataset], fit_start: float = 0.0,
               fit_end: float | None = None) -> DriveSet:
     """One-run datasets (:func:`slowfast.report.runs.drive_model_run`,
     :func:`~slowfast.report.runs.drive_direct_run`) -> a :class:`DriveSet`, in run order."""
-    dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
-    if not dss:
-        raise ValueError("no runs to aggregate")
+    dss, attrs = pool_runs(datasets, {"run", "wall_time_s", "kernel_time_s", "task_key",
+                                      "task_kwargs"}, ("wall_time_s", "kernel_time_s"))
     t = dss[0]["t"].values
     for d in dss:
         if d.sizes["t"] != len(t) or not np.allclose(d["t"].values, t):
@@ -62,16 +61,8 @@ def drive_set(datasets: Iterable[xr.Dataset], fit_start: float = 0.0,
     if "snapshot_log_energy" in dss[0]:
         snap_t = dss[0]["snapshot"].values
         snaps = np.stack([d["snapshot_log_energy"].values for d in dss])
-    per_run = {"run", "wall_time_s", "kernel_time_s", "task_key", "task_kwargs"}
-    attrs = {k: v for k, v in dss[0].attrs.items() if k not in per_run}
-    attrs["runs"] = len(dss)
-    for key in ("wall_time_s", "kernel_time_s"):
-        attrs[key] = float(sum(float(d.attrs.get(key, 0.0)) for d in dss))
     for key in [k for k in attrs if k.startswith("max_")]:
         attrs[key] = float(max(float(d.attrs.get(key, 0.0)) for d in dss))
-    for key in attrs:
-        if key.startswith("count_"):
-            attrs[key] = int(sum(int(d.attrs.get(key, 0)) for d in dss))
     return DriveSet(np.asarray(t, dtype=float), curves, snap_t, snaps, attrs, float(fit_start),
                     fit_end, fit_stride=int(dss[0].attrs.get("fit_stride", 1)))
 
@@ -116,13 +107,11 @@ class DriveTheory:
 
     def summary(self) -> dict[str, object]:
         out: dict[str, object] = {k: _jsonable(v) for k, v in self.attrs.items()}
-        out.update(method="theory", log_energy_rate=_jsonable(self.log_energy_rate),
-                   log_energy_rate_sem=None, log_energy_rate_std=None,
-                   mean_energy_rate=_jsonable(self.mean_energy_rate),
-                   mean_energy_rate_sem=None, mean_energy_rate_std=None,
-                   variance_rate=_jsonable(self.variance_rate),
-                   variance_rate_sem=None, variance_rate_std=None,
-                   quadrature_error=_jsonable(self.quadrature_error),
+        out["method"] = "theory"
+        for key in RATES:  # a closed form has no spread over runs
+            out.update({key: _jsonable(getattr(self, key)), f"{key}_sem": None,
+                        f"{key}_std": None})
+        out.update(quadrature_error=_jsonable(self.quadrature_error),
                    small_amplitude=_jsonable(dict(self.small_amplitude)),
                    notes=list(self.notes))
         return out

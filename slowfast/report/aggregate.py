@@ -9,6 +9,7 @@ import numpy as np
 
 from ..analysis.rates import fit_rate
 from ..analysis.results import RunSet
+from ..analysis.stored import pool_runs
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -24,9 +25,7 @@ def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
     ``datasets`` are stored runs, or :class:`~slowfast.report.runs.RunCurves` (which read
     the same way).
     """
-    dss = sorted(datasets, key=lambda d: int(d.attrs["run"]))
-    if not dss:
-        raise ValueError("no runs to aggregate")
+    dss, attrs = pool_runs(datasets, _PER_RUN, ("wall_time_s",))
     # runs that stopped early (model `until_fit`) are padded with NaN to the longest
     t = max((d["t"].values for d in dss), key=len)
 
@@ -39,13 +38,7 @@ def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
     curves, ses, ebs = stack("delta_ke"), stack("delta_ke_se"), stack("mean_Eb")
     fits = [fit_rate(t[np.isfinite(c)], c[np.isfinite(c)], threshold, fit_start)
             for c in curves]
-    attrs = {k: v for k, v in dss[0].attrs.items() if k not in _PER_RUN}
-    attrs["runs"] = len(dss)
-    attrs["wall_time_s"] = float(sum(d.attrs.get("wall_time_s", 0.0) for d in dss))
     drifts = [d.attrs["max_energy_drift"] for d in dss if "max_energy_drift" in d.attrs]
     if drifts:
         attrs["max_energy_drift"] = float(max(drifts))
-    for key in attrs:
-        if key.startswith("count_"):
-            attrs[key] = int(sum(int(d.attrs.get(key, 0)) for d in dss))
     return RunSet(t, curves, ses, ebs, fits, attrs, threshold)
