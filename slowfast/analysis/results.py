@@ -192,25 +192,13 @@ class RunSet(Results):
         ``rate_sem``, the spread ``rate_std``, the number of runs
         with a rate ``rate_runs``, fit windows, attributes."""
         out = super().summary()
-        out.update(
-            rates=[_jsonable(x) for x in self.rates],
-            rate_mean=_jsonable(self.rate_mean),
-            rate_sem=_jsonable(self.rate_sem),
-            rate_std=_jsonable(self.rate_std),
-            rate_runs=self.rate_runs,
-            fit_T=[_jsonable(x) for x in self.fit_T],
-            fit_reached=[bool(x) for x in self.reached],
-            fit_threshold=self.threshold,
-            rate_status=self.rate_status,
-            rate_flag=self.rate_flag,
-            rate_bound=_jsonable(self.rate_bound),
-            rate_rule=RATE_RULE,
-            rates_logfit=[_jsonable(x) for x in self.rates_logfit],
-            rate_logfit=_jsonable(self.rate_logfit),
-            rate_logfit_sem=_jsonable(self.rate_logfit_sem),
-            rate_logfit_std=_jsonable(self.rate_logfit_std),
-            logfit_window=self.logfit_window,
-        )
+        named = {"fit_reached": self.reached, "fit_threshold": self.threshold,
+                 "rate_rule": RATE_RULE}
+        for key in ("rates", "rate_mean", "rate_sem", "rate_std", "rate_runs", "fit_T",
+                    "fit_reached", "fit_threshold", "rate_status", "rate_flag", "rate_bound",
+                    "rate_rule", "rates_logfit", "rate_logfit", "rate_logfit_sem",
+                    "rate_logfit_std", "logfit_window"):
+            out[key] = _jsonable(named[key] if key in named else getattr(self, key))
         return out
 
     @property
