@@ -34,13 +34,9 @@ def total_volume_expr(system: System) -> sp.Expr:
     sched = system.schedule
     if sched is not None:
         return sum(system.component(c).volume for c in sched.stages[0].components)
-    total = sp.Integer(0)
-    for c in system.components:
-        if isinstance(c, Ergodic):
-            total += c.volume
-        elif isinstance(c, Leaky):
-            total += c.volume  # V includes the trapped volume V_ell
-    return total
+    # a Leaky component's V includes the trapped volume V_ell
+    return sum((c.volume for c in system.components if isinstance(c, (Ergodic, Leaky))),
+               sp.Integer(0))
 
 
 @dataclass(frozen=True)
@@ -115,14 +111,10 @@ def compare_equilibrium(samples: Samples, eq: Liouville, t_min: float = 0.0,
         "y": (samples.y[:, sel].mean(axis=1), eq.mean_y),
         "y2": ((samples.y[:, sel] ** 2).mean(axis=1), eq.mean_y2),
     }
-    names, meas, exp, ses, zs = [], [], [], [], []
-    for name, (per_member, expected) in rows.items():
-        m = float(per_member.mean())
-        se = float(per_member.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")
-        names.append(name)
-        meas.append(m)
-        exp.append(expected)
-        ses.append(se)
-        zs.append((m - expected) / se if se > 0 else float("inf"))
-    ok = all(abs(z) <= z_max for z in zs)
-    return EquilibriumCheck(tuple(names), tuple(meas), tuple(exp), tuple(ses), tuple(zs), ok)
+    meas = tuple(float(per_member.mean()) for per_member, _ in rows.values())
+    exp = tuple(expected for _, expected in rows.values())
+    ses = tuple(float(per_member.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")
+                for per_member, _ in rows.values())
+    zs = tuple((m - e) / se if se > 0 else float("inf") for m, e, se in zip(meas, exp, ses,
+                                                                            strict=True))
+    return EquilibriumCheck(tuple(rows), meas, exp, ses, zs, all(abs(z) <= z_max for z in zs))

@@ -27,9 +27,14 @@ class DeltaKE:
 def delta_ke(samples: Samples) -> DeltaKE:
     """Ensemble ``<v**2/2> - <E_p>/d`` per time; SE from the member-wise spread."""
     x = 0.5 * samples.v**2 - samples.E_p / samples.d
+    return DeltaKE(np.asarray(samples.t, dtype=float), *_mean_se(x), x.shape[0])
+
+
+def _mean_se(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mean over members (rows) at each time and its standard error (NaN for one)."""
     n = x.shape[0]
     se = x.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full(x.shape[1], np.nan)
-    return DeltaKE(np.asarray(samples.t, dtype=float), x.mean(axis=0), se, n)
+    return x.mean(axis=0), se
 
 
 def bar_energy(samples: Samples) -> np.ndarray:
@@ -52,7 +57,4 @@ def eb_histogram(samples: Samples, bins: int | np.ndarray = 40, index: int | sli
 
 def mean_bar_energy(samples: Samples) -> tuple[np.ndarray, np.ndarray]:
     """``<E_b>(t)`` and its standard error."""
-    eb = bar_energy(samples)
-    n = eb.shape[0]
-    se = eb.std(axis=0, ddof=1) / np.sqrt(n) if n > 1 else np.full(eb.shape[1], np.nan)
-    return eb.mean(axis=0), se
+    return _mean_se(bar_energy(samples))
