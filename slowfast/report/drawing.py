@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.plots import new_axes
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
@@ -51,15 +52,8 @@ __all__ = ["MemberPath", "animate", "boundary_map", "member_path", "plot_boundar
 _WALL = {"color": "k", "lw": 1.6, "solid_capstyle": "round"}
 _BAR = {"color": "tab:blue", "lw": 3.0, "solid_capstyle": "butt"}
 _GAP = {"color": "tab:red", "lw": 2.2, "solid_capstyle": "butt"}
-
-
-def _new_axes(ax: Axes | None, figsize: tuple[float, float] = (5.6, 5.0)) -> Axes:
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt  # only now: the user's backend, inline in notebooks
-
-    # a figure made here is laid out to fit the legend below the axes and the colour bar
-    return plt.subplots(figsize=figsize, layout="constrained")[1]
+_LEGEND_BELOW = {"fontsize": 7, "loc": "upper center", "bbox_to_anchor": (0.5, -0.14),
+                 "ncol": 2, "frameon": False}
 
 
 def _resolve(system: Any) -> tuple[BoundSystem | None, Table]:
@@ -122,7 +116,7 @@ def plot_table(system: Any, y_b: float | None = None, ax: Axes | None = None, *,
 
     bound, table = _resolve(system)
     y_b = _check_y_b(table, y_b)
-    ax = _new_axes(ax)
+    ax = new_axes(ax, (5.6, 5.0))  # laid out to fit the legend below and the colour bar
     for s in table.segments:
         ax.plot([s.x0, s.x1], [s.y0, s.y1], gid="wall", **_WALL)
     for a in table.arcs:
@@ -139,12 +133,9 @@ def plot_table(system: Any, y_b: float | None = None, ax: Axes | None = None, *,
                                label=f"bar's range y in [{lo:.3g}, {hi:.3g}]"))
     if bar:
         ax.plot(*_bar_line(table, y_b), gid="bar", label=f"bar at y_b = {y_b:.3g}", **_BAR)
-    for g in table.gaps:
-        w = min(max(float(g.width(y_b)), 0.0), g.extent)
-        for xa, xb in ((g.center - g.extent, g.center - w), (g.center + w,
-                                                             g.center + g.extent)):
-            if xb > xa:
-                ax.plot([xa, xb], [g.height] * 2, gid="gap", **_GAP)
+    for g, w, walls in _gap_pieces(table, y_b):
+        for xa, xb in walls:
+            ax.plot([xa, xb], [g.height] * 2, gid="gap", **_GAP)
         if w > 0:
             ax.plot([g.center - w, g.center + w], [g.height] * 2, color="tab:red", lw=1.0,
                     ls=":", gid="throat", label=f"throat |x| < {w:.3g}")
@@ -158,26 +149,30 @@ def plot_table(system: Any, y_b: float | None = None, ax: Axes | None = None, *,
     ax.set_title(title if title is not None else f"{table.name}, y_b = {y_b:.3g}",
                  fontsize=10)
     if legend:
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
-                  frameon=False)
+        ax.legend(**_LEGEND_BELOW)
     return ax
-
-
-def _bar_intervals(bb) -> list[tuple[float, float]]:
-    """The bar's free stretches (from its upper side's pieces), left to right."""
-    xs = sorted((min(p.x0, p.x1), max(p.x0, p.x1)) for p in bb.pieces
-                if p.part == "bar" and p.x1 > p.x0)
-    return xs
 
 
 def _bar_line(table: Table, y_b: float) -> tuple[np.ndarray, np.ndarray]:
     """The bar's free stretches at ``y_b`` as one polyline (NaN between stretches)."""
     xs, ys = [], []
     bb = _frozen(table, y_b)
-    for x0, x1 in _bar_intervals(bb) or [(table.bar.x_min, table.bar.x_max)]:
+    # the free stretches are the pieces of the bar's upper side, left to right
+    free = sorted((min(p.x0, p.x1), max(p.x0, p.x1)) for p in bb.pieces
+                  if p.part == "bar" and p.x1 > p.x0)
+    for x0, x1 in free or [(table.bar.x_min, table.bar.x_max)]:
         xs += [x0, x1, np.nan]
         ys += [bb.bar_height] * 2 + [np.nan]
     return np.array(xs[:-1]), np.array(ys[:-1])
+
+
+def _gap_pieces(table: Table, y_b: float):
+    """Each sliding gap at ``y_b``: ``(gap, w, walls)``, ``w`` the opening's half-width and
+    ``walls`` the wall pieces ``(x_a, x_b)`` either side of it."""
+    for g in table.gaps:
+        w = min(max(float(g.width(y_b)), 0.0), g.extent)
+        yield g, w, [(xa, xb) for xa, xb in ((g.center - g.extent, g.center - w),
+                                             (g.center + w, g.center + g.extent)) if xb > xa]
 
 
 def _gap_lines(table: Table, y_b: float) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
@@ -186,13 +181,10 @@ def _gap_lines(table: Table, y_b: float) -> tuple[tuple[np.ndarray, np.ndarray],
     wy: list[float] = []
     ox: list[float] = []
     oy: list[float] = []
-    for g in table.gaps:
-        w = min(max(float(g.width(y_b)), 0.0), g.extent)
-        for xa, xb in ((g.center - g.extent, g.center - w), (g.center + w,
-                                                             g.center + g.extent)):
-            if xb > xa:
-                wx += [xa, xb, np.nan]
-                wy += [g.height, g.height, np.nan]
+    for g, w, walls in _gap_pieces(table, y_b):
+        for xa, xb in walls:
+            wx += [xa, xb, np.nan]
+            wy += [g.height, g.height, np.nan]
         if w > 0:
             ox += [g.center - w, g.center + w, np.nan]
             oy += [g.height, g.height, np.nan]
@@ -397,25 +389,17 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
             raise ParameterError(f"more than max_events = {n} events before t = {t1:g}: "
                                  "shorten the window or raise max_events")
         raise ParameterError(f"the direct simulation's checks failed on this member: {bad}")
-    ev = r.trace
     cols = {"t": [0.0], "x": [state[2]], "y": [state[3]], "vx": [state[4]],
             "vy": [state[5]], "y_b": [state[0]], "v_b": [state[1]]}
-    stick = [0.0]
-    for e in ev:
+    for e in r.trace:
         for f in cols:
             cols[f].append(e[f])
-        stick.append(e["stick"])
     arr = {f: np.asarray(v, float) for f, v in cols.items()}
     source = (f"direct simulation, m = {m:g}, generic kernel's checking build "
               f"(slowfast.direct.stress; {r.events} events, every one checked)")
-    p = MemberPath(frozen=False, source=source, wall=table.wall, **arr)
-    return _with_sticking(p, np.asarray(stick))
-
-
-def _with_sticking(p: MemberPath, stick: np.ndarray) -> MemberPath:
-    from dataclasses import replace
-
-    return replace(p, sticking=int(stick[-1] - stick[0]) if stick.size else 0)
+    # each event records the sticking episodes so far
+    return MemberPath(frozen=False, source=source, wall=table.wall,
+                      sticking=int(r.trace[-1]["stick"]) if len(r.trace) else 0, **arr)
 
 
 def _cut(p: MemberPath, t0: float, t1: float) -> MemberPath:
@@ -479,9 +463,7 @@ def plot_trajectory(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
     if not path.frozen:  # the throat follows the bar: drawn where it starts
         for line in [a for a in ax.lines if a.get_gid() == "throat"]:
             line.set_label(line.get_label() + " at the start")
-    handles, labels = ax.get_legend_handles_labels()
-    ax.legend(handles, labels, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14),
-              ncol=2, frameon=False)
+    ax.legend(**_LEGEND_BELOW)
     return ax
 
 
@@ -528,7 +510,7 @@ def plot_boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     from matplotlib import colormaps
 
     bb, o = boundary_map(system, y_b, orbits, bounces, seed)
-    ax = _new_axes(ax, (7.0, 4.4))
+    ax = new_axes(ax, (7.0, 4.4))
     colors = colormaps[cmap](np.linspace(0, 1, o.s.shape[0]))
     order = np.random.default_rng(seed + 1).permutation(o.s.shape[0])
     cols = np.repeat(colors[order], o.s.shape[1] - 1, axis=0)
@@ -610,11 +592,9 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
     def draw(i: int):
         ti = times[i]
         keep = (path.t > ti - tail) & (path.t < ti)
-        tx = np.concatenate([[float(path.at(np.array([max(ti - tail, path.t[0])]))[0][0])],
-                             path.x[keep], [px[i]]])
-        ty = np.concatenate([[float(path.at(np.array([max(ti - tail, path.t[0])]))[1][0])],
-                             path.y[keep], [py[i]]])
-        trail.set_data(tx, ty)
+        x0, y0, _ = path.at(np.array([max(ti - tail, path.t[0])]))
+        trail.set_data(np.concatenate([x0, path.x[keep], [px[i]]]),
+                       np.concatenate([y0, path.y[keep], [py[i]]]))
         dot.set_data([px[i]], [py[i]])
         bar.set_data(*_bar_line(table, float(yb[i])))
         walls, opening = _gap_lines(table, float(yb[i]))
