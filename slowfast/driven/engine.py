@@ -208,10 +208,8 @@ class DrivenModel:
             ist[:, K.STAGE] = stage
             for st in np.unique(stage):
                 cands = [int(c) for c in laws.stage_components[st] if c >= 0]
-                wts = np.array([laws.volume(c, y0) for c in cands])
                 idx = np.nonzero(stage == st)[0]
-                pick = np.searchsorted(np.cumsum(wts) / wts.sum(), u[idx], side="right")
-                comp[idx] = np.array(cands)[np.minimum(pick, len(cands) - 1)]
+                comp[idx] = _pick(cands, [laws.volume(c, y0) for c in cands], u[idx])
         else:
             trapped = set(self._leaky)
             cands = [c for c in range(n_comp) if c not in trapped]
@@ -220,9 +218,7 @@ class DrivenModel:
                 for tc, e in self._leaky.items():
                     cands.append(tc)
                     wts.append(e["V_ell"](y0))
-            w = np.array(wts, dtype=float)
-            pick = np.searchsorted(np.cumsum(w) / w.sum(), u, side="right")
-            comp = np.array(cands)[np.minimum(pick, len(cands) - 1)]
+            comp = _pick(cands, wts, u)
         start_labels(laws, self._leaky, comp, y0, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
         for c in range(n_comp):
@@ -261,6 +257,13 @@ class DrivenModel:
         with compiling(f"the driven {self.system.name} model", [self.kernel.advance]):
             state = self.initial_state(np.random.default_rng(0), 1)
             self.advance(state, [0.0])
+
+
+def _pick(cands: list[int], weights: list[float], u: np.ndarray) -> np.ndarray:
+    """The candidate each uniform ``u`` picks, with probability proportional to its weight."""
+    w = np.array(weights, dtype=float)
+    pick = np.searchsorted(np.cumsum(w) / w.sum(), u, side="right")
+    return np.array(cands)[np.minimum(pick, len(cands) - 1)]
 
 
 _CACHE: dict[tuple, DrivenModel] = {}

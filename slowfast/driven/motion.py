@@ -148,8 +148,7 @@ class PrescribedMotion:
         """``max |d^order y / dt^order|`` over the span (one period, else ``[0, t_max]``):
         the grid maximum refined by a bounded search around it. Direct kernels bound the
         wall's speed and acceleration with these (conservative root searches)."""
-        e = sp.diff(self.expr, t_symbol, order) if order > 0 else self.expr
-        f = self._funcs[order] if order <= 2 else _vectorised(e)
+        f = self._funcs[order] if order <= 2 else _vectorised(sp.diff(self.expr, t_symbol, order))
         ts = self.grid(t_max)
         vals = np.abs(f(ts))
         i = int(np.argmax(vals))
@@ -291,20 +290,15 @@ def _vectorised(expr: sp.Expr):
 def _sign_changes(f, ts: np.ndarray) -> np.ndarray:
     """Roots (by bisection to round-off) of sign changes of ``f`` between grid points,
     zeros on the grid kept as they are; stretches where ``f`` is 0 do not count."""
-    vals = np.asarray(f(ts), dtype=float)
-    s = np.sign(vals)
+    s = np.sign(np.asarray(f(ts), dtype=float))
+    nonzero = np.nonzero(s != 0)[0]
     out: list[float] = []
-    last, last_i = 0.0, -1
-    for i, si in enumerate(s):
-        if si == 0:
-            continue
-        if last != 0 and si != last:
-            a, b = ts[last_i], ts[i]
-            if last_i < i - 1:  # zeros in between: the change is inside that stretch
-                out.append(float(0.5 * (ts[last_i + 1] + ts[i - 1])))
+    for i, j in zip(nonzero[:-1], nonzero[1:], strict=True):
+        if s[i] != s[j]:
+            if i < j - 1:  # zeros in between: the change is inside that stretch
+                out.append(float(0.5 * (ts[i + 1] + ts[j - 1])))
             else:
-                out.append(_bisect_sign(f, a, b, last))
-        last, last_i = si, i
+                out.append(_bisect_sign(f, ts[i], ts[j], s[i]))
     return np.array(sorted(out))
 
 

@@ -193,8 +193,7 @@ def autocorrelation(motion: PrescribedMotion, mean: float, lag: float) -> float:
     """``C(lag) = <u(t) u(t + lag)>`` over one period, ``u = y - mean``."""
     P = motion.need_period("the autocorrelation")
     y = motion.y
-    val, _ = _quad(lambda s: (float(y(s)) - mean) * (float(y(s + lag)) - mean), 0.0, P)
-    return val / P
+    return _phase_average(lambda s: (float(y(s)) - mean) * (float(y(s + lag)) - mean), P)[0]
 
 
 def small_amplitude(gains: list[StageGain], motion: PrescribedMotion, P_s: float
@@ -204,8 +203,7 @@ def small_amplitude(gains: list[StageGain], motion: PrescribedMotion, P_s: float
     eps, a, b = sp.symbols("s a b", real=True)
     C = sp.Function("C")
     sub = {Y_IN: ybar + eps * a, Y_OUT: ybar + eps * b}
-    total = {"log_energy_rate": sp.Integer(0), "variance_rate": sp.Integer(0),
-             "mean_energy_rate": sp.Integer(0)}
+    total = {k: sp.Integer(0) for k in ("log_energy_rate", "variance_rate", "mean_energy_rate")}
     c0 = autocorrelation(motion, ybar, 0.0)
     values = {C(0): c0}
     for g in gains:
