@@ -147,9 +147,8 @@ def system_report(system: System, results: dict[Case, RunSet], out_dir: str | Pa
             # each rate weighted by its standard error of the mean over runs
             points[ens] = [(r.m, r.rate, r.sem) for r in usable]
             if len(usable) >= 2:
-                m_arr = np.array([p[0] for p in points[ens]])
-                forms = compare_forms(m_arr, np.array([p[1] for p in points[ens]]),
-                                      np.array([p[2] for p in points[ens]]))
+                forms = compare_forms(*(np.array(col) for col in zip(*points[ens],
+                                                                     strict=True)))
                 rep.fits[ens] = forms
                 best[ens] = next(f for f in forms if f.name == "c + b sqrt(m)")
             mrow = next((r for r in rep.rows if r.method == "model" and r.ensemble == ens),

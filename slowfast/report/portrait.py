@@ -63,12 +63,6 @@ def free_episodes(t: np.ndarray, E_b: np.ndarray, rtol: float = 1e-7, min_len: i
     exerts no force); its first and last samples mark capture and release.
     """
     flat = np.abs(np.diff(E_b)) <= rtol * np.maximum(np.abs(E_b[1:]), 1e-300)
-    out, start = [], None
-    for i, f in enumerate(np.append(flat, False)):
-        if f and start is None:
-            start = i
-        elif not f and start is not None:
-            if i - start >= min_len:
-                out.append((start, i))
-            start = None
-    return out
+    edges = np.diff(np.concatenate([[0], flat.astype(np.int8), [0]]))
+    starts, ends = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
+    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True) if b - a >= min_len]
