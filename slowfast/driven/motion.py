@@ -445,7 +445,7 @@ def _trig_period(expr: sp.Expr, atoms: list) -> float | None:
         r = Fraction(P / base).limit_denominator(1000)
         if r == 0 or abs(float(r) - P / base) > 1e-12 * (P / base):
             return None
-        num = num * r.numerator // math.gcd(num, r.numerator)
+        num = math.lcm(num, r.numerator)
         den = math.gcd(den, r.denominator)
         if num > MAX_COEFFICIENT:
             return None

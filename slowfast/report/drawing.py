@@ -230,7 +230,7 @@ class MemberPath:
     def label(self) -> str:
         """A short title: what moved the member."""
         return (f"frozen billiard, y_b = {self.y_b[0]:.3g}" if self.frozen
-                else self.source.split(",")[0] + "," + self.source.split(",")[1])
+                else ",".join(self.source.split(",")[:2]))
 
     def at(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Particle ``(x, y)`` and bar ``y_b`` at ``times`` inside the window: straight
@@ -456,10 +456,8 @@ def plot_trajectory(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
                 solid_capstyle="butt")
     ax.plot(path.x[0], path.y[0], "o", color=colors(0.0), ms=4, gid="start",
             label="start")
-    ax.plot([], [], color=colors(0.5), lw=2.4,
+    ax.plot([], [], color=colors(0.0 if path.frozen else 0.5), lw=2.4,
             label="bar (held still)" if path.frozen else f"bar at {len(times)} times")
-    if path.frozen:
-        ax.lines[-1].set_color(colors(0.0))
     if not path.frozen:  # the throat follows the bar: drawn where it starts
         for line in [a for a in ax.lines if a.get_gid() == "throat"]:
             line.set_label(line.get_label() + " at the start")
