@@ -211,11 +211,8 @@ class RunSet(Results):
         """The same curves with another fit window (``threshold``, ``fit_start``)."""
         th = self.threshold if threshold is None else float(threshold)
         t0 = self.fit_start if fit_start is None else float(fit_start)
-        fits = []
-        for c in self.delta_ke:
-            ok = np.isfinite(c)  # runs stopped early are NaN-padded
-            fits.append(fit_rate(self.t[ok], c[ok], th, t0))
-        return replace(self, fits=fits, threshold=th, fit_start=t0)
+        return replace(self, fits=fit_runs(self.t, self.delta_ke, th, t0), threshold=th,
+                       fit_start=t0)
 
     # ------------------------------------------------------------------ figures
     def plot(self, ax: Axes | None = None, *, label: str | None = None,
@@ -284,6 +281,14 @@ class RunSet(Results):
                            "fit_intercept")), strict=True)]
             return rs
         return rs.refit()  # older files and single stored runs: fit again, same numbers
+
+
+def fit_runs(t: np.ndarray, curves: np.ndarray, threshold: float, fit_start: float
+             ) -> list[RateFit]:
+    """The rate fit of every run's curve, on its finite samples (runs stopped early are
+    NaN-padded)."""
+    return [fit_rate(t[np.isfinite(c)], c[np.isfinite(c)], threshold, fit_start)
+            for c in curves]
 
 
 def add_units(ds: xr.Dataset) -> xr.Dataset:

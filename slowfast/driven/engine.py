@@ -133,20 +133,17 @@ def control_turns(system: System, laws: NumericLaws) -> list[float]:
         exact = kinks(expr, y_symbol, lo, hi) if isinstance(expr, sp.Expr) else []
         w = np.array([laws.control(r, s) for s in ys])
         dw = np.sign(np.diff(w))
-        last, last_i = 0.0, -1
-        for i, sgn in enumerate(dw):
-            if sgn == 0:
-                continue
-            if last != 0 and sgn != last:
-                a, b = ys[max(last_i, 0)], ys[min(i + 1, len(ys) - 1)]
-                sign = 1.0 if last < 0 else -1.0  # a minimum after a fall
+        moving = np.nonzero(dw != 0)[0]
+        for i0, i in zip(moving[:-1], moving[1:], strict=True):
+            if dw[i0] != dw[i]:
+                a, b = ys[i0], ys[min(i + 1, len(ys) - 1)]
+                sign = 1.0 if dw[i0] < 0 else -1.0  # a minimum after a fall
                 res = optimize.minimize_scalar(lambda s, r=r, sign=sign: sign * laws.control(r, s),
                                                bounds=(a, b), method="bounded",
                                                options={"xatol": 1e-13})
                 yc = float(res.x)
                 near = [k for k in exact if abs(k - yc) < 1e-7]
                 out.append(near[0] if near else yc)
-            last, last_i = sgn, i
     return sorted(set(out))
 
 

@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.rates import fit_rate
-from ..analysis.results import RunSet
+from ..analysis.results import RunSet, fit_runs
 from ..analysis.stored import pool_runs
 
 if TYPE_CHECKING:
@@ -36,8 +35,7 @@ def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
         return out
 
     curves, ses, ebs = stack("delta_ke"), stack("delta_ke_se"), stack("mean_Eb")
-    fits = [fit_rate(t[np.isfinite(c)], c[np.isfinite(c)], threshold, fit_start)
-            for c in curves]
+    fits = fit_runs(t, curves, threshold, fit_start)
     drifts = [d.attrs["max_energy_drift"] for d in dss if "max_energy_drift" in d.attrs]
     if drifts:
         attrs["max_energy_drift"] = float(max(drifts))
