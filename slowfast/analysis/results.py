@@ -192,25 +192,13 @@ class RunSet(Results):
         ``rate_sem``, the spread ``rate_std``, the number of runs
         with a rate ``rate_runs``, fit windows, attributes."""
         out = super().summary()
-        out.update(
-            rates=[_jsonable(x) for x in self.rates],
-            rate_mean=_jsonable(self.rate_mean),
-            rate_sem=_jsonable(self.rate_sem),
-            rate_std=_jsonable(self.rate_std),
-            rate_runs=self.rate_runs,
-            fit_T=[_jsonable(x) for x in self.fit_T],
-            fit_reached=[bool(x) for x in self.reached],
-            fit_threshold=self.threshold,
-            rate_status=self.rate_status,
-            rate_flag=self.rate_flag,
-            rate_bound=_jsonable(self.rate_bound),
-            rate_rule=RATE_RULE,
-            rates_logfit=[_jsonable(x) for x in self.rates_logfit],
-            rate_logfit=_jsonable(self.rate_logfit),
-            rate_logfit_sem=_jsonable(self.rate_logfit_sem),
-            rate_logfit_std=_jsonable(self.rate_logfit_std),
-            logfit_window=self.logfit_window,
-        )
+        named = {"fit_reached": self.reached, "fit_threshold": self.threshold,
+                 "rate_rule": RATE_RULE}
+        for key in ("rates", "rate_mean", "rate_sem", "rate_std", "rate_runs", "fit_T",
+                    "fit_reached", "fit_threshold", "rate_status", "rate_flag", "rate_bound",
+                    "rate_rule", "rates_logfit", "rate_logfit", "rate_logfit_sem",
+                    "rate_logfit_std", "logfit_window"):
+            out[key] = _jsonable(named[key] if key in named else getattr(self, key))
         return out
 
     @property
@@ -223,11 +211,8 @@ class RunSet(Results):
         """The same curves with another fit window (``threshold``, ``fit_start``)."""
         th = self.threshold if threshold is None else float(threshold)
         t0 = self.fit_start if fit_start is None else float(fit_start)
-        fits = []
-        for c in self.delta_ke:
-            ok = np.isfinite(c)  # runs stopped early are NaN-padded
-            fits.append(fit_rate(self.t[ok], c[ok], th, t0))
-        return replace(self, fits=fits, threshold=th, fit_start=t0)
+        return replace(self, fits=fit_runs(self.t, self.delta_ke, th, t0), threshold=th,
+                       fit_start=t0)
 
     # ------------------------------------------------------------------ figures
     def plot(self, ax: Axes | None = None, *, label: str | None = None,
@@ -296,6 +281,14 @@ class RunSet(Results):
                            "fit_intercept")), strict=True)]
             return rs
         return rs.refit()  # older files and single stored runs: fit again, same numbers
+
+
+def fit_runs(t: np.ndarray, curves: np.ndarray, threshold: float, fit_start: float
+             ) -> list[RateFit]:
+    """The rate fit of every run's curve, on its finite samples (runs stopped early are
+    NaN-padded)."""
+    return [fit_rate(t[np.isfinite(c)], c[np.isfinite(c)], threshold, fit_start)
+            for c in curves]
 
 
 def add_units(ds: xr.Dataset) -> xr.Dataset:
