@@ -72,6 +72,23 @@ def test_the_piston_is_the_general_wall_on_a_parabola_held_at_the_ceiling():
     assert np.all((y0 >= lo) & (y0 < hi))
 
 
+def test_the_bars_period_against_the_gas_is_the_parabolas_for_random_parameters():
+    # the shortest orbits sit against the ceiling, where U is large beside E_b - U_min and
+    # E_b - U rounds: the quadrature's refinements stopped converging there (38 of 40
+    # parameter draws refused); the time up from the turning point is sqrt(2 (b - a) / g)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        p = PISTON.resolve({n: v * rng.uniform(0.7, 1.3) for n, v in DEFAULTS.items()})
+        bar = PISTON.bar_potential(p)
+        assert PISTON.bar_period(p) > 0.0
+        for level in (2.0**-10, 0.5):
+            E_b = bar.U_min + level * (bar.E - bar.U_min)
+            lo, hi = bar.turning_points(E_b)
+            assert hi == bar.y_range[1]  # the ceiling
+            assert bar.period(E_b) == pytest.approx(2 * math.sqrt(2 * (hi - lo) / p["g"]),
+                                                    rel=1e-9)
+
+
 def test_a_rob_on_a_linear_potential_is_refused_naming_the_component():
     rob = dataclasses.replace(registry().get("rob"), potential=3 * y)
     with pytest.raises(ParameterError, match=r"linear in y: the bar has no well, and in "
