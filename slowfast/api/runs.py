@@ -147,7 +147,6 @@ def _gather(datasets: list, checked: dict, call: str, t0: float,
     from ..report.aggregate import runset
 
     rs = runset(datasets, checked["threshold"], checked["fit_start"])
-    rs.fit_start = checked["fit_start"]
     rs.members = None if spool is None else spool.dataset()
     for key in {k for d in datasets for k in d.attrs if k.startswith("max_")}:
         # worst over the runs, not the first run's (runset keeps run 0's attributes)

@@ -39,4 +39,4 @@ def runset(datasets: Iterable[xr.Dataset], threshold: float = 1.0,
     drifts = [d.attrs["max_energy_drift"] for d in dss if "max_energy_drift" in d.attrs]
     if drifts:
         attrs["max_energy_drift"] = float(max(drifts))
-    return RunSet(t, curves, ses, ebs, fits, attrs, threshold)
+    return RunSet(t, curves, ses, ebs, fits, attrs, threshold, fit_start)

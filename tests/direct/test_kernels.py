@@ -151,11 +151,12 @@ def test_error_free_products_and_sums_are_exact(a, b):
 
 
 def test_a_ride_ties_go_to_the_later_candidate_only_on_request():
-    """A vertical wall at the bar's end (x = 1) is met when the ride leaves the span: the
-    springy walls count the exit, the prescribed wall (``tie``) the wall; a separation at
-    the exit's time likewise."""
+    """A vertical wall at the bar's end (x = 1) is met when the ride leaves the span: every
+    wall takes the wall (it flips v_x and the ride goes on; leaving there left a Sinai
+    rider free on a bar pressing into it); a separation at the exit's time goes to the
+    separation on the springy walls, to the exit on the prescribed wall (``tie``)."""
     wall = segments((1.0, -1.0, 1.0, 1.0))
-    assert _ride(wall, 1.57, False)[:3] == (1.0, EV_EXIT, -1)
+    assert _ride(wall, 1.57, False)[:3] == (1.0, EV_SEG, 0)
     assert _ride(wall, 1.57, True)[:3] == (1.0, EV_SEG, 0)
     none = segments()
     assert _ride(none, 1.0, False)[:3] == (1.0, EV_SEP, -1)

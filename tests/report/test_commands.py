@@ -43,6 +43,10 @@ def test_runs_are_reproducible_and_share_bar_draws():
     assert mdl["mean_Eb"].values[0] == pytest.approx(a["mean_Eb"].values[0], rel=1e-12)
     rs = runset([a, b])
     assert rs.delta_ke.shape == (2, a.sizes["t"])
+    # the fit window's start is the result's too, so its other estimators use it (a scan
+    # over fit_start had its bound and log fit from t = 0)
+    late = runset([mdl], fit_start=1.0)
+    assert late.fit_start == 1.0 and late.rate_logfit != runset([mdl]).rate_logfit
 
 
 def test_compare_writes_table_and_figures(tmp_path, capsys):
