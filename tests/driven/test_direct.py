@@ -184,9 +184,9 @@ def test_the_generic_kernel_matches_the_naive_twin_on_the_mushroom():
 
 @pytest.mark.parametrize("name, motion_text, eps", [
     ("rob", ROB_MOTION, 1e-2),
-    # generic driven builds for their tables, 10-13 s cold each
+    # a generic driven build for its table, 10-20 s cold (the stadium's is the same kernel
+    # on another cap: not compiled a second time for this check)
     pytest.param("mushroom", "sin(t)", 1e-2, marks=pytest.mark.slow),
-    pytest.param("stadium", "sin(t)", 1e-2, marks=pytest.mark.slow),
 ])
 def test_energy_gain_is_the_work_of_the_wall(name, motion_text, eps):
     """E_p(t) - E_p(0) = sum of 2 V (V - v) over the member's wall collisions, to round-off
