@@ -189,9 +189,11 @@ def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tal
          build) -> None:
     """The one body of :func:`run_springy` (``wall`` None: the table's own slow wall) and
     :func:`run_prescribed` (``wall``: the prescribed wall's module, ``opt`` its run)."""
-    from .toolkit import run_kernel, split_members, wall_module
+    from .toolkit import run_kernel, split_members, wall_consts, wall_module
 
     driven = wall is not None
+    if not driven:
+        opt = opt._replace(consts=wall_consts(packed))
 
     def parts(k: Kernel) -> tuple[str, tuple]:
         if not driven:

@@ -132,7 +132,7 @@ def test_a_general_wall_that_moves_wrongly_is_caught(registry, monkeypatch):
     ok = checked_member(packed, "generic", st.m, state, 5.0, 1e8)
     assert ok.n_violations == 0 and ok.counters["bar_collisions"] > 100
     assert ok.checks["worst_pos"] < 1e-10
-    packed.wall.module()  # the kernel's wall is made (and kept) from the true U
+    # the checks' U' (Smooth.dU) off by 1e-9; the kernel's (Smooth.consts) stays the true U'
     true_dU = Smooth.dU.fget
     monkeypatch.setattr(Smooth, "dU", property(lambda w: tuple(c * (1 + 1e-9)
                                                               for c in true_dU(w))))

@@ -215,13 +215,14 @@ def test_the_general_wall_advances_as_an_independent_integration(w):
     import math
 
     mod = importlib.import_module(w.module())
+    p = mod.unpack(w.consts(), 1.0)
     worst = 0.0
     hi = w.reach(1.0)[1]
     for Y in (0.0, 1e-8, 1e-5, 1e-3, 0.3 * hi, 0.9 * hi):
         V = math.sqrt(2.0 * (1.0 - w.U(Y)))
         sol = _reference(w, Y, V, 2.0)
         for dt in (1e-3, 0.05, 0.3, 2.0):
-            Ya, Va = mod.advance(Y, V, 1.0, dt)
+            Ya, Va = mod.advance(Y, V, p, dt)
             Yr, Vr = sol.sol(dt)
             worst = max(worst, abs(Ya - Yr), abs(Va - Vr))
     assert worst < 1e-11
@@ -241,6 +242,7 @@ def test_the_general_walls_root_search_never_steps_over_a_root(w):
     from slowfast.direct.toolkit.numerics import TOL
 
     mod = importlib.import_module(w.module())
+    p = mod.unpack(w.consts(), 1.0)
     rng = np.random.default_rng(0)
     exact = touched = 0
     for i in range(150):
@@ -264,9 +266,9 @@ def test_the_general_walls_root_search_never_steps_over_a_root(w):
         below = np.flatnonzero(alpha + beta * grid - sol.sol(grid)[0] <= 0.0)
         want = brentq(f, grid[below[0] - 1], grid[below[0]]) if below.size else math.inf
         R = max(-lo, hi) * 1.001
-        M2 = mod.poly_abs(mod.C, R) * 1.01
-        M3 = mod.poly_abs(mod._C2, R) * math.sqrt(2.0 * Eb) * 1.01
-        t, _, _, _ = mod.first_root(alpha, beta, -1.0, Y, V, 1.0, M2, M3, 0.0, T)
+        M2 = mod.poly_abs(p.c, R) * 1.01
+        M3 = mod.poly_abs(p.c2, R) * math.sqrt(2.0 * Eb) * 1.01
+        t, _, _, _ = mod.first_root(alpha, beta, -1.0, Y, V, p, M2, M3, 0.0, T)
         if abs(t - want) < 1e-7 or (math.isinf(t) and math.isinf(want)):
             exact += 1
         else:  # never later than the first root: a touch within TOL before it

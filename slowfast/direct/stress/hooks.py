@@ -54,9 +54,10 @@ def next_event(tab, run, mem, P, S, tally):
     ev, P, Si = inner.next_event(tab.inner, run, mem, P, S.inner, tally)
     segs, arcs, disks = walls(tab)
     kk = run.ks if P.stuck else run.k
-    Yt, Vt = cn.bar_at(P.Y, P.V, kk, tab.ucoef, P.t - P.t_ref)
+    Yt, Vt = cn.bar_at(P.Y, P.V, wall.force(kk), tab.ucoef, P.t - P.t_ref)
     px, py, pvx, pvy, side, side_ok, ok, tg, xg, ybg = ck.flight_to_event(
-        tab.buf, segs, arcs, disks, tab, P, S, ev.dt, Yt, Vt, run.k, mem.M2, mem.A, tab.rest)
+        tab.buf, segs, arcs, disks, tab, P, S, ev.dt, Yt, Vt, wall.force(run.k), mem.M2, mem.A,
+        tab.rest)
     if tg >= 0.0:
         ck.check_throat(tab.buf, tab, S.nev + 1.0, xg, table.half_width(ybg, tab))
     return ev, P, Shadow(Si, S.sx, S.svx, side, side_ok, px, py, pvx, pvy, ok, S.nev,
@@ -69,7 +70,7 @@ def apply(tab, run, mem, P, S, ev, tally):
     P2, Si = inner.apply(tab.inner, run, mem, P, S.inner, ev, tally)
     segs, arcs, disks = walls(tab)
     kk = run.ks if P2.stuck else run.k
-    Yt, Vt = cn.bar_at(P2.Y, P2.V, kk, tab.ucoef, P2.t - P2.t_ref)
+    Yt, Vt = cn.bar_at(P2.Y, P2.V, wall.force(kk), tab.ucoef, P2.t - P2.t_ref)
     w = table.half_width(Yt, tab) if tab.has_gap else 0.0
     nev, x, vx, side, side_ok = ck.at_event(tab.buf, segs, arcs, disks, tab, P2, S, ev.dt,
                                             Yt, Vt, w, tally)

@@ -53,6 +53,7 @@ from .driver import (
     run_kernel,
     split_members,
     table_module,
+    wall_consts,
     wall_module,
 )
 from .numerics import (
@@ -118,5 +119,5 @@ __all__ = [
     "fields", "first_root_b", "first_root_inline", "generic_table", "impulse",
     "member_start", "new_tally", "obstacles", "rot", "run_constants",
     "run_kernel", "separation_time", "split_members", "sticking_end",
-    "sticking_event", "table_module", "wall_module"
+    "sticking_event", "table_module", "wall_consts", "wall_module"
 ]

@@ -108,12 +108,16 @@ def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: n
 
 
 def loop_options(opt: tuple) -> tuple[tuple, np.ndarray]:
-    """``(opt, consts)`` as the loop takes them: a prescribed motion's constants ``opt.mp``
-    (a tuple) as an array, since a parallel loop cannot take a tuple inside a record."""
+    """``(opt, consts)`` as the loop takes them: the wall's run-time constants (a prescribed
+    motion's ``opt.mp``, a tuple; the general wall's ``opt.consts``) as an array, since a
+    parallel loop cannot take a tuple inside a record."""
     mp = getattr(opt, "mp", None)
-    if mp is None:
+    if mp is not None:
+        return opt._replace(mp=0.0), np.array(mp, dtype=np.float64)
+    consts = getattr(opt, "consts", None)
+    if consts is None:
         return opt, _NO_CONSTS
-    return opt._replace(mp=0.0), np.array(mp, dtype=np.float64)
+    return opt._replace(consts=None), np.ascontiguousarray(consts, dtype=np.float64)
 
 
 _NO_CONSTS = np.zeros(0)
@@ -187,17 +191,21 @@ def table_module(packed, runtime: bool = False) -> str:
 
 
 def wall_module(packed) -> str:
-    """Name of the module a kernel binds as ``wall`` for the slow wall of ``packed``.
-
-    The harmonic spring is :mod:`.wall_harmonic` (today's exact rotation numerics); any
-    other smooth potential is :mod:`.wall_smooth` bound to a generated module of that
-    potential (:meth:`slowfast.direct.walls.Smooth.module`), compiled once per
-    potential. A table without a wall runs only frozen: it gets the harmonic module.
-    """
+    """Name of the module a kernel binds as ``wall`` for the slow wall of ``packed``: the
+    harmonic spring's :mod:`.wall_harmonic` (today's exact rotation numerics), or for any
+    other polynomial :mod:`.wall_smooth` bound to the potential's degree
+    (:meth:`slowfast.direct.walls.Smooth.module`; its coefficients reach the kernel at run
+    time, :func:`wall_consts`). A table without a wall runs only frozen: it gets the
+    harmonic module."""
     w = getattr(packed, "wall", None)
-    if w is None or w.kind == "harmonic":
-        return HARMONIC_WALL
-    return w.module()
+    return HARMONIC_WALL if w is None or w.kind == "harmonic" else w.module()
+
+
+def wall_consts(packed) -> np.ndarray | None:
+    """The run-time constants of ``packed``'s slow wall (:attr:`~.records.Options.consts`):
+    the general wall's packed potential, None for the spring."""
+    w = getattr(packed, "wall", None)
+    return None if w is None or w.kind == "harmonic" else w.consts()
 
 
 _CONSTANT_WALLS = "".join(f"""
@@ -256,4 +264,4 @@ _NOT_BINDABLE = ("SlidingGap.half_width must be a jitted function defined at mod
 
 __all__ = ["HARMONIC_WALL", "HOOKS", "LOOP", "NO_GAP", "bind_names",
            "compile_kernel", "loop_options", "run_kernel", "split_members", "table_module",
-           "wall_module"]
+           "wall_consts", "wall_module"]

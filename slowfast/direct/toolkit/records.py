@@ -38,13 +38,22 @@ from collections import namedtuple
 
 import numpy as np
 
-#: What a run asks for: mass ratio, frozen bar (infinitely heavy, no spring), event limit.
-Options = namedtuple("Options", "m frozen max_events")
+#: What a run asks for: mass ratio, frozen bar (infinitely heavy, no spring), event limit,
+#: and the slow wall's run-time constants (the general wall's packed potential; None for
+#: the spring), which :func:`~.driver.loop_options` hands to the loop as ``consts``.
+Options = namedtuple("Options", "m frozen max_events consts", defaults=(None,))
 
 #: Per-run constants: ``cm = 2 m/(1 + m)`` of the collision law (0 with the bar frozen),
 #: the spring ``k`` (0 when frozen), ``ks = k/(1 + m)`` of particle and bar stuck together,
 #: and ``stick_dt``, the time below which the next bounce counts as sticking.
 Run = namedtuple("Run", "m frozen max_events cm k ks stick_dt")
+
+#: The general wall's polynomial potential at run time (:mod:`.wall_smooth`; a springy
+#: run's ``k`` and ``ks`` on that wall): the force's scale ``kk``, the coefficients of
+#: ``U``, ``U'`` and ``U''`` in rising powers of ``y`` (``u``, ``c``, ``c2``: tuples), the table's
+#: length scale and the held range ``[lo, hi]`` (infinite but where a vanishing volume
+#: holds a linear ``U``'s bar back).
+Poly = namedtuple("Poly", "kk u c c2 scale lo hi")
 
 #: Per-member constants from the conserved total energy ``E0``: ``E2max = 2 E0`` with a
 #: 1e-9 margin, bounds ``M2 >= |y_b''|`` and ``M3 >= |y_b'''|``, and the bar's reach
@@ -129,4 +138,4 @@ def new_tally(n: int) -> np.ndarray:
 __all__ = ["ARC", "BOUNDARY", "COUNTERS", "DIAGNOSTICS", "DISK", "DRIVEN_COUNTERS",
            "DRIVEN_DIAGNOSTICS", "DrivenMember", "DrivenRun", "EV_ARC", "EV_BAR", "EV_DISK",
            "EV_EXIT", "EV_GAP", "EV_NONE", "EV_SEG", "EV_SEP", "EV_USER", "Member", "Motion",
-           "Options", "Run", "SEGMENT", "TALLY", "new_tally"]
+           "Options", "Poly", "Run", "SEGMENT", "TALLY", "new_tally"]

@@ -15,6 +15,7 @@ need from the slow wall, under one set of names (the *wall contract*)::
     bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen) -> (vy, V, collided, stuck)
     sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3) -> (t, kind, seg, it)
     energy(Y, V, vx, vy, k, m, d) -> (E, E_p)
+    force(kk) -> a number                        the force's scale (kk itself here)
 
 and the loop's bookkeeping (:mod:`.loop`): ``book_start``, ``record_samples`` (``y_b, v_b,
 E_p`` at each grid time and the largest energy drift, ``B``), ``book_event`` (nothing to
@@ -60,6 +61,12 @@ def accel(Y, kk):
     return -kk * Y
 
 
+@_inline
+def force(kk):
+    """The force's scale (a number) of ``kk``: the spring constant itself."""
+    return kk
+
+
 # ---------------------------------------------------------------------- bar-facing names
 # written once for both springy walls (:mod:`.springy_bar`, bound to this module)
 _bar = specialise("slowfast.direct.toolkit.springy_bar", {"spring": __name__}, stem="bar")
@@ -95,6 +102,6 @@ def book_end(B, tally):
 
 
 __all__ = ["HOOKS", "KIND", "NO_HIT", "accel", "advance", "after", "bar_hit", "bar_now",
-           "book_end", "book_event", "book_start", "collide", "energy", "first_root",
+           "book_end", "book_event", "book_start", "collide", "energy", "first_root", "force",
            "member_start", "own", "record_samples", "ride_at", "ride_end", "ride_event",
            "run_constants", "search", "sticking_event", "tick", "y_after"]

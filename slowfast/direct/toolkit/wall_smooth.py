@@ -1,64 +1,57 @@
-"""The slow wall for any smooth potential ``U(y)`` (a template: bound per potential).
+"""The slow wall for any polynomial potential ``U(y)`` (a template: bound per degree).
 
-:meth:`slowfast.direct.walls.Smooth.module` copies this module with the line
-``import potential  # slowfast: bind`` bound to a generated module of the description's
-potential (made by :mod:`slowfast.symbolic.codegen`, all parameters substituted): ``U``
-and ``dU`` (measured from the bar's rest, ``U(0) = 0``), the coefficients ``C`` of the
-polynomial ``U'(y) = sum_j C[j] y^j``, ``SCALE`` (the table's length scale) and
-``OMEGA`` (a frequency of the well, which only sets the sticking threshold). Kernels bind
-the result as ``wall``; it keeps the contract of :mod:`.wall_harmonic` (the same names
-and signatures), so the loop and the generic kernel run it unchanged.
+One compiled module serves every polynomial of a degree: :meth:`slowfast.direct.walls.
+Smooth.module` binds the line ``import degree  # slowfast: bind`` to a generated module
+that holds ``D``, the degree of ``U'`` (known when compiled, so the series' loops are
+unrolled), and :meth:`~slowfast.direct.walls.Smooth.consts` packs the potential into the
+kernel's run-time constants (the table's length scale, the
+held range, a frequency of the well that only sets the sticking threshold, and the
+coefficients of ``U``, ``U'`` and ``U''``), and :func:`run_constants` unpacks them into a
+:data:`~.records.Poly` that the run carries as its ``k`` and ``ks``: the force scaled by
+``kk = 1``, or ``1/(1+m)`` while a particle rides the bar, 0 frozen. The module keeps the
+contract of :mod:`.wall_harmonic` (the same names and signatures, with a ``Poly`` where
+the spring has a number), so the loop and the generic kernel run it unchanged.
 
-**The bar's motion.** ``y'' = -kk U'(y)`` (``kk = 1``, or ``1/(1+m)`` while a particle
-rides the bar, 0 frozen) is integrated by Taylor series: at an anchor ``(Y, V)`` the
-coefficients ``a_n = y^(n)/n!`` up to ``N = 24`` follow from the recurrence ``a_{n+2} =
--kk [U'(y(t))]_n / ((n+1)(n+2))``, the composition's coefficients by Horner's scheme in
-series arithmetic (:func:`expand`: exact products of the polynomial's coefficients, no
-sympy at run time). The series is used within the radius ``h`` where its last ``D + 1``
-terms are below ``2^-53 SCALE / N`` (``D`` the degree of ``U'``: at the rest only every
-``(D + 1)``-th may be nonzero; :func:`radius`; the series of a polynomial field is
-analytic and its terms fall geometrically there, so the truncation is below round-off:
-the standard test of Taylor integrators, Jorba and Zou 2005); beyond it the anchor moves
-to the end of the radius and the series is expanded again. Every new anchor, every
-advanced state (:func:`advance`) and every collision state (:func:`first_root`) is
-projected onto the bar's energy level ``V^2/2 + kk U(Y) = H0`` of the state it was
-advanced from (one Newton step along the gradient, :func:`project`), so the bar's
-energy between collisions is kept to round-off per event, with no drift from
-truncation or accumulated rounding.
+**The bar's motion.** ``y'' = -kk U'(y)`` is integrated by Taylor series: at an anchor
+``(Y, V)`` the coefficients ``a_n = y^(n)/n!`` up to ``N = 24`` follow from the recurrence
+``a_{n+2} = -kk [U'(y(t))]_n / ((n+1)(n+2))``, the composition's coefficients by Horner's
+scheme in series arithmetic (:func:`expand`). The series is used within the radius ``h``
+where its last ``D + 1`` terms are below ``2^-53 scale / N`` (``D`` the degree of ``U'``;
+at the rest only every ``(D + 1)``-th term may be nonzero; :func:`radius`). The terms of
+a polynomial field's series fall geometrically there, so the truncation is below
+round-off (the standard test of Taylor integrators, Jorba and Zou 2005). Beyond the radius
+the anchor moves on and the series is expanded again. Every new anchor, advanced state
+(:func:`advance`) and collision state (:func:`first_root`) is projected onto the bar's
+energy level ``V^2/2 + kk U(Y) = H0`` (one Newton step, :func:`project`), so the bar's
+energy between collisions is kept to round-off per event.
 
 **No missed hit.** :func:`first_root` is the harmonic wall's conservative advancement
-(:func:`slowfast.direct.toolkit.numerics.first_root_b`) with the bar evaluated on its
-Taylor series and the local curvature ``f'' = gamma y''`` from ``U'``. Its argument
-needs only bounds of the bar's derivatives along the member's whole motion, which the
-conserved total energy ``E0`` gives for any share of it between particle and bar
-(:func:`member_start`): ``U(y_b) <= E0`` confines ``y_b`` to ``[lo, hi]``, found by
-bracketing outward from the rest (any ``y`` with ``U(y) > E0`` bounds the reach, since the
-bar cannot cross it; on a linear ``U``'s open side the potential's ``LO``/``HI``, where the
-particle's component vanishes: the bar meets the particle before), so ``|y_b| <= R``;
-``|y_b''| = kk |U'(y_b)| <= sum_j |C_j| R^j = M2`` and ``|y_b'''| = kk |U''(y_b) v_b| <=
-(sum_j j |C_j| R^(j-1)) sqrt(2 E0) = M3``
-(``v_b^2 <= 2 E0``, the rest being the minimum; a linear ``U``'s least value is at its held
-end, and ``E2max = 2 (E0 - U_min)`` there). With ``M2`` bounding ``|f''|`` every step
-is to the first root of a quadratic below ``f`` (and with ``M3`` the cubic local bound on
-the step's own interval), so the search never steps over a root of ``f(t) = alpha +
-beta t + gamma y_b(t)``: slow particles, grazing hits and corners included, with no
-fixed time step. The bounds carry a ``1e-9`` margin, far above the round-off by which
-the evaluated ``y_b`` differs from the exact motion; a hit shallower than that round-off
-is what the harmonic wall could miss too.
+(:func:`slowfast.direct.toolkit.numerics.first_root_b`) with the bar on its Taylor series
+and the local curvature ``f'' = gamma y''`` from ``U'``. Its argument needs only bounds of
+the bar's derivatives over the member's whole motion, which the conserved total energy
+``E0`` gives for any share of it (:func:`member_start`): ``U(y_b) <= E0`` confines ``y_b``
+to a reach found by bracketing outward from the rest (:func:`reach_side`; on a linear
+``U``'s open side the held end, where the particle's component vanishes), so ``|y_b| <=
+R``, ``|y_b''| <= sum_j |c_j| R^j = M2`` and ``|y_b'''| <= (sum_j j |c_j| R^(j-1))
+sqrt(E2max) = M3``, with ``E2max = 2 E0``, or ``2 (E0 - U_min)`` where a linear ``U``
+falls below 0. Every step is then to the first root of a quadratic (or cubic) bound below
+``f``, so the search never steps over a root of ``f(t) = alpha + beta t + gamma y_b(t)``:
+slow particles, grazing hits and corners included. The bounds carry a ``1e-9`` margin,
+far above the round-off of the evaluated ``y_b``.
 
-**Sticking.** As for the harmonic spring, particle and bar move as one body of mass
-``1 + m`` (``kk = 1/(1+m)``); the contact force vanishes when the bar's acceleration
-towards the particle does, i.e. where ``y_b`` crosses the rest (``U'`` has the sign of
-``y``: :class:`slowfast.direct.walls.Smooth` refuses a potential with another well), found
-by the same root search on ``f = sign(Y) y_b``. A linear ``U = g y`` (``D = 0``) is a
-constant force, ``M2 = |g|``, ``M3 = 0``, its series the exact parabola: a rider pressed
-on stays on until the bar's end or a wall.
+**Sticking.** As for the spring, particle and bar move as one body of mass ``1 + m``; the
+contact force vanishes where ``y_b`` crosses the rest (``U'`` has the sign of ``y``:
+:class:`slowfast.direct.walls.Smooth` refuses a potential with another well), found by the
+same root search on ``f = sign(Y) y_b``. A linear ``U = g y`` (``D = 0``) is a constant
+force, ``M2 = |g|``, ``M3 = 0``, its series the exact parabola: a rider pressed on stays on
+until the bar's end or a wall.
 """
 
 import math
 
+import degree  # slowfast: bind
 import numpy as np
-import potential  # slowfast: bind
+from numba.np.unsafe.ndarray import to_fixed_tuple
 
 from slowfast.cache import jit, specialise
 from slowfast.direct.toolkit import wall_harmonic as _harmonic
@@ -76,7 +69,7 @@ from slowfast.direct.toolkit.numerics import (
     series_at,
     spring_root,
 )
-from slowfast.direct.toolkit.records import Member, Motion, Run
+from slowfast.direct.toolkit.records import Member, Motion, Poly, Run
 
 #: the loop-facing names: a springy wall's bookkeeping, the harmonic wall's
 HOOKS, book_end, book_event, book_start = (_harmonic.HOOKS, _harmonic.book_end,
@@ -89,53 +82,87 @@ _inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 KIND = "smooth"
 #: the Taylor series' degree
 N = 24
-#: the series' last ``L`` terms stay below this times ``SCALE`` within its radius
+#: the series' last terms stay below this times the table's scale within its radius
 EPS = 2.0 ** -53 / N
-C = potential.C
-D = C.shape[0] - 1
-#: the series' coefficients ``j C_j`` of ``U''``, for the bound of ``|y'''|``
-_C2 = np.array([j * C[j] for j in range(1, D + 1)] or [0.0])
-#: how many of the series' last terms the truncation test reads: at the rest (``Y = 0``)
-#: every coefficient but each ``(p + 1)``-th vanishes (``U' ~ y^p``, ``p <= D``; the
-#: quartic's ``y = V t - C V^3 t^5/20 + ...``), so two terms could both be zero with the
-#: series far from converged; ``D + 1`` consecutive ones always hold a nonzero one
-L = max(2, D + 1)
+#: where the coefficients start in the packed constants (:meth:`~slowfast.direct.walls.
+#: Smooth.consts`): scale, lo, hi, omega, D
+HEAD = 5
+#: the degree of ``U'``, and how many coefficients ``U``, ``U'`` and ``U''`` have (known
+#: when compiled: the coefficients are tuples, no arrays to count references of per call)
+D = degree.D
+NU, NC, NC2 = D + 2, D + 1, max(D, 1)
 
 
 # ---------------------------------------------------------------------- set-up
 @_jit
+def unpack(consts, kk):
+    """The packed potential (:meth:`slowfast.direct.walls.Smooth.consts`) as a
+    :data:`~.records.Poly` with its force scaled by ``kk``."""
+    o = HEAD + NU
+    e = o + NC
+    return Poly(kk, to_fixed_tuple(consts[HEAD:o], NU), to_fixed_tuple(consts[o:e], NC),
+                to_fixed_tuple(consts[e:e + NC2], NC2), consts[0], consts[1], consts[2])
+
+
+@_jit
 def run_constants(opt, consts, k):
-    """:class:`~.records.Run` from the options (``k``, the table record's, is not used: the
-    potential is the bound module's; ``run.k = 1`` scales its force, 0 when frozen)."""
+    """:class:`~.records.Run` from the options and the packed potential ``consts`` (``k``,
+    the table record's, is not used): ``run.k`` is the potential with force scale 1 (0 when
+    frozen), ``run.ks`` with ``1/(1+m)``."""
     m = opt.m
     frozen = opt.frozen
     m_law = 0.0 if frozen else m
     cm = 2.0 * m_law / (1.0 + m_law)
     kk = 0.0 if frozen else 1.0
-    stick_dt = STICK_DT * 2.0 * math.pi / potential.OMEGA if kk > 0.0 else 0.0
-    return Run(m, frozen, opt.max_events, cm, kk, kk / (1.0 + m), stick_dt)
+    stick_dt = STICK_DT * 2.0 * math.pi / consts[3] if kk > 0.0 else 0.0
+    return Run(m, frozen, opt.max_events, cm, unpack(consts, kk),
+               unpack(consts, kk / (1.0 + m)), stick_dt)
+
+
+@_inline
+def force(kk):
+    """The force's scale (a number) of ``kk``."""
+    return kk.kk
+
+
+@_inline
+def U(p, y):
+    """``U(y)`` (Horner, over the degree known when compiled)."""
+    s = 0.0
+    for j in range(D + 1, -1, -1):
+        s = s * y + p.u[j]
+    return s
+
+
+@_inline
+def dU(p, y):
+    """``U'(y)``."""
+    s = 0.0
+    for j in range(D, -1, -1):
+        s = s * y + p.c[j]
+    return s
 
 
 @_jit
 def poly_abs(c, R):
     """``sum_j |c_j| R^j``: a bound of ``|sum_j c_j y^j|`` on ``|y| <= R``."""
     s = 0.0
-    for j in range(c.shape[0] - 1, -1, -1):
+    for j in range(len(c) - 1, -1, -1):
         s = s * R + abs(c[j])
     return s
 
 
 @_jit
-def reach_side(E, sgn):
+def reach_side(p, E, sgn):
     """A ``y`` on the side ``sgn`` with ``U(y) > E``, within a factor ``1 + 2^-40`` of the
     first crossing (doubling outward from the rest, then bisection keeping ``U > E``), or
-    the potential's ``LO``/``HI`` where a vanishing volume holds the bar back first (a
+    the held end ``p.lo``/``p.hi`` where a vanishing volume holds the bar back first (a
     linear ``U``'s open side)."""
-    held = potential.LO if sgn < 0.0 else potential.HI
+    held = p.lo if sgn < 0.0 else p.hi
     lo = 0.0
-    hi = sgn * potential.SCALE * 1e-9
+    hi = sgn * p.scale * 1e-9
     n = 0
-    while not potential.U(hi) > E:
+    while not U(p, hi) > E:
         if sgn * (hi - held) >= 0.0:
             return held
         lo = hi
@@ -147,7 +174,7 @@ def reach_side(E, sgn):
         mid = 0.5 * (lo + hi)
         if abs(hi - lo) <= 2.0 ** -40 * abs(hi):
             break
-        if potential.U(mid) > E:
+        if U(p, mid) > E:
             hi = mid
         else:
             lo = mid
@@ -158,26 +185,27 @@ def reach_side(E, sgn):
 def member_start(i, state0, run, d):
     """Member ``i``'s :class:`~.records.Motion` and :class:`~.records.Member`: the bounds
     from the total energy (module docstring), valid whatever the bar's share."""
+    p = run.k
     Y = state0[i, 0]
     V = 0.0 if run.frozen else state0[i, 1]
     vx = state0[i, 4]
     vy = state0[i, 5]
-    E0, _ = energy(Y, V, vx, vy, run.k, run.m, d)
+    E0, _ = energy(Y, V, vx, vy, p, run.m, d)
     E2max = 2.0 * E0 * (1.0 + 1e-9)
     P = Motion(0.0, 0.0, Y, V, state0[i, 2], state0[i, 3], vx, vy, False, False)
-    if run.k == 0.0:
+    if p.kk == 0.0:
         return P, Member(E0, E2max, 0.0, 0.0, abs(Y))
     Eb = 0.5 * E2max
-    lo = reach_side(Eb, -1.0)
-    hi = reach_side(Eb, 1.0)
+    lo = reach_side(p, Eb, -1.0)
+    hi = reach_side(p, Eb, 1.0)
     R = max(-lo, hi, abs(Y)) * (1.0 + 1e-12)
     if D == 0:
         # v_b^2 <= 2 (E0 - min U) over the reach: a well's least U is its rest's, 0, but a
         # linear U falls to its held end, and the bar is faster there than sqrt(2 E0)
-        Umin = min(0.0, potential.U(lo), potential.U(hi))
+        Umin = min(0.0, U(p, lo), U(p, hi))
         E2max = 2.0 * (E0 - Umin) * (1.0 + 1e-9)
-    M2 = poly_abs(C, R) * (1.0 + 1e-9)
-    M3 = poly_abs(_C2, R) * math.sqrt(E2max) * (1.0 + 1e-9)
+    M2 = poly_abs(p.c, R) * (1.0 + 1e-9)
+    M3 = poly_abs(p.c2, R) * math.sqrt(E2max) * (1.0 + 1e-9)
     return P, Member(E0, E2max, M2, M3, R)
 
 
@@ -185,14 +213,14 @@ def member_start(i, state0, run, d):
 @_jit
 def accel(Y, kk):
     """``y_b'' = -kk U'(y_b)``."""
-    return -kk * potential.dU(Y)
+    return -kk.kk * dU(kk, Y)
 
 
 @_jit
 def energy(Y, V, vx, vy, k, m, d):
     """``(E, E_p)``: ``V^2/2 + U(Y) + m |v|^2/2`` (``d = 1``: vertical motion only)."""
     ep = m * particle_energy(vx, vy, d)
-    return 0.5 * V * V + potential.U(Y) + ep, ep
+    return 0.5 * V * V + U(k, Y) + ep, ep
 
 
 @_jit
@@ -201,11 +229,16 @@ def expand(Y, V, kk, span):
     h)``, coefficients ``a[0..n]`` (module docstring) and the radius ``h`` within which
     they are exact to round-off.
 
-    ``s[j]`` is the series of Horner's ``j``-th stage ``C_j + y (C_{j+1} + ...)``, so
+    ``s[j]`` is the series of Horner's ``j``-th stage ``c_j + y (c_{j+1} + ...)``, so
     ``s[0]`` is ``U'(y(t))``; its ``n``-th coefficient needs ``a[0..n]`` only, which gives
-    ``a[n + 2]``. The series stops early, at the first degree whose last ``L`` terms are
-    below ``EPS SCALE`` at ``span`` (``h = span``: most steps are far shorter than the
-    full series' radius); else all ``N`` terms, with :func:`radius`."""
+    ``a[n + 2]``. The series stops early, at the first degree whose last terms are below
+    ``EPS scale`` at ``span`` (``h = span``: most steps are far shorter than the full
+    series' radius); else all ``N`` terms, with :func:`radius`."""
+    C = kk.c
+    # how many last terms the truncation test reads: at the rest every coefficient but each
+    # (p + 1)-th vanishes (U' ~ y^p, p <= D), so two could both be zero with the series far
+    # from converged; D + 1 consecutive ones always hold a nonzero one
+    L = max(2, D + 1)
     span = abs(span)
     # one allocation for both (rows 0..D the stages, row D + 1 the series); every entry is
     # written before it is read
@@ -213,7 +246,7 @@ def expand(Y, V, kk, span):
     a = s[D + 1]
     a[0] = Y
     a[1] = V
-    tol = EPS * potential.SCALE
+    tol = EPS * kk.scale
     small = 1 if abs(V) * span <= tol else 0  # how many of the last terms are below tol
     for n in range(N - 1):
         s[D, n] = C[D] if n == 0 else 0.0
@@ -222,19 +255,19 @@ def expand(Y, V, kk, span):
             for i in range(n + 1):
                 acc += s[j + 1, i] * a[n - i]
             s[j, n] = acc
-        c = -kk * s[0, n] / ((n + 1) * (n + 2))
+        c = -kk.kk * s[0, n] / ((n + 1) * (n + 2))
         a[n + 2] = c
         small = small + 1 if abs(c) * span ** (n + 2) <= tol else 0
         if small >= L and n >= 2:
             return a, n + 2, span
-    return a, N, radius(a)
+    return a, N, radius(a, kk.scale, L)
 
 
 @_jit
-def radius(a):
+def radius(a, scale, L):
     """The step within which the full series is exact to round-off: its last ``L`` terms
-    below ``EPS SCALE`` (INF for a polynomial motion that the series holds exactly)."""
-    tol = EPS * potential.SCALE
+    below ``EPS scale`` (INF for a polynomial motion that the series holds exactly)."""
+    tol = EPS * scale
     h = INF
     for j in range(N - L + 1, N + 1):
         c = abs(a[j])
@@ -243,14 +276,12 @@ def radius(a):
     return h
 
 
-
-
 @_jit
 def project(Y, V, kk, H0):
     """``(Y, V)`` moved onto the level ``V^2/2 + kk U(Y) = H0`` (one Newton step along the
     gradient; the error it corrects is round-off, so one step leaves round-off)."""
-    g = kk * potential.dU(Y)
-    res = H0 - (0.5 * V * V + kk * potential.U(Y))
+    g = kk.kk * dU(kk, Y)
+    res = H0 - (0.5 * V * V + kk.kk * U(kk, Y))
     den = g * g + V * V
     if den > 0.0 and res != 0.0:
         lam = res / den
@@ -263,9 +294,9 @@ def project(Y, V, kk, H0):
 def advance(Y, V, kk, dt):
     """The bar moved by ``dt >= 0`` on ``y'' = -kk U'(y)``: Taylor steps within their radius,
     each state projected onto the bar's energy level."""
-    if kk == 0.0 or dt == 0.0:
+    if kk.kk == 0.0 or dt == 0.0:
         return Y + V * dt, V
-    H0 = 0.5 * V * V + kk * potential.U(Y)
+    H0 = 0.5 * V * V + kk.kk * U(kk, Y)
     a, n, h = expand(Y, V, kk, dt)
     while dt > h:
         Y, V = series_at(a, n, h)
@@ -302,10 +333,10 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     ag = abs(gamma)
     Mg = ag * M2
     M3g = ag * M3
-    if kk == 0.0:
+    if kk.kk == 0.0:
         Mg = 0.0
         M3g = 0.0
-    H0 = 0.5 * V * V + kk * potential.U(Y)
+    H0 = 0.5 * V * V + kk.kk * U(kk, Y)
     # the series is needed up to the root: for an approaching path about f/|f'| (twice that
     # here; beyond it the anchor moves on and the series is expanded again), else to t1
     span = t1
@@ -321,7 +352,7 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     ia = 0.0
     while it < MAX_ITER:
         it += 1
-        f2 = -gamma * kk * potential.dU(Ys)
+        f2 = -gamma * kk.kk * dU(kk, Ys)
         found, s, _, accept, ia = search_step(alpha, beta, gamma, s, Ys, Vs, t1, ia, Mg, M3g,
                                               -f2, -0.0, f2)
         if found == AT_ROOT:
@@ -341,7 +372,7 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
 def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     """The particle meets the bar: :func:`~.numerics.bar_hit` with the potential's force
     ``k U'(Y)`` (the collision law, then the sticking test)."""
-    return bar_hit_force(vy, V, Y, side, k * potential.dU(Y), m, cm, stick_dt, frozen)
+    return bar_hit_force(vy, V, Y, side, k.kk * dU(k, Y), m, cm, stick_dt, frozen)
 
 
 @_jit
