@@ -1,21 +1,10 @@
 """slowfast: slow-fast Hamiltonian systems whose fast part is not ergodic.
 
-The calls a notebook needs are here at the top level (:mod:`slowfast.api`):
-:func:`system`, :func:`derive`, :func:`model_runs`, :func:`direct_runs`,
-:func:`compare`, :func:`open_results`. They are imported on first use, so that
-``import slowfast`` (and every ``slowfast`` command) starts without loading numba,
-sympy, xarray or dask.
-
-Layers, in the order data flows through them:
-
-* :mod:`slowfast.spec` -- what a user writes: a frozen description of a system.
-* :mod:`slowfast.symbolic` -- what sympy derives from it, and the one place where
-  sympy becomes numeric (numba-callable) code.
-* :mod:`slowfast.model` -- the Markov-switching model of the slow motion.
-* :mod:`slowfast.direct` -- event-driven simulation of the true mechanics.
-* :mod:`slowfast.analysis` -- ensembles, Delta KE, rates, equilibrium checks.
-* :mod:`slowfast.api` -- the Python API above; :mod:`slowfast.cli` -- the ``slowfast``
-  command, a thin layer over it.
+The calls a notebook needs (:mod:`slowfast.api`: :func:`system`, :func:`derive`,
+:func:`model_runs`, :func:`direct_runs`, :func:`compare`, :func:`open_results`, ...) are
+here at the top level, imported on first use, so that ``import slowfast`` (and every
+``slowfast`` command) starts without loading numba, sympy, xarray or dask. The layers
+beneath (spec, symbolic, model, direct, analysis, api, cli): docs/architecture.md.
 """
 
 from __future__ import annotations
@@ -28,8 +17,7 @@ from .hookspecs import hookimpl
 __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
 
 #: Public names and the module that defines each; imported by :func:`__getattr__`. A new
-#: runner (say ``drive_runs``, returning a RunSet like the other two) is added here and to
-#: ``slowfast.api.__all__``.
+#: public name is added here and to ``slowfast.api.__all__``.
 _LAZY = {name: "slowfast.api" for name in (
     "BoundSystem", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction", "RunSet",
     "Scan", "compare", "derive", "direct_runs", "drive_runs", "drive_theory", "model_runs",

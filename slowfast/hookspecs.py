@@ -44,11 +44,9 @@ def slowfast_direct_kernels(register: Callable[[object], None]) -> None:
     specialised direct-simulation kernel you provide.
 
     A table selects it by setting ``Table.kernel = kernel.name``. The record names the
-    kernel's hooks modules (the springy event loop's and, optionally, the prescribed wall's
-    and the lanes driver's), its table record and its shape check; slowfast compiles and
-    runs it (and builds its checked variant for ``slowfast stress``), so a plugin writes no
-    entry point. The generic kernel still runs every table (``kernel="generic"``); see the
-    kernel toolkit, :mod:`slowfast.direct.toolkit`, and ``docs/toolkit.md``.
+    kernel's hooks modules, its table record and its shape check; slowfast compiles, runs
+    and checks it, so a plugin writes no entry point. The generic kernel still runs every
+    table (``kernel="generic"``). See :mod:`slowfast.direct.toolkit` and ``docs/toolkit.md``.
     """
 
 

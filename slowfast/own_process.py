@@ -1,23 +1,8 @@
 """Settings for a process of slowfast's own: a ``slowfast`` command, a compile-cache
-worker (``python -m slowfast.cache.warm``), a worker of a local dask cluster that slowfast
+worker (``python -m slowfast.api.cache``), a worker of a local dask cluster that slowfast
 starts (:func:`dask_setup`, dask's preload hook), and (the collector only) the test
-processes.
-
-A command imports ~1250 modules (sympy, numba, scipy, numpy) before it simulates
-anything. Two of the costs that come with them are not the command's work:
-
-* the cyclic garbage collector: the imports make about a million objects that live until
-  the process ends and are not garbage, and with CPython's default thresholds
-  (700, 10, 10) the collector walks them ~400 times while they load and once more at
-  shutdown (0.25-0.35 CPU-s of the ~2 CPU-s a small command takes, ~6 % of a cold
-  compile);
-* numba's BLAS probe: numba's target registries run ``import scipy.linalg.cython_blas``
-  to see whether BLAS is there, which executes the whole ``scipy.linalg`` package
-  (and through it ``numpy.testing`` and ``numpy.f2py``): ~0.25 CPU-s for a module no
-  kernel of ours calls.
-
-Library code never calls these: a notebook's or a caller's process is theirs
-(docs/performance.md, Start-up).
+processes. Why: see docs/reference/cache.md. Library code never calls these: a
+notebook's or a caller's process is theirs.
 """
 
 from __future__ import annotations
@@ -54,10 +39,9 @@ def collect_less(at_exit: bool = True) -> None:
     with ``at_exit``, skip the interpreter's final collection (:func:`gc.freeze`)."""
     gc.set_threshold(THRESHOLD, 10, 10)
     if at_exit:
-        # the interpreter's final collection then skips what the process made: its memory
-        # goes back whole when it ends, and results are closed files. Handlers registered
-        # later (a command's dask, numba) run before this one, earlier ones (logging)
-        # after it; none of them needs the collector
+        # the final collection then skips what the process made: its memory goes back
+        # whole at exit. Handlers registered later (dask, numba) run before this one,
+        # earlier ones (logging) after it; none of them needs the collector
         atexit.register(gc.freeze)
 
 
@@ -65,12 +49,10 @@ def cheap_blas_probe() -> bool:
     """Load ``scipy.linalg.cython_blas`` on its own, so that numba's probe finds it
     without executing ``scipy.linalg``; ``True`` if done.
 
-    The extension module needs nothing of its package to initialise. A later
-    ``import scipy.linalg`` runs the package as usual, and :class:`_Attach` then sets its
-    ``cython_blas`` attribute, which the import system sets only for a submodule it
-    loads itself. Nothing is done (``False``) where ``scipy.linalg`` or numba's probe has
-    run already, or where anything about it is not as expected: numba then imports
-    ``scipy.linalg`` as it always did.
+    A later ``import scipy.linalg`` runs the package as usual, and :class:`_Attach` then
+    sets its ``cython_blas`` attribute (the import system sets it only for a submodule it
+    loads itself). Nothing is done (``False``) where ``scipy.linalg`` or numba's probe has
+    run already, or where anything is not as expected.
     """
     if _BLAS in sys.modules or "scipy.linalg" in sys.modules or "numba.np.arraymath" in sys.modules:
         return False

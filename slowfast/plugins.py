@@ -1,12 +1,11 @@
 """Finding systems: the plugin manager.
 
 Every system, built-in or third-party, comes through the entry-point group
-``slowfast.plugins`` and the same :func:`load` path. A plugin that fails to
-import, raises in its hook, or registers something that is not a valid
-:class:`~slowfast.spec.System` is recorded in :attr:`Registry.failures` by name
-and the others still load (an invalid system is reported by its own name, and the
-plugin's other systems load beside it). ``SLOWFAST_PLUGINS=name1,name2`` restricts which
-entry points are loaded.
+``slowfast.plugins`` and :func:`load`. A plugin that fails to import, raises in its hook,
+or registers an invalid :class:`~slowfast.spec.System` is recorded in
+:attr:`Registry.failures` and the others still load (an invalid system is reported by
+its own name, the plugin's other systems load beside it). ``SLOWFAST_PLUGINS=a,b``
+restricts which entry points are loaded.
 """
 
 from __future__ import annotations
@@ -102,8 +101,6 @@ def load(extra: dict[str, object] | None = None) -> Registry:
             impl.function(register=register)
         except Exception as exc:
             reg.failures[name] = _one_line(f"{type(exc).__name__}: {exc}")
-        # one invalid system (a potential that does not confine, ...) is reported on its
-        # own; the plugin's other systems still load
         bad: list[str] = []
         for system in found:
             try:
@@ -159,9 +156,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
 
 @functools.lru_cache(maxsize=1)
 def registry() -> Registry:
-    """:func:`load`, once per process: every part of a command that needs the installed
-    systems or kernels shares one load (each costs an entry-point scan and the plugins'
-    hooks)."""
+    """:func:`load`, once per process: every part of a command shares one load."""
     return load()
 
 

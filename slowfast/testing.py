@@ -1,16 +1,7 @@
-"""What a plugin author imports to test a new system.
-
-* :func:`parameters` -- a hypothesis strategy of valid parameter dictionaries:
-  each parameter within a band around its default (clipped to its range), kept
-  only when the whole description validates with them.
-* :func:`states` -- slow states ``(y, v)`` on the energy surface with ``E_p > 0``.
-* :func:`check_identities` -- the identities of the theory's laws for one parameter
-  set (force from the invariant, probabilities, hazards); raises AssertionError.
-* :func:`check_invariant_along_flow` -- ``J`` constant along the averaged flow.
-* :func:`check_direct`, :func:`check_santalo`, :func:`check_system` -- the direct
-  simulation's energy and containment, Santalo's mean free path, everything at once.
-* :func:`check_table` -- the table held against the description (areas, volumes,
-  a leaky component's trapped fraction, the spring) over the reachable range.
+"""What a plugin author imports to test a new system: hypothesis strategies
+(:func:`parameters`, :func:`states`) and checks that raise AssertionError
+(:func:`check_identities`, :func:`check_invariant_along_flow`, :func:`check_direct`,
+:func:`check_santalo`, :func:`check_table`, and :func:`check_system`: all at once).
 
 Every helper that takes a system takes either the description (a
 :class:`~slowfast.spec.System`, with ``params`` overriding its defaults) or what the API

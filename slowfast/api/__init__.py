@@ -11,14 +11,12 @@
     model.rate, direct.rate                        # per unit time, mean over runs
     ax = model.plot(); direct.plot(ax=ax)          # |Delta KE|(t) of both
 
-Both runners return a :class:`~slowfast.analysis.results.RunSet` (xarray via
-``.to_dataset()``, netCDF via ``.to_netcdf()`` and :func:`open_results`, which opens a
-:func:`drive_runs` result too); :func:`compare` runs every mass and ensemble of a
-comparison as one sweep, :func:`reproduce` every declared experiment, :func:`scan` one
+Both runners return a :class:`~slowfast.analysis.results.RunSet` (``.to_dataset()``,
+``.to_netcdf()``; :func:`open_results` reads it back); :func:`compare` runs every mass and
+ensemble as one sweep, :func:`reproduce` every declared experiment, :func:`scan` one
 convention or parameter at a time; :func:`stress` fuzzes the direct simulation and
-:func:`warm_cache` compiles ahead of use. Each ``slowfast`` command is one of these. Every
-function here is re-exported at the top level (``slowfast.model_runs`` ...), and
-importing :mod:`slowfast` imports none of them until first use.
+:func:`warm_cache` compiles ahead of use. Each ``slowfast`` command is one of these, and
+each is re-exported at the top level, imported on first use.
 """
 
 from typing import Any

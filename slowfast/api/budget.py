@@ -15,13 +15,11 @@ Every runner estimates its *events* from its arguments alone (no compile, no run
   schedule's stages per schedule period) over ``t_max``; a driven direct run: boundary
   events at the particle's speed ``max|y'| / epsilon``.
 
-An estimate above ``max_events`` (default :data:`DEFAULT_MAX_EVENTS`, ``--max-events``
-under the command; for the sweep commands ``compare``, ``scan`` and ``reproduce``, each
-case: one method, mass or variant, and ensemble, all its runs) is a one-line
-:class:`~slowfast.errors.ParameterError` that gives the estimate and the argument that
-raises the budget: a typo such as ``m = 1e-300`` or
-``dt = 1e-12`` is refused at once instead of running for ever. The estimates are
-orders of magnitude (measured within a factor of 2 on the ROB), not predictions.
+An estimate above ``max_events`` (default :data:`DEFAULT_MAX_EVENTS`, ``--max-events``;
+for the sweep commands, per case: one method, mass or variant and ensemble, all its runs)
+is a one-line :class:`~slowfast.errors.ParameterError` naming the estimate and the
+argument that raises the budget, so a typo such as ``m = 1e-300`` is refused at once
+instead of running for ever. The estimates are orders of magnitude, not predictions.
 """
 
 from __future__ import annotations
@@ -158,10 +156,8 @@ def check_case(case, budget: object) -> float:
 
 
 def check_samples(bound: BoundSystem, t_max: float, sample_dt: float | None) -> None:
-    """A run must reach its second sample time, or no rate can be fitted at all: with
-    the default spacing (an eighth of the shortest period, bar or schedule, as
-    :func:`slowfast.model.ensemble.default_sample_dt` computes it from the laws)
-    ``t_max`` must be at least that spacing."""
+    """Refuse a ``t_max`` below the default sample spacing (an eighth of the shortest
+    period, bar or schedule): a run must reach its second sample for a rate to be fitted."""
     if sample_dt is not None:
         return  # checked against t_max by the runners
     P = _schedule_period(bound)
@@ -180,14 +176,13 @@ def _check_first_sample(t_max: float, dts: float, spacing: str) -> None:
 
 def check_drive_samples(bound: BoundSystem, motion: PrescribedMotion, t_max: float,
                         sample_dt: float | None) -> None:
-    """A driven run must reach its second sample time (the default spacing of
-    :func:`slowfast.report.runs.drive_sample_dt`), or no growth rate can be fitted."""
+    """:func:`check_samples` for a driven run (spacing of
+    :func:`slowfast.report.runs.drive_sample_dt`)."""
     if sample_dt is not None:
         return
     from ..driven.direct import schedule_period
     from ..report.runs import drive_sample_dt
 
-    # the grid the run will take: the same period as the runs compute
     dts, _ = drive_sample_dt(motion, schedule_period(bound.spec, bound.params), t_max)
     _check_first_sample(t_max, dts, "from the motion's and the schedule's periods")
 

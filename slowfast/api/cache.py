@@ -1,11 +1,9 @@
 """``warm_cache``: compile every kernel a system needs, ahead of use (``slowfast cache warm``).
 
-Why: the first command on a machine, a fresh CI run, or the workers of a sweep
-would each compile the same kernels; warming first does it once, with the
-systems spread over processes, so everything later only loads. What a system
-needs: its model (laws, derivation, kernel) and, if it has a billiard table, its
-direct kernel and the generic one, at the default parameter values. It sits in the API,
-not in :mod:`slowfast.cache`: warming runs every engine, and the cache is below them.
+Warming compiles once, spread over processes, what every later process (a sweep's
+workers, a fresh CI run) would otherwise compile again: a system's model and, if it has
+a billiard table, its direct kernel and the generic one, at the default parameters. It
+sits in the API, not in :mod:`slowfast.cache`, because it runs every engine.
 
 .. code-block:: python
 
@@ -30,10 +28,8 @@ def warm_system(name: str, model: bool = True, direct: bool = True, lanes: bool 
                 ) -> dict[str, float]:
     """Compile (or load) the model and the direct kernel of system ``name`` in this process.
 
-    ``lanes`` also compiles the lanes version of the table's kernel, where it has one
-    (off by default: only runs that ask for lanes use it, e.g. ``slowfast direct --lanes
-    8``; the width warmed is :data:`~slowfast.direct.lanes.DEFAULT_WIDTH`). Returns the
-    seconds each part took.
+    ``lanes`` also compiles the lanes version of the table's kernel, where it has one, at
+    width :data:`~slowfast.direct.lanes.DEFAULT_WIDTH`. Returns the seconds each part took.
     """
     import numpy as np
 
@@ -98,12 +94,10 @@ def warm_parts(names: Sequence[str], jobs: int = 1, model: bool = True, direct: 
     """:func:`warm_system` for every name, ``jobs`` parts at a time in fresh processes.
 
     With ``jobs > 1`` a system's model and its direct kernels are separate parts, served
-    to ``jobs`` worker processes from one queue (a process takes the next part when it
-    has finished one, and imports slowfast and numba once, not once per part), the
-    longest first so that the last part to start is a short one: models first, or the
-    direct parts first when they include the lanes (a lanes kernel compiles for about
-    20 s, a model for 5-10 s). With ``jobs == 1`` everything runs in this process. A
-    part that fails to compile is reported as ``{"error": message}``, the others go on.
+    from one queue to ``jobs`` long-lived worker processes, the longest parts first (the
+    models, or the direct parts when they include the lanes). With ``jobs == 1``
+    everything runs in this process. A part that fails to compile is reported as
+    ``{"error": message}``, the others go on.
     """
     if jobs <= 1:
         return {n: warm_system(n, model, direct, lanes) for n in names}

@@ -1,15 +1,12 @@
 """Where a sweep runs: in this process, on a fresh local dask cluster, or on a scheduler.
 
 :func:`sweep_cluster` settles that before any work starts, so a mistyped or
-unreachable ``scheduler`` costs ``connect_timeout`` seconds and one line naming the
-address (:class:`~slowfast.errors.ParameterError`), not a hang and a traceback. An
-address dask cannot use here (``inproc://``, ``ucx://``, ``http://``, ``tls://`` without
-dask's TLS configuration) is refused at once (:func:`address_problem`), and a server
-that accepts the connection but is not a dask scheduler within ``connect_timeout``
-(dask's own handshake would wait for it forever). It also
-reports the dask dashboard's address for an existing scheduler and, when asked, for the
-local cluster. :func:`slowfast.sweeps.run_sweep` then runs the tasks on the address it
-yields (``None``: its own local cluster, or this process with ``local``).
+unreachable ``scheduler`` costs at most ``connect_timeout`` seconds and one line naming
+the address (:class:`~slowfast.errors.ParameterError`), not a hang. An address dask
+cannot use here is refused at once (:func:`address_problem`), and so is a server that
+is not a dask scheduler. It also reports the dashboard's address.
+:func:`slowfast.sweeps.run_sweep` then runs the tasks on the address it yields
+(``None``: its own local cluster, or this process with ``local``).
 """
 
 from __future__ import annotations
@@ -90,12 +87,9 @@ def _connection_args(address: str) -> dict[str, Any]:
 
 
 def _identify(address: str, timeout: float, connection_args: dict[str, Any]) -> object:
-    """The server's answer to dask's ``identity`` request, all within ``timeout`` seconds.
-
-    On an event loop of its own, in a thread (the caller may be inside a running loop, a
-    notebook's). dask's own connect waits for the handshake without a time limit, so a
-    port that accepts and never answers would hang a ``Client`` for good.
-    """
+    """The server's answer to dask's ``identity`` request, within ``timeout`` seconds
+    (dask's own handshake has no time limit), on an event loop of its own in a thread
+    (the caller may be inside a running loop)."""
     import asyncio
 
     from distributed.comm import connect
@@ -210,8 +204,6 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
         return
     from ..sweeps.runner import local_cluster
 
-    # run_sweep's own kind of cluster, with a dashboard on a free port; run_sweep then
-    # connects to it by address
     with local_cluster(workers, dashboard_address=":0") as cluster:
         link = cluster.dashboard_link
         log.info("dask dashboard of the local cluster: %s", link)

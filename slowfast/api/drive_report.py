@@ -1,12 +1,10 @@
 """The driven experiments of ``slowfast reproduce``: what plugins declare as :class:`Drive`.
 
-Each :class:`~slowfast.spec.experiments.Drive` of an experiment is run with the
-methods it names (the theory where the system has a closed form, the model with
-the quick or full sizes; the direct simulation once it exists) and gives a row of
-the report's "Driven walls" table, a stored result (``<system>_driven_<i>.nc`` /
-``.json``) and a figure of ``<ln(E_p/E_p(0))>(t)`` with the theory's slope. The runs go
-through :func:`~slowfast.api.runs.drive_runs` and
-:func:`~slowfast.api.runs.drive_theory`, checked as any caller's are.
+Each :class:`~slowfast.spec.experiments.Drive` is run with the methods it names
+(through :func:`~slowfast.api.runs.drive_runs` and :func:`~slowfast.api.runs.drive_theory`)
+and gives a row of the report's "Driven walls" table, a stored result
+(``<system>_driven_<i>.nc`` / ``.json``) and a figure of ``<ln(E_p/E_p(0))>(t)`` with the
+theory's slope.
 """
 
 from __future__ import annotations

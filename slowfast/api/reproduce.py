@@ -8,11 +8,9 @@
     rep.rows()                       # one rate per (system, method, m, ensemble)
     rep.write_report("repro")        # report.md, <system>_rates.json, the figures
 
-The experiments' cases (:func:`slowfast.report.plan.experiment_cases`) run as one sweep
-(:mod:`slowfast.sweeps`: in this process, on a local dask cluster or on an existing
-scheduler), each finished run stored at once so that an interrupted reproduction resumes
-where it stopped. The quick sizes (the default) finish in minutes on two cores; ``full``
-uses the published ensemble sizes and every mass.
+The experiments' cases run as one sweep (:mod:`slowfast.sweeps`), each finished run
+stored at once so that an interrupted reproduction resumes where it stopped. The quick
+sizes (the default) finish in minutes; ``full`` uses the published sizes and every mass.
 """
 
 from __future__ import annotations
@@ -173,7 +171,6 @@ def reproduce(systems: Sequence[str] | None = None, *, full: bool = False,
     overrides = {k: A.integer(k, v) for k, v in given.items() if v is not None}
     seed = A.integer("seed", seed, low=0)
     width = check_lane_width(lanes)
-    # lanes where a system's kernel has them: the others run one member at a time
     by_system = {e.system: width if width and reg.get(e.system).table is not None
                  and lanes_kernel_name(as_bound(reg.get(e.system))) else None for e in exps}
     sized = [replace(e, quick=replace(e.quick, **overrides), full=replace(e.full, **overrides))

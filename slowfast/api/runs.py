@@ -1,16 +1,12 @@
-"""The runners: ``model_runs``, ``direct_runs`` (a springy wall) and ``drive_runs``,
-``drive_theory`` (a prescribed one): independent runs of either method, one result type
-per wall.
+"""The runners: ``model_runs``, ``direct_runs`` (a springy wall), ``drive_runs`` and
+``drive_theory`` (a prescribed one).
 
-Every runner checks its arguments with the same checks (:func:`check_span`), loops over
-the runs under one progress bar (:func:`each_run`) with the per-run functions the sweeps
-use (:mod:`slowfast.report.runs`): run ``r`` of ``runs`` draws from
-``SeedSequence(seed).spawn(runs)[r]``, so a result here is the same numbers as the same
-run inside ``slowfast compare`` on any worker, and the model and the direct simulation of
-one seed start from the same draws. The per-run datasets are gathered into a
+Run ``r`` of ``runs`` draws from ``SeedSequence(seed).spawn(runs)[r]`` through the per-run
+functions the sweeps use (:mod:`slowfast.report.runs`), so a result here has the same
+numbers as the same run inside ``slowfast compare`` on any worker, and the model and the
+direct simulation of one seed start from the same draws. Results are a
 :class:`~slowfast.analysis.results.RunSet` (springy) or a
-:class:`~slowfast.analysis.growth.DriveSet` (prescribed), with per-member data on request
-(``keep="members"``, :func:`keep_spool`).
+:class:`~slowfast.analysis.growth.DriveSet` (prescribed).
 
 .. code-block:: python
 
@@ -21,15 +17,11 @@ one seed start from the same draws. The per-run datasets are gathered into a
     runs.log_energy_rate, runs.log_energy_rate_sem, th.log_energy_rate
     runs.plot()                                                   # <ln E_p/E_p(0)>(t)
 
-A prescribed motion is an expression in ``t`` (a string, parsed and never evaluated by
-:func:`slowfast.spec.expressions.parse_expression`; a sympy expression; or
-:func:`slowfast.driven.motion`), with values for any other symbol as ``motion_values`` and
-an optional ``period`` (else derived by sympy). A :class:`~slowfast.driven.results.DriveSet`
-has the rates ``log_energy_rate``, ``mean_energy_rate``, ``variance_rate``, each with
-``_sem``, its standard error of the mean over runs, ``_std``, the spread over runs, and
-``_err``, an alias of ``_sem``. ``method="direct"`` (with ``epsilon``, and optionally
-``stop_ratio``) runs the direct simulation of the driven wall on the system's table
-(:mod:`slowfast.driven.direct`), with the same result type.
+A prescribed motion is an expression in ``t`` (a string, parsed and never evaluated; a
+sympy expression; or :func:`slowfast.driven.motion`), with values for other symbols as
+``motion_values`` and an optional ``period`` (else derived by sympy). Each rate of a
+DriveSet (``log_energy_rate``, ``mean_energy_rate``, ``variance_rate``) comes with
+``_sem`` (standard error of the mean over runs, alias ``_err``) and ``_std`` (spread).
 """
 
 from __future__ import annotations
@@ -58,9 +50,8 @@ log = logging.getLogger("slowfast.api")
 
 def check_span(members: int, runs: int, t_max: float, seed: int, sample_dt: float | None,
                fit_start: float, members_low: int = 1) -> dict:
-    """The arguments every runner shares, springy wall or prescribed (:func:`model_runs`,
-    :func:`direct_runs`, :func:`slowfast.drive_runs`), checked; messages name them as the
-    caller did. ``members_low``: the fewest members a run may have."""
+    """The arguments every runner shares, checked. ``members_low``: the fewest members a
+    run may have."""
     out = {
         "members": A.integer("members", members, low=members_low),
         "runs": A.integer("runs", runs),
@@ -85,8 +76,7 @@ def check_span(members: int, runs: int, t_max: float, seed: int, sample_dt: floa
 
 def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int,
                sample_dt: float | None, threshold: float, fit_start: float) -> dict:
-    """The arguments both springy runners share, checked: :func:`check_span`, the
-    ensemble and the fit threshold."""
+    """:func:`check_span` plus the ensemble and the fit threshold (springy runners)."""
     ens = A.open_interval("ensemble", ensemble, 0.0, 1.0)
     out = check_span(members, runs, t_max, seed, sample_dt, fit_start)
     return {"ensemble": ens, **out, "threshold": A.positive("threshold", threshold)}
@@ -94,8 +84,7 @@ def check_runs(ensemble: float, members: int, runs: int, t_max: float, seed: int
 
 def each_run(runs: int, desc: str, progress: bool | None,
              one_run: Callable[[int], object]) -> list:
-    """``one_run(r)`` for every run ``r`` in order, under one progress bar: the loop of
-    every runner, whatever moves the wall."""
+    """``one_run(r)`` for every run ``r`` in order, under one progress bar."""
     out = []
     with _progress(runs, desc, progress) as tick:
         for r in range(runs):
@@ -106,8 +95,8 @@ def each_run(runs: int, desc: str, progress: bool | None,
 
 def keep_spool(keep: str, wall: str, method: str, runs: int, members: int
                ) -> MemberSpool | None:
-    """``keep`` (``"curves"`` or ``"members"``) checked; for ``"members"`` the spool the
-    runs write every member's arrays to (:mod:`slowfast.analysis.members`)."""
+    """``keep`` checked; for ``"members"`` the spool the runs write every member's arrays
+    to (:mod:`slowfast.analysis.members`)."""
     from ..analysis.members import KEEPS, KEPT, MemberSpool
 
     if keep not in KEEPS:
@@ -135,8 +124,7 @@ def _progress(total: int, desc: str, progress: bool | None) -> Iterator[Callable
 
 
 def _call(fn: Callable, name: str, **kwargs: object) -> str:
-    """The call that made a result, for its provenance (``attrs["call"]``): the arguments
-    that differ from their defaults."""
+    """``attrs["call"]``: the call that made a result, with its non-default arguments."""
     base = defaults(fn)
     given = "".join(f", {k}={v!r}" for k, v in kwargs.items() if v != base.get(k))
     return f"slowfast.{fn.__name__}({name!r}{given})"
@@ -170,17 +158,15 @@ def model_runs(system: BoundSystem | System | str, *, ensemble: float = 0.9,
 
     ``ensemble`` is ``E_b(0)/E``; ``sample_dt`` the spacing of the ``Delta KE`` samples
     (default: an eighth of the shortest period); ``threshold``/``fit_start`` the fit
-    window (the paper's). ``until_fit`` stops each run once its window is complete (with the
-    default window; another window runs to ``t_max``, which gives the same rate).
-    ``phase``, ``initial``, ``dt``, ``bar_phase``: the conventions the paper leaves open
+    window (the paper's). ``until_fit`` stops each run once the default window is complete
+    (another window runs to ``t_max``; the rate is the same). ``phase``, ``initial``,
+    ``dt``, ``bar_phase``: the conventions the paper leaves open
     (:class:`slowfast.model.Conventions`). ``max_events``: the budget of RK4 steps over
     all members and runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`),
     checked before anything runs. ``progress``: a bar on stderr (default: only on a
     terminal). ``keep="members"`` also keeps every member's ``E_b``, ``E_p``, ``J``,
     component and event counts as :attr:`RunSet.members` (25 bytes per run, member and
-    sample, written to disk as the runs go and read lazily:
-    :mod:`slowfast.analysis.members`). The first call in a process compiles the model
-    (numba).
+    sample, spooled to disk: :mod:`slowfast.analysis.members`).
     """
     bound = as_bound(system)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
@@ -220,15 +206,13 @@ def direct_runs(system: BoundSystem | System | str, *, m: float = 1e-5,
     ``m``; the same arguments, seeds, sample times and result as :func:`model_runs`.
 
     ``batch`` members are simulated at once (memory). ``lanes=K`` (4, 8 or 16) runs the
-    kernel's lock-step lanes version, ``K`` members per thread side by side
-    (:mod:`slowfast.direct.lanes`: the same events; about 2x faster at ``m = 1e-7``,
-    slower at ``m >= 1e-5``), where the system's kernel has one. The result's attributes
-    add the event counts (``count_*``), the worst relative energy drift and ``lanes``
-    (0: the scalar kernel). ``max_events``: the budget of boundary events over all
-    members and runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`; the
-    estimate grows as ``m^(-1/2)``), checked before anything runs. ``keep="members"``:
-    per-member arrays as in :func:`model_runs`, except that the direct simulation does
-    not know components (``component = -1`` and ``J`` NaN unless the system has one).
+    kernel's lock-step lanes version, ``K`` members per thread side by side, where the
+    system's kernel has one (:mod:`slowfast.direct.lanes`: the same events). The result's
+    attributes add the event counts (``count_*``), the worst relative energy drift and
+    ``lanes`` (0: the scalar kernel). ``max_events``: the budget of boundary events over
+    all members and runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`),
+    checked before anything runs. ``keep="members"``: as in :func:`model_runs`, but
+    ``component = -1`` and ``J`` NaN unless the system has a component function.
     """
     bound = as_bound(system)
     checked = check_runs(ensemble, members, runs, t_max, seed, sample_dt, threshold, fit_start)
@@ -276,7 +260,7 @@ def lanes_kernel_name(bound: BoundSystem) -> str | None:
 
 def check_lanes(lanes: object, bound: BoundSystem) -> int | None:
     """``lanes`` as a lane width for ``bound``'s direct kernel, or ``None``; raises
-    :class:`~slowfast.errors.ParameterError` before any compile or run."""
+    :class:`~slowfast.errors.ParameterError` if the kernel has no lanes version."""
     K = check_lane_width(lanes)
     if K is not None and lanes_kernel_name(bound) is None:
         from ..direct.kernels import with_lanes
@@ -302,9 +286,8 @@ def defaults(fn: Callable) -> dict[str, object]:
 
 def _check_conventions(phase, initial, dt=None, bar_phase="uniform", *,
                        wall: str = "springy") -> None:
-    """The model's own checks of its conventions (:class:`~slowfast.model.Conventions`,
-    or :class:`~slowfast.driven.engine.DriveConventions` for a prescribed wall), before
-    any compile; a message names the flag where the caller spelled it so."""
+    """The model's checks of its conventions, before any compile; a message names the
+    flag where the caller spelled it so."""
     if wall == "springy":
         from ..model.engine import Conventions as Checked
 
@@ -375,9 +358,8 @@ def check_epsilon(method: str, epsilon: float | None) -> float | None:
 def drive_theory(system: BoundSystem | System | str, *, motion: object = None,
                  period: float | None = None,
                  motion_values: Mapping[str, float] | None = None) -> DriveTheory:
-    """The growth rates in closed form (:mod:`slowfast.driven.theory`): systems with
-    scheduled switches (phase average over the motion's period, and its small-amplitude
-    expansion) and systems with no switches (0). Leaky systems raise a one-line
+    """The growth rates in closed form (:mod:`slowfast.driven.theory`) for systems with
+    scheduled switches or none. Leaky systems raise
     :class:`~slowfast.errors.ParameterError` (no closed form: use :func:`drive_runs`)."""
     from ..driven.theory import theory
 
@@ -411,13 +393,12 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     slopes on ``[fit_start, fit_end]`` (default: the whole run). ``phase``, ``initial``:
     the model's conventions (:class:`slowfast.driven.engine.DriveConventions`).
     ``snapshots``: how many times (evenly spread, the last at ``t_max``) keep every
-    member's ``ln E_p`` (histograms). ``max_events``: the budget of events (the model's
-    path segments, the direct simulation's boundary events) over all members and runs,
-    checked before anything runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`).
-    ``keep="members"`` also keeps every member's ``E_p``, ``J`` and component on the
-    sample grid (the model adds its event counts, the direct simulation the wall's work
-    ``W`` and the stopping times) as :attr:`DriveSet.members`, written to disk as the runs
-    go and read lazily (:mod:`slowfast.analysis.members`).
+    member's ``ln E_p`` (histograms). ``max_events``: the budget of events (model path
+    segments, direct boundary events) over all members and runs, checked before anything
+    runs (default :data:`slowfast.api.budget.DEFAULT_MAX_EVENTS`). ``keep="members"``
+    also keeps every member's ``E_p``, ``J`` and component on the sample grid (the model
+    adds event counts, the direct simulation the wall's work ``W`` and stopping times) as
+    :attr:`DriveSet.members` (:mod:`slowfast.analysis.members`).
     """
     eps = check_epsilon(method, epsilon)
     stop = check_stop_ratio(method, stop_ratio)

@@ -9,12 +9,11 @@
     found = slowfast.replay_reproducer("stress-out/reproducers/....json")
     found.reproduced
 
-Random tables from each system's parameter ranges, masses log-uniform in [1e-9, 1e-2] and
-initial states weighted towards the hard cases run through checking builds of every kernel
-of each table (:mod:`slowfast.direct.stress`); ``driven`` fuzzes the driven kernels, the
-wall moved along the free springy bar from each drawn state. The campaign checkpoints to
-``out_dir/stress.json`` after every case (a rerun continues it) and writes a reproducer
-for each failing member, which :func:`replay_reproducer` reruns to its failing event.
+Random tables, masses and initial states run through checking builds of every kernel
+(:mod:`slowfast.direct.stress`; docs/howto/validate-a-system.md); ``driven`` fuzzes the
+driven kernels instead. The campaign checkpoints to ``out_dir/stress.json`` after every
+case (a rerun continues it) and writes a reproducer for each failing member, which
+:func:`replay_reproducer` reruns.
 """
 
 from __future__ import annotations

@@ -1,15 +1,10 @@
-"""Persistent compile cache: jitted code, generated modules and slow results, per machine.
+"""Persistent compile cache: jitted code (:func:`jit`), generated modules
+(:func:`generated_module`, :func:`specialise`) and slow results (:func:`memo`), per machine.
 
-* :func:`jit` -- ``numba.njit`` whose object code is cached across processes;
-* :func:`generated_module` / :func:`specialise` -- per-system code written as
-  real modules numba can cache (:mod:`.modules`);
-* :func:`memo` -- pickled results of sympy and quadrature work (:mod:`.results`);
-* :func:`info` / :func:`clear` -- what ``slowfast cache info|clear`` print and do.
-
-Where: ``$SLOWFAST_CACHE_DIR``, else the platform's user cache folder
-(``platformdirs``); ``SLOWFAST_CACHE=0`` compiles everything in memory. Entries
-live in a folder per fingerprint of the slowfast and plugin sources and the
-compiler versions (:mod:`.location`), so a stale entry is never used.
+Where: ``$SLOWFAST_CACHE_DIR``, else the platform's user cache folder;
+``SLOWFAST_CACHE=0`` compiles everything in memory (docs/reference/environment.md).
+Entries live in a folder per fingerprint of the sources and compiler versions
+(:mod:`.location`), so a stale entry is never used.
 """
 
 from __future__ import annotations

@@ -1,21 +1,15 @@
 """``jit``: numba's ``njit`` with slowfast's persistent, guarded cache.
 
-Every jitted function of slowfast (and of plugin kernels that use this
-decorator) compiles once per machine and per :func:`~.location.fingerprint`;
-later processes load the object code. Why not plain ``njit(cache=True)``:
+A jitted function compiles once per machine and :func:`~.location.fingerprint`; later
+processes load the object code. Why not plain ``njit(cache=True)``:
 
-* the object code goes to this generation's ``numba`` folder (numba's own cache
-  sits beside the source, keyed on that one file, and would serve a kernel whose
-  callee in another file changed);
-* a cache entry that cannot be read (truncated, corrupt) is reported once,
-  removed, and the function compiles in memory; a cache that cannot be written
-  (read-only, full) is reported once and switched off for that function. Numba
-  itself would raise in both cases.
+* the object code goes to this generation's ``numba`` folder (numba's own cache is
+  keyed on the function's file alone, and would serve a kernel whose callee changed);
+* an unreadable entry is reported once, removed and recompiled; an unwritable cache is
+  reported once and switched off for that function (numba would raise).
 
-Functions that take other jitted functions as *arguments* cannot be cached by
-numba (their type names the dispatcher object, which differs per process); pass
-such functions as module globals, e.g. in a generated module
-(:mod:`.modules`), or as first-class ``cfunc`` values.
+Numba cannot cache functions that take jitted functions as *arguments*; pass them as
+module globals (a generated module, :mod:`.modules`) or as ``cfunc`` values.
 """
 
 from __future__ import annotations

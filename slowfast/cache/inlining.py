@@ -1,23 +1,15 @@
 """Numba's ``inline="always"`` without its two redundant copies of the callee's IR.
 
-Every direct kernel is one event loop with its hooks inlined at numba-IR level
-(``inline="always"``: left to LLVM they stayed out of line, 0.42–0.61x the speed;
-benchmarks/results/performance/2026-12-15-direct-toolkit-design.json). Numba inlines
-such a call (``InlineWorker.inline_function``) by building the callee's IR afresh for
-that call site and handing it to ``inline_ir``,
-which first deep-copies it (to mutate the copy) and then deep-copies the copy (to
-return an unmutated IR, which this caller drops). Each block is deep-copied on its
-own, and every variable in it drags the function's whole scope along, so one copy
-costs about blocks x variables: in slowfast's kernels the two copies were a third of
-the compile time (numba issues 8989 and 9204; numba-cuda issue 688 proposes this).
+Numba inlines a call (``InlineWorker.inline_function``) by building the callee's IR
+afresh for that call site and handing it to ``inline_ir``, which deep-copies it to
+mutate the copy, then deep-copies the copy to return an unmutated IR this caller drops.
+Each block copy drags the function's whole scope along, so one copy costs about
+blocks x variables (numba issues 8989 and 9204).
 
-A freshly built IR has no other owner, so :func:`patched` lets ``inline_function``
-hand it over uncopied: ``inline_ir`` mutates it in place and the IR that results is
-the same. ``tests/cache/test_inlining.py`` checks that nested inlined functions give
-identical LLVM IR with and without it (by hand: the ROB and mushroom kernels too,
-benchmarks/results/performance/2026-12-22-startup-inliner-without-copies.json).
-Applied only to the numba versions it was checked on (:data:`CHECKED`), and off with
-``SLOWFAST_NUMBA_INLINE_COPIES=1``.
+A freshly built IR has no other owner, so :func:`patched` lets ``inline_function`` hand
+it over uncopied; the resulting IR is the same (``tests/cache/test_inlining.py`` checks
+the LLVM IR). Applied only to the numba versions it was checked on (:data:`CHECKED`),
+and off with ``SLOWFAST_NUMBA_INLINE_COPIES=1``.
 """
 
 from __future__ import annotations

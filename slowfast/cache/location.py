@@ -8,13 +8,11 @@ Layout::
             modules/              generated source modules (laws of a system, kernels)
             data/                 pickled symbolic and tabulated results
 
-Why a generation per fingerprint: numba checks a cached function against the
-stamp of its *own* source file only, so a change in a function it calls from
-another file (a kernel calling the root finder) would go unnoticed. The
-fingerprint hashes the source of slowfast and of every installed plugin package
-together with the numba, llvmlite, numpy and Python versions, so any change in
-any of them starts a fresh generation: a stale entry is never used. Older
-generations are pruned (:data:`KEEP_GENERATIONS` most recently used are kept).
+Why a generation per fingerprint: numba checks a cached function against its *own*
+source file only, and would miss a change in a callee in another file. The fingerprint
+hashes the source of slowfast and every installed plugin with the numba, llvmlite,
+numpy and Python versions, so any change starts a fresh generation. Older generations
+are pruned (:data:`KEEP_GENERATIONS` most recently used are kept).
 """
 
 from __future__ import annotations
@@ -86,8 +84,8 @@ def _package_dirs() -> list[Path]:
 
 
 def _version(dist: str) -> str:
-    """An installed package's version from its metadata: importing numba only to read its
-    version would cost commands that compile nothing (``list``, ``derive``) 0.2 s."""
+    """An installed package's version from its metadata (importing numba would slow
+    commands that compile nothing)."""
     try:
         return importlib.metadata.version(dist)
     except importlib.metadata.PackageNotFoundError:

@@ -1,26 +1,15 @@
 """Generated source modules: a home numba can cache for code made per system.
 
-Numba caches a function by its source file, and cannot cache a function that
-receives another jitted function as an argument. So code that depends on a
-system (its laws, tables, kernels specialised to it) is written out as an
-ordinary Python module in the cache, named by a hash of its whole text (and of
-its data arrays), and imported from there; its functions use
-:func:`slowfast.cache.jit` and refer to each other as module globals, which
-numba compiles in and caches.
+Numba caches a function by its source file, and cannot cache one that receives a jitted
+function as an argument. So code made per system (its laws, kernels specialised to it)
+is written as a module in the cache, named by a hash of its text and data arrays, whose
+functions refer to each other as module globals: :func:`generated_module` from source
+text, :func:`specialise` from a template whose ``import NAME  # slowfast: bind`` lines
+are bound to given modules.
 
-Two ways to make one:
-
-* :func:`generated_module` -- from source text (and optional arrays, saved
-  beside it as ``.npz`` and loaded by the module as globals);
-* :func:`specialise` -- from a *template*: a module of slowfast or a plugin whose
-  lines ``import NAME  # slowfast: bind`` are replaced by imports of the given
-  modules (e.g. the laws of one system), so one kernel source serves every
-  system without passing functions around.
-
-Files are written atomically and checked against their hash when reused, so a
-truncated or edited file is rewritten, never imported. Without a usable cache
-(read-only, ``SLOWFAST_CACHE=0``) the modules go to a temporary folder of this
-process and compile in memory.
+Files are written atomically and checked when reused, so a truncated or edited file is
+rewritten, never imported. Without a usable cache the modules go to a temporary folder
+and compile in memory.
 """
 
 from __future__ import annotations

@@ -26,9 +26,7 @@ def compiling(what: str, dispatchers: Iterable[Any] = (), cold: bool = False
 
     A dispatcher is cold when it has no compiled code in memory or in the cache.
     Yields whether a compile is expected. Each compile is announced once per process,
-    keyed by what is compiled (the dispatchers' functions, named by their generated
-    modules), not by ``what``: systems that share a kernel share its one line, and two
-    compiles under one name each get theirs. Without dispatchers the key is ``what``.
+    keyed by :func:`compile_key`, so systems that share a kernel share its one line.
     """
     from .compiled import is_warm
 

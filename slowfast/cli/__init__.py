@@ -90,10 +90,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 @contextlib.contextmanager
 def _agg():
-    """The command only writes PNG files: never a window, whatever the environment says.
-    ``MPLBACKEND`` is put back afterwards: ``main`` called in a process that goes on
-    (tests, a notebook) must not hand Agg to the processes it starts later (a Jupyter
-    kernel then draws no inline figure)."""
+    """Agg while the command runs (it only writes files); ``MPLBACKEND`` is put back
+    afterwards, so a process that goes on (a notebook) keeps its own backend."""
     if "matplotlib" in sys.modules:
         import matplotlib
 
@@ -118,12 +116,8 @@ class Terminated(KeyboardInterrupt):
 
 @contextlib.contextmanager
 def _sigterm_unwinds():
-    """Turn SIGTERM into :class:`Terminated` while a command runs.
-
-    By default SIGTERM kills the process where it stands: a local cluster's workers and
-    their semaphores are left to the resource tracker, which then warns about leaked
-    semaphores. A second SIGTERM, while the first is being cleaned up after, kills at once.
-    """
+    """Turn SIGTERM into :class:`Terminated` while a command runs, so a local cluster is
+    closed rather than left to the resource tracker; a second SIGTERM kills at once."""
     if threading.current_thread() is not threading.main_thread():
         yield  # signal handlers can only be set from the main thread
         return

@@ -1,22 +1,13 @@
 """Atomic output files: a write either replaces the target completely or leaves it as it was.
 
-Every file slowfast writes for the user (``--out`` netCDF and JSON, reports, figures)
-goes through :func:`write_bytes`: the bytes are written to a temporary file in the
-target's own directory (so that the rename never crosses a file system), flushed and
-``fsync``-ed, checked where the format allows (a netCDF file must reopen, a PNG must
-start with its signature), and only then renamed over the target with
-:func:`os.replace`. A full disk, a read-only file system or a process killed mid-write
-therefore never leaves a truncated file, and never destroys the previous one.
+Every file slowfast writes goes through :func:`write_bytes` (see docs/reference/io.md):
+a temporary file in the target's own directory (so the rename never crosses a file
+system), flushed, ``fsync``-ed, checked, then renamed over the target. A failure raises
+:class:`OutputError`, one line naming the path and the reason. :func:`check_writable`
+is the same test before any work (:class:`~slowfast.errors.ParameterError`, exit 2).
 
-A failure raises :class:`OutputError`, one line naming the path and the reason; the
-command line prints it and exits with :attr:`OutputError.exit_status` (1: the work was
-done, only the file is missing). :func:`check_writable` is the same test made before
-any work, for a path the user named (:class:`~slowfast.errors.ParameterError`, exit 2).
-
-Serialising happens in memory first: netCDF through h5netcdf never touches the
-target, so HDF5's own behaviour on a full disk (an error, or worse) cannot arise.
-This module sits below every other layer: it imports nothing of slowfast but
-:mod:`slowfast.errors`.
+Serialising happens in memory first, so HDF5's own behaviour on a full disk cannot
+arise. This module imports nothing of slowfast but :mod:`slowfast.errors`.
 """
 
 from __future__ import annotations
@@ -107,9 +98,8 @@ def _fsync_dir(directory: Path) -> None:
 
 
 def abandoned_parts(directory: Path, pattern: str) -> Iterator[Path]:
-    """The temporary files ``.<name>.<host>.<pid>.<token>.part`` in ``directory`` that match
-    ``pattern`` and were left by processes of this host that no longer run (killed
-    mid-write): this module's, and the sweep store's."""
+    """The ``.<name>.<host>.<pid>.<token>.part`` files in ``directory`` matching
+    ``pattern`` left by processes of this host that no longer run."""
     host = socket.gethostname()
     for part in directory.glob(pattern):
         # read from the right: names and host names may both contain dots, pids do not
@@ -244,10 +234,10 @@ def check_writable(path: str | os.PathLike, flag: str | None = None, *,
     """Refuse, before any work, an output path that could not be written.
 
     Raises :class:`~slowfast.errors.ParameterError` (``flag`` names it, else the path)
-    if the path is a directory, a device or other non-regular file, a read-only file,
-    or lies in a directory that is missing (or, with ``make_parent``, could not be
-    created) or where no file can be created. The test creates and removes a file
-    there: the only check that holds for every user, root too, and read-only mounts.
+    if the path is a directory, a non-regular or read-only file, or lies in a directory
+    that is missing (with ``make_parent``: cannot be created) or where no file can be
+    created. The test creates and removes a file there: the only check that holds for
+    every user, root too, and read-only mounts.
     """
     shown = str(path)
     name = label or (f"{flag} {shown}" if flag else shown)

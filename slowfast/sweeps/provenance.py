@@ -3,24 +3,17 @@
 Every task file records both (``slowfast_version``, ``slowfast_numerics``); the store
 reuses a file only if its fingerprint is this code's (see :mod:`.store`).
 
-Why a fingerprint and not the version alone: between releases (a checkout, an
-editable install, a plugin being written) the version stays the same while the code
-that produces the numbers changes. Why not a fingerprint of *all* the sources (the
-compile cache's, :func:`slowfast.cache.location.fingerprint`): that would discard a
-store of days of runs after an edit of the command line, the report's tables or
-figures, or this store's own code, none of which changes a stored number. So the
-fingerprint hashes every source file of slowfast and of the installed plugins except
-the layers listed in :data:`NOT_NUMERICS`, which only plan, run, store or present
-tasks (a task's inputs are in its key, so planning code cannot change what a given
-task computes). The list is of what is known to be harmless; anything not on it,
-including every new module, counts as numerics. A plugin's ``experiments.py``
-declares which runs a reproduction makes and the published numbers, not how a run is
-computed, and is left out for the same reason.
+Not the version alone: between releases (a checkout, a plugin being written) the code
+that produces the numbers changes while the version stays. Not a fingerprint of *all*
+the sources (the compile cache's): that would discard days of stored runs after an edit
+of the command line or a figure. So the fingerprint hashes every source file of
+slowfast and the installed plugins except the layers in :data:`NOT_NUMERICS`, which only
+plan, run, store or present tasks (a task's inputs are in its key), and plugins'
+``experiments.py`` (which runs to make, not how). Anything not listed, every new module
+included, counts as numerics.
 
-The version is recorded for the reader, not compared: a release that does not touch
-the numerics keeps its stores. Neither covers numpy, numba or the machine: the same
-code on another numba may differ in the last bits, which the bit-identity checks of
-``docs/reliability.md`` are about, not the store.
+The version is recorded for the reader, not compared. Neither covers numpy, numba or
+the machine (last-bit differences are what ``docs/reliability.md`` checks).
 """
 
 from __future__ import annotations
@@ -32,9 +25,7 @@ from pathlib import Path
 from .. import __version__
 
 #: paths under the slowfast package (a folder ends in "/") that cannot change what a task
-#: computes: the command line and the Python API's argument checks and wrappers (no task
-#: function lives there), file writing, sweep planning and running, the report, the
-#: cache's bookkeeping (its code generation and memoisation do count)
+#: computes (the cache's code generation and memoisation do count)
 NOT_NUMERICS = (
     "cli/", "api/", "io/", "arguments.py", "errors.py", "__main__.py", "own_process.py",
     "testing.py",

@@ -1,24 +1,15 @@
 """Run a sweep's pending tasks on dask.distributed and store each as it finishes.
 
-Workers compute *and* store (the store is a directory every worker can reach),
-so a finished task is on disk even if the client dies a moment later. A worker
-that dies mid-task is replaced by its nanny and the scheduler reruns the task
-elsewhere; because every task is deterministic (its seed is in its kwargs), the
-rerun writes the same numbers. One tqdm bar tracks the whole sweep.
+Workers compute *and* store (the store is a directory every worker can reach), so a
+finished task is on disk even if the client dies a moment later. A worker that dies
+mid-task is replaced and the task rerun elsewhere; every task is deterministic (its seed
+is in its kwargs), so the rerun writes the same numbers.
 
-Faults end a sweep with one line, and a rerun resumes from the store: a full
-disk raises :class:`~.store.StoreError` (not retried: it would fail again); a
-scheduler that cannot be reached, or goes away mid-sweep, or has had no worker for
-``no_worker_timeout`` seconds (:data:`NO_WORKER_TIMEOUT_S` by default), raises
-:class:`SchedulerError`; Ctrl-C raises ``KeyboardInterrupt`` in the client only
-(the local cluster's workers ignore SIGINT, so the terminal shows no tracebacks
-from them; they are stopped when the cluster closes).
-
-Each task's dask key names its store as well as the task, so two sweeps into
-different directories on one scheduler never share a computation (dask merges
-submissions with equal keys: the second sweep's tasks would be stored in the first's
-directory). A worker whose numerics differ from the client's (another checkout on a
-shared cluster) stores nothing and ends the sweep with one line.
+Faults end a sweep with one line, and a rerun resumes from the store: a full disk raises
+:class:`~.store.StoreError` (not retried); a scheduler that cannot be reached, goes away,
+or has had no worker for ``no_worker_timeout`` seconds raises :class:`SchedulerError`;
+Ctrl-C raises ``KeyboardInterrupt`` in the client only (local workers ignore SIGINT). A
+worker whose numerics differ from the client's stores nothing and ends the sweep.
 """
 
 from __future__ import annotations
@@ -81,11 +72,8 @@ def _silence_worker_logs() -> None:
 
 @contextlib.contextmanager
 def _quiet_distributed() -> Iterator[None]:
-    """Silence distributed's loggers while a client whose scheduler is gone closes.
-
-    Its reconnect loop logs the refused connections as ERROR tracebacks; the
-    user gets our one-line :class:`SchedulerError` instead.
-    """
+    """Silence distributed's loggers while a client whose scheduler is gone closes (its
+    reconnect loop logs ERROR tracebacks; the user gets one :class:`SchedulerError`)."""
     loggers = _distributed_loggers()
     levels = [lg.level for lg in loggers]
     for lg in loggers:
@@ -98,12 +86,8 @@ def _quiet_distributed() -> Iterator[None]:
 
 
 class _NoRegather(logging.Filter):
-    """Drops the client's "Couldn't gather N keys, rescheduling" warnings.
-
-    A worker that died holding finished results makes the client log one for every
-    result it could not fetch; the tasks run again elsewhere (or, with no worker left,
-    the sweep ends with its own line), so the user has nothing to do about them.
-    """
+    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
+    again elsewhere, so the user has nothing to do about them."""
 
     def filter(self, record: logging.LogRecord) -> bool:
         return not str(record.msg).startswith("Couldn't gather")
@@ -122,11 +106,8 @@ def _no_regather_warnings() -> Iterator[None]:
 
 @contextlib.contextmanager
 def _sigint_ignored() -> Iterator[None]:
-    """Start child processes with SIGINT ignored (the disposition survives exec).
-
-    A Ctrl-C reaches every process of the terminal's foreground group; without
-    this, each local worker would print its own KeyboardInterrupt traceback.
-    """
+    """Start child processes with SIGINT ignored (the disposition survives exec), so a
+    Ctrl-C does not make each local worker print a KeyboardInterrupt traceback."""
     if threading.current_thread() is not threading.main_thread():
         yield  # signal handlers can only be changed from the main thread
         return
@@ -177,9 +158,8 @@ def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iter
         # to the departing client as ERRORs; "interrupted" says it all
         with _quiet_distributed() if interrupted else contextlib.nullcontext():
             if interrupted:
-                # the workers' own loggers too: a worker still busy when the scheduler
-                # closes logs its failed heartbeat as an ERROR traceback (seen under load
-                # in CI); best effort, bounded, as the user is waiting
+                # a worker still busy when the scheduler closes logs its failed
+                # heartbeat as an ERROR traceback; best effort, bounded
                 with contextlib.suppress(Exception):
                     client.run(_silence_worker_logs, on_error="ignore", callback_timeout=5)
             client.close()
@@ -189,17 +169,15 @@ def _client(scheduler: str | None, workers: int, connect_timeout: float) -> Iter
 def local_cluster(workers: int, dashboard_address: str | None = None):
     """The local dask cluster a sweep runs on (a ``LocalCluster``, usable with ``with``).
 
-    One task at a time per worker process and one numba thread each, so that
-    ``workers`` processes share the cores without oversubscribing them. Workers
-    start with SIGINT ignored: Ctrl-C stops the client, which closes the cluster. Each
-    worker (a restarted one too) preloads :mod:`slowfast.own_process`.
+    One task at a time per worker process and one numba thread each, so ``workers``
+    processes share the cores without oversubscribing them. Workers ignore SIGINT and
+    preload :mod:`slowfast.own_process`.
     """
     from dask.distributed import LocalCluster
 
     env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    # without a dashboard the scheduler still serves its other HTTP routes, by default
-    # on port 8787: a second cluster (another command, a notebook's) then warned on
-    # stderr that the port was taken. A free port instead, and no dashboard pages.
+    # without a dashboard the scheduler still serves HTTP, by default on port 8787,
+    # which a second cluster would warn is taken: a free port instead
     quiet_http = ({} if dashboard_address is not None
                   else {"scheduler_kwargs": {"dashboard": False, "dashboard_address": ":0"}})
     with _sigint_ignored():
@@ -228,11 +206,7 @@ def _n_workers(client) -> int | None:
 
 class _WorkerWatch:
     """Called while the client waits; raises :class:`_NoWorkersError` once the scheduler
-    has had no worker for ``timeout`` seconds.
-
-    Why: a scheduler whose workers have all gone keeps the tasks waiting for a worker
-    that may never come, and the client would wait with them, silently, forever.
-    """
+    has had no worker for ``timeout`` seconds (else the client would wait forever)."""
 
     def __init__(self, client, timeout: float):
         self.client, self.timeout = client, timeout
@@ -263,12 +237,11 @@ def _as_completed(futures: list, watch: _WorkerWatch, loop) -> Iterator:
 
 
 def _quiet_abandoned_gathers(client) -> None:
-    """Keep the client's event loop from logging ``AllExit`` tracebacks.
+    """Keep the client's event loop from logging ``AllExit`` tracebacks at exit.
 
-    A result fetch that times out (:func:`_result`) leaves the fetch's helper tasks
-    behind; when the client closes they end with distributed's internal ``AllExit``,
-    which asyncio then prints as "Task exception was never retrieved" at exit. Left
-    installed: those tasks may be collected after the sweep returns.
+    A result fetch that times out (:func:`_result`) leaves helper tasks behind that end
+    with distributed's ``AllExit`` when the client closes. Left installed: those tasks
+    may be collected after the sweep returns.
     """
     aloop = getattr(client.loop, "asyncio_loop", None)
     if aloop is None or getattr(aloop, "_slowfast_quiet_gathers", False):
@@ -314,13 +287,11 @@ def run_sweep(
     ("stale": a file from other code or defaults, kept because of ``accept_stale``; see
     :class:`~.store.Store`, which ``accept_stale`` is handed to when ``store`` is a path).
 
-    ``local=True`` runs in this process without dask (same results, handy for
-    debugging and for a single-core machine). Raises :class:`StoreError` if a task
-    cannot be written (or the store is read-only and a task is missing) and
-    :class:`SchedulerError` if the scheduler cannot be reached within
-    ``connect_timeout`` seconds, is lost, or has had no worker for
-    ``no_worker_timeout`` seconds; finished tasks stay stored either way, so
-    rerunning resumes.
+    ``local=True`` runs in this process without dask (same results). Raises
+    :class:`StoreError` if a task cannot be written (or the store is read-only and a task
+    is missing) and :class:`SchedulerError` if the scheduler cannot be reached within
+    ``connect_timeout`` seconds, is lost, or has had no worker for ``no_worker_timeout``
+    seconds; finished tasks stay stored either way, so rerunning resumes.
     """
     store = store if isinstance(store, Store) else Store(store, accept_stale=accept_stale)
     store.clean_partial()

@@ -1,34 +1,21 @@
 """A directory of finished tasks: one netCDF file per task, named by its checksum.
 
-A task's file is ``<key>.<sha>.nc``, where ``sha`` is the start of the SHA-256 of the
-file's bytes, computed when it was written. A file counts as finished only if its
-bytes still hash to its name, so a truncated or otherwise damaged file is never
-read back: it is moved aside to ``*.corrupt`` (with a warning) and the task is
-computed again. The checksum sits in the name rather than in a second file so
-that a task is still one atomic rename: two workers that finish the same task
-(after a retry) each leave a complete, self-checking file, never a mismatched pair.
+A task's file is ``<key>.<sha>.nc``, ``sha`` the start of the SHA-256 of its bytes. A
+file whose bytes no longer hash to its name is never read: it is moved aside to
+``*.corrupt`` (one warning) and the task computed again. The checksum is in the name,
+not a second file, so that storing a task stays one atomic rename.
 
-A checksum proves only that a file is the one written under that name. So a file
-must also say it is this task's, computed by this code: its attributes hold its own
-task key, its resolved parameters and the code that computed it (the version and a
-fingerprint of the numerics, :mod:`.provenance`). A file holding another task (one
-copied or renamed) is moved aside to ``*.corrupt``, one warning line each. A file
-from other code, or stored under the key an earlier slowfast gave the task (before
-keys held resolved defaults), is *stale*: by default moved aside to ``*.stale`` and
-recomputed; with ``accept_stale`` (``--accept-stale`` on the sweep commands) kept,
-and reported as stale. Either way one warning line sums up a sweep's stale files.
+A file must also be this task's, computed by this code: its attributes hold its task
+key, resolved parameters and the code's version and numerics fingerprint
+(:mod:`.provenance`). A file holding another task goes to ``*.corrupt``. A file from
+other code, or under a task's key from before keys held resolved defaults, is *stale*:
+moved aside to ``*.stale`` and recomputed, or with ``accept_stale`` (``--accept-stale``)
+kept and reported; one warning line sums up a sweep's stale files.
 
-Files are written under a temporary ``.part`` name and renamed into place; a
-write that fails (a full disk) removes its partial file and raises
-:class:`StoreError`, one line. ``.part`` files of processes that died mid-write
-(killed, not interrupted) are removed by :meth:`Store.clean_partial`.
-
-Files named ``<key>.nc`` (stores written before checksums) are accepted if they
-open and check out like the others; one that does not open is treated like a
-checksum mismatch.
-
-A store that cannot be written (a read-only copy of a finished sweep) can still be
-read: only a task left to compute needs a writable store.
+Writes go to a ``.part`` file renamed into place; a failed write removes it and raises
+:class:`StoreError`. :meth:`Store.clean_partial` removes those of killed processes.
+Files named ``<key>.nc`` (written before checksums) are accepted if they check out. A
+read-only store can still serve finished tasks.
 """
 
 from __future__ import annotations
@@ -59,9 +46,7 @@ from .tasks import Task
 _DIGITS = 16  # hex digits of the SHA-256 kept in the name: 64 bits
 _HEX = re.compile(f"[0-9a-f]{{{_DIGITS}}}")
 
-# what a Store made without an explicit accept_stale does: the sweep commands set it for
-# the duration of a command (--accept-stale), so that every store the command opens,
-# wherever in the call chain, follows the flag
+# accept_stale for a Store made without one: set for a whole command (--accept-stale)
 _ACCEPT_STALE: contextvars.ContextVar[bool] = contextvars.ContextVar("accept_stale",
                                                                       default=False)
 
@@ -313,10 +298,9 @@ class Store:
         """Write atomically under the checksum's name; a failed write leaves nothing."""
         key = task.key
         tmp = self.root / f".{key}.{socket.gethostname()}.{os.getpid()}.{secrets.token_hex(4)}.part"
-        # Serialised in memory, so the checksum needs no second read. Under a
-        # synchronous dask scheduler, because on a dask worker xarray would take its
-        # write lock from the scheduler: a round trip per file, and a hang or an
-        # error when the scheduler has gone away.
+        # Serialised in memory, so the checksum needs no second read; synchronously,
+        # as on a dask worker xarray would take its write lock from the scheduler (a
+        # round trip per file, and a hang if the scheduler has gone).
         with dask.config.set(scheduler="synchronous"):
             data = bytes(ds.to_netcdf(engine="h5netcdf"))
         target = self.root / f"{key}.{hashlib.sha256(data).hexdigest()[:_DIGITS]}.nc"

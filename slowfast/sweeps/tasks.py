@@ -26,13 +26,9 @@ def _canonical(value: Any) -> Any:
 
 
 def resolved_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any]) -> dict[str, Any]:
-    """``kwargs`` with every default filled in.
-
-    First the defaults of ``fn``'s signature; then, if ``fn`` has a
-    ``resolve_defaults`` attribute (a function of that dict returning the completed
-    dict), whatever it adds: the task functions of :mod:`slowfast.report.runs` fill
-    in the system's default parameter values there.
-    """
+    """``kwargs`` with every default filled in: ``fn``'s signature's, then whatever
+    ``fn.resolve_defaults(kw)`` adds, if ``fn`` has it (the task functions of
+    :mod:`slowfast.report.runs` fill in the system's parameter defaults there)."""
     sig = inspect.signature(fn)
     bound = sig.bind(**kwargs)
     bound.apply_defaults()
