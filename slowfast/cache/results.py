@@ -1,10 +1,8 @@
 """Results of slow pure computations (sympy derivations, quadrature), kept on disk.
 
-:func:`memo` keys a result by a hash of what it depends on; the generation
-folder already separates slowfast versions (:mod:`.location`), so the key only
-has to describe the inputs: a system description (:func:`describe`) and
-parameter values. Each file is ``sha256(payload) + payload`` written atomically,
-so a truncated or corrupt file fails its check, is reported once and recomputed.
+:func:`memo` keys a result by a hash of its inputs (:func:`describe`); the generation
+folder already separates code versions (:mod:`.location`). Each file is
+``sha256(payload) + payload``, so a corrupt file is reported once and recomputed.
 """
 
 from __future__ import annotations
@@ -24,8 +22,7 @@ def describe(obj: Any) -> str:
     """A canonical text for descriptions: dataclasses, sympy expressions, numbers, names.
 
     Sympy objects by ``srepr`` (assumptions included), dataclasses field by field,
-    callables by module and qualified name, so the text is the same in every
-    process and differs when anything that enters a derivation differs.
+    callables by qualified name: the same in every process.
     """
     import sympy as sp
 

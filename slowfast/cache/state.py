@@ -1,9 +1,7 @@
 """Whether the persistent cache can be used in this process, and where.
 
-The cache is an optimisation, never a requirement: a root that cannot be
-created or written (read-only, full, a file where a folder should be) gives one
-warning on stderr and everything compiles in memory, as it would without a
-cache. Every problem is reported once per process.
+The cache is an optimisation, never a requirement: a root that cannot be created or
+written gives one warning (once per process) and everything compiles in memory.
 """
 
 from __future__ import annotations
@@ -64,9 +62,8 @@ def reset() -> None:
 def atomic_write(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` so that readers see the old file or the whole new one.
 
-    A temporary file in the same folder, then :func:`os.replace`; concurrent writers
-    of the same content (two processes compiling the same entry) both succeed and
-    leave one valid file. A failure (full disk) removes the temporary file.
+    A temporary file in the same folder, then :func:`os.replace`: concurrent writers of
+    the same content both succeed; a failure removes the temporary file.
     """
     # the folder may have been cleared meanwhile (`slowfast cache clear` during a sweep)
     path.parent.mkdir(parents=True, exist_ok=True)

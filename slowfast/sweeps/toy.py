@@ -1,13 +1,10 @@
 """A cheap deterministic task, for testing the sweep machinery and trying a cluster.
 
-``slowfast.sweeps.toy:draw`` sleeps ``delay`` seconds and returns ``n`` normal
-draws from ``SeedSequence(seed).spawn(runs)[run]``; with ``log`` set it appends
-its key to that file each time it actually computes, so tests can count reruns.
-
-``python -m slowfast.sweeps.toy STORE --tasks 8 --delay 0.5 [--local | --workers 2 |
---scheduler ADDRESS [--no-worker-timeout SECONDS]]`` runs such a sweep and ends like
-the ``slowfast`` command (a sweep error: one line, exit 2; Ctrl-C: exit 130), so the
-fault tests can send real signals to a real process without paying for a compiled model.
+``draw`` sleeps ``delay`` seconds and returns ``n`` normal draws from
+``SeedSequence(seed).spawn(runs)[run]``, logging each computation to ``log`` if given (so
+tests can count reruns). ``python -m slowfast.sweeps.toy STORE --tasks 8 [--local |
+--workers 2 | --scheduler ADDRESS]`` runs such a sweep and ends like the ``slowfast``
+command (exit 2 on a sweep error, 130 on Ctrl-C), for fault tests without a compile.
 """
 
 from __future__ import annotations
