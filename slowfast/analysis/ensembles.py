@@ -1,18 +1,9 @@
 """Initial ensembles shared by the model and the direct simulation.
 
-What each draws is written out in docs/explanation/random-model.md.
-
-The bar starts on its energy level ``v**2/2 + U(y) = fraction * E`` at a uniformly
-random phase ``phi`` of its own motion on ``U`` (the bar alone, no fast system):
-``phi / (2 pi)`` is the fraction of the bar's period elapsed since it was at rest at
-its upper end, so a uniform phase is a uniform time along the orbit. ``y(phi)``
-inverts the quadrature ``t = ∫ dy / sqrt(2 (E_b - U))`` and ``v = ± sqrt(2 (E_b -
-U(y)))`` (:class:`slowfast.spec.BarPotential`), which puts every member on the level
-to rounding. For a quadratic ``U = U0 + k (y - c)**2 / 2`` this is the ellipse
-``y = c + sqrt(2 (E_b - U0) / k) cos(phi)``, ``v = -sqrt(2 (E_b - U0)) sin(phi)``,
-computed in that closed form. The fast energy is ``E_p = E - E_b``. How the fast
-state is drawn is each engine's business (particle position and direction for the
-direct simulation, initial component for the model) and documented there.
+The bar starts on its level ``v**2/2 + U(y) = fraction * E`` at a uniformly random phase
+of its own motion on ``U``, by quadrature (:class:`slowfast.spec.BarPotential`; a
+quadratic ``U`` in closed form), and ``E_p = E - E_b``: docs/explanation/random-model.md
+("How an initial ensemble is drawn"). The fast state is each engine's business.
 """
 
 from __future__ import annotations

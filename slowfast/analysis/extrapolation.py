@@ -1,18 +1,12 @@
 """Rates against the mass ratio: the m -> 0 extrapolation and its functional form.
 
-The paper fits ``rate = c + b sqrt(m)`` and reads ``c`` as the m -> 0 rate. Whether
-the data prefer that to a power law ``A m**p`` that vanishes at m = 0 is a
-question the data may or may not decide, so :func:`compare_forms` fits both (and
-the three-parameter ``c + b m**p``) with the measured uncertainties and reports
-chi-square and AIC rather than a verdict.
-
-The ``err`` passed in is each rate's standard error of the mean over runs. The ``errors``
-of a :class:`FormFit` -- the ± of a fitted parameter and of :attr:`FormFit.limit` in
-reports and figures -- are that fit's standard errors: square roots of the diagonal of
-its parameter covariance. For ``c + b sqrt(m)`` they are scaled by ``sqrt(chi2 / dof)``
-when the points scatter more than their errors allow (``chi2 > dof``); the curve fits
-(``A m**p``, ``c + b m**p``) take the errors as absolute and are not scaled, so read their
-± together with their chi-square. See :mod:`slowfast.analysis.uncertainty`.
+The paper fits ``rate = c + b sqrt(m)`` and reads ``c`` as the m -> 0 rate. Whether the
+data prefer that to a power law ``A m**p`` that vanishes at m = 0 may or may not be
+decidable, so :func:`compare_forms` fits both (and ``c + b m**p``) and reports chi-square
+and AIC rather than a verdict. The ``err`` passed in is each rate's s.e.m. over runs; the
+``errors`` of a :class:`FormFit` are that fit's standard errors, scaled by ``sqrt(chi2 /
+dof)`` for ``c + b sqrt(m)`` only (see :mod:`slowfast.analysis.uncertainty`): read the
+curve fits' ± together with their chi-square.
 """
 
 from __future__ import annotations

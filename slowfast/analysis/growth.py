@@ -1,38 +1,19 @@
 """Results of driven runs: :class:`DriveSet` (model or direct runs), its fits and windows.
 
-A :class:`DriveSet` is to driven runs what :class:`~slowfast.analysis.results.RunSet`
-is to springy ones: the curves of every run on a common time grid, fitted rates
-per run, their mean, its standard error and their spread over runs (``*_sem`` and
-``*_std``, as :mod:`slowfast.analysis.uncertainty` defines them; ``*_err`` are aliases of
-``*_sem``), provenance attributes, xarray/netCDF
-round trip (:meth:`DriveSet.to_dataset`, :func:`~slowfast.analysis.results.open_results`) and
-figures. The curves of a run, over the members *in the average* at each time:
+A :class:`DriveSet` is to driven runs what :class:`~slowfast.analysis.results.RunSet` is
+to springy ones: the curves of every run on a common time grid, per-run rates with their
+mean, ``*_sem`` and ``*_std`` over runs (:mod:`slowfast.analysis.uncertainty`; ``*_err``
+alias ``*_sem``), provenance, netCDF round trip and figures. The curves (:data:`CURVES`),
+over the members in the average at each time, are ``<ln(E_p/E_p(0))>`` (slope
+``log_energy_rate``, ``lambda``), ``ln <E_p/E_p(0)>`` (``mean_energy_rate``), ``Var(ln
+E_p)`` (``variance_rate``), the skewness and excess kurtosis of ``ln E_p`` and
+``members_in_average``.
 
-* ``mean_log_energy`` -- ``<ln(E_p/E_p(0))>``; its slope is the growth rate
-  ``log_energy_rate`` (the growth rate ``lambda``);
-* ``log_mean_energy`` -- ``ln <E_p/E_p(0)>``; slope ``mean_energy_rate``;
-* ``var_log_energy`` -- the variance of ``ln E_p``; slope ``variance_rate``
-  (``sigma**2``); ``skew_log_energy``, ``kurt_log_energy`` (excess) -- measured, so
-  that the geometric-Brownian picture is tested, not assumed;
-* ``members_in_average`` -- how many members each average holds.
-
-**Stroboscopic fits**: for a periodic motion the default sample grid contains
-every multiple of the motion's period, and the fits use only those samples
-(``fit_stride``): the curves' periodic part (``E_p`` follows ``G(y(t))``) then
-drops out exactly, instead of biasing the slope by its amplitude over ``t_max``.
-
-The fit window of ``ln <E_p>`` ends earlier, where ``Var(ln E_p)`` first exceeds
-``ln(1 + members)`` (:func:`mean_estimate_end`): past it the sample mean of a
-finite ensemble is carried by its few largest members and falls below ``<E_p>``
-(measured for the ROB in docs/explanation/driven.md).
-
-**The stopping rule's contract** (for the direct simulation, whose cost grows
-with ``E_p``): a member that stops (reaches ``E_p/E_p(0) >= stop_ratio``) hands
-back NaN from then on and leaves the averages. The fit window of a run then ends
-at the last sample time at which *every* member is still in the average
-(:func:`full_ensemble_end`), so no fitted point comes from a survivor ensemble
-biased by the rule; ``fit_end`` records where each window ended. The model never
-stops a member.
+The three rules that fix the fit windows (stroboscopic samples at multiples of the
+motion's period, ``fit_stride``; the end of the ``ln <E_p>`` window,
+:func:`mean_estimate_end`; the stopping rule's whole-ensemble end,
+:func:`full_ensemble_end`) are explained in docs/explanation/driven.md ("What is
+measured"). The model never stops a member.
 """
 
 from __future__ import annotations
@@ -82,10 +63,8 @@ def full_ensemble_end(t: np.ndarray, in_average: np.ndarray, members: int) -> fl
 
 def mean_estimate_end(t: np.ndarray, var_log: np.ndarray, in_average: np.ndarray) -> float:
     """The last sample time before ``Var(ln E_p)`` first exceeds ``ln(1 + n)`` (``n`` the
-    members in the average): beyond it the sample mean of ``E_p`` no longer estimates
-    ``<E_p>``. For a lognormal ``E_p`` with ``Var(ln E_p) = s**2`` the relative standard
-    error of the mean of ``n`` members is ``sqrt((exp(s**2) - 1) / n)``; the rule stops
-    the fit of ``ln <E_p>`` where that error reaches 1."""
+    members in the average): there the relative standard error of the mean of a lognormal
+    ``E_p``, ``sqrt((exp(Var) - 1) / n)``, reaches 1."""
     with np.errstate(invalid="ignore"):
         return _last_before(t, ~(np.asarray(var_log) <= np.log1p(np.asarray(in_average))))
 

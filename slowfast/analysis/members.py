@@ -1,39 +1,12 @@
 """Per-member histories on the sample grid: what ``keep="members"`` adds to a result.
 
-:func:`slowfast.model_runs`, :func:`slowfast.direct_runs` and :func:`slowfast.drive_runs`
-with ``keep="members"`` keep, besides the ensemble curves, every member's particle energy
-``E_p``, adiabatic invariant ``J = E_p**(d/2) G_c(y)`` of its component (``G_c = V_c`` for
-an ergodic component, see the theory page) and the component index, on the same times
-``t`` as the curves, as variables with dims ``(run, member, t)`` (``members`` of the
-result, an xarray Dataset, for a springy wall and a prescribed one alike).
-
-Which engine knows what:
-
-* a springy wall adds the bar energy ``E_b = v**2/2 + U(y)``; a prescribed one has no bar
-  energy (the bar is infinitely heavy), and its direct simulation adds the work ``W`` the
-  moving wall has done on the particle up to each sample and each member's stopping time.
-* the model knows each member's component at every sample, so ``component`` and ``J``
-  are always filled; it also counts every member's captures, releases and splits over
-  the run and records its first capture time (dims ``(run, member)``). Event *times*
-  beyond the first capture are not recorded by the kernel and are not stored.
-* the direct simulation does not classify members into components. For a system with
-  one component (no schedule) the component is that one and ``J`` is computed; otherwise
-  ``component`` is ``-1`` and ``J`` is NaN. No event counts per member.
-
-**Memory and disk.** The runs write the per-member variables to a netCDF file as they
-make them (:class:`MemberSpool`, in ``$TMPDIR``, removed when the process ends) and the
-result reads them back lazily in chunks (:data:`CHUNKS`): ``members`` is a dask-backed
-Dataset, :meth:`~slowfast.analysis.stored.Results.histogram` reads one time slice and
-``to_netcdf`` streams the chunks, so no result has to be in memory at once. Held while a
-run goes: one run of the springy model (its engine hands a run's members back at once,
-145 MB for the paper-size ROB run of 6000 members x 966 samples), one batch of the
-springy direct simulation, 200 samples of the driven model, one run's ``E_p`` and ``W``
-of the driven direct simulation. On disk a member's sample costs
-:data:`BYTES_PER_SAMPLE` = 25 bytes for a springy wall (three float64, one int8), 17 for
-a driven model run, 25 for a driven direct one, and chunks at the edges are padded: the
-paper-size ``model_runs("rob")`` (10 runs x 6000 members x 966 samples) is 1.58 GB, the
-paper-size ``drive_runs("rob", motion="0.1*sin(9*t)")`` (10 x 2000 x 3152) 1.16 GB. A saved file
-is read the same way: ``slowfast.open_results(path).members["E_p"].isel(run=0).values``.
+Every member's ``E_p``, invariant ``J = E_p**(d/2) G_c(y)`` and component index, on the
+times ``t`` of the curves, as variables with dims ``(run, member, t)`` of the result's
+``members`` Dataset; which wall and engine adds what, and the memory and disk cost, are in
+docs/howto/results-in-xarray.md ("Per-member histories"), the variables in
+docs/reference/result-files.md. The runs write the variables to a netCDF file as they make
+them (:class:`MemberSpool`, in ``$TMPDIR``, removed when the process ends) and the result
+reads them back lazily in chunks of :data:`CHUNKS`.
 """
 
 from __future__ import annotations

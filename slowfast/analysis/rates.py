@@ -1,30 +1,15 @@
 """The equilibration rate exactly as the paper defines it, when it is reported, and a
-second estimator that needs no threshold.
+second estimator that needs no threshold (docs/reference/analysis.md, "When a rate is
+reported, and the log fit").
 
-``rate = -slope`` of the least-squares line through ``(t, ln|Delta KE(t)|)`` for
-``t`` in ``[0, T]``, where ``T`` is the first sample time with
-``ln|Delta KE(0) / Delta KE(T)| >= threshold`` (``threshold = 1`` in the paper).
-If that level is never reached the rate is NaN and ``reached`` is False: a fit
-over whatever happens to be there would be a different estimator. The window's
-start and the threshold are options so that their effect can be measured.
-
-**When a rate is reported** (:func:`rate_status`): a set of independent runs has a
-rate only when the threshold is reached in more than half of its runs (one run of one,
-two of two or three, three of four or five, ...); the rate is then the mean over the
-runs that reached it, as before, and a set where some runs did not is marked
-``"partial"``. Otherwise the rate is NaN, its status is ``"not reached"`` and it comes
-with a bound (:func:`unreached_bound`): a run that never reached the threshold decayed,
-on average over its whole span, by less than ``threshold / (t_end - t_start)``. A rate
-from the few runs that crossed the threshold on noise -- an ergodic model whose
-``Delta KE`` does not decay -- is therefore never printed as the result.
-
-**The log fit** (:func:`fit_log_decay`) needs no threshold: minus the slope of a
-weighted least-squares line through ``(t, ln|Delta KE(t)|)`` over the whole run from
-``t_start`` to its last sample, each sample weighted by ``(Delta KE / se)**2`` (``se``
-the standard error of ``Delta KE`` over the members: the inverse variance of
-``ln|Delta KE|``), so that samples lost in the noise floor count for little; unweighted
-where no standard error is known. For a pure exponential it equals the paper's rate; for
-a curve that is not exponential it weights the early, well-measured decay.
+``rate = -slope`` of the least-squares line through ``(t, ln|Delta KE(t)|)`` on ``[0, T]``,
+``T`` the first sample time with ``ln|Delta KE(0) / Delta KE(T)| >= threshold`` (1 in the
+paper); never reached: NaN and ``reached`` False. The window's start and the threshold are
+options so that their effect can be measured. :func:`rate_status` reports a rate only when
+more than half of the runs reached the threshold, else NaN with the bound of
+:func:`unreached_bound`. :func:`fit_log_decay` needs no threshold: a least-squares line
+over the whole run, each sample weighted by ``(Delta KE / se)**2`` (the inverse variance
+of ``ln|Delta KE|``; unweighted where no ``se`` is known).
 """
 
 from __future__ import annotations

@@ -1,25 +1,14 @@
 """Rates over independent runs, and their storage as an xarray Dataset / netCDF.
 
-:class:`RunSet` is what every runner returns for one (system, ensemble, method) --
-:func:`slowfast.model_runs`, :func:`slowfast.direct_runs`, the sweeps behind
-``slowfast compare``: the ``Delta KE(t)`` curve of every run, its fitted rate and
-window end ``fit_T``, and provenance attributes (system, method ``"model"``/
-``"direct"``, parameters as ``param_<name>``, seed, members, conventions, package
-version, wall time; the direct simulation adds ``m``). The same keys come out of
-either method, so results can be concatenated or compared variable by variable.
-:meth:`RunSet.to_dataset` / :func:`open_results` go to and from xarray and netCDF
-without loss; every coordinate and variable carries ``units``.
-
-Uncertainties follow :mod:`slowfast.analysis.uncertainty`: :attr:`RunSet.rate_sem` (± in
-every printed rate) is the standard error of the mean over runs, :attr:`RunSet.rate_std`
-the spread over runs, and :attr:`RunSet.rate_err` an alias of ``rate_sem``.
-
-A rate is reported only when the fit threshold is reached in more than half of the runs
-(:mod:`slowfast.analysis.rates`); otherwise :attr:`RunSet.rate` is NaN,
-:attr:`RunSet.rate_status` is ``"not reached"``, :attr:`RunSet.rate_flag` says in how many
-runs it was reached and :attr:`RunSet.rate_bound` bounds the rate from above. Beside it,
-:attr:`RunSet.rate_logfit` is the threshold-free log fit (``rate_logfit_sem`` its s.e.m.
-over runs).
+:class:`RunSet` is what every springy runner returns for one (system, ensemble, method)
+(:func:`slowfast.model_runs`, :func:`slowfast.direct_runs`, the sweeps behind ``slowfast
+compare``): the ``Delta KE(t)`` curve of every run, its fitted rate and window end
+``fit_T``, and provenance attributes. Either method gives the same keys, so results can be
+concatenated or compared variable by variable; :meth:`RunSet.to_dataset` and
+:func:`open_results` go to and from netCDF without loss, with ``units`` everywhere.
+Uncertainties follow :mod:`slowfast.analysis.uncertainty`, the reporting of a rate
+:mod:`slowfast.analysis.rates` (:attr:`RunSet.rate_status`, :attr:`RunSet.rate_flag`,
+:attr:`RunSet.rate_bound`, :attr:`RunSet.rate_logfit`).
 """
 
 from __future__ import annotations

@@ -1,35 +1,18 @@
 """What ``±`` means in slowfast: one convention for every uncertainty it reports.
 
-The same rule holds in the command-line text (written ``+-``), the JSON keys, the Python
-attributes, the Markdown reports, the netCDF attributes and the figures:
+The table of names is in docs/reference/analysis.md ("Uncertainties: what ± means"). In
+short: ± after a rate is the standard error of the mean over runs, ``sem = s / sqrt(n)``
+with ``s`` the sample standard deviation (``ddof = 1``) of the ``n`` finite per-run values
+(a NaN rate is reported and left out); ``s`` itself is ``rate_std`` (the ``spread``);
+fewer than two finite runs give NaN, printed ``1 run: no error`` (``0 runs: no rate``),
+never 0; ``*_err`` alias ``*_sem``.
 
-- **± after a rate is the standard error of the mean over independent runs** (s.e.m.):
-  ``sem = s / sqrt(n)``, where ``s`` is the sample standard deviation (``ddof = 1``) of
-  the ``n`` per-run values that are finite. A run whose fit window did not complete has
-  a NaN rate; it is reported, and left out of the mean, ``s`` and ``n``. Names:
-  :attr:`RunSet.rate_sem <slowfast.analysis.results.RunSet.rate_sem>`, the JSON and
-  netCDF key ``rate_sem``; ``log_energy_rate_sem`` and its two siblings for driven walls.
-- **The spread of the runs**, ``s`` itself, has its own name: ``rate_std``
-  (``log_energy_rate_std``, ...). It measures how much one run scatters and does not
-  shrink as runs are added; the s.e.m. does, as ``1 / sqrt(n)``. The CLI prints it
-  beside the s.e.m. as ``spread``.
-- **Fewer than two finite runs: no error.** Both are NaN (``null`` in JSON), and the
-  text says ``1 run: no error`` (``0 runs: no rate``) instead of a number. Never 0.
-- ``rate_err`` and the ``*_err`` names are aliases of the ``*_sem`` ones, kept so that
-  scripts written against earlier versions read the same number.
-- **± after a fitted parameter** (the m -> 0 extrapolation,
-  :mod:`slowfast.analysis.extrapolation`) is that fit's standard error: the square root
-  of the diagonal of the parameter covariance of a least-squares fit weighted by each
-  rate's s.e.m. For ``c + b sqrt(m)`` it is scaled by ``sqrt(chi2 / dof)`` when the
-  points scatter more than their s.e.m.s allow (``chi2 > dof``); the other forms are not
-  scaled. A fit's chi-square says whether its error can be trusted.
-- **Bands** around a mean curve (``Delta KE(t)``, ``<ln E_p>(t)``) are one s.e.m. over
-  runs at each time; for a single run, the standard error over its members.
-- **Published numbers** shown beside ours carry the paper's own ±, whatever the paper
-  meant by it.
-
-The per-member standard errors inside one run (``delta_ke_se``, a rate's OLS
-``rate_slope_se``) are other quantities and are named as such.
+± after a fitted parameter (:mod:`slowfast.analysis.extrapolation`) is that fit's standard
+error from the parameter covariance of a fit weighted by each rate's s.e.m.; for ``c + b
+sqrt(m)`` it is scaled by ``sqrt(chi2 / dof)`` when ``chi2 > dof``. Bands around a mean
+curve are one s.e.m. over runs (one run: over its members). Published numbers carry the
+paper's own ±. Per-member errors inside one run (``delta_ke_se``, ``rate_slope_se``) are
+other quantities and named as such.
 """
 
 from __future__ import annotations

@@ -1,32 +1,21 @@
 """The direct simulation of a driven wall: its initial states, checks and stopping rule
 (one run of it is :func:`slowfast.report.runs.drive_direct_run`).
 
-The table is the system's own (``System.table``: the ROB, the stadium, the mushroom,
-any plugin's), its bar moved as the motion prescribes -- infinitely heavy, unaffected
-by the particle -- and the sliding gap's opening following ``w(y(t))``. The kernels
-are the toolkit's driven kernels (:mod:`slowfast.direct.toolkit.driven`): the table's
-specialised one if its plugin registers ``"<kernel>:driven"``, else the generic one.
+The table is the system's own, its bar moved as the motion prescribes (infinitely heavy)
+and the sliding gap's opening following ``w(y(t))``. The kernels are the toolkit's driven
+kernels (:mod:`slowfast.direct.toolkit.driven`): the plugin's ``"<kernel>:driven"`` if it
+registers one, else the generic one.
 
-What a run draws, in this order, from ``SeedSequence(seed).spawn(runs)[run]`` (as the
-springy direct runs do, with the bar at ``y(0)`` for every member):
-
-1. the particle's position, uniform in the free part of the table at ``y_b = y(0)``;
-2. its direction: ``d = 2``, an angle uniform in ``[0, 2 pi)``; ``d = 1`` (ROB),
-   ``v_x = +-u_p`` and ``v_y = +-v_0`` with independent fair signs.
-
-The speed ``v_0`` (``d = 1``: the vertical speed, the one that exchanges energy) is set by
+A run draws from ``SeedSequence(seed).spawn(runs)[run]``, as the springy direct runs do
+with the bar at ``y(0)``: the particle's position, uniform in the free part of the table,
+then its direction (``d = 2``: an angle uniform in ``[0, 2 pi)``; ``d = 1``, the ROB:
+``v_x = +-u_p``, ``v_y = +-v_0`` with independent fair signs). ``v_0`` is set by
 ``epsilon`` = largest wall speed / ``v_0`` (:func:`particle_speed`).
 
-**The stopping rule.** Events per unit time grow like ``sqrt(E_p)``, so a member stops
-at the first event after which ``E_p/E_p(0) >= stop_ratio`` (default
-:data:`DEFAULT_STOP_RATIO`); its ``ln E_p`` is NaN from the next sample on. A
-survivor ensemble is biased (the fastest members are gone), so no fit may use it:
-:class:`~slowfast.driven.results.DriveSet` ends each run's fit window at the last
-sample at which ``members_in_average`` still equals ``members``
-(:func:`~slowfast.driven.results.full_ensemble_end`). Every fitted point is therefore
-an average over the whole ensemble; the rule only shortens windows (recorded as
-``fit_end``; a window cut short is visible there and in ``count_stopped_members``).
-Aborted members (the event limit) leave the averages the same way.
+The stopping rule (default :data:`DEFAULT_STOP_RATIO`) and why the fit windows end where
+the ensemble stops being whole are in docs/explanation/driven.md ("What is measured"): a
+stopped member's ``ln E_p`` is NaN from the next sample on, and aborted members (the
+event limit) leave the averages the same way.
 """
 
 from __future__ import annotations

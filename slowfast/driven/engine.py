@@ -1,36 +1,22 @@
 """The Markov-switching model with the slow motion prescribed: ``DrivenModel``.
 
-The same components and rules as the springy model (:mod:`slowfast.model`), the
-same generated laws module, but ``y = y(t)`` is given, so a member carries only
-``ln E_p``, its component, ``ln J``, its capture hazard and threshold, its
-release label and its schedule phase; the model kernel
-(:mod:`slowfast.model.kernel_template`) bound to the prescribed slow law
-(:mod:`slowfast.model.slow_prescribed`, itself bound to the laws and to the motion)
-locates every event on the prescribed path.
-Nothing here names a billiard.
+The springy model's components, rules and laws module, with ``y = y(t)`` given: a member
+carries only ``ln E_p``, its component, ``ln J``, its capture hazard and threshold, its
+release label and its schedule phase. The model kernel (:mod:`slowfast.model.kernel_template`)
+bound to :mod:`slowfast.model.slow_prescribed` locates every event on the path. Nothing
+here names a billiard.
 
-What the initial state draws, in order, from the run's Generator:
+The initial state draws, in order, from the run's Generator, as the springy model does
+(docs/explanation/random-model.md), except that:
 
-1. the schedule phase (schedules only): ``phase="random"`` (the default) gives
-   each member an offset uniform in ``[0, period)`` -- the direct simulation's
-   particle starts at a uniform horizontal position, so its schedule phase is
-   uniform; ``"synchronised"`` puts every member at the start of stage 0 at
-   ``t = 0``; a number ``f`` in ``[0, 1)`` offsets every member by ``f * period``;
-2. the component, ``initial="volume"`` (default): among the components available
-   at time 0 (the active stage's for a schedule, else all) with probability
-   proportional to phase volume at ``y(0)``; a leaky component and its trapped
-   partner with ``V_c(y0)/V(y0)`` and ``V_ell(w(y0))/V(y0)``; ``"chaotic"`` never
-   starts a member trapped;
-3. release labels of members that start trapped: density ``-dV_ell/dw`` on
-   ``(w(y0), w_max)`` (``w_max`` the largest control over the reachable range,
-   the springy model's choice; labels above the motion's largest ``w`` are never
-   released), by inverting the tabulated cumulative density;
-4. an Exp(1) capture threshold per member and one 64-bit seed per member for the
-   in-kernel splitmix64 stream (splits, thresholds after releases).
+1. the schedule phase defaults to ``phase="random"``, uniform in ``[0, period)``, as a
+   direct particle's uniform horizontal position gives;
+2. the component (``initial``) is drawn at ``y(0)``;
+3. release labels above the motion's largest ``w`` are never released;
+4. the Exp(1) thresholds and per-member seeds are as in the springy model.
 
-Every member starts with ``E_p(0) = E_p0`` (default: the system's energy ``E``);
-the model is scale-free (``J`` is homogeneous in ``E_p``), so results are given
-as ``ln(E_p / E_p(0))``.
+Every member starts with ``E_p(0) = E_p0`` (default: the system's energy ``E``); the model
+is scale-free (``J`` is homogeneous in ``E_p``), so results are ``ln(E_p / E_p(0))``.
 """
 
 from __future__ import annotations

@@ -2,28 +2,20 @@
 
 A :class:`PrescribedMotion` is a sympy expression in the time symbol :data:`slowfast.spec.t`
 (text is read by :func:`slowfast.spec.expressions.parse_expression`, never evaluated)
-with every other symbol given a value (``motion("A*sin(Omega*t)", A=0.1, Omega=9)``
-or ``motion("0.1*sin(9*t)")``). Its period is derived by sympy
-(:func:`sympy.periodicity`) or given, and a given or derived period is checked
-numerically (``y(t + P) = y(t)`` on a grid). A motion is checked against a
-system by :meth:`PrescribedMotion.check`: real and finite with a finite derivative, and
-inside the open reachable range of the system's slow variable (``U(y) < E``),
-the interval on which :meth:`slowfast.spec.System.resolve` has checked every
-component's volume, lost volume and table constraint and on which the laws are
-tabulated -- so the table stays a table while the wall moves.
+with every other symbol given a value (``motion("A*sin(Omega*t)", A=0.1, Omega=9)`` or
+``motion("0.1*sin(9*t)")``). Its period is derived by :func:`sympy.periodicity` or given,
+and checked numerically on a grid. :meth:`PrescribedMotion.check` requires it real and
+finite with a finite derivative, inside the open reachable range of the system's slow
+variable (``U(y) < E``), where every component's constraints were checked and the laws
+are tabulated; every check raises a one-line :class:`~slowfast.errors.ParameterError`
+naming the motion and the allowed range.
 
-Every check raises a one-line :class:`~slowfast.errors.ParameterError` naming
-the motion (``--motion`` under the command) and the allowed range.
-
-What the engines get from a motion: numpy functions ``y``, ``dy`` (and ``d2y``),
-and :meth:`PrescribedMotion.module`, a generated module (compile cache) with the jitted
-``y_of_t(t)``, ``dy_of_t(t)``, ``d2y_of_t(t)`` that kernel templates bind with
-``import motion  # slowfast: bind`` (never passed as arguments; ``d3y_of_t`` too, and
-the constants ``mp`` as an array argument);
-:meth:`PrescribedMotion.turning_times` and :meth:`PrescribedMotion.crossing_times` (where
-``y(t)`` changes direction or crosses a given level) and :meth:`PrescribedMotion.max_speed` (the
-largest wall speed, from which the direct simulation's ``epsilon`` sets the
-particle's initial speed).
+The engines get numpy functions ``y``, ``dy`` (and ``d2y``) and
+:meth:`PrescribedMotion.module`, a generated module with the jitted ``y_of_t(t)``,
+``dy_of_t(t)``, ``d2y_of_t(t)`` and ``d3y_of_t(t)`` that kernel templates bind with
+``import motion  # slowfast: bind`` (the constants ``mp`` as an array argument); also
+:meth:`~PrescribedMotion.turning_times`, :meth:`~PrescribedMotion.crossing_times` and
+:meth:`~PrescribedMotion.max_speed` (from which ``epsilon`` sets the particle's speed).
 """
 
 from __future__ import annotations

@@ -1,43 +1,25 @@
 """Growth rates in closed form for a prescribed motion, derived from the description.
 
-**Scheduled switches** (e.g. the ROB). Time is cut into stages of a schedule of
-period ``P_s``; stage ``i`` starts at ``S_i = P_s (f_0 + ... + f_{i-1})`` of each
-cycle and lasts ``L_i = f_i P_s``. At its start the fast motion enters component
-``c`` with probability ``p_c(y_in) = V_c(y_in) / sum V(y_in)`` (the derivation's
-split law) and ``J = E_p**(d/2) V_c(y_in)`` is fixed; at its end
-``E_p = (J / V_c(y_out))**(2/d)``. So ``ln E_p`` gains, per stage,
-
-    g_c = (2/d) ln(V_c(y_in) / V_c(y_out)),   y_in = y(s + S_i), y_out = y(s + S_i + L_i),
-
-with probability ``p_c(y_in)``, independently of ``E_p`` and of the other stages
-(``s`` is the cycle's start time). The gains add up over cycles, so with the
-cycle start ``s`` uniform over the motion's period ``P_m`` (the ROB formula's ``theta``):
+The formulas are in docs/explanation/driven.md ("The theory, where it has a closed form").
+**Scheduled switches** (the ROB): per stage, ``ln E_p`` gains
+``g_c = (2/d) ln(V_c(y_in) / V_c(y_out))`` with probability ``p_c(y_in)``; with the cycle
+start ``s`` uniform over the motion's period ``P_m``,
 
 * ``log_energy_rate  = (1/P_s) < sum_i E[g | s] >_s``                  (slope of ``<ln E_p>``)
 * ``variance_rate    = (1/P_s) < sum_i Var[g | s] >_s``                (slope of ``Var ln E_p``)
 * ``mean_energy_rate = (1/P_s) < sum_i ln E[exp(g) | s] >_s``          (slope of ``ln <E_p>``)
 
-each an integral over one motion period, evaluated with :func:`scipy.integrate.quad`.
-Why ``s`` is uniform: the model's default schedule phase is uniform in
-``[0, P_s)``, and then the cycle starts of the whole ensemble up to time ``T`` cover
-``[-P_s, T]`` uniformly, so the phase average holds whatever the ratio of the two
-periods; a synchronised schedule needs ``P_s/P_m`` irrational (the ROB's is).
-For the paper's ROB the first line is the closed form of docs/explanation/driven.md.
+each an integral over one motion period (:func:`scipy.integrate.quad`). ``s`` is uniform
+because the model's default schedule phase is uniform in ``[0, P_s)``; a synchronised
+schedule needs ``P_s/P_m`` irrational (the ROB's is).
 
-Small amplitude: with ``y = ybar + s u(t)`` (``ybar`` the motion's time average,
-``s = 1`` the given motion), sympy expands each stage's ``E[g]``, ``Var[g]`` and
-``ln E[exp g]`` to second order in ``s``; the phase averages of the quadratic
-terms are the motion's autocorrelation ``C(tau) = <u(t) u(t + tau)>`` at lags
-``0`` and ``L_i`` (first-order terms average to 0). ROB: ``lambda ~ A**2 (1 - cos
-Delta) / T_p``.
+Small amplitude: with ``y = ybar + s u(t)``, sympy expands each stage's ``E[g]``,
+``Var[g]`` and ``ln E[exp g]`` to second order in ``s``; the phase averages of the
+quadratic terms are the autocorrelation ``C(tau) = <u(t) u(t + tau)>`` at lags ``0`` and
+``L_i``. ROB: ``lambda ~ A**2 (1 - cos Delta) / T_p``.
 
-**No switches, every component ergodic** (the stadium): ``J`` is conserved and
-``E_p(t) = (J / V(y(t)))**(2/d)`` is bounded: all three rates are 0 in the adiabatic
-limit.
-
-**Leaky captures and releases** (the mushroom): the hazard depends on the path and
-the releases on the capture point; there is no closed form here, and
-:func:`theory` says so in one line (use the model).
+**No switches, every component ergodic** (the stadium): all three rates are 0.
+**Leaky captures and releases** (the mushroom): no closed form; :func:`theory` says so.
 """
 
 from __future__ import annotations

@@ -78,9 +78,8 @@ def borrowed(typingctx, tup):
     holds no reference (a null meminfo), for a caller that keeps the arrays alive.
 
     Why: an array reaching a function inlined into a loop is bound to a new name on
-    every pass, and each binding costs an atomic reference count pair (measured: 8 %
-    of the driven ROB model, whose pieces cost about 45 ns); a view without a meminfo
-    costs none.
+    every pass, and each binding costs an atomic reference count pair; a view without a
+    meminfo costs none.
     """
     if not isinstance(tup, types.BaseTuple):
         return None

@@ -1,35 +1,16 @@
 """The Markov-switching (random) model: an ensemble of piecewise-deterministic members.
 
 Each member carries its bar state ``(y, v)``, its component and that component's
-invariant ``J``; between events it follows the averaged law of its component
-(see :mod:`._kernels` for the integrator and event location). Everything comes
-from :func:`slowfast.symbolic.numeric.compile_laws`; no billiard is named here.
+invariant ``J``; between events it follows the averaged law of its component (the
+integrator and event location: :mod:`.slow_springy`). Everything comes from
+:func:`slowfast.symbolic.numeric.compile_laws`; no billiard is named here.
 
-What the initial state draws (docs/explanation/random-model.md), in order, from the run's Generator:
-
-1. the bar: :func:`slowfast.analysis.ensembles.bar_states` (energy
-   ``fraction * E`` on the bar's level of ``U``, uniform phase of its motion unless
-   ``bar_phase`` fixes it), ``E_p = E - E_b``;
-2. the schedule phase (schedules only): ``phase="synchronised"`` puts every
-   member at the start of stage 0 at ``t = 0`` (all split at ``t = j * period``);
-   ``"random"`` gives each member an offset uniform in ``[0, period)``; a number
-   ``f`` in ``[0, 1)`` offsets every member by ``f * period``;
-3. the component, ``initial="volume"`` (default): among the components available
-   at the member's time 0 -- the active stage's components for a schedule, else
-   every component -- with probability proportional to its phase volume at
-   ``y(0)``; for a leaky component with a trapped partner, ``P(trapped) =
-   V_ell(w(y0)) / V(y0)`` and ``P(leaky) = V_c(y0) / V(y0)``. ``"equal"`` draws the
-   available components with equal probability; ``"chaotic"`` never starts a
-   member trapped (leaky systems; same as ``"volume"`` otherwise);
-4. release labels of members that start trapped: ``w_r`` with density
-   proportional to ``label_density(w) = -dV_ell/dw`` on ``(w(y0), w_max)``, ``w_max``
-   the largest control value over the reachable range (mushroom: ``h``), by
-   inverting the tabulated cumulative density; such a member is released when
-   ``w(y(t))`` reaches ``w_r``;
-5. an Exp(1) capture threshold per member and one 64-bit seed per member for the
-   in-kernel splitmix64 stream (splits, thresholds after releases).
-
-Everything is drawn from the Generator in bulk before the kernel runs, and the
+The initial state draws, in order, from the run's Generator: the bar
+(:func:`slowfast.analysis.ensembles.bar_states`, ``E_p = E - E_b``), the schedule phase
+(``phase``), the component (``initial``), the release labels of members that start
+trapped, and an Exp(1) capture threshold and a 64-bit seed per member for the in-kernel
+splitmix64 stream; each step is described in docs/explanation/random-model.md ("How an
+initial ensemble is drawn"). Everything is drawn in bulk before the kernel runs and the
 kernel's randomness is per member, so a seed gives the same numbers whatever
 ``numba.get_num_threads()`` is.
 """
@@ -63,17 +44,13 @@ def bar_frequency(laws: NumericLaws) -> float:
 
 @dataclass(frozen=True)
 class Conventions:
-    """The choices the paper leaves open, as options (see the module docstring).
+    """The choices the paper leaves open, as options (docs/explanation/random-model.md).
 
-    ``dt`` is the RK4 step (``None``: the bar period :attr:`Model.bar_period`
-    over :attr:`steps_per_period`); ``project`` keeps the projection onto the
-    invariant level on (switch it off only to measure the bare integrator).
-
-    Why 24 steps per bar period: ``benchmarks/dt_study.py`` (10 runs, same
-    seeds) gives the same rates at 16, 24, 40 and 80 steps, within 0.8 % for
-    the mushroom (0.9 E: 1.382, 1.382, 1.373, 1.384e-4) and 0.3 % for the ROB;
-    a multiple of 8 keeps the default sample times (every eighth of a period) on
-    step ends.
+    ``dt`` is the RK4 step (``None``: the bar period :attr:`Model.bar_period` over
+    :attr:`steps_per_period`, 24 by default: the step study on that page; a multiple of
+    8 keeps the default sample times, every eighth of a period, on step ends);
+    ``project`` keeps the projection onto the invariant level on (switch it off only to
+    measure the bare integrator).
     """
 
     phase: str | float = "synchronised"

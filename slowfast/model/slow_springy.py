@@ -1,51 +1,22 @@
 """Slow law of the model kernel: the springy wall, ``(y, v)`` under the averaged force.
 
-A template bound to a system's laws module (``laws``) and then into
-:mod:`.kernel_template` as its ``slow`` module by :func:`._kernels.build_kernel`; it
-is not imported directly. The potential is the description's own: ``U`` and ``U'``
-come from the laws module, so nothing here assumes a spring constant.
+A template bound to a system's laws module (``laws``) and into :mod:`.kernel_template` as
+its ``slow`` module by :func:`._kernels.build_kernel`; it is not imported directly. ``U``
+and ``U'`` come from the laws module, so nothing here assumes a spring constant.
 
-A member's slow state is the bar ``(y, v)`` and ``E_p`` (:data:`._kernels.Y`,
-:data:`._kernels.V`, :data:`._kernels.EP`); a sample records ``y``, ``v`` and ``E_p``.
+A member's slow state is ``(y, v)`` and ``E_p`` (:data:`._kernels.Y`, :data:`._kernels.V`,
+:data:`._kernels.EP`); a sample records ``y``, ``v`` and ``E_p``.
 
-Integration (why this scheme): between events a member in a non-trapped
-component ``c`` follows the averaged equation ``y'' = -U'(y) + (2/d) E_p g_c(y)`` with
-``E_p = E - v**2/2 - U(y)`` (total energy exact by construction; only ``g = G'/G``
-is needed, never the tabulated ``G``); a trapped member moves freely with ``E_p``
-frozen. Each step is classical RK4 followed by one Newton projection of ``(y, v)``
-along the gradient onto the segment's orbit: ``J(y, v) = J`` fixed at the
-segment's start (trapped: ``E_b`` fixed). That orbit is also the level
-``v**2/2 + U_eff(y; J) = E``, so ``J`` and the effective energy stay at their
-segment values to round-off, and what remains of the RK4 error is a phase error
-of order ``dt**4`` per unit time (measured by a convergence test). A step that ends
-far off the orbit (``STIFF``) is halved until it does not: where a gas holds the bar at
-a vanishing volume its force has no bound, and a step at the bar's own pace blew up
-there (members of a piston under a constant force started a hair from the ceiling). Projection
-reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on the
-step's dependency chain). Each stage gets ``g`` from one ``force_terms`` call, a
-read of the component's shared cubic table where :func:`compile_laws` built one
-(the whole step is a latency-bound chain, so one index computation per stage
-matters).
-
-The capture hazard is not integrated in time: ``max(0, rho(y) v) dt = max(0, rho
-dy)``, so over a stretch where ``y`` is monotone it is a difference of the
-tabulated integrals ``R+ = int max(0, rho) dy`` and ``R- = int max(0, -rho) dy``
-(``capture_integrals``), and a step that contains a turning point is split there
-(the turning point from the step's cubic Hermite path). Why: the hazard lives in
-the narrow band of ``y`` where the throat opens, which the bar crosses in about
-one step; integrating it as an RK4 component made the mushroom's rates depend on
-the step (measured: 0.9 E rate 1.31e-4 at 40 steps per bar period, 1.40e-4 at
-80, and the 24-step runs never reached the fit window).
-
-Events are located to round-off by re-stepping from the step start with a
-shorter step (Illinois regula falsi on the step length): a capture when the
-integrated hazard reaches the member's Exp(1) threshold, a release when the
-control ``w(y)`` climbs back to the member's label. A release is looked for at
-the step's end and, when the step contains the bar's turning point, there too:
-a trapped orbit's largest ``w`` is often at its turning point, so labels just
-below it would otherwise be found only when a step happens to end near it
-(counted as ``turning_returns``). Schedule boundaries and output
-times are hit exactly by shortening the step that would pass them.
+The scheme (RK4 plus a Newton projection onto the segment's orbit ``J(y, v) = J``, steps
+halved where they end ``STIFF`` off it, the capture hazard as a difference of tabulated
+integrals of ``max(0, ±rho)``, events located by Illinois regula falsi on the step length)
+is described in docs/explanation/random-model.md. Details of this implementation: the
+projection reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on
+the step's dependency chain); each RK4 stage gets ``g = G'/G`` from one ``force_terms``
+call (the step is a latency-bound chain); a step containing the bar's turning point is
+split there for the hazard, and a release is looked for there too (counted as
+``turning_returns``), since a trapped orbit's largest ``w`` is often at that point.
+Schedule boundaries and output times are hit exactly by shortening the step.
 """
 
 from __future__ import annotations

@@ -1,27 +1,23 @@
 """Drawing a system: its table, a member's path, the boundary map, an animation.
 
-Every ``plot_*`` function draws on the matplotlib ``ax`` it is given (default: a new
-figure from ``matplotlib.pyplot``) and returns it; nothing here chooses a backend.
-:func:`animate` writes a file and returns its path. Each artist carries a ``gid``
-(``"wall"``, ``"arc"``, ``"disk"``, ``"bar"``, ``"bar-range"``, ``"gap"``, ``"throat"``,
-``"path"``, ``"bar-position"``, ``"map"``), so a test or a caller can find what was drawn.
+Every ``plot_*`` function draws on the ``ax`` it is given (default: a new pyplot figure)
+and returns it; nothing here chooses a backend. :func:`animate` writes a file and returns
+its path. Each artist carries a ``gid`` (``"wall"``, ``"arc"``, ``"disk"``, ``"bar"``,
+``"bar-range"``, ``"gap"``, ``"throat"``, ``"path"``, ``"bar-position"``, ``"map"``), so a
+test or a caller can find what was drawn.
 
-Where a path comes from (:func:`member_path`, said in :attr:`MemberPath.source`):
+Where a path comes from (:func:`member_path`, said in :attr:`MemberPath.source`; see also
+docs/reference/report.md, "Drawing a system"):
 
-* ``m=None``: the frozen billiard, the bar held at ``y_b`` -- straight flights and
-  specular reflections traced exactly in numpy (:mod:`slowfast.direct.billiard`), at
-  unit speed in a random direction unless ``state`` gives one; no compile, seconds.
-* ``m=<mass ratio>``: the direct simulation, a member drawn as ``direct_runs`` draws
-  them (:func:`slowfast.direct.engine.initial_states`) and run by the generic kernel's
-  checking build (:mod:`slowfast.direct.stress`), which records every event's state
-  ``(t, x, y, v_x, v_y, y_b, v_b)`` and checks every invariant after each; a violation
-  is an error. Its first use compiles that build (about half a minute, then cached).
-  Between events the particle flies straight and the bar moves alone in the table's own
-  slow wall (``table.wall``, :mod:`slowfast.direct.walls`): the exact rotation of a
-  harmonic spring, ``y'' = -U'(y)`` integrated (:func:`bar_motion`) for any other
-  potential. That is how frames
-  between events are placed; a sticking episode's flight (the particle riding the bar)
-  is drawn as its chord.
+* ``m=None``: the frozen billiard, the bar held at ``y_b``, traced exactly in numpy
+  (:mod:`slowfast.direct.billiard`), at unit speed in a random direction unless ``state``
+  gives one.
+* ``m=<mass ratio>``: a member drawn as ``direct_runs`` draws them and run by the generic
+  kernel's checking build (:mod:`slowfast.direct.stress`), which records every event's
+  state ``(t, x, y, v_x, v_y, y_b, v_b)`` and raises on a violated invariant; its first
+  use compiles that build (about half a minute, then cached). Between events the bar
+  moves alone in ``table.wall`` (:func:`bar_motion`); a sticking episode's flight (the
+  particle riding the bar) is drawn as its chord.
 """
 
 from __future__ import annotations
@@ -252,8 +248,7 @@ def bar_motion(wall: Harmonic | Smooth | None, y: np.ndarray, v: np.ndarray,
     """The bar's ``(y, v)`` a time ``dt`` after ``(y, v)``, alone in ``wall``: the exact
     rotation for a harmonic spring, RK4 on ``y'' = -U'(y)`` for another potential (the
     same number of steps for every entry, at least 200 per radian of the fastest
-    frequency ``sqrt(U'')`` the bars' energy reaches: on the quartic ROB, measured 2e-12
-    over a bar period and 6e-12 over four), free flight without a wall."""
+    frequency ``sqrt(U'')`` the bars' energy reaches), free flight without a wall."""
     from ..direct.walls import Harmonic
 
     y, v, dt = (np.asarray(a, float) for a in np.broadcast_arrays(y, v, dt))

@@ -1,18 +1,10 @@
 """Figures: Delta KE overlays, rates against sqrt(m), level-set portraits.
 
-Two kinds of function:
-
-* ``plot_*`` draw on the matplotlib ``ax`` they are given (default: a new figure from
-  ``matplotlib.pyplot``, so notebooks show it inline) and return the axes they drew
-  on. Nothing here chooses a backend: that is the caller's business (the ``slowfast``
-  command uses Agg).
-* :func:`delta_ke_overlay`, :func:`rates_vs_sqrt_m` and :func:`level_set_portrait`
-  write the reports' PNG files: the same drawing on a :class:`matplotlib.figure.Figure`
-  made without pyplot (no global figure state, nothing to close, any backend).
-
-Error bars, bands and the ± in legends follow :mod:`slowfast.analysis.uncertainty`: one
-standard error of the mean over runs for rates and curves, the fit's standard error for
-a fitted m -> 0 limit.
+``plot_*`` draw on the ``ax`` they are given (default: a new pyplot figure, so notebooks
+show it inline) and return it; nothing here chooses a backend. :func:`delta_ke_overlay`,
+:func:`rates_vs_sqrt_m` and :func:`level_set_portrait` write the reports' PNG files, the
+same drawing on a :class:`matplotlib.figure.Figure` made without pyplot (no global state,
+any backend). Error bars, bands and legends' ± follow :mod:`slowfast.analysis.uncertainty`.
 """
 
 from __future__ import annotations

@@ -1,16 +1,14 @@
 """One independent run of the model or of the direct simulation, on either wall, as a
 sweep task.
 
-The wall is springy (the bar moves under the description's potential: :func:`model_run`,
-:func:`direct_run`, :func:`model_curves`, :func:`direct_curves`) or prescribed (the bar
-follows ``y(t)``: :func:`drive_model_run`, :func:`drive_direct_run`). Whatever the wall,
-run ``run`` of ``runs`` uses the ``run``-th generator of ``SeedSequence(seed).spawn(runs)``,
-so a run computed on any worker is the same numbers as the same run computed in-process;
-the run is reduced at once to ensemble curves (springy: ``delta_ke``, its standard error,
-``mean_Eb``; prescribed: the moments of ``ln(E_p/E_p(0))`` and snapshots of it), so its
-output is small whatever the ensemble size, and every member's arrays go, on request, to
-a :class:`~slowfast.analysis.members.MemberSpool` as they are made (the direct simulation
-of a springy wall is advanced in member batches, the models in chunks of samples).
+Springy wall: :func:`model_run`, :func:`direct_run`, :func:`model_curves`,
+:func:`direct_curves`; prescribed: :func:`drive_model_run`, :func:`drive_direct_run`.
+Run ``run`` of ``runs`` uses the ``run``-th generator of ``SeedSequence(seed).spawn(runs)``,
+so it gives the same numbers on any worker. A run is reduced at once to ensemble curves
+(springy: ``delta_ke``, its standard error, ``mean_Eb``; prescribed: the moments of
+``ln(E_p/E_p(0))`` and snapshots), so its output is small whatever the ensemble size;
+members' arrays go, on request, to a :class:`~slowfast.analysis.members.MemberSpool` as
+they are made.
 """
 
 from __future__ import annotations

@@ -1,25 +1,18 @@
 """The bar alone on its potential: turning points, period and position at a phase.
 
-A :class:`BarPotential` is the description's ``U(y)`` at fixed parameters, with the
-slow variable's reachable range (:meth:`slowfast.spec.System.reachable_range`). The
-bar with energy ``E_b`` moves between its *ends*: on each side the turning point
-``U(y) = E_b``, or, on a side where a component's volume vanishes before ``U``
-confines (a piston held up by its gas), that end of the range, where the bar turns
-back as at a wall.
+A :class:`BarPotential` is the description's ``U(y)`` at fixed parameters, with the slow
+variable's reachable range (:meth:`slowfast.spec.System.reachable_range`). The bar with
+energy ``E_b`` moves between its *ends*: on each side the turning point ``U(y) = E_b``,
+or, where a component's volume vanishes before ``U`` confines (a piston held up by its
+gas), that end of the range, where the bar turns back as at a wall.
 
-The time along the orbit is the quadrature ``t = ∫ dy / sqrt(2 (E_b - U))``. With
-``y = c + h sin(theta)`` (``c``, ``h`` the middle and half-width of the orbit) the
-integrand ``h cos(theta) / sqrt(2 (E_b - U))`` is smooth up to both ends (the
-inverse square root at a simple turning point cancels against ``cos(theta)``), so
-composite Gauss-Legendre on ``theta`` converges fast: the harmonic period comes out
-within about 1e-13 of ``2 pi / sqrt(k)`` (what is left is the rounding of ``E_b - U``
-next to the turning points). The position at a given time is the root of
-that integral (Newton's method on ``theta``, safeguarded by bisection), and the
-velocity ``v = ± sqrt(2 (E_b - U(y)))`` puts the state on the level ``E_b`` to
-rounding.
-
-A quadratic ``U = U0 + k (y - c)**2 / 2`` keeps its closed forms (``y = c + sqrt(2
-(E_b - U0) / k) cos(phi)``), so seeded harmonic runs draw the same numbers as before.
+The time along the orbit, ``t = ∫ dy / sqrt(2 (E_b - U))``, is taken with ``y = c + h
+sin(theta)`` (``c``, ``h`` the orbit's middle and half-width): the integrand is then
+smooth up to both ends, so composite Gauss-Legendre on ``theta`` converges fast. The
+position at a given time is the root of that integral (Newton on ``theta``, safeguarded by
+bisection), and ``v = ± sqrt(2 (E_b - U(y)))`` puts the state on the level to rounding. A
+quadratic ``U = U0 + k (y - c)**2 / 2`` uses its closed forms (``y = c + sqrt(2 (E_b -
+U0) / k) cos(phi)``).
 """
 
 from __future__ import annotations

@@ -108,8 +108,8 @@ def tabulate(
     slopes = np.broadcast_to(np.asarray(g(nodes), dtype=float), nodes.shape).copy()
     table = LogGTable(nodes, cum, slopes, 0.0)
     # measure: G at panel midpoints against adaptive quadrature from 0, summed over the
-    # stretches between consecutive probes outwards from 0 (one quad per stretch: a quad
-    # from 0 to every probe cost ten times the CPU for the same measured error)
+    # stretches between consecutive probes outwards from 0 (one quad per stretch, not one
+    # from 0 to every probe: the same error for far less CPU)
     probe = 0.5 * (a + b)[:: max(1, len(a) // 200)]
 
     def stretch(u: float, v: float) -> float:

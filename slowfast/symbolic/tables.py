@@ -1,37 +1,27 @@
 """Several functions of ``y`` tabulated on one set of panels, read with one index.
 
-Why: a model kernel evaluates the force ``g = G'/G``, the capture density and
-``log G`` of a component at the same ``y`` several times per RK4 step. Where these
-are big closed forms (``Piecewise``/``Min``/``acos``/``sqrt``, a shared
-denominator) or, for ``log G``, already a table, one cubic per panel and per
-function, found by one index computation, is several times cheaper.
+Why: a model kernel evaluates ``g = G'/G``, the capture density and ``log G`` of a
+component at the same ``y`` several times per RK4 step; where these are big closed forms
+(``Piecewise``/``Min``/``acos``/``sqrt``), one cubic per panel and function, found by one
+index computation, is cheaper.
 
-Layout. ``[lo, hi]`` is cut into ``cells`` equal cells, so the cell of ``y`` is
-arithmetic (no binary search). Each cell is split at every breakpoint inside it
-(the kinks, where a ``Piecewise``/``Min`` switches: slopes may jump there, values
-must not) and then bisected where the measured error is too large, so panels are
-graded towards kinks where a function behaves like ``sqrt(distance)`` (the
-capture density where the throat reaches ``h``). A cell with one panel is read
-directly; a refined cell by bisection over its panels.
+Layout: ``[lo, hi]`` is cut into ``cells`` equal cells (the cell of ``y`` is arithmetic);
+each cell is split at the breakpoints inside it (kinks of a ``Piecewise``/``Min``: slopes
+may jump there, values must not) and bisected while a panel's probe error exceeds ``tol``
+times the function's scale, unless it is within 8x of the closed form's own rounding
+(measured by moving ``y`` a few ulps) or the panel is at ``min_width``; so panels are
+graded towards ``sqrt``-like kinks, where the error ends at about ``sqrt(min_width)``
+times the scale. A refined cell is read by bisection over its panels.
 
-Per panel a function's cubic passes through its closed-form values at four
-equally spaced points (ends included, so the table is continuous; slopes may
-jump at kinks as the functions do). Values only, because the derivative of such
-closed forms is often ``0 * inf`` where a ``Min`` is saturated (``w = h``: a
-``Heaviside`` times ``1/sqrt(1 - w**2)``), and the four-point cubic is as accurate
-as a Hermite one (error ``~ h**4 f'''' / 2000``). A panel is bisected while its
-probe error exceeds ``tol`` times the function's scale, unless the error is
-already within 8x of the closed form's own rounding (measured by moving ``y`` a
-few ulps) or the panel is at ``min_width``. Next to a ``sqrt`` kink the error
-therefore ends at about ``sqrt(min_width)`` times the function's scale, on a set
-of width ``min_width``. Integrals (``log G = integral_0^y g``) are Hermite cubics
-on the same panels: node values by 12-point Gauss-Legendre on every panel, exact
-slopes from the integrand (evaluated a few ulps inside each panel).
+A function's cubic passes through its values at four equally spaced points per panel
+(values only: the derivative of such closed forms is often ``0 * inf`` where a ``Min`` is
+saturated, and the four-point cubic is as accurate as a Hermite one). Integrals (``log G =
+integral_0^y g``) are Hermite cubics on the same panels: node values by 12-point
+Gauss-Legendre, slopes from the integrand a few ulps inside each panel.
 
-Errors are measured, not assumed: :attr:`CubicTable.max_error` is the largest
-absolute difference from the closed form (integrals: from Gauss-Legendre on
-``[node, probe]``) over five probes in every final panel; ``scale`` is the
-largest ``|f|`` seen, so ``max_error / scale`` is the relative error reported.
+:attr:`CubicTable.max_error` is the largest absolute difference from the closed form
+(integrals: from Gauss-Legendre) over five probes in every final panel; ``scale`` is the
+largest ``|f|`` seen.
 """
 
 from __future__ import annotations
