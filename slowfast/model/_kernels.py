@@ -1,26 +1,14 @@
 """The Markov-switching model's kernel: state layouts, the member streams, ``build_kernel``.
 
-One kernel template (:mod:`.kernel_template`) serves both regimes; what differs is the
-*slow law* bound into it as a module:
+One kernel template (:mod:`.kernel_template`) serves both regimes, with a *slow law* bound
+into it as a module: :mod:`.slow_springy` (the bar ``(y, v)`` under the averaged force of
+the description's ``U(y)``) or :mod:`.slow_prescribed` (``y = y(t)`` given, a member
+carries ``ln E_p``). The template holds what every member does whatever moves ``y``; the
+slow law holds the state it adds, what a sample records, how a member moves towards the
+next stop and how a capture or release on the way is located.
 
-* :mod:`.slow_springy` -- the springy wall: the bar ``(y, v)`` follows the averaged
-  force of the description's potential ``U(y)`` (``U``, ``U'`` from the laws module);
-* :mod:`.slow_prescribed` -- the prescribed path: ``y = y(t)`` is given (the driven
-  regime), a member carries ``ln E_p`` and its events are exact on the path.
-
-The template holds what every member does whatever moves ``y``: the component and its
-invariant ``J``, the capture hazard and threshold, scheduled splits, capture and
-release, the splitmix64 stream, the samples on the grid and the parallel loop over
-members. The slow law holds the state it adds, what a sample records, how the member
-moves towards the next stop (a schedule boundary or a sample time) and how a capture
-or release on the way is located.
-
-The springy integration scheme and its event location are described in
-:mod:`.slow_springy`, the prescribed path's in :mod:`.slow_prescribed`.
-
-Randomness: each member owns a splitmix64 stream (its 64-bit state is part of
-the member state), so results do not depend on how members are spread over
-threads.
+Each member owns a splitmix64 stream (its 64-bit state is part of the member state), so
+results do not depend on how members are spread over threads.
 """
 
 from __future__ import annotations

@@ -1,33 +1,29 @@
 """Template of the model kernel: one member loop, compiled per system and slow law.
 
-:func:`slowfast.model._kernels.build_kernel` binds ``laws`` below to the system's
-generated laws module (:func:`slowfast.symbolic.numeric.compile_laws`) and ``slow``
-to a bound slow law (:mod:`.slow_springy`, the springy wall; :mod:`.slow_prescribed`,
-the prescribed path) with :func:`slowfast.cache.specialise`, so numba compiles both
-into these loops and caches the result. This file is not imported directly.
+:func:`slowfast.model._kernels.build_kernel` binds ``laws`` below to the system's generated
+laws module (:func:`slowfast.symbolic.numeric.compile_laws`) and ``slow`` to a bound slow
+law (:mod:`.slow_springy`, :mod:`.slow_prescribed`) with :func:`slowfast.cache.specialise`,
+so numba compiles both into these loops and caches the result. Not imported directly.
 
-Written once here, whatever moves ``y``: the component and its invariant ``J``, the
-rule tables, the scheduled splits, capture (``E_p`` frozen, the label ``w(y)``) and
-release (``J`` from ``E_p`` there, a new Exp(1) threshold), the splitmix64 stream,
-the samples on the grid and the parallel loop over members. The slow law supplies,
-as jitted functions of its module:
+Written once here: the component and its invariant ``J``, the rule tables, scheduled
+splits, capture (``E_p`` frozen, the label ``w(y)``) and release (``J`` from ``E_p``
+there, a new Exp(1) threshold), the splitmix64 stream, the samples and the parallel loop
+over members. The slow law supplies, as jitted functions of its module (``e`` the fast
+energy variable, ``E_p`` or ``ln E_p``):
 
-* ``load(row, t, law)`` / ``store(row, y, v, e)``: its columns of a member's float
-  state, as ``(y, v, e)`` with ``e`` the fast energy variable (``E_p`` or ``ln E_p``);
+* ``load(row, t, law)`` / ``store(row, y, v, e)``: its columns of a member's float state;
 * ``record(rec, i, j, t_j, c, logJ, e, y, v, law)``: what sample ``j`` holds;
 * ``energy(c, logJ, e, y, v)``: ``e`` of the current state (trapped: frozen) and
   ``log_invariant(c, e, y)``: ``ln J`` of component ``c`` there;
 * ``segment_end(c, logJ, e, y, v, diag)``: its checks where a segment ends;
 * ``advance(c, r, rc, logJ, e, y, v, H, theta, label, fresh, t, t_target, law)``: one
   move towards ``t_target`` (a sample time or a stage boundary), returning ``(event, t,
-  y, v, H, reached, fresh, converged, f, moved, note)`` with a capture (event 1) or
-  release (2) located on the path, ``f`` the event function there, ``moved`` the moves
-  made (counted in ``N_ADVANCE``) and ``note`` a counter column of the law's to add one
-  to (-1: none). It takes no arrays but those in ``law``, which the template hands it
-  as views without a reference count (:func:`._kernels.borrowed`).
+  y, v, H, reached, fresh, converged, f, moved, note)`` as :func:`.slow_springy.advance`
+  documents. It takes no arrays but those in ``law``, which the template hands it as
+  views without a reference count (:func:`._kernels.borrowed`).
 
-``law`` is the slow law's run-time arguments (a tuple) and ``rec`` the tuple of
-sample arrays it writes.
+``law`` is the slow law's run-time arguments (a tuple) and ``rec`` the tuple of sample
+arrays it writes.
 """
 
 from __future__ import annotations

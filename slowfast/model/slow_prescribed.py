@@ -1,29 +1,20 @@
 """Slow law of the model kernel: the prescribed path ``y = y(t)`` (the driven regime).
 
-A template bound to a system's laws module (``laws``) and to the generated module of
-the prescribed motion (``motion``, :meth:`slowfast.driven.motion.PrescribedMotion.module`), and
-then into :mod:`.kernel_template` as its ``slow`` module by
-:func:`._kernels.build_kernel`; it is not imported directly.
+A template bound to a system's laws module (``laws``) and to the prescribed motion's
+generated module (``motion``, :meth:`slowfast.driven.motion.PrescribedMotion.module`), then
+into :mod:`.kernel_template` as its ``slow`` module by :func:`._kernels.build_kernel`; it
+is not imported directly.
 
-With ``y(t)`` prescribed there is no equation of motion for ``y``. In an ergodic or
-leaky component the invariant ``J`` is fixed and ``ln E_p(t) = (2/d) (ln J - ln
-G_c(y(t)))``; a trapped member keeps its ``E_p``. A member's slow state is ``ln E_p``
-(:data:`._kernels.ENERGY`), and a sample records ``ln E_p``. The member moves through
-*pieces* of time: between consecutive ``breaks`` (the times where ``y(t)`` turns and
-where it crosses a value of ``y`` at which a control ``w(y)`` turns, computed once per
-motion in Python), so on a piece both ``y(t)`` and every ``w(y(t))`` are monotone;
-pieces also end at the schedule's stage boundaries and at the sample times. On a piece:
-
-* a leaky member's integrated capture hazard is ``max(0, rho dy)`` along the
-  monotone path, the difference of the tabulated ``R+``/``R-`` at its ends (as the
-  springy law does); if it reaches the member's Exp(1) threshold the capture
-  time is located on the prescribed path (Illinois on ``t``; the accumulated
-  hazard is monotone in ``t``);
-* a trapped member is released where ``w(y(t))`` climbs back to its label: since
-  ``w(y(t))`` is monotone on the piece, it happens on this piece exactly when
-  ``w`` at the piece's end reaches the label (located the same way).
-
-Every event is therefore exact in time to round-off, whatever the sample spacing.
+In an ergodic or leaky component ``J`` is fixed and ``ln E_p(t) = (2/d) (ln J - ln
+G_c(y(t)))``; a trapped member keeps its ``E_p``. A member's slow state, and what a sample
+records, is ``ln E_p`` (:data:`._kernels.ENERGY`). A member moves through *pieces* of time
+between consecutive ``breaks`` (where ``y(t)`` turns and where it crosses a ``y`` at which
+a control ``w(y)`` turns, computed once per motion in Python), also ended at stage
+boundaries and sample times, so on a piece ``y(t)`` and every ``w(y(t))`` are monotone.
+On a piece a leaky member's hazard is the difference of the tabulated ``R+``/``R-`` at its
+ends, and a trapped member is released there exactly when ``w`` at its end reaches the
+label; either event is located by Illinois on ``t``, so every event is exact in time to
+round-off whatever the sample spacing.
 """
 
 from __future__ import annotations
