@@ -2,15 +2,13 @@
 :class:`~slowfast.analysis.results.RunSet` (a springy wall) and
 :class:`~slowfast.analysis.growth.DriveSet` (a prescribed one).
 
-A result holds its provenance as ``attrs`` (system, method, parameters as
-``param_<name>``, seed, members, the call that made it, times), says how figures name it
+A result holds its provenance as ``attrs``, names itself in figures
 (:attr:`Provenance.label`), starts its :meth:`~Results.summary` from those attributes and
-goes to and from xarray and netCDF with units on every coordinate and variable. Its files
-carry a ``kind`` attribute, on which :func:`slowfast.analysis.results.open_results`
-dispatches; files written before ``kind`` existed are told apart by the variable each kind
-always holds (:attr:`Results.marker`). Per-member data (``keep="members"``,
-:mod:`slowfast.analysis.members`) is :attr:`Results.members` for every kind, read and
-written in chunks, never all in memory.
+goes to and from netCDF with units everywhere. Its files carry a ``kind`` attribute, on
+which :func:`slowfast.analysis.results.open_results` dispatches (files without one are
+told apart by :attr:`Results.marker`, the variable each kind always holds). Per-member
+data (:mod:`slowfast.analysis.members`) is :attr:`Results.members`, read and written in
+chunks.
 """
 
 from __future__ import annotations

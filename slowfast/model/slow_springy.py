@@ -9,8 +9,8 @@ A member's slow state is ``(y, v)`` and ``E_p`` (:data:`._kernels.Y`, :data:`._k
 
 The scheme (RK4 plus a Newton projection onto the segment's orbit ``J(y, v) = J``, steps
 halved where they end ``STIFF`` off it, the capture hazard as a difference of tabulated
-integrals of ``max(0, ±rho)``, events located by Illinois regula falsi on the step length)
-is described in docs/explanation/random-model.md. Details of this implementation: the
+integrals of ``max(0, ±rho)``) is described in docs/explanation/random-model.md. Events
+are located to round-off by Illinois regula falsi on the step length. Details: the
 projection reads ``(Q, Q')`` with ``Q = G**(-2/d)`` (``E_p = J**(2/d) Q``: no ``exp`` on
 the step's dependency chain); each RK4 stage gets ``g = G'/G`` from one ``force_terms``
 call (the step is a latency-bound chain); a step containing the bar's turning point is

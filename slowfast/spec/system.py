@@ -266,14 +266,12 @@ class System:
         doubling outward from the minimum. A quadratic ``U`` has its minimum in closed
         form.
 
-        Where ``U`` alone does not confine on one side (it stays below ``E`` however far
-        the bar goes, like ``g*y`` for a piston held up by its gas), the range ends on that
-        side where the first component's volume vanishes: the fast energy there would be
-        infinite, so the gas holds the bar back. The range then ends at the last position
-        where every volume is still positive. Where ``U`` confines, volumes must stay
-        positive up to ``U = E`` (checked by :meth:`resolve`), so a gas never shortens a
-        range that ``U`` sets. A potential that confines on neither count raises
-        :class:`~slowfast.errors.DescriptionError` naming the system.
+        Where ``U`` alone does not confine on one side (``g*y`` for a piston held up by its
+        gas), the range ends on that side at the last position where every volume is still
+        positive: the fast energy would be infinite beyond, so the gas holds the bar back.
+        Where ``U`` confines, :meth:`resolve` checks that volumes stay positive up to ``U =
+        E``, so a gas never shortens a range that ``U`` sets. A potential that confines on
+        neither count raises :class:`~slowfast.errors.DescriptionError` naming the system.
         """
         bar = self.bar_potential(params)
         return bar.y_range
