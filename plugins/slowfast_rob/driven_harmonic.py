@@ -1,28 +1,23 @@
 """Hooks of the ROB's driven kernel for a harmonic wall (a toolkit template).
 
 A prescribed ``y(t)`` with ``y'' = -k (y - a)`` (e.g. ``A sin(Omega t)``,
-:func:`slowfast.direct.toolkit.driven.harmonic`) is the springy bar of infinite mass:
-the same free motion between collisions, and a collision that leaves the wall as it
-was. So these hooks are the springy ``rob`` kernel's (:mod:`slowfast_rob.kernel`) with
-``k -> Omega^2`` and the collision law of a prescribed wall (:func:`wall.hit`, which
-also books the work), and the wall's state ``(Y, V)`` kept at the particle's time and
-advanced by the springy bar's exact rotation (:func:`~slowfast.direct.toolkit.advance_bar`,
-unbiased to round-off; the root search is the springy one). ``Y`` is the wall's height above the
-table's rest height, as in the other driven hooks; the springy numerics get it centred,
-``Y - a``.
+:func:`slowfast.direct.toolkit.driven.harmonic`) is the springy bar of infinite mass. So
+these are the springy ``rob`` kernel's hooks (:mod:`slowfast_rob.kernel`) with ``k ->
+Omega^2``, the prescribed wall's collision law (:func:`wall.hit`, which books the work)
+and the wall's state ``(Y, V)`` advanced by the springy bar's exact rotation
+(:func:`~slowfast.direct.toolkit.advance_bar`). ``Y`` is the wall's height above the
+table's rest height; the springy numerics get ``Y - a``.
 
-What a prescribed wall adds: the rotations' round-off would let the wall's phase wander
-from ``y(t)`` as a random walk, so every ``ANCHOR_EVENTS`` events the state is set
-from the motion itself at the phase time ``tau`` (``t`` reduced modulo the period, so
-to ``ulp(P)``, not ``ulp(t)``), which the hooks carry; the particle sits on the wall
-there, so it is moved to the wall's new height (a few ulps). The ride of a stuck particle
-ends where the wall's acceleration towards it vanishes (``Y`` crosses 0, as the springy
-bar's separation: :func:`~slowfast.direct.toolkit.separation_time`), its work
-``(V_end^2 - V_start^2)/2`` booked at each event of the ride.
+The rotations' round-off would let the wall's phase random-walk away from ``y(t)``, so
+every ``ANCHOR_EVENTS`` events the state is set from the motion itself at the phase time
+``tau`` (``t`` modulo the period, known to ``ulp(P)``), moving a particle on the wall
+with it (a few ulps). A stuck particle's ride ends where ``Y`` crosses 0
+(:func:`~slowfast.direct.toolkit.separation_time`), its work ``(V_end^2 - V_start^2)/2``
+booked at each event of the ride.
 
 Bound by :func:`slowfast.direct.toolkit.driven.compile_driven` with ``wall`` (the
-motion's numerics); :func:`slowfast_rob.driven.rob_driven_kernel` picks it when the
-motion is harmonic.
+motion's numerics); :func:`slowfast_rob.driven.rob_driven_kernel` picks it for a harmonic
+motion.
 """
 
 from collections import namedtuple

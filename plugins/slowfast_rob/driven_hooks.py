@@ -1,19 +1,16 @@
 """Hooks of the ROB's driven kernel (a toolkit template; see :mod:`slowfast_rob.driven`).
 
 Bound by :func:`slowfast.direct.toolkit.driven.compile_driven` with ``wall`` (the
-prescribed motion's numerics) and then into the driven event loop; never imported as
-itself. Its table record is :class:`slowfast_rob.kernel.RobTable` (the springy
-kernel's, same shape check).
+prescribed motion's numerics), then into the driven event loop; never imported as itself.
+Its table record is the springy kernel's :class:`slowfast_rob.kernel.RobTable`.
 
-The springy ``rob`` kernel's scheme with the bar's motion prescribed: the horizontal
-motion is a fixed schedule (four legs per period), away from the bar the vertical
-motion is folded between the fixed walls (bounces counted, not stepped through), and
-beside the bar one root search per collision finds the next collision after the wall
-on the way: ``f(s) = (2 Z - z_0) - w s - side y(tau + s)``, searched from the collision
-itself with the wall's state there (no evaluation at the start), so a fast particle's
-collision and wall hit cost about one evaluation of the motion
-(:func:`wall.first_root`). ``P.t_ref`` is the phase time of the cached wall state
-``(P.Y, P.V)``; ``S.have`` says it is the wall's state now (right after a collision).
+The springy ``rob`` kernel's scheme with the bar's motion prescribed: a fixed horizontal
+schedule, vertical motion folded between the fixed walls away from the bar, and beside
+it one root search per collision after the wall on the way, ``f(s) = (2 Z - z_0) - w s -
+side y(tau + s)``, started at the collision with the wall's state there, so a fast
+particle's collision and wall hit cost about one evaluation of the motion
+(:func:`wall.first_root`). ``P.t_ref`` is the phase time of the cached wall state ``(P.Y,
+P.V)``; ``S.have``: it is the wall's state now (right after a collision).
 """
 
 from collections import namedtuple
@@ -94,9 +91,8 @@ def next_event(tab, run, mem, P, S, tally):
         Zw, z, w, t_w = chamber(tab, side, yp, vy)
         s_free = S.t_free - t
         tb = INF
-        # one search per event at one call site (inlined, as the springy kernel's): the
-        # return leg after the wall (nearly every event of a fast particle) or the
-        # approach to the bar; a slow particle's catch-up search calls first_root
+        # one inlined search per event, as in the springy kernel; a slow particle's
+        # catch-up search calls first_root
         search = False
         alpha = z
         beta = w

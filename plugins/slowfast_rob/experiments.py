@@ -22,11 +22,8 @@ EXPERIMENT = Experiment(
         Reference("direct", 0.1, 0.0862, 0.0076, m=1e-5, source=SOURCE),
     ),
     note="rates should not depend on m",
-    # driven: the bar moved as y = A sin(9 t) (its springy frequency); A = 0.149 is the
-    # springy bar's amplitude for E_b(0) = 0.9 E
-    # The direct runs: epsilon = 1e-3 (a particle 1000 times faster than the bar, as in the
-    # springy runs at m = 1e-7), windows over which the costliest (fastest) members stay
-    # affordable; docs/explanation/driven.md has the epsilon scan
+    # driven: y = A sin(9 t), the springy frequency; epsilon = 1e-3 as the springy runs at
+    # m = 1e-7, over windows the fastest members keep affordable (docs/explanation/driven.md)
     driven=(
         Drive("0.05*sin(9*t)", t_max=400.0, quick_t_max=100.0,
               methods=("theory", "model", "direct"), epsilon=1e-3,

@@ -1,41 +1,28 @@
-"""ROB-specialised direct kernel: the generic kernel's contract, much less work.
+"""ROB-specialised direct kernel, written on :mod:`slowfast.direct.toolkit`.
 
-Written on the public kernel toolkit (:mod:`slowfast.direct.toolkit`): this module
-is the kernel's hooks module (``setup``, ``next_event``, ``apply``, ``finish``,
-bound into the toolkit's shared event loop) plus its table record (:func:`rob_record`)
-and frame (:func:`rob_frame`), which the plugin's :class:`~slowfast.direct.kernels.Kernel`
-names.
+The hooks (``setup``, ``next_event``, ``apply``, ``finish``) bound into the toolkit's
+event loop, and the table record (:func:`rob_record`) and frame (:func:`rob_frame`) that
+the plugin's :class:`~slowfast.direct.kernels.Kernel` names.
 
-Why a second kernel: in the ROB the horizontal motion never changes speed, so the
-times at which the particle reaches the bar's free end ``x = lam`` and the end
-walls are known in closed form (four legs of fixed duration per horizontal
-period), and the vertical motion is a 1D problem:
+In the ROB the horizontal speed never changes, so the times of reaching the bar's free
+end ``x = lam`` and the end walls are known in closed form (four legs per horizontal
+period) and the vertical motion is 1D:
 
-* away from the bar (``x > lam``) the particle bounces between the fixed walls and
-  does not touch the bar, so a whole leg is one fold of a triangle wave (its wall
-  bounces are counted, not stepped through);
-* beside the bar, in the chamber on side ``s`` (``+1`` above, ``-1`` below), the
-  particle moves between the harmonic bar and one fixed wall. In the mirrored
-  coordinate ``z = s (y_p - rest)`` the wall is at ``Z`` and the bar at
-  ``s y_b(t)``. A particle moving away from the bar faster than the bar can ever
-  move (``w^2 > v_b^2 + k y_b^2`` bound) cannot be caught before the wall; after the
-  wall it comes back along ``z = 2 Z - z_0 - w t``, so the next bar collision is the
-  first root of ``f(t) = (2 Z - z_0) - w t - s y_b(t)``, searched from the collision
-  itself (``f > 0`` until the wall because the bar cannot reach the wall, which the
-  kernel checks per member and otherwise starts the search at the wall). One bar
-  collision plus one wall hit then cost one root search of about two bar
-  evaluations, found by :func:`slowfast.direct.toolkit.first_root_b`, the shared
-  conservative advancement (a proven lower bound at every step, so no collision is
-  missed, slow particles and grazing hits included).
+* away from the bar (``x > lam``) a leg is one fold of a triangle wave (its wall bounces
+  counted, not stepped through);
+* beside the bar, in the chamber on side ``s`` (``+1`` above, ``-1`` below), write
+  ``z = s (y_p - rest)``: the wall is at ``Z``, the bar at ``s y_b(t)``. A particle moving
+  away faster than the bar can ever move (``w^2 > v_b^2 + k y_b^2``) is not caught before
+  the wall and comes back along ``z = 2 Z - z_0 - w t``, so the next collision is the
+  first root of ``f(t) = (2 Z - z_0) - w t - s y_b(t)``, found by the toolkit's
+  conservative advancement (no collision missed). The search starts at the collision
+  where the bar can never reach the wall, else at the wall.
 
-Everything else is the toolkit's: the collision law and sticking rule
-(:func:`~slowfast.direct.toolkit.bar_hit`; an episode ends when ``y_b`` crosses 0,
-:func:`~slowfast.direct.toolkit.separation_time`, or when the particle leaves the
-bar; the end wall ``x = 0`` only flips ``v_x`` and keeps it stuck), the samples,
-counters and diagnostics. The bar is kept at the current time (``t_ref = t``).
-Differences from the generic kernel are round-off only (the generic one steps ``x``
-event by event, this one uses the horizontal schedule), so short runs agree to
-round-off amplified by the dynamics (tests).
+The collision law, sticking, samples and counters are the toolkit's (a sticking episode
+ends when ``y_b`` crosses 0 or the particle leaves the bar; the end wall ``x = 0`` only
+flips ``v_x``); the bar is kept at the current time (``t_ref = t``). Results differ from
+the generic kernel's by round-off (it steps ``x`` event by event), amplified by the
+dynamics.
 """
 
 from __future__ import annotations
@@ -104,9 +91,8 @@ def fold(yp, vy, dt, ybot, ytop):
     return y, -vy if odd else vy, int(n), bottom
 
 
-# ---------------------------------------------------------------------- the moves the
-# springy hooks share with the driven ones (slowfast_rob.driven_hooks, .driven_harmonic;
-# the harmonic wall's hooks share the event search and the moves, bar_event, move, schedule)
+# ---------------------------------------------------------------------- shared with the
+# driven hooks (slowfast_rob.driven_hooks, .driven_harmonic)
 @_hook
 def far_wall_first(ev, t_ev, vy, side, ybot, tally):
     """``v_y`` at a bar collision that the chamber's far wall came before (``ev.t_w``),
@@ -269,8 +255,8 @@ def bar_event(tab, mem, S, te, Y, V, yp, vy, stuck, skip_bar, k, ks, a, tally):
     elif S.in_bar:
         Zw, z, w, t_w = chamber(tab, side, yp, vy)
         tb = INF
-        # one search per event, at one call site (inlined): the return leg after the wall
-        # (nearly every event of a fast particle) or the approach to the bar
+        # one search per event at one (inlined) call site: the return leg after the wall
+        # or the approach to the bar
         search = False
         alpha = z
         beta = w

@@ -2,23 +2,18 @@
 and the lane width ``width``).
 
 Bound by :func:`slowfast.direct.lanes.compile_lanes` into the lanes driver
-(:mod:`slowfast.direct.lanes.loop`) beside the scalar hooks ``slowfast_rob.kernel``;
-never imported as itself. The block holds the scalar kernel's whole state
-(:class:`~slowfast.direct.toolkit.Motion`, ``slowfast_rob.kernel.RobState`` and the
-member's :class:`~slowfast.direct.toolkit.Member`), so :func:`load` and :func:`store`
-move a member between the block and the scalar hooks without losing anything.
+(:mod:`slowfast.direct.lanes.loop`); never imported as itself. The block holds the
+scalar kernel's whole state (``Motion``, ``RobState``, ``Member``), so :func:`load` and
+:func:`store` lose nothing.
 
-:func:`step` does, for every lane at once, the event that makes nearly all of the
-ROB's loop iterations: beside the bar, not sticking, a fast particle whose next event
-is a bar collision (with the wall bounce on the way folded in). It is the scalar
-``next_event`` + ``apply`` of that case with every branch a select (the collision law
-is the toolkit's :func:`~slowfast.direct.toolkit.bar_hit_rounded`: an impulse small enough
-for :func:`~slowfast.direct.toolkit.impulse` is the scalar hooks'); the return-leg root search
-runs a fixed :data:`ITERS` iterations of :func:`slowfast.direct.lanes.block.root_iter`
-(the scalar routine's conservative steps and acceptance test). A lane whose event is
-anything else -- a horizontal event, a sticking episode, a catch-up search, a search
-that needs more iterations, a sample, the event limit -- is left as it was and
-flagged; the driver does that event with the scalar hooks.
+:func:`step` does, for every lane at once, nearly all of the ROB's events: beside the
+bar, not sticking, a fast particle's next bar collision (the wall bounce on the way
+folded in), the scalar ``next_event`` + ``apply`` of that case with every branch a
+select. The collision law is :func:`~slowfast.direct.toolkit.bar_hit_rounded`; the
+return-leg search runs :data:`ITERS` iterations of
+:func:`slowfast.direct.lanes.block.root_iter`. Any other event (horizontal, sticking, a
+catch-up or longer search, a sample, the event limit) is flagged and left to the scalar
+hooks.
 """
 
 import kernel  # slowfast: bind

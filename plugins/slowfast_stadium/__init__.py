@@ -21,9 +21,8 @@ SYSTEM = System(
 
 
 #: the stem-and-cap kernel (the stadium's and the mushroom's), springy and in lanes; its
-#: code is imported when it first runs, so loading the plugin does not import numba. (No
-#: driven hooks: they beat the generic driven kernel by 1.13-1.14x, below the 1.15x a
-#: specialised kernel must, so a driven floor runs the generic driven kernel.)
+#: code is imported when it first runs, so loading the plugin does not import numba. No
+#: driven hooks: a driven floor runs the generic driven kernel (docs/performance.md).
 KERNEL = Kernel(
     name="stem-cap",
     hooks="slowfast_stadium.kernel_hooks",

@@ -1,7 +1,6 @@
-"""The cap's arc, shared by the springy and the driven stem-cap hooks (both templates, so
-neither can import the other): the exit time of a chord, and the repair of a particle
-creeping along the arc once round-off has taken its angle to it (docs/reliability.md;
-reproducers of the springy and the driven kernel in tests/direct/reproducers/)."""
+"""The cap's arc, shared by the stem-cap hooks (templates cannot import each other): the
+exit time of a chord, and the repair of a particle creeping along the arc once round-off
+has taken its angle to it (docs/reliability.md)."""
 
 import math
 

@@ -1,42 +1,31 @@
 """Stem-and-cap direct kernel: the generic kernel's contract, specialised to one shape.
 
-Written on the public kernel toolkit (:mod:`slowfast.direct.toolkit`): the hooks
-(``setup``, ``next_event``, ``apply``, ``finish``) are in
-``slowfast_stadium/kernel_hooks.py``, a template bound with the table's walls and
-throat function; this module holds the table record :class:`StemCapTable` and the shape
-checks (:func:`stem_cap_table`, :func:`stem_cap_shape` per member), which the plugin's
+Written on :mod:`slowfast.direct.toolkit`: the hooks are in
+``slowfast_stadium/kernel_hooks.py``, a template bound with the table's walls and throat
+function; this module holds the table record :class:`StemCapTable` and the shape checks
+(:func:`stem_cap_table`, :func:`stem_cap_shape` per member) that the plugin's
 :class:`~slowfast.direct.kernels.Kernel` names.
 
-The shape (checked by :func:`stem_cap_table`): a half-disk *cap* of radius ``r``
-above its diameter (the line ``y = c_y``), and below it a *stem* bounded by two
-straight walls that start at the ends of the diameter, with a one-sided bar as
-its floor that spans the whole stem. The diameter may carry a sliding gap (the
-mushroom's throat: a wall along the diameter that leaves ``|x - c_x| < w(y_b)``
-open); without one it is open everywhere (the stadium). Other segments are
-allowed only below every height the bar can reach, so the particle never meets
-them.
+The shape: a half-disk *cap* of radius ``r`` above its diameter ``y = c_y``, below it a
+*stem* of two straight walls from the diameter's ends, floored by a one-sided bar that
+spans the stem. The diameter may carry a sliding gap (the mushroom's throat, open at
+``|x - c_x| < w(y_b)``), else it is open (the stadium). Other segments must lie below
+every height the bar can reach.
 
-Why a second kernel: the generic loop tests every wall and arc after every
-event and repairs corners after every event. Here the particle is in one of two
-convex pieces, so each event needs only that piece's boundary:
+The particle is in one of two convex pieces, so each event tests only that piece's
+boundary (the generic loop tests every wall and repairs corners after every event):
 
-* in the cap, the arc (one square root; the exit point is on the upper half
-  whenever it comes before the diameter) or the diameter;
-* in the stem, the two walls (one division each), the bar (the generic
-  conservative root search, :func:`slowfast.direct.toolkit.first_root_b`) or
-  the diameter.
+* in the cap, the arc (one square root) or the diameter;
+* in the stem, the two walls (one division each), the bar
+  (:func:`slowfast.direct.toolkit.first_root_b`) or the diameter.
 
-Passing through the open diameter is not an event: the straight path goes on
-into the other piece, whose boundary is searched from the same starting point,
-so one loop iteration still makes one boundary event. The piece the particle is
-in is carried as state (flipped when a path crosses), not read from the sign of
-``y - c_y``, so round-off at the diameter cannot put a particle in the wrong
-piece. Corners are repaired only where they exist (the ends of the diameter and
-the bar's ends on the walls), with :func:`slowfast.direct.toolkit.obstacles.relocate`.
-
-Everything else is the toolkit's: collision law, sticking episodes, samples,
-counters and diagnostics. Short runs from the same states make the same events as
-the generic kernel and agree to round-off amplified by the dynamics (tests).
+Crossing the open diameter is not an event: the other piece's boundary is searched from
+the same start, so one iteration still makes one boundary event. The piece is carried as
+state (flipped when a path crosses), not read from the sign of ``y - c_y``, so round-off
+cannot misplace a particle. Corners are repaired only where they exist (the diameter's
+ends, the bar's ends on the walls), with :func:`slowfast.direct.toolkit.obstacles.relocate`.
+The rest is the toolkit's; short runs make the generic kernel's events and agree to
+round-off amplified by the dynamics (tests).
 """
 
 from __future__ import annotations
@@ -112,8 +101,7 @@ def stem_cap_table(packed) -> StemCapTable:
 
 def stem_cap_shape(packed, tab: StemCapTable, reach: np.ndarray) -> np.ndarray:
     """Per member: the bar, reaching ``|y_b| <= reach``, stays below the cap's diameter and
-    above the other walls (else the member runs with the generic kernel: states far from
-    the table's design energy)."""
+    above the other walls (else the member runs with the generic kernel)."""
     others = [j for j in range(packed.segs.shape[0]) if j not in (tab.w0, tab.w1)]
     top_other = max((max(packed.segs["ay"][j], packed.segs["by"][j]) for j in others),
                     default=-np.inf)

@@ -116,9 +116,8 @@ def next_event(tab, run, mem, P, S, tally):
             ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
             if ta == INF:
                 # on the arc (or a hair outside) and moving out: a particle creeping along
-                # the arc whose angle to it round-off has taken; it meets the arc now
-                # (index CREEPING: apply puts it back inside), not after a flight outside
-                # the cap (found by the fuzzer, docs/reliability.md)
+                # it, its angle lost to round-off, meets the arc now (CREEPING: apply puts
+                # it back inside), not after a flight outside the cap
                 ta = 0.0
                 idx = CREEPING
             if ta <= tl:
@@ -144,9 +143,8 @@ def next_event(tab, run, mem, P, S, tally):
                     crossed = True
                     ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
                     if ta == INF:
-                        # through the diameter at its very end, already on the arc (or
-                        # a hair outside) and moving out: it meets the arc there, as a
-                        # creeping particle does (seed 16 case 603, docs/reliability.md)
+                        # through the diameter at its very end, already on the arc and
+                        # moving out: it meets the arc there, as a creeping particle does
                         ta = tl
                         idx = CREEPING
                     t_ev = max(tl, ta)

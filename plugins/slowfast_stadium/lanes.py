@@ -1,23 +1,18 @@
 """Lane hooks of the ``stem-cap`` kernel (stadium, mushroom): a template bound with the
 scalar hooks ``kernel``, the table's module ``table`` and the lane width ``width``.
 
-Bound by :func:`slowfast.direct.lanes.compile_lanes` into the lanes driver beside the
-scalar hooks ``slowfast_stadium.kernel_hooks``; never imported as itself. The block
-holds the scalar kernel's whole state (``Motion``, its ``State`` and the ``Member``).
+Bound by :func:`slowfast.direct.lanes.compile_lanes` into the lanes driver; never
+imported as itself. The block holds the scalar kernel's whole state (``Motion``, its
+``State`` and the ``Member``).
 
-:func:`step` does every lane's next boundary event when it is one of the kernel's
-common ones: an arc bounce in the cap, the closed throat (a gap event), a stem wall
-or the bar, including a path that passes through the open throat into the other
-piece. It is the scalar ``next_event`` + ``apply`` of those cases with every branch a
-select, calling the same functions (the kernel's ``arc_exit``, the toolkit's wall
-times, reflections and collision law, the table's throat): both pieces' candidate
-times are computed for every lane and the lane's own chosen (masked minimum), the
-bar's root search runs a fixed :data:`ITERS` iterations of
-:func:`slowfast.direct.lanes.block.root_iter`, and the event is applied by masks. A
-lane leaves for the scalar hooks (one event) for a sticking episode, a corner repair,
-a particle at rest, a bar rotation longer than ``k dt^2 = 5e-3``, a search that needs
-more iterations or the square-root form of its step, the bar's end clamp that needs
-the bar moved, a sample or the event limit.
+:func:`step` does every lane's next boundary event when it is a common one (an arc
+bounce, the closed throat, a stem wall or the bar, also through the open throat into
+the other piece): the scalar ``next_event`` + ``apply`` with every branch a select and
+the same functions. Both pieces' candidate times are computed for every lane and the
+lane's own picked by a masked minimum; the bar's search runs :data:`ITERS` iterations of
+:func:`slowfast.direct.lanes.block.root_iter`. A lane leaves for the scalar hooks for
+sticking, a corner repair, a particle at rest, a bar rotation beyond ``k dt^2 = 5e-3``,
+a longer or square-root search, the bar's end clamp, a sample or the event limit.
 """
 
 import kernel  # slowfast: bind

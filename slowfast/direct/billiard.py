@@ -1,32 +1,26 @@
 """The frozen billiard: a table with its bar held still, traced exactly in numpy.
 
-With the bar fixed at ``y_b`` a springy billiard is an ordinary billiard: straight
-flights and specular reflections. :class:`FrozenBilliard` turns a
-:class:`~slowfast.direct.geometry.Table` at one bar position into the boundary a
-particle can reach -- fixed walls and arcs cut where a one-sided bar covers them, the
-free part of the bar, both sides of a two-sided bar and of a sliding gap's wall at its
-opening ``half_width(y_b)``, the disks -- and traces many orbits side by side, each
-flight one vectorised step over all orbits and boundary pieces. Every hit is the exact
-intersection of a line with a segment or a circle (no time stepping), so a path or a
-boundary (Birkhoff) map is exact up to rounding.
+With the bar fixed at ``y_b`` a springy billiard is an ordinary billiard.
+:class:`FrozenBilliard` turns a :class:`~slowfast.direct.geometry.Table` at one bar
+position into the boundary a particle can reach (fixed walls and arcs cut where a
+one-sided bar covers them, the free part of the bar, both sides of a two-sided bar and of
+a sliding gap's wall at its opening ``half_width(y_b)``, the disks) and traces many orbits
+side by side, one vectorised step per flight. Every hit is an exact line-segment or
+line-circle intersection, so paths and boundary maps are exact up to rounding. Numpy,
+not a compiled kernel: figures need at most a few hundred thousand bounces, seconds here,
+less than a compile.
 
-Why numpy and not a compiled kernel: figures need thousands to a few hundred thousand
-bounces, which take seconds here, and a compile of its own would cost more than that.
-The moving bar is the direct simulation's business (:mod:`slowfast.direct.engine`).
-
-Boundary coordinates: the boundary is the sequence :attr:`FrozenBilliard.pieces`, each
-oriented with the table on its LEFT (walls and arcs counter-clockwise, disks
-clockwise). ``s`` is the arclength from the start of the first piece, so it runs over
-``[0, length)``, where :attr:`FrozenBilliard.length` is the table's
-``perimeter_fn(y_b)``; ``p = v . tangent / |v|`` is the tangential velocity component in
-units of the speed, in ``[-1, 1]``. ``(s, p)`` are the Birkhoff coordinates, in which
-the billiard map preserves the area ``ds dp``.
+Boundary coordinates: :attr:`FrozenBilliard.pieces` each have the table on their LEFT
+(walls and arcs counter-clockwise, disks clockwise). ``s`` is the arclength from the
+first piece's start, in ``[0, length)`` (:attr:`FrozenBilliard.length` is
+``perimeter_fn(y_b)``); ``p = v . tangent / |v|`` in ``[-1, 1]``. ``(s, p)`` are the
+Birkhoff coordinates, in which the billiard map preserves ``ds dp``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -131,7 +125,7 @@ class FrozenBilliard:
         pieces = self._chain(self._walls()) + self._two_sided() + self._disks()
         s0, placed = 0.0, []
         for pc in pieces:
-            placed.append(_with(pc, s0=s0))
+            placed.append(replace(pc, s0=s0))
             s0 += pc.length
         self.pieces: tuple[Piece, ...] = tuple(placed)
         self.length = s0
@@ -401,9 +395,3 @@ class FrozenBilliard:
             check = False  # the next block starts on the boundary, at the last hit
         cat = {f: np.concatenate([r[f] for r in rows])[None] for f in rows[0]}
         return Orbits(lost=0, **cat)
-
-
-def _with(pc: Piece, **changes: float) -> Piece:
-    from dataclasses import replace
-
-    return replace(pc, **changes)

@@ -1,36 +1,25 @@
 """Tables as data: fixed walls, disks, one moving bar, sliding gaps.
 
-Why data and not code: the generic kernel (:mod:`slowfast.direct.toolkit`) is
-compiled once and then runs any table, so a table must reduce to plain arrays and
-numbers. The classes here are frozen and validate in their constructors (as
-DynamicalBilliards.jl's obstacles do); :meth:`Table.pack` turns them into the
-structured arrays the kernels read (:data:`~slowfast.direct.toolkit.records.SEGMENT`,
-``ARC``, ``DISK``).
+The generic kernel (:mod:`slowfast.direct.toolkit`) is compiled once and runs any table,
+so a table must reduce to plain arrays and numbers. The classes here are frozen and
+validate in their constructors; :meth:`Table.pack` turns them into the structured arrays
+the kernels read (:mod:`slowfast.direct.toolkit.records`). The pieces and their
+conventions: ``docs/howto/add-a-table.md``. In short:
 
-Conventions
------------
-* :class:`Segment` ``(x0, y0) -> (x1, y1)``: the table lies to the LEFT of the
-  direction of travel (counter-clockwise boundary); reflection is specular.
-* :class:`Arc`: circle of centre ``(cx, cy)`` and radius ``r`` from angle
-  ``theta0`` counter-clockwise to ``theta1``; the particle moves inside it.
-* :class:`Disk`: a fixed disk of centre ``(cx, cy)`` and radius ``r`` inside the
-  table; the particle bounces off it from outside (a dispersing scatterer, as in
-  Sinai's billiard). Disks must lie strictly inside the walls and out of the bar's
-  reach (checked when the table's ``y_range`` is finite).
-* :class:`Bar`: horizontal segment ``x_min <= x <= x_max`` at table height
-  ``rest_height + y_b(t)``; ``y_b`` is the slow variable, moving in the description's
-  potential (the table's ``wall``). One-sided bars
-  are a floor (the particle is above); two-sided bars are a slit (ROB).
-* :class:`SlidingGap`: thin two-sided horizontal wall at ``height`` occupying
-  ``half_width(y_b) <= |x - center| <= extent``. It slides along itself, so a
-  hit is a specular reflection (``v_y -> -v_y``) that exchanges no energy; whether
-  a crossing particle hits or passes is decided at the crossing instant.
+* :class:`Segment`: the table lies to the LEFT of ``(x0, y0) -> (x1, y1)``; specular.
+* :class:`Arc`: centre ``(cx, cy)``, radius ``r``, ``theta0`` ccw to ``theta1``; the
+  particle inside.
+* :class:`Disk`: a dispersing scatterer, the particle outside; strictly inside the walls
+  and out of the bar's reach (checked when ``y_range`` is finite).
+* :class:`Bar`: horizontal, ``x_min <= x <= x_max`` at ``rest_height + y_b(t)``, ``y_b``
+  moving in the table's ``wall``; one-sided: a floor (particle above); two-sided: a slit.
+* :class:`SlidingGap`: a thin two-sided wall at ``height`` on ``half_width(y_b) <= |x -
+  center| <= extent``, sliding along itself: a hit flips ``v_y`` and exchanges no energy;
+  hit or pass is decided at the crossing instant.
 
-Inside test (used by the sampler and the tests): parity of the crossings of a
-horizontal ray towards ``+x`` with the segments and arcs, which must therefore
-form a closed curve (horizontal segments never count, so a closing floor below
-the bar's deepest position is harmless), and, for a one-sided bar, being above
-the bar, and being outside every disk.
+Inside test (sampler, tests): parity of a ``+x`` ray's crossings with the segments and
+arcs, which must form a closed curve (horizontal segments never count, so a closing
+floor below the bar's reach is harmless); above a one-sided bar; outside every disk.
 """
 
 from __future__ import annotations
@@ -144,12 +133,10 @@ class SlidingGap:
     """Thin horizontal wall with an opening ``|x - center| < half_width(y_b, *args)``.
 
     ``half_width`` must be a numba-jitted function defined at module level (e.g. from
-    :func:`slowfast.symbolic.codegen.njit`): the kernels import it by name, so the
-    compiled kernel can be cached (:func:`slowfast.direct.toolkit.table_module`).
-    ``args`` are the gap's parameters (floats), passed after the bar position: one
-    function then serves every parameter set, and the generic kernel, which reads them
-    at run time, compiles once for all of them (a function of ``y_b`` alone, with
-    ``args = ()``, works too). :meth:`width` evaluates the opening.
+    :func:`slowfast.symbolic.codegen.njit`): kernels import it by name, so they can be
+    cached (:func:`slowfast.direct.toolkit.table_module`). ``args`` (floats, possibly
+    none) follow the bar position, so one function, and one generic-kernel build, serves
+    every parameter set. :meth:`width` evaluates the opening.
     """
 
     height: float
@@ -210,22 +197,19 @@ class PackedTable:
 class Table:
     """A springy billiard: fixed walls, one bar in a slow potential, optional gaps.
 
-    The bar's potential is the description's (``wall``, :mod:`slowfast.direct.walls`),
-    never the plugin's: a plugin's ``build_table`` leaves ``wall`` out, and
-    :func:`slowfast.direct.engine.system_table` adds it from ``System.potential`` (a
-    table whose bar rest disagrees with it is refused). ``k`` is the harmonic wall's
-    spring (a :class:`ParameterError` for another wall or none).
+    The bar's potential ``wall`` (:mod:`slowfast.direct.walls`) is the description's:
+    ``build_table`` leaves it out and :func:`slowfast.direct.engine.system_table` adds it
+    from ``System.potential`` (refusing a table whose bar rest disagrees). ``k`` is the
+    harmonic wall's spring (:class:`ParameterError` for another wall or none).
 
-    ``d = 1`` means only vertical motion exchanges energy and the horizontal speed
-    ``horizontal_speed`` never changes (ROB; ``E_p = m v_y**2/2``); ``d = 2`` means
-    ``E_p = m |v|**2/2``. ``area_fn(y_b)`` and ``perimeter_fn(y_b)`` give the free
-    area and the boundary length (interior walls counted on both sides, the gap's
-    wall for the opening ``half_width(y_b)``, disks by their circumference), used
-    by the ensemble sampler checks and by the Santalo test. ``y_range`` bounds the
-    bar positions the geometry supports; ``kernel`` names an alternative registered
-    kernel (see :func:`slowfast.direct.engine.register_kernel`), ``None`` for the
-    generic one. ``disks`` are fixed scatterers the particle bounces off from
-    outside.
+    ``d = 1``: only vertical motion exchanges energy, ``horizontal_speed`` is constant
+    (ROB; ``E_p = m v_y**2/2``); ``d = 2``: ``E_p = m |v|**2/2``. ``area_fn(y_b)`` and
+    ``perimeter_fn(y_b)`` give the free area and boundary length (interior walls counted
+    twice, the gap's wall at the opening ``half_width(y_b)``, disks by circumference), for
+    the sampler checks and the Santalo test. ``y_range`` bounds the bar positions the
+    geometry supports; ``kernel`` names a registered kernel
+    (:func:`slowfast.direct.engine.register_kernel`), ``None`` for the generic one;
+    ``disks`` are fixed scatterers, the particle outside.
     """
 
     segments: tuple[Segment, ...]
@@ -393,8 +377,7 @@ class Table:
             cx = rng.uniform(x0, x1, todo.size)
             cy = lo + (y1 - lo) * rng.uniform(0.0, 1.0, todo.size)
             ok = self.inside(cx, cy, y_b[todo])
-            # uniform in the box above the bar, then accept: for a one-sided bar the
-            # box is cut at the bar, so the density is uniform on the free part
+            # the box cut at a one-sided bar, so accepted points are uniform on the free part
             px[todo[ok]] = cx[ok]
             py[todo[ok]] = cy[ok]
             todo = todo[~ok]

@@ -1,45 +1,27 @@
 """The table held against its description, at several bar positions.
 
-:func:`table_checks` measures the frozen billiard (:mod:`slowfast.direct.billiard`)
-at a few points ``y`` of the reachable range and compares each measurement with what
-the description says, one :class:`Row` per check and point:
+:func:`table_checks` measures the frozen billiard (:mod:`slowfast.direct.billiard`) at a
+few points ``y`` of the reachable range against what the description says, one
+:class:`Row` per check and point (``docs/howto/validate-a-system.md`` explains each):
 
-* ``area``: the free area by Monte Carlo (uniform points in the bounding box, the
-  table's inside test) against the table's own ``area_fn(y)``;
-* ``volume:C``: for ``d = 2`` the same measured area against ``V(y)/2 pi`` of each
-  ergodic or leaky component ``C`` (the phase volume on ``E_p = 1`` is ``2 pi`` times
-  the area the particle reaches, docs/explanation/theory.md); for ``d = 1`` (only the
-  vertical motion counts) ``V_c(y)`` against the nearest vertical chord of the free
-  table, the bar and a sliding gap's wall cutting the chords;
-* ``fraction:C``: for a leaky component whose trapped partner lives in a circular cap
-  behind a sliding gap (the mushroom), the fraction of phase space in the cap with a
-  caustic outside the throat -- uniform positions in the free table times uniform
-  directions, trapped when the point is in the cap and ``|L| > w(y)`` about the cap's
-  centre -- against ``V_ell(w(y))/V(y)``, and the chaotic rest against ``V_c/V``; up
-  to 500 of the trapped states are traced for 200 hits on the frozen table and none
-  may leave the cap (``fraction:C:stays``);
-* ``perimeter``: the frozen boundary's length against ``perimeter_fn(y)`` (exact);
-* ``santalo``: the mean free flight from states uniform in the boundary's ``ds dp``
-  (exactly the measure Santalo's formula averages over) against ``pi A / P``;
-* ``spring``: the description's ``U(y) - U(0)`` against the table's slow wall (made
-  from the description, :func:`slowfast.direct.system_table`: a table whose bar rest
-  disagrees with it is refused before any check);
-* ``dimension``: the table's ``d`` against the description's (a table of another
-  dimension measures no volume of the description: its volume rows are refused).
+* ``area``: the free area by Monte Carlo against the table's ``area_fn(y)``;
+* ``volume:C``: ``d = 2``: that area against ``V(y)/2 pi`` of each ergodic or leaky
+  component; ``d = 1``: ``V_c(y)`` against the nearest vertical chord of the free table
+  (the bar and a sliding gap's wall cut the chords);
+* ``fraction:C``: for a leaky component trapped in a circular cap behind a sliding gap
+  (the mushroom), the phase-space fraction in the cap with its caustic outside the
+  throat (``|L| > w(y)``) against ``V_ell(w(y))/V(y)``, the chaotic rest against
+  ``V_c/V``, and up to 500 trapped states traced for 200 hits, none leaving the cap
+  (``fraction:C:stays``);
+* ``perimeter``: the frozen boundary's length against ``perimeter_fn(y)``;
+* ``santalo``: the mean free flight from states uniform in ``ds dp`` against ``pi A / P``;
+* ``spring:U``: the description's ``U(y) - U(0)`` against the table's slow wall;
+* ``dimension``: the table's ``d`` against the description's.
 
-A Monte Carlo row's tolerance is ``4`` statistical errors plus round-off; an exact
-row's is round-off (``1e-9`` relative). Nothing here compiles a kernel, except the
-optional dynamics rows (``dynamics=True``, :func:`dynamics_checks`): a short seeded
-direct run of the system itself (its own kernel, the springy wall of its potential)
-whose relative energy drift (``energy``, within ``1e-10``), distance found outside the
-walls (``containment:walls``, within ``1e-9`` of the table's size), lowest particle
-height against the lowest the bar reaches (``containment:bar``, a one-sided bar) and
-aborted members (``aborted``, none) are held to round-off.
-
-A row that cannot be measured is *refused*, its reason shown in the table: a system
-without a table (``d = 3``: the direct simulation takes planar tables only, so its
-volumes have nothing to be measured on) or a table of another dimension. A refused row
-is not a failure.
+Monte Carlo rows allow :data:`SIGMAS` statistical errors plus round-off, exact rows
+round-off (:data:`ROUND` relative). Only the optional dynamics rows
+(:func:`dynamics_checks`) compile a kernel. A row that cannot be measured (no table, or
+a table of another dimension) is *refused* with its reason, which is not a failure.
 """
 
 from __future__ import annotations
@@ -328,7 +310,8 @@ def dynamics_checks(system: System, p: Mapping[str, float], table: Table | None 
                     seed: int = 0) -> list[Row]:
     """A short seeded direct run of the system (its own kernel, the springy wall of its
     potential; ``members`` members at mass ratio ``m`` to ``t_max``, ``E_b(0)`` drawn at
-    half the energy): energy drift and containment held to round-off.
+    half the energy): rows ``energy`` (relative drift within :data:`ENERGY_DRIFT`),
+    ``containment:walls``, ``containment:bar`` (one-sided bar) and ``aborted``.
 
     Compiles the table's kernel on its first use (then cached)."""
     from .engine import run_ensemble

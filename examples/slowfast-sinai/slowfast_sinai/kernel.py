@@ -1,26 +1,23 @@
 """The ``"box-disk"`` direct kernel: a box with a springy floor and one disk inside.
 
-Written on slowfast's public kernel toolkit (:mod:`slowfast.direct.toolkit`) and
-nothing else. The kernel's *hooks* (``setup``, ``next_event``, ``apply``, ``finish``)
-are in ``kernel_hooks.py``, a template the toolkit binds with the table's walls and
-then into its shared event loop; this module holds the table record and the shape
-checks (:func:`box_disk_table`, :func:`box_disk_shape` per member) that the plugin's
-:class:`~slowfast.direct.kernels.Kernel` names.
+Written on slowfast's public kernel toolkit (:mod:`slowfast.direct.toolkit`) only. The
+hooks (``setup``, ``next_event``, ``apply``, ``finish``) are in ``kernel_hooks.py``, a
+template the toolkit binds with the table's walls; this module holds the table record
+and the shape checks (:func:`box_disk_table`, :func:`box_disk_shape` per member) that
+the plugin's :class:`~slowfast.direct.kernels.Kernel` names.
 
-What is special about the shape, and why it is faster than the generic kernel:
+Why it beats the generic kernel:
 
-* the side walls and the ceiling are axis-parallel, so their hitting times are one
-  division each, and a reflection flips one velocity component exactly;
-* there is one disk (:func:`slowfast.direct.toolkit.obstacles.disk.time`, one square root);
-* the bar is the floor and spans the box, so it is searched over the whole flight
-  (:func:`slowfast.direct.toolkit.first_root_b`, the conservative root search), and
-  only when the path comes within the bar's reach;
-* corners exist only where the side walls meet the ceiling and the bar, so the
-  corner repair (:func:`slowfast.direct.toolkit.obstacles.relocate`) runs only there.
+* axis-parallel side walls and ceiling: one division per hitting time, and a reflection
+  flips one velocity component exactly;
+* one disk (:func:`slowfast.direct.toolkit.obstacles.disk.time`, one square root);
+* the bar spans the box, so it is searched over the whole flight
+  (:func:`slowfast.direct.toolkit.first_root_b`), only when the path comes within reach;
+* corners only where the side walls meet the ceiling and the bar, so the corner repair
+  (:func:`slowfast.direct.toolkit.obstacles.relocate`) runs only there.
 
-Everything else -- the collision law and sticking episodes, samples, counters,
-energy bookkeeping -- is the toolkit's, so the kernel makes the same events as the
-generic one from the same states (this plugin's tests check it).
+The rest (collision law, sticking, samples, counters, energy) is the toolkit's, so the
+kernel makes the generic one's events from the same states (this plugin's tests).
 """
 
 from __future__ import annotations
@@ -93,8 +90,7 @@ def box_disk_table(packed) -> BoxDiskTable:
 
 def box_disk_shape(packed, tab: BoxDiskTable, reach: np.ndarray) -> np.ndarray:
     """Per member: the bar, reaching ``|y_b| <= reach``, stays below the disk and above the
-    closing floor (else the member runs with the generic kernel: states far from the
-    table's design energy)."""
+    closing floor (else the member runs with the generic kernel)."""
     walls = {i for i, s in enumerate(packed.segs)
              if s["ax"] == s["bx"] or (s["ay"] == s["by"] == tab.top)}
     floor = max((max(s["ay"], s["by"]) for i, s in enumerate(packed.segs) if i not in walls),

@@ -1,18 +1,14 @@
 """Lock-step lanes: a direct-simulation driver of the kernel toolkit.
 
-One member's events form a dependency chain, so a core running one member at a time
-mostly waits on latency (``docs/performance.md``). The lanes driver
-(:mod:`.loop`) advances ``K`` members per thread side by side, their state in a small
-structure-of-arrays block (:mod:`.block`), so that the common event of every lane is
-computed by one branch-free loop over the lanes that the compiler vectorises. Any
-other event of a lane -- sticking, corner repairs, a search that needs more
-iterations, samples -- is done by the kernel's own scalar hooks, one event, and the
-lane comes back: the members make the scalar kernel's events.
+The driver (:mod:`.loop`) advances ``K`` members per thread side by side, their state in
+a structure-of-arrays block (:mod:`.block`): the common event of every lane is one
+branch-free, vectorised loop; any other event (sticking, corner repairs, a longer search,
+samples) is done by the kernel's own scalar hooks, so members make the scalar kernel's
+events (``docs/performance.md#lanes``).
 
-A kernel gets lanes by supplying a *lane hooks* module beside its toolkit hooks
-(``NF``, ``store``, ``load``, ``step``; see :mod:`.loop`), named in its
-:class:`~slowfast.direct.kernels.Kernel` (``lane_hooks``; the ROB's and the stem-cap
-kernel's live in their plugins). ``simulate(..., lanes=K)`` runs a kernel's lanes version
+A kernel gets lanes from a *lane hooks* module (``NF``, ``store``, ``load``, ``step``;
+see :mod:`.loop`) named as ``lane_hooks`` in its
+:class:`~slowfast.direct.kernels.Kernel`. ``simulate(..., lanes=K)`` runs it
 (:func:`slowfast.direct.kernels.run_springy`);
 :func:`slowfast.direct.kernels.lanes_kernel` gives it with the scalar kernels' signature.
 """

@@ -1,30 +1,24 @@
 """The lane block and lane forms of the toolkit numerics that do not vectorise as written.
 
-A lanes kernel keeps ``K`` members' state in one ``float64`` array ``B`` laid out as
-structure of arrays: field ``f`` of lane ``j`` is ``B[f * K + j]`` (``K`` and the field
-numbers are compile-time constants, so every access has a constant offset and LLVM can
-prove that the lanes' loads and stores never overlap). Flags and counters are stored
-as ``float64`` too (exact up to 2**53), so one array holds everything.
+A lanes kernel keeps ``K`` members' state in one ``float64`` array ``B`` as a structure
+of arrays: field ``f`` of lane ``j`` is ``B[f * K + j]``. ``K`` and the field numbers are
+compile-time constants, so LLVM can prove the lanes' accesses never overlap; flags and
+counters are ``float64`` too (exact up to 2**53). Fields ``0 .. N_DRIVER - 1`` are the
+driver's (:mod:`.loop`), a kernel's own follow.
 
-The fields ``0 .. N_DRIVER - 1`` belong to the driver (:mod:`.loop`); a kernel's own
-fields follow from ``N_DRIVER`` on.
+Lane steps call the toolkit's own functions where LLVM can turn their branches into
+selects (wall times, reflections, the collision law), so they compute what the scalar
+hooks compute. Two have lane forms here, repeating the toolkit's operations in order:
 
-Lane steps call the toolkit's own functions wherever LLVM can turn their branches into
-selects (wall times, reflections, the collision law: :mod:`slowfast.direct.toolkit`),
-so they compute what the scalar hooks compute. Two cannot be used as written and have
-lane forms here, which repeat the toolkit's operations in the same order:
-
-* the bar rotation, whose degree switches by the step's size and ends in libm
-  (:func:`lane_rot_m1`, :func:`lane_advance`: the two short branches, ``out`` beyond);
+* the bar rotation, whose degree depends on the step and ends in libm
+  (:func:`lane_rot_m1`, :func:`lane_advance`; ``out`` beyond the short branches);
 * the conservative root search, a loop (:func:`root_start`, :func:`root_iter`: one
-  iteration of every lane; :func:`root_search` runs :data:`ITERS` of them; ``out`` for
-  the branches the lane form lacks).
+  iteration of every lane; :func:`root_search` runs :data:`ITERS`).
 
-A lane whose event needs something the lane form does not cover is reported ``out``
-and the driver does that event with the scalar hooks. What ``fastmath={"contract"}``
-leaves to LLVM (which products it fuses into FMAs) depends on the surrounding code, so
-a lane form and the scalar hooks agree to an ulp or two, not always bit for bit
-(:func:`slowfast.direct.lanes.checks.walk` measures both). A change of
+A lane whose event the lane form does not cover is reported ``out``; the driver does
+that event with the scalar hooks. Which products LLVM fuses into FMAs depends on the
+surrounding code, so lane forms and scalar hooks agree to an ulp or two, not always bit
+for bit (:func:`slowfast.direct.lanes.checks.walk`). A change of
 :func:`slowfast.direct.toolkit.rot_m1`, :func:`~slowfast.direct.toolkit.advance_bar` or
 :func:`~slowfast.direct.toolkit.first_root_b` must be repeated here.
 """
@@ -90,15 +84,12 @@ ITERS = 2
 def _prefer_vectors(bits: int):
     """An intrinsic ``f()`` that asks LLVM to vectorise its caller with ``bits``-bit vectors.
 
-    It sets the function attribute ``"prefer-vector-width"`` (what clang's
-    ``-mprefer-vector-width`` sets) on the function being compiled, and only on it. On
-    CPUs with AVX-512 LLVM's own choice is 256 bits (it avoids 512-bit instructions
-    because of the clock reductions they caused on older Xeons); the lane steps are
-    throughput-bound and measured faster with 512 (``benchmarks/bench_lanes.py
-    --widths``). Where the CPU has no 512-bit vectors the attribute changes nothing.
-    llvmlite only accepts the attributes it knows by name, so the string attribute is
-    added to the set directly. The lane hooks call ``width.prefer_vectors()``: the
-    generated ``width`` module imports one of :data:`PREFER_256`, :data:`PREFER_512`.
+    It sets ``"prefer-vector-width"`` (clang's ``-mprefer-vector-width``) on the calling
+    function only. On AVX-512 CPUs LLVM's own choice is 256 bits; the throughput-bound lane
+    steps run faster with 512 (``benchmarks/bench_lanes.py --widths``); without 512-bit
+    vectors it changes nothing. llvmlite accepts only attributes it knows by name, hence
+    the direct ``set.add``. The generated ``width`` module imports :data:`PREFER_256` or
+    :data:`PREFER_512` as ``prefer_vectors``.
     """
 
     def prefer(typingctx):
@@ -116,11 +107,11 @@ def _prefer_vectors(bits: int):
 def no_inline(typingctx):
     """Mark the calling function ``noinline`` for LLVM.
 
-    Why: with ``fastmath={"contract"}`` LLVM decides per compiled context which products
-    it fuses into FMAs, so the same scalar hooks can round differently inlined into two
-    callers. The driver's scalar service and the lane steps are marked ``noinline``: each
-    has one compiled body whoever calls it (the driver, or the checks that compare the
-    two bit for bit). Both are large, so the call costs nothing measurable.
+    With ``fastmath={"contract"}`` LLVM picks the FMAs per compiled context, so hooks
+    inlined into two callers can round differently. The driver's scalar service and the
+    lane steps are ``noinline`` so each has one compiled body, whoever calls it (the
+    driver, or the checks comparing the two bit for bit); both are large, so the call
+    costs nothing measurable.
     """
 
     def codegen(context, builder, signature, args):
@@ -155,10 +146,10 @@ def lane_rot_m1(k, dt, long):
     """:func:`~slowfast.direct.toolkit.rot_m1` in lane form: ``(c - 1, s, out)``.
 
     One Horner chain whose top coefficients are 0 where the scalar routine takes a
-    shorter branch (``x 0 + c = c`` exactly, so the chain is then that branch's): degree
-    2 below ``k dt^2 = 1e-8``, 4 below ``5e-3`` and, if ``long`` (a constant), 7 below
-    ``0.09``. ``out`` beyond (or NaN), where the scalar routine takes libm. Short steps
-    (a search's refinement) need no degree 7: without it the chain is 3 FMAs shorter.
+    shorter branch (exactly that branch's result): degree 2 below ``k dt^2 = 1e-8``, 4
+    below ``5e-3`` and, if ``long`` (a constant), 7 below ``0.09``; ``out`` beyond (or
+    NaN), where the scalar routine takes libm. Without degree 7 the chain is 3 FMAs
+    shorter, enough for a search's short steps.
     """
     x2 = k * dt * dt
     short = x2 < 1e-8
@@ -204,19 +195,15 @@ def root_iter(first, done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out, al
               k, Mg, M3g, t1):
     """One iteration of :func:`~slowfast.direct.toolkit.first_root_b` for one lane.
 
-    The search's state ``(done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out)``
-    (``Ya, Va``: the bar's anchor, ``dYa, dVa`` the increments since it, ``ds`` the time
-    since it, as in the scalar routine): a lane that is
-    ``done``
-    (its root ``res``, inf for none, the bar at it in ``Ys, Vs``) or ``out`` is left as
-    it is. ``first`` says that this is the search's first iteration (``ia = 0``: the
-    reciprocal is a division); later iterations take the scalar routine's Newton update
-    of the reciprocal, and a lane whose reciprocal needs a fresh division goes ``out``,
-    as does one moving away from the bar (``f' >= 0``), one whose step needs the
-    square-root form (a slow approach) after the first iteration, and one whose bar
-    step needs a long rotation. Every other case
-    is the scalar routine's, with the same operations: the step is a proven lower bound
-    of the distance to the first root.
+    The state ``(done, res, s, Ys, Vs, Ya, Va, dYa, dVa, ds, ia, it, out)`` is the scalar
+    routine's (``Ya, Va`` the bar's anchor, ``dYa, dVa`` the increments and ``ds`` the time
+    since it); a lane ``done`` (root ``res``, inf for none, the bar there ``Ys, Vs``) or
+    ``out`` is left as it is. On the ``first`` iteration the reciprocal is a division,
+    later ones take its Newton update. A lane goes ``out`` where the reciprocal needs a
+    fresh division, it moves away from the bar (``f' >= 0``), a later step needs the
+    square-root form (slow approach), or the bar step needs a long rotation. Otherwise
+    the operations are the scalar routine's: each step a proven lower bound of the
+    distance to the first root.
     """
     act = not (done | out)
     f = alpha + beta * s + gamma * Ys

@@ -1,14 +1,11 @@
 """Checks of a kernel's lane hooks against its scalar hooks (for tests).
 
-:func:`walk` takes members along the scalar kernel's own path, one event at a time,
-and at every event also runs the lane step from the same block. Wherever the step does
-the event it must make the same event (the counters it adds must be what the scalar
-hooks count) and leave the same state: equal to round-off, ``|lane - scalar| <= RTOL
-max(1, |lane|, |scalar|)``. Not always bit for bit: what ``fastmath={"contract"}``
-leaves to LLVM (which products become FMAs) depends on the code around an expression,
-so the same formula can round differently in the vectorised step and in the scalar
-hooks; :func:`walk` counts the events that are bit-identical too. A wrong branch, a
-missed wall or a wrong formula shows as a difference many orders larger.
+:func:`walk` takes members along the scalar kernel's path one event at a time and runs
+the lane step from the same block at every event. Where the step does the event it must
+count what the scalar hooks count and leave the same state to round-off (``|lane -
+scalar| <= RTOL max(1, |lane|, |scalar|)``); FMA contraction depends on the surrounding
+code, so not always bit for bit, and :func:`walk` counts the bit-identical events too. A
+wrong branch or formula shows as a difference many orders larger.
 """
 
 from __future__ import annotations

@@ -1,35 +1,27 @@
 """The lanes driver: K members per thread in lock-step lanes (a template, compiled per kernel).
 
-Never imported as itself. :func:`slowfast.direct.lanes.compile_lanes` copies it with
-``kernel`` bound to a toolkit kernel's (scalar) hooks module, ``lanes`` to that
-kernel's lane hooks and ``width`` to a module holding the lane width ``K`` and the
-vector width. The lane
-hooks module defines::
+Never imported as itself: :func:`slowfast.direct.lanes.compile_lanes` binds ``kernel`` to
+a toolkit kernel's scalar hooks, ``lanes`` to its lane hooks and ``width`` to a module
+holding the lane width ``K`` and the vector width. The lane hooks module defines::
 
     NF                          # fields of the block (the driver's N_DRIVER first)
     store(tab, run, mem, P, S, B, j)   # a member's scalar state into lane j
     load(tab, run, B, j) -> (mem, P, S)
     step(tab, run, B)           # one event of every lane it can do; sets F_OK per lane
 
-Each round, ``lanes.step`` advances every lane whose next event is the common case by
-one event, vectorised across the lanes, and flags the others (``F_OK = 0``); then each
-flagged lane does exactly one iteration of the toolkit's event loop
-(:mod:`slowfast.direct.toolkit.loop`) with the scalar hooks -- the same
-``next_event``, samples, finish, event limit, ``apply`` and lowest height -- and comes
-back. So every member makes the events the scalar kernel makes, in the same order, and
-no lane waits for another: a lane that leaves is served at once, and a member that
-ends is replaced by the next one.
+Each round ``lanes.step`` does the common-case event of every lane it can and flags the
+others (``F_OK = 0``); each flagged lane then does one iteration of the toolkit's event
+loop (:mod:`slowfast.direct.toolkit.loop`) with the scalar hooks and comes back. So every
+member makes the scalar kernel's events in the same order, and a member that ends is
+replaced by the next at once.
 
-Lanes never run with most slots idle: where most events leave the lanes (large masses,
-where the "rare" branches are common) the lanes lose to the scalar loop. So the driver
-times both ways of running its members with the CPU's cycle counter: windows of
-:data:`WINDOW` rounds of lanes, and stretches of :data:`STRETCH` events per lane in a
-scalar loop (each member's state in registers, as in the toolkit's loop). It keeps the
-cycles per event of each way's last :data:`KEEP` periods, takes the least (a period
-in which the process was preempted only looks slower, never faster), runs the cheaper
-way, and tries the other again every :data:`PROBE` periods. No threshold is tuned: the measurement
-decides, on the machine it runs on. When fewer than half the lanes still hold members
-(the chunk's last ones), they finish in the scalar loop.
+Where most events leave the lanes (large masses) lanes lose to the scalar loop, so the
+driver times both with the CPU's cycle counter: windows of :data:`WINDOW` rounds of
+lanes, stretches of :data:`STRETCH` events per lane in a scalar loop. It keeps the cycles
+per event of each way's last :data:`KEEP` periods, takes the least (preemption only makes
+a period look slower), runs the cheaper way and tries the other every :data:`PROBE`
+periods: no tuned threshold. When fewer than half the lanes hold members (the chunk's
+last ones), they finish in the scalar loop.
 
 Members are split into one chunk per thread (``numba.prange``); ``stats[c]`` gets the
 chunk's ``(rounds, events done by the step, by the scalar hooks for one event, in the

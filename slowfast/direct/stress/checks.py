@@ -1,12 +1,11 @@
 """The checks both check-hook templates make (springy :mod:`.hooks`, driven
 :mod:`.driven_hooks`), over plain arrays and scalars.
 
-The two templates differ only in where the bar is: a springy bar is advanced from the
-kernel's own state, a driven one is the prescribed ``y(t)`` at the check's own phase
-time. Everything else -- the independent propagation of a flight, the findings at an
-event, the trace -- is here, inlined into each template, so that the two cannot drift
-apart. The gap's opening is the one number a template has to evaluate itself (it
-reads it from its bound ``table``); these functions take it as an argument.
+The templates differ only in where the bar is (springy: advanced from the kernel's
+state; driven: the prescribed ``y(t)`` at the check's own phase time). Everything else
+(the independent propagation of a flight, the findings at an event, the trace) is here,
+inlined into both, so they cannot drift apart. The gap's opening, which a template reads
+from its bound ``table``, is passed in as an argument.
 
 A harmonic bar ``y'' = -k (y - a)`` is passed to :func:`check_flight` as the springy
 bar it is about ``rest + a``: the propagation (:func:`.numerics.flight`) takes
@@ -61,12 +60,12 @@ MAX_REFL = 10_000_000
 #: most evaluations of one bar scan
 MAX_SCAN = 20_000
 #: an event's position is known to a few roundings of the flight's length (``v dt`` and
-#: ``dt`` itself, each to an ulp): a driven particle at 6e6 flies 1.3e6 table lengths in one
-#: event, 1.2e-10 from the propagation in both driven ROB kernels (seed 19 case 22)
+#: ``dt`` itself, each to an ulp): a fast driven particle can fly 1e6 table lengths in one
+#: event
 FLIGHT_ULPS = 8.0
 #: a particle on the bar moving at the bar's speed to this relative round-off has no
 #: side yet: it leaves a prescribed wall at its top speed, which the kernel's wall and
-#: the motion evaluated here can round apart (a few ulps; rob:driven, seed 18 case 2)
+#: the motion evaluated here can round apart by a few ulps
 SAME_SPEED = 1e-12
 
 

@@ -18,20 +18,18 @@ import numpy as np
 
 from ..toolkit.views import FIELDS
 
-#: The check hooks' table record. ``k``, ``d``: as every kernel's (the loop reads them);
-#: ``inner``: the checked kernel's own record; the bar's span ``[xmin, xmax]`` at rest
-#: height ``rest`` (``two``: two-sided) and the gap (``has_gap``: at height ``gh``,
-#: centred at ``gc``, reaching ``gx``), the walls and the gap's parameters as in
-#: :class:`~slowfast.direct.toolkit.GenericTable` (read at run time, so the check hooks
-#: compile once for every table);
-#: ``t_end`` the last sample time (flights are checked up to it); the tolerances
-#: ``tol`` (a crossing of the bar or a wall deeper than this is a violation; the bar's
-#: ends and the throat's edges are not judged within ``tol_x`` of them) and ``tol_pos``
-#: (the particle's position at an event against the independent propagation); the
-#: energy bound ``e0 + e1 sqrt(n)`` after ``n`` events (relative); ``trace`` events
-#: kept in the ring; ``buf``: the member's check buffer (layout below); ``ucoef``: the
-#: coefficients of the bar's ``U'(y) = sum_j ucoef[j] y^j`` that the independent
-#: propagation integrates (empty: the harmonic spring, followed by its exact rotation).
+#: The check hooks' table record. ``k``, ``d``: as every kernel's; ``inner``: the checked
+#: kernel's own record; the bar's span ``[xmin, xmax]`` at height ``rest`` (``two``:
+#: two-sided), the gap (``has_gap``; height ``gh``, centre ``gc``, reach ``gx``), and the
+#: walls and gap parameters as in :class:`~slowfast.direct.toolkit.GenericTable` (read at
+#: run time: the check hooks compile once for every table); ``t_end`` the last sample
+#: time (flights are checked up to it); tolerances ``tol`` (the deepest allowed crossing
+#: of the bar or a wall; the bar's ends and the throat's edges are not judged within
+#: ``tol_x``) and ``tol_pos`` (the position at an event against the independent
+#: propagation); the relative energy bound ``e0 + e1 sqrt(n)`` after ``n`` events;
+#: ``trace`` events kept in the ring; ``buf`` the member's check buffer (below); ``ucoef``
+#: the bar's ``U'(y) = sum_j ucoef[j] y^j`` for the independent propagation (empty: the
+#: harmonic spring, followed by its exact rotation).
 CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh gc gx t_end "
                         "tol tol_x tol_pos e0 e1 trace buf ucoef " + FIELDS)
 

@@ -1,44 +1,32 @@
 """What the fuzzer draws: tables from each plugin's parameter ranges, masses, hard states.
 
 Tables: every parameter uniform within ``(1 +- spread) * default`` (clipped to its range),
-redrawn until the description validates and the table builds -- the rule of
-:func:`slowfast.testing.parameters`, drawn from a seeded numpy generator so that a
-campaign is reproducible from its seed. Masses: log-uniform in ``[1e-9, 1e-2]``.
+redrawn until the description validates and the table builds (the rule of
+:func:`slowfast.testing.parameters`, from a seeded numpy generator, so a campaign is
+reproducible from its seed). Masses: log-uniform in ``[1e-9, 1e-2]``.
 
-States ``(y_b, v_b, x, y, v_x, v_y)``, by *kind* (:data:`KINDS`), each weighted towards a
-place where event-driven billiard codes break:
+States ``(y_b, v_b, x, y, v_x, v_y)``, by *kind* (:data:`KINDS`), each aimed where
+event-driven billiard codes break:
 
-``ensemble``
-    The ensembles' draw: the bar at ``E_b = f E`` (``f`` uniform in (0.05, 0.95)) at a uniform
-    phase, the particle uniform in the free table with ``E_p = E - E_b``, uniform direction.
-``slow``
-    a particle whose speed is comparable to the bar's (``0.003 .. 3`` times the bar's top
-    speed ``sqrt(2E)``, log-uniform): catch-ups, slow hits.
-``rest``
-    a particle at rest (``d = 1``: no vertical motion) anywhere in the table.
-``riding``
-    a particle on the bar (within ``1e-15 .. 1e-9`` of it, or an ulp) approaching it by a
-    hair while the bar accelerates into it: a sticking episode.
-``grazing-bar``
-    a particle skimming the bar: just above it, with nearly the bar's vertical velocity.
-``grazing-wall``
-    a particle beside a wall, an arc or a disk (``1e-14 .. 1e-3`` from it), moving along it
-    to within ``1e-12 .. 1e-3`` rad: tangential hits, whispering-gallery orbits.
-``corner``
-    a particle aimed at a corner (an end point of a wall or arc) to within ``0`` or
-    ``1e-15 .. 1e-8``.
-``bar-end``
-    a particle aimed at an end of the bar, where it is at the particle's arrival
-    (``d = 1``: the ROB bar's free tip; ``d = 2``: where the bar meets a wall).
-``throat``
-    a particle aimed at an edge of the sliding gap, where it is at the particle's arrival
-    (tables with a gap).
-``turning``
-    the bar within ``1e-12 .. 1e-3`` rad of a turning point, with a slow or skimming
-    particle near it.
+* ``ensemble``: the ensembles' draw, ``E_b = f E`` (``f`` uniform in (0.05, 0.95)) at a
+  uniform phase, the particle uniform in the free table, uniform direction;
+* ``slow``: particle speed ``0.003 .. 3`` times the bar's top speed ``sqrt(2E)``
+  (log-uniform): catch-ups, slow hits;
+* ``rest``: a particle at rest (``d = 1``: no vertical motion);
+* ``riding``: on the bar (``1e-15 .. 1e-9`` from it, or an ulp), approaching by a hair
+  while the bar accelerates into it: sticking;
+* ``grazing-bar``: just above the bar with nearly its vertical velocity;
+* ``grazing-wall``: ``1e-14 .. 1e-3`` from a wall, arc or disk, moving along it to within
+  ``1e-12 .. 1e-3`` rad: tangential hits, whispering-gallery orbits;
+* ``corner``: aimed at an end point of a wall or arc, to within ``0`` or ``1e-15 .. 1e-8``;
+* ``bar-end``: aimed at an end of the bar where it is on arrival (``d = 1``: the ROB bar's
+  free tip; ``d = 2``: where the bar meets a wall);
+* ``throat``: aimed at an edge of the sliding gap where it is on arrival;
+* ``turning``: the bar within ``1e-12 .. 1e-3`` rad of a turning point, with a slow or
+  skimming particle.
 
-A state that falls outside the table or the bar's range is drawn again (after 50
-failures the member gets an ``ensemble`` state, and is counted under that kind).
+A state outside the table or the bar's range is drawn again; after 50 failures the member
+gets an ``ensemble`` state, counted under that kind.
 """
 
 from __future__ import annotations
@@ -130,7 +118,7 @@ class _Draw:
         self.t = s.table
         self.rng = rng
         w = s.table.wall
-        # the harmonic spring's closed forms (the draws as before); else the wall's U
+        # the harmonic spring's closed forms; else the wall's U
         self.k = s.table.k if not isinstance(w, Smooth) else None
         self.wall = w
         self.d = s.table.d

@@ -22,15 +22,12 @@ def reflect_circle(cx, cy, x, y, vx, vy):
     ``v - f q``, ``q = (x, y) - c``, with ``f = 2 (q.v)/(q.q)`` rounded once from its exact
     value.
 
-    Why not ``2 (q.v)/(q.q)`` as written: every hit point lies on the circle, so
-    ``q.q`` rounds to the same few doubles next to ``r^2`` at every hit; where the hit
-    points lie on one side of the circle by round-off (they do, by a fraction of an ulp),
-    the denominator's rounding is a fixed relative error and ``|v|`` grew by 0.04 ulp per
-    hit on the Sinai disk (found by the fuzzer, ``docs/reliability.md``). Here ``q.v``
-    and ``q.q`` are carried to twice the precision (``fma``, two-sum) and the quotient
-    gets one correction step: ``f`` is the exact quotient to ~1e-32, rounded once.
-    (Any ``q`` gives an exact reflection; only the rounding of ``f`` mattered.)
-    Compiled without contraction, as the error-free transformations need.
+    Why not ``2 (q.v)/(q.q)`` as written: every hit point lies on the circle, so ``q.q``
+    rounds to the same few doubles next to ``r^2`` at every hit, a fixed relative error
+    that makes ``|v|`` drift steadily. Here ``q.v`` and ``q.q`` are carried to twice the
+    precision (``fma``, two-sum) and the quotient gets one correction step, so ``f`` is
+    rounded once from its exact value. Compiled without contraction, as the error-free
+    transformations need.
     """
     qx = x - cx
     qy = y - cy

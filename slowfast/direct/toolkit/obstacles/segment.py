@@ -55,17 +55,14 @@ def reflect(w, i, x, y, vx, vy):
 
     Why not ``f = (v.n) * two_nn``: for the unit normals of :meth:`Table.pack
     <slowfast.direct.geometry.Table.pack>`, ``n.n`` is a fraction of an ulp from 1 and
-    ``2/(n.n)`` rounds to the same double at every hit (2, or 2 + 1 ulp), so ``|v|^2``
-    changed by ``4 (n.n two_nn/2 - 1) v_n^2`` at *every* reflection, one sign per wall:
-    the energy drifted linearly with the number of wall hits (0.29 ulp per hit on the
-    default stadium's slanted walls; found by the fuzzer, ``docs/reliability.md``). And
-    a product by ``2 + 1 ulp`` rounds with a bias of its own (its rounding error is a
-    function of the mantissa, and mantissas are not uniform): 0.08 ulp per hit. Here
-    ``v.n`` is carried to twice the precision (``fma``, Fast2Sum), divided by
-    ``1 + (n.n - 1)`` to first order (:func:`nn_minus_1`, exact) and doubled: ``f`` takes
-    one fresh, unbiased rounding. (A normal far from unit, which ``Table.pack`` never
-    makes, keeps ``(v.n) * two_nn``.) Compiled without contraction: the error-free
-    transformations need every operation rounded as written.
+    ``2/(n.n)`` rounds to the same double at every hit, so ``|v|^2`` would change by the
+    same relative amount at every reflection off a wall, and the energy drift linearly
+    with the wall hits; a product by ``2 + 1 ulp`` is biased too. Here ``v.n`` is carried
+    to twice the precision (``fma``, Fast2Sum), divided by ``1 + (n.n - 1)`` to first
+    order (:func:`nn_minus_1`, exact) and doubled: ``f`` takes one unbiased rounding. (A
+    normal far from unit, which ``Table.pack`` never makes, keeps ``(v.n) * two_nn``.)
+    Compiled without contraction: the error-free transformations need every operation
+    rounded as written.
     """
     s = w[i]
     nx = s.nx
@@ -116,8 +113,8 @@ def repair(w, i, x, y, vx, vy):
         return x, y, vx, vy, 0.0, 0
     p = ((x - ax) * (s.bx - ax) + (y - ay) * (s.by - ay)) * s.inv_len2
     if p < -END or p > 1.0 + END:
-        # (the ends widened as for hits: a particle at a joint a hair past both walls'
-        # ends, moving out, was claimed by neither; the fuzzer's seed-16 finding)
+        # (ends widened as for hits, or a particle a hair past both walls' ends at a
+        # joint, moving out, is claimed by neither)
         return x, y, vx, vy, 0.0, 0
     viol = 0.0
     if dist < 0.0:
