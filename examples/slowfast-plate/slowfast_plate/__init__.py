@@ -1,14 +1,9 @@
 """A three-dimensional chaotic box split by a spring-mounted plate (d = 3).
 
-The box has height ``h`` (fixed walls at ``z = -h/2, h/2``) and dispersing
-scatterers that make the motion in any chamber ergodic. A horizontal plate of
-mass 1 on a spring (``U = k y**2/2``) spans the box; a window in the plate is
-open for a fraction ``1 - tau`` of every period ``T`` (the particle then roams
-the whole box, whose volume does not depend on ``y``: no force) and shut for the
-fraction ``tau``, trapping the particle above or below. Phase volumes on
-``E_p = 1`` are proportional to the chambers' heights, so ``V_up = h/2 - y``,
-``V_down = h/2 + y``, ``V_open = h`` (common factors cancel in every law).
-The paper does not treat this system; it shows what a plugin needs to provide.
+A window in the plate is shut for the fraction ``tau`` of every period ``T``, trapping
+the particle above or below (``V_up = h/2 - y``, ``V_down = h/2 + y``), and open
+otherwise (``V_open = h``: no force). Not in the paper: the worked example of
+``docs/tutorials/first-system.md``.
 """
 
 import sympy as sp

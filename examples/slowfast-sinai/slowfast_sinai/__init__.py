@@ -1,18 +1,14 @@
 """A Sinai-type springy billiard: a box with a springy floor and a fixed disk inside (d = 2).
 
-The particle moves in the box ``|x| < a`` below the ceiling ``y = top``; the floor is a
-bar of mass 1 on a spring (``U = k y**2/2``) at height ``y - l0``, spanning the box.
-A fixed disk of radius ``r`` centred at ``(0, cy)``, above the bar's reach, scatters
-the particle from outside: it is *dispersing*, and the table is ergodic for every bar
-position (Sinai's billiard with one flat side moving). One ergodic component, of phase
-volume ``V(y) = 2 pi (2 a (top + l0 - y) - pi r**2)`` (``2 pi`` times the free area), so
-``J = E_p V(y)`` is the adiabatic invariant, the averaged model does not equilibrate,
-and the direct simulation's equilibration rate should vanish as ``m -> 0``.
+The box ``|x| < a`` below the ceiling ``y = top``; the floor is a bar (mass 1, ``U = k
+y**2/2``) at height ``y - l0``; a dispersing disk of radius ``r`` at ``(0, cy)``, above
+the bar's reach, makes the table ergodic at every bar position. One component, ``V(y) =
+2 pi (2 a (top + l0 - y) - pi r**2)``, so ``J = E_p V(y)`` is adiabatic and the direct
+rate should vanish as ``m -> 0`` (``docs/howto/define-a-system.md``).
 
-The plugin is written only against slowfast's public interfaces: the description
-(:mod:`slowfast.spec`), the table (:mod:`slowfast.direct`, with a
-:class:`~slowfast.direct.Disk`) and its own direct kernel ``"box-disk"`` on the kernel
-toolkit (:mod:`slowfast.direct.toolkit`, see :mod:`.kernel`).
+Written only against slowfast's public interfaces: :mod:`slowfast.spec`,
+:mod:`slowfast.direct` and, for its ``"box-disk"`` kernel (:mod:`.kernel`),
+:mod:`slowfast.direct.toolkit`.
 """
 
 import sympy as sp

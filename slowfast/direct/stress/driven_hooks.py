@@ -1,20 +1,18 @@
 """The driven check hooks: a driven kernel's own hooks wrapped with the invariant checks
-(a template).
+(a template, never imported as itself).
 
 Bound by :func:`slowfast.direct.stress.runner.checked_run_driven` with ``inner`` (the
-checked driven kernel's hooks, bound as the kernel asked), ``table`` (the table read at
-run time) and ``wall`` (the motion's numerics), then into the one event loop
-(:mod:`slowfast.direct.toolkit.loop`, unchanged). Never imported as itself. Its
-table record is :class:`~slowfast.direct.stress.records.DrivenCheckTable`, its state
+checked kernel's hooks), ``table`` (read at run time) and ``wall`` (the motion's
+numerics), then into the event loop (:mod:`slowfast.direct.toolkit.loop`). Record:
+:class:`~slowfast.direct.stress.records.DrivenCheckTable`; state:
 :class:`~slowfast.direct.stress.records.DrivenShadow`.
 
-The checks are the springy ones (:mod:`.checks`) with the bar where the motion puts it:
-the check keeps its own phase time and evaluates the motion itself there (not the
-kernel's wall cache). The independent propagation needs a harmonic wall, ``y'' = -k (y
-- a)``, which it follows exactly like a springy bar about ``rest + a``; the runner refuses
-other motions. The energy check is the bookkeeping: ``E_p - E_p(0) - W`` (``W`` the work
-the kernel booked) relative to the largest ``E_p`` so far, within ``e0 + e1 sqrt(n)``
-roundings.
+The checks are the springy ones (:mod:`.checks`) with the bar where the motion puts it,
+evaluated at the check's own phase time (not from the kernel's wall cache). The
+independent propagation follows a harmonic wall ``y'' = -k (y - a)`` as a springy bar
+about ``rest + a``; the runner refuses other motions. The energy check is the
+bookkeeping ``E_p - E_p(0) - W`` (``W`` the work booked) relative to the largest ``E_p``
+so far, within ``e0 + e1 sqrt(n)`` roundings.
 """
 
 import inner  # slowfast: bind
