@@ -293,6 +293,29 @@ def test_sigterm_unwinds_like_ctrl_c(capsys, monkeypatch):
     assert signal.getsignal(signal.SIGTERM) is before
 
 
+def test_a_sigterm_taken_inside_a_finaliser_still_ends_the_command(capsys, monkeypatch):
+    """Python drops an exception raised in a finaliser or weakref callback: a SIGTERM whose
+    handler runs there is delivered again, and the command still ends in one line, 143."""
+    import slowfast.cli.model as model_cli
+
+    class TakesTheSignal:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(10_000):  # the handler runs here, inside the finaliser
+                pass
+
+    def terminated(args):
+        TakesTheSignal()
+        time.sleep(5)  # the signal delivered again raises before this ends
+        raise AssertionError("a SIGTERM taken in a finaliser was lost")
+
+    monkeypatch.setattr(model_cli, "run", terminated)
+    hook = sys.unraisablehook
+    code, text, err = run(capsys, *MODEL)
+    assert code == 143 and err.strip() == "slowfast model: terminated (SIGTERM)", err
+    assert sys.unraisablehook is hook
+
+
 _TOY_COMMAND = textwrap.dedent("""
     import argparse, sys
     from slowfast.cli import _run

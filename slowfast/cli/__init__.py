@@ -126,11 +126,22 @@ def _sigterm_unwinds():
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         raise Terminated
 
+    def swallowed(unraisable):
+        # the signal landed in a finaliser or weakref callback, whose exceptions Python
+        # drops: deliver it again shortly, where it can unwind the command
+        if isinstance(unraisable.exc_value, Terminated):
+            signal.signal(signal.SIGTERM, raise_terminated)
+            threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGTERM)).start()
+            return
+        hook(unraisable)
+
     previous = signal.signal(signal.SIGTERM, raise_terminated)
+    hook, sys.unraisablehook = sys.unraisablehook, swallowed
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        sys.unraisablehook = hook
 
 
 def command() -> None:
