@@ -1,21 +1,16 @@
 """Direct kernels as records: what a plugin registers, and how the framework runs it.
 
-A specialised kernel is a :class:`Kernel`: its name (what ``Table.kernel`` asks for), its
-hooks modules (the springy event loop's, and optionally the prescribed wall's and the
-lanes driver's), the table record its hooks read, and its shape check. A plugin registers
-it through its ``slowfast_direct_kernels(register)`` hook with ``register(kernel)``; the
-framework compiles and runs it (:func:`run_springy`, :func:`run_prescribed`): it builds
-the record, puts the states in the kernel's frame, sends the members the shape cannot hold
-to the generic kernel (:data:`GENERIC`, a :class:`Kernel` too), binds the table's module
-where the hooks ask for it, and hands each hooks module to a *build*: the production event
-loop by default (:func:`slowfast.direct.toolkit.run_kernel`,
-:func:`slowfast.direct.toolkit.run_kernel` on every wall), the lanes driver with ``lanes=``, or
-the checking build of ``slowfast stress`` (:mod:`slowfast.direct.stress.runner`), which
-binds the same hooks inside its check hooks. A kernel's code never chooses its build, so
-every registered kernel is checked exactly as it runs.
+A plugin registers a :class:`Kernel` through its ``slowfast_direct_kernels(register)``
+hook; the framework runs it (:func:`run_springy`, :func:`run_prescribed`): it builds the
+record, puts the states in the kernel's frame, sends the members the shape cannot hold to
+the generic kernel (:data:`GENERIC`), binds the table's module where the hooks ask for it,
+and hands each hooks module to a *build*: the production event loop
+(:func:`slowfast.direct.toolkit.run_kernel`), the lanes driver with ``lanes=``, or the
+checking build of ``slowfast stress`` (:mod:`slowfast.direct.stress.runner`). A kernel's
+code never chooses its build, so every registered kernel is checked exactly as it runs.
+See ``docs/toolkit.md``, "Writing a kernel".
 
-This module imports no numba until a kernel runs: plugins import :class:`Kernel` when
-they load.
+This module imports no numba until a kernel runs.
 """
 
 from __future__ import annotations
@@ -43,24 +38,20 @@ Build = Callable[..., None]
 class Kernel:
     """A direct kernel for tables of one shape.
 
+    ``name``: what ``Table.kernel`` asks for; ``hooks``: the springy hooks module.
     ``table_record(packed) -> record``: the named tuple its hooks read (fields ``k`` and
-    ``d`` at least), or :class:`~slowfast.errors.ParameterError` naming what in the packed
-    table does not fit the shape. ``check_shape(packed, record, reach) -> mask``: per
-    member, whether the shape holds a member whose bar reaches ``|y_b| <= reach`` (an array
-    over the members); the others run with the generic kernel (``None``: every member
-    fits). ``frame(packed, record, x, v_x) -> (x, v_x) | None``: the members' horizontal
-    position and velocity in the kernel's own frame, or ``None`` where it is the table's
-    (the ROB's kernel runs mirrored when its bar hangs from the right wall). ``walls``: the
-    springy slow walls the hooks are written for (a table with another wall runs the
-    generic kernel).
-    ``driven_hooks``: its hooks for a prescribed wall (``None``: the generic driven kernel
-    runs such tables), ``driven_harmonic_hooks`` those for a wall moving as one harmonic
-    (``y'' = -k (y - a)``, ``None``: ``driven_hooks``), ``driven_record(packed, run) ->
-    record`` their record (``None``: ``table_record``). ``lane_hooks``: its lane hooks for
-    :mod:`slowfast.direct.lanes` (``None``: no lanes version).
+    ``d`` at least), or :class:`~slowfast.errors.ParameterError` naming what does not fit.
+    ``check_shape(packed, record, reach) -> mask``: per member, whether the shape holds a
+    bar reaching ``|y_b| <= reach``; the others run with the generic kernel (``None``: all
+    fit). ``frame(packed, record, x, v_x) -> (x, v_x) | None``: the members in the kernel's
+    own frame (``None``: the table's). ``walls``: the springy walls the hooks are written
+    for (another wall runs the generic kernel). ``driven_hooks``, ``driven_harmonic_hooks``
+    (a wall moving as one harmonic): hooks for a prescribed wall (``None``: the generic
+    driven kernel, resp. ``driven_hooks``); ``driven_record(packed, run) -> record`` (``None``:
+    ``table_record``). ``lane_hooks``: for :mod:`slowfast.direct.lanes` (``None``: none).
 
-    Every callable may also be given as ``"module:name"``, imported on first use, so that
-    loading a plugin imports none of its kernel code.
+    Every callable may also be ``"module:name"``, imported on first use, so that loading a
+    plugin imports none of its kernel code.
     """
 
     name: str
@@ -165,8 +156,7 @@ def run_springy(kernel: Kernel, packed, opt: tuple, state0: np.ndarray, t_grid: 
     describes.
 
     ``build``: how a hooks module runs (default the production event loop); ``lanes =
-    (K, bits)``: the kernel's lanes version for its members (those it hands to the
-    generic kernel run in the scalar loop). A kernel not written for the table's slow wall
+    (K, bits)``: the kernel's lanes version. A kernel not written for the table's slow wall
     (``Kernel.walls``) leaves every member to the generic kernel.
     """
     if not kernel.supports(_wall_of(packed)):

@@ -1,34 +1,23 @@
 """Compiled checks of the direct simulation's invariants (compiled once for every table).
 
-These take the table's wall arrays as arguments (the check hooks pass the bound
-table module's constants), so they compile once per machine, not once per table;
-only the thin check hooks (:mod:`.hooks`) are compiled with each kernel.
+They take the table's wall arrays as arguments, so they compile once per machine; only
+the thin check hooks (:mod:`.hooks`) are compiled with each kernel.
 
 * :func:`inside_walls` / :func:`outside_depth`: the parity test of
-  :meth:`slowfast.direct.geometry.Table.inside` (segments and arcs; outside every
-  disk), and for a point that fails it, its distance to the nearest wall -- so a
-  particle sitting on a wall (every event is on one) measures ~1e-16, not "outside".
-* :func:`bar_scan`: a *validated* lower bound of the gap between particle and bar
-  over an interval, by an algorithm independent of the kernels' root search
-  (:func:`slowfast.direct.toolkit.first_root_b`): adaptive bisection with the bound
-  ``f(t) >= min(f(u), f(w), f(u) + f'(u) h/2 - M h^2/8, f(w) - f'(w) h/2 - M h^2/8)``
-  on ``[u, w]`` (``h = w - u``, ``|f''| <= M``): from each end a Taylor bound with the
-  curvature's bound holds on the half next to it. An interval is accepted once the
-  bound is above ``-tol``; a point below ``-tol`` is a crossing, however briefly the
-  particle was across (a grazing miss included).
-* :func:`bar_at`: the bar's own motion, independent of the kernels' walls: the harmonic
-  spring by its exact rotation (``uc`` empty), any polynomial ``U`` (``U' = sum_j uc[j]
-  y^j``) by :func:`series_advance`, a Taylor integrator of its own (another degree,
-  another step rule and another composition of the series than the general wall's
-  :mod:`slowfast.direct.toolkit.wall_smooth`, and no energy projection; only the Horner
-  evaluation of a series is the same function), whose error over
-  a flight is far below the checks' tolerances (``tests/direct/test_stress_checks.py``
-  holds it against DOP853).
-* :func:`flight`: the independent propagation of one flight between two events: the
-  straight path from the state after an event, reflected at every fixed wall on the
-  way (the toolkit's wall times and corner repair; a kernel may fold walls into one
-  event, as the ROB kernel folds the vertical bounces), with :func:`bar_scan` on every
-  piece that runs over the bar's span, and the first crossing of the gap's line.
+  :meth:`slowfast.direct.geometry.Table.inside`, and for a point that fails it, its
+  distance to the nearest wall (a particle on a wall measures ~1e-16, not "outside").
+* :func:`bar_scan`: a *validated* lower bound of the gap between particle and bar over
+  an interval, independent of the kernels' root search: adaptive bisection with the
+  bound ``f(t) >= min(f(u), f(w), f(u) + f'(u) h/2 - M h^2/8, f(w) - f'(w) h/2 - M
+  h^2/8)`` on ``[u, w]`` (``h = w - u``, ``|f''| <= M``). A point below ``-tol`` is a
+  crossing, however brief (a grazing miss included).
+* :func:`bar_at`: the bar's own motion, independent of the kernels' walls: the spring by
+  its exact rotation (``uc`` empty), any polynomial ``U' = sum_j uc[j] y^j`` by
+  :func:`series_advance`, a Taylor integrator of its own (another degree, step rule and
+  composition than :mod:`slowfast.direct.toolkit.wall_smooth`, no energy projection).
+* :func:`flight`: the independent propagation of one flight between two events, reflected
+  at every fixed wall on the way, with :func:`bar_scan` on every piece over the bar's
+  span, and the first crossing of the gap's line.
 """
 
 from __future__ import annotations
@@ -114,9 +103,8 @@ def outside_depth(segs, arcs, disks, x, y):
     return wall_distance(segs, arcs, disks, x, y)
 
 
-#: the check's Taylor series: its degree, and its step as a fraction of the series' radius
-#: (estimated by the root test over the last half of the terms, which a few zero terms at
-#: the rest do not fool): the truncation is then about ``(1/4)^SERIES_N`` of the motion
+#: the check's Taylor series: its degree, and its step as a fraction of the radius (root
+#: test over the last half of the terms): the truncation is about ``(1/4)^SERIES_N``
 SERIES_N = 28
 SERIES_STEP = 0.25
 
@@ -124,9 +112,8 @@ SERIES_STEP = 0.25
 @_jit
 def series_coef(Y, V, k, uc, a, pw):
     """The Taylor series ``a[0..SERIES_N]`` of the bar ``y'' = -k sum_j uc[j] y^j`` from
-    ``(Y, V)``, and the step within which :func:`series_advance` uses it (``SERIES_STEP`` of
-    its radius). The coefficients from the powers ``y(t)^j`` (rows of the scratch ``pw``) as
-    Cauchy products, term by term (the general wall composes ``U'`` by Horner's scheme)."""
+    ``(Y, V)``, and the step within which :func:`series_advance` uses it, from the powers
+    ``y(t)^j`` (rows of the scratch ``pw``) as Cauchy products."""
     n_c = uc.shape[0]
     a[0] = Y
     a[1] = V
@@ -194,14 +181,10 @@ def bar_curvature(Y, V, k, uc, M, h):
 def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter, uc):
     """Validated minimum of ``f(t) = side (a0 + b0 t - y_b(t))`` on ``[ta, tb]``.
 
-    ``y_b`` starts at ``(Y0, V0)`` at ``t = 0`` (:func:`bar_at`: ``k``, ``uc``); ``M >=
-    |y_b''|``.
-    Returns ``(f_min, iterations, unresolved)``: the least value of ``f`` evaluated,
-    which is below ``-tol`` if and only if the scan found a crossing (it stops there),
-    and ``unresolved = 1`` if the bound could not be brought above ``-tol`` within
-    ``max_iter`` evaluations or a relative time step of 1e-15 (never observed at the
-    campaign's tolerance; counted). The local bound of ``|f''|`` on ``[u, w]`` is
-    :func:`bar_curvature`.
+    ``y_b`` starts at ``(Y0, V0)`` at ``t = 0`` (:func:`bar_at`); ``M >= |y_b''|``. Returns
+    ``(f_min, iterations, unresolved)``: the least ``f`` evaluated, below ``-tol`` if and
+    only if the scan found a crossing, and ``unresolved = 1`` if the bound could not be
+    brought above ``-tol`` within ``max_iter`` evaluations or a relative step of 1e-15.
     """
     Yu, Vu = bar_at(Y0, V0, k, uc, ta)
     fu = side * (a0 + b0 * ta - Yu)
@@ -213,8 +196,7 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter, uc):
     h = tb - ta
     it = 0
     hmin = 1e-15 * max(1.0, abs(tb))
-    # an integrated bar: one series serves every trial point within its reach from its
-    # anchor ua; beyond, the anchor moves to the last accepted point
+    # an integrated bar: one series serves every trial point within its reach from ua
     n_c = uc.shape[0]
     a = np.empty(SERIES_N + 1)
     pw = np.empty((max(n_c, 1), SERIES_N + 1))
@@ -265,9 +247,8 @@ def bar_scan(a0, b0, side, Y0, V0, k, M, ta, tb, tol, max_iter, uc):
 
 @_jit
 def bar_along(Y0, V0, Yc, Vc, sc, k, uc, s, dt):
-    """``(Yc, Vc, sc, y_b, v_b)``: the bar at ``s + dt`` of a flight that started at
-    ``(Y0, V0)``; ``(Yc, Vc)`` at ``sc <= s`` is carried along (moved on to ``s``) for a
-    bar that is integrated (:func:`bar_at`), so a flight of many pieces integrates once."""
+    """``(Yc, Vc, sc, y_b, v_b)``: the bar at ``s + dt`` of a flight from ``(Y0, V0)``;
+    ``(Yc, Vc)`` at ``sc <= s`` is carried along, so a flight integrates once."""
     if uc.shape[0] == 0:
         yb, vb = nm.advance_bar(Y0, V0, k, s + dt)
         return Yc, Vc, sc, yb, vb
@@ -284,23 +265,18 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
            repair, uc):
     """Propagate one flight of duration ``T`` through the fixed walls, checking the bar.
 
-    From ``(x, y)`` with velocity ``(vx, vy)`` and the bar at ``(Y0, V0)``, straight
-    between fixed walls, reflected at each (corner repair as the generic kernel's).
-    Each piece that runs over the bar's span (shrunk by ``tol_x`` at both ends, where
-    "beside the bar" is a matter of round-off) is scanned (:func:`bar_scan`) on the
-    particle's side of the bar; for a two-sided bar the side is taken where the path
-    enters the span (undetermined, and not judged, when the particle is within ``tol``
-    of the bar's line there). ``check_bar`` False: no bar or gap checks (a sticking
-    episode's horizontal motion).
+    Straight from ``(x, y)``, ``(vx, vy)`` between fixed walls, reflected at each (corner
+    repair as the generic kernel's); each piece over the bar's span (shrunk by ``tol_x``
+    at both ends) is scanned (:func:`bar_scan`) on the particle's side, which for a
+    two-sided bar is taken where the path enters the span (not judged within ``tol`` of
+    the bar). ``check_bar`` False: no bar or gap checks (a sticking episode).
 
     Returns ``(x, y, vx, vy, side, side_ok, reflections, f_min, scan_iterations,
-    unresolved, ambiguous, t_gap, x_gap, y_b_gap, capped)``: the state at ``T``; the
-    least bar gap met (``inf`` if none was scanned); the first crossing of the gap's
-    line more than ``tol_x`` from both ends of the flight (``t_gap = -1`` if none), with
-    the bar's position then; ``capped`` if ``max_refl`` reflections did not reach ``T``.
-    ``repair``: first push a start within ``NEAR`` of a wall back inside as the kernels do
-    after an event (every flight but a member's first). ``uc``: the bar's ``U'``
-    (:func:`bar_at`).
+    unresolved, ambiguous, t_gap, x_gap, y_b_gap, capped)``: the state at ``T``; the least
+    bar gap (``inf`` if none scanned); the first crossing of the gap's line more than
+    ``tol_x`` from both ends (``t_gap = -1`` if none), with the bar then; ``capped`` if
+    ``max_refl`` reflections did not reach ``T``. ``repair``: first push a start within
+    ``NEAR`` of a wall back inside, as the kernels do after an event.
     """
     s = 0.0
     s_lo = 0.0  # the time reached is s + s_lo (compensated: a ROB leg folds thousands of walls)
@@ -319,10 +295,7 @@ def flight(segs, arcs, disks, xmin, xmax, rest, two, has_gap, gh, gc, gx, x, y, 
     walls = (segs, arcs, disks)
     counts = np.zeros(1, TALLY)[0]  # the shadow's wall hits (not compared with the kernel's)
     if repair and ob.near(walls, x, y, EV_NONE, -1):
-        # a shadow that reached a wall exactly at the last event (d = 1: its own x); not
-        # the initial state, which kernels take as it is: a start 5e-15 outside a disk,
-        # moving in at 1e-9 of its speed, misses the disk in exact arithmetic, and the
-        # repair's reflection made a false alarm (seed 16, cases 358 and 374)
+        # not the initial state, which kernels take as it is (repairing it made false alarms)
         x, y, vx, vy = ob.relocate(walls, x, y, vx, vy, counts)
     while True:
         tw, kind, idx = ob.earliest(walls, x, y, vx, vy)

@@ -1,22 +1,15 @@
 """Running members with the checking build (Python side).
 
-:func:`checked_member` runs one member of one table with one kernel, with every
-invariant checked after every event, and returns what the checks found
-(:class:`MemberResult`).
+:func:`checked_member` runs one member of one table with one kernel, every invariant
+checked after every event, and returns what the checks found (:class:`MemberResult`).
 
-How a kernel gets its checking build without a change to it: a registered kernel is a
-:class:`~slowfast.direct.kernels.Kernel` record, which the framework runs
-(:func:`slowfast.direct.kernels.run_springy`): its record, frame and shape check, the
-generic kernel for the members the shape cannot hold, and each hooks module handed to a
-*build*. The production build is :func:`slowfast.direct.toolkit.run_kernel`; the
-checking build is :func:`checked_run_kernel`, which binds the same hooks module into the
-same event loop with the check hooks (:mod:`.hooks`) wrapped around it -- a separate
-specialisation, cached like every kernel -- and runs that. So every registered kernel,
-including a plugin's, is fuzzed through its own record, shape check and generic
-fallback, exactly as it runs. Driven kernels alike (:func:`checked_run_driven`, the
-driven check hooks, :mod:`.driven_hooks`, in the same event loop, through
-:func:`slowfast.direct.kernels.run_prescribed`; :func:`checked_driven_member`), the
-wall moved as a motion the caller builds (``motion_of``: this layer holds no motion).
+The framework runs a registered kernel (:func:`slowfast.direct.kernels.run_springy`) by
+handing each hooks module to a *build*; the checking build, :func:`checked_run_kernel`,
+binds the same hooks into the same event loop with the check hooks (:mod:`.hooks`)
+around them. So every registered kernel is fuzzed through its own record, shape check
+and generic fallback, exactly as it runs. Driven kernels alike
+(:func:`checked_run_driven`, :mod:`.driven_hooks`, :func:`checked_driven_member`), the
+wall moved as a motion the caller builds (``motion_of``).
 """
 
 from __future__ import annotations
@@ -61,14 +54,11 @@ class Tolerances:
     """What counts as a violation (lengths in the table's units, energies relative).
 
     ``tol``: a crossing of the bar or a wall deeper than this (the kernels accept a bar
-    root within 1e-12 and repair corners within 1e-13; round-off is ~1e-16);
-    ``tol_x``: the bar's ends and the throat's edges are not judged within this of
-    them (which side of an end a particle passes is round-off there); ``tol_pos``:
-    the event's position against the independent propagation (the ROB kernel folds a
-    few thousand wall bounces into one event: its position differs by ~1e-12), plus
-    ``checks.FLIGHT_ULPS`` roundings of the flight's length;
-    energy: ``|E - E0|/E0 <= EPS (e0 + e1 sqrt(n))`` after ``n`` events, see
-    ``docs/reliability.md`` for the derivation of ``e0 = 64`` and ``e1 = 8``.
+    root within 1e-12 and repair corners within 1e-13); ``tol_x``: the bar's ends and the
+    throat's edges are not judged within this of them; ``tol_pos``: the event's position
+    against the independent propagation, plus ``checks.FLIGHT_ULPS`` roundings of the
+    flight's length; energy: ``|E - E0|/E0 <= EPS (e0 + e1 sqrt(n))`` after ``n`` events
+    (``docs/reliability.md`` derives ``e0`` and ``e1``).
     """
 
     tol: float = 1e-10
@@ -114,13 +104,9 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
 
     ``table``: the module the kernel's hooks are bound to (default
     :func:`~slowfast.direct.toolkit.table_module`); ``wall``: the slow wall's module
-    (default the harmonic spring; the check hooks take the energy from it and hold the
-    general wall's bar against an independent integration, :mod:`.hooks`); ``template``:
-    the check hooks (:data:`DRIVEN_CHECK_HOOKS` around a driven kernel). The check
-    hooks read the table at run time (``table_module(packed, runtime=True)``), so the
-    checking build of a kernel that can be bound so too (its record carries the
-    :data:`~slowfast.direct.toolkit.FIELDS`: the
-    generic kernel) compiles once for every table instead of once per table.
+    (default the harmonic spring); ``template``: the check hooks (:data:`DRIVEN_CHECK_HOOKS`
+    around a driven kernel). The check hooks read the table at run time, so a kernel whose
+    record carries the :data:`~slowfast.direct.toolkit.FIELDS` compiles once for all tables.
     """
     wall = wall or HARMONIC_WALL
     inner = _bound_hooks(hooks, table or tk.table_module(packed), wall)
@@ -130,9 +116,8 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
 
 def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, table, name,
                  wall) -> None:
-    """The body of both checking builds: one member per call of the loop's per-member
-    function (``run_members``' prange cannot take a record holding a record), so each
-    check buffer is that member's; each member's findings kept in the context."""
+    """Both checking builds: one member per call of the loop's per-member function (a
+    prange cannot take a record holding a record), its findings kept in the context."""
     caller = "checked_run_driven" if driven else "checked_run_kernel"
     if not _CTX:
         raise RuntimeError(f"{caller} outside slowfast.direct.stress.checking()")
@@ -159,9 +144,8 @@ def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, tabl
 
 def checked_run_kernel(hooks, tab, opt, state0, t_grid, out, tally, table=None, name=None,
                        wall=None):
-    """The checking build (a :data:`slowfast.direct.kernels.Build`, what
-    :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
-    one member per call, each member's findings kept in the context."""
+    """The checking build (a :data:`slowfast.direct.kernels.Build`, in place of
+    :func:`slowfast.direct.toolkit.run_kernel`), inside :func:`checking`."""
     _run_checked(False, hooks, tab, opt, state0, t_grid, out, tally, table, name, wall)
 
 
@@ -190,10 +174,8 @@ def harmonic_wall(run) -> tuple[float, float, float, float]:
 
 def checked_run_driven(hooks, tab, run, state0, t_grid, out, tally, table=None, name=None,
                        wall=None):
-    """The driven checking build (a :data:`slowfast.direct.kernels.Build`, what
-    :func:`slowfast.direct.toolkit.run_kernel` is in production): inside :func:`checking`,
-    the one event loop bound to the driven check hooks around the kernel's own, one member
-    per call."""
+    """The driven checking build (a :data:`slowfast.direct.kernels.Build`), inside
+    :func:`checking`: the driven check hooks around the kernel's own."""
     _run_checked(True, hooks, tab, run, state0, t_grid, out, tally, table, name, wall)
 
 
@@ -272,10 +254,9 @@ def checked_driven_member(packed, kernel: str, m: float, state, t_end: float,
                           trace: int = 0, *, motion_of: MotionOf | None = None
                           ) -> MemberResult:
     """:func:`checked_member` for a driven kernel (``"generic"`` or ``"<name>:driven"``):
-    the wall moved as ``motion_of(k, y_b, v_b)`` gives from the state's ``(y_b, v_b)`` (the
-    free springy bar's motion, ``slowfast.driven.motion.free_bar_motion``: the springy
-    cases' hard states carry over), the particle from ``(x, y, v_x, v_y)``. ``m`` only
-    names the mass the state was drawn for."""
+    the wall moved as ``motion_of(k, y_b, v_b)`` gives from the state's ``(y_b, v_b)``
+    (e.g. ``slowfast.driven.motion.free_bar_motion``), the particle from ``(x, y, v_x,
+    v_y)``. ``m`` only names the mass the state was drawn for."""
     if motion_of is None:
         raise ParameterError("a driven checking build needs the wall's motion: pass "
                              "motion_of (e.g. slowfast.driven.motion.free_bar_motion)")

@@ -1,47 +1,32 @@
 """Numerics of a driven wall (a template: bound per motion, never imported as itself).
 
-:func:`slowfast.direct.toolkit.driven.wall_module` copies this module with the line
-``import wallfn  # slowfast: bind`` bound to a generated module of the prescribed
-motion ``y(t)`` (:func:`slowfast.direct.toolkit.driven.motion_functions`):
-``rebase(tau, mp)``, the Taylor coefficients ``y^(k)(tau)/k!``, ``k <= N_TAYLOR``, with
-the common subexpressions shared (``sin(9 t)`` and ``cos(9 t)`` once for all of them),
-and ``poly``/``poly_y``, that polynomial and its first two derivatives. Driven hooks
-bind the result as ``wall``. ``mp`` is the motion's constants as a tuple (it stays in
-registers); ``tau`` is the *phase time*, the absolute time reduced modulo the motion's
-period (:func:`phase`), so the wall is evaluated to ``ulp(P)``, not ``ulp(t)``.
+:func:`slowfast.direct.toolkit.driven.wall_module` binds ``import wallfn  # slowfast:
+bind`` to a generated module of the motion ``y(t)``
+(:func:`slowfast.direct.toolkit.driven.motion_functions`): ``rebase(tau, mp)``, the
+Taylor coefficients ``y^(k)(tau)/k!``, ``k <= N_TAYLOR``, and ``poly``/``poly_y``, that
+polynomial and its first two derivatives. ``mp`` is the motion's constants as a tuple;
+``tau`` the *phase time*, reduced modulo the motion's period (:func:`phase`), so the wall
+is evaluated to ``ulp(P)``, not ``ulp(t)``.
 
 **The wall cache.** A member carries ``wc = (tau_b, c_0, ..., c_N)``, the wall's Taylor
-polynomial about a phase time ``tau_b``. Within the radius ``run.wr`` of ``tau_b`` the
-polynomial gives ``y`` and ``y'`` exact to round-off (the remainder
-``M_{N+1} r^{N+1-k}/(N+1-k)!`` below ``2^-53`` of ``max|y|``, ``max|y'|``; ``y''`` within
-``run.weA``, which the root finder adds to its bounds), for a few multiply-adds instead
-of the motion's ``sin``/``cos``; farther away :func:`at` evaluates the motion and moves
-the cache there. Events move forward in time, so a fast particle's collisions mostly
-fall within the radius of the last evaluation.
+polynomial about ``tau_b``: within ``run.wr`` of ``tau_b`` it gives ``y`` and ``y'`` exact
+to round-off (``y''`` within ``run.weA``, which the root finder adds to its bounds) for a
+few multiply-adds; farther away :func:`at` evaluates the motion and moves the cache.
 
 Contracts (those of :mod:`slowfast.direct.toolkit.numerics`, for a prescribed wall):
 
 * :func:`first_root` finds the FIRST root of ``f(s) = alpha + beta s + gamma y(tau0 + s)``
-  by conservative advancement: every step is a proven lower bound of the distance to
-  the first root, from ``|f''| <= |gamma| M2`` globally and the cubic remainder with
-  ``|f'''| <= |gamma| M3`` on the step's own interval (the bounds of the motion,
-  :meth:`slowfast.driven.motion.Motion.derivative_bound`). No collision is missed,
-  slow particles and grazing hits included. At the accepted root, when the last step
-  ``h`` is so short that the degree-2 Taylor polynomial from the last evaluation is
-  exact to round-off (``M3 h^2/2`` below ``2^-53 vmax``), it is used instead of another
-  evaluation.
-* :func:`hit`: the wall does not recoil; ``v -> 2 V - v`` if approaching, and the work
-  done is the impulse times the wall's velocity, ``2 V (V - v)``, computed apart from
-  the new velocity (so that bookkeeping tests the velocities). A particle left resting
-  on a wall that accelerates into it (the next bounce within ``stick_dt``) *sticks*:
-  it rides the wall (``v_y = y'(t)``) until the wall's acceleration towards it vanishes
-  (:func:`separation`), it leaves the wall's span, or a fixed wall turns it
-  (:func:`stick_event`); the ride's work ``(V_end^2 - V_start^2)/2`` is booked.
+  by conservative advancement, from ``|f''| <= |gamma| M2`` and ``|f'''| <= |gamma| M3``
+  (:meth:`slowfast.driven.motion.Motion.derivative_bound`): no collision is missed.
+* :func:`hit`: the wall does not recoil; ``v -> 2 V - v`` if approaching, the work
+  ``2 V (V - v)`` computed apart from the new velocity (so that bookkeeping tests the
+  velocities). A particle resting on a wall that accelerates into it *sticks* and rides
+  it until the wall's acceleration towards it vanishes (:func:`separation`), it leaves
+  the span, or a fixed wall turns it (:func:`stick_event`); the ride's work is booked.
 
-**The bar-facing names** of every slow wall (:mod:`.wall_harmonic`), which the generic
-kernel (:mod:`.generic`) calls: the wall's own per-member state ``ws = (tau, t_free,
-wc)`` (the phase time now, the time before which no search is needed after a
-separation, the cache), and at a hit ``hx = (y'', eA)``.
+**The bar-facing names** (:mod:`.wall_harmonic`): ``ws = (tau, t_free, wc)`` (the phase
+time, the time before which no search is needed after a separation, the cache), and at a
+hit ``hx = (y'', eA)``.
 """
 
 import math
@@ -103,10 +88,8 @@ def at_offset(wc, hb, tau, run):
 
 @_jit
 def hop(wc, tau, Y, V, run):
-    """The cache moved to ``tau``, where the wall is at ``(Y, V)`` (just evaluated from the
-    cache): for a harmonic motion, whose advance from any state is exact, so that the next
-    evaluations are short steps; re-anchored on the motion itself every
-    ``MAX_HOPS`` moves (the error stays within a few ulps). Other caches stay as they are."""
+    """The cache moved to ``tau``, where the wall is at ``(Y, V)``: for a harmonic motion
+    only (exact from any state; re-anchored every ``MAX_HOPS`` moves), else unchanged."""
     return wallfn.hop(wc, tau, Y, V, run.mp)
 
 
@@ -143,33 +126,26 @@ def first_root(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run):
     """First root in ``[s0, s1)`` of ``f(s) = alpha + beta s + gamma y(tau0 + s)``.
 
     ``have``: ``(Y, V, A2)`` are ``y, y', y''`` at ``tau0 + s0`` already (``A2`` known to
-    ``eA``), else they are evaluated. Returns ``(s, Y, V, A2, eA, iterations, wc)`` at
-    the root (``s = inf``, the last values, if ``f`` stays positive on ``[s0, s1)``);
-    ``f >= 0`` at ``s0`` is assumed (round-off below 0 counts as touching). The steps are
-    those of :func:`slowfast.direct.toolkit.first_root_b` with the wall's own curvature
-    ``gamma y''`` in place of the spring's (module docstring).
+    ``eA``). Returns ``(s, Y, V, A2, eA, iterations, wc)`` at the root (``s = inf`` if
+    none); ``f >= 0`` at ``s0`` is assumed. The steps are
+    :func:`slowfast.direct.toolkit.first_root_b`'s with the wall's curvature ``gamma y''``.
     """
     return first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run)
 
 
 @_inline
 def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, run):
-    """:func:`first_root`, inlined into the caller (numba's ``inline="always"``), for a
-    kernel's one hot call site (as :func:`slowfast.direct.toolkit.first_root_inline`): no
-    arguments through the stack, the result in registers. The same operations."""
+    """:func:`first_root` inlined into a kernel's hot call site."""
     ag = abs(gamma)
     Mg = ag * run.M2
     M3g = ag * run.M3
     s = s0
-    # the offset from the cache's base, advanced by the steps themselves (as the springy
-    # search's ds): (tau0 + s) - wc[0] would put two more adds on every step's chain
+    # the offset from the cache's base, advanced by the steps (two adds less per step)
     hb = (tau0 + s) - wc[0]
     if not have:
         wc, hb, Y, V, A2, eA = at_offset(wc, hb, tau0 + s, run)
-    fresh = not have  # (Y .. J3) evaluated in this search, so Taylor may extend them
-    # a harmonic wall advances exactly from any state, so (as the springy search's anchor)
-    # it is advanced from the last evaluation once it has moved: the refinement steps are
-    # then short rotations, not the whole way from the cache's base
+    fresh = not have  # evaluated in this search, so Taylor may extend them
+    # a harmonic wall is advanced from an anchor, as the springy search
     Ya = Y
     Va = V
     dh = 0.0
@@ -177,7 +153,6 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
     ia = 0.0
     while it < MAX_ITER:
         it += 1
-        # y'' is known to eA only: the curvature's bounds widened by it
         f2 = gamma * A2
         found, s, step, accept, ia = search_step(alpha, beta, gamma, s, Y, V, s1, ia, Mg, M3g,
                                                  -f2, ag * eA, f2 - ag * eA)
@@ -203,8 +178,7 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
         if not anchored:
             wc, hb, Y, V, A2, eA = at_offset(wc, hb, tau0 + s, run)
             dh = 0.0
-        # moved on only once the wall has moved by ~1e-6 of its reach (the springy rule):
-        # increments carried step by step near a tangency would be rounded one way
+        # moved on only after ~1e-6 of the reach: step-by-step increments round one way
         if run.wk * dh * dh > 1e-12 or not anchored:
             Ya = Y
             Va = V
@@ -219,10 +193,8 @@ def first_root_inline(alpha, beta, gamma, tau0, s0, s1, have, Y, V, A2, eA, wc, 
 def hit(vy, V, A2, side, stick_dt):
     """The particle meets the wall (velocity ``V``, acceleration ``A2``) from side ``side``.
 
-    Returns ``(vy, work, collided, stuck)``: ``vy -> 2 V - vy`` if approaching, with the
-    work ``2 V (V - vy)`` (impulse times wall velocity); then the sticking test (the wall
-    accelerates into a particle whose next bounce would come within ``stick_dt``), in
-    which case the particle takes the wall's velocity and that work is booked too.
+    Returns ``(vy, work, collided, stuck)``: ``vy -> 2 V - vy`` if approaching, work ``2 V
+    (V - vy)``; a stuck particle (next bounce within ``stick_dt``) takes the wall's velocity.
     """
     work = 0.0
     collided = False
@@ -239,18 +211,15 @@ def hit(vy, V, A2, side, stick_dt):
 
 @_jit
 def free_time(J3, M4):
-    """After separation (``y''`` crosses 0, relative velocity 0), the gap to the wall is at
-    least ``|y'''| s^3/6 - M4 s^4/24``: positive for ``s < 4 |y'''|/M4``. A bar search may
-    start at half that time (``2 |y'''|/M4``) without missing a root."""
+    """The time after separation before which no bar search is needed: ``2 |y'''|/M4``
+    (the gap is at least ``|y'''| s^3/6 - M4 s^4/24``)."""
     return 2.0 * abs(J3) / M4 if M4 > 0.0 else INF
 
 
 @_jit
 def separation(side, tau0, s1, run):
-    """First ``s`` in ``(0, s1)`` where the wall's acceleration towards the particle,
-    ``g = side y''``, reaches 0 (a stuck particle separates there), by conservative
-    advancement with ``|g''| <= M4`` (the motion evaluated at every step). Returns
-    ``(s, Y, V, A2, J3, iterations)`` (``s = inf`` if none before ``s1``)."""
+    """First ``s`` in ``(0, s1)`` where ``side y''`` reaches 0 (a stuck particle separates),
+    by conservative advancement with ``|g''| <= M4``: ``(s, Y, V, A2, J3, iterations)``."""
     M4 = run.M4
     s = 0.0
     c = wallfn.rebase(tau0, run.mp)
@@ -283,9 +252,8 @@ def separation(side, tau0, s1, run):
 
 @_inline
 def ride_root(alpha, beta, gamma, t1, finder, rs):
-    """:func:`~slowfast.direct.toolkit.numerics.ride_search`'s root on this wall: ``finder``
-    (:func:`first_root`) from phase time ``tau``, ``rs = (tau, wc, run)``, the cache handed
-    on."""
+    """:func:`~slowfast.direct.toolkit.numerics.ride_search`'s root on this wall, ``rs =
+    (tau, wc, run)``."""
     tau, wc, run = rs
     t, _, _, _, _, it, wc = finder(alpha, beta, gamma, tau, 0.0, t1, False, 0.0, 0.0, 0.0, 0.0,
                                    wc, run)
@@ -294,10 +262,8 @@ def ride_root(alpha, beta, gamma, t1, finder, rs):
 
 @_jit
 def stick_event(segs, x, vx, tau, rest, xmin, xmax, side, wc, run):
-    """Next event of a particle riding the wall (at ``rest + y``, moving with ``vx``):
-    ``(s, EV_SEP | EV_EXIT | EV_SEG, segment, iterations, wc)``: separation
-    (:func:`separation`), leaving the wall's span ``[xmin, xmax]``, or a fixed segment
-    (:func:`~slowfast.direct.toolkit.numerics.ride_search`; at equal times the later one)."""
+    """Next event of a particle riding the wall: ``(s, EV_SEP | EV_EXIT | EV_SEG, segment,
+    iterations, wc)`` (:func:`~slowfast.direct.toolkit.numerics.ride_search`)."""
     te = exit_time(x, vx, xmin, xmax)
     t_sep, _, _, _, _, n_iter = separation(side, tau, te, run)
     t, ev, idx, n_iter, rs = ride_search(segs, x, vx, rest, t_sep, te, n_iter, True, ride_root,
@@ -311,8 +277,7 @@ def ride_end(segs, ev, idx, vx, V):
     bar next, vx, vy)`` (never skip: :func:`free_time` says when a search may start).
 
     A segment that only flips ``vx`` keeps the particle on the wall; one that changes
-    ``vy`` ends the ride (specular reflection of ``(vx, V)``); separation and leaving
-    the span end it with ``vy = V``.
+    ``vy``, separation and leaving the span end the ride.
     """
     if ev == EV_SEG:
         s = segs[idx]
@@ -328,7 +293,7 @@ def ride_end(segs, ev, idx, vx, V):
 @_jit
 def stuck_energy(d, vx, vy, tau, run):
     """``(E_p, pending work)`` of a particle riding the wall at phase time ``tau`` (``vy``:
-    its velocity at the ride's last event, up to which the work is booked)."""
+    its velocity at the ride's last event)."""
     c = wallfn.rebase(tau, run.mp)
     V = c[2]
     e = 0.5 * V * V
@@ -364,10 +329,9 @@ def y_after(ws, Y, V, t_ref, t, dt, run):
 
 @_inline
 def search(ws, Y, V, t_ref, t, alpha, beta, gamma, z0, w, t_in, t_out, mem, run):
-    """The first root in ``[t_in, t_out)`` of ``alpha + beta s + gamma y(tau + s)`` (the
-    path at height ``z0`` beyond the rest on its side, moving at ``w``), searched from where
-    the path enters the band ``|y| <= A`` and not before ``t_free``: ``(s, Yb, Vb, (y'', eA),
-    iterations, ws, Y, V, t_ref)``."""
+    """The first root in ``[t_in, t_out)`` of ``alpha + beta s + gamma y(tau + s)``, from
+    where the path (``z0``, moving at ``w``) enters ``|y| <= A``, not before ``t_free``:
+    ``(s, Yb, Vb, (y'', eA), iterations, ws, Y, V, t_ref)``."""
     tau, t_free, wc = ws
     A = mem.A
     tb, Yb, Vb, Ab, eA, it = INF, 0.0, 0.0, 0.0, 0.0, 0
@@ -377,7 +341,6 @@ def search(ws, Y, V, t_ref, t, alpha, beta, gamma, z0, w, t_in, t_out, mem, run)
     if t_free - t > s0:
         s0 = t_free - t
     if s0 < t_out:
-        # (the one search per event: inlined)
         tb, Yb, Vb, Ab, eA, it, wc = first_root_inline(alpha, beta, gamma, tau, s0, t_out,
                                                        False, 0.0, 0.0, 0.0, 0.0, wc, run)
     return tb, Yb, Vb, (Ab, eA), it, (tau, t_free, wc), Y, V, t_ref
@@ -385,8 +348,8 @@ def search(ws, Y, V, t_ref, t, alpha, beta, gamma, z0, w, t_in, t_out, mem, run)
 
 @_inline
 def collide(ws, t, ev, vy, side, run, tally):
-    """At the collision event ``ev``: ``(Y, V, t_ref, vy, collided, stuck, ws)``, the wall's
-    state there (the cache moved to it) and :func:`hit`, its work booked."""
+    """At a collision event: :func:`hit`, its work booked; ``(Y, V, t_ref, vy, collided,
+    stuck, ws)``."""
     tau, t_free, wc = ws
     vy, work, collided, stick = hit(vy, ev.Vb, ev.hx[0], side, run.stick_dt)
     tally.work += work
@@ -404,8 +367,8 @@ def ride_event(ws, segs, x, vx, Y, V, side, tab, mem, run):
 
 @_inline
 def ride_at(ws, Y, V, t_ref, t, kind, vy, mem, run, tally):
-    """``(Y, V, t_ref, ws)`` of a ride's event at ``t``: the wall from the motion itself, the
-    ride's work booked, and after a separation the time before which no search is needed."""
+    """``(Y, V, t_ref, ws)`` at a ride's event: the ride's work booked, and after a
+    separation :func:`free_time`."""
     tau, t_free, wc = ws
     Y, V, A2, J3 = exact(tau, run)
     tally.work += 0.5 * (V * V - vy * vy)
@@ -416,9 +379,8 @@ def ride_at(ws, Y, V, t_ref, t, kind, vy, mem, run, tally):
 
 @_inline
 def bar_now(ws, kind, side, h, Y, V, t_ref, t, mem, run):
-    """``(known, Y, V, t_ref, ws)``: the wall now where the particle, at height ``h`` above
-    the rest, may be behind it by round-off (not at a collision, which put it there, nor
-    where the cached state bounds the gap: the wall cannot have moved that far)."""
+    """``(known, Y, V, t_ref, ws)``: the wall now, where the particle at height ``h`` may be
+    behind it by round-off (not at a collision, nor where the gap is bounded)."""
     tau, t_free, wc = ws
     if kind == EV_BAR or (tau >= t_ref and side * (h - Y) > mem.vmax * (tau - t_ref) + NEAR):
         return False, Y, V, t_ref, ws
@@ -428,8 +390,7 @@ def bar_now(ws, kind, side, h, Y, V, t_ref, t, mem, run):
 
 @_inline
 def after(ws, kind, vy, vy_in):
-    """:func:`free_time` bounds the gap for the velocity the particle left the wall with
-    only (a disk sent one back down before it: seed 20, sinai case 14)."""
+    """:func:`free_time` holds only for the velocity the particle left the wall with."""
     if kind != EV_SEP and vy != vy_in:
         return (ws[0], -INF, ws[2])
     return ws
@@ -442,16 +403,15 @@ def ride_energy(ws, d, P, t_s, run):
 
 
 # ---------------------------------------------------------------------- loop-facing names
-#: the hooks a kernel needs on this wall beyond the loop's four: ``energy_at(tab, run, mem,
-#: P, S, t) -> (E_p, pending work)`` of a particle riding the wall (its energy then changes
-#: between events)
+#: hooks beyond the loop's four: ``energy_at(tab, run, mem, P, S, t) -> (E_p, pending
+#: work)`` of a particle riding the wall
 HOOKS = ("energy_at",)
 
 
 @_inline
 def run_constants(opt, consts, k):
-    """The :class:`~.records.DrivenRun` ``opt`` with the motion's constants, passed as the
-    array ``consts``, back in as a tuple (which stays in registers)."""
+    """The :class:`~.records.DrivenRun` ``opt`` with the motion's constants ``consts`` (an
+    array) back in as a tuple."""
     return DrivenRun(opt.period, wallfn.pack(consts), opt.max_events, opt.stop_ratio,
                      opt.stick_dt, opt.Y0, opt.V0, opt.M2, opt.M3, opt.M4, opt.A, opt.vmax,
                      opt.ylo, opt.yhi, opt.wr, opt.weA, opt.wk, opt.wa)
@@ -479,9 +439,8 @@ def book_start(mem):
 
 @_inline
 def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, energy_at):
-    """``out[0|1, i, ig...] = E_p, W`` up to ``t_until`` (``W``: the work the wall's
-    collisions did so far, so ``E_p - E_p(0) - W`` is the bookkeeping error, round-off
-    only; the largest relative to the largest energy so far is kept): ``(ig, B)``."""
+    """``out[0|1, i, ig...] = E_p, W`` up to ``t_until`` (``W``: the walls' work so far;
+    the largest relative ``E_p - E_p(0) - W`` is kept): ``(ig, B)``."""
     Ep, Emax, book = B
     n_t = t_grid.shape[0]
     while ig < n_t and t_grid[ig] <= t_until:
@@ -501,9 +460,8 @@ def record_samples(i, t_grid, ig, t_until, tab, run, mem, P, S, B, out, tally, e
 
 @_inline
 def book_event(tab, run, mem, P, B, tally):
-    """``E_p`` after an event, its largest value, and the stopping rule: after the event at
-    which ``E_p >= stop_ratio E_p(0)`` the member stops (``tally.stop``, ``tally.t_stop``;
-    its later samples NaN): ``(B, stop)``."""
+    """``(B, stop)`` after an event: ``E_p``, its largest value, and whether ``E_p >=
+    stop_ratio E_p(0)`` stops the member (``tally.stop``, ``tally.t_stop``)."""
     _, Emax, book = B
     Ep = particle_energy(P.vx, P.vy, tab.d)
     if Ep > Emax:

@@ -1,18 +1,12 @@
 """Compiling and running toolkit kernels (Python side).
 
-A kernel is a *hooks module* (``setup``, ``next_event``, ``apply``, ``finish``; see
-:mod:`slowfast.direct.toolkit`). :func:`compile_kernel` binds it into the shared
-event loop :mod:`.loop` with :func:`slowfast.cache.specialise`, so the hooks are
-module globals numba inlines, and the compiled loop is cached across processes.
-A hooks module that reads the table's walls or calls its functions has the line
-``import table  # slowfast: bind`` and is itself specialised first, with the module
-:func:`table_module` makes for the table: by default its walls and gap parameters as
-constants (numba compiles module-level arrays in; loops over them unroll), one compile
-per table (cached); with ``runtime=True`` read from the record through owner-less
-views (:mod:`.views`), one compile for every table. Why not plain arrays in the
-record: an array that travels inside a record through inlined hooks is
-reference-counted at every event (two atomic operations per array), which measurably
-slowed the generic kernel (``docs/toolkit.md``).
+A kernel is a *hooks module* (see :mod:`slowfast.direct.toolkit`). :func:`compile_kernel`
+binds it into the shared event loop :mod:`.loop` with :func:`slowfast.cache.specialise`,
+so numba inlines the hooks, and the compiled loop is cached across processes. A hooks
+module with ``import table  # slowfast: bind`` is specialised first with the module
+:func:`table_module` makes for the table. Walls are not arrays in the record, because an
+array travelling through inlined hooks is reference-counted at every event
+(``docs/toolkit.md``).
 """
 
 from __future__ import annotations
@@ -56,12 +50,11 @@ def compile_kernel(hooks: str, table: str | None = None,
     """The event loop bound to the hooks module ``hooks``: a module with ``run_members``.
 
     ``table`` (a module name, from :func:`table_module`) is bound as ``table`` if the
-    hooks module asks for it; ``bindings`` gives any other names it binds. ``wall``
-    (the slow wall's module, :func:`wall_module`; in ``bindings``) is bound into the loop
-    and into hooks that bind it; the harmonic wall unless named. Memoised
-    per process; the compiled code is cached across processes (the generated modules
-    are named by a hash of their text and data, so a changed hooks module or table
-    never reuses old code).
+    hooks module asks for it; ``bindings`` gives any other names it binds. ``wall`` (in
+    ``bindings``, :func:`wall_module`; default the harmonic wall) is bound into the loop and
+    into hooks that bind it. Memoised per process; the compiled code is cached across
+    processes under a hash of the generated text and data. Raises ``ValueError`` if a
+    name to bind or a hook is missing.
     """
     key = (hooks, table, tuple(sorted((bindings or {}).items())))
     hit = _KERNELS.get(key)
@@ -90,15 +83,13 @@ def compile_kernel(hooks: str, table: str | None = None,
 def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: np.ndarray,
                out: np.ndarray, tally: np.ndarray, table: str | None = None,
                name: str | None = None, wall: str | None = None) -> None:
-    """Run every member of ``state0`` with the kernel ``hooks`` on table record ``tab``
-    (and the table's module ``table``, if the hooks bind it; the slow wall's module
-    ``wall``, :func:`wall_module` or :func:`.driven.wall_module`, default the harmonic
-    spring). ``opt``: an :class:`~.records.Options` on a springy wall, the
-    :class:`~.records.DrivenRun` on a prescribed one.
+    """Run every member of ``state0`` with the kernel ``hooks`` on table record ``tab``.
 
-    A cold kernel (not compiled in this process or the cache) is announced with one
-    status line on stderr before it compiles (:func:`slowfast.cache.compiling`), which
-    calls it ``name`` (the kernel's registered name; default: the hooks module).
+    ``table``: the table's module, if the hooks bind it; ``wall``: the slow wall's module
+    (:func:`wall_module` or :func:`.driven.wall_module`, default the harmonic spring).
+    ``opt``: an :class:`~.records.Options` on a springy wall, the
+    :class:`~.records.DrivenRun` on a prescribed one. A cold kernel is announced on stderr
+    as ``name`` (default: the hooks module) before it compiles.
     """
     entry = compile_kernel(hooks, table, {"wall": wall} if wall else None).run_members
     opt, consts = loop_options(opt)
@@ -127,9 +118,8 @@ def split_members(ok: np.ndarray, fast: Callable, slow: Callable, state0: np.nda
                   out: np.ndarray, tally: np.ndarray) -> None:
     """Members where ``ok`` run with ``fast(state0, out, tally)``, the others with ``slow``.
 
-    For a specialised kernel whose shape cannot hold some members (e.g. a bar whose
-    energy lets it reach a wall the kernel assumes out of reach): they run with the
-    generic kernel, the rest fast.
+    For a specialised kernel whose shape cannot hold some members: they run with the
+    generic kernel.
     """
     if ok.all():
         fast(state0, out, tally)
@@ -138,8 +128,7 @@ def split_members(ok: np.ndarray, fast: Callable, slow: Callable, state0: np.nda
         idx = np.flatnonzero(mask)
         if len(idx) == 0:
             continue
-        # contiguous copies: ``out[:, idx]`` is strided, and a kernel called with it
-        # would compile a second time for that array layout (numba's "A" arrays)
+        # contiguous copies: a strided array would compile the kernel a second time
         o, tl = np.ascontiguousarray(out[:, idx]), np.ascontiguousarray(tally[idx])
         fn(np.ascontiguousarray(state0[idx]), o, tl)
         out[:, idx], tally[idx] = o, tl
@@ -155,25 +144,19 @@ _HEADER = ('"""The walls and functions of one table, bound into direct kernels (
 def table_module(packed, runtime: bool = False) -> str:
     """Name of the module a kernel binds as ``table`` for the packed table ``packed``.
 
-    Hooks read the table through its functions ``segments(tab)``, ``arcs(tab)``,
-    ``disks(tab)`` (the structured wall arrays of
-    :meth:`~slowfast.direct.geometry.Table.pack`) and ``half_width(y, tab)`` (the sliding
-    gap's opening; a stub without a gap), ``tab`` being the kernel's table record. Two
-    bindings of the same hooks:
+    Hooks read the table through ``segments(tab)``, ``arcs(tab)``, ``disks(tab)`` (the
+    wall arrays of :meth:`~slowfast.direct.geometry.Table.pack`) and ``half_width(y,
+    tab)`` (the sliding gap's opening), ``tab`` being the kernel's table record.
 
-    * ``runtime=False``: the walls and the gap's parameters compiled in as constants
-      (numba freezes module-level arrays): the fastest code, one compile per table.
-      The module also holds the arrays as ``SEGS``, ``ARCS``, ``DISKS``.
+    * ``runtime=False``: walls and gap parameters compiled in as constants (also held as
+      ``SEGS``, ``ARCS``, ``DISKS``): the fastest code, one compile per table.
     * ``runtime=True``: read from the record at run time (it must carry the
-      :data:`~slowfast.direct.toolkit.FIELDS`, :mod:`~slowfast.direct.toolkit.views`).
-      The module then depends on the gap's function alone, so every table without a
-      gap, and every parameter set of one gap function, shares one compile; the
-      checking builds (:mod:`slowfast.direct.stress`) use it.
+      :data:`~slowfast.direct.toolkit.FIELDS`): one compile per gap function, as the
+      checking builds (:mod:`slowfast.direct.stress`) use.
 
-    The gap's function is imported from where it is defined when it is a module-level
-    jitted function (as :func:`slowfast.symbolic.codegen.njit` makes), else its source
-    is copied (a ``sympy.lambdify`` function of ``math`` names); a function that is
-    neither cannot be compiled into a cached kernel: :class:`ParameterError`.
+    The gap's function is imported where it is a module-level jitted function (as
+    :func:`slowfast.symbolic.codegen.njit` makes), else its source is copied (a
+    ``sympy.lambdify`` function of ``math`` names); otherwise :class:`ParameterError`.
     """
     gap = packed.gap
     n = len(gap.args) if gap is not None else 0
@@ -191,12 +174,10 @@ def table_module(packed, runtime: bool = False) -> str:
 
 
 def wall_module(packed) -> str:
-    """Name of the module a kernel binds as ``wall`` for the slow wall of ``packed``: the
-    harmonic spring's :mod:`.wall_harmonic` (today's exact rotation numerics), or for any
-    other polynomial :mod:`.wall_smooth` bound to the potential's degree
-    (:meth:`slowfast.direct.walls.Smooth.module`; its coefficients reach the kernel at run
-    time, :func:`wall_consts`). A table without a wall runs only frozen: it gets the
-    harmonic module."""
+    """Name of the module a kernel binds as ``wall`` for the slow wall of ``packed``:
+    :mod:`.wall_harmonic` for the spring (and a table without a wall, which runs only
+    frozen), else :mod:`.wall_smooth` bound to the potential's degree
+    (:meth:`slowfast.direct.walls.Smooth.module`; coefficients: :func:`wall_consts`)."""
     w = getattr(packed, "wall", None)
     return HARMONIC_WALL if w is None or w.kind == "harmonic" else w.module()
 

@@ -1,68 +1,43 @@
 """Compiled numerics every direct kernel shares: bar motion, root search, collisions, sticking.
 
-The fixed walls (segments, arcs, disks) are :mod:`.obstacles`.
-
-All functions are jitted (:func:`slowfast.cache.jit`, cached across processes) and
-take plain scalars, :mod:`.records` named tuples and structured arrays, so a kernel
-calls them as globals and numba inlines them.
+The fixed walls (segments, arcs, disks) are :mod:`.obstacles`. All functions are jitted
+and take plain scalars, :mod:`.records` named tuples and structured arrays, so a kernel
+calls them as globals and numba inlines them. The contracts a kernel keeps:
+``docs/toolkit.md``.
 
 Contracts
 ---------
-* Every collision-time routine returns the first strictly positive time or
-  ``inf``. Only :func:`.obstacles.relocate` repairs floating-point drift: after an
-  event that leaves the particle within ``1e-13`` of a second wall (a corner;
-  :func:`.obstacles.near` tests that without branches) it pushes a particle that
-  round-off left outside a wall (or inside a disk) back onto it, and reflects it
-  there if it is still moving out (a simultaneous corner hit). The wall just
-  reflected from needs no repair: the particle moves away from it. The single
-  exception is the bar routine, which returns ``0`` when the particle already touches
-  the bar and moves into it (the kernel then collides at once).
-* The bar ``y_b`` is harmonic, ``y_b'' = -k y_b``, advanced exactly (rotation by
-  ``cos``/``sin(omega dt)/omega``; Taylor polynomials of degree 2 to 14 by the size
-  of ``omega dt`` below 0.3, exact to round-off and much cheaper than libm, see
-  :func:`rot`), applied as increments ``Y + (Y (c - 1) + V s)`` (:func:`rot_m1`, so
-  that short steps take no biased rounding of ``c`` near 1; :func:`advance_bar`).
-  The bar's motion enters only through :func:`advance_bar`,
+* Every collision-time routine returns the first strictly positive time or ``inf``;
+  only :func:`.obstacles.relocate` repairs floating-point drift, at corners (a second
+  wall within ``1e-13``). The exception: the bar routine returns ``0`` when the particle
+  already touches the bar and moves into it (the kernel then collides at once).
+* The bar ``y_b'' = -k y_b`` is advanced exactly (:func:`rot`), as increments
+  ``Y + (Y (c - 1) + V s)`` so that short steps take no biased rounding of ``c`` near 1
+  (:func:`advance_bar`). Its motion enters only through :func:`advance_bar`,
   :func:`bar_bounds` and :func:`first_root_b`.
-* Bar collision times: :func:`first_root_b` finds the FIRST root of
-  ``f(t) = alpha + beta t + gamma y_b(t)`` (``f >= 0`` now) by conservative
-  advancement. With ``M`` a bound of ``|f''|`` (``|gamma| k A``, ``A`` a bound of the
-  bar's amplitude), ``f(s + t) >= f(s) + f'(s) t - M t^2/2``; the first positive root
-  of that quadratic is a lower bound of the first root of ``f``, so stepping to it
-  can never jump over a root: no collision is missed, for slow particles, grazing
-  hits and corners alike, with no fixed time step. With ``|f'''| <= |gamma| k
-  sqrt(k y^2 + v^2)`` a local curvature bound on the step's own interval is tighter
-  (approaching particles), and when ``f'(s) >= 0`` and the bar's curvature separates
-  (``f''(s) > 0``) the cubic bound gives a longer safe step. Near a simple root the
-  steps converge quadratically; the root is accepted when ``f <= TOL`` and the
-  particle approaches. Kernels take the bounds once per member from its conserved
-  total energy (``v_b^2 + k y_b^2 <= 2 E``, :func:`member_start`), valid whatever the
-  bar's share; :func:`first_root` takes them from the bar's own energy.
-* The particle-bar collision law as an impulse on the relative velocity ``u = v_p - v_b``:
-  ``u -> -u`` to one unbiased rounding (see :func:`collide`), so the energy
-  ``(1+m) V^2/2 + m u^2/(2(1+m))`` (``V`` the centre-of-mass velocity) only takes
-  unbiased round-off per collision: a random walk, not a trend (tests, benchmark).
-  Fixed-wall reflections use ``v - 2 (v.n)/(n.n) n`` with ``2 (v.n)/(n.n)`` rounded
-  once from its exact value (:func:`.obstacles.segment.reflect`), so that neither a
-  normal that is not exactly unit nor the rounding of ``2/(n.n)`` biases ``|v|``. Both were trends
-  before (``slowfast stress`` found them; ``docs/reliability.md``).
+* :func:`first_root_b` finds the FIRST root of ``f(t) = alpha + beta t + gamma y_b(t)``
+  (``f >= 0`` now) by conservative advancement: with ``M >= |f''|``, ``f(s + t) >= f(s) +
+  f'(s) t - M t^2/2``, and stepping to that quadratic's first positive root can never
+  jump over a root: no collision is missed, slow particles, grazing hits and corners
+  alike, with no fixed time step. Kernels take the bounds once per member from the total
+  energy (``v_b^2 + k y_b^2 <= 2 E``, :func:`member_start`); :func:`first_root` from the
+  bar's own energy.
+* The collision law is an impulse on ``u = v_p - v_b`` (:func:`collide`): ``u -> -u`` to
+  one unbiased rounding, so the energy takes only unbiased round-off per collision.
+  Fixed-wall reflections round ``2 (v.n)/(n.n)`` once from its exact value
+  (:func:`.obstacles.segment.reflect`), so ``|v|`` is not biased either.
 
 Sticking (chattering)
 ---------------------
-A particle on a bar that accelerates into it, with relative speed ``u`` so small
-that the next bounce would come within ``STICK_DT`` bar periods, would make
-unboundedly many collisions in finite time. :func:`bar_hit` then starts a
-*sticking episode*: particle and bar move together as one body of mass ``1 + m`` on
-the spring (``omega^2 = k/(1+m)``); the common vertical velocity is chosen so the
-vertical energy ``v_b^2/2 + m v_p^2/2`` is kept exactly (the neglected ``m u^2`` is
-below ``1e-17``). The episode ends when the contact force vanishes (``y_b`` crosses
-0, :func:`separation_time`: the bar starts to decelerate, and from then on
-``f(t) = v t - y_b(t)`` is positive for all ``t > 0``, so no bar search is needed
-until another event), when the particle's horizontal motion takes it off the bar,
-or at a fixed wall whose reflection changes ``v_y`` (a wall that only flips ``v_x``
-keeps it stuck): :func:`sticking_event`, :func:`sticking_end`. During an episode
-fixed segments are found with the same conservative root finder (the particle's
-height follows the bar); arcs, disks and gaps must be out of the bar's reach
+A particle on a bar that accelerates into it, whose next bounce would come within
+``STICK_DT`` bar periods, would make unboundedly many collisions in finite time.
+:func:`bar_hit` then starts a *sticking episode*: particle and bar move as one body of
+mass ``1 + m`` (``omega^2 = k/(1+m)``), the vertical energy ``v_b^2/2 + m v_p^2/2`` kept
+exactly. It ends when the contact force vanishes (``y_b`` crosses 0,
+:func:`separation_time`; no bar search is needed until another event), when the particle
+leaves the bar horizontally, or at a fixed wall that changes ``v_y``
+(:func:`sticking_event`, :func:`sticking_end`). Segments are found by the same root
+finder; arcs, disks and gaps must be out of the bar's reach
 (:class:`~slowfast.direct.geometry.Table` checks disks).
 """
 
@@ -88,8 +63,7 @@ _exact = exact
 
 @intrinsic
 def _noinline(typingctx):
-    """Mark the calling function ``noinline`` for LLVM (a cold path kept out of the
-    inlined hot code)."""
+    """Mark the calling function ``noinline`` for LLVM (a cold path out of the hot code)."""
 
     def codegen(context, builder, signature, args):
         builder.function.attributes.add("noinline")
@@ -103,9 +77,8 @@ def _noinline(typingctx):
 def run_constants(opt, k):
     """:class:`~.records.Run` from :class:`~.records.Options` ``opt`` and the spring ``k``.
 
-    ``cm = 2 m/(1 + m)`` of the collision law is 0 with the bar frozen, which then has
-    no spring; ``ks = k/(1 + m)`` is the stiffness of particle and bar moving as one
-    body, ``stick_dt`` the time scale below which bounces count as sticking.
+    ``cm = 2 m/(1 + m)`` is 0 with the bar frozen (no spring then); ``ks = k/(1 + m)``
+    is the stiffness of particle and bar as one body; ``stick_dt`` the sticking time scale.
     """
     m = opt.m
     frozen = opt.frozen
@@ -122,9 +95,8 @@ def run_constants(opt, k):
 def member_start(i, state0, run, d):
     """Member ``i``'s :class:`~.records.Motion` at ``t = 0`` and its :class:`~.records.Member`.
 
-    ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``; the bar is at rest if frozen. The
-    bounds come from the total energy (``2 E`` with a 1e-9 margin for round-off):
-    the bar's second and third derivatives and its reach ``A`` (``|y_b| <= A``).
+    ``state0[i] = (y_b, v_b, x, y, v_x, v_y)``; the bar is at rest if frozen. The bounds
+    of ``|y_b''|``, ``|y_b'''|`` and the reach ``A >= |y_b|`` come from ``2 E`` (+1e-9).
     """
     k = run.k
     Y = state0[i, 0]
@@ -151,11 +123,8 @@ _S5, _S6, _S7 = -1.0 / 39916800.0, 1.0 / 6227020800.0, -1.0 / 1307674368000.0
 def rot(k, dt):
     """``(cos(omega dt), sin(omega dt)/omega)`` for ``omega = sqrt(k)``, exact to round-off.
 
-    ``x2 = k dt^2``: Taylor polynomials in Horner form whose degree follows ``x2`` (the
-    first omitted term is below ``1e-19`` relative in every branch, except
-    ``x2 < 1e-17`` where ``(1, dt)`` is ``(cos, sin/omega)`` rounded: ``x2^3/6!`` for
-    ``x2 < 1e-8``, ``x2^5/10!`` for ``x2 < 5e-3``, ``x2^8/16!`` for ``x2 < 0.09``), libm
-    beyond. Most calls are short steps between collisions, so the short branches pay.
+    Taylor polynomials in ``x2 = k dt^2`` whose degree follows ``x2`` (the first omitted
+    term below ``1e-19`` relative), libm beyond ``x2 = 0.09``: most calls are short steps.
     """
     x2 = k * dt * dt
     if x2 < 1e-8:
@@ -180,9 +149,8 @@ def rot(k, dt):
 def rot_m1(k, dt):
     """``(cos(omega dt) - 1, sin(omega dt)/omega)``: :func:`rot` with the cosine's 1 taken out.
 
-    The same polynomials without their leading 1, so ``c - 1`` keeps its relative
-    accuracy however short the step (``cos`` itself is quantised to the doubles near 1,
-    an error as large as ``1 - c`` for the root search's refinement steps); libm beyond.
+    ``c - 1`` keeps its relative accuracy however short the step (``cos`` itself is
+    quantised to the doubles near 1, an error as large as ``1 - c`` for tiny steps).
     """
     x2 = k * dt * dt
     if x2 < 1e-8:
@@ -218,24 +186,12 @@ def rot_defect(cm, s, k):
 def advance_bar(Y, V, k, dt):
     """Exact harmonic motion ``Y'' = -k Y`` over ``dt``, as increments of ``(Y, V)``.
 
-    ``Y + (Y (c - 1) + V s)``, not ``Y c + V s``: for a short step ``c`` rounded to the
-    doubles near 1 carries an error as large as ``1 - c`` itself, a fixed function of
-    ``dt`` that scales the bar's energy by ``1 + 2 (c - cos)``: up to half an ulp *per
-    step*, one sign over a range of steps (the root search's refinement steps are
-    1e-13 .. 1e-9), so the energy drifted linearly with the number of collisions
-    (found by the fuzzer, ``slowfast stress``; ``docs/reliability.md``). With ``c - 1``
-    from :func:`rot_m1` the only roundings are the two final sums: unbiased. For long
-    steps (``k dt^2 >= 5e-3``) the rounding of ``(c, s)`` by the polynomial or libm is
-    itself a fixed fraction of an ulp of energy for a given ``dt`` (up to ~1.5 ulp),
-    and a kernel may repeat one ``dt``: the ROB kernel's free legs all last
-    ``(L - lam)/u_p``, and its energy grew by 0.13 ulp per leg. Those steps go to
-    :func:`advance_far` (:func:`rot_m1` and :func:`advance_long`, which takes the defect
-    out).
-
-    Inlined into every caller (numba's ``inline="always"``) with only the short steps'
-    polynomials, which are rot_m1's two short branches; the long steps are one call
-    (:func:`advance_far`, kept out of line). Out of line, the short steps cost a call
-    and the tuple's return through memory: most calls are the root search's steps.
+    ``Y + (Y (c - 1) + V s)``, not ``Y c + V s``: ``c`` rounded near 1 carries an error
+    that is a fixed function of ``dt`` and scales the bar's energy the same way at every
+    step of that length; with ``c - 1`` (:func:`rot_m1`) the only roundings are the two
+    final, unbiased sums. Long steps (``k dt^2 >= 5e-3``), whose rounded ``(c, s)`` also
+    bias the energy for a repeated ``dt``, go out of line to :func:`advance_far`, which
+    takes that defect out. Inlined into every caller (short steps are most calls).
     """
     x2 = k * dt * dt
     if x2 < 5e-3:
@@ -246,8 +202,7 @@ def advance_bar(Y, V, k, dt):
 
 @_inline
 def series_at(a, n, tau):
-    """``(y, y')`` of the Taylor series ``a[0..n]`` at ``tau`` (Horner): the general wall's
-    and the checks' integrators (each with its own coefficients and steps)."""
+    """``(y, y')`` of the Taylor series ``a[0..n]`` at ``tau`` (Horner)."""
     y = a[n]
     v = n * a[n]
     for j in range(n - 1, 0, -1):
@@ -278,10 +233,7 @@ def advance_inc(Y, V, k, dt, x2):
     """:func:`advance_bar`'s increments ``(dY, dV)`` for a short step (``x2 = k dt^2 <
     5e-3``), not yet added: the root search accumulates them from its anchor."""
     if x2 < 1e-10:
-        # the root search's refinement steps: Y cm + V s = V dt + x2 (C1 Y + S1 V dt) and
-        # V cm - k Y s = -k Y dt + x2 (C1 V - S1 k Y dt) to ~x2 relative of the terms in x2,
-        # which are themselves ~x2 of the increment: the same increments to ~1e-20, with
-        # the polynomials' chain off the critical path (the result waits on dt, not on x2)
+        # the same increments to ~1e-20, with the polynomial off the critical path
         vd = V * dt
         kyd = k * Y * dt
         return vd + x2 * (_C1 * Y + _S1 * vd), x2 * (_C1 * V - _S1 * kyd) - kyd
@@ -296,8 +248,7 @@ def advance_inc(Y, V, k, dt, x2):
 
 @_jit
 def advance_far(Y, V, k, dt):
-    """:func:`advance_bar`'s long steps (``k dt^2 >= 5e-3``): :func:`rot_m1`, then
-    :func:`advance_long`. Never inlined (one compiled body, called from every kernel)."""
+    """:func:`advance_bar`'s long steps (``k dt^2 >= 5e-3``), never inlined."""
     _noinline()
     cm, s = rot_m1(k, dt)
     return advance_long(Y, V, k, cm, s)
@@ -305,10 +256,9 @@ def advance_far(Y, V, k, dt):
 
 @_exact
 def advance_long(Y, V, k, cm, s):
-    """:func:`advance_bar`'s long steps: ``(Y + Y cm + V s, V + V cm - k Y s)`` computed to
-    twice the precision, scaled by ``1 - defect/2`` (:func:`rot_defect`) and rounded once,
-    so that the rotation's fixed rounding does not scale the bar's energy (a correction
-    below an ulp survives only inside the compensated sum)."""
+    """``(Y + Y cm + V s, V + V cm - k Y s)`` to twice the precision, scaled by ``1 -
+    defect/2`` (:func:`rot_defect`) and rounded once: the rotation's rounding does not
+    scale the bar's energy."""
     h = -0.5 * rot_defect(cm, s, k)
     a, ea = two_prod(Y, cm)
     b, eb = two_prod(V, s)
@@ -329,12 +279,9 @@ def advance_long(Y, V, k, cm, s):
 def collide(vp, vb, m):
     """The particle-bar collision law; returns ``(v_p', v_b')``.
 
-    Written as an impulse on the relative velocity ``u = v_p - v_b``:
-    ``v_b' = v_b + 2 m u/(1+m)``, ``v_p' = v_b' - u``. Then ``u' = -u`` holds up to one
-    unbiased rounding whatever the rounding of ``2m/(1+m)``; that constant's error
-    only perturbs the momentum, by a relative ``1e-16`` of the impulse. The textbook
-    form (or one dividing by ``1 + m`` twice) scales ``|u|`` by
-    ``(1+m) fl(1/(1+m))`` at every collision: a systematic energy trend.
+    An impulse on ``u = v_p - v_b``: ``v_b' = v_b + 2 m u/(1+m)``, ``v_p' = v_b' - u``, so
+    ``u' = -u`` to one unbiased rounding (the textbook form scales ``|u|`` by ``(1+m)
+    fl(1/(1+m))`` at every collision: an energy trend).
     """
     return collide_c(vp, vb, 2.0 * m / (1.0 + m))
 
@@ -358,14 +305,10 @@ DITHER = 1e-9
 def impulse(V, d, salt):
     """``V + d`` rounded to a neighbouring double *without bias*, for ``|d| << |V|``.
 
-    A particle chattering on an accelerating bar (``m = 1e-9``, bounces 7e-6 apart) kicks
-    the bar by nearly the same ``d = 2 m u/(1+m)`` at every bounce, a few ulps of ``V``,
-    so round-to-nearest of ``V + d`` rounds the same way every time: the bar's energy
-    drifted by ~0.5 ulp per collision, one sign (the fuzzer's seed-13 finding,
-    ``docs/reliability.md``). Here the exact error ``e`` of ``fl(V + d)`` (TwoSum) decides
-    between the two neighbours with probability ``|e|/ulp``, drawn from the low mantissa
-    bits of ``salt`` (the bar's position, which moves by many ulps between bounces):
-    deterministic, and the rounding errors average to zero.
+    A chattering particle kicks the bar by nearly the same few ulps at every bounce, which
+    round-to-nearest rounds the same way every time (an energy trend). Here the exact
+    error ``e`` of ``fl(V + d)`` picks a neighbour with probability ``|e|/ulp``, drawn from
+    the low bits of ``salt`` (the bar's position): deterministic, errors average to zero.
     """
     s, e = two_sum(V, d)
     if e != 0.0:
@@ -381,12 +324,8 @@ def impulse(V, d, salt):
 def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
     """The particle meets the bar: collide if approaching, then test for sticking.
 
-    Returns ``(vy, V, collided, stuck)``. Sticking (the bar accelerates into a
-    particle whose next bounce would come within ``stick_dt``) starts an episode in
-    which particle and bar move as one body of mass ``1 + m`` with the vertical
-    energy kept exactly. An impulse below ``DITHER`` of ``|V|`` is rounded without
-    bias (:func:`impulse`). The harmonic spring's :func:`bar_hit_force` (the general
-    wall calls it with its own force).
+    Returns ``(vy, V, collided, stuck)``; sticking: module docstring. An impulse below
+    ``DITHER`` of ``|V|`` is rounded without bias (:func:`impulse`).
     """
     return bar_hit_force(vy, V, Y, side, k * Y, m, cm, stick_dt, frozen)
 
@@ -400,7 +339,6 @@ def bar_hit_force(vy, V, Y, side, force, m, cm, stick_dt, frozen):
         collided = True
         u = vy - V
         d = cm * u
-        # collide_c's impulse, V + d: out of line and rarely, rounded without bias
         V = impulse(V, d, Y) if abs(d) < DITHER * abs(V) else V + d
         vy = V - u
     return stick_test(vy, V, side, force, m, stick_dt, frozen, collided)
@@ -408,9 +346,8 @@ def bar_hit_force(vy, V, Y, side, force, m, cm, stick_dt, frozen):
 
 @_jit
 def bar_hit_rounded(vy, V, Y, side, k, m, cm, stick_dt, frozen):
-    """:func:`bar_hit` with every impulse rounded to nearest: no call on the way, so the
-    lane step (:mod:`slowfast.direct.lanes`) vectorises it; it leaves the events whose
-    impulse is below ``DITHER`` of ``|V|`` to the scalar hooks."""
+    """:func:`bar_hit` with every impulse rounded to nearest, for vectorised lane steps
+    (which leave impulses below ``DITHER`` of ``|V|`` to the scalar hooks)."""
     collided = False
     if side * (vy - V) < 0.0:
         collided = True
@@ -420,12 +357,9 @@ def bar_hit_rounded(vy, V, Y, side, k, m, cm, stick_dt, frozen):
 
 @_jit
 def stick_test(vy, V, side, force, m, stick_dt, frozen, collided):
-    """:func:`bar_hit`'s sticking test after the collision (``collided``), the bar's
-    restoring force ``force = kk U'(y_b)`` (``k y_b`` on the spring): ``(vy, V, collided,
-    stuck)``."""
+    """:func:`bar_hit`'s sticking test, ``force = kk U'(y_b)``: ``(vy, V, collided, stuck)``."""
     u = vy - V
-    # -side * force: the push of the bar's acceleration into the particle (side = +-1, so
-    # the product is exact: the same double as -side * k * Y)
+    # the bar's push into the particle (side = +-1: exact)
     a_push = -side * force
     if (not frozen) and a_push > 0.0 and 2.0 * side * u <= a_push * stick_dt:
         ev_vert = 0.5 * V * V + 0.5 * m * vy * vy
@@ -457,33 +391,22 @@ def first_root(alpha, beta, gamma, Y, V, k, t0, t1):
 def first_root_b(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
     """:func:`first_root` given bounds ``M2 >= |y_b''|``, ``M3 >= |y_b'''|`` (any valid ones).
 
-    Conservative advancement (module docstring): from ``s`` with ``f, f' = fp,
-    f'' = f2`` known, every step is a proven lower bound of the distance to the first
-    root. Approaching (``fp < 0``): on ``[0, T]``, ``T = 2 f/|fp|``, Taylor with the
-    cubic remainder gives ``f(s + t) >= f + fp t - Mq t^2/2`` with
-    ``Mq = min(|gamma| M2, max(0, |gamma| M3 T/3 - f2))``; that quadratic's first root
-    is below ``f/|fp| < T``, so stepping to it (or, when it costs no accuracy, to
-    ``(f/|fp|)(1 - e)`` with ``e = Mq f/(2 fp^2)``, below that root because
-    ``sqrt(1 + 4e) <= 1 + 2e`` and ``1/(1 + e) >= 1 - e``: one division, no square
-    root) cannot jump over a root. The local ``Mq`` makes the first step land within
-    about ``M3 T^3`` of a fast particle's root, so a collision costs about two bar
-    evaluations. Receding
-    (``fp >= 0``): the global quadratic bound, or the cubic one when the bar's
-    curvature separates. The bar state is carried from step to step by rotation
-    increments from an anchor that moves on every 0.03 rad of the bar's phase (so a run
-    of very short steps near a tangency is not rounded away). When Taylor bounds at the
-    new point prove the acceptance test (``f <= TOL`` and approaching) the search returns
-    without evaluating there, so a fast particle's collision costs two iterations, not
-    three.
+    Conservative advancement (module docstring); every step is a proven lower bound of
+    the distance to the first root. Approaching (``fp < 0``): on ``[0, T]``, ``T = 2
+    f/|fp|``, ``f(s + t) >= f + fp t - Mq t^2/2`` with ``Mq = min(|gamma| M2, max(0,
+    |gamma| M3 T/3 - f2))``, stepped to by ``(f/|fp|)(1 - e)``, ``e = Mq f/(2 fp^2)``,
+    below that quadratic's root (one division, no square root). Receding: the global
+    quadratic bound, or the cubic one when the bar's curvature separates. The bar is
+    advanced by increments from an anchor moved every 0.03 rad of its phase, so short
+    steps near a tangency are not rounded away. When bounds at the new point prove the
+    acceptance test (``f <= TOL``, approaching) it returns without evaluating there.
     """
     return first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1)
 
 
 @_inline
 def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
-    """:func:`first_root_b`, inlined into the caller (numba's ``inline="always"``): for a
-    kernel's hot call site, which then passes no arguments through the stack and gets the
-    result in registers. The same operations as :func:`first_root_b`."""
+    """:func:`first_root_b` inlined into a kernel's hot call site (result in registers)."""
     ag = abs(gamma)
     Mg = ag * M2
     M3g = ag * M3
@@ -492,20 +415,11 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
         Ys, Vs = advance_bar(Y, V, k, s)
     else:
         Ys, Vs = Y, V
-    # the bar is advanced from an anchor (Ya, Va; ds after it) that moves on only once
-    # k ds^2 > ANCHOR (0.03 rad of the bar's phase; advance_bar stays in its inline
-    # polynomials): near a tangency the steps can be so short that k y_b step is below
-    # half an ulp of v_b, and increments carried step by step were then rounded away,
-    # always in the direction of the acceleration (the bar's energy drifted by ~1e-12 over
-    # one search before a sticking episode; found by the fuzzer). The anchor moved every
-    # 1e-6 rad once: a fast particle's search (a long step, then one of ~2e-16 whose
-    # increments are a few ulps of y_b, v_b) then rounded the last step from the new
-    # anchor with a bias, and the energy drifted by -0.026 ulp per collision (fuzzer, seed
-    # 15 case 550); one rotation from the start over both steps has none. A short step
-    # after a longer one adds its increments, taken from the bar where it is, to the
-    # increments since the anchor (dYa, dVa), so the bar is still rounded once from the
-    # anchor, and the short step costs the short polynomial only
-    ds = 0.0  # time since the anchor (accumulated here, not s - sa: one add less per step)
+    # the bar is advanced from an anchor (Ya, Va; ds after it) moved on only once k ds^2 >
+    # ANCHOR: increments carried step by step near a tangency would be rounded away, one
+    # way. A short step adds its increments to those since the anchor (dYa, dVa), so the
+    # bar is still rounded once from the anchor.
+    ds = 0.0
     Ya = Ys
     Va = Vs
     dYa = 0.0
@@ -550,10 +464,8 @@ def first_root_inline(alpha, beta, gamma, Y, V, k, M2, M3, t0, t1):
 
 @_inline
 def local_curvature(lin, M3g, q, qe, Mg):
-    """``Mq``, the bound of ``-f''`` on an approaching step's interval ``[s, s + 2 lin]``:
-    ``-f''(s) + M3g T/3`` within ``[0, Mg]`` (``T = 2 lin``), from ``q = -f''(s)`` and
-    ``qe``, the error bound of a curvature known only to one (-0.0 where it is exact: an
-    addition the compiler drops, so those walls' roundings are as without it)."""
+    """``Mq``, the bound of ``-f''`` on ``[s, s + 2 lin]``: ``q + M3g T/3`` (``T = 2 lin``,
+    ``q = -f''(s)``, ``qe`` its error bound, ``-0.0`` where exact) clipped to ``[0, Mg]``."""
     Mq = M3g * (2.0 / 3.0) * lin + q + qe
     if Mq > Mg:
         Mq = Mg
@@ -569,17 +481,14 @@ GO, AT_ROOT, NO_ROOT = 0, 1, 2
 
 @_inline
 def search_step(alpha, beta, gamma, s, Y, V, t1, ia, Mg, M3g, q, qe, f2):
-    """A step of every slow wall's conservative search for the first root of ``f(s) = alpha
-    + beta s + gamma y(s)`` (``f >= 0`` up to round-off), the wall at ``(Y, V)`` at ``s``:
-    ``(found, s, step, accept, ia)``.
+    """One step of every slow wall's search for the first root of ``f(s) = alpha + beta s +
+    gamma y(s)``, the wall at ``(Y, V)`` at ``s``: ``(found, s, step, accept, ia)``.
 
-    ``found``: ``AT_ROOT`` (``f <= TOL`` while approaching, or no representable progress:
-    a touch; ``s`` is the root), ``NO_ROOT`` (receding with no curvature, or the step
-    reaches ``t1``), else ``GO`` with ``s`` moved on by ``step``, a proven lower bound of
-    the distance to the first root (:func:`first_root_b`); ``accept``: the bounds at the
-    step's end already prove the acceptance test there. The wall gives the local curvature
-    ``q``, ``qe`` (:func:`local_curvature`) and ``f2``, a lower bound of ``f''`` for a
-    receding path; ``ia``: the approach's reciprocal, carried from step to step.
+    ``found``: ``AT_ROOT`` (``f <= TOL`` approaching, or no representable progress; ``s``
+    is the root), ``NO_ROOT`` (receding with no curvature, or ``t1`` reached), else ``GO``
+    with ``s`` moved on by ``step`` (:func:`first_root_b`); ``accept``: the bounds at the
+    step's end prove the acceptance test. ``q``, ``qe``: :func:`local_curvature`; ``f2``: a
+    lower bound of ``f''`` for a receding path; ``ia``: ``1/|f'|`` carried between steps.
     """
     f = alpha + beta * s + gamma * Y
     fp = beta + gamma * V
@@ -607,20 +516,16 @@ def search_step(alpha, beta, gamma, s, Y, V, t1, ia, Mg, M3g, q, qe, f2):
                 step = lin * (1.0 - e)
             else:  # (e may have overflowed when the approach is very slow)
                 step = 2.0 * f / (a + math.sqrt(a * a + 2.0 * Mq * f))
-        # at s + step, f <= f - a step + Mg step^2/2 and f' <= -a + Mg step: when these
-        # prove the acceptance test, the next evaluation is not needed
+        # bounds of f and f' at s + step: proving acceptance saves the next evaluation
         accept = f - a * step + 0.5 * Mg * step * step <= TOL and a > Mg * step
     else:
         if Mg == 0.0:
             return NO_ROOT, s, 0.0, accept, ia
-        # the first root of the global quadratic bound, or of the cubic one when the
-        # curvature's lower bound f2 separates path and wall
         step = (fp + math.sqrt(fp * fp + 2.0 * Mg * f)) / Mg
         if f2 > 0.0 and M3g > 0.0:
             step = max(step, 3.0 * f2 / M3g)
     if s + step == s:
-        # no representable progress: exact contact (f = f' = 0) with the wall accelerating
-        # into the particle; report a touch, the kernel decides
+        # exact contact, the wall accelerating into the particle: a touch
         return AT_ROOT, s, step, accept, ia
     s += step
     if s >= t1:
@@ -687,15 +592,12 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, finder, rs):
     """Next event of a particle riding a slow wall at ``rest + y_b``, on every wall: ``(t,
     EV_SEP | EV_EXIT | EV_SEG, segment, iterations, rs)``.
 
-    The wall's separation at ``t_sep``, leaving the bar's span at ``te``
-    (:func:`exit_time`), or the first fixed segment reached (a vertical one by the
-    horizontal motion, any other by the wall's own conservative search: ``root(alpha,
-    beta, gamma, t1, finder, rs) -> (t, iterations, rs)``, the first root in ``[0, t1)``
-    of ``alpha + beta t + gamma y_b(t)`` by the wall's ``finder`` from the search's state
-    ``rs``, which is handed on; :func:`spring_root` on a springy wall). ``tie``:
-    whether a candidate as early as the earliest so far wins (the prescribed wall's rule),
-    else it loses, except a segment as early as leaving the span: a wall at the bar's end
-    only flips ``v_x`` and the ride goes on, on every wall.
+    Separation at ``t_sep``, leaving the bar's span at ``te``, or the first fixed segment
+    reached (a vertical one by the horizontal motion, any other by ``root(alpha, beta,
+    gamma, t1, finder, rs) -> (t, iterations, rs)``, the wall's search from its state
+    ``rs``; :func:`spring_root` on a springy wall). ``tie``: whether a candidate as early
+    as the earliest so far wins (the prescribed wall's rule); a segment as early as leaving
+    the span always wins (it only flips ``v_x`` and the ride goes on).
     """
     if (not t_sep < te) if tie else te < t_sep:
         t_ev = te
@@ -716,9 +618,7 @@ def ride_search(segs, x, vx, rest, t_sep, te, n_iter, tie, root, finder, rs):
         else:
             ts, it, rs = root(al, be, ny, t_ev, finder, rs)
             n_iter += it
-        # a segment at the bar's end (the bar spans its walls) wins the tie with leaving
-        # the bar: the wall flips v_x and the ride goes on (leaving there would put the
-        # particle free on a bar that presses into it)
+        # leaving there would free the particle on a bar that presses into it
         if (ts <= t_ev and ts < INF) if (tie or ev == EV_EXIT) else ts < t_ev:
             t_ev = ts
             ev = EV_SEG
@@ -739,9 +639,8 @@ def spring_root(alpha, beta, gamma, t1, finder, rs):
 def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
     """Next event of a sticking episode: ``(t, EV_SEP | EV_EXIT | EV_SEG, segment, iterations)``.
 
-    Particle and bar move as one body at ``y_p = rest + y_b`` (bar state ``(Y, V)``
-    now, stiffness ``ks``): separation when ``y_b`` next crosses 0, leaving the bar's
-    ``[xmin, xmax]``, or reaching a fixed segment (:func:`ride_search`).
+    Particle and bar move as one body at ``y_p = rest + y_b`` (stiffness ``ks``):
+    separation, leaving ``[xmin, xmax]``, or a fixed segment (:func:`ride_search`).
     """
     t_sep = separation_time(Y, V, ks)
     te = exit_time(x, vx, xmin, xmax)
@@ -755,8 +654,7 @@ def sticking_end(segs, ev, idx, vx, V):
     """Apply a sticking episode's event: ``(still stuck, skip the bar next, v_x, v_y)``.
 
     A segment that only flips ``v_x`` keeps the particle on the bar; one that changes
-    ``v_y`` ends the episode. Separation and leaving the bar end it with
-    ``v_p = v_b = V``, which keeps ``(1 + m) V^2/2`` exactly.
+    ``v_y``, separation and leaving the bar end it (``v_p = v_b = V`` then).
     """
     if ev == EV_SEG:
         vx2, vy2 = segment.reflect(segs, idx, 0.0, 0.0, vx, V)

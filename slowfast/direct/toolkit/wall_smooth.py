@@ -1,50 +1,20 @@
 """The slow wall for any polynomial potential ``U(y)`` (a template: bound per degree).
 
-One compiled module serves every polynomial of a degree: :meth:`slowfast.direct.walls.
-Smooth.module` binds the line ``import degree  # slowfast: bind`` to a generated module
-that holds ``D``, the degree of ``U'`` (known when compiled, so the series' loops are
-unrolled), and :meth:`~slowfast.direct.walls.Smooth.consts` packs the potential into the
-kernel's run-time constants (the table's length scale, the
-held range, a frequency of the well that only sets the sticking threshold, and the
-coefficients of ``U``, ``U'`` and ``U''``), and :func:`run_constants` unpacks them into a
-:data:`~.records.Poly` that the run carries as its ``k`` and ``ks``: the force scaled by
-``kk = 1``, or ``1/(1+m)`` while a particle rides the bar, 0 frozen. The module keeps the
-contract of :mod:`.wall_harmonic` (the same names and signatures, with a ``Poly`` where
-the spring has a number), so the loop and the generic kernel run it unchanged.
+:meth:`slowfast.direct.walls.Smooth.module` binds ``import degree  # slowfast: bind`` to a
+module holding ``D``, the degree of ``U'`` (so the series' loops are unrolled);
+:meth:`~slowfast.direct.walls.Smooth.consts` packs the potential into run-time constants,
+which :func:`run_constants` unpacks into a :data:`~.records.Poly` carried as the run's
+``k`` and ``ks`` (force scale ``kk = 1``, ``1/(1+m)`` while a particle rides, 0 frozen).
+The module keeps :mod:`.wall_harmonic`'s contract, with a ``Poly`` where the spring has a
+number.
 
-**The bar's motion.** ``y'' = -kk U'(y)`` is integrated by Taylor series: at an anchor
-``(Y, V)`` the coefficients ``a_n = y^(n)/n!`` up to ``N = 24`` follow from the recurrence
-``a_{n+2} = -kk [U'(y(t))]_n / ((n+1)(n+2))``, the composition's coefficients by Horner's
-scheme in series arithmetic (:func:`expand`). The series is used within the radius ``h``
-where its last ``D + 1`` terms are below ``2^-53 scale / N`` (``D`` the degree of ``U'``;
-at the rest only every ``(D + 1)``-th term may be nonzero; :func:`radius`). The terms of
-a polynomial field's series fall geometrically there, so the truncation is below
-round-off (the standard test of Taylor integrators, Jorba and Zou 2005). Beyond the radius
-the anchor moves on and the series is expanded again. Every new anchor, advanced state
-(:func:`advance`) and collision state (:func:`first_root`) is projected onto the bar's
-energy level ``V^2/2 + kk U(Y) = H0`` (one Newton step, :func:`project`), so the bar's
-energy between collisions is kept to round-off per event.
-
-**No missed hit.** :func:`first_root` is the harmonic wall's conservative advancement
-(:func:`slowfast.direct.toolkit.numerics.first_root_b`) with the bar on its Taylor series
-and the local curvature ``f'' = gamma y''`` from ``U'``. Its argument needs only bounds of
-the bar's derivatives over the member's whole motion, which the conserved total energy
-``E0`` gives for any share of it (:func:`member_start`): ``U(y_b) <= E0`` confines ``y_b``
-to a reach found by bracketing outward from the rest (:func:`reach_side`; on a linear
-``U``'s open side the held end, where the particle's component vanishes), so ``|y_b| <=
-R``, ``|y_b''| <= sum_j |c_j| R^j = M2`` and ``|y_b'''| <= (sum_j j |c_j| R^(j-1))
-sqrt(E2max) = M3``, with ``E2max = 2 E0``, or ``2 (E0 - U_min)`` where a linear ``U``
-falls below 0. Every step is then to the first root of a quadratic (or cubic) bound below
-``f``, so the search never steps over a root of ``f(t) = alpha + beta t + gamma y_b(t)``:
-slow particles, grazing hits and corners included. The bounds carry a ``1e-9`` margin,
-far above the round-off of the evaluated ``y_b``.
-
-**Sticking.** As for the spring, particle and bar move as one body of mass ``1 + m``; the
-contact force vanishes where ``y_b`` crosses the rest (``U'`` has the sign of ``y``:
-:class:`slowfast.direct.walls.Smooth` refuses a potential with another well), found by the
-same root search on ``f = sign(Y) y_b``. A linear ``U = g y`` (``D = 0``) is a constant
-force, ``M2 = |g|``, ``M3 = 0``, its series the exact parabola: a rider pressed on stays on
-until the bar's end or a wall.
+``y'' = -kk U'(y)`` is integrated by Taylor series (:func:`expand`, within the radius
+where the last ``D + 1`` terms are below round-off, :func:`radius`), each anchor, advanced
+and collision state projected onto the bar's energy level (:func:`project`). The root
+search is the harmonic wall's conservative advancement, with bounds of the bar's
+derivatives from the total energy (:func:`member_start`). Sticking ends where ``y_b``
+crosses the rest; never for a linear ``U`` (``D = 0``, the exact parabola). The
+derivation and why no hit is missed: ``docs/toolkit.md``, "The general wall".
 """
 
 import math
@@ -87,8 +57,7 @@ EPS = 2.0 ** -53 / N
 #: where the coefficients start in the packed constants (:meth:`~slowfast.direct.walls.
 #: Smooth.consts`): scale, lo, hi, omega, D
 HEAD = 5
-#: the degree of ``U'``, and how many coefficients ``U``, ``U'`` and ``U''`` have (known
-#: when compiled: the coefficients are tuples, no arrays to count references of per call)
+#: the degree of ``U'``, and how many coefficients ``U``, ``U'`` and ``U''`` have (tuples)
 D = degree.D
 NU, NC, NC2 = D + 2, D + 1, max(D, 1)
 
@@ -106,9 +75,8 @@ def unpack(consts, kk):
 
 @_jit
 def run_constants(opt, consts, k):
-    """:class:`~.records.Run` from the options and the packed potential ``consts`` (``k``,
-    the table record's, is not used): ``run.k`` is the potential with force scale 1 (0 when
-    frozen), ``run.ks`` with ``1/(1+m)``."""
+    """:class:`~.records.Run` from the options and the packed potential ``consts`` (``k``
+    unused): ``run.k`` the potential with force scale 1 (0 frozen), ``run.ks`` ``1/(1+m)``."""
     m = opt.m
     frozen = opt.frozen
     m_law = 0.0 if frozen else m
@@ -154,10 +122,8 @@ def poly_abs(c, R):
 
 @_jit
 def reach_side(p, E, sgn):
-    """A ``y`` on the side ``sgn`` with ``U(y) > E``, within a factor ``1 + 2^-40`` of the
-    first crossing (doubling outward from the rest, then bisection keeping ``U > E``), or
-    the held end ``p.lo``/``p.hi`` where a vanishing volume holds the bar back first (a
-    linear ``U``'s open side)."""
+    """A ``y`` on the side ``sgn`` with ``U(y) > E``, within ``1 + 2^-40`` of the first
+    crossing, or the held end ``p.lo``/``p.hi`` if reached first (a linear ``U``'s open side)."""
     held = p.lo if sgn < 0.0 else p.hi
     lo = 0.0
     hi = sgn * p.scale * 1e-9
@@ -183,8 +149,8 @@ def reach_side(p, E, sgn):
 
 @_jit
 def member_start(i, state0, run, d):
-    """Member ``i``'s :class:`~.records.Motion` and :class:`~.records.Member`: the bounds
-    from the total energy (module docstring), valid whatever the bar's share."""
+    """Member ``i``'s :class:`~.records.Motion` and :class:`~.records.Member`, the bounds
+    from the total energy: ``|y_b| <= R``, ``M2 = sum_j |c_j| R^j``, ``M3`` from ``U''``."""
     p = run.k
     Y = state0[i, 0]
     V = 0.0 if run.frozen else state0[i, 1]
@@ -200,8 +166,7 @@ def member_start(i, state0, run, d):
     hi = reach_side(p, Eb, 1.0)
     R = max(-lo, hi, abs(Y)) * (1.0 + 1e-12)
     if D == 0:
-        # v_b^2 <= 2 (E0 - min U) over the reach: a well's least U is its rest's, 0, but a
-        # linear U falls to its held end, and the bar is faster there than sqrt(2 E0)
+        # a linear U falls below 0 towards its held end, where the bar is faster
         Umin = min(0.0, U(p, lo), U(p, hi))
         E2max = 2.0 * (E0 - Umin) * (1.0 + 1e-9)
     M2 = poly_abs(p.c, R) * (1.0 + 1e-9)
@@ -226,22 +191,18 @@ def energy(Y, V, vx, vy, k, m, d):
 @_jit
 def expand(Y, V, kk, span):
     """The Taylor series of ``y_b(t)`` about ``(Y, V)`` for use on ``[0, span]``: ``(a, n,
-    h)``, coefficients ``a[0..n]`` (module docstring) and the radius ``h`` within which
-    they are exact to round-off.
+    h)``, coefficients ``a[0..n]`` and the radius ``h`` within which they are exact.
 
     ``s[j]`` is the series of Horner's ``j``-th stage ``c_j + y (c_{j+1} + ...)``, so
-    ``s[0]`` is ``U'(y(t))``; its ``n``-th coefficient needs ``a[0..n]`` only, which gives
-    ``a[n + 2]``. The series stops early, at the first degree whose last terms are below
-    ``EPS scale`` at ``span`` (``h = span``: most steps are far shorter than the full
-    series' radius); else all ``N`` terms, with :func:`radius`."""
+    ``s[0]`` is ``U'(y(t))``, whose ``n``-th coefficient gives ``a[n + 2]``. It stops at the
+    first degree whose last terms are below ``EPS scale`` at ``span`` (``h = span``), else
+    takes all ``N`` terms (:func:`radius`)."""
     C = kk.c
-    # how many last terms the truncation test reads: at the rest every coefficient but each
-    # (p + 1)-th vanishes (U' ~ y^p, p <= D), so two could both be zero with the series far
-    # from converged; D + 1 consecutive ones always hold a nonzero one
+    # at the rest only every (p + 1)-th coefficient is nonzero (U' ~ y^p, p <= D): D + 1
+    # consecutive ones always hold a nonzero one
     L = max(2, D + 1)
     span = abs(span)
-    # one allocation for both (rows 0..D the stages, row D + 1 the series); every entry is
-    # written before it is read
+    # rows 0..D the stages, row D + 1 the series
     s = np.empty((D + 2, N + 1))
     a = s[D + 1]
     a[0] = Y
@@ -278,8 +239,8 @@ def radius(a, scale, L):
 
 @_jit
 def project(Y, V, kk, H0):
-    """``(Y, V)`` moved onto the level ``V^2/2 + kk U(Y) = H0`` (one Newton step along the
-    gradient; the error it corrects is round-off, so one step leaves round-off)."""
+    """``(Y, V)`` moved onto the level ``V^2/2 + kk U(Y) = H0`` (one Newton step: the error
+    it corrects is round-off)."""
     g = kk.kk * dU(kk, Y)
     res = H0 - (0.5 * V * V + kk.kk * U(kk, Y))
     den = g * g + V * V
@@ -310,8 +271,7 @@ def advance(Y, V, kk, dt):
 @_inline
 def along(a, n, h, sa, s, kk, H0, t1):
     """The bar at ``s`` on the series ``a[0..n]`` anchored at ``sa`` (radius ``h``): ``(a, n,
-    h, sa, y_b, v_b)``, the anchor moved on by the radius until ``s`` is within it, each new
-    anchor projected onto the level ``H0`` and its series expanded for use up to ``t1``."""
+    h, sa, y_b, v_b)``, the anchor moved on (projected, re-expanded) until ``s`` is within."""
     while s - sa > h:
         Ya, Va = series_at(a, n, h)
         Ya, Va = project(Ya, Va, kk, H0)
@@ -326,10 +286,8 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     """First root in ``[t0, t1)`` of ``f(t) = alpha + beta t + gamma y_b(t)``, ``y_b`` from
     ``(Y, V)`` at time 0: ``(t, y_b(t), v_b(t), iterations)``, ``t = inf`` if none.
 
-    The steps of :func:`slowfast.direct.toolkit.numerics.first_root_b` (each a proven
-    lower bound of the distance to the first root, from ``M2 >= |y_b''|`` and ``M3 >=
-    |y_b'''|``), with the bar on its Taylor series from an anchor that moves on by the
-    series' radius, and the local curvature ``f'' = -gamma kk U'(y_b)``."""
+    The steps of :func:`slowfast.direct.toolkit.numerics.first_root_b`, with the bar on its
+    Taylor series and the local curvature ``f'' = -gamma kk U'(y_b)``."""
     ag = abs(gamma)
     Mg = ag * M2
     M3g = ag * M3
@@ -337,8 +295,7 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
         Mg = 0.0
         M3g = 0.0
     H0 = 0.5 * V * V + kk.kk * U(kk, Y)
-    # the series is needed up to the root: for an approaching path about f/|f'| (twice that
-    # here; beyond it the anchor moves on and the series is expanded again), else to t1
+    # the series is needed up to the root: about f/|f'| when approaching, else t1
     span = t1
     f0 = alpha + gamma * Y
     fp0 = beta + gamma * V
@@ -370,20 +327,17 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
 # ---------------------------------------------------------------------- collisions
 @_jit
 def bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen):
-    """The particle meets the bar: :func:`~.numerics.bar_hit` with the potential's force
-    ``k U'(Y)`` (the collision law, then the sticking test)."""
+    """:func:`~.numerics.bar_hit` with the potential's force ``k U'(Y)``."""
     return bar_hit_force(vy, V, Y, side, k.kk * dU(k, Y), m, cm, stick_dt, frozen)
 
 
 @_jit
 def sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3):
-    """Next event of a sticking episode (as :func:`~.numerics.sticking_event`): separation
-    where ``y_b`` crosses the rest (never for a linear ``U``), leaving ``[xmin, xmax]``, or
-    a fixed segment."""
+    """:func:`~.numerics.sticking_event`, separating where ``y_b`` crosses the rest (never
+    for a linear ``U``)."""
     n_iter = 0
     if D == 0:
-        # a constant force: the bar that presses on its rider always will (the ride ends
-        # at the bar's end or a wall)
+        # a constant force presses on its rider for ever
         t_sep = INF
     elif Y == 0.0:
         t_sep = 0.0
