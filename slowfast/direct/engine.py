@@ -1,13 +1,10 @@
 """Direct simulation API: validate, draw, allocate, then call a compiled kernel.
 
-Why this split (as in QuantEcon's Markov code): everything that can go wrong
-with user input is caught and explained here, in Python; the kernels
-(:mod:`slowfast.direct.toolkit`) take plain arrays and records and trust them.
-Alternative kernels (e.g. one specialised to a table, a
-:class:`~slowfast.direct.kernels.Kernel`) are registered with :func:`register_kernel`,
-or by a plugin's ``slowfast_direct_kernels`` hook (looked up the first time a name is
-not known, then cached), and chosen by ``Table.kernel`` or ``simulate(kernel=...)``.
-``kernel="generic"`` always forces the generic kernel, which runs every table.
+Everything that can go wrong with user input is caught and explained here, in Python;
+the kernels (:mod:`slowfast.direct.toolkit`) take plain arrays and records and trust
+them. Other kernels (:class:`~slowfast.direct.kernels.Kernel`) are registered with
+:func:`register_kernel` or a plugin's ``slowfast_direct_kernels`` hook, and chosen by
+``Table.kernel`` or ``simulate(kernel=...)``; ``kernel="generic"`` runs every table.
 
 What :func:`run_ensemble` draws, in this order, from ``rng``:
 
@@ -46,10 +43,10 @@ get_kernel = get
 
 def system_table(system, params: Mapping[str, float]) -> Table:
     """The direct simulation's table of ``system`` at resolved ``params``: the plugin's
-    geometry (``system.table(params)``) with the slow wall made from the description's
-    own potential (:func:`slowfast.direct.walls.wall_for`): harmonic when ``U`` is
-    quadratic, the general wall otherwise. A potential whose minimum is not the table's
-    bar rest is refused (:class:`ParameterError`)."""
+    geometry with the slow wall made from the description's potential
+    (:func:`slowfast.direct.walls.wall_for`). Raises :class:`ParameterError` where the
+    potential disagrees with the table (its minimum off the rest, a reach beyond the
+    table's bar range)."""
     if system.table is None:
         raise ParameterError(f"system {system.name!r} has no billiard table (System.table): "
                              "it can only be modelled")
@@ -70,10 +67,8 @@ def system_table(system, params: Mapping[str, float]) -> Table:
 
 
 def _held_range(system, params: Mapping[str, float], table: str) -> tuple[float, float]:
-    """The description's range for a linear ``U``, whose open side a vanishing volume ends:
-    the particle holds the bar back there only if it is in a component whose volume
-    vanishes at that end, so every component's must (else the bar, with the particle in
-    another, falls out of the table between two hits: refused)."""
+    """The description's range for a linear ``U``: every component's volume must vanish at
+    the end ``U`` falls towards, so that the particle holds the bar back (else refused)."""
     bar = system.bar_potential(params)
     side = 0 if bar.walls[0] else 1
     end, other = bar.y_range[side], bar.y_range[1 - side]
@@ -92,10 +87,9 @@ _NOTED: set[tuple[str, str]] = set()
 
 
 def _own_kernel(table: Table, kernel: str | None, lanes: int | None = None):
-    """The kernel to run: ``kernel``, else the table's. A kernel not written for the table's
-    slow wall (``Kernel.walls``; the specialised ones are harmonic only) is refused when
-    asked for by name; the table's own choice falls back to the generic kernel, with one
-    note on stderr."""
+    """The kernel to run: ``kernel``, else the table's. One not written for the table's
+    slow wall is refused when named; the table's own choice falls back to the generic
+    kernel, with one note on stderr."""
     own = get_kernel(kernel or table.kernel or "generic")
     kind = table.wall.kind if table.wall is not None else "harmonic"
     if own.supports(kind):

@@ -1,26 +1,20 @@
 """The table's slow wall from the description's potential ``U(y)`` (Python side).
 
-The springy bar moves in the description's own potential, nothing else: a plugin's
-table says where the bar is, and :func:`wall_for` makes its wall from ``System.potential``
-(:func:`slowfast.direct.engine.system_table` puts the two together). ``y`` is the bar's
-displacement from the table's rest height, so the potential's minimum must lie at
-``y = 0``; a description whose minimum lies elsewhere disagrees with the table, and the
-table is refused.
+A plugin's table says where the bar is, and :func:`wall_for` makes its wall from
+``System.potential`` (:func:`slowfast.direct.engine.system_table` puts the two
+together). ``y`` is the bar's displacement from its rest height, so the potential's
+minimum must lie at ``y = 0``, else the table is refused.
 
-* :class:`Harmonic` -- ``U`` quadratic in ``y``: ``k = U''``, run by today's exact
-  rotation numerics (:mod:`slowfast.direct.toolkit.wall_harmonic`).
-* :class:`Smooth` -- any other polynomial with one well at the rest that confines
-  (even degree, positive leading coefficient): Taylor series of ``y'' = -U'(y)``
-  (:mod:`slowfast.direct.toolkit.wall_smooth`, compiled once per degree: the
-  coefficients are run-time constants, :meth:`Smooth.consts`). A linear
-  ``U = g y`` (a piston pushed by a constant force) is the same wall: its series ends
-  at ``t^2``, the exact parabola. It has no well, so the particle must hold the bar
-  back on the side ``U`` falls towards: every component's volume must vanish at that
-  end of the description's range (the bar meets the particle before it gets there),
-  else no table can hold the bar's fall between two hits and it is refused.
+* :class:`Harmonic` -- ``U`` quadratic in ``y``: ``k = U''``, the exact rotation
+  numerics (:mod:`slowfast.direct.toolkit.wall_harmonic`).
+* :class:`Smooth` -- any other confining polynomial with one well at the rest: Taylor
+  series of ``y'' = -U'(y)`` (:mod:`slowfast.direct.toolkit.wall_smooth`, compiled once
+  per degree). A linear ``U = g y`` (a piston under a constant force) is the same wall;
+  having no well, it needs every component's volume to vanish at the end ``U`` falls
+  towards, so that the particle holds the bar back, else it is refused.
 
 A kernel reads ``packed.wall.kind``; the specialised kernels support ``"harmonic"``
-only, the generic kernel both.
+only, the generic kernel both. See ``docs/toolkit.md``, "The slow wall".
 """
 
 from __future__ import annotations
@@ -109,12 +103,9 @@ class Smooth:
     def omega(self) -> float:
         """A frequency of the well: ``sqrt(max U'')`` over the bar's reach at ``energy``
         (``|y| <= scale`` without one). It only sets the sticking threshold, ``STICK_DT``
-        of its period, as the harmonic spring's ``sqrt(k)`` does. (Over the ROB's whole
-        scale the quartic spring's was 40 times its frequency at the bar's reach, and a
-        particle chattering 5e-14 above a rising bar bounced 1e6 times without sticking,
-        its energy trending by 0.01 ulp per bounce: ``slowfast stress --potential``.) A
-        linear ``U = g y`` has no well: ``sqrt(|g| / scale)``, the rate of a fall over the
-        table's scale, stands in."""
+        of its period, as the spring's ``sqrt(k)`` does; taken at the reach, not the whole
+        scale, so that chattering particles do stick. A linear ``U = g y``: ``sqrt(|g| /
+        scale)``, the rate of a fall over the table's scale."""
         if self.linear:
             return math.sqrt(abs(self.coef[1]) / self.scale)
         d2 = np.polynomial.polynomial.polyder(np.array(self.coef, float), 2)
@@ -161,14 +152,11 @@ def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "tabl
     """The slow wall of ``potential`` at ``params`` for the table named ``table``.
 
     Quadratic in ``y``: :class:`Harmonic` with ``k = U''``; a confining polynomial with one
-    well: :class:`Smooth` (``energy``: the system's total energy, for its sticking
-    threshold, :meth:`Smooth.omega`). The minimum must be at ``y = 0`` (the table's bar rest);
+    well: :class:`Smooth` (``energy``: the system's total energy, for
+    :meth:`Smooth.omega`). Linear in ``y``: :class:`Smooth` held within the range
+    ``held()`` returns (refused without ``held``). The minimum must be at ``y = 0``;
     otherwise, or for a potential the general wall cannot integrate (not a polynomial in
     ``y``, not confining, more than one well), :class:`ParameterError` with one line.
-    Linear in ``y``: :class:`Smooth` with the range ``held()`` returns (the description's,
-    its open side ended by a vanishing volume; :func:`slowfast.direct.engine.system_table`
-    refuses a description where the particle does not always hold the bar back there);
-    without ``held``, refused.
     """
     subs = {s: params[s.name] for s in sp.sympify(potential).free_symbols if s.name in params}
     U = sp.expand(sp.sympify(potential).subs(subs))

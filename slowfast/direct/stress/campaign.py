@@ -2,23 +2,15 @@
 
 A campaign is a sequence of *cases*, each fully determined by ``(seed, case index)``:
 case ``c`` fuzzes system ``systems[c % n]`` on a table drawn from its parameter ranges
-(:func:`.states.draw_params`; the system's ``tables`` tables are drawn in turn; the
-checking builds read the table at run time, so each kernel's compiles once per gap
-function, not once per table: :func:`.runner.check_loop`), with ``members``
-members, each with its own mass (log-uniform in ``[1e-9, 1e-2]``) and a state of a
-drawn kind (:mod:`.states`). Every member runs with each kernel of the table: its own
-(``Table.kernel``) and the generic one, from the same state.
+(:func:`.states.draw_params`), with ``members`` members, each with its own mass
+(log-uniform in ``[1e-9, 1e-2]``) and a state of a drawn kind (:mod:`.states`), run with
+the table's own kernel and the generic one from the same state.
 
-A member's run time is set by a short probe (its first ``~300`` flights, or one bar
-period, or its first ``PROBE_EVENTS`` events, whichever comes first), so that it makes
-about its share of the case's collision budget: one member per case and kernel gets a
-third of it (long runs, for the drift), the others share the rest; nobody runs longer
-than ``T_CAP`` bar periods or makes more than ``EVENT_CAP`` times its budget in boundary
-events (a whispering-gallery orbit a hair from an arc makes millions of arc events per
-unit time and no bar collision). A run ends at ``RUN_EVENTS`` times the events its
-probe predicts (counted as ``event_capped_members``). Reaching an event limit (the
-probe's or the run's) before time has advanced by ``PROBE_MIN_ADVANCE`` of the span is
-an ``abort`` violation: a loop that does not advance.
+A member's run time is set by a short probe so that it makes about its share of the
+case's collision budget (:func:`member_budget`), capped at ``T_CAP`` bar periods,
+``EVENT_CAP`` times its budget in boundary events, and ``RUN_EVENTS`` times the events
+its probe predicts. Reaching an event limit before time has advanced by
+``PROBE_MIN_ADVANCE`` of the span is an ``abort`` violation.
 
 The campaign's counts are checkpointed to ``OUT/stress.json`` after every case (a
 rerun with the same seed and systems continues from there); a member with a violation

@@ -1,17 +1,10 @@
 """The checks both check-hook templates make (springy :mod:`.hooks`, driven
 :mod:`.driven_hooks`), over plain arrays and scalars.
 
-The two templates differ only in where the bar is: a springy bar is advanced from the
-kernel's own state, a driven one is the prescribed ``y(t)`` at the check's own phase
-time. Everything else -- the independent propagation of a flight, the findings at an
-event, the trace -- is here, inlined into each template, so that the two cannot drift
-apart. The gap's opening is the one number a template has to evaluate itself (it
-reads it from its bound ``table``); these functions take it as an argument.
-
-A harmonic bar ``y'' = -k (y - a)`` is passed to :func:`check_flight` as the springy
-bar it is about ``rest + a``: the propagation (:func:`.numerics.flight`) takes
-``y'' = -k U'(y)`` about the rest, ``U'`` from the check record's ``ucoef`` (empty: the
-harmonic spring, ``U' = y``).
+The two templates differ only in where the bar is (advanced from the kernel's state, or
+the prescribed ``y(t)``); everything else is here, inlined into each, so that the two
+cannot drift apart. The gap's opening is passed in as an argument. A driven harmonic bar
+``y'' = -k (y - a)`` is passed to :func:`check_flight` as a springy bar about ``rest + a``.
 """
 
 from __future__ import annotations

@@ -1,24 +1,18 @@
 """The check hooks: a kernel's own hooks wrapped with the invariant checks (a template).
 
 Bound by :func:`slowfast.direct.stress.runner.check_loop` with ``inner`` (the checked
-kernel's hooks module, itself bound to the table if it asks for it) and ``table`` (the
-table's module: its walls as constants and the gap's ``half_width``), then into the
-toolkit's own event loop (:mod:`slowfast.direct.toolkit.loop`, unchanged): the checking
-build is a separate specialisation of the production loop, so the production kernels
-carry no check and the checked ones run exactly their production hooks. Never imported
-as itself. Its table record is :class:`~slowfast.direct.stress.records.CheckTable`, its
-state :class:`~slowfast.direct.stress.records.Shadow` (the kernel's own state inside).
+kernel's hooks) and ``table``, then into the toolkit's own event loop: a separate
+specialisation, so production kernels carry no check and checked ones run exactly their
+production hooks. Its record is :class:`~slowfast.direct.stress.records.CheckTable`, its
+state :class:`~slowfast.direct.stress.records.Shadow`.
 
 After the kernel's ``next_event``: the flight to the event is propagated independently
-through the fixed walls and the bar gap is scanned along it (:func:`.numerics.flight`;
-the bar by its own motion, :func:`.numerics.bar_at`: the harmonic rotation, or for the
-general wall an integration of ``U`` independent of the wall's),
-and the first crossing of a gap's line is judged against ``half_width``. After the
-kernel's ``apply``: no NaN, time not decreasing (and no stall of zero-time events), the
-position against the propagation, inside the walls, on the particle's side of the bar,
-the general wall's bar against its independent integration, and the energy (the wall's
-own, ``wall.energy`` of ``wall.advance``) within the bound. Every finding goes to the
-member's check buffer ``tab.buf`` (:mod:`.records`).
+and the bar gap scanned along it (:func:`.numerics.flight`, the bar by
+:func:`.numerics.bar_at`), and a crossing of the gap's line is judged against
+``half_width``. After ``apply``: no NaN, time not decreasing (no stall), the position
+against the propagation, inside the walls, on the particle's side of the bar, the
+general wall's bar against its independent integration, and the energy (the wall's
+own) within the bound. Every finding goes to the check buffer ``tab.buf``.
 """
 
 import inner  # slowfast: bind

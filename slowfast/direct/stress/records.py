@@ -1,13 +1,10 @@
 """Records of the checking build: the table record the check hooks read, the per-member
 check buffer's layout, and the names of the invariants.
 
-The check hooks (:mod:`.hooks`, a template) wrap a kernel's own hooks; their table
-record :class:`CheckTable` carries the kernel's record (``inner``), the table's bar and
-gap in the generic kernel's terms, the tolerances, and ``buf``, the member's check
-buffer (one call runs one member, so the buffer is that member's). Everything a check
-finds goes to ``buf``: violation counts by kind, the first violation (event index,
-kind, value), the worst values of every measured quantity, and a ring of the last
-``trace`` events (for ``slowfast direct --replay``).
+Everything a check finds goes to the member's buffer ``CheckTable.buf``: violation
+counts by kind, the first violation (event index, kind, value), the worst values of
+every measured quantity, and a ring of the last ``trace`` events (for ``slowfast direct
+--replay``).
 """
 
 from __future__ import annotations
@@ -18,20 +15,12 @@ import numpy as np
 
 from ..toolkit.views import FIELDS
 
-#: The check hooks' table record. ``k``, ``d``: as every kernel's (the loop reads them);
-#: ``inner``: the checked kernel's own record; the bar's span ``[xmin, xmax]`` at rest
-#: height ``rest`` (``two``: two-sided) and the gap (``has_gap``: at height ``gh``,
-#: centred at ``gc``, reaching ``gx``), the walls and the gap's parameters as in
-#: :class:`~slowfast.direct.toolkit.GenericTable` (read at run time, so the check hooks
-#: compile once for every table);
-#: ``t_end`` the last sample time (flights are checked up to it); the tolerances
-#: ``tol`` (a crossing of the bar or a wall deeper than this is a violation; the bar's
-#: ends and the throat's edges are not judged within ``tol_x`` of them) and ``tol_pos``
-#: (the particle's position at an event against the independent propagation); the
-#: energy bound ``e0 + e1 sqrt(n)`` after ``n`` events (relative); ``trace`` events
-#: kept in the ring; ``buf``: the member's check buffer (layout below); ``ucoef``: the
-#: coefficients of the bar's ``U'(y) = sum_j ucoef[j] y^j`` that the independent
-#: propagation integrates (empty: the harmonic spring, followed by its exact rotation).
+#: The check hooks' table record: ``k``, ``d`` (as every kernel's); ``inner``, the checked
+#: kernel's record; the bar and gap as in :class:`~slowfast.direct.toolkit.GenericTable`
+#: (read at run time); ``t_end``, the last sample time; the tolerances ``tol``, ``tol_x``,
+#: ``tol_pos`` and the energy bound ``e0 + e1 sqrt(n)`` (:class:`.runner.Tolerances`);
+#: ``trace`` events kept in the ring; ``buf``, the check buffer; ``ucoef``, the bar's
+#: ``U'(y) = sum_j ucoef[j] y^j`` (empty: the harmonic spring).
 CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh gc gx t_end "
                         "tol tol_x tol_pos e0 e1 trace buf ucoef " + FIELDS)
 
@@ -42,15 +31,13 @@ CheckTable = namedtuple("CheckTable", "k d inner xmin xmax rest two has_gap gh g
 DrivenCheckTable = namedtuple("DrivenCheckTable", CheckTable._fields + ("wk", "wa", "wamp",
                                                                        "wM2"))
 
-#: The shadow state the check hooks carry beside the kernel's own ``inner`` state: the
-#: independent propagation's horizontal position and velocity (authoritative for d = 1,
-#: where kernels need not track ``x``: the ROB kernel uses a schedule), the bar side
-#: (``side_ok`` False while undetermined), its prediction of the position and velocity
-#: just before the next event (``ok``: a prediction was made), and the events so far.
+#: The check hooks' state beside the kernel's ``inner`` one: the propagation's horizontal
+#: position and velocity (authoritative for d = 1, where kernels need not track ``x``),
+#: the bar side (``side_ok`` False while undetermined), the predicted position and
+#: velocity just before the next event (``ok``: predicted), and the events so far.
 Shadow = namedtuple("Shadow", "inner sx svx side side_ok px py pvx pvy ok nev t_prev")
-#: The driven check hooks' shadow: :class:`Shadow`, the check's own phase time ``tau`` (the
-#: wall is evaluated there from the motion itself) and the largest energy so far ``Emax``
-#: (the bookkeeping error is relative to it).
+#: The driven check hooks' shadow: :class:`Shadow`, the check's own phase time ``tau`` and
+#: the largest energy so far ``Emax``.
 DrivenShadow = namedtuple("DrivenShadow", Shadow._fields + ("tau", "Emax"))
 
 # ---------------------------------------------------------------------- invariants

@@ -15,31 +15,19 @@ special to its tables, as four jitted *hooks* in one module::
 ``tab`` is the kernel's table record (a named tuple of numbers, at least ``k`` and ``d``),
 ``run`` a :class:`Run`, ``mem`` a :class:`Member`, ``P`` the shared :class:`Motion`,
 ``S`` and ``ev`` the kernel's own named tuples (``ev.dt``: the time to the event),
-``tally`` the member's :data:`TALLY` record (``tally.wall += 1``). Hooks return new
-records (named tuples are immutable and stay in registers). The physics is shared:
-:mod:`.numerics` (bar motion, the conservative root search, the collision law,
-sticking episodes) and :mod:`.obstacles` (segments, arcs, disks: hitting times,
-reflections, corner repair; one module per kind) -- use them and a kernel's contract
-is the generic kernel's. The slow wall (the bar's motion in the description's
-potential) is a bound module too (``import wall  # slowfast: bind``, :func:`wall_module`):
-:mod:`.wall_harmonic` for a quadratic ``U``, :mod:`.wall_smooth` for any other polynomial
-well; the loop and the generic kernel call only its contract (``docs/toolkit.md``).
+``tally`` the member's :data:`TALLY` record. Hooks return new records (named tuples stay
+in registers). The physics is shared: :mod:`.numerics` (bar motion, root search,
+collision law, sticking) and :mod:`.obstacles` (segments, arcs, disks). The slow wall is
+a bound module (``import wall  # slowfast: bind``, :func:`wall_module`):
+:mod:`.wall_harmonic` or :mod:`.wall_smooth`.
 
-:func:`compile_kernel` binds a hooks module into the loop and caches the compiled
-code across processes; :func:`run_kernel` runs it. A kernel that reads the table's
-walls (``table.segments(tab)``, ``table.arcs(tab)``, ``table.disks(tab)``) or its gap
-(``table.half_width(y, tab)``) puts ``import table  # slowfast: bind`` in its hooks
-module, which is then a template: copied with that line bound to the table's
-module (:func:`table_module`: the walls compiled in as constants, one compile per
-table, the fastest), never imported as itself (so it uses absolute imports, and its
-Python side lives in another module). A kernel whose record also carries the
-:data:`FIELDS` (values from :func:`fields`) and that reads the table only through the
-bound module's functions (``table.segments(tab)``, ``table.arcs(tab)``,
-``table.disks(tab)``, ``table.half_width(y, tab)``) can also be bound to
-``table_module(packed, runtime=True)``, which reads the same from the record at run
-time and is shared by every table (the checking builds do this). The Python side validates
-the table and builds the record, raising :class:`~slowfast.errors.ParameterError`
-that names what does not fit. See ``docs/toolkit.md`` for a worked example.
+:func:`compile_kernel` binds a hooks module into the loop and caches the compiled code
+across processes; :func:`run_kernel` runs it. A hooks module that reads the table's walls
+or gap puts ``import table  # slowfast: bind`` in it and is then a template, bound to
+:func:`table_module` and never imported as itself (so it uses absolute imports, and its
+Python side, which validates the table and raises
+:class:`~slowfast.errors.ParameterError`, lives in another module). See
+``docs/toolkit.md`` for the contracts and a worked example.
 """
 
 from . import obstacles

@@ -18,8 +18,7 @@ from ...cache import jit
 
 NEAR = 1e-13  # a second wall this close after an event is a corner: relocate repairs it
 #: hits within this fraction of a segment's length (an arc's radius) beyond its ends count:
-#: a path through the joint of two walls must not miss both by round-off (the fuzzer's
-#: seed-14 finding: a mushroom member aimed at the stem-cap joint left the table)
+#: a path through the joint of two walls must not miss both by round-off
 END = 1e-12
 INF = math.inf
 
@@ -28,11 +27,8 @@ fast = jit(fastmath={"contract"}, error_model="numpy")
 #: LLVM keeps large callees out of line and the call then passes the records through memory
 inline = jit(fastmath={"contract"}, error_model="numpy", inline="always")
 #: for error-free transformations: no contraction, so every product and sum rounds as written.
-#: ``fastmath=False`` must be explicit: numba compiles a callee whose options leave
-#: ``fastmath`` unset with its *caller's* flags (``Flags.inherit_if_not_set``), so inside a
-#: kernel (``fastmath={"contract"}``) LLVM fused these products into FMAs and the error
-#: terms were not exact; and numba's cache does not key on the flags, so which build a
-#: later process loaded depended on who compiled first
+#: ``fastmath=False`` must be explicit: numba compiles a callee that leaves it unset with its
+#: *caller's* flags, and the kernels' contraction would break the exact error terms
 exact = jit(error_model="numpy", fastmath=False)
 
 

@@ -17,15 +17,12 @@ and ``energy_at``) bound into the one event loop (:mod:`.loop`,
     for hooks that read them.
 
 A driven kernel runs as :func:`slowfast.direct.kernels.run_prescribed` ``(kernel, packed,
-run, wall, state0, t_grid, out, tally)``: ``packed`` a
-:class:`~slowfast.direct.geometry.PackedTable`, ``run`` a :class:`DrivenRun`
-(:func:`driven_run`), ``wall`` the name :func:`wall_module` gives,
-``state0[i] = (x, y, v_x, v_y)`` at ``t = 0``, ``out[0|1, i, j] = E_p, W`` at
-``t_grid[j]`` (W: the work of the wall's collisions so far), ``tally`` the members'
-:data:`~.records.TALLY` records. The generic driven hooks (:data:`DRIVEN_GENERIC`, with
-:func:`driven_table`) run every table; a specialised kernel's driven hooks are named in
-its :class:`~slowfast.direct.kernels.Kernel` (``driven_hooks``), which
-:func:`slowfast.direct.kernels.run_prescribed` runs.
+run, wall, state0, t_grid, out, tally)``: ``run`` a :class:`DrivenRun`
+(:func:`driven_run`), ``wall`` the name :func:`wall_module` gives, ``state0[i] = (x, y,
+v_x, v_y)`` at ``t = 0``, ``out[0|1, i, j] = E_p, W`` at ``t_grid[j]`` (W: the work of
+the wall's collisions so far). The generic driven hooks (:data:`DRIVEN_GENERIC`) run
+every table; a specialised kernel names its own in its
+:class:`~slowfast.direct.kernels.Kernel` (``driven_hooks``).
 """
 
 from __future__ import annotations
@@ -91,10 +88,8 @@ def _motion_source(struct, syms: tuple, harmonic: bool) -> tuple[str, int]:
     unpack = "".join(f", mp[{i}]" for i in range(len(syms)))
     cs = [f"wc[{k + 1}]" for k in range(n + 1)]
     if harmonic:
-        # y'' = -k (y - a): advanced exactly from the base like the springy bar (rot)
-        # poly and poly_y are inlined into their callers with rot's short branches (the
-        # same polynomials, so the same (c, s)); longer steps call rot (out of line), as
-        # the springy bar's advance_bar does
+        # y'' = -k (y - a): advanced exactly from the base like the springy bar, rot's
+        # short branches inlined, longer steps calling rot out of line
         lines = ["@jit(inline='always')", "def rot_short(k, h):", "    x2 = k * h * h",
                  "    if x2 < 1e-8:", "        if x2 < 1e-17:", "            return 1.0, h",
                  "        return 1.0 + x2 * (_C1 + x2 * _C2), h * (1.0 + x2 * (_S1 + x2 * _S2))",

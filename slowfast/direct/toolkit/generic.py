@@ -1,30 +1,15 @@
 """Hooks of the generic kernel: every wall of every table after every event (a template).
 
-Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the table's
-wall arrays ``SEGS``, ``ARCS``, ``DISKS``, compiled in as constants, and its functions of
-the bar position, e.g. the gap's ``half_width``) and ``wall`` (the slow wall's module:
-:mod:`.wall_harmonic`, :mod:`.wall_smooth` or :mod:`.driven_wall`), then bound into the
-event loop; never imported as itself. Its table record is
-:class:`slowfast.direct.toolkit.tables.GenericTable`. The fixed obstacles are searched,
-reflected and repaired through their contract (:mod:`.obstacles`), the sliding gap by
-:mod:`.obstacles.gap`.
+Bound by :func:`slowfast.direct.toolkit.compile_kernel` with ``table`` (the table's walls
+and functions of the bar position) and ``wall`` (:mod:`.wall_harmonic`,
+:mod:`.wall_smooth` or :mod:`.driven_wall`); never imported as itself. Its table record
+is :class:`slowfast.direct.toolkit.tables.GenericTable`. The hooks reach the bar only
+through the wall's *bar-facing names* (``docs/toolkit.md``).
 
-The hooks are written against the wall's *bar-facing contract* (``docs/toolkit.md``):
-the bar's height a time after now (``y_after``), the first crossing of the particle's
-path with it (``search``), the collision law (``collide``), sticking
-(``ride_event``, ``ride_at``, ``ride_end``), and the wall's own per-member state ``ws``
-and extra at a hit ``hx`` (a springy bar: nothing; a prescribed one: its phase time,
-the time before which no search is needed after a separation and its Taylor cache; its
-acceleration at a hit).
-
-Speed without weaker guarantees: the bar state ``(Y, V)`` is kept at ``t_ref`` and
-moved on only when an event needs it; the bounds of ``y_b''``, ``y_b'''`` and the bar's
-reach ``A`` (``|y_b| <= A``) come once per member; a particle whose straight path stays
-farther than ``A`` from the bar's rest line cannot meet the bar, and one on its side of
-the bar that moves away from it faster than the bar's top speed (``sqrt(E2max)``)
-cannot be caught, so neither the bar state nor a root search is needed then. The gap's
-opening ``half_width(y_b)`` is evaluated only where the crossing lies between its
-smallest and largest value (``tab.w_lo``, ``tab.w_hi``).
+The bar state ``(Y, V)`` is kept at ``t_ref`` and moved on only when an event needs it.
+A path that stays farther than the reach ``A`` from the bar's rest line, or recedes
+faster than the bar's top speed, needs no root search; the gap's ``half_width(y_b)`` is
+evaluated only between its bounds ``tab.w_lo``, ``tab.w_hi``.
 """
 
 from collections import namedtuple

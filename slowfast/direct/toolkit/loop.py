@@ -1,28 +1,14 @@
 """The event loop every toolkit kernel runs, on every slow wall (a template).
 
-This module is never imported as itself. :func:`slowfast.direct.toolkit.compile_kernel`
-copies it with the line ``import kernel  # slowfast: bind`` replaced by an import of
-the kernel's hooks module and ``import wall  # slowfast: bind`` by the slow wall's
-module (:mod:`.wall_harmonic`; :mod:`.wall_smooth` bound to a potential; the prescribed
-wall :mod:`.driven_wall` bound to a motion; :func:`slowfast.cache.specialise`), so the
-hooks are module globals: numba inlines them into this loop and caches the result per
-kernel and wall. The hooks (see :mod:`slowfast.direct.toolkit`)::
+Never imported as itself: :func:`slowfast.direct.toolkit.compile_kernel` binds ``import
+kernel  # slowfast: bind`` to the kernel's hooks module and ``import wall  # slowfast:
+bind`` to the slow wall's module, so numba inlines the hooks (:mod:`slowfast.direct.toolkit`
+lists them; plus ``wall.HOOKS``) into this loop, cached per kernel and wall.
 
-    setup(tab, run, mem, P) -> S
-    next_event(tab, run, mem, P, S, tally) -> (ev, P, S)      # ev.dt: time to the event
-    apply(tab, run, mem, P, S, ev, tally) -> (P, S)           # move there and apply it
-    finish(tab, run, mem, P, S, ev, tally, t_end) -> None     # the last, partial stretch
-
-plus those the wall names in ``wall.HOOKS`` (the prescribed wall: ``energy_at``).
-
-The loop owns what every kernel on every wall shares: the event limit (abort), the
-lowest particle height and the parallel loop over members. What differs between walls
-is the wall's *loop contract*: the per-run constants (``run_constants``), the member's
-start (``member_start``), what a sample records (``record_samples``: a springy bar's
-``y_b, v_b, E_p`` and the energy drift; a prescribed wall's ``E_p``, the work ``W`` and
-the bookkeeping error), the bookkeeping after each event (``book_event``: a prescribed
-wall's largest energy and stopping rule) and what the member writes at its end
-(``book_end``); the bookkeeping ``B`` is the wall's own tuple, kept in registers.
+The loop owns the event limit (abort), the lowest particle height and the parallel loop
+over members; what differs between walls is the wall's *loop contract*
+(``run_constants``, ``member_start``, ``record_samples``, ``book_event``, ``book_end``;
+``docs/toolkit.md``, "The slow wall"), its bookkeeping ``B`` a tuple kept in registers.
 """
 
 import kernel  # slowfast: bind
@@ -70,8 +56,6 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
             abort_samples(i, ig, out, rec)
             break
         P, S = kernel.apply(tab, run, mem, P, S, ev, rec)
-        # (in the record: a register copy merged at the end was not faster on the rob
-        # kernel, and it is one more value live across every event)
         if P.y < rec.min_y:
             rec.min_y = P.y
         B, stop = wall.book_event(tab, run, mem, P, B, rec)

@@ -1,18 +1,11 @@
 """Named records of the direct-simulation toolkit: what every kernel reads and writes.
 
-Why named tuples for the state and numpy structured arrays for what lives in memory
-(measured, ``benchmarks/bench_direct.py --records``): a member's events form one
-dependency chain, so its state must stay in registers. Named tuples of scalars
-returned from jitted functions do (after inlining they are plain SSA values: a
-disk-bounce chain costs the same with its state in a named tuple as in loose
-scalars), while a numba record (an element of a structured array) is memory, and
-the chain then pays a store and a load per event (+5 % on that chain). Jitclasses
-cannot be cached by numba at all. Named tuples cannot be changed in place: a hook
-unpacks the record, works on scalars and returns a new one.
-
-What is memory anyway is a structured array: the walls (:data:`SEGMENT`,
-:data:`ARC`, :data:`DISK`, one row per wall, read by field name) and the per-member
-:data:`TALLY` (counters and diagnostics, updated off the dependency chain).
+A member's state is named tuples: a member's events form one dependency chain, and
+named tuples returned from inlined jitted functions stay in registers (a numba record
+would cost a store and a load per event; jitclasses cannot be cached). A hook unpacks a
+record, works on scalars and returns a new one. What is memory anyway is a structured
+array: the walls (:data:`SEGMENT`, :data:`ARC`, :data:`DISK`) and the per-member
+:data:`TALLY`. See ``docs/toolkit.md``, "Design decisions, measured".
 
 Records
 -------
@@ -24,12 +17,10 @@ Records
     per-member bounds from the conserved energy (:func:`~.numerics.member_start`).
 :class:`Motion`
     the member's shared dynamic state: time, the bar (kept at time ``t_ref``), the
-    particle, and the sticking flags. Every kernel carries it; the loop reads it to
-    record samples.
+    particle, and the sticking flags.
 :class:`DrivenRun`, :class:`DrivenMember`
-    the same for a prescribed wall ``y(t)`` (:mod:`.driven_wall`): the motion's constants
-    and bounds are per run; ``Motion.t_ref`` is then the *phase time* of the cached wall
-    state ``(Y, V)`` (a kernel keeps the current phase time in its own state).
+    the same for a prescribed wall ``y(t)`` (:mod:`.driven_wall`); ``Motion.t_ref`` is
+    then the *phase time* of the wall state ``(Y, V)``.
 """
 
 from __future__ import annotations

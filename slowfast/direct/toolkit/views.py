@@ -1,18 +1,14 @@
 """A table's walls as run-time data: what lets one compiled kernel run every table.
 
-Kernels that bind the walls as compile-time constants (``table.SEGS`` etc., see
-:func:`~slowfast.direct.toolkit.table_module`) are the fastest, but compile once per
-table. A kernel that reads them from its table record instead compiles once for every
-table: :func:`fields` gives the record's fields (each array's address and
-length, :data:`FIELDS`), and :func:`segments`, :func:`arcs` and :func:`disks` turn
-them back into arrays inside the hooks; the gap's function
-(``half_width`` of ``table_module(packed, runtime=True)``) reads its parameters the
-same way.
+A kernel that reads the walls from its table record compiles once for every table (one
+with compile-time constants, :func:`~slowfast.direct.toolkit.table_module`, once per
+table): :func:`fields` gives the record's fields (each array's address and length,
+:data:`FIELDS`), and :func:`segments`, :func:`arcs` and :func:`disks` turn them back into
+arrays inside the hooks.
 
-Why addresses and not the arrays: a numpy array that passes through inlined hooks is
-reference-counted at every event (atomic NRT increfs, ``docs/toolkit.md``). The arrays
-made here have no owner (a null meminfo), which LLVM sees, so every incref folds away.
-Whoever calls the kernel keeps the packed table (and so the arrays) alive for the run.
+Addresses, not arrays: an array passing through inlined hooks is reference-counted at
+every event; the arrays made here have no owner, so every incref folds away. Whoever
+calls the kernel keeps the packed table alive for the run.
 """
 
 from __future__ import annotations

@@ -1,35 +1,15 @@
 """The harmonic slow wall ``U = k y^2/2``: the springy bar's exact rotation numerics.
 
 A *wall module* is what the event loop (:mod:`.loop`) and the generic kernel
-(:mod:`.generic`) bind as ``wall`` (``import wall  # slowfast: bind``): everything they
-need from the slow wall, under one set of names (the *wall contract*)::
+(:mod:`.generic`) bind as ``wall`` (``import wall  # slowfast: bind``): the *wall
+contract* (``run_constants``, ``member_start``, ``advance``, ``accel``, ``first_root``,
+``bar_hit``, ``sticking_event``, ``energy``, ``force``), the loop's bookkeeping
+(``book_start``, ``record_samples``, ``book_event``, ``book_end``, ``HOOKS``) and the
+*bar-facing* names (written once for both springy walls in :mod:`.springy_bar`); their
+signatures are listed in ``docs/toolkit.md``, "The slow wall".
 
-    run_constants(opt, consts, k) -> Run         per-run constants (k: the table record's;
-                                                 consts: nothing, an empty array)
-    member_start(i, state0, run, d) -> (Motion, Member)   bounds from the total energy
-    advance(Y, V, kk, dt) -> (Y, V)              the bar moved by dt (kk = run.k, or run.ks
-                                                 while a particle rides it: mass 1 + m)
-    accel(Y, kk) -> y_b''                        the bar's acceleration at Y
-    first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1) -> (t, Y, V, iterations)
-                                                 the first root of alpha + beta t + gamma y_b(t)
-    bar_hit(vy, V, Y, side, k, m, cm, stick_dt, frozen) -> (vy, V, collided, stuck)
-    sticking_event(segs, x, vx, Y, V, ks, rest, xmin, xmax, M2, M3) -> (t, kind, seg, it)
-    energy(Y, V, vx, vy, k, m, d) -> (E, E_p)
-    force(kk) -> a number                        the force's scale (kk itself here)
-
-and the loop's bookkeeping (:mod:`.loop`): ``book_start``, ``record_samples`` (``y_b, v_b,
-E_p`` at each grid time and the largest energy drift, ``B``), ``book_event`` (nothing to
-book, never a stop), ``book_end`` (``tally.max_drift``), ``HOOKS`` (none beyond the four).
-
-and, for the generic kernel (:mod:`.generic`), the *bar-facing* names every slow wall
-has (the prescribed wall of :mod:`.driven_wall` too): ``own``, ``tick``, ``y_after``,
-``search``, ``collide``, ``ride_event``, ``ride_at``, ``ride_end``,
-``bar_now``, ``after`` and ``NO_HIT`` (``docs/toolkit.md``), written once for both springy
-walls in :mod:`.springy_bar`.
-
-This module is that contract for the harmonic spring: the names are today's numerics of
-:mod:`.numerics` themselves (the same compiled functions), so a kernel bound to it runs
-bit for bit as before. The general wall (any smooth ``U(y)``) is :mod:`.wall_smooth`.
+Here the names are the compiled functions of :mod:`.numerics` themselves. The general
+wall (any polynomial ``U(y)``) is :mod:`.wall_smooth`.
 """
 
 from slowfast.cache import jit, specialise
@@ -43,7 +23,7 @@ from slowfast.direct.toolkit.numerics import (
     sticking_event,
 )
 
-#: the contract's names for the harmonic spring: today's compiled functions themselves
+#: the contract's names for the harmonic spring
 advance = advance_bar
 first_root = first_root_b
 
