@@ -184,6 +184,30 @@ def test_what_the_general_walls_first_campaign_found_replays_clean(registry, nam
         assert res.counters["sticking_episodes"] >= 1
 
 
+@pytest.mark.slow  # the checking build, and two members of 2e5 and 2.7e5 collisions
+@pytest.mark.parametrize("name", ["rob-quartic-turning-energy-trend-generic",
+                                  "rob-quartic-turning-energy-trend-2-generic"])
+def test_a_particle_chattering_at_the_bars_turning_point_keeps_the_energy(registry, name):
+    """Seed 1 of the quartic campaign: a particle chattering on the bar from its turning
+    point (2-2.7e5 collisions about 1e-9 apart, then one sticking episode) drifted the
+    energy 0.02 ulp per collision to 1.36 times the bound, while the projection took its
+    residual from the whole energy's evaluation. Run to the member's end, not only to the
+    event of the old violation."""
+    from slowfast.direct.stress.campaign import member_check
+    from slowfast.direct.stress.replay import load_reproducer
+    from slowfast.direct.stress.runner import Tolerances
+
+    rep = load_reproducer(str(FOUND / f"{name}.json"))
+    system = with_potential(registry.get(rep["system"]), rep["potential"])
+    table = system_table(system, system.resolve(rep["params"]))
+    check, kernel = member_check(rep["kernel"], None)
+    res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"],
+                rep["max_events"], Tolerances(**rep["tolerances"]))
+    assert res.counters["bar_collisions"] > 1.5e5 and res.counters["sticking_episodes"] == 1
+    assert res.n_violations == 0, res.violations
+    assert res.checks["worst_ratio"] < 0.5  # of the bound: 1.36 before
+
+
 def test_with_potential_keeps_the_description_otherwise(registry):
     rob = registry.get("rob")
     q = with_potential(rob, QUARTIC)

@@ -237,12 +237,31 @@ def radius(a, scale, L):
     return h
 
 
+@_inline
+def dU_between(kk, Y, Y0):
+    """``(U(Y) - U(Y0)) / (Y - Y0)``: the divided difference, by Horner's stages at ``Y0``
+    (``r_j = Y r_{j+1} + q_{j+1}``, ``q_j = u_j + Y0 q_{j+1}``)."""
+    q = kk.u[D + 1]
+    r = 0.0
+    for j in range(D, -1, -1):
+        r = r * Y + q
+        q = q * Y0 + kk.u[j]
+    return r
+
+
 @_jit
-def project(Y, V, kk, H0):
-    """``(Y, V)`` moved onto the level ``V^2/2 + kk U(Y) = H0`` (one Newton step: the error
-    it corrects is round-off)."""
+def project(Y, V, kk, Y0, V0):
+    """``(Y, V)`` moved onto the energy level of the anchor ``(Y0, V0)`` (one Newton step:
+    the error it corrects is round-off).
+
+    The residual is the energy's change from the anchor, ``(V - V0)(V + V0)/2 + kk (Y -
+    Y0) dU_between``, accurate relative to that change: over a short flight it is far below
+    an ulp of the energy, so the step lands on the double nearest the level. A residual
+    from ``H(Y, V)`` evaluated whole would carry the evaluation's round-off, about an ulp
+    of ``U``, and steer every state by it: a particle chattering on a bar near its turning
+    point then drifted the energy by 0.02 ulp per collision."""
     g = kk.kk * dU(kk, Y)
-    res = H0 - (0.5 * V * V + kk.kk * U(kk, Y))
+    res = -(0.5 * (V - V0) * (V + V0) + kk.kk * (Y - Y0) * dU_between(kk, Y, Y0))
     den = g * g + V * V
     if den > 0.0 and res != 0.0:
         lam = res / den
@@ -257,24 +276,24 @@ def advance(Y, V, kk, dt):
     each state projected onto the bar's energy level."""
     if kk.kk == 0.0 or dt == 0.0:
         return Y + V * dt, V
-    H0 = 0.5 * V * V + kk.kk * U(kk, Y)
+    Y0, V0 = Y, V
     a, n, h = expand(Y, V, kk, dt)
     while dt > h:
         Y, V = series_at(a, n, h)
-        Y, V = project(Y, V, kk, H0)
+        Y, V = project(Y, V, kk, Y0, V0)
         dt -= h
         a, n, h = expand(Y, V, kk, dt)
     Y, V = series_at(a, n, dt)
-    return project(Y, V, kk, H0)
+    return project(Y, V, kk, Y0, V0)
 
 
 @_inline
-def along(a, n, h, sa, s, kk, H0, t1):
+def along(a, n, h, sa, s, kk, Y0, V0, t1):
     """The bar at ``s`` on the series ``a[0..n]`` anchored at ``sa`` (radius ``h``): ``(a, n,
     h, sa, y_b, v_b)``, the anchor moved on (projected, re-expanded) until ``s`` is within."""
     while s - sa > h:
         Ya, Va = series_at(a, n, h)
-        Ya, Va = project(Ya, Va, kk, H0)
+        Ya, Va = project(Ya, Va, kk, Y0, V0)
         sa += h
         a, n, h = expand(Ya, Va, kk, t1 - sa)
     Y, V = series_at(a, n, s - sa)
@@ -294,7 +313,6 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     if kk.kk == 0.0:
         Mg = 0.0
         M3g = 0.0
-    H0 = 0.5 * V * V + kk.kk * U(kk, Y)
     # the series is needed up to the root: about f/|f'| when approaching, else t1
     span = t1
     f0 = alpha + gamma * Y
@@ -304,7 +322,7 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
     a, n, h = expand(Y, V, kk, span)
     sa = 0.0  # the anchor's time
     s = t0
-    a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, H0, t1)
+    a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, Y, V, t1)
     it = 0
     ia = 0.0
     while it < MAX_ITER:
@@ -313,13 +331,13 @@ def first_root(alpha, beta, gamma, Y, V, kk, M2, M3, t0, t1):
         found, s, _, accept, ia = search_step(alpha, beta, gamma, s, Ys, Vs, t1, ia, Mg, M3g,
                                               -f2, -0.0, f2)
         if found == AT_ROOT:
-            Ys, Vs = project(Ys, Vs, kk, H0)
+            Ys, Vs = project(Ys, Vs, kk, Y, V)
             return s, Ys, Vs, it
         if found == NO_ROOT:
             return INF, Ys, Vs, it
-        a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, H0, t1)
+        a, n, h, sa, Ys, Vs = along(a, n, h, sa, s, kk, Y, V, t1)
         if accept:
-            Ys, Vs = project(Ys, Vs, kk, H0)
+            Ys, Vs = project(Ys, Vs, kk, Y, V)
             return s, Ys, Vs, it
     return s, Ys, Vs, it
 
