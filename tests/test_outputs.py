@@ -316,6 +316,29 @@ def test_a_sigterm_taken_inside_a_finaliser_still_ends_the_command(capsys, monke
     assert sys.unraisablehook is hook
 
 
+_UNAWAITED_COMMAND = textwrap.dedent("""
+    import argparse, os, signal, sys, time
+    from slowfast.cli import _run
+
+    async def pending():
+        pass
+
+    def command(args):
+        waiting = pending()  # a blocking dask call holds one while it waits
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)
+        return 0
+    sys.exit(_run(argparse.Namespace(command="toy", func=command, quiet=True, verbose=0)))
+""")
+
+
+def test_a_sigterm_while_a_coroutine_is_pending_is_one_line():
+    proc = subprocess.run([sys.executable, "-c", _UNAWAITED_COMMAND], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 143, proc.stderr
+    assert proc.stderr.splitlines() == ["slowfast toy: terminated (SIGTERM)"], proc.stderr
+
+
 _TOY_COMMAND = textwrap.dedent("""
     import argparse, sys
     from slowfast.cli import _run

@@ -22,6 +22,7 @@ import re
 import signal
 import sys
 import threading
+import warnings
 
 from .. import __version__, own_process
 from ..errors import SlowfastError
@@ -124,6 +125,9 @@ def _sigterm_unwinds():
 
     def raise_terminated(signum, frame):
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        # raised inside a blocking dask call, it leaves a coroutine never awaited, whose
+        # RuntimeWarning at unwinding would come before the command's one line
+        warnings.filterwarnings("ignore", "coroutine .* was never awaited", RuntimeWarning)
         raise Terminated
 
     def swallowed(unraisable):
