@@ -38,10 +38,8 @@ class Registry:
 
     def get(self, name: str) -> System:
         """The system called ``name``; an unknown name says which plugins failed to load."""
-        try:
+        if name in self.systems:
             return self.systems[name]
-        except KeyError:
-            pass
         known = ", ".join(sorted(self.systems)) or "none"
         if name in self.failures:  # the usual case: a plugin named after its system
             raise PluginError(f"system {name!r} is unavailable: plugin {name!r} failed to "
@@ -105,10 +103,8 @@ def load(extra: dict[str, object] | None = None) -> Registry:
         for system in found:
             try:
                 if system.name in reg.systems:
-                    raise PluginError(
-                        f"system {system.name!r} is already registered by plugin "
-                        f"{reg.origin[system.name]!r}"
-                    )
+                    raise PluginError(f"system {system.name!r} is already registered by "
+                                      f"plugin {reg.origin[system.name]!r}")
                 system.resolve()  # defaults must give a valid system
             except Exception as exc:
                 bad.append(_one_line(f"system {system.name!r}: {type(exc).__name__}: {exc}"))

@@ -144,15 +144,12 @@ def check_case(case, budget: object) -> float:
     from .systems import system
 
     bound = system(case.system, **case.params)
+    size = f"{case.members} members x {case.runs} runs to t_max {case.t_max:g}"
     if case.method == "direct":
-        est = _direct_events(bound, case.m, case.members, case.runs, case.t_max)
-        what = (f"{case.system}: the direct runs at m = {case.m:g} ({case.members} members x "
-                f"{case.runs} runs to t_max {case.t_max:g})")
-    else:
-        est = _model_events(bound, case.t_max, case.members, case.runs)
-        what = (f"{case.system}: the model runs ({case.members} members x {case.runs} runs "
-                f"to t_max {case.t_max:g})")
-    return check(est, budget, what)
+        return check(_direct_events(bound, case.m, case.members, case.runs, case.t_max), budget,
+                     f"{case.system}: the direct runs at m = {case.m:g} ({size})")
+    return check(_model_events(bound, case.t_max, case.members, case.runs), budget,
+                 f"{case.system}: the model runs ({size})")
 
 
 def check_samples(bound: BoundSystem, t_max: float, sample_dt: float | None) -> None:
@@ -211,19 +208,15 @@ def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsil
         what = (f"the direct simulation at particle speed {speed:.3g} ({A.arg('motion')} and "
                 f"{A.arg('epsilon')})")
     else:
-        if motion.period is not None:
-            turns = len(motion.turning_times())
-            rate = max(turns, 2) / float(motion.period)
-        else:
-            rate = (len(motion.turning_times(t_max)) + 1) / t_max
-        rate += _schedule_rate(bound)
+        turns = (max(len(motion.turning_times()), 2) / float(motion.period)
+                 if motion.period is not None else (len(motion.turning_times(t_max)) + 1) / t_max)
+        rate = turns + _schedule_rate(bound)
         what = (f"the driven model over {A.arg('t_max')} = {t_max:g} (about {rate:.3g} path "
                 "segments per unit time: turns of y(t) and schedule stages)")
-    est = _product(rate, members, runs, t_max)
-    return check(est, budget, f"{what}, {members} members x {runs} runs")
+    return check(_product(rate, members, runs, t_max), budget,
+                 f"{what}, {members} members x {runs} runs")
 
 
 __all__ = ["DEFAULT_MAX_EVENTS", "MAX_STEPS_PER_PERIOD", "bar_period", "check",
            "check_case", "check_comparison", "check_direct", "check_drive", "check_drive_samples",
-           "check_model", "check_samples", "event_rate",
-           "max_events"]
+           "check_model", "check_samples", "event_rate", "max_events"]

@@ -230,6 +230,5 @@ def default_workers(workers: int | None) -> int:
 
 def _link(client) -> str | None:
     """The scheduler's dashboard address, or None where it serves none."""
-    if "dashboard" not in client.scheduler_info().get("services", {}):
-        return None
-    return client.dashboard_link
+    services = client.scheduler_info().get("services", {})
+    return client.dashboard_link if "dashboard" in services else None

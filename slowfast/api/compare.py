@@ -175,8 +175,7 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
                                                     connect_timeout=connect_timeout))
         results = run_cases(cases, store, scheduler=cluster.scheduler, workers=workers,
                             local=local, progress=progress_enabled(progress))
-    cmp = Comparison(bound, results, exp.references if exp else (),
-                     True, cluster.dashboard)
+    cmp = Comparison(bound, results, exp.references if exp else (), True, cluster.dashboard)
     if not bound.has_table:
         cmp.notes.append(f"{name} has no billiard table: model only.")
     return cmp

@@ -435,6 +435,7 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     budget.check_drive(bound, mot, method, eps, members, runs, t_max, max_events)
     name = installed(bound)
     from ..driven.results import drive_set
+    from ..report.runs import drive_direct_run, drive_model_run
 
     call = _call(drive_runs, name, motion=mot.text, method=method, epsilon=eps,
                  members=members, runs=runs, t_max=t_max, seed=seed, period=period,
@@ -442,14 +443,10 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
                  initial=initial, stop_ratio=stop, keep=keep)
     t0 = time.perf_counter()
     if method == "direct":
-        from ..report.runs import drive_direct_run
-
         dss = each_run(runs, f"drive {name} direct", progress, lambda r: drive_direct_run(
             bound.spec, mot, eps, members, r, runs, seed, t_max, dict(bound.params),
             sample_dt, stop, snapshots, spool=spool))
     else:
-        from ..report.runs import drive_model_run
-
         dss = each_run(runs, f"drive {name} model", progress, lambda r: drive_model_run(
             bound.spec, mot, members, r, runs, seed, t_max, dict(bound.params), sample_dt,
             phase, initial, snapshots, spool=spool))
@@ -459,5 +456,4 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
     return rs
 
 
-__all__ = ["METHODS", "check_epsilon", "direct_runs", "drive_runs", "drive_theory",
-           "model_runs"]
+__all__ = ["METHODS", "check_epsilon", "direct_runs", "drive_runs", "drive_theory", "model_runs"]

@@ -76,11 +76,7 @@ def _package_dirs() -> list[Path]:
             dirs.extend(Path(p).resolve() for p in spec.submodule_search_locations)
         elif spec.origin and spec.origin.endswith(".py"):
             dirs.append(Path(spec.origin).resolve())
-    seen: list[Path] = []
-    for d in dirs:
-        if d not in seen:
-            seen.append(d)
-    return seen
+    return list(dict.fromkeys(dirs))
 
 
 def _version(dist: str) -> str:

@@ -14,6 +14,7 @@ and compile in memory.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import io
@@ -64,11 +65,9 @@ def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
 
 def _ensure(path: Path, data: bytes) -> None:
     """``path`` holds exactly ``data`` afterwards (rewritten if missing or different)."""
-    try:
+    with contextlib.suppress(OSError):
         if path.read_bytes() == data:
             return
-    except OSError:
-        pass
     atomic_write(path, data)
 
 

@@ -44,10 +44,8 @@ def compile_key(what: str, dispatchers: Iterable[Any] = ()) -> str | tuple[str, 
     """What a compile is, for announcing it once: the qualified names of the dispatchers'
     Python functions (a generated module's name carries the hash of its text), else
     ``what``."""
-    names = []
-    for d in dispatchers:
-        fn = getattr(d, "py_func", d)
-        names.append(f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}")
+    names = [f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"
+             for fn in (getattr(d, "py_func", d) for d in dispatchers)]
     return tuple(sorted(names)) if names else what
 
 

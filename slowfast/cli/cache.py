@@ -43,17 +43,13 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"cache {args.action} takes no system names")
     if args.action == "warm":
         return _warm(args)
-    if args.action == "clear":
-        out = cache.clear()
-        if args.json:
-            print_json(out)
-        else:
-            print(f"removed {out['removed_files']} files ({_mb(out['removed_bytes'])}) "
-                  f"from {out['root']}")
-        return 0
-    out = cache.info()
+    out = cache.clear() if args.action == "clear" else cache.info()
     if args.json:
         print_json(out)
+        return 0
+    if args.action == "clear":
+        print(f"removed {out['removed_files']} files ({_mb(out['removed_bytes'])}) "
+              f"from {out['root']}")
         return 0
     state = "on" if out["enabled"] else "off (SLOWFAST_CACHE=0)"
     print(f"compile cache: {out['root']} ({state})")

@@ -31,6 +31,7 @@ from .common import (
 )
 from .output import progress
 
+RATES = ("log_energy_rate", "mean_energy_rate", "variance_rate")
 
 def register(sub) -> None:
     d = defaults(api.drive_runs)
@@ -84,28 +85,25 @@ def _flag(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..arguments import named_as
 
+    def given(fn, **extra):  # parsed in the call: after --out and the system are checked
+        return api_arguments(args, fn, **extra,
+                             motion_values=parse_params(args.motion_param, "--motion-param"))
+
     with named_as(_flag):
         api.check_epsilon(args.method, args.epsilon)
         api.check_stop_ratio(args.method, args.stop_ratio)
         if args.method == "theory":
-            return run_command(args, lambda system: api.drive_theory(system, **api_arguments(
-                args, api.drive_theory,
-                motion_values=parse_params(args.motion_param, "--motion-param"))),
-                _theory_text, write=lambda th: th.to_json)
-
-        def call(system):
-            return api.drive_runs(system, **api_arguments(
-                args, api.drive_runs,
-                motion_values=parse_params(args.motion_param, "--motion-param"),
-                progress=progress(args)))
-
-        return run_command(args, call, lambda rs, system, summary: _runs_text(args, rs, system))
+            return run_command(args, lambda system: api.drive_theory(
+                system, **given(api.drive_theory)), _theory_text, write=lambda th: th.to_json)
+        return run_command(args, lambda system: api.drive_runs(
+            system, **given(api.drive_runs, progress=progress(args))),
+            lambda rs, system, summary: _runs_text(args, rs, system))
 
 
 def _theory_text(th, system, summary) -> None:
     sa = th.small_amplitude
     print(f"{system.name}: theory, y(t) = {th.attrs['motion']}")
-    for key in ("log_energy_rate", "mean_energy_rate", "variance_rate"):
+    for key in RATES:
         small = f" (small amplitude: {sa[key]:.6g})" if key in sa else ""
         print(f"  {key:17s} = {getattr(th, key):.6g} per unit time{small}")
     for note in th.notes:
@@ -124,12 +122,10 @@ def _runs_text(args: argparse.Namespace, rs, system) -> None:
               f"kernel {rs.attrs['kernel']}, largest bookkeeping error "
               f"{float(rs.attrs['max_bookkeeping_error']):.2g}")
     for i in range(len(rs.rates_of("log_energy_rate"))):
-        print(f"  run {i}: " + ", ".join(f"{k} {rs.rates_of(k)[i]:.5g}"
-                                          for k in ("log_energy_rate", "mean_energy_rate",
-                                                    "variance_rate")))
+        print(f"  run {i}: " + ", ".join(f"{k} {rs.rates_of(k)[i]:.5g}" for k in RATES))
     from ..analysis.uncertainty import no_error
 
-    for key in ("log_energy_rate", "mean_energy_rate", "variance_rate"):
+    for key in RATES:
         n = rs.runs_of(key)  # +- is the standard error of the mean over runs
         print(f"  {key:17s} = {getattr(rs, key):.6g} +- {getattr(rs, key + '_sem'):.2g} per "
               f"unit time (s.e.m. over {n} runs, spread {getattr(rs, key + '_std'):.2g})"

@@ -17,16 +17,9 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     reg = registry()
-    rows = [
-        {
-            "name": s.name,
-            "plugin": reg.origin[s.name],
-            "summary": s.summary,
-            "d": s.d,
-            "components": [f"{c.name}:{type(c).__name__.lower()}" for c in s.components],
-        }
-        for s in sorted(reg.systems.values(), key=lambda s: s.name)
-    ]
+    rows = [{"name": s.name, "plugin": reg.origin[s.name], "summary": s.summary, "d": s.d,
+             "components": [f"{c.name}:{type(c).__name__.lower()}" for c in s.components]}
+            for s in sorted(reg.systems.values(), key=lambda s: s.name)]
     if args.json:
         print_json({"systems": rows, "failures": reg.failures})
         return 0

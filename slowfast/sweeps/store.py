@@ -197,10 +197,8 @@ class Store:
                 self._noted.add(path.name)
                 self._notes.append((why, True))
             return True
-        if self._move_aside(path, ".stale") is None:  # read-only: left, not used
-            self._notes.append((why + ", left in place (read-only store)", False))
-        else:
-            self._notes.append((why, False))
+        left = self._move_aside(path, ".stale") is None  # read-only: left, not used
+        self._notes.append((why + (", left in place (read-only store)" if left else ""), False))
         return False
 
     def _warn(self) -> None:
@@ -255,15 +253,11 @@ class Store:
             except Exception as exc:  # noqa: BLE001 - any failure to open is damage
                 self._quarantine(path, f"cannot be opened ({_one_line(exc)})")
                 continue
-            verdict = self._verify(task, name_key, attrs)
-            if verdict is not None:
-                kind, why = verdict
-                if kind == "wrong":
-                    self._quarantine(path, why)
-                    continue
-                if not self._stale(task, path, why):
-                    continue
-            return path, ds
+            kind, why = self._verify(task, name_key, attrs) or (None, "")
+            if kind == "wrong":
+                self._quarantine(path, why)
+            elif kind is None or self._stale(task, path, why):
+                return path, ds
         return None
 
     def find(self, task: Task) -> Path | None:
@@ -321,9 +315,7 @@ class Store:
             return []
         removed = []
         for part in abandoned_parts(self.root, ".*.part"):
-            try:
+            with contextlib.suppress(FileNotFoundError):
                 part.unlink()
                 removed.append(part)
-            except FileNotFoundError:
-                pass
         return removed
