@@ -31,12 +31,10 @@ from .scan import Scan, scan
 from .stress import Replay, replay_reproducer, stress
 from .systems import BoundSystem, registry, system, systems
 
-__all__ = [
-    "BoundSystem", "Cluster", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction",
-    "RunSet", "Scan", "check_scheduler", "compare", "derive", "direct_runs", "drive_runs",
-    "drive_theory", "model_runs", "open_results", "registry", "replay_reproducer",
-    "reproduce", "scan", "stress", "sweep_cluster", "system", "systems", "warm_cache",
-]
+__all__ = ["BoundSystem", "Cluster", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction",
+           "RunSet", "Scan", "check_scheduler", "compare", "derive", "direct_runs", "drive_runs",
+           "drive_theory", "model_runs", "open_results", "registry", "replay_reproducer",
+           "reproduce", "scan", "stress", "sweep_cluster", "system", "systems", "warm_cache"]
 
 
 def __getattr__(name: str) -> Any:

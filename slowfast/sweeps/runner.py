@@ -270,19 +270,10 @@ def _result(fut, watch: _WorkerWatch):
             watch()
 
 
-def run_sweep(
-    tasks: list[Task],
-    store: Store | str | os.PathLike,
-    *,
-    scheduler: str | None = None,
-    workers: int = 2,
-    progress: bool = True,
-    retries: int = 3,
-    local: bool = False,
-    connect_timeout: float = 10.0,
-    no_worker_timeout: float = NO_WORKER_TIMEOUT_S,
-    accept_stale: bool | None = None,
-) -> dict[str, str]:
+def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler: str | None = None,
+              workers: int = 2, progress: bool = True, retries: int = 3, local: bool = False,
+              connect_timeout: float = 10.0, no_worker_timeout: float = NO_WORKER_TIMEOUT_S,
+              accept_stale: bool | None = None) -> dict[str, str]:
     """Compute every task not yet in ``store``; return ``{key: "stored"|"cached"|"stale"}``
     ("stale": a file from other code or defaults, kept because of ``accept_stale``; see
     :class:`~.store.Store`, which ``accept_stale`` is handed to when ``store`` is a path).

@@ -86,12 +86,8 @@ class Task:
 
         t0 = time.perf_counter()
         ds = self.resolve()(**self.kwargs)
-        ds.attrs.update(
-            task_key=self.key,
-            task_function=self.function,
-            task_kwargs=json.dumps(self.kwargs, sort_keys=True, default=str),
-            task_params=json.dumps(self.params, sort_keys=True),
-            **code_attrs(),
-            wall_time_s=time.perf_counter() - t0,
-        )
+        ds.attrs.update(task_key=self.key, task_function=self.function,
+                        task_kwargs=json.dumps(self.kwargs, sort_keys=True, default=str),
+                        task_params=json.dumps(self.params, sort_keys=True), **code_attrs(),
+                        wall_time_s=time.perf_counter() - t0)
         return ds
