@@ -26,10 +26,8 @@ _DISPLAY: ContextVar[Callable[[str], str] | None] = ContextVar("slowfast_arg_nam
 #: :func:`positive` under these names: past them a run cannot fit in memory or end
 #: (or a local cluster would drown the machine), so the value is a typo, not a wish.
 LIMITS: dict[str, float] = {
-    "members": 10**8, "model_members": 10**8, "runs": 10**5, "model_runs": 10**5,
-    "t_max": 1e9, "model_t_max": 1e9, "connect_timeout": 86400.0,
-    "workers": 4 * (os.cpu_count() or 1),
-}
+    "members": 10**8, "model_members": 10**8, "runs": 10**5, "model_runs": 10**5, "t_max": 1e9,
+    "model_t_max": 1e9, "connect_timeout": 86400.0, "workers": 4 * (os.cpu_count() or 1)}
 #: Most samples one curve may have (``t_max / sample_dt``): 80 MB per curve.
 MAX_SAMPLES = 10**7
 

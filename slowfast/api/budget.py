@@ -92,9 +92,8 @@ def _model_events(bound: BoundSystem, t_max: float, members: int, runs: int) -> 
 def check_direct(bound: BoundSystem, m: float, members: int, runs: int, t_max: float,
                  budget: object) -> float:
     """The direct simulation's events, checked against the budget."""
-    return check(_direct_events(bound, m, members, runs, t_max), budget,
-                 f"{A.arg('m')} = {m:g} with {members} members x {runs} runs to "
-                 f"{A.arg('t_max')} = {t_max:g}")
+    return check(_direct_events(bound, m, members, runs, t_max), budget, f"{A.arg('m')} = {m:g} "
+                 f"with {members} members x {runs} runs to {A.arg('t_max')} = {t_max:g}")
 
 
 def bar_period(bound: BoundSystem) -> float:

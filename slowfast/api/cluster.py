@@ -43,9 +43,8 @@ _REFUSED = {
     "inproc": "inproc:// addresses are those of a cluster inside one Python process, "
               "and no such cluster runs in this one",
     **dict.fromkeys(("ucx", "ucxx"), "dask's UCX transport is not usable in this installation"),
-    **dict.fromkeys(("http", "https"),
-                    "that is a web address (a dashboard's?), not a dask scheduler's"),
-}
+    **dict.fromkeys(("http", "https"), "that is a web address (a dashboard's?), not a dask "
+                                       "scheduler's")}
 
 
 def address_problem(address: str) -> str | None:

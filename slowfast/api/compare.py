@@ -170,9 +170,9 @@ def compare(system: BoundSystem | System | str, *, masses: Sequence[float] | Non
         sample_dt=t_max / 1500 if t_max > 200 else None, lanes=lanes)
     with contextlib.ExitStack() as stack:
         store = sweep_store(stack, store)
-        cluster = stack.enter_context(sweep_cluster(scheduler, workers=workers, local=local,
-                                                    dashboard=dashboard,
-                                                    connect_timeout=connect_timeout))
+        cluster = stack.enter_context(sweep_cluster(
+            scheduler, workers=workers, local=local, dashboard=dashboard,
+            connect_timeout=connect_timeout))
         results = run_cases(cases, store, scheduler=cluster.scheduler, workers=workers,
                             local=local, progress=progress_enabled(progress))
     cmp = Comparison(bound, results, exp.references if exp else (), True, cluster.dashboard)

@@ -175,9 +175,8 @@ def reproduce(systems: Sequence[str] | None = None, *, full: bool = False,
                  and lanes_kernel_name(as_bound(reg.get(e.system))) else None for e in exps}
     sized = [replace(e, quick=replace(e.quick, **overrides), full=replace(e.full, **overrides))
              for e in exps]
-    cases = [c for e in sized
-             for c in experiment_cases(e, quick, seed, reg.get(e.system).table is not None,
-                                       by_system[e.system])]
+    cases = [c for e in sized for c in experiment_cases(
+        e, quick, seed, reg.get(e.system).table is not None, by_system[e.system])]
     for c in cases:  # each case as its own command would be, before any work
         check_case(c, max_events)
     workers = default_workers(workers)

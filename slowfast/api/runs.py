@@ -52,14 +52,11 @@ def check_span(members: int, runs: int, t_max: float, seed: int, sample_dt: floa
                fit_start: float, members_low: int = 1) -> dict:
     """The arguments every runner shares, checked. ``members_low``: the fewest members a
     run may have."""
-    out = {
-        "members": A.integer("members", members, low=members_low),
-        "runs": A.integer("runs", runs),
-        "t_max": A.positive("t_max", t_max),
-        "seed": A.integer("seed", seed, low=0),
-        "sample_dt": None if sample_dt is None else A.positive("sample_dt", sample_dt),
-        "fit_start": A.non_negative("fit_start", fit_start),
-    }
+    out = {"members": A.integer("members", members, low=members_low),
+           "runs": A.integer("runs", runs), "t_max": A.positive("t_max", t_max),
+           "seed": A.integer("seed", seed, low=0),
+           "sample_dt": None if sample_dt is None else A.positive("sample_dt", sample_dt),
+           "fit_start": A.non_negative("fit_start", fit_start)}
     if out["fit_start"] >= out["t_max"]:
         raise ParameterError(f"{A.arg('fit_start')} = {fit_start} must be below "
                              f"{A.arg('t_max')} = {t_max}")
@@ -411,9 +408,8 @@ def drive_runs(system: BoundSystem | System | str, *, motion: object = None,
         "members", "runs", "t_max", "seed", "fit_start"))
     spool = keep_spool(keep, "prescribed", method, runs, members)
     if fit_end is not None and not fit_start < A.positive("fit_end", fit_end) <= t_max:
-        raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must lie in "
-                             f"({A.arg('fit_start')} = {fit_start:g}, {A.arg('t_max')} = "
-                             f"{t_max:g}]")
+        raise ParameterError(f"{A.arg('fit_end')} = {fit_end} must lie in ({A.arg('fit_start')} "
+                             f"= {fit_start:g}, {A.arg('t_max')} = {t_max:g}]")
     budget.max_events(max_events)  # a bad budget is refused before the motion's checks
     snapshots = A.integer("snapshots", snapshots, low=0)
     _check_conventions(phase, initial, wall="prescribed")

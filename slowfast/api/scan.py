@@ -106,9 +106,8 @@ def scan(system: BoundSystem | System | str, *, params: Mapping[str, float] | No
         with sweep_cluster(scheduler, workers=workers, local=local, dashboard=dashboard,
                            connect_timeout=connect_timeout) as cluster:
             kept = Store(sweep_store(stack, store, out_dir))
-            run_sweep([t for ts in plan.values() for t in ts], kept,
-                      scheduler=cluster.scheduler, workers=workers, local=local,
-                      progress=progress_enabled(progress))
+            run_sweep([t for ts in plan.values() for t in ts], kept, scheduler=cluster.scheduler,
+                      workers=workers, local=local, progress=progress_enabled(progress))
         rows = []
         for v, ts in plan.items():
             fit = {"threshold": 1.0, "fit_start": 0.0}

@@ -101,10 +101,9 @@ def installed(bound: BoundSystem) -> str:
     reg = registry()
     if reg.systems.get(bound.name) != bound.spec:
         raise ParameterError(
-            f"system {bound.name!r} is not an installed plugin: model and direct runs "
-            "rebuild a system by name in every process, so register it through the "
-            "slowfast.plugins entry point (see 'Writing a plugin'); derive() works on any "
-            "System")
+            f"system {bound.name!r} is not an installed plugin: model and direct runs rebuild a "
+            "system by name in every process, so register it through the slowfast.plugins entry "
+            "point (see 'Writing a plugin'); derive() works on any System")
     return bound.name
 
 

@@ -67,10 +67,8 @@ class Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(
-        prog="slowfast",
-        description="Slow-fast systems with non-ergodic fast parts: derive, model, simulate.",
-    )
+    parser = Parser(prog="slowfast", description="Slow-fast systems with non-ergodic fast "
+                                                 "parts: derive, model, simulate.")
     parser.add_argument("--version", action="version", version=f"slowfast {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:

@@ -51,11 +51,9 @@ def parse_params(items: list[str] | None, flag: str = "--param") -> dict[str, fl
 
 def add_system_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("name", help="system name (see `slowfast list`)")
-    parser.add_argument(
-        "--param", "-p", action="append", metavar="KEY=VALUE", default=[],
-        help="override a parameter, checked against its range (repeatable; default: the "
-             "plugin's values, see `slowfast derive NAME`)",
-    )
+    parser.add_argument("--param", "-p", action="append", metavar="KEY=VALUE", default=[],
+                        help="override a parameter, checked against its range (repeatable; "
+                             "default: the plugin's values, see `slowfast derive NAME`)")
 
 
 def registry() -> Registry:

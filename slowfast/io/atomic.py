@@ -298,6 +298,5 @@ def check_directory(path: str | os.PathLike, flag: str | None = None,
     if d.exists() and not d.is_dir():
         raise ParameterError(f"{name}: exists and is not a directory")
     for f in files or (".slowfast-probe",):
-        check_writable(d / f, make_parent=True,
-                       label=f"{name}: {f}" if files else name)
+        check_writable(d / f, make_parent=True, label=f"{name}: {f}" if files else name)
     return d

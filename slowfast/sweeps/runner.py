@@ -328,8 +328,7 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
                 raise SchedulerError(
                     f"the dask scheduler {scheduler or '(local cluster)'} has had no worker "
                     f"for {no_worker_timeout:g} s; {finished} of {len(todo)} tasks finished "
-                    f"and are kept in {store.root}: rerun once it has workers to resume"
-                ) from None
+                    f"and are kept in {store.root}: rerun once it has workers to resume") from None
             except (CancelledError, OSError) as exc:
                 # the client notices a dead scheduler a moment after a result fetch
                 # fails, so a closed comm counts as lost even while it says "running"
