@@ -28,8 +28,7 @@ def register(sub) -> None:
     p.add_argument("--points", type=int, default=5,
                    help="bar positions spread over the reachable range (1 to 100)")
     p.add_argument("--y", type=float, action="append", default=[], metavar="Y",
-                   help="also check at bar position Y, inside the reachable range "
-                        "(repeatable)")
+                   help="also check at bar position Y, inside the reachable range (repeatable)")
     p.add_argument("--samples", type=int, default=200_000,
                    help="Monte Carlo points per area and fraction (1000 to 1e7)")
     p.add_argument("--flights", type=int, default=20_000,

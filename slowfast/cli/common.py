@@ -174,10 +174,9 @@ def add_max_events_arg(p: argparse.ArgumentParser) -> None:
 def add_lanes_arg(p: argparse.ArgumentParser) -> None:
     """``--lanes K`` of the commands that run the direct simulation."""
     p.add_argument("--lanes", type=int, default=None, metavar="K",
-                   help="run K members per thread side by side (4, 8 or 16) where the "
-                        "system's direct kernel has a lanes version: the same events, about "
-                        "2x faster at m = 1e-7, slower at m >= 1e-5 (default: none, one "
-                        "member at a time)")
+                   help="run K members per thread side by side (4, 8 or 16) where the system's "
+                        "direct kernel has a lanes version: the same events, about 2x faster at m "
+                        "= 1e-7, slower at m >= 1e-5 (default: none, one member at a time)")
 
 
 def print_rates(label: str, rs: RunSet, out: str | None) -> None:

@@ -54,9 +54,8 @@ def register(sub) -> None:
                         "particle speed, in (0, 1); theory and model are the epsilon -> 0 "
                         "limit (default: none)")
     p.add_argument("--stop-ratio", type=float, default=None,
-                   help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; "
-                        "default: e^18 = 6.6e7); each run's fit window ends before its first "
-                        "stop")
+                   help="direct only: a member stops when E_p/E_p(0) reaches this (> 1; default: "
+                        "e^18 = 6.6e7); each run's fit window ends before its first stop")
     add_size_args(p, d, members_low=2,
                   sample_dt_help="spacing of the curves (default: about the shortest period "
                                  "/ 8, on a grid through every multiple of the motion's "

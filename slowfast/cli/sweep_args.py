@@ -68,15 +68,13 @@ def add_sweep_args(p: argparse.ArgumentParser, default_out: str) -> None:
                    help="start the local cluster with its dask dashboard and print the link "
                         "(an existing --scheduler's link is always printed)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                   help="local cluster worker processes (default: one per core, here "
-                        "%(default)s)")
+                   help="local cluster worker processes (default: one per core, here %(default)s)")
     p.add_argument("--local", action="store_true",
                    help="run in this process, without dask (same results)")
     p.add_argument("--seed", type=int, default=1, help="root seed (>= 0)")
     p.add_argument("--accept-stale", action="store_true",
-                   help="use stored runs computed by other slowfast code or under other "
-                        "defaults (reported as stale) instead of moving them aside and "
-                        "computing them again")
+                   help="use stored runs computed by other slowfast code or under other defaults "
+                        "(reported as stale) instead of moving them aside and computing them again")
     add_progress_arg(p)
 
 
