@@ -9,11 +9,10 @@ from .common import print_json, registry
 
 
 def register(sub) -> None:
-    p = sub.add_parser("cache", help="show or clear the compile cache",
-                       description="Compiled kernels, generated modules and derivations are "
-                                   "kept per machine so later commands start at once. "
-                                   "Location: $SLOWFAST_CACHE_DIR, else the platform's user "
-                                   "cache folder; SLOWFAST_CACHE=0 switches it off.")
+    p = sub.add_parser("cache", help="show or clear the compile cache", description=(
+        "Compiled kernels, generated modules and derivations are kept per machine so later "
+        "commands start at once. Location: $SLOWFAST_CACHE_DIR, else the platform's user cache "
+        "folder; SLOWFAST_CACHE=0 switches it off."))
     p.add_argument("action", choices=("info", "clear", "warm"),
                    help="info: location, fingerprint and size; clear: remove every entry; "
                         "warm: compile the model and direct kernels of SYSTEMS now")

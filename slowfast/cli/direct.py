@@ -42,9 +42,8 @@ def register(sub) -> None:
 def counts(rs) -> dict:
     """What the direct simulation adds to a summary: its event counts and energy drift."""
     return {"collisions": rs.attrs.get("count_bar_collisions", 0),
-            "boundary_events": sum(int(rs.attrs.get(f"count_{k}", 0)) for k in
-                                   ("bar_collisions", "wall_events", "arc_events",
-                                    "disk_events", "gap_events")),
+            "boundary_events": sum(int(rs.attrs.get(f"count_{k}", 0)) for k in (
+                "bar_collisions", "wall_events", "arc_events", "disk_events", "gap_events")),
             "max_energy_drift": rs.attrs.get("max_energy_drift")}
 
 
