@@ -41,9 +41,13 @@ class OutputError(SlowfastError):
     exit_status = 1
 
 
+def _one_line(exc: BaseException) -> str:
+    return (str(exc) or type(exc).__name__).strip().splitlines()[0]
+
+
 def _why(exc: OSError) -> str:
-    """The one-line reason of an OS error."""
-    return exc.strerror or (str(exc) or type(exc).__name__).strip().splitlines()[0]
+    """The one-line reason of an OS error (h5py's messages run over several lines)."""
+    return exc.strerror or _one_line(exc)
 
 
 def _target(path: str | os.PathLike) -> Path:

@@ -40,7 +40,7 @@ import dask
 import xarray as xr
 
 from ..errors import SlowfastError
-from ..io.atomic import abandoned_parts
+from ..io.atomic import _one_line, _why, abandoned_parts
 from .tasks import Task
 
 _DIGITS = 16  # hex digits of the SHA-256 kept in the name: 64 bits
@@ -69,15 +69,6 @@ def _write_file(path: Path, data: bytes) -> None:
     """Create ``path`` holding ``data``: the one place the store writes bytes."""
     with open(path, "xb") as fh:
         fh.write(data)
-
-
-def _one_line(exc: BaseException) -> str:
-    return (str(exc) or type(exc).__name__).strip().splitlines()[0]
-
-
-def _why(exc: OSError) -> str:
-    """The one-line reason of an OS error (h5py's messages run over several lines)."""
-    return exc.strerror or _one_line(exc)
 
 
 def _writable(path: Path) -> bool:
