@@ -55,7 +55,6 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
 
     rows: list[DriveRow] = []
     results = []
-    theory = None
     for method in drive.methods:
         t0 = time.perf_counter()
         row = DriveRow(system, drive.motion, method, reference=drive.reference)

@@ -145,14 +145,11 @@ def prune(keep: int, current: Path | None = None, min_idle_s: float = MIN_IDLE_S
           ) -> list[Path]:
     """Remove generations beyond the ``keep`` most recently used that have been idle for
     ``min_idle_s`` (never ``current``)."""
-    removed = []
     now = time.time()
-    gens = [g for g in generations() if g != current]
-    for g in gens[max(keep - (current is not None), 0):]:
-        if now - _last_used(g) < min_idle_s:
-            continue
+    gens = [g for g in generations() if g != current][max(keep - (current is not None), 0):]
+    removed = [g for g in gens if now - _last_used(g) >= min_idle_s]
+    for g in removed:
         shutil.rmtree(g, ignore_errors=True)
-        removed.append(g)
     return removed
 
 

@@ -149,9 +149,8 @@ def run_command(args: argparse.Namespace, call: Callable[[BoundSystem], Any],
     check_out(args.out)
     system = bound_system(args)
     result = call(system)
-    summary = {**result.summary(), "parameters": dict(system.params)}
-    if extra is not None:
-        summary.update(extra(result))
+    summary = {**result.summary(), "parameters": dict(system.params),
+               **(extra(result) if extra is not None else {})}
     if args.json:
         print_json(summary)
     else:

@@ -190,9 +190,7 @@ def local_cluster(workers: int, dashboard_address: str | None = None):
 
 
 class _NoWorkersError(Exception):
-    def __init__(self, waited: float):
-        super().__init__(waited)
-        self.waited = waited
+    """No worker for the watch's whole timeout (the argument: the seconds waited)."""
 
 
 def _n_workers(client) -> int | None:
