@@ -19,10 +19,9 @@ __version__ = "0.1.0"  # the one version source (pyproject.toml reads it)
 #: Public names and the module that defines each; imported by :func:`__getattr__`. A new
 #: public name is added here and to ``slowfast.api.__all__``.
 _LAZY = {name: "slowfast.api" for name in (
-    "BoundSystem", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction", "RunSet",
-    "Scan", "compare", "derive", "direct_runs", "drive_runs", "drive_theory", "model_runs",
-    "open_results", "replay_reproducer", "reproduce", "scan", "stress", "system", "systems",
-    "warm_cache")}
+    "BoundSystem", "Comparison", "Derived", "DriveSet", "Replay", "Reproduction", "RunSet", "Scan",
+    "compare", "derive", "direct_runs", "drive_runs", "drive_theory", "model_runs", "open_results",
+    "replay_reproducer", "reproduce", "scan", "stress", "system", "systems", "warm_cache")}
 
 __all__ = ["__version__", "hookimpl", *sorted(_LAZY)]
 

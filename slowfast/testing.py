@@ -51,10 +51,8 @@ def parameters(system: SystemLike, spread: float = 0.3) -> st.SearchStrategy[dic
     system, _ = described(system)
 
     def one(p):
-        if p.default == 0.0:
-            lo, hi = -spread, spread
-        else:
-            lo, hi = sorted((p.default * (1 - spread), p.default * (1 + spread)))
+        lo, hi = ((-spread, spread) if p.default == 0.0
+                  else sorted((p.default * (1 - spread), p.default * (1 + spread))))
         lo, hi = max(lo, p.low), min(hi, p.high)
         return st.floats(lo, hi, allow_nan=False, exclude_min=p.low_open and lo == p.low,
                          exclude_max=p.high_open and hi == p.high)

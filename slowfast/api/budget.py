@@ -44,9 +44,7 @@ MAX_STEPS_PER_PERIOD = 1e6
 
 def max_events(value: object) -> float:
     """The budget: ``None`` is the default, else a finite number > 0."""
-    if value is None:
-        return DEFAULT_MAX_EVENTS
-    return A.positive("max_events", value)
+    return DEFAULT_MAX_EVENTS if value is None else A.positive("max_events", value)
 
 
 def check(estimate: float, budget: object, what: str) -> float:

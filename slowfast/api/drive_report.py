@@ -117,9 +117,7 @@ def figure(system: str, drives: Sequence[tuple[Drive, list]], path: Path) -> Pat
 
 
 def _f(x: float | None, digits: int = 4) -> str:
-    if x is None or not math.isfinite(x):
-        return "—"
-    return f"{x:.{digits}g}"
+    return "—" if x is None or not math.isfinite(x) else f"{x:.{digits}g}"
 
 
 def table(rows: Sequence[DriveRow]) -> list[str]:

@@ -104,9 +104,7 @@ def keep_spool(keep: str, wall: str, method: str, runs: int, members: int
 
 def progress_enabled(progress: bool | None) -> bool:
     """``None``: a bar only when stderr is a terminal (never into a log file or a pipe)."""
-    if progress is None:
-        return bool(getattr(sys.stderr, "isatty", lambda: False)())
-    return bool(progress)
+    return bool(getattr(sys.stderr, "isatty", lambda: False)() if progress is None else progress)
 
 
 @contextlib.contextmanager
