@@ -79,8 +79,7 @@ def states(system: SystemLike, params: Mapping[str, float] | None = None
     def make(pair):
         s, frac = pair
         yy = lo + (hi - lo) * s
-        room = max(E - U(yy), 0.0)
-        return yy, math.sqrt(2.0 * room) * frac
+        return yy, math.sqrt(2.0 * max(E - U(yy), 0.0)) * frac
 
     return st.tuples(st.floats(0.02, 0.98), st.floats(-0.95, 0.95)).map(make)
 
@@ -92,8 +91,7 @@ def _num(expr, system, params):
 def force_from_invariant_residual(derivation: Derivation, name: str) -> sp.Expr:
     """``F + dE_p/dy`` at fixed ``J`` (symbolic; zero when the law is consistent)."""
     law = derivation.components[name]
-    d = sp.Integer(derivation.system.d)
-    Ep_of_J = (J / law.G) ** (2 / d)
+    Ep_of_J = (J / law.G) ** (2 / sp.Integer(derivation.system.d))
     res = -sp.diff(Ep_of_J, y) - law.force.subs(E_p, Ep_of_J)
     if not law.G_closed:  # G' = G g for a tabulated G
         res = res.subs(sp.Derivative(law.G, y), law.G * law.dlogG).doit()

@@ -98,8 +98,7 @@ def system(name: str | System | BoundSystem, /, **params: float) -> BoundSystem:
 
 def installed(bound: BoundSystem) -> str:
     """The name under which workers find ``bound`` again (runs are rebuilt by name)."""
-    reg = registry()
-    if reg.systems.get(bound.name) != bound.spec:
+    if registry().systems.get(bound.name) != bound.spec:
         raise ParameterError(
             f"system {bound.name!r} is not an installed plugin: model and direct runs rebuild a "
             "system by name in every process, so register it through the slowfast.plugins entry "

@@ -108,8 +108,7 @@ def generated_module(stem: str, source: str,
 
 def module_arrays(module_file: str) -> dict[str, np.ndarray]:
     """The arrays saved beside a generated module (call with ``__file__``)."""
-    path = Path(module_file).with_suffix(".npz")
-    with np.load(path) as z:
+    with np.load(Path(module_file).with_suffix(".npz")) as z:
         return {k: z[k] for k in z.files}
 
 

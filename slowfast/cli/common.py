@@ -70,8 +70,7 @@ def bound_system(args: argparse.Namespace) -> BoundSystem:
     """``NAME --param K=V ...`` as a :func:`slowfast.system`."""
     from ..api import system
 
-    reg = registry()
-    return system(reg.get(args.name), **parse_params(getattr(args, "param", [])))
+    return system(registry().get(args.name), **parse_params(getattr(args, "param", [])))
 
 
 def print_json(obj: Any) -> None:
