@@ -72,12 +72,10 @@ class Derived:
                 lines.append(f"  y_f = {c['y_f']:.6f}, J_f = {c['J_f']:.6f}")
         for r in rep["rules"]:
             lines += ["", f"rule {r['type']}"]
-            for key, val in r.items():
-                if key == "type":
-                    continue
+            for key, val in r.items():  # its type is in the heading
                 if isinstance(val, dict):  # split probabilities, one line per component
                     lines += [f"  {'P(' + c + ')':13s}= {p}" for c, p in val.items()]
-                else:
+                elif key != "type":
                     lines.append(f"  {key:13s}= {val}")
         return "\n".join(lines)
 
@@ -98,13 +96,11 @@ class Derived:
         for r in rep["rules"]:
             body = []
             for key, val in r.items():
-                if key == "type":
-                    continue
                 if isinstance(val, dict):
                     body += [f"$P_{{{c}}} = {p}$" for c, p in val.items()]
                 elif key in _EXPRESSIONS:
                     body.append(f"{key} ${val}$")
-                else:
+                elif key != "type":
                     body.append(f"{key} {val}")
             out.append(f"- rule *{r['type']}*: " + ", ".join(body))
         return "\n".join(out)
