@@ -78,8 +78,7 @@ def integer(name: str, value: object, low: int = 1, high: int | None = None) -> 
     if not (x == x and x == int(x) and x >= low):
         raise ParameterError(f"{arg(name)} = {value} must be an integer >= {low}")
     if high is not None and x > high:
-        raise ParameterError(f"{arg(name)} = {value} must be an integer in "
-                             f"[{low}, {int(high)}]")
+        raise ParameterError(f"{arg(name)} = {value} must be an integer in [{low}, {int(high)}]")
     return int(x)
 
 

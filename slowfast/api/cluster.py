@@ -158,8 +158,7 @@ def check_scheduler(address: str, connect_timeout: float = 10.0) -> str | None:
         raise silent("accepts connections but gave no dask scheduler's answer"
                      if _accepts(address) else "no dask scheduler answered", exc) from None
     except Exception as exc:  # noqa: BLE001 - garbage from something that is not dask
-        raise refused("the server there is not a dask scheduler "
-                      f"({type(exc).__name__})") from None
+        raise refused(f"the server there is not a dask scheduler ({type(exc).__name__})") from None
     kind = reply.get("type") if isinstance(reply, dict) else None
     if kind != "Scheduler":
         raise refused("the server there is not a dask scheduler (it says it is "

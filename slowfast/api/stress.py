@@ -68,8 +68,7 @@ def _check(collisions: float, seed: int, tables: int, members: int) -> None:
     if not 1 <= tables <= 1000:
         raise ParameterError(f"{A.arg('tables')} = {tables} must be an integer in [1, 1000]")
     if not 1 <= members <= 100_000:
-        raise ParameterError(f"{A.arg('members')} = {members} must be an integer in "
-                             "[1, 100000]")
+        raise ParameterError(f"{A.arg('members')} = {members} must be an integer in [1, 100000]")
 
 
 def _out_dir(path: str | Path) -> Path:

@@ -55,8 +55,7 @@ def run(args: argparse.Namespace) -> int:
     at = [_number("y", v) for v in args.y]
     spec, p = system.spec, system.spec.resolve(system.params)
     if spec.table is None and at:
-        raise ParameterError(f"--y: system {args.name!r} has no table to check at a bar "
-                             "position")
+        raise ParameterError(f"--y: system {args.name!r} has no table to check at a bar position")
     if at:
         table = system_table(spec, p)
         lo, hi = spec.reachable_range(p)

@@ -58,8 +58,7 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"--vary {item!r} must look like KEY=V1,V2")
         key = key.strip()
         if key in vary:  # a second --vary KEY would silently replace the first
-            raise ParameterError(f"--vary {key} is given twice: list its values once, "
-                                 f"{key}=V1,V2")
+            raise ParameterError(f"--vary {key} is given twice: list its values once, {key}=V1,V2")
         vary[key] = A.text_list(f"--vary {key}", vals)
     out = Path(args.out_dir)
     with accepting_stale(args.accept_stale):  # the run store that scan() opens

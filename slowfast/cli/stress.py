@@ -153,8 +153,7 @@ def replay_file(path: str) -> int:
     found = res.checks["first_kind"]
     if found:
         print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
-              f"{res.checks['first_value']}): "
-              f"{'reproduced' if again else 'a different failure'}")
+              f"{res.checks['first_value']}): {'reproduced' if again else 'a different failure'}")
         return 1
     print(f"  replayed to event {int(res.checks['events'])}: no violation (fixed)")
     return 0

@@ -257,8 +257,7 @@ def check_writable(path: str | os.PathLike, flag: str | None = None, *,
     try:
         os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
     except OSError as exc:
-        raise ParameterError(f"{name}: cannot create a file in {probe_dir} "
-                             f"({_why(exc)})") from None
+        raise ParameterError(f"{name}: cannot create a file in {probe_dir} ({_why(exc)})") from None
     with contextlib.suppress(OSError):
         probe.unlink()
     return Path(path)
