@@ -339,8 +339,7 @@ def check_stop_ratio(method: str, stop_ratio: float | None) -> float | None:
 def check_epsilon(method: str, epsilon: float | None) -> float | None:
     """``epsilon`` in (0, 1), and only for the direct simulation."""
     if method not in METHODS:
-        raise ParameterError(f"{A.arg('method')} = {method!r} must be one of "
-                             f"{', '.join(METHODS)}")
+        raise ParameterError(f"{A.arg('method')} = {method!r} must be one of {', '.join(METHODS)}")
     if epsilon is None:
         return None
     eps = A.open_interval("epsilon", epsilon, 0.0, 1.0)

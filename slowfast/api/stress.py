@@ -77,8 +77,7 @@ def _out_dir(path: str | Path) -> Path:
     p = Path(path)
     for parent in (p, *p.parents):
         if parent.exists() and not parent.is_dir():
-            raise ParameterError(f"{A.arg('out_dir')} {path}: {parent} is a file, not a "
-                                 "directory")
+            raise ParameterError(f"{A.arg('out_dir')} {path}: {parent} is a file, not a directory")
     return p
 
 

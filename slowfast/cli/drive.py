@@ -128,6 +128,5 @@ def _runs_text(args: argparse.Namespace, rs, system) -> None:
         n = rs.runs_of(key)  # +- is the standard error of the mean over runs
         print(f"  {key:17s} = {getattr(rs, key):.6g} +- {getattr(rs, key + '_sem'):.2g} per "
               f"unit time (s.e.m. over {n} runs, spread {getattr(rs, key + '_std'):.2g})"
-              if n > 1 else f"  {key:17s} = {getattr(rs, key):.6g} per unit time "
-              f"({no_error(n)})")
+              if n > 1 else f"  {key:17s} = {getattr(rs, key):.6g} per unit time ({no_error(n)})")
     print(f"  (wall {float(rs.attrs.get('elapsed_s', 0.0)):.1f} s)")
