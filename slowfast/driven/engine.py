@@ -39,6 +39,7 @@ from ..model.engine import (
     check_phase,
     check_sample_times,
     leaky_tables,
+    pick,
     schedule_start,
     start_labels,
 )
@@ -192,7 +193,7 @@ class DrivenModel:
             for st in np.unique(stage):
                 cands = [int(c) for c in laws.stage_components[st] if c >= 0]
                 idx = np.nonzero(stage == st)[0]
-                comp[idx] = _pick(cands, [laws.volume(c, y0) for c in cands], u[idx])
+                comp[idx] = pick(cands, [laws.volume(c, y0) for c in cands], u[idx])
         else:
             trapped = set(self._leaky)
             cands = [c for c in range(n_comp) if c not in trapped]
@@ -201,7 +202,7 @@ class DrivenModel:
                 for tc, e in self._leaky.items():
                     cands.append(tc)
                     wts.append(e["V_ell"](y0))
-            comp = _pick(cands, wts, u)
+            comp = pick(cands, wts, u)
         start_labels(laws, self._leaky, comp, y0, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
         for c in range(n_comp):
@@ -240,13 +241,6 @@ class DrivenModel:
         with compiling(f"the driven {self.system.name} model", [self.kernel.advance]):
             state = self.initial_state(np.random.default_rng(0), 1)
             self.advance(state, [0.0])
-
-
-def _pick(cands: list[int], weights: list[float], u: np.ndarray) -> np.ndarray:
-    """The candidate each uniform ``u`` picks, with probability proportional to its weight."""
-    w = np.array(weights, dtype=float)
-    pick = np.searchsorted(np.cumsum(w) / w.sum(), u, side="right")
-    return np.array(cands)[np.minimum(pick, len(cands) - 1)]
 
 
 _CACHE: dict[tuple, DrivenModel] = {}

@@ -34,6 +34,13 @@ from . import _kernels as K  # noqa: N812 - column constants
 
 PHASES = ("synchronised", "random")
 INITIALS = ("volume", "equal", "chaotic")
+#: the springy model's counters and per-member diagnostics, by name -> column
+COUNTERS = {"splits": K.N_SPLIT, "captures": K.N_CAPTURE, "releases": K.N_RELEASE,
+            "steps": K.N_STEP, "unbracketed_events": K.N_EVENT_FAIL,
+            "quick_returns": K.N_QUICK_RETURN, "turning_returns": K.N_TURNING_RETURN}
+DIAGNOSTICS = {"J_drift": K.D_JDRIFT, "energy_drift": K.D_EDRIFT,
+               "release_mismatch": K.D_RELEASE_MISMATCH,
+               "capture_mismatch": K.D_CAPTURE_MISMATCH, "first_capture_t": K.D_FIRST_CAPTURE}
 
 
 def bar_frequency(laws: NumericLaws) -> float:
@@ -170,6 +177,13 @@ def check_sample_times(t_out: Sequence[float] | np.ndarray, t: float) -> np.ndar
     return t_out
 
 
+def pick(cands: list[int], weights: list[float], u: np.ndarray | float) -> np.ndarray:
+    """The candidate each uniform ``u`` picks, with probability proportional to its weight."""
+    w = np.array(weights, dtype=float)
+    return np.array(cands)[np.minimum(np.searchsorted(np.cumsum(w) / w.sum(), u, side="right"),
+                                      len(cands) - 1)]
+
+
 @dataclass(frozen=True)
 class Chunk:
     """Samples at the requested times plus each member's component there."""
@@ -226,31 +240,21 @@ class Model:
         fs[:, K.Y], fs[:, K.V], fs[:, K.EP] = y, v, Ep
         comp = np.zeros(members, dtype=np.int64)
         u = rng.uniform(size=members)
+        vol = conv.initial == "volume"
         if laws.period > 0 and len(laws.stage_fractions):
             off, stage = schedule_start(laws, conv.phase, members, rng)
             fs[:, K.OFFSET] = off
             ist[:, K.STAGE] = stage
             for i in range(members):
                 cands = [c for c in laws.stage_components[stage[i]] if c >= 0]
-                wts = np.array([laws.volume(c, y[i]) if conv.initial == "volume" else 1.0
-                                for c in cands])
-                comp[i] = cands[min(int(np.searchsorted(np.cumsum(wts) / wts.sum(), u[i],
-                                                         side="right")), len(cands) - 1)]
+                comp[i] = pick(cands, [laws.volume(c, y[i]) if vol else 1.0 for c in cands], u[i])
         else:
-            trapped = set(self._leaky)
-            free = [c for c in range(n_comp) if c not in trapped]
+            free = [c for c in range(n_comp) if c not in self._leaky]
+            held = {} if conv.initial == "chaotic" else self._leaky
             for i in range(members):
-                cands, wts = [], []
-                for c in free:
-                    cands.append(c)
-                    wts.append(laws.volume(c, y[i]) if conv.initial == "volume" else 1.0)
-                if conv.initial != "chaotic":
-                    for tc, e in self._leaky.items():
-                        cands.append(tc)
-                        wts.append(e["V_ell"](y[i]) if conv.initial == "volume" else 1.0)
-                wts = np.array(wts, dtype=float)
-                comp[i] = cands[min(int(np.searchsorted(np.cumsum(wts) / wts.sum(), u[i],
-                                                         side="right")), len(cands) - 1)]
+                comp[i] = pick(free + list(held),
+                               [laws.volume(c, y[i]) if vol else 1.0 for c in free]
+                               + [e["V_ell"](y[i]) if vol else 1.0 for e in held.values()], u[i])
         start_labels(laws, self._leaky, comp, y, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
         kinds = laws.kinds
@@ -279,20 +283,9 @@ class Model:
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         counts = state.counts.sum(axis=0)
-        counters = {"splits": int(counts[K.N_SPLIT]), "captures": int(counts[K.N_CAPTURE]),
-                    "releases": int(counts[K.N_RELEASE]), "steps": int(counts[K.N_STEP]),
-                    "unbracketed_events": int(counts[K.N_EVENT_FAIL]),
-                    "quick_returns": int(counts[K.N_QUICK_RETURN]),
-                    "turning_returns": int(counts[K.N_TURNING_RETURN])}
-        diagnostics = {
-            "J_drift": state.diag[:, K.D_JDRIFT].copy(),
-            "energy_drift": state.diag[:, K.D_EDRIFT].copy(),
-            "release_mismatch": state.diag[:, K.D_RELEASE_MISMATCH].copy(),
-            "capture_mismatch": state.diag[:, K.D_CAPTURE_MISMATCH].copy(),
-            "first_capture_t": state.diag[:, K.D_FIRST_CAPTURE].copy(),
-            "wall_s": np.array([wall]),
-            "dt": np.array([dt]),
-        }
+        counters = {name: int(counts[k]) for name, k in COUNTERS.items()}
+        diagnostics = {name: state.diag[:, k].copy() for name, k in DIAGNOSTICS.items()}
+        diagnostics.update(wall_s=np.array([wall]), dt=np.array([dt]))
         s = Samples(t_out, oy, ov, oep, self.laws.d, self.laws.E, counters, diagnostics)
         return Chunk(s, oc)
 

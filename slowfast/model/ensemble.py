@@ -34,9 +34,7 @@ def default_sample_dt(model: Model | NumericLaws) -> float:
     loading the model's kernel.
     """
     laws = model.laws if isinstance(model, Model) else model
-    periods = [2 * math.pi / bar_frequency(laws)]
-    if laws.period > 0:
-        periods.append(laws.period)
+    periods = [2 * math.pi / bar_frequency(laws)] + ([laws.period] if laws.period > 0 else [])
     return min(periods) / 8.0
 
 
@@ -102,21 +100,11 @@ def single_run(model: Model, rng: np.random.Generator, fraction: float, members:
                      float(ch.samples.diagnostics["energy_drift"].max()), per_member)
 
 
-def run_ensemble(
-    model: Model,
-    fraction: float,
-    members: int,
-    runs: int,
-    t_max: float,
-    seed: int = 1,
-    conventions: Conventions | None = None,
-    sample_dt: float | None = None,
-    until_fit: bool = False,
-    threshold: float = 1.0,
-    fit_start: float = 0.0,
-    chunk_samples: int = 200,
-    progress: Callable[[int], None] | None = None,
-) -> RunSet:
+def run_ensemble(model: Model, fraction: float, members: int, runs: int, t_max: float,
+                 seed: int = 1, conventions: Conventions | None = None,
+                 sample_dt: float | None = None, until_fit: bool = False, threshold: float = 1.0,
+                 fit_start: float = 0.0, chunk_samples: int = 200,
+                 progress: Callable[[int], None] | None = None) -> RunSet:
     """``runs`` independent ensembles of ``members``; rates by :func:`fit_rate`."""
     check_fraction(fraction)
     if members < 1:
@@ -131,9 +119,7 @@ def run_ensemble(
         raise ParameterError(f"sample spacing {dts} must be > 0")
     n_t = int(np.floor(t_max / dts + 1e-9)) + 1
     t_all = np.arange(n_t) * dts
-    curves = np.full((runs, n_t), np.nan)
-    ses = np.full((runs, n_t), np.nan)
-    ebs = np.full((runs, n_t), np.nan)
+    curves, ses, ebs = (np.full((runs, n_t), np.nan) for _ in range(3))
     fits = []
     steps = events = 0
     max_j = max_e = 0.0
@@ -154,27 +140,13 @@ def run_ensemble(
             progress(1)
     wall = time.perf_counter() - t0
     attrs: dict[str, object] = {
-        "system": model.system.name,
-        "method": "model",
-        "ensemble": float(fraction),
-        "members": int(members),
-        "runs": int(runs),
-        "seed": int(seed),
-        "t_max": float(t_max),
-        "until_fit": bool(until_fit),
-        "fit_start": float(fit_start),
-        "sample_dt": dts,
-        "dt": model.default_dt(conv),
-        **{f"convention_{k}": v for k, v in conv.as_dict().items()},
-        **param_attrs(model.params),
-        "version": __version__,
-        "wall_time_s": wall,
-        "member_time": member_time,
-        "steps": int(steps),
-        "events": int(events),
-        "max_J_drift": max_j,
-        "max_energy_drift": max_e,
-    }
+        "system": model.system.name, "method": "model", "ensemble": float(fraction),
+        "members": int(members), "runs": int(runs), "seed": int(seed), "t_max": float(t_max),
+        "until_fit": bool(until_fit), "fit_start": float(fit_start), "sample_dt": dts,
+        "dt": model.default_dt(conv), **{f"convention_{k}": v for k, v in conv.as_dict().items()},
+        **param_attrs(model.params), "version": __version__, "wall_time_s": wall,
+        "member_time": member_time, "steps": int(steps), "events": int(events),
+        "max_J_drift": max_j, "max_energy_drift": max_e}
     return RunSet(t_all, curves, ses, ebs, fits, attrs, threshold)
 
 

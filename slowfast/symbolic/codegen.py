@@ -27,18 +27,10 @@ def substitute(expr: sp.Expr, params: Mapping[str, float]) -> sp.Expr:
     return sp.sympify(expr).subs(subs)
 
 
-def lambdify(
-    expr: sp.Expr,
-    args: Sequence[sp.Symbol],
-    params: Mapping[str, float] | None = None,
-) -> Callable[..., float]:
+def lambdify(expr: sp.Expr, args: Sequence[sp.Symbol],
+             params: Mapping[str, float] | None = None) -> Callable[..., float]:
     """A plain-Python float function of ``args`` (math module, common subexpressions shared)."""
-    e = substitute(sp.sympify(expr), params or {})
-    free = {s.name for s in e.free_symbols} - {a.name for a in args}
-    if free:
-        raise ValueError(
-            f"expression {e} still depends on {sorted(free)} after substituting parameters"
-        )
+    e = _substituted([expr], args, params)[0]
     fn = sp.lambdify(tuple(args), e, modules="math", cse=True)
     fn.__doc__ = f"{', '.join(a.name for a in args)} -> {sp.sstr(e)}"
     return fn
@@ -52,17 +44,12 @@ def _substituted(exprs: Sequence[sp.Expr], args: Sequence[sp.Symbol],
         free = {s.name for s in e.free_symbols} - names
         if free:
             raise ValueError(
-                f"expression {e} still depends on {sorted(free)} after substituting parameters"
-            )
+                f"expression {e} still depends on {sorted(free)} after substituting parameters")
     return es
 
 
-def function_source(
-    name: str,
-    exprs: sp.Expr | Sequence[sp.Expr],
-    args: Sequence[sp.Symbol],
-    params: Mapping[str, float] | None = None,
-) -> str:
+def function_source(name: str, exprs: sp.Expr | Sequence[sp.Expr], args: Sequence[sp.Symbol],
+                    params: Mapping[str, float] | None = None) -> str:
     """Source of ``@jit def name(*args)`` returning ``exprs`` (a tuple if a sequence).
 
     For a module that starts with :data:`MODULE_HEADER`. Common subexpressions are
@@ -85,20 +72,14 @@ def _compiled(name: str, source: str) -> Callable:
     return getattr(generated_module("expr", MODULE_HEADER + source), name)
 
 
-def njit(
-    expr: sp.Expr,
-    args: Sequence[sp.Symbol],
-    params: Mapping[str, float] | None = None,
-) -> Callable:
+def njit(expr: sp.Expr, args: Sequence[sp.Symbol], params: Mapping[str, float] | None = None
+         ) -> Callable:
     """``expr`` as a cached jitted function, callable from other jitted code."""
     return _compiled("f", function_source("f", expr, args, params))
 
 
-def njit_tuple(
-    exprs: Sequence[sp.Expr],
-    args: Sequence[sp.Symbol],
-    params: Mapping[str, float] | None = None,
-) -> Callable:
+def njit_tuple(exprs: Sequence[sp.Expr], args: Sequence[sp.Symbol],
+               params: Mapping[str, float] | None = None) -> Callable:
     """One jitted function returning the tuple of ``exprs``, common subexpressions shared.
 
     Why: expressions evaluated at the same point (the force and the capture density

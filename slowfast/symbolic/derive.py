@@ -93,15 +93,12 @@ class Derivation:
         U = system.potential
         self.U = U
         self.E_p_of_state = system.energy - v**2 / 2 - U
-        laws = {}
-        for c in system.components:
-            laws[c.name] = self._component(c, d, U)
+        laws = {c.name: self._component(c, d, U) for c in system.components}
         self.components: dict[str, ComponentLaw] = laws
-        splits = self._splits()
         rules = system.rules
         captures = tuple(self._capture(r) for r in rules if isinstance(r, LeakyCapture))
         releases = tuple(self._release(r) for r in rules if isinstance(r, ReturnRelease))
-        return U, self.E_p_of_state, laws, splits, captures, releases
+        return U, self.E_p_of_state, laws, self._splits(), captures, releases
 
     # ------------------------------------------------------------------ laws
     def _component(self, c, d, U) -> ComponentLaw:

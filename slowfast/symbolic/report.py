@@ -16,10 +16,9 @@ from ..spec import System
 from .derive import Derivation
 
 
-def derivation_report(
-    system: System, params: Mapping[str, float] | None = None, latex: bool = False,
-    derivation: Derivation | None = None,
-) -> dict[str, Any]:
+def derivation_report(system: System, params: Mapping[str, float] | None = None,
+                      latex: bool = False, derivation: Derivation | None = None
+                      ) -> dict[str, Any]:
     """The derivation of ``system`` at ``params`` as data; ``derivation`` reuses one
     already made (both the text and the LaTeX form of one derivation).
 
@@ -40,21 +39,14 @@ def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
     text = sp.latex if latex else sp.sstr
     comps: dict[str, Any] = {}
     for name, law in D.components.items():
-        entry = {
-            "kind": law.kind,
-            "J": text(law.J),
-            "force": text(law.force),
-            "U_eff": text(law.U_eff),
-            "acceleration": text(law.acceleration),
-            "G": text(law.G),
-            "G_closed": law.G_closed,
-        }
+        entry = {"kind": law.kind, "J": text(law.J), "force": text(law.force),
+                 "U_eff": text(law.U_eff), "acceleration": text(law.acceleration),
+                 "G": text(law.G), "G_closed": law.G_closed}
         if not law.G_closed:
             tab = D.logG_table(name, p)
             entry["G_numeric"] = (
                 f"no closed form: log G tabulated by Gauss-Legendre panels on {len(tab.nodes)} "
-                f"nodes, measured max relative error of G {tab.max_rel_error:.1e}"
-            )
+                f"nodes, measured max relative error of G {tab.max_rel_error:.1e}")
         if name in D.forcing_components:
             y_f, J_f = D.equilibrium(name, p)
             entry["y_f"], entry["J_f"] = y_f, J_f
@@ -62,14 +54,10 @@ def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
     rules: list[dict[str, Any]] = []
     sched = system.schedule
     for s in D.splits:
-        rules.append({
-            "type": "scheduled_split",
-            "period": text(sched.period),
-            "stage": s.stage,
-            "fraction": text(sched.stages[s.stage].fraction),
-            "probabilities": {c: text(pr) for c, pr in zip(s.components, s.probabilities,
-                                                           strict=True)},
-        })
+        rules.append({"type": "scheduled_split", "period": text(sched.period), "stage": s.stage,
+                      "fraction": text(sched.stages[s.stage].fraction),
+                      "probabilities": {c: text(pr) for c, pr in zip(
+                          s.components, s.probabilities, strict=True)}})
     for c in D.captures:
         rules.append({"type": "leaky_capture", "source": c.source, "target": c.target,
                       "hazard": text(c.hazard)})
@@ -77,14 +65,8 @@ def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
         rules.append({"type": "return_release", "source": r.source, "target": r.target,
                       "control": text(r.control), "label_density": text(r.label_density)})
     principal = D.forcing_components[0] if D.forcing_components else None
-    return {
-        "system": system.name,
-        "d": system.d,
-        "parameters": p,
-        "potential": text(system.potential),
-        "components": comps,
-        "y_f": comps[principal]["y_f"] if principal else None,
-        "J_f": comps[principal]["J_f"] if principal else None,
-        "y_f_component": principal,
-        "rules": rules,
-    }
+    return {"system": system.name, "d": system.d, "parameters": p,
+            "potential": text(system.potential), "components": comps,
+            "y_f": comps[principal]["y_f"] if principal else None,
+            "J_f": comps[principal]["J_f"] if principal else None,
+            "y_f_component": principal, "rules": rules}
