@@ -73,8 +73,7 @@ class Leaky:
             object.__setattr__(self, attr, _expr(getattr(self, attr), f"{self.name}.{attr}"))
         if y_symbol in self.lost_volume.free_symbols:
             raise DescriptionError(
-                f"{self.name}.lost_volume must be written in the control symbol w, not in y"
-            )
+                f"{self.name}.lost_volume must be written in the control symbol w, not in y")
         if w_symbol in self.volume.free_symbols or w_symbol in self.control.free_symbols:
             raise DescriptionError(f"{self.name}.volume and .control are functions of y, not w")
 

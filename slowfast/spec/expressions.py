@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import ast
 import math
+import operator
 import sys
 from collections.abc import Callable, Mapping
 
@@ -60,6 +61,8 @@ FUNCTIONS: dict[str, tuple[Callable[..., sp.Expr], tuple[int, ...]]] = {
 CONSTANTS: dict[str, sp.Expr] = {"pi": sp.pi, "E": sp.E}
 
 _BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
+_APPLY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+          ast.Div: operator.truediv}
 _REFUSED = {
     ast.Attribute: "attribute access ('.')", ast.Subscript: "subscripts ('[...]')",
     ast.Lambda: "lambda", ast.BoolOp: "'and'/'or'", ast.Compare: "comparisons",
@@ -173,14 +176,7 @@ class _Builder:
                 raise _RefusedError(f"the operator {_OPERATORS.get(op, op.__name__)}")
             if op is ast.Pow:
                 return self.power(node, depth)
-            a, b = self.build(node.left, depth + 1), self.build(node.right, depth + 1)
-            if op is ast.Add:
-                return a + b
-            if op is ast.Sub:
-                return a - b
-            if op is ast.Mult:
-                return a * b
-            return a / b
+            return _APPLY[op](self.build(node.left, depth + 1), self.build(node.right, depth + 1))
         if isinstance(node, ast.Call):
             return self.call(node, depth)
         raise _RefusedError(_REFUSED.get(type(node), type(node).__name__))
@@ -254,5 +250,4 @@ class _Builder:
 
 
 __all__ = ["CONSTANTS", "FUNCTIONS", "MAX_BITS", "MAX_DEPTH", "MAX_EXPONENT", "MAX_LENGTH",
-           "MAX_NUMBER_BITS",
-           "allowed_text", "parse_expression"]
+           "MAX_NUMBER_BITS", "allowed_text", "parse_expression"]

@@ -26,9 +26,8 @@ class Parameter:
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier() or self.name in RESERVED:
-            raise DescriptionError(
-                f"parameter name {self.name!r} must be an identifier other than {sorted(RESERVED)}"
-            )
+            raise DescriptionError(f"parameter name {self.name!r} must be an identifier other "
+                                   f"than {sorted(RESERVED)}")
         if not self.low <= self.high:
             raise DescriptionError(f"parameter {self.name}: low {self.low} > high {self.high}")
         object.__setattr__(self, "default", float(self.default))
@@ -49,29 +48,24 @@ class Parameter:
         try:
             x = float(value)
         except (TypeError, ValueError):
-            raise ParameterError(
-                f"parameter {self.name} = {value!r} is not a number; "
-                f"allowed range {self.range_text}"
-            ) from None
+            raise ParameterError(f"parameter {self.name} = {value!r} is not a number; "
+                                 f"allowed range {self.range_text}") from None
         below = x <= self.low if self.low_open else x < self.low
         above = x >= self.high if self.high_open else x > self.high
         # an infinite bound is open (range_text prints it so): inf itself is never a value
         if not math.isfinite(x) or below or above:
             raise ParameterError(
-                f"parameter {self.name} = {value} is outside its allowed range {self.range_text}"
-            )
+                f"parameter {self.name} = {value} is outside its allowed range {self.range_text}")
         return x
 
 
-def resolve(
-    parameters: Iterable[Parameter], values: Mapping[str, float] | None
-) -> dict[str, float]:
+def resolve(parameters: Iterable[Parameter], values: Mapping[str, float] | None
+            ) -> dict[str, float]:
     """Defaults overridden by ``values``, every value checked; unknown names are errors."""
     known = {p.name: p for p in parameters}
     values = dict(values or {})
     unknown = sorted(set(values) - set(known))
     if unknown:
         raise ParameterError(
-            f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
-        )
+            f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
     return {name: p.check(values.get(name, p.default)) for name, p in known.items()}

@@ -120,12 +120,10 @@ class System:
     table: Callable[[Mapping[str, float]], Any] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "parameters", tuple(self.parameters))
-        object.__setattr__(self, "components", tuple(self.components))
-        object.__setattr__(self, "rules", tuple(self.rules))
-        object.__setattr__(self, "constraints", tuple(self.constraints))
-        object.__setattr__(self, "potential", sp.sympify(self.potential))
-        object.__setattr__(self, "energy", sp.sympify(self.energy))
+        for name in ("parameters", "components", "rules", "constraints"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        for name in ("potential", "energy"):
+            object.__setattr__(self, name, sp.sympify(getattr(self, name)))
         self._check_structure()
 
     # ------------------------------------------------------------------ structure
@@ -134,12 +132,10 @@ class System:
             raise DescriptionError(f"system name {self.name!r} must be an identifier")
         if not isinstance(self.d, int) or self.d < 1:
             raise DescriptionError(f"{self.name}: d = {self.d!r} must be a positive integer")
-        pnames = [p.name for p in self.parameters]
-        if len(set(pnames)) != len(pnames):
-            raise DescriptionError(f"{self.name}: duplicate parameter names in {pnames}")
-        cnames = [c.name for c in self.components]
-        if len(set(cnames)) != len(cnames):
-            raise DescriptionError(f"{self.name}: duplicate component names in {cnames}")
+        for kind, items in (("parameter", self.parameters), ("component", self.components)):
+            names = [x.name for x in items]
+            if len(set(names)) != len(names):
+                raise DescriptionError(f"{self.name}: duplicate {kind} names in {names}")
         if not self.components:
             raise DescriptionError(f"{self.name}: a system needs at least one component")
         canonical = {p.name: p.symbol for p in self.parameters}
@@ -147,10 +143,8 @@ class System:
         for where, expr in self._expressions():
             extra = {s.name for s in expr.free_symbols} - set(canonical)
             if extra:
-                raise DescriptionError(
-                    f"{self.name}: {where} uses unknown symbol(s) {sorted(extra)}; "
-                    f"declare them as parameters"
-                )
+                raise DescriptionError(f"{self.name}: {where} uses unknown symbol(s) "
+                                       f"{sorted(extra)}; declare them as parameters")
             # sympy tells Symbol('k') from Symbol('k', real=True): a symbol with the
             # right name but other assumptions is never substituted, and would only
             # fail much later as "Cannot convert expression to float"
@@ -158,18 +152,16 @@ class System:
                 if s != canonical[s.name]:
                     raise DescriptionError(
                         f"{self.name}: {where} uses the symbol {s.name!r} without the "
-                        f"system's assumptions; write {_symbol_hint(s.name)}"
-                    )
+                        f"system's assumptions; write {_symbol_hint(s.name)}")
         self._check_rules()
 
     def _expressions(self):
         yield "potential", self.potential
         yield "energy", self.energy
         for c in self.components:
-            if isinstance(c, Ergodic):
+            if isinstance(c, (Ergodic, Leaky)):
                 yield f"{c.name}.volume", c.volume
-            elif isinstance(c, Leaky):
-                yield f"{c.name}.volume", c.volume
+            if isinstance(c, Leaky):
                 yield f"{c.name}.lost_volume", c.lost_volume
                 yield f"{c.name}.control", c.control
         for r in self.rules:
@@ -187,10 +179,8 @@ class System:
             if name not in kinds:
                 raise DescriptionError(f"{self.name}: {rule} names unknown component {name!r}")
             if kinds[name] is not kind:
-                raise DescriptionError(
-                    f"{self.name}: {rule} needs {name!r} to be {kind.__name__}, "
-                    f"not {kinds[name].__name__}"
-                )
+                raise DescriptionError(f"{self.name}: {rule} needs {name!r} to be "
+                                       f"{kind.__name__}, not {kinds[name].__name__}")
 
         schedules = [r for r in self.rules if isinstance(r, Schedule)]
         if len(schedules) > 1:
@@ -199,13 +189,11 @@ class System:
             if isinstance(r, Schedule):
                 for c in r.components:
                     if c not in kinds:
-                        raise DescriptionError(
-                            f"{self.name}: schedule names unknown component {c!r}"
-                        )
+                        raise DescriptionError(f"{self.name}: schedule names unknown "
+                                               f"component {c!r}")
                     if kinds[c] is not Ergodic:
-                        raise DescriptionError(
-                            f"{self.name}: scheduled components must be Ergodic, {c!r} is not"
-                        )
+                        raise DescriptionError(f"{self.name}: scheduled components must be "
+                                               f"Ergodic, {c!r} is not")
             elif isinstance(r, LeakyCapture):
                 need(r.source, Leaky, "LeakyCapture.source")
                 need(r.target, Trapped, "LeakyCapture.target")
@@ -216,12 +204,10 @@ class System:
                 raise DescriptionError(f"{self.name}: unknown rule {r!r}")
         if schedules and any(not isinstance(r, Schedule) for r in self.rules):
             raise DescriptionError(f"{self.name}: schedules cannot be mixed with capture rules yet")
-        if not schedules and len(self.components) > 1:
-            starts = {r.source for r in self.rules if isinstance(r, LeakyCapture)}
-            if not starts:
-                raise DescriptionError(
-                    f"{self.name}: several components but no rule moves between them"
-                )
+        if (not schedules and len(self.components) > 1
+                and not any(isinstance(r, LeakyCapture) for r in self.rules)):
+            raise DescriptionError(
+                f"{self.name}: several components but no rule moves between them")
 
     # ------------------------------------------------------------------ accessors
     @property
@@ -273,8 +259,7 @@ class System:
         E``, so a gas never shortens a range that ``U`` sets. A potential that confines on
         neither count raises :class:`~slowfast.errors.DescriptionError` naming the system.
         """
-        bar = self.bar_potential(params)
-        return bar.y_range
+        return self.bar_potential(params).y_range
 
     def bar_potential(self, params: Mapping[str, float]) -> BarPotential:
         """``U`` at these parameter values with its minimum and reachable range (the bar's
@@ -353,12 +338,9 @@ class System:
                 continue
             ends[side] = self._wall_towards(side, y0, params, E)
             walls[side] = True
-        lo, hi = float(ends[0]), float(ends[1])
-        harmonic = None
-        if quad is not None:
-            harmonic = (quad[0], float(y0), float(U0))
-        return BarPotential(U_vec, float(y0), (lo, hi), float(E), (walls[0], walls[1]),
-                            harmonic)
+        harmonic = None if quad is None else (quad[0], float(y0), float(U0))
+        return BarPotential(U_vec, float(y0), (float(ends[0]), float(ends[1])), float(E),
+                            (walls[0], walls[1]), harmonic)
 
     def _refine_minimum(self, expr, U, a: float, b: float, c: float) -> float:
         """The minimum between grid points ``a < b < c`` (``U(b)`` least of the three)."""
@@ -447,16 +429,14 @@ class System:
         lo, hi = self.reachable_range(params)
         ys = np.linspace(lo, hi, _CHECK_POINTS)
         for c in self.components:
-            if isinstance(c, Ergodic):
+            if isinstance(c, (Ergodic, Leaky)):
                 self._positive(c.volume, ys, params, f"volume V_{c.name}(y)")
-            elif isinstance(c, Leaky):
-                self._positive(c.volume, ys, params, f"volume V_{c.name}(y)")
+            if isinstance(c, Leaky):
                 lost = self._grid(c.lost_volume_of_y, ys, params)
                 if np.any(lost < -1e-12) or not np.all(np.isfinite(lost)):
                     raise ParameterError(
                         f"{self.name}: lost volume of {c.name} is negative or undefined on "
-                        f"[{lo:.4g}, {hi:.4g}]"
-                    )
+                        f"[{lo:.4g}, {hi:.4g}]")
                 self._positive(c.chaotic_volume, ys, params, f"chaotic volume of {c.name}")
         sched = self.schedule
         if sched is not None:
@@ -466,8 +446,7 @@ class System:
                 f = self._num(s.fraction, params)
                 if not 0.0 <= f <= 1.0:
                     raise ParameterError(
-                        f"{self.name}: stage fraction {s.fraction} = {f} is outside [0, 1]"
-                    )
+                        f"{self.name}: stage fraction {s.fraction} = {f} is outside [0, 1]")
         for con in self.constraints:
             self._positive(con.expr, ys, params, con.message)
 
@@ -477,8 +456,7 @@ class System:
             bad = ys[np.argmax(~np.isfinite(vals) | (vals <= 0))]
             raise ParameterError(
                 f"{self.name}: {what} is not positive over the reachable range "
-                f"[{ys[0]:.4g}, {ys[-1]:.4g}] (fails at y = {bad:.4g}) with these parameters"
-            )
+                f"[{ys[0]:.4g}, {ys[-1]:.4g}] (fails at y = {bad:.4g}) with these parameters")
 
     def _subs(self, expr, params):
         return expr.subs({p.symbol: params[p.name] for p in self.parameters})
