@@ -262,12 +262,10 @@ class RunSet(Results):
                    for v in ("delta_ke", "delta_ke_se", "mean_Eb")),
                  fits=[], attrs=attrs, threshold=threshold, fit_start=fit_start,
                  members=cls._members_of(ds))
-        if all(v in ds for v in ("rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se",
-                                 "fit_intercept")):
+        cols = ("rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se", "fit_intercept")
+        if all(v in ds for v in cols):
             rs.fits = [RateFit(float(r), float(T), bool(ok), int(n), float(se), float(b))
-                       for r, T, ok, n, se, b in zip(*(ds[v].values for v in (
-                           "rate", "fit_T", "fit_reached", "fit_points", "rate_slope_se",
-                           "fit_intercept")), strict=True)]
+                       for r, T, ok, n, se, b in zip(*(ds[v].values for v in cols), strict=True)]
             return rs
         return rs.refit()  # older files and single stored runs: fit again, same numbers
 

@@ -160,12 +160,10 @@ def theory(system: System, motion: PrescribedMotion, params: Mapping[str, float]
     (l_avg, l_err), (v_avg, v_err), (m_avg, m_err) = (
         _phase_average(f, P_m) for f in (lam, var, mgf))
     small = small_amplitude(gains, motion, P_s)
-    notes = [
-        f"phase average over the motion's period {P_m:.6g} of the per-cycle gain (schedule "
-        f"period {P_s:.6g}, {len(gains)} stages): holds for a schedule phase uniform over "
-        "its period (the model's default), and for a synchronised one when the periods are "
-        "incommensurate",
-    ]
+    notes = [f"phase average over the motion's period {P_m:.6g} of the per-cycle gain (schedule "
+             f"period {P_s:.6g}, {len(gains)} stages): holds for a schedule phase uniform over "
+             "its period (the model's default), and for a synchronised one when the periods "
+             "are incommensurate"]
     attrs.update(schedule_period=P_s, motion_period=P_m)
     return DriveTheory(l_avg / P_s, m_avg / P_s, v_avg / P_s, attrs, small,
                        max(l_err, v_err, m_err) / P_s, notes)

@@ -173,10 +173,7 @@ def _gap_pieces(table: Table, y_b: float):
 
 def _gap_lines(table: Table, y_b: float) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     """A sliding gap's wall pieces (one polyline, NaN between) and its opening at ``y_b``."""
-    wx: list[float] = []
-    wy: list[float] = []
-    ox: list[float] = []
-    oy: list[float] = []
+    wx, wy, ox, oy = [], [], [], []
     for g, w, walls in _gap_pieces(table, y_b):
         for xa, xb in walls:
             wx += [xa, xb, np.nan]

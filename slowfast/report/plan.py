@@ -74,5 +74,4 @@ def experiment_cases(exp: Experiment, quick: bool, seed: int = 1, has_table: boo
         model_members=s.model_members, model_runs=s.model_runs, t_max=t_max,
         model_t_max=model_t, seed=seed, model=exp.model, direct=has_table,
         sample_dt=max(t_max, model_t) / 1500 if max(t_max, model_t) > 200 else None,
-        lanes=lanes,
-    )
+        lanes=lanes)

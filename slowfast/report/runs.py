@@ -97,9 +97,7 @@ class _Accumulator:
 
     def __init__(self, n_t: int):
         self.n = 0
-        self.sx = np.zeros(n_t)
-        self.sxx = np.zeros(n_t)
-        self.seb = np.zeros(n_t)
+        self.sx, self.sxx, self.seb = (np.zeros(n_t) for _ in range(3))
 
     def add(self, s: Samples) -> None:
         x = 0.5 * s.v**2 - s.E_p / s.d

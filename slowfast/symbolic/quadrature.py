@@ -80,13 +80,8 @@ def kinks(expr: sp.Expr, y: sp.Symbol, lo: float, hi: float, samples: int = 2000
     return sorted(x for x in found if lo < x < hi)
 
 
-def tabulate(
-    g: Callable[[np.ndarray], np.ndarray],
-    lo: float,
-    hi: float,
-    breakpoints: list[float] = (),
-    panels: int = 4000,
-) -> LogGTable:
+def tabulate(g: Callable[[np.ndarray], np.ndarray], lo: float, hi: float,
+             breakpoints: list[float] = (), panels: int = 4000) -> LogGTable:
     """Tabulate ``log G = integral_0^y g`` on ``[lo, hi]`` (``lo < 0 < hi`` not required)."""
     from scipy import integrate
 

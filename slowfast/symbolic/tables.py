@@ -70,9 +70,7 @@ class CubicTable:
         """Function ``k`` at ``y`` (vectorised twin of the jitted reader)."""
         y = np.asarray(y, dtype=float)
         i = np.clip(np.searchsorted(self.nodes, y, side="right") - 1, 0, self.panels - 1)
-        t = y - self.nodes[i]
-        c = self.coef[i, k]
-        return c[..., 0] + t * (c[..., 1] + t * (c[..., 2] + t * c[..., 3]))
+        return _eval(self.coef[i, k], y - self.nodes[i])
 
 
 def _hermite_coef(a, b, fa, fb, da, db):
@@ -111,19 +109,11 @@ def _inside(a, b, ulps=4):
     return ai, bi
 
 
-def build_table(
-    names: Sequence[str],
-    funcs: Sequence[Callable[[np.ndarray], np.ndarray]],
-    lo: float,
-    hi: float,
-    breakpoints: Sequence[float] = (),
-    integrals: Sequence[tuple[str, int, float, float | None]] = (),
-    cells: int = 2048,
-    tol: float = 1e-13,
-    min_width: float | None = None,
-    max_rounds: int = 64,
-    max_panels: int = 1 << 18,
-) -> CubicTable:
+def build_table(names: Sequence[str], funcs: Sequence[Callable[[np.ndarray], np.ndarray]],
+                lo: float, hi: float, breakpoints: Sequence[float] = (),
+                integrals: Sequence[tuple[str, int, float, float | None]] = (),
+                cells: int = 2048, tol: float = 1e-13, min_width: float | None = None,
+                max_rounds: int = 64, max_panels: int = 1 << 18) -> CubicTable:
     """Tabulate ``funcs`` (numpy-vectorised) on shared panels of ``[lo, hi]``.
 
     ``integrals`` adds ``(name, k, anchor, power)`` columns: ``I``, the integral of
@@ -342,11 +332,10 @@ def {name}(y):
     t = y - {P}_nodes[i]
     return ({slow_vals}{comma})
 """
-    arrays = {f"{P}_first": first, f"{P}_count": count, f"{P}_nodes": np.ascontiguousarray(
-        table.nodes), f"{P}_slow": slow}
-    arrays[f"{P}_ccoef"] = np.ascontiguousarray(ccoef)
-    for m in range(n_col):
-        arrays[f"{P}_p{m}"] = np.ascontiguousarray(pcoef[:, m, :])
+    arrays = {f"{P}_first": first, f"{P}_count": count,
+              f"{P}_nodes": np.ascontiguousarray(table.nodes), f"{P}_slow": slow,
+              f"{P}_ccoef": np.ascontiguousarray(ccoef),
+              **{f"{P}_p{m}": np.ascontiguousarray(pcoef[:, m, :]) for m in range(n_col)}}
     return src, arrays
 
 
