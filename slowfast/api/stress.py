@@ -135,8 +135,8 @@ class Replay:
 
 
 def replay_reproducer(path: str | Path, *, trace: int = 12) -> Replay:
-    """Rerun the reproducer at ``path`` (written by :func:`stress`) to its failing event,
-    keeping the last ``trace`` events' counters."""
+    """Rerun the reproducer at ``path`` (written by :func:`stress`) to its failing event
+    and, clean there, on to the member's end, keeping the last ``trace`` events' counters."""
     from ..direct.stress.replay import load_reproducer, replay
     from ..driven.motion import free_bar_motion
 

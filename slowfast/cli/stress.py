@@ -155,5 +155,6 @@ def replay_file(path: str) -> int:
         print(f"  replayed: {found} at event {int(res.checks['first_event'])} (value "
               f"{res.checks['first_value']}): {'reproduced' if again else 'a different failure'}")
         return 1
-    print(f"  replayed to event {int(res.checks['events'])}: no violation (fixed)")
+    print(f"  replayed to the member's end (event {int(res.checks['events'])}): no violation "
+          "(fixed)")
     return 0

@@ -35,12 +35,30 @@ def registry():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", sorted(REPRODUCERS.glob("*.json")), ids=lambda p: p.stem)
 def test_found_bugs_stay_fixed(path, registry):
-    """Each file made a kernel fail (energy trends: see docs/reliability.md); not any more."""
+    """Each file made a kernel fail (energy trends: see docs/reliability.md); not any more,
+    to the member's end."""
     rep = load_reproducer(str(path))
     assert rep["violation"]["kind"] in KINDS
     res, again = replay(rep, registry, motion_of=free_bar_motion)
     assert not again and res.n_violations == 0, res.violations
     assert res.checks["events"] >= rep["event_index"] - 1
+
+
+@pytest.mark.slow  # the ROB's checking build (shared with the replays above)
+def test_a_member_clean_to_its_recorded_event_is_replayed_to_its_end(registry):
+    """A violation that now comes after the recorded event (a trend made slower) is
+    found, not taken for a fix."""
+    rep = json.loads(sorted(REPRODUCERS.glob("rob-*.json"))[0].read_text())
+    rep["tolerances"].update(e0=8.0, e1=0.0)  # a bound the member crosses some way on
+    res, again = replay(rep, registry)
+    later = int(res.checks["first_event"])
+    assert res.checks["first_kind"] == "energy" and later > 1
+    rep["event_index"] = later - 1
+    res, again = replay(rep, registry, whole=False)
+    assert res.checks["first_kind"] is None and res.checks["events"] == later - 1
+    res, again = replay(rep, registry)
+    assert not again and res.checks["first_kind"] == "energy"
+    assert res.checks["first_event"] == later
 
 
 @pytest.mark.slow  # the ROB's checking build (9 s cold)

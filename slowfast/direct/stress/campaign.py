@@ -279,7 +279,7 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     t_probe = min(period, PROBE_FLIGHTS * size / speed)
     check, kernel = member_check(kernel, motion_of)
     probe = check(packed, kernel, m, state, t_probe, PROBE_EVENTS, tol, trace=1)
-    _capped(probe, t_probe)  # the probe's event limit: the probe ends there
+    capped(probe, t_probe)  # the probe's event limit: the probe ends there
     t_seen = probe.trace[-1]["t"] if probe.capped else t_probe
     if probe.n_violations:
         return probe, t_probe, PROBE_EVENTS
@@ -291,11 +291,11 @@ def run_member(setting: Setting, packed, kernel: str, m: float, state, budget: f
     expected = per_t * T
     max_events = float(RUN_EVENTS * expected + 1e5)
     r = check(packed, kernel, m, state, T, max_events, tol, trace=1)
-    _capped(r, T)
+    capped(r, T)
     return r, T, max_events
 
 
-def _capped(r: MemberResult, span: float) -> None:
+def capped(r: MemberResult, span: float) -> None:
     """A member that reached its event limit after time had advanced by
     ``PROBE_MIN_ADVANCE`` of its span ended there (``r.capped``), not a violation."""
     if r.violations["abort"] and r.n_violations == 1 and r.trace and \

@@ -6,7 +6,8 @@ the campaign replaced the description's), the mass, the kernel, the member's
 initial state (floats written exactly), its run time and event limit, the
 tolerances, the campaign's seed, case and member, and the first violation (kind,
 value, event index). :func:`replay` runs the same member with the same checking build
-up to that event and reports the violation it finds there, with the last events.
+up to that event and reports the violation it finds there, with the last events; a member
+clean there runs on to its end.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from ...errors import ParameterError
 from ..engine import system_table
-from .campaign import REPRODUCER, VERSION, kernels_for, member_check, with_potential
+from .campaign import REPRODUCER, VERSION, capped, kernels_for, member_check, with_potential
 from .records import MEANING
 from .runner import MemberResult, MotionOf, Tolerances
 
@@ -121,12 +122,14 @@ def _check_system(rep: dict, where: str) -> None:
                              f"{', '.join(sorted(known))} (the kernels of {rep['system']})")
 
 
-def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = None
-           ) -> tuple[MemberResult, bool]:
+def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = None,
+           whole: bool = True) -> tuple[MemberResult, bool]:
     """Rerun a reproducer's member to its failing event: ``(result, reproduced)``.
 
     ``reproduced``: the same kind of violation first appears at the same event (an
-    ``abort`` at the event limit the replay itself sets is not one). ``motion_of``: the
+    ``abort`` at the event limit the replay itself sets is not one). ``whole``: a member
+    clean to that event runs on to its own end (its ``t_end`` and event limit), where a
+    trend's violation may now come later; ``False`` stops at the event. ``motion_of``: the
     wall's motion of a driven reproducer (:func:`.campaign.run_campaign`)."""
     system = with_potential(registry.get(rep["system"]), rep.get("potential"))
     params = system.resolve(rep["params"])
@@ -142,6 +145,10 @@ def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = No
         res.violations["abort"] -= 1  # the replay's own limit
         if res.checks["first_kind"] == "abort":
             res.checks["first_kind"] = None
+    if whole and res.checks["first_kind"] is None and limit < rep["max_events"]:
+        res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"],
+                    float(rep["max_events"]), tol, trace=max(trace, 1))
+        capped(res, rep["t_end"])  # the member's own event limit, as in its campaign
     found = res.checks["first_kind"]
     return res, found == want and int(res.checks["first_event"]) == first
 

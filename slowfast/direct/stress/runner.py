@@ -202,7 +202,7 @@ class MemberResult:
     t_end: float
     max_violation: float  # the kernel's own measure of its repairs (TALLY.max_violation)
     trace: list
-    capped: bool = False  # ended at its event limit after time advanced (campaign._capped)
+    capped: bool = False  # ended at its event limit after time advanced (campaign.capped)
 
     @property
     def events(self) -> int:
