@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from itertools import accumulate
 
 import numpy as np
 
@@ -123,12 +124,10 @@ class FrozenBilliard:
         self.table, self.y_b = table, y_b
         self.bar_height = table.bar.rest_height + y_b
         pieces = self._chain(self._walls()) + self._two_sided() + self._disks()
-        s0, placed = 0.0, []
-        for pc in pieces:
-            placed.append(replace(pc, s0=s0))
-            s0 += pc.length
-        self.pieces: tuple[Piece, ...] = tuple(placed)
-        self.length = s0
+        s0 = list(accumulate((pc.length for pc in pieces), initial=0.0))
+        self.pieces: tuple[Piece, ...] = tuple(
+            replace(pc, s0=s) for pc, s in zip(pieces, s0, strict=False))
+        self.length = s0[-1]
         self._arrays()
 
     # ---------------------------------------------------------------- the boundary
@@ -190,12 +189,9 @@ class FrozenBilliard:
                 xs += [a.cx - dx, a.cx + dx]
         xs = sorted(x for x in set(xs) if b.x_min <= x <= b.x_max)
         side = _PROBE if top else -_PROBE
-        out = []
-        for x0, x1 in zip(xs[:-1], xs[1:], strict=True):
-            if x1 > x0 and self._inside(0.5 * (x0 + x1), h + side):
-                out.append(Piece("segment", "bar", x0, h, x1, h) if top
-                           else Piece("segment", "bar", x1, h, x0, h))
-        return out
+        return [Piece("segment", "bar", *((x0, h, x1, h) if top else (x1, h, x0, h)))
+                for x0, x1 in zip(xs[:-1], xs[1:], strict=True)
+                if x1 > x0 and self._inside(0.5 * (x0 + x1), h + side)]
 
     def _two_sided(self) -> list[Piece]:
         """Both sides of a two-sided bar and of a sliding gap's wall at its opening."""
@@ -234,22 +230,22 @@ class FrozenBilliard:
 
     def _arrays(self) -> None:
         ps = self.pieces
-        self._seg = np.array([i for i, q in enumerate(ps) if q.kind == "segment"], int)
-        self._arc = np.array([i for i, q in enumerate(ps) if q.kind == "arc"], int)
-        self._dsk = np.array([i for i, q in enumerate(ps) if q.kind == "disk"], int)
+        self._seg, self._arc, self._dsk = (
+            np.array([i for i, q in enumerate(ps) if q.kind == kind], int)
+            for kind in ("segment", "arc", "disk"))
 
         def col(idx, name):
             return np.array([getattr(ps[i], name) for i in idx], float)
 
-        self._sa = np.stack([col(self._seg, "x0"), col(self._seg, "y0")], 1)
-        d = np.stack([col(self._seg, "x1"), col(self._seg, "y1")], 1) - self._sa
-        self._sd = d
+        def xy(idx, x="x0", y="y0"):
+            return np.stack([col(idx, x), col(idx, y)], 1)
+
+        self._sa = xy(self._seg)
+        d = self._sd = xy(self._seg, "x1", "y1") - self._sa
         self._sl2 = (d * d).sum(1)
         self._sn = np.stack([-d[:, 1], d[:, 0]], 1) / np.sqrt(self._sl2)[:, None]
-        self._ac = np.stack([col(self._arc, "x0"), col(self._arc, "y0")], 1)
-        self._ar, self._a0, self._a1 = col(self._arc, "r"), col(self._arc, "t0"), col(
-            self._arc, "t1")
-        self._dc = np.stack([col(self._dsk, "x0"), col(self._dsk, "y0")], 1)
+        self._ac, self._dc = xy(self._arc), xy(self._dsk)
+        self._ar, self._a0, self._a1 = (col(self._arc, f) for f in ("r", "t0", "t1"))
         self._dr = col(self._dsk, "r")
 
     # ------------------------------------------------------------------- tracing

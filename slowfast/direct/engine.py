@@ -203,10 +203,9 @@ def initial_states(
     if not (E > 0 and math.isfinite(E)):
         raise ParameterError(f"energy E must be finite and > 0, got {E}")
     y0, v0 = bar_states(rng, E, _bar_potential(table, E), fraction, members)
-    if isinstance(table.wall, Harmonic):
-        E_p = E - (0.5 * v0**2 + 0.5 * table.k * y0**2)  # (bit for bit as before)
-    else:
-        E_p = E - (0.5 * v0**2 + table.wall.U(y0))
+    # (the spring's closed form: bit for bit as before)
+    U = 0.5 * table.k * y0**2 if isinstance(table.wall, Harmonic) else table.wall.U(y0)
+    E_p = E - (0.5 * v0**2 + U)
     px, py = table.sample_positions(rng, y0)
     speed = np.sqrt(2.0 * np.maximum(E_p, 0.0) / m)
     return (y0, v0, px, py, *directions(table, speed, members, rng))
@@ -218,9 +217,8 @@ def directions(table: Table, speed: float | np.ndarray, members: int,
     ``d = 2``, an angle uniform in ``[0, 2 pi)``; ``d = 1``, ``v_x = +-u_p`` (the table's
     horizontal speed) and ``v_y = +-speed`` with independent fair signs."""
     if table.d == 1:
-        sx = rng.choice([-1.0, 1.0], members)
-        sy = rng.choice([-1.0, 1.0], members)
-        return sx * table.horizontal_speed, sy * speed
+        return (rng.choice([-1.0, 1.0], members) * table.horizontal_speed,
+                rng.choice([-1.0, 1.0], members) * speed)
     ang = rng.uniform(0.0, 2.0 * np.pi, members)
     return speed * np.cos(ang), speed * np.sin(ang)
 
@@ -260,8 +258,7 @@ def run_ensemble(
     if n_t < 1:
         raise ParameterError(f"n_t must be >= 1, got {n_t}")
     state = initial_states(table, m, E, fraction, members, rng)
-    t = np.linspace(0.0, t_max, n_t)
-    return simulate(table, m, E, *state, t, **kwargs)
+    return simulate(table, m, E, *state, np.linspace(0.0, t_max, n_t), **kwargs)
 
 
 __all__ = ["KERNELS", "check_mass", "directions", "get_kernel", "initial_states",

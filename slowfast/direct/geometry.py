@@ -238,10 +238,8 @@ class Table:
             raise ParameterError("the kernels support at most one SlidingGap")
         if not self.segments and not self.arcs:
             raise ParameterError("a table needs fixed walls")
-        object.__setattr__(self, "segments", tuple(self.segments))
-        object.__setattr__(self, "arcs", tuple(self.arcs))
-        object.__setattr__(self, "gaps", tuple(self.gaps))
-        object.__setattr__(self, "disks", tuple(self.disks))
+        for name in ("segments", "arcs", "gaps", "disks"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
         self._check_disks()
 
     def _check_disks(self) -> None:
@@ -263,11 +261,8 @@ class Table:
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 continue
             over = b.x_min < c.cx + c.r and c.cx - c.r < b.x_max
-            if b.two_sided:
-                hits = over and c.cy - c.r < rest + hi and c.cy + c.r > rest + lo
-            else:
-                hits = over and c.cy - c.r <= rest + hi
-            if hits:
+            if over and (c.cy - c.r < rest + hi and c.cy + c.r > rest + lo if b.two_sided
+                         else c.cy - c.r <= rest + hi):
                 raise ParameterError(f"disk {i} {c} is within the bar's reach "
                                      f"(bar heights {rest + lo} .. {rest + hi})")
 
@@ -300,9 +295,8 @@ class Table:
         segs = np.zeros(len(self.segments), SEGMENT)
         for i, s in enumerate(self.segments):
             dx, dy = s.x1 - s.x0, s.y1 - s.y0
-            nx, ny = -dy, dx
-            nrm = math.hypot(nx, ny)
-            nx, ny = nx / nrm, ny / nrm
+            nrm = math.hypot(-dy, dx)
+            nx, ny = -dy / nrm, dx / nrm
             segs[i] = (s.x0, s.y0, s.x1, s.y1, nx, ny, 2.0 / (nx * nx + ny * ny),
                        1.0 / (dx * dx + dy * dy))
         arcs = np.zeros(len(self.arcs), ARC)
@@ -365,21 +359,17 @@ class Table:
         y_b = np.asarray(y_b, float)
         n = y_b.size
         x0, x1, ylo, y1 = self.bounding_box()
-        px = np.empty(n)
-        py = np.empty(n)
+        px, py = np.empty(n), np.empty(n)
         todo = np.arange(n)
         for _ in range(10_000):
             if todo.size == 0:
                 break
-            lo = ylo
-            if not self.bar.two_sided:
-                lo = np.maximum(ylo, self.bar.rest_height + y_b[todo])
+            lo = ylo if self.bar.two_sided else np.maximum(ylo, self.bar.rest_height + y_b[todo])
             cx = rng.uniform(x0, x1, todo.size)
             cy = lo + (y1 - lo) * rng.uniform(0.0, 1.0, todo.size)
             ok = self.inside(cx, cy, y_b[todo])
             # the box cut at a one-sided bar, so accepted points are uniform on the free part
-            px[todo[ok]] = cx[ok]
-            py[todo[ok]] = cy[ok]
+            px[todo[ok]], py[todo[ok]] = cx[ok], cy[ok]
             todo = todo[~ok]
         if todo.size:
             raise ParameterError("could not sample positions: is the table closed?")

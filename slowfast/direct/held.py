@@ -94,7 +94,7 @@ def _refused(check: str, reason: str) -> Row:
 
 
 def _mc(value: float, error: float, expected: float) -> float:
-    return SIGMAS * error + ROUND * max(abs(value), abs(expected), 1.0)
+    return SIGMAS * error + _exact(value, expected)
 
 
 def _exact(value: float, expected: float) -> float:
@@ -212,12 +212,15 @@ def _value(expr: sp.Expr, system: System, p: Mapping[str, float], yy: float) -> 
     return float(sp.sympify(expr).subs(sub).subs(y_symbol, yy).evalf())
 
 
+def _range(system: System, p: Mapping[str, float], table: Table) -> tuple[float, float]:
+    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
+    return max(lo, tlo), min(hi, thi)
+
+
 def check_points(system: System, p: Mapping[str, float], table: Table,
                  points: int) -> list[float]:
     """``points`` bar positions spread over the reachable range, inside the table's."""
-    lo, hi = system.reachable_range(p)
-    tlo, thi = table.y_range
-    lo, hi = max(lo, tlo), min(hi, thi)
+    lo, hi = _range(system, p, table)
     return [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
 
 
@@ -239,12 +242,11 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         return [_refused(v, why) for v in volumes] + (
             [_refused("energy", why), _refused("containment", why)] if dynamics else [])
     table = system_table(system, p)
-    lo, hi = system.reachable_range(p)
-    tlo, thi = table.y_range
+    lo, hi = _range(system, p, table)
     for yy in at:
-        if not (max(lo, tlo) < yy < min(hi, thi)):
+        if not (lo < yy < hi):
             raise ParameterError(f"bar position y = {yy} must lie in the reachable range "
-                                 f"({max(lo, tlo):.6g}, {min(hi, thi):.6g})")
+                                 f"({lo:.6g}, {hi:.6g})")
     rng = np.random.default_rng(seed)
     rows: list[Row] = []
     other_d = ""

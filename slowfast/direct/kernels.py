@@ -98,22 +98,11 @@ def _resolve(ref):
     return getattr(importlib.import_module(module), attr)
 
 
-def _generic_record(packed):
-    from .toolkit import generic_table
-
-    return generic_table(packed)
-
-
-def _generic_driven_record(packed, run):
-    from .toolkit.driven import driven_table
-
-    return driven_table(packed, run)
-
-
 #: the generic kernel: every wall, arc, disk and gap of any table after every event
-GENERIC = Kernel("generic", "slowfast.direct.toolkit.generic", _generic_record,
-                 walls=(ANY_WALL,), driven_hooks="slowfast.direct.toolkit.generic",
-                 driven_record=_generic_driven_record)
+GENERIC = Kernel("generic", "slowfast.direct.toolkit.generic",
+                 "slowfast.direct.toolkit:generic_table", walls=(ANY_WALL,),
+                 driven_hooks="slowfast.direct.toolkit.generic",
+                 driven_record="slowfast.direct.toolkit.driven:driven_table")
 
 
 # ---------------------------------------------------------------------- running one

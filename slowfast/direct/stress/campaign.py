@@ -311,10 +311,8 @@ class CampaignError(ParameterError):
 
 
 def _json_default(o):
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, (np.floating,)):
-        return float(o)
+    if isinstance(o, (np.integer, np.floating)):
+        return int(o) if isinstance(o, np.integer) else float(o)
     raise TypeError(type(o))
 
 
@@ -398,14 +396,10 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
         packed = table.pack()
         E = system.total_energy(params)
         rng = np.random.default_rng([c.seed, 2, case])
-        base = Setting(system, params, table, E, 0.0)
-        kinds = draw_kinds(base, c.members, rng)
         members = []
-        for kind in kinds:
-            m = draw_mass(rng)
-            st = Setting(system, params, table, E, m)
-            kind, state = draw_state(st, kind, rng)
-            members.append((m, kind, state, st))
+        for kind in draw_kinds(Setting(system, params, table, E, 0.0), c.members, rng):
+            st = Setting(system, params, table, E, draw_mass(rng))
+            members.append((st.m, *draw_state(st, kind, rng), st))
         table_id = f"{name}#{table_no}"
         for kernel in kernels_for(table, c.driven):
             key = f"{name}/{kernel}"
@@ -442,11 +436,8 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
 
 # ---------------------------------------------------------------------- the table
 def table_rows(summary: dict) -> list[dict]:
-    rows = []
-    for key, t in summary["pairs"].items():
-        system, kernel = key.split("/")
-        rows.append({"table": system, "kernel": kernel, **t})
-    return rows
+    return [{"table": system, "kernel": kernel, **t} for key, t in summary["pairs"].items()
+            for system, kernel in [key.split("/")]]
 
 
 def markdown_table(summary: dict) -> str:

@@ -115,20 +115,12 @@ class Setting:
 
 class _Draw:
     def __init__(self, s: Setting, rng: np.random.Generator):
-        self.t = s.table
-        self.rng = rng
-        w = s.table.wall
+        self.t, self.rng, self.wall, self.E, self.m = s.table, rng, s.table.wall, s.E, s.m
         # the harmonic spring's closed forms; else the wall's U
-        self.k = s.table.k if not isinstance(w, Smooth) else None
-        self.wall = w
-        self.d = s.table.d
-        self.bar = s.table.bar
-        self.h0 = self.bar.rest_height
-        self.E = s.E
-        self.m = s.m
+        self.k = s.table.k if not isinstance(self.wall, Smooth) else None
+        self.d, self.bar, self.h0 = s.table.d, s.table.bar, s.table.bar.rest_height
         self.box = s.table.bounding_box()
-        segs = s.table.segments
-        ys = [c for sg in segs for c in (sg.y0, sg.y1)]
+        ys = [c for sg in s.table.segments for c in (sg.y0, sg.y1)]
         self.ybot, self.ytop = min(ys), max(ys)
 
     # ------------------------------------------------------------------ pieces
@@ -232,9 +224,7 @@ class _Draw:
         b = self.bar
         x = self.rng.uniform(b.x_min, b.x_max)
         gap = 0.0 if self.rng.random() < 0.15 else _loguniform(self.rng, 1e-15, 1e-9)
-        y = self.h0 + Y + s * gap
-        if gap == 0.0:
-            y = math.nextafter(self.h0 + Y, s * math.inf)
+        y = math.nextafter(self.h0 + Y, s * math.inf) if gap == 0.0 else self.h0 + Y + s * gap
         vy = V + s * rel_v
         if self.d == 1:
             vx = self.t.horizontal_speed * self.sign()
@@ -261,18 +251,15 @@ class _Draw:
             Y, V = self.bar_state()
         s = self.side()
         rel = _loguniform(self.rng, 1e-12, 1e-2) * self.sign()
-        st = self._on_bar(Y, V, s, rel)
-        gap = _loguniform(self.rng, 1e-14, 1e-4)
-        Y, V, x, _, vx, vy = st
-        return Y, V, x, self.h0 + Y + s * gap, vx, vy
+        Y, V, x, _, vx, vy = self._on_bar(Y, V, s, rel)
+        return Y, V, x, self.h0 + Y + s * _loguniform(self.rng, 1e-14, 1e-4), vx, vy
 
     def grazing_wall(self):
         Y, V = self.bar_state()
         sp = self.speed(Y, V)
         tab = self.t
-        choices = [("seg", i) for i in range(len(tab.segments))]
-        choices += [("arc", j) for j in range(len(tab.arcs))]
-        choices += [("disk", j) for j in range(len(tab.disks))]
+        choices = [(what, i) for what, parts in (("seg", tab.segments), ("arc", tab.arcs),
+                                                 ("disk", tab.disks)) for i in range(len(parts))]
         what, i = choices[int(self.rng.integers(len(choices)))]
         delta = _loguniform(self.rng, 1e-14, 1e-3)
         alpha = _loguniform(self.rng, 1e-12, 1e-3) * self.sign()
@@ -298,10 +285,8 @@ class _Draw:
         ca, sa = math.cos(alpha), math.sin(alpha)
         ux, uy = fwd * tx, fwd * ty
         ux, uy = ux * ca - uy * sa, ux * sa + uy * ca
-        if self.d == 1:
-            vx = tab.horizontal_speed * (1 if ux >= 0 else -1)
-            vy = sp * uy  # along a horizontal wall: a slow vertical motion
-            return Y, V, x, y, vx, vy
+        if self.d == 1:  # along a horizontal wall: a slow vertical motion
+            return Y, V, x, y, tab.horizontal_speed * (1 if ux >= 0 else -1), sp * uy
         return Y, V, x, y, sp * ux, sp * uy
 
     def _corners(self):
@@ -316,8 +301,7 @@ class _Draw:
         Y, V = self.bar_state()
         corners = self._corners()
         cx, cy = corners[int(self.rng.integers(len(corners)))]
-        z = self.offset()
-        zx, zy = self.offset(), z
+        zy, zx = self.offset(), self.offset()
         if self.d == 1:
             return self.aim_d1(cx + zx, lambda t: cy + zy, Y, V)
         x, y = self.position(Y)
@@ -325,11 +309,8 @@ class _Draw:
 
     def _wall_at(self, yy):
         """The x of each segment crossing height ``yy`` (the bar's ends on the walls)."""
-        xs = []
-        for s in self.t.segments:
-            if s.y0 != s.y1 and min(s.y0, s.y1) <= yy <= max(s.y0, s.y1):
-                xs.append(s.x0 + (yy - s.y0) * (s.x1 - s.x0) / (s.y1 - s.y0))
-        return xs
+        return [s.x0 + (yy - s.y0) * (s.x1 - s.x0) / (s.y1 - s.y0) for s in self.t.segments
+                if s.y0 != s.y1 and min(s.y0, s.y1) <= yy <= max(s.y0, s.y1)]
 
     def bar_end(self):
         Y, V = self.bar_state()
@@ -353,10 +334,9 @@ class _Draw:
         return self.aim(Y, V, x, y, target)
 
     def throat(self):
-        gaps = self.t.gaps
-        if not gaps:
+        if not self.t.gaps:
             return self.corner()
-        g = gaps[0]
+        g = self.t.gaps[0]
         Y, V = self.bar_state()
         x, y = self.position(Y)
         sgn = self.sign()
@@ -387,12 +367,9 @@ def draw_state(setting: Setting, kind: str, rng: np.random.Generator):
             st = None
         if st is None or not all(math.isfinite(v) for v in st):
             continue
-        Y = st[0]
-        if not (lo < Y < hi):
-            continue
-        if not bool(setting.table.inside(np.array([st[2]]), np.array([st[3]]), Y)[0]):
-            continue
-        return kind, tuple(float(v) for v in st)
+        if lo < st[0] < hi and setting.table.inside(np.array([st[2]]), np.array([st[3]]),
+                                                    st[0])[0]:
+            return kind, tuple(float(v) for v in st)
     return "ensemble", tuple(float(v) for v in dr.ensemble())
 
 

@@ -20,9 +20,8 @@ EVENTS = ("bar_collisions", "wall_events", "arc_events", "disk_events", "gap_eve
 
 def both(table, m: float, state, t_grid: np.ndarray, **kw):
     """``(generic, table's own kernel)`` runs from the same states (``E = 1``)."""
-    a = simulate(table, m, 1.0, *state, t_grid, kernel="generic", **kw)
-    b = simulate(table, m, 1.0, *state, t_grid, **kw)
-    return a, b
+    return (simulate(table, m, 1.0, *state, t_grid, kernel="generic", **kw),
+            simulate(table, m, 1.0, *state, t_grid, **kw))
 
 
 def assert_same_run(a, b, keys=EVENTS, fields=("y", "v", "E_p"), atol: float = 1e-8) -> None:
