@@ -215,17 +215,11 @@ class FrozenBilliard:
         ended, so ``s`` runs continuously around the table."""
         left, out = list(pieces), []
         while left:
-            cur = left.pop(0)
-            out.append(cur)
-            while True:
-                ex, ey = cur.end()
-                nxt = next((q for q in left if math.hypot(q.start()[0] - ex,
-                                                          q.start()[1] - ey) < 1e-9), None)
-                if nxt is None:
-                    break
+            out.append(left.pop(0))
+            while nxt := next((q for q in left if math.dist(q.start(), out[-1].end()) < 1e-9),
+                              None):
                 left.remove(nxt)
                 out.append(nxt)
-                cur = nxt
         return out
 
     def _arrays(self) -> None:

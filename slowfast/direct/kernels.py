@@ -181,8 +181,7 @@ def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tal
             return k.driven_harmonic_hooks, k.driven_table(packed, opt)
         return k.driven_hooks, k.driven_table(packed, opt)
 
-    scalar = build or run_kernel
-    fast = scalar
+    fast = scalar = build or run_kernel
     if lanes is not None:
         if kernel.lane_hooks is None:
             raise ParameterError(f"no lanes version of the direct kernel {kernel.name!r}; "

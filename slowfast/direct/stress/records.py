@@ -111,11 +111,8 @@ def read_trace(buf: np.ndarray, trace: int) -> list[dict]:
     if trace <= 0:
         return []
     nxt = int(buf[F["trace_next"]])
-    rows = []
-    for j in range(max(0, nxt - trace), nxt):
-        base = NF + TW * (j % trace)
-        rows.append({name: float(buf[base + i]) for i, name in enumerate(TRACE_FIELDS)})
-    return rows
+    return [{name: float(buf[NF + TW * (j % trace) + i]) for i, name in enumerate(TRACE_FIELDS)}
+            for j in range(max(0, nxt - trace), nxt)]
 
 
 __all__ = ["EPS", "CheckTable", "DrivenCheckTable", "DrivenShadow", "F", "KINDS", "MEANING", "NF",

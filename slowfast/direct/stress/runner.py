@@ -132,13 +132,10 @@ def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, tabl
     what = f"the checking build of the {name or hooks} {'driven' if driven else 'direct'} kernel"
     for i in range(state0.shape[0]):
         ctab = _check_table(record, ctx, tab, extra, springy=not driven)
-        st = np.ascontiguousarray(state0[i:i + 1])
-        o = np.ascontiguousarray(out[:, i:i + 1])
-        tl = np.ascontiguousarray(tally[i:i + 1])
+        st, o, tl = map(np.ascontiguousarray, (state0[i:i + 1], out[:, i:i + 1], tally[i:i + 1]))
         with compiling(what, [loop.member]):
             loop.member(0, ctab, *options, st, t_grid, o, tl)
-        out[:, i:i + 1] = o
-        tally[i:i + 1] = tl
+        out[:, i:i + 1], tally[i:i + 1] = o, tl
         ctx.runs.append((label, ctab.buf))
 
 
