@@ -159,8 +159,7 @@ def _trapped_fraction(table: Table, y_b: float, n: int, rng: np.random.Generator
     ang_mom = np.abs((px - cx) * np.sin(ang) - (py - cy) * np.cos(ang))
     trapped = (py > cy) & (ang_mom > w)
     f = float(trapped.mean())
-    return f, math.sqrt(max(f * (1 - f), 1.0 / n) / n), w, (px[trapped], py[trapped],
-                                                              ang[trapped])
+    return f, math.sqrt(max(f * (1 - f), 1.0 / n) / n), w, (px[trapped], py[trapped], ang[trapped])
 
 
 def _left_the_cap(table: Table, y_b: float, states, orbits: int = 500,
@@ -269,12 +268,10 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
             V = _value(c.volume, system, p, yy)
             if table.d == 2:
                 rows.append(Row(f"volume:{c.name}", yy, area, V / (2 * math.pi),
-                                _mc(area, da, V / (2 * math.pi)), da,
-                                "free area vs V/2pi"))
+                                _mc(area, da, V / (2 * math.pi)), da, "free area vs V/2pi"))
             elif chords.size:
                 near = float(chords[np.argmin(np.abs(chords - V))])
-                rows.append(Row(f"volume:{c.name}", yy, near, V,
-                                2 * dy + _exact(near, V), 0.0,
+                rows.append(Row(f"volume:{c.name}", yy, near, V, 2 * dy + _exact(near, V), 0.0,
                                 "nearest vertical chord vs V_c (d = 1; grid step)"))
             if isinstance(c, Leaky) and _cap(table) is not None:
                 f, df, w, states = _trapped_fraction(table, yy, samples, rng)

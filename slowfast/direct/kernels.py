@@ -207,8 +207,7 @@ def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tal
     if kernel.check_shape is None:
         own(state0, out, tally)
         return
-    reach = np.full(state0.shape[0], float(opt.A)) if driven else bar_reach(state0, opt.m,
-                                                                            tab.k)
+    reach = np.full(state0.shape[0], float(opt.A)) if driven else bar_reach(state0, opt.m, tab.k)
     ok = np.asarray(_resolve(kernel.check_shape)(packed, tab, reach), bool)
 
     def generic(st, o, tl):
@@ -339,8 +338,7 @@ def lane_parts(name: str, packed) -> tuple[str, str, tuple, str | None]:
 
     kernel = get(name)
     lane_width(kernel)
-    return kernel.hooks, kernel.lane_hooks, kernel.record(packed), _table_for(kernel.hooks,
-                                                                               packed)
+    return kernel.hooks, kernel.lane_hooks, kernel.record(packed), _table_for(kernel.hooks, packed)
 
 
 def with_lanes() -> list[str]:

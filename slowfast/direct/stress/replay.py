@@ -139,8 +139,7 @@ def replay(rep: dict, registry, trace: int = 12, motion_of: MotionOf | None = No
     want = rep["violation"].get("kind")
     limit = float(first) if want != "abort" and first > 0 else float(rep["max_events"])
     check, kernel = member_check(rep["kernel"], motion_of)
-    res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"], limit, tol,
-                trace=trace)
+    res = check(table.pack(), kernel, rep["m"], rep["state"], rep["t_end"], limit, tol, trace=trace)
     if want != "abort" and res.violations.get("abort"):
         res.violations["abort"] -= 1  # the replay's own limit
         if res.checks["first_kind"] == "abort":

@@ -124,8 +124,7 @@ def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, tabl
     ctx = _CTX[-1]
     if all(hasattr(tab, f) for f in tk.FIELDS.split()):
         table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
-    loop = check_loop(hooks, ctx.packed, table, wall,
-                      DRIVEN_CHECK_HOOKS if driven else CHECK_HOOKS)
+    loop = check_loop(hooks, ctx.packed, table, wall, DRIVEN_CHECK_HOOKS if driven else CHECK_HOOKS)
     options = tk.loop_options(opt)
     record, extra = (DrivenCheckTable, harmonic_wall(opt)) if driven else (CheckTable, ())
     label = f"{name or hooks}:driven" if driven else name or hooks
