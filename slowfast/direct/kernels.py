@@ -15,6 +15,7 @@ This module imports no numba until a kernel runs.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -223,14 +224,11 @@ def driven_kernel(name: str | None) -> tuple[str, Callable[..., None]]:
     kernel's driven hooks where it has them (``label`` ``"<name>:driven"``), else the generic
     driven kernel (``"generic"``; ``name="generic"`` forces it). ``fn(packed, run, wall,
     state0, t_grid, out, tally)`` runs it (:func:`run_prescribed`)."""
-    kernel = GENERIC
+    own = GENERIC
     if name and name != "generic":
-        try:
+        with contextlib.suppress(ParameterError):
             own = get(name)
-        except ParameterError:
-            own = GENERIC
-        if own.driven_hooks is not None:
-            kernel = own
+    kernel = own if own.driven_hooks is not None else GENERIC
 
     def fn(packed, run, wall, state0, t_grid, out, tally):
         run_prescribed(kernel, packed, run, wall, state0, t_grid, out, tally)

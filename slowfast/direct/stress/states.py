@@ -56,10 +56,8 @@ def draw_params(system, rng: np.random.Generator, spread: float = 0.3,
     for _ in range(tries):
         values = {}
         for p in system.parameters:
-            if p.default == 0.0:
-                lo, hi = -spread, spread
-            else:
-                lo, hi = sorted((p.default * (1 - spread), p.default * (1 + spread)))
+            lo, hi = (-spread, spread) if p.default == 0.0 else sorted(
+                (p.default * (1 - spread), p.default * (1 + spread)))
             lo, hi = max(lo, p.low), min(hi, p.high)
             v = float(rng.uniform(lo, hi))
             if (p.low_open and v <= p.low) or (p.high_open and v >= p.high):
@@ -236,10 +234,8 @@ class _Draw:
         s = self.side()
         f = self.rng.uniform(0.05, 0.95)
         # the bar accelerates into the particle: -s k Y > 0
-        if self.k is None:
-            A = abs(self.wall.reach(f * self.E)[0 if s > 0 else 1])
-        else:
-            A = math.sqrt(2 * f * self.E / self.k)
+        A = (abs(self.wall.reach(f * self.E)[0 if s > 0 else 1]) if self.k is None
+             else math.sqrt(2 * f * self.E / self.k))
         Y = -s * A * self.rng.uniform(0.05, 1.0)
         V = math.sqrt(max(2 * (f * self.E - self.U(Y)), 0.0))
         V = V if self.rng.random() < 0.5 else -V
