@@ -94,7 +94,7 @@ def _refused(check: str, reason: str) -> Row:
 
 
 def _mc(value: float, error: float, expected: float) -> float:
-    return SIGMAS * error + ROUND * max(abs(value), abs(expected), 1.0)
+    return SIGMAS * error + _exact(value, expected)
 
 
 def _exact(value: float, expected: float) -> float:
@@ -159,8 +159,7 @@ def _trapped_fraction(table: Table, y_b: float, n: int, rng: np.random.Generator
     ang_mom = np.abs((px - cx) * np.sin(ang) - (py - cy) * np.cos(ang))
     trapped = (py > cy) & (ang_mom > w)
     f = float(trapped.mean())
-    return f, math.sqrt(max(f * (1 - f), 1.0 / n) / n), w, (px[trapped], py[trapped],
-                                                              ang[trapped])
+    return f, math.sqrt(max(f * (1 - f), 1.0 / n) / n), w, (px[trapped], py[trapped], ang[trapped])
 
 
 def _left_the_cap(table: Table, y_b: float, states, orbits: int = 500,
@@ -212,12 +211,15 @@ def _value(expr: sp.Expr, system: System, p: Mapping[str, float], yy: float) -> 
     return float(sp.sympify(expr).subs(sub).subs(y_symbol, yy).evalf())
 
 
+def _range(system: System, p: Mapping[str, float], table: Table) -> tuple[float, float]:
+    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
+    return max(lo, tlo), min(hi, thi)
+
+
 def check_points(system: System, p: Mapping[str, float], table: Table,
                  points: int) -> list[float]:
     """``points`` bar positions spread over the reachable range, inside the table's."""
-    lo, hi = system.reachable_range(p)
-    tlo, thi = table.y_range
-    lo, hi = max(lo, tlo), min(hi, thi)
+    lo, hi = _range(system, p, table)
     return [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
 
 
@@ -239,12 +241,11 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         return [_refused(v, why) for v in volumes] + (
             [_refused("energy", why), _refused("containment", why)] if dynamics else [])
     table = system_table(system, p)
-    lo, hi = system.reachable_range(p)
-    tlo, thi = table.y_range
+    lo, hi = _range(system, p, table)
     for yy in at:
-        if not (max(lo, tlo) < yy < min(hi, thi)):
+        if not (lo < yy < hi):
             raise ParameterError(f"bar position y = {yy} must lie in the reachable range "
-                                 f"({max(lo, tlo):.6g}, {min(hi, thi):.6g})")
+                                 f"({lo:.6g}, {hi:.6g})")
     rng = np.random.default_rng(seed)
     rows: list[Row] = []
     other_d = ""
@@ -267,12 +268,10 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
             V = _value(c.volume, system, p, yy)
             if table.d == 2:
                 rows.append(Row(f"volume:{c.name}", yy, area, V / (2 * math.pi),
-                                _mc(area, da, V / (2 * math.pi)), da,
-                                "free area vs V/2pi"))
+                                _mc(area, da, V / (2 * math.pi)), da, "free area vs V/2pi"))
             elif chords.size:
                 near = float(chords[np.argmin(np.abs(chords - V))])
-                rows.append(Row(f"volume:{c.name}", yy, near, V,
-                                2 * dy + _exact(near, V), 0.0,
+                rows.append(Row(f"volume:{c.name}", yy, near, V, 2 * dy + _exact(near, V), 0.0,
                                 "nearest vertical chord vs V_c (d = 1; grid step)"))
             if isinstance(c, Leaky) and _cap(table) is not None:
                 f, df, w, states = _trapped_fraction(table, yy, samples, rng)

@@ -15,6 +15,7 @@ This module imports no numba until a kernel runs.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -98,22 +99,11 @@ def _resolve(ref):
     return getattr(importlib.import_module(module), attr)
 
 
-def _generic_record(packed):
-    from .toolkit import generic_table
-
-    return generic_table(packed)
-
-
-def _generic_driven_record(packed, run):
-    from .toolkit.driven import driven_table
-
-    return driven_table(packed, run)
-
-
 #: the generic kernel: every wall, arc, disk and gap of any table after every event
-GENERIC = Kernel("generic", "slowfast.direct.toolkit.generic", _generic_record,
-                 walls=(ANY_WALL,), driven_hooks="slowfast.direct.toolkit.generic",
-                 driven_record=_generic_driven_record)
+GENERIC = Kernel("generic", "slowfast.direct.toolkit.generic",
+                 "slowfast.direct.toolkit:generic_table", walls=(ANY_WALL,),
+                 driven_hooks="slowfast.direct.toolkit.generic",
+                 driven_record="slowfast.direct.toolkit.driven:driven_table")
 
 
 # ---------------------------------------------------------------------- running one
@@ -192,8 +182,7 @@ def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tal
             return k.driven_harmonic_hooks, k.driven_table(packed, opt)
         return k.driven_hooks, k.driven_table(packed, opt)
 
-    scalar = build or run_kernel
-    fast = scalar
+    fast = scalar = build or run_kernel
     if lanes is not None:
         if kernel.lane_hooks is None:
             raise ParameterError(f"no lanes version of the direct kernel {kernel.name!r}; "
@@ -219,8 +208,7 @@ def _run(kernel: Kernel, packed, opt, wall: str | None, state0, t_grid, out, tal
     if kernel.check_shape is None:
         own(state0, out, tally)
         return
-    reach = np.full(state0.shape[0], float(opt.A)) if driven else bar_reach(state0, opt.m,
-                                                                            tab.k)
+    reach = np.full(state0.shape[0], float(opt.A)) if driven else bar_reach(state0, opt.m, tab.k)
     ok = np.asarray(_resolve(kernel.check_shape)(packed, tab, reach), bool)
 
     def generic(st, o, tl):
@@ -236,14 +224,11 @@ def driven_kernel(name: str | None) -> tuple[str, Callable[..., None]]:
     kernel's driven hooks where it has them (``label`` ``"<name>:driven"``), else the generic
     driven kernel (``"generic"``; ``name="generic"`` forces it). ``fn(packed, run, wall,
     state0, t_grid, out, tally)`` runs it (:func:`run_prescribed`)."""
-    kernel = GENERIC
+    own = GENERIC
     if name and name != "generic":
-        try:
+        with contextlib.suppress(ParameterError):
             own = get(name)
-        except ParameterError:
-            own = GENERIC
-        if own.driven_hooks is not None:
-            kernel = own
+    kernel = own if own.driven_hooks is not None else GENERIC
 
     def fn(packed, run, wall, state0, t_grid, out, tally):
         run_prescribed(kernel, packed, run, wall, state0, t_grid, out, tally)
@@ -351,8 +336,7 @@ def lane_parts(name: str, packed) -> tuple[str, str, tuple, str | None]:
 
     kernel = get(name)
     lane_width(kernel)
-    return kernel.hooks, kernel.lane_hooks, kernel.record(packed), _table_for(kernel.hooks,
-                                                                               packed)
+    return kernel.hooks, kernel.lane_hooks, kernel.record(packed), _table_for(kernel.hooks, packed)
 
 
 def with_lanes() -> list[str]:

@@ -197,16 +197,14 @@ class Totals:
             "violations": {k: self.violations.get(k, 0) for k in VIOLATIONS},
             "failing_members": self.failing_members,
             "worst_drift": self.worst_drift, "worst_drift_events": self.worst_drift_events,
-            "worst_drift_per_1e9": self.worst_drift_1e9,
-            "drift_sigma_per_event_ulps": sigma,
+            "worst_drift_per_1e9": self.worst_drift_1e9, "drift_sigma_per_event_ulps": sigma,
             "long_members": sorted(self.long_drift, reverse=True)[:8],
             "worst_energy_ratio": self.worst_ratio, "worst_bar_depth": self.worst_bar,
             "worst_outside": self.worst_outside, "worst_position": self.worst_pos,
             "worst_kernel_repair": self.worst_repair, "unresolved_scans": self.unresolved,
             "ambiguous_sides": self.ambiguous, "zero_time_events": self.zero_dt,
             "shadow_reflections": self.reflections, "event_capped_members": self.capped,
-            "cpu_s": self.cpu_s,
-            "compile_s": self.compile_s,
+            "cpu_s": self.cpu_s, "compile_s": self.compile_s,
             "events_per_s": self.events / self.cpu_s if self.cpu_s else None,
             "collisions_per_s": self.bar_collisions / self.cpu_s if self.cpu_s else None,
         }
@@ -311,10 +309,8 @@ class CampaignError(ParameterError):
 
 
 def _json_default(o):
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, (np.floating,)):
-        return float(o)
+    if isinstance(o, (np.integer, np.floating)):
+        return int(o) if isinstance(o, np.integer) else float(o)
     raise TypeError(type(o))
 
 
@@ -377,8 +373,7 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
         summary = {
             "format": FORMAT, "version": VERSION, "config": c.config(),
             "target_collisions": c.collisions, "cases_done": done, "finished": finished,
-            "bar_collisions": total_collisions(),
-            "events": sum(t.events for t in totals.values()),
+            "bar_collisions": total_collisions(), "events": sum(t.events for t in totals.values()),
             "violations": sum(sum(t.violations.values()) for t in totals.values()),
             "wall_s": wall0 + time.time() - t_start,
             "pairs": {key: t.state() for key, t in sorted(totals.items())},
@@ -398,14 +393,10 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
         packed = table.pack()
         E = system.total_energy(params)
         rng = np.random.default_rng([c.seed, 2, case])
-        base = Setting(system, params, table, E, 0.0)
-        kinds = draw_kinds(base, c.members, rng)
         members = []
-        for kind in kinds:
-            m = draw_mass(rng)
-            st = Setting(system, params, table, E, m)
-            kind, state = draw_state(st, kind, rng)
-            members.append((m, kind, state, st))
+        for kind in draw_kinds(Setting(system, params, table, E, 0.0), c.members, rng):
+            st = Setting(system, params, table, E, draw_mass(rng))
+            members.append((st.m, *draw_state(st, kind, rng), st))
         table_id = f"{name}#{table_no}"
         for kernel in kernels_for(table, c.driven):
             key = f"{name}/{kernel}"
@@ -442,11 +433,8 @@ def run_campaign(c: Campaign, out_dir: str | os.PathLike, registry, progress=Non
 
 # ---------------------------------------------------------------------- the table
 def table_rows(summary: dict) -> list[dict]:
-    rows = []
-    for key, t in summary["pairs"].items():
-        system, kernel = key.split("/")
-        rows.append({"table": system, "kernel": kernel, **t})
-    return rows
+    return [{"table": system, "kernel": kernel, **t} for key, t in summary["pairs"].items()
+            for system, kernel in [key.split("/")]]
 
 
 def markdown_table(summary: dict) -> str:

@@ -124,21 +124,17 @@ def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, tabl
     ctx = _CTX[-1]
     if all(hasattr(tab, f) for f in tk.FIELDS.split()):
         table = tk.table_module(ctx.packed, runtime=True)  # one build for every table
-    loop = check_loop(hooks, ctx.packed, table, wall,
-                      DRIVEN_CHECK_HOOKS if driven else CHECK_HOOKS)
+    loop = check_loop(hooks, ctx.packed, table, wall, DRIVEN_CHECK_HOOKS if driven else CHECK_HOOKS)
     options = tk.loop_options(opt)
     record, extra = (DrivenCheckTable, harmonic_wall(opt)) if driven else (CheckTable, ())
     label = f"{name or hooks}:driven" if driven else name or hooks
     what = f"the checking build of the {name or hooks} {'driven' if driven else 'direct'} kernel"
     for i in range(state0.shape[0]):
         ctab = _check_table(record, ctx, tab, extra, springy=not driven)
-        st = np.ascontiguousarray(state0[i:i + 1])
-        o = np.ascontiguousarray(out[:, i:i + 1])
-        tl = np.ascontiguousarray(tally[i:i + 1])
+        st, o, tl = map(np.ascontiguousarray, (state0[i:i + 1], out[:, i:i + 1], tally[i:i + 1]))
         with compiling(what, [loop.member]):
             loop.member(0, ctab, *options, st, t_grid, o, tl)
-        out[:, i:i + 1] = o
-        tally[i:i + 1] = tl
+        out[:, i:i + 1], tally[i:i + 1] = o, tl
         ctx.runs.append((label, ctab.buf))
 
 
