@@ -18,6 +18,17 @@ settings.register_profile("explore", derandomize=False, max_examples=2000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: one worker more than the cores (unless PYTEST_XDIST_AUTO_NUM_WORKERS
+    says otherwise). Some tests wait on dask clusters, timeouts and sleeping tasks; the
+    spare worker keeps the cores busy meanwhile (``.ci/run`` on 2 cores: 9:29 with 3
+    workers, 10:08 with 2, back to back, 2026-12-25)."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (cores or 1) + 1
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
     """Under pytest-xdist, compile every installed system's kernels once before the workers
