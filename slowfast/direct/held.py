@@ -147,9 +147,9 @@ def _cap(table: Table):
 
 
 def _trapped_fraction(table: Table, y_b: float, n: int, rng: np.random.Generator
-                      ) -> tuple[float, float, float]:
+                      ) -> tuple[float, float, float, tuple]:
     """Fraction of phase space (uniform positions x directions) trapped in the cap, its
-    binomial error, and the throat half-width ``w``."""
+    binomial error, the throat half-width ``w`` and the trapped states ``(x, y, angle)``."""
     cx, cy, r, g = _cap(table)
     px, py = table.sample_positions(rng, np.full(n, y_b))
     ang = rng.uniform(0.0, 2.0 * math.pi, n)

@@ -188,7 +188,7 @@ def wall_for(potential: sp.Expr, params: Mapping[str, float], table: str = "tabl
                              "bar (the direct simulation needs a polynomial of even degree "
                              "with a positive leading coefficient)")
     d1 = np.polynomial.polynomial.polyder(np.array(coef[: deg + 1]))
-    roots = np.polynomial.polynomial.polyroots(d1) if deg > 1 else np.zeros(0)
+    roots = np.polynomial.polynomial.polyroots(d1)  # deg >= 2: d1 has a root
     real = roots[np.abs(roots.imag) <= 1e-7 * np.maximum(1.0, np.abs(roots.real))].real
     tol = 1e-9 * max(scale, 1.0)
     at = np.polynomial.polynomial.polyval(real, coef) if real.size else np.zeros(0)
