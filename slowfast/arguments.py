@@ -139,9 +139,8 @@ def text_list(name: str, text: str) -> list[str]:
     parts = [p.strip() for p in str(text).split(",")]
     if not any(parts):
         raise ParameterError(f"{_label(name)} is empty")
-    for i, p in enumerate(parts):
-        if not p:
-            raise ParameterError(f"{_label(name)} {text!r}: entry {i + 1} is empty")
+    if "" in parts:
+        raise ParameterError(f"{_label(name)} {text!r}: entry {parts.index('') + 1} is empty")
     return parts
 
 

@@ -74,8 +74,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
             plugin = ep.load()
             pm.register(plugin, name=ep.name)
         except Exception as exc:  # a broken plugin must not stop the others
-            reg.failures[ep.name] = _one_line(
-                f"failed to import {ep.value}: {type(exc).__name__}: {exc}")
+            reg.failures[ep.name] = _failure(exc, f"failed to import {ep.value}: ")
             continue
         if not pm.get_hookcallers(plugin):
             # Importing found something with the plugin's name but none of its hooks:
@@ -98,7 +97,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
         try:
             impl.function(register=register)
         except Exception as exc:
-            reg.failures[name] = _one_line(f"{type(exc).__name__}: {exc}")
+            reg.failures[name] = _failure(exc)
         bad: list[str] = []
         for system in found:
             try:
@@ -107,7 +106,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                                       f"plugin {reg.origin[system.name]!r}")
                 system.resolve()  # defaults must give a valid system
             except Exception as exc:
-                bad.append(_one_line(f"system {system.name!r}: {type(exc).__name__}: {exc}"))
+                bad.append(_failure(exc, f"system {system.name!r}: "))
                 continue
             reg.systems[system.name] = system
             reg.origin[system.name] = name
@@ -134,8 +133,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                                       "as a different kernel")
                 reg.direct_kernels[kernel.name] = kernel
         except Exception as exc:
-            reg.failures[impl.plugin_name] = _one_line(
-                f"direct kernel hook: {type(exc).__name__}: {exc}")
+            reg.failures[impl.plugin_name] = _failure(exc, "direct kernel hook: ")
     for impl in pm.hook.slowfast_experiments.get_hookimpls():
         found_exp: list[Experiment] = []
         try:
@@ -145,8 +143,7 @@ def load(extra: dict[str, object] | None = None) -> Registry:
                     raise PluginError(f"registered an invalid experiment {exp!r}")
             reg.experiments.extend(found_exp)
         except Exception as exc:
-            reg.failures[impl.plugin_name] = _one_line(
-                f"experiments hook: {type(exc).__name__}: {exc}")
+            reg.failures[impl.plugin_name] = _failure(exc, "experiments hook: ")
     return reg
 
 
@@ -156,9 +153,9 @@ def registry() -> Registry:
     return load()
 
 
-def _one_line(text: str) -> str:
+def _failure(exc: Exception, prefix: str = "") -> str:
     """Failures are printed one per line (``slowfast list``, error messages)."""
-    return " ".join(text.split())
+    return " ".join(f"{prefix}{type(exc).__name__}: {exc}".split())
 
 
 def _shadowed(target: str, plugin: object) -> str:

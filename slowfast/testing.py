@@ -57,15 +57,13 @@ def parameters(system: SystemLike, spread: float = 0.3) -> st.SearchStrategy[dic
         return st.floats(lo, hi, allow_nan=False, exclude_min=p.low_open and lo == p.low,
                          exclude_max=p.high_open and hi == p.high)
 
-    raw = st.fixed_dictionaries({p.name: one(p) for p in system.parameters})
-
     def valid(values):
         try:
             return system.resolve(values)
         except ParameterError:
             assume(False)
 
-    return raw.map(valid)
+    return st.fixed_dictionaries({p.name: one(p) for p in system.parameters}).map(valid)
 
 
 def states(system: SystemLike, params: Mapping[str, float] | None = None
@@ -112,9 +110,7 @@ def check_identities(system: SystemLike, params: Mapping[str, float] | None = No
         assert np.allclose(probs.sum(axis=0), 1.0, atol=1e-13), split
     for cap in D.captures:
         h = sp.lambdify((y, v), _num(cap.hazard, system, params), "math")
-        for yy in ys:
-            for vv in (-1.0, 1.0):
-                assert h(yy, vv) >= 0.0
+        assert all(h(yy, vv) >= 0.0 for yy in ys for vv in (-1.0, 1.0))
 
 
 def check_invariant_along_flow(system: SystemLike, params: Mapping[str, float] | None,
@@ -129,18 +125,13 @@ def check_invariant_along_flow(system: SystemLike, params: Mapping[str, float] |
     acc = sp.lambdify((y, v), _num(law.acceleration, system, params), "math")
     Ep = sp.lambdify((y, v), _num(D.E_p_of_state, system, params), "math")
     logG = D.log_G(component, params)
-    d = system.d
     lo, hi = system.reachable_range(params)
-
-    def rhs(_t, s):
-        return [s[1], acc(s[0], s[1])]
-
-    sol = solve_ivp(rhs, (0.0, t_end), list(state), method="DOP853", rtol=1e-12, atol=1e-13,
-                    dense_output=False, max_step=t_end / 200)
+    sol = solve_ivp(lambda _t, s: [s[1], acc(s[0], s[1])], (0.0, t_end), list(state),
+                    method="DOP853", rtol=1e-12, atol=1e-13, max_step=t_end / 200)
     assert sol.success, sol.message
     ys, vs = sol.y
     assert np.all((ys >= lo - 1e-9) & (ys <= hi + 1e-9))
-    logJ = np.array([0.5 * d * math.log(Ep(a, b)) for a, b in zip(ys, vs, strict=True)])
+    logJ = np.array([0.5 * system.d * math.log(Ep(a, b)) for a, b in zip(ys, vs, strict=True)])
     logJ = logJ + np.asarray(logG(ys), dtype=float)
     drift = float(np.max(np.abs(np.expm1(logJ - logJ[0]))))
     assert drift <= rtol, f"J drifts by {drift:.2e} along the {component} flow"
@@ -158,8 +149,7 @@ def mean_free_path(table: Any, y_b: float, n: int, t_run: float, rng: np.random.
     from .direct.engine import simulate, system_table
 
     if isinstance(table, (System, BoundSystem)):
-        spec, p = described(table)
-        table = system_table(spec, p)
+        table = system_table(*described(table))
 
     yb = np.full(n, y_b)
     px, py = table.sample_positions(rng, yb)
@@ -190,9 +180,8 @@ def check_direct(system: SystemLike, params: Mapping[str, float] | None = None,
         rate = max(sum(probe.counters[k] for k in BOUNDARY_EVENTS), 1)
         t_max = max(1.0, events / len(masses) / rate)
         s = run_ensemble(table, m, E, float(rng.uniform(0.1, 0.9)), members, t_max, 5, rng)
-        c = s.counters
-        total += sum(c[k] for k in BOUNDARY_EVENTS)
-        assert c.get("aborted_members", 0) == 0, f"m={m}: members aborted"
+        total += sum(s.counters[k] for k in BOUNDARY_EVENTS)
+        assert s.counters.get("aborted_members", 0) == 0, f"m={m}: members aborted"
         drift = float(np.abs(s.diagnostics["max_energy_drift"]).max())
         assert drift < 1e-10, f"m={m}: relative energy drift {drift:.2e}"
         viol = float(s.diagnostics["max_violation"].max())

@@ -9,6 +9,7 @@ Entries live in a folder per fingerprint of the sources and compiler versions
 
 from __future__ import annotations
 
+import importlib
 import shutil
 from typing import Any
 
@@ -24,8 +25,6 @@ _LAZY = {"jit": "compiled", "cache_stats": "compiled", "describe": "results", "k
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        import importlib
-
         value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
         globals()[name] = value
         return value
@@ -36,13 +35,9 @@ def info() -> dict[str, Any]:
     """Location, fingerprint and size of the cache, per generation and kind."""
     root = location.root()
     current = location.generation()
-    gens = []
-    for g in location.generations():
-        entry: dict[str, Any] = {"path": str(g), "current": g == current}
-        for sub in location.SUBDIRS:
-            n, b = location.size(g / sub)
-            entry[sub] = {"files": n, "bytes": b}
-        gens.append(entry)
+    gens = [{"path": str(g), "current": g == current,
+             **{sub: dict(zip(("files", "bytes"), location.size(g / sub), strict=True))
+                for sub in location.SUBDIRS}} for g in location.generations()]
     files, size = location.size(root)
     return {"root": str(root), "enabled": location.enabled(),
             "fingerprint": location.fingerprint(), "current": str(current),

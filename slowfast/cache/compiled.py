@@ -74,7 +74,8 @@ def _guard(disp: Any) -> None:
         except Exception as exc:
             warn_once(f"ignoring an unreadable compile-cache entry for {name} "
                       f"({type(exc).__name__}: {exc}); recompiling", "unreadable entry")
-            _remove_index(cache)
+            with contextlib.suppress(AttributeError, OSError):
+                os.unlink(cache._cache_file._index_path)
             return None
 
     def save_overload(sig, data):
@@ -87,11 +88,6 @@ def _guard(disp: Any) -> None:
 
     cache.load_overload = load_overload
     cache.save_overload = save_overload
-
-
-def _remove_index(cache: Any) -> None:
-    with contextlib.suppress(AttributeError, OSError):
-        os.unlink(cache._cache_file._index_path)
 
 
 def cache_stats(disp: Any) -> tuple[int, int]:

@@ -93,21 +93,14 @@ def fingerprint() -> str:
     """Hash of every slowfast and plugin source file and of the compiler stack."""
     h = hashlib.sha256()
     for part in (sys.version, platform.machine(), *map(_version, ("numba", "llvmlite", "numpy"))):
-        h.update(part.encode())
-        h.update(b"\0")
+        h.update(part.encode() + b"\0")
     # sorted: entry points come in the order of sys.path, which differs between a pytest
     # worker and the `slowfast cache warm` process that warmed the cache for it
     for d in sorted(_package_dirs()):
-        files = sorted(d.rglob("*.py")) if d.is_dir() else [d]
-        for f in files:
-            if "__pycache__" in f.parts:
-                continue
-            try:
-                data = f.read_bytes()
-            except OSError:
-                continue
-            h.update(f.name.encode())
-            h.update(hashlib.sha256(data).digest())
+        for f in sorted(d.rglob("*.py")) if d.is_dir() else [d]:
+            if "__pycache__" not in f.parts:
+                with contextlib.suppress(OSError):  # an unreadable file does not count
+                    h.update(f.name.encode() + hashlib.sha256(f.read_bytes()).digest())
     return h.hexdigest()
 
 

@@ -15,6 +15,7 @@ and compile in memory.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib.util
 import io
@@ -33,17 +34,11 @@ from .state import atomic_write, directory
 PACKAGE = "slowfast_generated"
 _BIND = re.compile(r"^(?P<indent>\s*)import\s+(?P<name>\w+)\s*#\s*slowfast:\s*bind\s*$",
                    re.MULTILINE)
-_tmp: Path | None = None
 
 
-def _folder() -> Path:
-    global _tmp
-    d = directory("modules")
-    if d is not None:
-        return d
-    if _tmp is None:
-        _tmp = Path(tempfile.mkdtemp(prefix="slowfast-modules-"))
-    return _tmp
+@functools.cache
+def _tmp() -> Path:
+    return Path(tempfile.mkdtemp(prefix="slowfast-modules-"))
 
 
 def _package(folder: Path) -> types.ModuleType:
@@ -89,7 +84,7 @@ def generated_module(stem: str, source: str,
     full = f"{PACKAGE}.{name}"
     if full in sys.modules:
         return sys.modules[full]
-    folder = _folder()
+    folder = directory("modules") or _tmp()
     _package(folder)
     path = folder / f"{name}.py"
     if blob:

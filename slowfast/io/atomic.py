@@ -145,8 +145,7 @@ def write_bytes(path: str | os.PathLike, data: bytes, *,
         target = _target(shown)
     except OSError as exc:  # a name too long, a loop of links, ...
         raise OutputError(f"cannot write {shown}: {_why(exc)}") from None
-    why = _refusal(target)
-    if why:
+    if why := _refusal(target):
         raise OutputError(f"cannot write {shown}: it {why}")  # e.g. made read-only meanwhile
     if not target.parent.is_dir():
         raise OutputError(f"cannot write {shown}: directory {target.parent} does not exist")
@@ -223,14 +222,13 @@ def save_figure(fig: Figure, path: str | os.PathLike, **savefig: Any) -> Path:
     fmt = savefig.pop("format", None) or path.suffix.lstrip(".").lower() or "png"
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, **savefig)
-    data = buf.getvalue()
 
     def check(tmp: Path) -> None:
         with open(tmp, "rb") as fh:
             if fmt == "png" and fh.read(len(_PNG)) != _PNG:
                 raise ValueError("not a PNG file")
 
-    return write_bytes(path, data, check=check)
+    return write_bytes(path, buf.getvalue(), check=check)
 
 
 def check_writable(path: str | os.PathLike, flag: str | None = None, *,
@@ -267,8 +265,7 @@ def _where_to_probe(path: Path, name: str, make_parent: bool) -> Path:
     """The existing directory a file for ``path`` would be created in (the first existing
     ancestor, with ``make_parent``), after the checks that need no probe file."""
     target = _target(path)
-    why = _refusal(target)
-    if why:
+    if why := _refusal(target):
         raise ParameterError(f"{name}: {why}; it must name a regular, writable file")
     here = target.parent.absolute()
     found = next((p for p in (here, *here.parents) if p.exists()), None)
