@@ -83,9 +83,8 @@ class _Attach(importlib.abc.MetaPathFinder):
         spec = importlib.util.find_spec(name)
         if spec is None or spec.loader is None:
             return spec
-        run = spec.loader.exec_module
 
-        def exec_module(package, _run=run):
+        def exec_module(package, _run=spec.loader.exec_module):
             _run(package)
             package.cython_blas = sys.modules[_BLAS]
 

@@ -57,8 +57,7 @@ class Registry:
 
 def _entry_points() -> list[metadata.EntryPoint]:
     eps = list(metadata.entry_points(group=ENTRY_POINT_GROUP))
-    only = os.environ.get("SLOWFAST_PLUGINS")
-    if only:
+    if only := os.environ.get("SLOWFAST_PLUGINS"):
         wanted = {s.strip() for s in only.split(",") if s.strip()}
         eps = [ep for ep in eps if ep.name in wanted]
     return sorted(eps, key=lambda ep: ep.name)

@@ -194,10 +194,9 @@ def check_santalo(system: SystemLike, params: Mapping[str, float] | None = None,
                   y_b: float = 0.0, n: int = 20000, t_run: float = 30.0,
                   rel: float = 0.005, seed: int = 5) -> tuple[float, float]:
     """Frozen-bar mean free path equals ``pi Area / Perimeter`` within ``rel`` (planar d=2)."""
-    system, p = described(system, params)
     from .direct.engine import system_table
 
-    mfp, santalo, s = mean_free_path(system_table(system, p), y_b, n, t_run,
+    mfp, santalo, s = mean_free_path(system_table(*described(system, params)), y_b, n, t_run,
                                      np.random.default_rng(seed))
     assert abs(mfp / santalo - 1) <= rel, f"mean free path {mfp:.5g} vs Santalo {santalo:.5g}"
     assert s.diagnostics["max_violation"].max() < 1e-9

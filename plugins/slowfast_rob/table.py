@@ -20,8 +20,7 @@ DEFAULTS = {"L": 2.0, "h": 2.0, "lam": 1.0, "k": 81.0, "u_p": 18.0 / 5.0**0.5, "
 
 def build_table(params: Mapping[str, float]) -> Table:
     """ROB table; missing keys take the paper's values."""
-    unknown = set(params) - set(DEFAULTS)
-    if unknown:
+    if unknown := set(params) - set(DEFAULTS):
         raise ParameterError(f"unknown ROB parameters {sorted(unknown)}; known {sorted(DEFAULTS)}")
     p = {**DEFAULTS, **{k: float(v) for k, v in params.items()}}
     L, h, lam, k, u_p, E = (p[n] for n in ("L", "h", "lam", "k", "u_p", "E"))

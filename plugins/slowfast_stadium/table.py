@@ -57,8 +57,7 @@ def stadium_parts(p: Mapping[str, float]):
 
 
 def _params(params: Mapping[str, float], defaults: Mapping[str, float]) -> dict[str, float]:
-    unknown = set(params) - set(defaults)
-    if unknown:
+    if unknown := set(params) - set(defaults):
         raise ParameterError(f"unknown parameters {sorted(unknown)}; known {sorted(defaults)}")
     return {**defaults, **{k: float(v) for k, v in params.items()}}
 

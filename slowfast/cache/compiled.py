@@ -40,8 +40,7 @@ def jit(fn: Callable | None = None, **options: Any) -> Any:
     """
     if fn is None:
         return lambda f: jit(f, **options)
-    want = options.pop("cache", True)
-    where = directory("numba") if want else None
+    where = directory("numba") if options.pop("cache", True) else None
     if where is None:
         disp = numba.njit(**options)(fn)
     else:

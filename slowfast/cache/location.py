@@ -44,8 +44,7 @@ SUBDIRS = ("numba", "modules", "data")
 
 def root() -> Path:
     """The cache's root directory (not created here)."""
-    env = os.environ.get(ENV_DIR)
-    if env:
+    if env := os.environ.get(ENV_DIR):
         return Path(env).expanduser()
     import platformdirs
 

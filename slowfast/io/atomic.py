@@ -292,8 +292,7 @@ def check_directory(path: str | os.PathLike, flag: str | None = None,
                     files: tuple[str, ...] = ()) -> Path:
     """Refuse, before any work, an output directory (and named files in it) that could not
     be written: see :func:`check_writable`; the directory may not exist yet."""
-    shown = str(path)
-    name = f"{flag} {shown}" if flag else shown
+    name = f"{flag} {path}" if flag else str(path)
     d = Path(path)
     if d.exists() and not d.is_dir():
         raise ParameterError(f"{name}: exists and is not a directory")

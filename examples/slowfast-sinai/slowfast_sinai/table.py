@@ -21,8 +21,7 @@ DEFAULTS = {"a": 1.0, "top": 1.0, "l0": 1.0, "r": 0.5, "cy": 0.4, "k": 4.0, "E":
 
 def build_table(params: Mapping[str, float]) -> Table:
     """The table for resolved parameters; missing keys take the defaults."""
-    unknown = set(params) - set(DEFAULTS)
-    if unknown:
+    if unknown := set(params) - set(DEFAULTS):
         raise ParameterError(f"unknown parameters {sorted(unknown)}; known {sorted(DEFAULTS)}")
     p = {**DEFAULTS, **{key: float(v) for key, v in params.items()}}
     a, top, l0, r, cy, k, E = (p[n] for n in ("a", "top", "l0", "r", "cy", "k", "E"))
