@@ -18,8 +18,7 @@ from contextvars import ContextVar
 
 from .errors import ParameterError
 
-_DISPLAY: ContextVar[Callable[[str], str] | None] = ContextVar("slowfast_arg_names",
-                                                                default=None)
+_DISPLAY: ContextVar[Callable[[str], str] | None] = ContextVar("slowfast_arg_names", default=None)
 
 
 #: Upper ends of the arguments that have one, checked by :func:`integer` and

@@ -101,8 +101,7 @@ def check_identities(system: SystemLike, params: Mapping[str, float] | None = No
     """Probabilities in [0, 1] summing to 1 and hazards >= 0 on a grid of the reachable range."""
     system, params = described(system, params)
     D = derivation or Derivation(system)
-    lo, hi = system.reachable_range(params)
-    ys = np.linspace(lo, hi, points)
+    ys = np.linspace(*system.reachable_range(params), points)
     for split in D.splits:
         probs = np.array([[float(_num(p, system, params).subs(y, yy)) for yy in ys]
                           for p in split.probabilities])

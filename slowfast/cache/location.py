@@ -148,9 +148,7 @@ def prune(keep: int, current: Path | None = None, min_idle_s: float = MIN_IDLE_S
 def size(path: Path) -> tuple[int, int]:
     """``(files, bytes)`` under ``path``."""
     n = b = 0
-    if not path.exists():
-        return 0, 0
-    for f in path.rglob("*"):
+    for f in path.rglob("*") if path.exists() else ():
         if f.is_file():
             n += 1
             with contextlib.suppress(OSError):

@@ -78,8 +78,7 @@ def generated_module(stem: str, source: str,
     if not stem.isidentifier():
         raise ValueError(f"module stem {stem!r} must be an identifier")
     blob = _npz_bytes(arrays) if arrays else b""
-    h = hashlib.sha256(source.encode())
-    h.update(hashlib.sha256(blob).digest())
+    h = hashlib.sha256(source.encode() + hashlib.sha256(blob).digest())
     name = f"{stem}_{h.hexdigest()[:20]}"
     full = f"{PACKAGE}.{name}"
     if full in sys.modules:

@@ -20,11 +20,9 @@ _warned: set[str] = set()
 
 def warn_once(message: str, kind: str | None = None) -> None:
     """One line on stderr, the first time ``kind`` (default: the message) comes up."""
-    kind = kind or message
-    if kind in _warned:
-        return
-    _warned.add(kind)
-    print(f"slowfast: warning: {message}", file=sys.stderr)
+    if (kind := kind or message) not in _warned:
+        _warned.add(kind)
+        print(f"slowfast: warning: {message}", file=sys.stderr)
 
 
 @functools.lru_cache(maxsize=1)
