@@ -64,9 +64,8 @@ def _package_dirs() -> list[Path]:
     except Exception:  # pragma: no cover - broken metadata: fingerprint slowfast alone
         eps = ()
     for ep in eps:
-        top = ep.value.split(":")[0].split(".")[0]
         try:
-            spec = importlib.util.find_spec(top)
+            spec = importlib.util.find_spec(ep.value.split(":")[0].split(".")[0])
         except (ImportError, ValueError):
             continue
         if spec is None:
