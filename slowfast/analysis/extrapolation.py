@@ -84,14 +84,10 @@ def compare_forms(m, rate, err) -> list[FormFit]:
     fits = [linear_in_sqrt_m(m, rate, err)]
     if np.all(rate > 0):
         slope, icpt = np.polyfit(np.log(m), np.log(rate), 1)
-        pw = _curve("A m**p", lambda x, A, p: A * x**p, (np.exp(icpt), slope), m, rate, sig,
-                    ("A", "p"))
-        if pw is not None:
-            fits.append(pw)
+        fits.append(_curve("A m**p", lambda x, A, p: A * x**p, (np.exp(icpt), slope), m, rate,
+                           sig, ("A", "p")))
     lin = fits[0].params
     if len(m) > 3:
-        three = _curve("c + b m**p", lambda x, c, b, p: c + b * x**p, (lin["c"], lin["b"], 0.5),
-                       m, rate, sig, ("c", "b", "p"))
-        if three is not None:
-            fits.append(three)
-    return sorted(fits, key=lambda f: f.aic)
+        fits.append(_curve("c + b m**p", lambda x, c, b, p: c + b * x**p,
+                           (lin["c"], lin["b"], 0.5), m, rate, sig, ("c", "b", "p")))
+    return sorted((f for f in fits if f is not None), key=lambda f: f.aic)

@@ -25,7 +25,7 @@ import numpy as np
 
 from .plots import new_axes
 from .rates import weighted_slope
-from .stored import RATE, TIME, Results, _jsonable
+from .stored import RATE, TIME, Results, _jsonable, variable
 from .uncertainty import count, over_runs, plus_minus
 
 if TYPE_CHECKING:
@@ -242,30 +242,25 @@ class DriveSet(Results):
         """An :class:`xarray.Dataset` with dims ``run`` and ``t`` (and ``snapshot``,
         ``member`` for the snapshots); units on everything."""
         runs = self.curves["mean_log_energy"].shape[0]
-        data = {name: (("run", "t"), self.curves[name], {"long_name": long, "units": "1"})
+        data = {name: variable(("run", "t"), self.curves[name], long)
                 for name, long in CURVES.items()}
-        data["members_in_average"] = (("run", "t"), self.curves["members_in_average"],
-                                      {"long_name": "members in the averages (not stopped)",
-                                       "units": "1"})
+        data["members_in_average"] = variable(("run", "t"), self.curves["members_in_average"],
+                                              "members in the averages (not stopped)")
         for key, (_, long) in RATES.items():
-            data[key] = (("run",), self.rates_of(key), {"long_name": long, "units": RATE})
-            data[f"{key}_se"] = (("run",), np.array([f.se for f in self.fits[key]]),
-                                 {"long_name": f"OLS standard error of the {key}",
-                                  "units": RATE})
-        data["fit_end"] = (("run",), self.windows[:, 1],
-                           {"long_name": "end of the fit window (whole ensemble up to here)",
-                            "units": TIME})
-        data["mean_fit_end"] = (("run",), self.windows[:, 2],
-                                {"long_name": "end of the fit window of ln <E_p> (Var ln E_p "
-                                              "<= ln(1 + members) up to here)", "units": TIME})
+            data[key] = variable(("run",), self.rates_of(key), long, RATE)
+            data[f"{key}_se"] = variable(("run",), np.array([f.se for f in self.fits[key]]),
+                                         f"OLS standard error of the {key}", RATE)
+        data["fit_end"] = variable(("run",), self.windows[:, 1],
+                                   "end of the fit window (whole ensemble up to here)", TIME)
+        data["mean_fit_end"] = variable(("run",), self.windows[:, 2], "end of the fit window of "
+                                        "ln <E_p> (Var ln E_p <= ln(1 + members) up to here)",
+                                        TIME)
         coords = self._coords(runs)
         if self.snapshots.size:
-            data["snapshot_log_energy"] = (
-                ("run", "snapshot", "member"), self.snapshots,
-                {"long_name": "ln(E_p/E_p(0)) of every member at the snapshot times "
-                              "(NaN: not in the average)", "units": "1"})
-            coords["snapshot"] = ("snapshot", self.snapshot_t,
-                                  {"long_name": "snapshot time", "units": TIME})
+            data["snapshot_log_energy"] = variable(
+                ("run", "snapshot", "member"), self.snapshots, "ln(E_p/E_p(0)) of every member "
+                "at the snapshot times (NaN: not in the average)")
+            coords["snapshot"] = variable("snapshot", self.snapshot_t, "snapshot time", TIME)
         return self._dataset(data, coords, dict(
             fit_start=float(self.fit_start), fit_stride=int(self.fit_stride),
             fit_end_requested=-1.0 if self.fit_end is None else float(self.fit_end),

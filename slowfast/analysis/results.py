@@ -44,10 +44,11 @@ VARIABLES = {
     "fit_points": (("run",), "samples in the fit window", "1"),
     "fit_intercept": (("run",), "intercept of the fit of ln|Delta KE / energy unit|", "1"),
 }
-_DERIVED_ATTRS = ("rate_mean", "rate_std", "rate_sem", "rate_runs", "uncertainty_convention",
-                  "fit_threshold", "fit_start", "units_convention", "rate_status",
-                  "rate_flag", "rate_bound", "rate_rule", "rate_logfit", "rate_logfit_sem",
-                  "rate_logfit_std", "rate_logfit_runs", "logfit_window")
+#: The attributes :meth:`RunSet.to_dataset` derives from the runs, in the order it writes them.
+_DERIVED_ATTRS = ("rate_mean", "rate_sem", "rate_std", "rate_runs", "uncertainty_convention",
+                  "rate_status", "rate_flag", "rate_bound", "rate_rule", "rate_logfit",
+                  "rate_logfit_sem", "rate_logfit_std", "logfit_window", "fit_threshold",
+                  "fit_start", "units_convention")
 COORDS = {"run": ("independent run (its seed: SeedSequence(seed).spawn(runs)[run])", "1"),
           "t": ("time", TIME)}
 
@@ -59,7 +60,7 @@ class RunSet(Results):
     kind: ClassVar[str] = "slowfast runs"
     marker: ClassVar[str] = "delta_ke"
     what: ClassVar[str] = "slowfast result"
-    derived_attrs: ClassVar[frozenset[str]] = frozenset(_DERIVED_ATTRS)
+    derived_attrs: ClassVar[frozenset[str]] = frozenset((*_DERIVED_ATTRS, "rate_logfit_runs"))
     run_long_name: ClassVar[str] = COORDS["run"][0]
 
     t: np.ndarray
@@ -240,16 +241,12 @@ class RunSet(Results):
         }
         data = {name: (dims, values[name], {"long_name": long, "units": units})
                 for name, (dims, long, units) in VARIABLES.items()}
-        attrs = dict(rate_mean=self.rate_mean, rate_sem=self.rate_sem, rate_std=self.rate_std,
-                     rate_runs=self.rate_runs, uncertainty_convention=CONVENTION,
-                     rate_status=self.rate_status, rate_flag=self.rate_flag,
-                     rate_bound=self.rate_bound, rate_rule=RATE_RULE,
-                     rate_logfit=self.rate_logfit, rate_logfit_sem=self.rate_logfit_sem,
-                     rate_logfit_std=self.rate_logfit_std, logfit_window=self.logfit_window,
+        fixed = dict(uncertainty_convention=CONVENTION, rate_rule=RATE_RULE,
                      fit_threshold=float(self.threshold), fit_start=float(self.fit_start),
                      units_convention="the system's own units: bar mass 1; lengths, energies "
                                       "and times as its parameters give them")
-        return self._dataset(data, self._coords(len(self.fits)), attrs)
+        return self._dataset(data, self._coords(len(self.fits)), {
+            k: fixed[k] if k in fixed else getattr(self, k) for k in _DERIVED_ATTRS})
 
     @classmethod
     def from_dataset(cls, ds: xr.Dataset) -> RunSet:

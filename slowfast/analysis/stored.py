@@ -107,9 +107,8 @@ class Results(Provenance):
 
     def _coords(self, runs: int) -> dict[str, tuple]:
         """The ``run`` and ``t`` coordinates, with units."""
-        return {"run": ("run", np.arange(runs), {"long_name": self.run_long_name,
-                                                  "units": "1"}),
-                "t": ("t", self.t, {"long_name": "time", "units": TIME})}
+        return {"run": variable("run", np.arange(runs), self.run_long_name),
+                "t": variable("t", self.t, "time", TIME)}
 
     def _dataset(self, data: Mapping[str, tuple], coords: Mapping[str, tuple],
                  derived: Mapping[str, object]) -> xr.Dataset:
@@ -162,17 +161,18 @@ class Results(Provenance):
         return write_netcdf(path, self.to_dataset(), stream=self.members is not None)
 
 
+def variable(dims: str | tuple[str, ...], values: object, long_name: str, units: str = "1"
+             ) -> tuple:
+    """An xarray variable ``(dims, values, attrs)`` with its ``long_name`` and ``units``."""
+    return dims, values, {"long_name": long_name, "units": units}
+
+
 def kind_of(ds: xr.Dataset, kinds: tuple[type[Results], ...]) -> type[Results]:
     """The result type of ``ds``: by its ``kind`` attribute, else (files written before
     it existed) the first type whose marker variable it holds, else the first type."""
     kind = ds.attrs.get("kind")
-    for cls in kinds:
-        if kind == cls.kind:
-            return cls
-    for cls in kinds:
-        if cls.marker in ds:
-            return cls
-    return kinds[0]
+    return (next((cls for cls in kinds if kind == cls.kind), None)
+            or next((cls for cls in kinds if cls.marker in ds), kinds[0]))
 
 
 def open_as(path: str | Path, kinds: tuple[type[Results], ...],

@@ -381,12 +381,9 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
             raise ParameterError(f"more than max_events = {n} events before t = {t1:g}: "
                                  "shorten the window or raise max_events")
         raise ParameterError(f"the direct simulation's checks failed on this member: {bad}")
-    cols = {"t": [0.0], "x": [state[2]], "y": [state[3]], "vx": [state[4]],
-            "vy": [state[5]], "y_b": [state[0]], "v_b": [state[1]]}
-    for e in r.trace:
-        for f in cols:
-            cols[f].append(e[f])
-    arr = {f: np.asarray(v, float) for f, v in cols.items()}
+    start = dict(t=0.0, x=state[2], y=state[3], vx=state[4], vy=state[5], y_b=state[0],
+                 v_b=state[1])
+    arr = {f: np.asarray([v, *(e[f] for e in r.trace)], float) for f, v in start.items()}
     source = (f"direct simulation, m = {m:g}, generic kernel's checking build "
               f"(slowfast.direct.stress; {r.events} events, every one checked)")
     # each event records the sticking episodes so far
@@ -402,12 +399,9 @@ def _cut(p: MemberPath, t0: float, t1: float) -> MemberPath:
     ends = np.array([t0, t1])
     x, y, yb, vb, j = p._at(ends)
 
-    def join(f, a):
-        return np.concatenate([a[:1], getattr(p, f)[inside], a[1:]])
-
-    return replace(p, t=join("t", ends), x=join("x", x), y=join("y", y),
-                   vx=join("vx", p.vx[j]), vy=join("vy", p.vy[j]), y_b=join("y_b", yb),
-                   v_b=join("v_b", vb))
+    at = {"t": ends, "x": x, "y": y, "vx": p.vx[j], "vy": p.vy[j], "y_b": yb, "v_b": vb}
+    return replace(p, **{f: np.concatenate([a[:1], getattr(p, f)[inside], a[1:]])
+                         for f, a in at.items()})
 
 
 def plot_trajectory(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,

@@ -28,13 +28,10 @@ def invariant_grid(system: System, params: Mapping[str, float], n: int = 240) ->
     Y, V = np.meshgrid(np.linspace(lo, hi, n), np.linspace(-vmax, vmax, n))
     Eb = 0.5 * V**2 + U(Y)
     Ep = np.where(Eb < E, E - Eb, np.nan)
-    inv = {}
-    for name in D.forcing_components:
-        logG = D.log_G(name, p)(Y.ravel()).reshape(Y.shape)
-        inv[name] = np.exp((0.5 * system.d) * np.log(Ep) + logG)
-    free = None
-    if len(D.forcing_components) < len(D.components):
-        free = np.where(Eb < E, Eb, np.nan)
+    logG = {name: D.log_G(name, p)(Y.ravel()).reshape(Y.shape) for name in D.forcing_components}
+    inv = {name: np.exp((0.5 * system.d) * np.log(Ep) + g) for name, g in logG.items()}
+    free = (np.where(Eb < E, Eb, np.nan) if len(D.forcing_components) < len(D.components)
+            else None)
     return {"Y": Y, "V": V, "invariants": inv, "free": free}
 
 
@@ -48,11 +45,9 @@ def bar_trajectories(system: System, params: Mapping[str, float], m: float,
     p = system.resolve(params)
     table = system_table(system, p)
     E = system.total_energy(p)
-    out = []
-    for f, rng in zip(fractions, run_generators(seed, len(fractions)), strict=True):
-        s = run_ensemble(table, m, E, f, 1, t_max, n_t, rng)
-        out.append((s.t, s.y[0], s.v[0], E - s.E_p[0]))
-    return out
+    runs = (run_ensemble(table, m, E, f, 1, t_max, n_t, rng)
+            for f, rng in zip(fractions, run_generators(seed, len(fractions)), strict=True))
+    return [(s.t, s.y[0], s.v[0], E - s.E_p[0]) for s in runs]
 
 
 def free_episodes(t: np.ndarray, E_b: np.ndarray, rtol: float = 1e-7, min_len: int = 5

@@ -18,6 +18,7 @@ import json
 import math
 import time
 from collections.abc import Mapping
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -112,13 +113,6 @@ class _Accumulator:
         return mean, np.sqrt(var / self.n), self.seb / self.n
 
 
-class _Values:
-    __slots__ = ("values",)
-
-    def __init__(self, values: np.ndarray):
-        self.values = values
-
-
 class RunCurves:
     """One run's curves on ``t`` and its attributes: what its Dataset holds, without xarray.
 
@@ -139,8 +133,8 @@ class RunCurves:
     def sizes(self) -> dict[str, int]:
         return {"t": len(self.t)}
 
-    def __getitem__(self, name: str) -> _Values:
-        return _Values(self.t if name == "t" else self.data[name])
+    def __getitem__(self, name: str) -> SimpleNamespace:
+        return SimpleNamespace(values=self.t if name == "t" else self.data[name])
 
     def to_dataset(self):
         """The run as an :class:`xarray.Dataset` (the sweep store's task file)."""

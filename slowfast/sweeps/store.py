@@ -296,8 +296,7 @@ class Store:
             raise StoreError(f"cannot write task {key} to {self.root}: {_why(exc)} "
                              "(finished tasks are kept; rerun to resume)") from None
         finally:
-            if tmp.exists():
-                tmp.unlink()
+            tmp.unlink(missing_ok=True)
         return target
 
     def clean_partial(self) -> list[Path]:

@@ -15,9 +15,10 @@ from typing import Any
 import xarray as xr
 
 
-def _digest(function: str, kwargs: dict[str, Any]) -> str:
+def _key(label: str, function: str, kwargs: dict[str, Any]) -> str:
     blob = json.dumps([function, kwargs], sort_keys=True, default=str)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+    digest = hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return f"{label}-{digest}" if label else digest
 
 
 def _canonical(value: Any) -> Any:
@@ -65,15 +66,13 @@ class Task:
 
     @functools.cached_property
     def key(self) -> str:
-        digest = _digest(self.function, self.params)
-        return f"{self.label}-{digest}" if self.label else digest
+        return _key(self.label, self.function, self.params)
 
     @property
     def legacy_key(self) -> str:
         """The key slowfast gave this task before keys held resolved defaults (a hash of
         the kwargs as given): how a store finds files of earlier versions to report."""
-        digest = _digest(self.function, self.kwargs)
-        return f"{self.label}-{digest}" if self.label else digest
+        return _key(self.label, self.function, self.kwargs)
 
     def resolve(self):
         module, _, name = self.function.partition(":")
