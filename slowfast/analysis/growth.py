@@ -197,11 +197,10 @@ class DriveSet(Results):
                 out[name] = _jsonable(getattr(self, name))
             out[f"{key}_err"] = out[f"{key}_sem"]
             out[f"{key}_runs"] = self.runs_of(key)
-            out[f"{key}s"] = [_jsonable(x) for x in self.rates_of(key)]
-        out["fit_start"] = float(self.fit_start)
-        out["fit_stride"] = int(self.fit_stride)
-        out["fit_end"] = [_jsonable(x) for x in self.windows[:, 1]]
-        out["mean_fit_end"] = [_jsonable(x) for x in self.windows[:, 2]]
+            out[f"{key}s"] = _jsonable(self.rates_of(key))
+        out.update(fit_start=float(self.fit_start), fit_stride=int(self.fit_stride),
+                   fit_end=_jsonable(self.windows[:, 1]),
+                   mean_fit_end=_jsonable(self.windows[:, 2]))
         return out
 
     def __repr__(self) -> str:
@@ -233,8 +232,7 @@ class DriveSet(Results):
             se = np.nanstd(c, axis=0, ddof=1) / np.sqrt(c.shape[0])
             ax.fill_between(t, avg - se, avg + se, color=drawn.get_color(), alpha=0.25,
                             lw=0)
-        ax.set_xlabel("t")
-        ax.set_ylabel(CURVES.get(curve, curve).split(" over")[0])
+        ax.set(xlabel="t", ylabel=CURVES.get(curve, curve).split(" over")[0])
         return ax
 
     # ------------------------------------------------------------------ storage

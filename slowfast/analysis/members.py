@@ -28,27 +28,24 @@ if TYPE_CHECKING:
     from ..symbolic.numeric import NumericLaws
 
 ENERGY, TIME = "energy unit", "time unit"
+_RMT, _RM = ("run", "member", "t"), ("run", "member")
 
 #: ``name: (dims, long_name, units, dtype)`` of every per-member variable.
 MEMBER_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
-    "E_b": (("run", "member", "t"), "bar energy v**2/2 + U(y) of each member", ENERGY,
-            "float64"),
-    "E_p": (("run", "member", "t"), "particle (fast) energy of each member", ENERGY,
-            "float64"),
-    "W": (("run", "member", "t"), "work of the moving wall on the particle since t = 0",
-          ENERGY, "float64"),
-    "J": (("run", "member", "t"), "adiabatic invariant E_p**(d/2) G_c(y) of the member's "
-          "component (NaN where the component is not known)",
-          "energy unit**(d/2) * phase volume at E_p = 1", "float64"),
-    "component": (("run", "member", "t"), "index of the member's component in the "
-                  "attribute component_names (-1: not known)", "1", "int8"),
-    "n_captures": (("run", "member"), "captures of the member over the run", "1", "int64"),
-    "n_releases": (("run", "member"), "releases of the member over the run", "1", "int64"),
-    "n_splits": (("run", "member"), "splits of the member over the run", "1", "int64"),
-    "first_capture_t": (("run", "member"), "time of the member's first capture (NaN: none)",
-                        TIME, "float64"),
-    "stop_time": (("run", "member"), "time the member stopped (E_p/E_p(0) reached "
-                  "stop_ratio; NaN: never)", TIME, "float64"),
+    "E_b": (_RMT, "bar energy v**2/2 + U(y) of each member", ENERGY, "float64"),
+    "E_p": (_RMT, "particle (fast) energy of each member", ENERGY, "float64"),
+    "W": (_RMT, "work of the moving wall on the particle since t = 0", ENERGY, "float64"),
+    "J": (_RMT, "adiabatic invariant E_p**(d/2) G_c(y) of the member's component (NaN where "
+          "the component is not known)", "energy unit**(d/2) * phase volume at E_p = 1",
+          "float64"),
+    "component": (_RMT, "index of the member's component in the attribute component_names "
+                  "(-1: not known)", "1", "int8"),
+    "n_captures": (_RM, "captures of the member over the run", "1", "int64"),
+    "n_releases": (_RM, "releases of the member over the run", "1", "int64"),
+    "n_splits": (_RM, "splits of the member over the run", "1", "int64"),
+    "first_capture_t": (_RM, "time of the member's first capture (NaN: none)", TIME, "float64"),
+    "stop_time": (_RM, "time the member stopped (E_p/E_p(0) reached stop_ratio; NaN: never)",
+                  TIME, "float64"),
 }
 #: Bytes per (run, member, sample) of a springy wall's variables over ``(run, member, t)``.
 BYTES_PER_SAMPLE = sum(np.dtype(MEMBER_VARIABLES[k][3]).itemsize
@@ -204,9 +201,8 @@ def histogram(ds: xr.Dataset, t_grid: np.ndarray, var: str, t: float,
     out, so the counts sum to runs x members when every run reached ``t``. Reads only
     that sample's chunks of a lazily opened ``ds``.
     """
-    if var not in ds or ds[var].dims != ("run", "member", "t"):
-        names = [k for k, v in MEMBER_VARIABLES.items()
-                 if v[0] == ("run", "member", "t") and k in ds]
+    if var not in ds or ds[var].dims != _RMT:
+        names = [k for k, v in MEMBER_VARIABLES.items() if v[0] == _RMT and k in ds]
         raise ValueError(f"var = {var!r} must be one of {', '.join(names)}")
     i = int(np.argmin(np.abs(np.asarray(t_grid) - float(t))))
     vals = np.asarray(ds[var].isel(t=i).values, dtype=float).ravel()

@@ -68,8 +68,7 @@ def plot_delta_ke(runsets: Sequence[Results], ax: Axes | None = None, *,
     if np.isfinite(lowest):
         # a band that reaches zero runs off the bottom instead of stretching the axis
         ax.set_ylim(bottom=0.3 * lowest)
-    ax.set_xlabel("t (time unit)")
-    ax.set_ylabel("|Delta KE| (energy unit)")
+    ax.set(xlabel="t (time unit)", ylabel="|Delta KE| (energy unit)")
     if title:
         ax.set_title(title)
     ax.legend(fontsize=8)

@@ -125,11 +125,9 @@ class RunSet(Results):
         average over its run. NaN where a rate is reported."""
         if self.rate_status != "not reached":
             return float("nan")
-        ends = [self.t[np.isfinite(c)][-1] for c, r in zip(self.delta_ke, self.rates,
-                                                            strict=True)
+        ends = [self.t[np.isfinite(c)][-1] for c, r in zip(self.delta_ke, self.rates, strict=True)
                 if not np.isfinite(r) and np.isfinite(c).any()]
-        return unreached_bound(min(ends), self.threshold, self.fit_start) if ends else float(
-            "nan")
+        return unreached_bound(min(ends), self.threshold, self.fit_start) if ends else np.nan
 
     @property
     def _reported_rates(self) -> np.ndarray:

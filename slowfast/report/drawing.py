@@ -137,11 +137,8 @@ def plot_table(system: Any, y_b: float | None = None, ax: Axes | None = None, *,
                     ls=":", gid="throat", label=f"throat |x| < {w:.3g}")
     x0, x1, y0, y1 = _extent(table, bound)
     pad = 0.04 * max(x1 - x0, y1 - y0)
-    ax.set_xlim(x0 - pad, x1 + pad)
-    ax.set_ylim(y0 - pad, y1 + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("table height")
+    ax.set(xlim=(x0 - pad, x1 + pad), ylim=(y0 - pad, y1 + pad), aspect="equal", xlabel="x",
+           ylabel="table height")
     ax.set_title(title if title is not None else f"{table.name}, y_b = {y_b:.3g}",
                  fontsize=10)
     if legend:
@@ -512,10 +509,8 @@ def plot_boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     for part, a, b in runs:
         ax.text(0.5 * (a + b), 1.01, part, ha="center", va="bottom", fontsize=7,
                 transform=ax.get_xaxis_transform())
-    ax.set_xlim(0.0, bb.length)
-    ax.set_ylim(-1.0, 1.0)
-    ax.set_xlabel("s (arclength along the boundary)")
-    ax.set_ylabel("p = v . tangent / |v|")
+    ax.set(xlim=(0.0, bb.length), ylim=(-1.0, 1.0), xlabel="s (arclength along the boundary)",
+           ylabel="p = v . tangent / |v|")
     lost = f", {o.lost} lost at corners" if o.lost else ""
     ax.set_title(f"{bb.table.name}: boundary map at y_b = {bb.y_b:.4g}, {o.s.shape[0]} "
                  f"orbits x {o.s.shape[1] - 1} hits{lost}", fontsize=9, pad=14)

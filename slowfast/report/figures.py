@@ -73,8 +73,7 @@ def plot_rates_vs_sqrt_m(points: Mapping[float, Sequence[tuple[float, float, flo
         if references and ens in references:
             ax.plot([0], [references[ens]], "D", mfc="none", color=color, ms=8,
                     label=f"paper m->0, E_b(0)={ens:g}E")
-    ax.set_xlabel("sqrt(m)")
-    ax.set_ylabel("equilibration rate (1 / time unit)")
+    ax.set(xlabel="sqrt(m)", ylabel="equilibration rate (1 / time unit)")
     if title:
         ax.set_title(title)
     ax.axhline(0, color="k", lw=0.5)
@@ -109,8 +108,7 @@ def plot_level_sets(grid: Mapping[str, object], trajectories: Sequence[tuple[np.
     if episodes and any(episodes):
         ax.plot([], [], "^", color="tab:orange", label="capture")
         ax.plot([], [], "v", color="tab:cyan", label="release")
-    ax.set_xlabel("y (bar position)")
-    ax.set_ylabel("v (bar velocity)")
+    ax.set(xlabel="y (bar position)", ylabel="v (bar velocity)")
     if title:
         ax.set_title(title, fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
@@ -123,8 +121,7 @@ def plot_bar_energy(trajectories: Sequence[tuple[np.ndarray, ...]],
     ax = _new_axes(ax, (4.0, 4.6))
     for t, _y, _v, eb in trajectories:
         ax.plot(t, eb, lw=0.7)
-    ax.set_xlabel("t (time unit)")
-    ax.set_ylabel("E_b(t) (energy unit)")
+    ax.set(xlabel="t (time unit)", ylabel="E_b(t) (energy unit)")
     return ax
 
 

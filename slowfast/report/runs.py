@@ -393,13 +393,11 @@ def drive_direct_run(system, mot: PrescribedMotion, epsilon: float, members: int
     t, spacing = _drive_grid(mot, sp, t_max, sample_dt)
     state0 = D.initial_states(table, mot, epsilon, members, run_generators(seed, runs)[run],
                               t_max)
-    c0 = time.process_time()
-    k0 = time.perf_counter()
+    c0, k0 = time.process_time(), time.perf_counter()
     E_p, W, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
                                                    max_events=max_events, kernel=kernel,
                                                    t_max=t_max)
-    kernel_s = time.perf_counter() - k0
-    cpu_s = time.process_time() - c0
+    kernel_s, cpu_s = time.perf_counter() - k0, time.process_time() - c0
     if spool is not None:
         from ..symbolic.numeric import compile_laws
 

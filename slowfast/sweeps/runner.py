@@ -300,6 +300,11 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
         status[key] = "stored"
         bar.update()
 
+    def ended(what: str, rerun: str) -> SchedulerError:
+        finished = sum(v == "stored" for v in status.values())
+        return SchedulerError(f"{what}; {finished} of {len(todo)} tasks finished and are kept "
+                              f"in {store.root}: rerun {rerun} to resume")
+
     try:
         if local or not todo:
             for t in todo:
@@ -322,11 +327,8 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
                 for fut in _as_completed(futures, watch, client.loop):
                     done(*_result(fut, watch))
             except _NoWorkersError:
-                finished = sum(v == "stored" for v in status.values())
-                raise SchedulerError(
-                    f"the dask scheduler {scheduler or '(local cluster)'} has had no worker "
-                    f"for {no_worker_timeout:g} s; {finished} of {len(todo)} tasks finished "
-                    f"and are kept in {store.root}: rerun once it has workers to resume") from None
+                raise ended(f"the dask scheduler {scheduler or '(local cluster)'} has had no "
+                            f"worker for {no_worker_timeout:g} s", "once it has workers") from None
             except (CancelledError, OSError) as exc:
                 # the client notices a dead scheduler a moment after a result fetch
                 # fails, so a closed comm counts as lost even while it says "running"
@@ -334,11 +336,8 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
                         or client.status not in ("running", "newly-created"))
                 if not lost:
                     raise  # a task's own error
-                finished = sum(v == "stored" for v in status.values())
-                raise SchedulerError(
-                    f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep; "
-                    f"{finished} of {len(todo)} tasks finished and are kept in {store.root}: "
-                    "rerun (with a running scheduler) to resume") from None
+                raise ended(f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep",
+                            "(with a running scheduler)") from None
         return status
     finally:
         bar.close()
