@@ -106,11 +106,9 @@ def compare_equilibrium(samples: Samples, eq: Liouville, t_min: float = 0.0,
     if not sel.any():
         raise ValueError(f"no samples at t >= {t_min}")
     n = samples.members
-    rows = {
-        "E_b": (bar_energy(samples)[:, sel].mean(axis=1), eq.mean_Eb),
-        "y": (samples.y[:, sel].mean(axis=1), eq.mean_y),
-        "y2": ((samples.y[:, sel] ** 2).mean(axis=1), eq.mean_y2),
-    }
+    rows = {"E_b": (bar_energy(samples)[:, sel].mean(axis=1), eq.mean_Eb),
+            "y": (samples.y[:, sel].mean(axis=1), eq.mean_y),
+            "y2": ((samples.y[:, sel] ** 2).mean(axis=1), eq.mean_y2)}
     meas = tuple(float(per_member.mean()) for per_member, _ in rows.values())
     exp = tuple(expected for _, expected in rows.values())
     ses = tuple(float(per_member.std(ddof=1) / np.sqrt(n)) if n > 1 else float("nan")

@@ -80,16 +80,12 @@ class RunSet(Results):
                      threshold: float = 1.0, t_start: float = 0.0) -> RunSet:
         """One :class:`Samples` per run (all on the same time grid)."""
         t = np.asarray(runs[0].t, dtype=float)
-        curves, ses, ebs, fits = [], [], [], []
-        for s in runs:
-            if len(s.t) != len(t) or not np.allclose(s.t, t):
-                raise ValueError("every run must be sampled on the same times")
-            dk = delta_ke(s)
-            curves.append(dk.value)
-            ses.append(dk.se)
-            ebs.append(mean_bar_energy(s)[0])
-            fits.append(fit_rate(t, dk.value, threshold, t_start))
-        return cls(t, np.array(curves), np.array(ses), np.array(ebs), fits, dict(attrs or {}),
+        if any(len(s.t) != len(t) or not np.allclose(s.t, t) for s in runs):
+            raise ValueError("every run must be sampled on the same times")
+        dks = [delta_ke(s) for s in runs]
+        return cls(t, np.array([d.value for d in dks]), np.array([d.se for d in dks]),
+                   np.array([mean_bar_energy(s)[0] for s in runs]),
+                   [fit_rate(t, d.value, threshold, t_start) for d in dks], dict(attrs or {}),
                    threshold, t_start)
 
     # ------------------------------------------------------------------ summaries

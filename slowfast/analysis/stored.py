@@ -116,9 +116,7 @@ class Results(Provenance):
         ones, then ``kind``."""
         import xarray as xr
 
-        attrs = {k: _attr(v) for k, v in self.attrs.items()}
-        attrs.update(derived)
-        attrs["kind"] = self.kind
+        attrs = {**{k: _attr(v) for k, v in self.attrs.items()}, **derived, "kind": self.kind}
         ds = xr.Dataset(dict(data), coords=dict(coords), attrs=attrs)
         if self.members is None:
             return ds

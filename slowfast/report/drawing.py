@@ -548,9 +548,7 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
                            y_b=y_b, m=m, ensemble=ensemble, seed=seed, state=state)
     if ax is None:
         x0, x1, y0, y1 = _extent(table, bound)
-        fig = Figure(figsize=(min(max(3.8 * (x1 - x0) / (y1 - y0) + 1.0, 2.8), 6.0), 4.4))
-        ax = fig.subplots()
-    fig = ax.figure
+        ax = Figure(figsize=(min(max(3.8 * (x1 - x0) / (y1 - y0) + 1.0, 2.8), 6.0), 4.4)).subplots()
     plot_table(bound if bound is not None else table, float(path.y_b[0]), ax, bar=False,
                legend=False)
     # one bar line, moved and cut to the walls again in every frame; the throat follows
@@ -582,7 +580,7 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
         label.set_text(f"t = {ti:.2f}, y_b = {yb[i]:+.3f}")
         return [trail, dot, label, bar, gap, throat]
 
-    anim = animation.FuncAnimation(fig, draw, frames=frames, blit=False)
+    anim = animation.FuncAnimation(ax.figure, draw, frames=frames, blit=False)
     if out.suffix.lower() == ".mp4" and not animation.writers.is_available("ffmpeg"):
         log.warning("ffmpeg not found: writing %s instead of %s", out.with_suffix(".gif"), out)
         out = out.with_suffix(".gif")

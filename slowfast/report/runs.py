@@ -300,9 +300,8 @@ class _DriveCurves:
 
         data = {name: ("t", self.curves[name]) for name in (*CURVES, "members_in_average")}
         data["snapshot_log_energy"] = (("snapshot", "member"), self.snaps)
-        ds = xr.Dataset(data, coords={"t": self.t, "snapshot": self.t[self.snap]})
-        ds.attrs.update(attrs)
-        return ds
+        return xr.Dataset(data, coords={"t": self.t, "snapshot": self.t[self.snap]},
+                          attrs=dict(attrs))
 
 
 def _drive_grid(mot: PrescribedMotion, sched_period: float, t_max: float,

@@ -74,29 +74,25 @@ def _silence_worker_logs() -> None:
 def _quiet_distributed() -> Iterator[None]:
     """Silence distributed's loggers while a client whose scheduler is gone closes (its
     reconnect loop logs ERROR tracebacks; the user gets one :class:`SchedulerError`)."""
-    loggers = _distributed_loggers()
-    levels = [lg.level for lg in loggers]
-    for lg in loggers:
+    levels = {lg: lg.level for lg in _distributed_loggers()}
+    for lg in levels:
         lg.setLevel(logging.CRITICAL + 1)
     try:
         yield
     finally:
-        for lg, level in zip(loggers, levels, strict=True):
+        for lg, level in levels.items():
             lg.setLevel(level)
-
-
-class _NoRegather(logging.Filter):
-    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
-    again elsewhere, so the user has nothing to do about them."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        return not str(record.msg).startswith("Couldn't gather")
 
 
 @contextlib.contextmanager
 def _no_regather_warnings() -> Iterator[None]:
+    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
+    again elsewhere, so the user has nothing to do about them."""
     client_log = logging.getLogger("distributed.client")
-    quiet = _NoRegather()
+
+    def quiet(record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith("Couldn't gather")
+
     client_log.addFilter(quiet)
     try:
         yield
