@@ -44,10 +44,11 @@ VARIABLES = {
     "fit_points": (("run",), "samples in the fit window", "1"),
     "fit_intercept": (("run",), "intercept of the fit of ln|Delta KE / energy unit|", "1"),
 }
-_DERIVED_ATTRS = ("rate_mean", "rate_std", "rate_sem", "rate_runs", "uncertainty_convention",
-                  "fit_threshold", "fit_start", "units_convention", "rate_status",
-                  "rate_flag", "rate_bound", "rate_rule", "rate_logfit", "rate_logfit_sem",
-                  "rate_logfit_std", "rate_logfit_runs", "logfit_window")
+#: The attributes :meth:`RunSet.to_dataset` derives from the runs, in the order it writes them.
+_DERIVED_ATTRS = ("rate_mean", "rate_sem", "rate_std", "rate_runs", "uncertainty_convention",
+                  "rate_status", "rate_flag", "rate_bound", "rate_rule", "rate_logfit",
+                  "rate_logfit_sem", "rate_logfit_std", "logfit_window", "fit_threshold",
+                  "fit_start", "units_convention")
 COORDS = {"run": ("independent run (its seed: SeedSequence(seed).spawn(runs)[run])", "1"),
           "t": ("time", TIME)}
 
@@ -59,7 +60,7 @@ class RunSet(Results):
     kind: ClassVar[str] = "slowfast runs"
     marker: ClassVar[str] = "delta_ke"
     what: ClassVar[str] = "slowfast result"
-    derived_attrs: ClassVar[frozenset[str]] = frozenset(_DERIVED_ATTRS)
+    derived_attrs: ClassVar[frozenset[str]] = frozenset((*_DERIVED_ATTRS, "rate_logfit_runs"))
     run_long_name: ClassVar[str] = COORDS["run"][0]
 
     t: np.ndarray
@@ -79,16 +80,12 @@ class RunSet(Results):
                      threshold: float = 1.0, t_start: float = 0.0) -> RunSet:
         """One :class:`Samples` per run (all on the same time grid)."""
         t = np.asarray(runs[0].t, dtype=float)
-        curves, ses, ebs, fits = [], [], [], []
-        for s in runs:
-            if len(s.t) != len(t) or not np.allclose(s.t, t):
-                raise ValueError("every run must be sampled on the same times")
-            dk = delta_ke(s)
-            curves.append(dk.value)
-            ses.append(dk.se)
-            ebs.append(mean_bar_energy(s)[0])
-            fits.append(fit_rate(t, dk.value, threshold, t_start))
-        return cls(t, np.array(curves), np.array(ses), np.array(ebs), fits, dict(attrs or {}),
+        if any(len(s.t) != len(t) or not np.allclose(s.t, t) for s in runs):
+            raise ValueError("every run must be sampled on the same times")
+        dks = [delta_ke(s) for s in runs]
+        return cls(t, np.array([d.value for d in dks]), np.array([d.se for d in dks]),
+                   np.array([mean_bar_energy(s)[0] for s in runs]),
+                   [fit_rate(t, d.value, threshold, t_start) for d in dks], dict(attrs or {}),
                    threshold, t_start)
 
     # ------------------------------------------------------------------ summaries
@@ -124,11 +121,9 @@ class RunSet(Results):
         average over its run. NaN where a rate is reported."""
         if self.rate_status != "not reached":
             return float("nan")
-        ends = [self.t[np.isfinite(c)][-1] for c, r in zip(self.delta_ke, self.rates,
-                                                            strict=True)
+        ends = [self.t[np.isfinite(c)][-1] for c, r in zip(self.delta_ke, self.rates, strict=True)
                 if not np.isfinite(r) and np.isfinite(c).any()]
-        return unreached_bound(min(ends), self.threshold, self.fit_start) if ends else float(
-            "nan")
+        return unreached_bound(min(ends), self.threshold, self.fit_start) if ends else np.nan
 
     @property
     def _reported_rates(self) -> np.ndarray:
@@ -240,16 +235,12 @@ class RunSet(Results):
         }
         data = {name: (dims, values[name], {"long_name": long, "units": units})
                 for name, (dims, long, units) in VARIABLES.items()}
-        attrs = dict(rate_mean=self.rate_mean, rate_sem=self.rate_sem, rate_std=self.rate_std,
-                     rate_runs=self.rate_runs, uncertainty_convention=CONVENTION,
-                     rate_status=self.rate_status, rate_flag=self.rate_flag,
-                     rate_bound=self.rate_bound, rate_rule=RATE_RULE,
-                     rate_logfit=self.rate_logfit, rate_logfit_sem=self.rate_logfit_sem,
-                     rate_logfit_std=self.rate_logfit_std, logfit_window=self.logfit_window,
+        fixed = dict(uncertainty_convention=CONVENTION, rate_rule=RATE_RULE,
                      fit_threshold=float(self.threshold), fit_start=float(self.fit_start),
                      units_convention="the system's own units: bar mass 1; lengths, energies "
                                       "and times as its parameters give them")
-        return self._dataset(data, self._coords(len(self.fits)), attrs)
+        return self._dataset(data, self._coords(len(self.fits)), {
+            k: fixed[k] if k in fixed else getattr(self, k) for k in _DERIVED_ATTRS})
 
     @classmethod
     def from_dataset(cls, ds: xr.Dataset) -> RunSet:

@@ -137,11 +137,8 @@ def plot_table(system: Any, y_b: float | None = None, ax: Axes | None = None, *,
                     ls=":", gid="throat", label=f"throat |x| < {w:.3g}")
     x0, x1, y0, y1 = _extent(table, bound)
     pad = 0.04 * max(x1 - x0, y1 - y0)
-    ax.set_xlim(x0 - pad, x1 + pad)
-    ax.set_ylim(y0 - pad, y1 + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("table height")
+    ax.set(xlim=(x0 - pad, x1 + pad), ylim=(y0 - pad, y1 + pad), aspect="equal", xlabel="x",
+           ylabel="table height")
     ax.set_title(title if title is not None else f"{table.name}, y_b = {y_b:.3g}",
                  fontsize=10)
     if legend:
@@ -381,12 +378,9 @@ def _direct_path(bound, table, t1, m, ensemble, seed, state, max_events) -> Memb
             raise ParameterError(f"more than max_events = {n} events before t = {t1:g}: "
                                  "shorten the window or raise max_events")
         raise ParameterError(f"the direct simulation's checks failed on this member: {bad}")
-    cols = {"t": [0.0], "x": [state[2]], "y": [state[3]], "vx": [state[4]],
-            "vy": [state[5]], "y_b": [state[0]], "v_b": [state[1]]}
-    for e in r.trace:
-        for f in cols:
-            cols[f].append(e[f])
-    arr = {f: np.asarray(v, float) for f, v in cols.items()}
+    start = dict(t=0.0, x=state[2], y=state[3], vx=state[4], vy=state[5], y_b=state[0],
+                 v_b=state[1])
+    arr = {f: np.asarray([v, *(e[f] for e in r.trace)], float) for f, v in start.items()}
     source = (f"direct simulation, m = {m:g}, generic kernel's checking build "
               f"(slowfast.direct.stress; {r.events} events, every one checked)")
     # each event records the sticking episodes so far
@@ -402,12 +396,9 @@ def _cut(p: MemberPath, t0: float, t1: float) -> MemberPath:
     ends = np.array([t0, t1])
     x, y, yb, vb, j = p._at(ends)
 
-    def join(f, a):
-        return np.concatenate([a[:1], getattr(p, f)[inside], a[1:]])
-
-    return replace(p, t=join("t", ends), x=join("x", x), y=join("y", y),
-                   vx=join("vx", p.vx[j]), vy=join("vy", p.vy[j]), y_b=join("y_b", yb),
-                   v_b=join("v_b", vb))
+    at = {"t": ends, "x": x, "y": y, "vx": p.vx[j], "vy": p.vy[j], "y_b": yb, "v_b": vb}
+    return replace(p, **{f: np.concatenate([a[:1], getattr(p, f)[inside], a[1:]])
+                         for f, a in at.items()})
 
 
 def plot_trajectory(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
@@ -518,10 +509,8 @@ def plot_boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     for part, a, b in runs:
         ax.text(0.5 * (a + b), 1.01, part, ha="center", va="bottom", fontsize=7,
                 transform=ax.get_xaxis_transform())
-    ax.set_xlim(0.0, bb.length)
-    ax.set_ylim(-1.0, 1.0)
-    ax.set_xlabel("s (arclength along the boundary)")
-    ax.set_ylabel("p = v . tangent / |v|")
+    ax.set(xlim=(0.0, bb.length), ylim=(-1.0, 1.0), xlabel="s (arclength along the boundary)",
+           ylabel="p = v . tangent / |v|")
     lost = f", {o.lost} lost at corners" if o.lost else ""
     ax.set_title(f"{bb.table.name}: boundary map at y_b = {bb.y_b:.4g}, {o.s.shape[0]} "
                  f"orbits x {o.s.shape[1] - 1} hits{lost}", fontsize=9, pad=14)
@@ -559,9 +548,7 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
                            y_b=y_b, m=m, ensemble=ensemble, seed=seed, state=state)
     if ax is None:
         x0, x1, y0, y1 = _extent(table, bound)
-        fig = Figure(figsize=(min(max(3.8 * (x1 - x0) / (y1 - y0) + 1.0, 2.8), 6.0), 4.4))
-        ax = fig.subplots()
-    fig = ax.figure
+        ax = Figure(figsize=(min(max(3.8 * (x1 - x0) / (y1 - y0) + 1.0, 2.8), 6.0), 4.4)).subplots()
     plot_table(bound if bound is not None else table, float(path.y_b[0]), ax, bar=False,
                legend=False)
     # one bar line, moved and cut to the walls again in every frame; the throat follows
@@ -593,7 +580,7 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
         label.set_text(f"t = {ti:.2f}, y_b = {yb[i]:+.3f}")
         return [trail, dot, label, bar, gap, throat]
 
-    anim = animation.FuncAnimation(fig, draw, frames=frames, blit=False)
+    anim = animation.FuncAnimation(ax.figure, draw, frames=frames, blit=False)
     if out.suffix.lower() == ".mp4" and not animation.writers.is_available("ffmpeg"):
         log.warning("ffmpeg not found: writing %s instead of %s", out.with_suffix(".gif"), out)
         out = out.with_suffix(".gif")

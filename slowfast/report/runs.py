@@ -18,6 +18,7 @@ import json
 import math
 import time
 from collections.abc import Mapping
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -112,13 +113,6 @@ class _Accumulator:
         return mean, np.sqrt(var / self.n), self.seb / self.n
 
 
-class _Values:
-    __slots__ = ("values",)
-
-    def __init__(self, values: np.ndarray):
-        self.values = values
-
-
 class RunCurves:
     """One run's curves on ``t`` and its attributes: what its Dataset holds, without xarray.
 
@@ -139,8 +133,8 @@ class RunCurves:
     def sizes(self) -> dict[str, int]:
         return {"t": len(self.t)}
 
-    def __getitem__(self, name: str) -> _Values:
-        return _Values(self.t if name == "t" else self.data[name])
+    def __getitem__(self, name: str) -> SimpleNamespace:
+        return SimpleNamespace(values=self.t if name == "t" else self.data[name])
 
     def to_dataset(self):
         """The run as an :class:`xarray.Dataset` (the sweep store's task file)."""
@@ -306,9 +300,8 @@ class _DriveCurves:
 
         data = {name: ("t", self.curves[name]) for name in (*CURVES, "members_in_average")}
         data["snapshot_log_energy"] = (("snapshot", "member"), self.snaps)
-        ds = xr.Dataset(data, coords={"t": self.t, "snapshot": self.t[self.snap]})
-        ds.attrs.update(attrs)
-        return ds
+        return xr.Dataset(data, coords={"t": self.t, "snapshot": self.t[self.snap]},
+                          attrs=dict(attrs))
 
 
 def _drive_grid(mot: PrescribedMotion, sched_period: float, t_max: float,
@@ -399,13 +392,11 @@ def drive_direct_run(system, mot: PrescribedMotion, epsilon: float, members: int
     t, spacing = _drive_grid(mot, sp, t_max, sample_dt)
     state0 = D.initial_states(table, mot, epsilon, members, run_generators(seed, runs)[run],
                               t_max)
-    c0 = time.process_time()
-    k0 = time.perf_counter()
+    c0, k0 = time.process_time(), time.perf_counter()
     E_p, W, counters, diag, name = simulate_driven(table, mot, state0, t, stop_ratio=stop,
                                                    max_events=max_events, kernel=kernel,
                                                    t_max=t_max)
-    kernel_s = time.perf_counter() - k0
-    cpu_s = time.process_time() - c0
+    kernel_s, cpu_s = time.perf_counter() - k0, time.process_time() - c0
     if spool is not None:
         from ..symbolic.numeric import compile_laws
 

@@ -74,29 +74,25 @@ def _silence_worker_logs() -> None:
 def _quiet_distributed() -> Iterator[None]:
     """Silence distributed's loggers while a client whose scheduler is gone closes (its
     reconnect loop logs ERROR tracebacks; the user gets one :class:`SchedulerError`)."""
-    loggers = _distributed_loggers()
-    levels = [lg.level for lg in loggers]
-    for lg in loggers:
+    levels = {lg: lg.level for lg in _distributed_loggers()}
+    for lg in levels:
         lg.setLevel(logging.CRITICAL + 1)
     try:
         yield
     finally:
-        for lg, level in zip(loggers, levels, strict=True):
+        for lg, level in levels.items():
             lg.setLevel(level)
-
-
-class _NoRegather(logging.Filter):
-    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
-    again elsewhere, so the user has nothing to do about them."""
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        return not str(record.msg).startswith("Couldn't gather")
 
 
 @contextlib.contextmanager
 def _no_regather_warnings() -> Iterator[None]:
+    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
+    again elsewhere, so the user has nothing to do about them."""
     client_log = logging.getLogger("distributed.client")
-    quiet = _NoRegather()
+
+    def quiet(record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith("Couldn't gather")
+
     client_log.addFilter(quiet)
     try:
         yield
@@ -300,6 +296,11 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
         status[key] = "stored"
         bar.update()
 
+    def ended(what: str, rerun: str) -> SchedulerError:
+        finished = sum(v == "stored" for v in status.values())
+        return SchedulerError(f"{what}; {finished} of {len(todo)} tasks finished and are kept "
+                              f"in {store.root}: rerun {rerun} to resume")
+
     try:
         if local or not todo:
             for t in todo:
@@ -322,11 +323,8 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
                 for fut in _as_completed(futures, watch, client.loop):
                     done(*_result(fut, watch))
             except _NoWorkersError:
-                finished = sum(v == "stored" for v in status.values())
-                raise SchedulerError(
-                    f"the dask scheduler {scheduler or '(local cluster)'} has had no worker "
-                    f"for {no_worker_timeout:g} s; {finished} of {len(todo)} tasks finished "
-                    f"and are kept in {store.root}: rerun once it has workers to resume") from None
+                raise ended(f"the dask scheduler {scheduler or '(local cluster)'} has had no "
+                            f"worker for {no_worker_timeout:g} s", "once it has workers") from None
             except (CancelledError, OSError) as exc:
                 # the client notices a dead scheduler a moment after a result fetch
                 # fails, so a closed comm counts as lost even while it says "running"
@@ -334,11 +332,8 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
                         or client.status not in ("running", "newly-created"))
                 if not lost:
                     raise  # a task's own error
-                finished = sum(v == "stored" for v in status.values())
-                raise SchedulerError(
-                    f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep; "
-                    f"{finished} of {len(todo)} tasks finished and are kept in {store.root}: "
-                    "rerun (with a running scheduler) to resume") from None
+                raise ended(f"lost the dask scheduler {scheduler or '(local cluster)'} mid-sweep",
+                            "(with a running scheduler)") from None
         return status
     finally:
         bar.close()
