@@ -80,11 +80,14 @@ def print_json(obj: Any) -> None:
 
 def api_arguments(args: argparse.Namespace, fn: Callable, **given: Any) -> dict[str, Any]:
     """The keyword arguments of the API function ``fn`` that the command has options of the
-    same name for (``--t-max`` is ``t_max``), as parsed, and ``given`` (options that need
-    converting first, such as ``--progress``) over them."""
+    same name for (``--t-max`` is ``t_max``), as parsed (``progress``: :func:`.output.progress`),
+    and ``given`` (options that need converting first) over them."""
     from ..api.runs import defaults
+    from .output import progress
 
-    return {**{k: getattr(args, k) for k in defaults(fn) if hasattr(args, k)}, **given}
+    names = defaults(fn)
+    return {**{k: getattr(args, k) for k in names if hasattr(args, k)},
+            **({"progress": progress(args)} if "progress" in names else {}), **given}
 
 
 # ---------------------------------------------------------------------- run commands
@@ -134,20 +137,21 @@ def add_ensemble_args(p: argparse.ArgumentParser, runner: Callable) -> None:
                              "(read it back with slowfast.open_results; default: none)")
 
 
-def run_command(args: argparse.Namespace, call: Callable[[BoundSystem], Any],
+def run_command(args: argparse.Namespace, fn: Callable[..., Any],
                 text: Callable[[Any, BoundSystem, dict[str, Any]], None], *,
+                given: Callable[[], dict[str, Any]] | None = None,
                 extra: Callable[[Any], dict[str, Any]] | None = None,
                 write: Callable[[Any], Callable[[str], object]] | None = None) -> int:
     """The one path of every run command: ``--out`` checked before any work, the system
-    bound from ``NAME --param``, the result of ``call(system)``, its summary (with the
-    parameters, and ``extra(result)``) printed as one JSON object (``--json``) or as
-    ``text(result, system, summary)``, then ``--out`` written: after the printing, so that a
-    failed write loses nothing. ``write(result)``: the writer (default ``to_netcdf``)."""
+    bound from ``NAME --param``, ``fn(system, **api_arguments(args, fn, **given()))``, its
+    summary (with the parameters, and ``extra(result)``) printed as one JSON object (``--json``)
+    or as ``text(result, system, summary)``, then ``--out`` written: after the printing, so
+    that a failed write loses nothing. ``write(result)``: the writer (default ``to_netcdf``)."""
     from .output import check_out, save
 
     check_out(args.out)
     system = bound_system(args)
-    result = call(system)
+    result = fn(system, **api_arguments(args, fn, **(given() if given else {})))
     summary = {**result.summary(), "parameters": dict(system.params),
                **(extra(result) if extra is not None else {})}
     if args.json:

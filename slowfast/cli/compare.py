@@ -22,7 +22,7 @@ from .common import (
     bound_system,
     describe,
 )
-from .output import progress, sweep_outputs
+from .output import sweep_outputs
 from .sweep_args import add_sweep_args
 
 
@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
                                        *(f"{system.name}_delta_ke_Eb{e:g}.png" for e in ensembles)))
     with accepting_stale(args.accept_stale):  # the run store that compare() opens
         cmp = compare(system, **api_arguments(
-            args, compare, ensembles=ensembles, store=out / "store", progress=progress(args),
+            args, compare, ensembles=ensembles, store=out / "store",
             masses=number_list("--masses", args.masses) if args.masses is not None else None))
     with sweep_outputs(out / "store", cmp.rows()):
         files = cmp.write_report(out)

@@ -14,12 +14,10 @@ from .common import (
     add_ensemble_args,
     add_lanes_arg,
     add_system_args,
-    api_arguments,
     describe,
     print_rates,
     run_command,
 )
-from .output import progress
 from .stress import ReplayAction
 
 
@@ -48,10 +46,6 @@ def counts(rs) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    def call(system):
-        return api_runs.direct_runs(system, **api_arguments(args, api_runs.direct_runs,
-                                                            progress=progress(args)))
-
     def text(rs, system, summary):
         print_rates(f"{system.name}: direct, m = {args.m:g}, E_b(0) = {args.ensemble} E, "
                     f"{args.runs} runs x {args.members} members", rs, None)
@@ -59,4 +53,4 @@ def run(args: argparse.Namespace) -> int:
               f"{summary['boundary_events']:.3e}, worst relative energy drift "
               f"{summary['max_energy_drift']:.2e}")
 
-    return run_command(args, call, text, extra=counts)
+    return run_command(args, api_runs.direct_runs, text, extra=counts)

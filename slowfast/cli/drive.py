@@ -24,12 +24,10 @@ from .common import (
     add_output_args,
     add_size_args,
     add_system_args,
-    api_arguments,
     describe,
     parse_params,
     run_command,
 )
-from .output import progress
 
 RATES = ("log_energy_rate", "mean_energy_rate", "variance_rate")
 
@@ -84,19 +82,17 @@ def _flag(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..arguments import named_as
 
-    def given(fn, **extra):  # parsed in the call: after --out and the system are checked
-        return api_arguments(args, fn, **extra,
-                             motion_values=parse_params(args.motion_param, "--motion-param"))
+    def given():  # parsed in the call: after --out and the system are checked
+        return {"motion_values": parse_params(args.motion_param, "--motion-param")}
 
     with named_as(_flag):
         api.check_epsilon(args.method, args.epsilon)
         api.check_stop_ratio(args.method, args.stop_ratio)
         if args.method == "theory":
-            return run_command(args, lambda system: api.drive_theory(
-                system, **given(api.drive_theory)), _theory_text, write=lambda th: th.to_json)
-        return run_command(args, lambda system: api.drive_runs(
-            system, **given(api.drive_runs, progress=progress(args))),
-            lambda rs, system, summary: _runs_text(args, rs, system))
+            return run_command(args, api.drive_theory, _theory_text, given=given,
+                               write=lambda th: th.to_json)
+        return run_command(args, api.drive_runs, given=given,
+                           text=lambda rs, system, summary: _runs_text(args, rs, system))
 
 
 def _theory_text(th, system, summary) -> None:

@@ -14,15 +14,7 @@ from __future__ import annotations
 import argparse
 
 from ..api import runs as api_runs
-from .common import (
-    add_ensemble_args,
-    add_system_args,
-    api_arguments,
-    describe,
-    print_rates,
-    run_command,
-)
-from .output import progress
+from .common import add_ensemble_args, add_system_args, describe, print_rates, run_command
 
 
 def register(sub) -> None:
@@ -44,13 +36,9 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    def call(system):
-        return api_runs.model_runs(system, **api_arguments(args, api_runs.model_runs,
-                                                           progress=progress(args)))
-
     def text(rs, system, summary):
         print_rates(f"{system.name}: model, E_b(0) = {args.ensemble} E, {args.runs} runs x "
                     f"{args.members} members, phase {args.phase}, initial {args.initial}, "
                     f"dt {float(rs.attrs['dt']):.4g}", rs, None)
 
-    return run_command(args, call, text)
+    return run_command(args, api_runs.model_runs, text)

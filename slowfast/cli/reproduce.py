@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out_dir)
     with accepting_stale(args.accept_stale):  # the run store that reproduce() opens
         rep = reproduce(**api_arguments(
-            args, reproduce, out_dir=out, progress=progress(args),
+            args, reproduce, out_dir=out,
             systems=None if args.systems is None else text_list("--systems", args.systems)))
     with sweep_outputs(out / "store", rep.rows()):  # a figure or the report fails: one line
         path = rep.write_report(out, portraits=not args.no_portraits,

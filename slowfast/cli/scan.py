@@ -22,7 +22,6 @@ from .common import (
     print_json,
     registry,
 )
-from .output import progress
 from .sweep_args import add_sweep_args
 
 
@@ -62,8 +61,7 @@ def run(args: argparse.Namespace) -> int:
         vary[key] = A.text_list(f"--vary {key}", vals)
     out = Path(args.out_dir)
     with accepting_stale(args.accept_stale):  # the run store that scan() opens
-        sc = scan(system.name, **api_arguments(
-            args, scan, params=params, vary=vary, out_dir=out, progress=progress(args),
+        sc = scan(system.name, **api_arguments(args, scan, params=params, vary=vary, out_dir=out,
             ensembles=A.number_list("--ensembles", args.ensembles)))
     if args.json:
         print_json({"system": sc.system, "rows": sc.rows})
