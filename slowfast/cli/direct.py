@@ -31,9 +31,9 @@ def register(sub) -> None:
     p.add_argument("--batch", type=int, default=d["batch"],
                    help="members simulated at once (memory; >= 1)")
     add_lanes_arg(p)
-    p.add_argument("--replay", action=ReplayAction, help="rerun a `slowfast stress` "
-                   "reproducer to its failing event instead (NAME and the other options are "
-                   "not needed); exit 1 if it fails again (default: none, a normal run)")
+    p.add_argument("--replay", action=ReplayAction, metavar="FILE", help="rerun a `slowfast "
+                   "stress` reproducer to its failing event instead (NAME and the other options "
+                   "are not needed); exit 1 if it fails again (default: none, a normal run)")
     p.set_defaults(func=run)
 
 

@@ -106,10 +106,6 @@ class ReplayAction(argparse.Action):
     not, 2 for a file that is not a reproducer.
     """
 
-    def __init__(self, option_strings, dest, **kwargs):
-        kwargs.setdefault("metavar", "FILE")
-        super().__init__(option_strings, dest, **kwargs)
-
     def __call__(self, parser, namespace, values, option_string=None):
         from ..errors import SlowfastError
 

@@ -30,6 +30,7 @@ import sympy as sp
 from scipy import optimize
 from sympy.core.function import AppliedUndef
 
+from ..arguments import arg as _arg
 from ..errors import ParameterError
 from ..spec.expressions import parse_expression
 from ..spec.symbols import t as t_symbol
@@ -40,12 +41,6 @@ GRID_PER_PERIOD = 4096
 PERIOD_TOL = 1e-9
 #: most grid points a check of an aperiodic motion may take (200 per unit time)
 MAX_GRID = 10**7
-
-
-def _arg(name: str) -> str:
-    from ..arguments import arg
-
-    return arg(name)
 
 
 def _fmt(x: float) -> str:

@@ -96,14 +96,10 @@ class DriveTheory:
         return self.log_energy_rate
 
     @property
-    def method(self) -> str:
-        return "theory"
-
-    @property
     def system(self) -> str:
         return str(self.attrs.get("system", ""))
 
-    label = "theory"
+    label = method = "theory"
 
     def summary(self) -> dict[str, object]:
         out: dict[str, object] = {k: _jsonable(v) for k, v in self.attrs.items()}

@@ -91,19 +91,12 @@ def stage_gains(system: System, params: Mapping[str, float],
     return out
 
 
-def _lambdify(expr: sp.Expr):
-    return sp.lambdify((Y_IN, Y_OUT), expr, "math")
-
-
-def _quad(f, a: float, b: float) -> tuple[float, float]:
-    """``scipy.integrate.quad`` whose round-off warning is kept as the error estimate."""
+def _phase_average(f, P: float) -> tuple[float, float]:
+    """The mean of ``f`` over ``[0, P]`` and its error by ``scipy.integrate.quad``, whose
+    round-off warning is kept as the error estimate."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", integrate.IntegrationWarning)
-        return integrate.quad(f, a, b, **QUAD)
-
-
-def _phase_average(f, P: float) -> tuple[float, float]:
-    val, err = _quad(f, 0.0, P)
+        val, err = integrate.quad(f, 0.0, P, **QUAD)
     return val / P, err / P
 
 
@@ -137,7 +130,8 @@ def theory(system: System, motion: PrescribedMotion, params: Mapping[str, float]
         return DriveTheory(0.0, 0.0, 0.0, attrs, zero, 0.0, notes)
     gains = stage_gains(system, p, derivation)
     P_s = float(codegen.substitute(sched.period, p))
-    fns = [(_lambdify(g.mean), _lambdify(g.second), _lambdify(g.mgf), g) for g in gains]
+    fns = [(*(sp.lambdify((Y_IN, Y_OUT), e, "math") for e in (g.mean, g.second, g.mgf)), g)
+           for g in gains]
     y = motion.y
 
     def pair(s: float, g: StageGain) -> tuple[float, float]:

@@ -124,17 +124,12 @@ def build_kernel(laws, motion: str | None = None) -> Kernel:
     from ..cache import specialise
 
     stem = laws.system.name.replace("-", "_")
-    if motion is None:
-        slow = specialise("slowfast.model.slow_springy", {"laws": laws.module.__name__},
-                          stem=f"springy_{stem}")
-        kernel_stem = f"model_{stem}"
-    else:
-        slow = specialise("slowfast.model.slow_prescribed",
-                          {"laws": laws.module.__name__, "motion": motion},
-                          stem=f"prescribed_{stem}")
-        kernel_stem = f"driven_{stem}"
+    law, kind, binds = (("springy", "model", {}) if motion is None
+                        else ("prescribed", "driven", {"motion": motion}))
+    slow = specialise(f"slowfast.model.slow_{law}", {"laws": laws.module.__name__, **binds},
+                      stem=f"{law}_{stem}")
     mod = specialise("slowfast.model.kernel_template",
-                     {"laws": laws.module.__name__, "slow": slow.__name__}, stem=kernel_stem)
+                     {"laws": laws.module.__name__, "slow": slow.__name__}, stem=f"{kind}_{stem}")
     return Kernel(mod.advance, mod.split, slow)
 
 

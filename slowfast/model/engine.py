@@ -203,7 +203,8 @@ class Model:
         self.kernel = K.build_kernel(self.laws)
         self._omega = bar_frequency(self.laws)
         self.bar = system.bar_potential(self.params)
-        self._leaky = self._leaky_tables()
+        assert all(isinstance(system.components[s], Leaky) for s in self.laws.capture_source)
+        self._leaky = leaky_tables(self.laws)
 
     # ------------------------------------------------------------------ numbers
     @property
@@ -215,12 +216,6 @@ class Model:
     def default_dt(self, conventions: Conventions | None = None) -> float:
         c = conventions or Conventions()
         return float(c.dt) if c.dt is not None else self.bar_period / c.steps_per_period
-
-    def _leaky_tables(self) -> dict[int, dict[str, object]]:
-        """Per trapped component: its leaky partner, volumes and the label CDF table."""
-        for src in self.laws.capture_source:
-            assert isinstance(self.system.components[src], Leaky)
-        return leaky_tables(self.laws)
 
     # ------------------------------------------------------------------ initial state
     def initial_state(self, rng: np.random.Generator, fraction: float, members: int,
