@@ -60,31 +60,29 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
         row = DriveRow(system, drive.motion, method, reference=drive.reference)
         if method == "theory":
             try:
-                theory = drive_theory(system, motion=drive.motion, period=drive.period)
+                res = drive_theory(system, motion=drive.motion, period=drive.period)
             except ParameterError as exc:
                 row.note = str(exc)
                 rows.append(row)
                 continue
-            row.rates = {k: getattr(theory, k) for k in RATE_KEYS}
-            theory.to_json(out / f"{system}_driven_{index}_theory.json")
-            results.append(theory)
+            res.to_json(out / f"{system}_driven_{index}_theory.json")
         else:
             direct = method == "direct"
             members, runs, t_max = (drive.direct_sizes if direct else drive.sizes)(quick)
-            rs = drive_runs(system, motion=drive.motion, members=members, runs=runs,
-                            t_max=t_max, seed=seed, period=drive.period, progress=progress,
-                            **(dict(method="direct", epsilon=drive.epsilon,
-                                    stop_ratio=drive.stop_ratio) if direct else {}))
-            rs.to_netcdf(out / f"{system}_driven_{index}_{method}.nc")
+            res = drive_runs(system, motion=drive.motion, members=members, runs=runs,
+                             t_max=t_max, seed=seed, period=drive.period, progress=progress,
+                             **(dict(method="direct", epsilon=drive.epsilon,
+                                     stop_ratio=drive.stop_ratio) if direct else {}))
+            res.to_netcdf(out / f"{system}_driven_{index}_{method}.nc")
             row.members, row.runs, row.t_max = members, runs, t_max
-            row.rates = {k: getattr(rs, k) for k in RATE_KEYS}
-            row.errors = {k: getattr(rs, f"{k}_sem") for k in RATE_KEYS}
+            row.errors = {k: getattr(res, f"{k}_sem") for k in RATE_KEYS}
             if direct:
                 row.note = (f"epsilon {drive.epsilon:g}, stop ratio "
-                            f"{float(rs.attrs['stop_ratio']):.3g} "
-                            f"({int(rs.attrs['count_stopped_members'])} stopped; fits end at "
-                            f"t = {float(rs.windows[:, 1].min()):g} or later)")
-            results.append(rs)
+                            f"{float(res.attrs['stop_ratio']):.3g} "
+                            f"({int(res.attrs['count_stopped_members'])} stopped; fits end at "
+                            f"t = {float(res.windows[:, 1].min()):g} or later)")
+        row.rates = {k: getattr(res, k) for k in RATE_KEYS}
+        results.append(res)
         row.wall_s = time.perf_counter() - t0
         rows.append(row)
     return rows, results

@@ -110,10 +110,8 @@ def scan(system: BoundSystem | System | str, *, params: Mapping[str, float] | No
                       workers=workers, local=local, progress=progress_enabled(progress))
         rows = []
         for v, ts in plan.items():
-            fit = {"threshold": 1.0, "fit_start": 0.0}
-            if v.key in FIT_KEYS:
-                fit[v.key] = float(v.value)
-            rs = runset([kept.get(t) for t in ts], fit["threshold"], fit["fit_start"])
+            fit = {v.key: float(v.value)} if v.key in FIT_KEYS else {}  # else runset's defaults
+            rs = runset([kept.get(t) for t in ts], **fit)
             rows.append({"variant": v.label, "ensemble": v.ensemble, "rate_mean": rs.rate_mean,
                          "rate_sem": rs.rate_sem, **{k: getattr(rs, k) for k in SPREAD},
                          "fit_T": float(sum(rs.fit_T) / len(rs.fit_T)),

@@ -70,10 +70,8 @@ def run(args: argparse.Namespace) -> int:
     from ..direct.stress.campaign import markdown_table
 
     registry()  # a plugin that failed to load is a warning, before any work
-    quiet = args.quiet
-
     def log(msg):
-        if not quiet:
+        if not args.quiet:
             print(f"slowfast stress: {msg}", file=sys.stderr, flush=True)
 
     def progress(s):

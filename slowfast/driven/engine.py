@@ -129,8 +129,7 @@ def control_turns(system: System, laws: NumericLaws) -> list[float]:
                                                bounds=(a, b), method="bounded",
                                                options={"xatol": 1e-13})
                 yc = float(res.x)
-                near = [k for k in exact if abs(k - yc) < 1e-7]
-                out.append(near[0] if near else yc)
+                out.append(next((k for k in exact if abs(k - yc) < 1e-7), yc))
     return sorted(set(out))
 
 
@@ -159,8 +158,7 @@ class DrivenModel:
         self.system = system
         self.laws = laws or compile_laws(system, params)
         self.params = dict(self.laws.params)
-        lo, hi = self.laws.y_range
-        motion.check(lo, hi, system.name, t_max)
+        motion.check(*self.laws.y_range, system.name, t_max)
         self.motion = motion
         self.t_max = t_max
         self.breaks, self.mperiod = path_breaks(system, self.laws, motion, t_max)
@@ -207,8 +205,7 @@ class DrivenModel:
         ist[:, K.COMP] = comp
         for c in range(n_comp):
             if laws.kinds[c] != 2:
-                sel = comp == c
-                fs[sel, K.LOGJ] = 0.5 * laws.d * math.log(E0) + laws.logG(c, y0)
+                fs[comp == c, K.LOGJ] = 0.5 * laws.d * math.log(E0) + laws.logG(c, y0)
         fs[:, K.THETA] = rng.exponential(1.0, members)
         seeds = rng.integers(0, np.iinfo(np.uint64).max, size=members, dtype=np.uint64,
                              endpoint=True)

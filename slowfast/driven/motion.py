@@ -448,10 +448,8 @@ def _derived_period(expr: sp.Expr) -> float | None:
         per = sp.periodicity(expr, t_symbol)
     except (NotImplementedError, ValueError, TypeError, RecursionError):
         return None
-    if per is None or per == 0:
-        return None
     try:
-        P = float(per)
+        P = float(per)  # None: TypeError; 0 is refused below
     except (TypeError, ValueError):
         return None
     return P if math.isfinite(P) and P > 0 else None

@@ -40,7 +40,7 @@ from ..spec.symbols import y as y_symbol
 from ..symbolic import codegen
 from ..symbolic.derive import Derivation
 from .motion import PrescribedMotion
-from .results import DriveTheory
+from .results import RATES, DriveTheory
 
 QUAD = {"limit": 400, "epsabs": 1e-15, "epsrel": 1e-12}
 
@@ -125,9 +125,8 @@ def theory(system: System, motion: PrescribedMotion, params: Mapping[str, float]
         notes = ["every component is ergodic and nothing switches: J is conserved and "
                  "E_p(t) = (J/V(y(t)))^(2/d) stays bounded, so every rate is 0 in the "
                  "adiabatic limit"]
-        zero = {"order": 2, "log_energy_rate": 0.0, "mean_energy_rate": 0.0,
-                "variance_rate": 0.0}
-        return DriveTheory(0.0, 0.0, 0.0, attrs, zero, 0.0, notes)
+        return DriveTheory(0.0, 0.0, 0.0, attrs, {"order": 2, **dict.fromkeys(RATES, 0.0)}, 0.0,
+                           notes)
     gains = stage_gains(system, p, derivation)
     P_s = float(codegen.substitute(sched.period, p))
     fns = [(*(sp.lambdify((Y_IN, Y_OUT), e, "math") for e in (g.mean, g.second, g.mgf)), g)
@@ -184,11 +183,9 @@ def small_amplitude(gains: list[StageGain], motion: PrescribedMotion, P_s: float
         lagsym = sp.Symbol(f"L_{g.index}", positive=True)
         values[C(lagsym)] = autocorrelation(motion, ybar, g.length)
         values[lagsym] = g.length
-        mean = g.mean.subs(sub)
-        var_ = (g.second - g.mean**2).subs(sub)
-        lmgf = sp.log(g.mgf).subs(sub)
-        for key, e in (("log_energy_rate", mean), ("variance_rate", var_),
-                       ("mean_energy_rate", lmgf)):
+        for key, e in (("log_energy_rate", g.mean), ("variance_rate", g.second - g.mean**2),
+                       ("mean_energy_rate", sp.log(g.mgf))):
+            e = e.subs(sub)
             q = sp.diff(e, eps, 2).subs(eps, 0) / 2  # coefficient of s**2, a quadratic form
             q = sp.expand(sp.nsimplify(sp.simplify(q), rational=False))
             poly = sp.Poly(q, a, b)
@@ -199,8 +196,7 @@ def small_amplitude(gains: list[StageGain], motion: PrescribedMotion, P_s: float
                               "note": "rate(s) ~ coefficient * s**2 for y = about + s*(y(t) - "
                                       "about); C(tau) = <u(t) u(t+tau)>, L_i the stage lengths"}
     for key, expr in total.items():
-        coef = float(expr.subs(values))
-        out[key] = coef
+        out[key] = float(expr.subs(values))
         out[f"{key}_formula"] = sp.sstr(sp.N(expr, 8))
     return out
 
@@ -209,13 +205,9 @@ def rate_curve(system: System, motion: PrescribedMotion, scales: np.ndarray,
                params: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
     """The three rates for the motion's deviation from its mean scaled by each of ``scales``."""
     ybar = motion.mean()
-    out = {k: [] for k in ("log_energy_rate", "mean_energy_rate", "variance_rate")}
     D = Derivation(system)
-    for s in scales:
-        th = theory(system, motion.scaled(float(s), ybar), params, D)
-        for k in out:
-            out[k].append(getattr(th, k))
-    return {k: np.array(v) for k, v in out.items()}
+    ths = [theory(system, motion.scaled(float(s), ybar), params, D) for s in scales]
+    return {k: np.array([getattr(th, k) for th in ths]) for k in RATES}
 
 
 __all__ = ["NoClosedFormError", "autocorrelation", "rate_curve", "small_amplitude", "stage_gains",

@@ -252,10 +252,9 @@ class Model:
                                + [e["V_ell"](y[i]) if vol else 1.0 for e in held.values()], u[i])
         start_labels(laws, self._leaky, comp, y, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
-        kinds = laws.kinds
         for i in range(members):
             c = comp[i]
-            if kinds[c] != 2:
+            if laws.kinds[c] != 2:
                 fs[i, K.LOGJ] = 0.5 * laws.d * math.log(Ep[i]) + laws.logG(c, y[i])
         fs[:, K.THETA] = rng.exponential(1.0, members)
         seeds = rng.integers(0, np.iinfo(np.uint64).max, size=members, dtype=np.uint64,

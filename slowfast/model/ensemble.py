@@ -24,7 +24,7 @@ from ..analysis.rates import fit_rate, fit_window_end
 from ..analysis.results import RunSet, param_attrs
 from ..errors import ParameterError
 from ..symbolic.numeric import NumericLaws
-from .engine import Conventions, Model, bar_frequency
+from .engine import COUNTERS, Conventions, Model, bar_frequency
 
 
 def default_sample_dt(model: Model | NumericLaws) -> float:
@@ -86,12 +86,10 @@ def single_run(model: Model, rng: np.random.Generator, fraction: float, members:
     per_member = None
     if keep_members:
         from ..analysis.members import concat_chunks
-        from ._kernels import N_CAPTURE, N_RELEASE, N_SPLIT
 
         per_member = concat_chunks(kept)
-        per_member.update(n_captures=state.counts[:, N_CAPTURE].copy(),
-                          n_releases=state.counts[:, N_RELEASE].copy(),
-                          n_splits=state.counts[:, N_SPLIT].copy())
+        per_member.update({f"n_{k}": state.counts[:, COUNTERS[k]].copy()
+                           for k in ("captures", "releases", "splits")})
         first = ch.samples.diagnostics["first_capture_t"]
         per_member["first_capture_t"] = np.where(first < 0, np.nan, first)
     return RunCurves(dke[:j], se[:j], eb[:j], j, int(c["steps"]),
@@ -120,21 +118,16 @@ def run_ensemble(model: Model, fraction: float, members: int, runs: int, t_max: 
     n_t = int(np.floor(t_max / dts + 1e-9)) + 1
     t_all = np.arange(n_t) * dts
     curves, ses, ebs = (np.full((runs, n_t), np.nan) for _ in range(3))
-    fits = []
-    steps = events = 0
-    max_j = max_e = 0.0
+    fits, ones = [], []
     t0 = time.perf_counter()
     member_time = 0.0
     for r, rng in enumerate(run_generators(seed, runs)):
         one = single_run(model, rng, fraction, members, t_all, conv, until_fit, threshold,
                          fit_start, chunk_samples)
+        ones.append(one)
         j = one.samples
         curves[r, :j], ses[r, :j], ebs[r, :j] = one.delta_ke, one.delta_ke_se, one.mean_Eb
         member_time += members * t_all[j - 1]
-        steps += one.steps
-        events += one.events
-        max_j = max(max_j, one.max_J_drift)
-        max_e = max(max_e, one.max_energy_drift)
         fits.append(fit_rate(t_all[:j], curves[r, :j], threshold, fit_start))
         if progress is not None:
             progress(1)
@@ -145,8 +138,10 @@ def run_ensemble(model: Model, fraction: float, members: int, runs: int, t_max: 
         "until_fit": bool(until_fit), "fit_start": float(fit_start), "sample_dt": dts,
         "dt": model.default_dt(conv), **{f"convention_{k}": v for k, v in conv.as_dict().items()},
         **param_attrs(model.params), "version": __version__, "wall_time_s": wall,
-        "member_time": member_time, "steps": int(steps), "events": int(events),
-        "max_J_drift": max_j, "max_energy_drift": max_e}
+        "member_time": member_time, "steps": sum(o.steps for o in ones),
+        "events": sum(o.events for o in ones),
+        "max_J_drift": max(0.0, *(o.max_J_drift for o in ones)),
+        "max_energy_drift": max(0.0, *(o.max_energy_drift for o in ones))}
     return RunSet(t_all, curves, ses, ebs, fits, attrs, threshold)
 
 
