@@ -70,10 +70,8 @@ def run(args: argparse.Namespace) -> int:
     from ..direct.stress.campaign import markdown_table
 
     registry()  # a plugin that failed to load is a warning, before any work
-    quiet = args.quiet
-
     def log(msg):
-        if not quiet:
+        if not args.quiet:
             print(f"slowfast stress: {msg}", file=sys.stderr, flush=True)
 
     def progress(s):
@@ -105,10 +103,6 @@ class ReplayAction(argparse.Action):
     system and every other option. Exit status 1 if the violation happens again, 0 if
     not, 2 for a file that is not a reproducer.
     """
-
-    def __init__(self, option_strings, dest, **kwargs):
-        kwargs.setdefault("metavar", "FILE")
-        super().__init__(option_strings, dest, **kwargs)
 
     def __call__(self, parser, namespace, values, option_string=None):
         from ..errors import SlowfastError

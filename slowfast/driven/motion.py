@@ -30,6 +30,7 @@ import sympy as sp
 from scipy import optimize
 from sympy.core.function import AppliedUndef
 
+from ..arguments import arg as _arg
 from ..errors import ParameterError
 from ..spec.expressions import parse_expression
 from ..spec.symbols import t as t_symbol
@@ -40,12 +41,6 @@ GRID_PER_PERIOD = 4096
 PERIOD_TOL = 1e-9
 #: most grid points a check of an aperiodic motion may take (200 per unit time)
 MAX_GRID = 10**7
-
-
-def _arg(name: str) -> str:
-    from ..arguments import arg
-
-    return arg(name)
 
 
 def _fmt(x: float) -> str:
@@ -453,10 +448,8 @@ def _derived_period(expr: sp.Expr) -> float | None:
         per = sp.periodicity(expr, t_symbol)
     except (NotImplementedError, ValueError, TypeError, RecursionError):
         return None
-    if per is None or per == 0:
-        return None
     try:
-        P = float(per)
+        P = float(per)  # None: TypeError; 0 is refused below
     except (TypeError, ValueError):
         return None
     return P if math.isfinite(P) and P > 0 else None
