@@ -229,11 +229,8 @@ def _bar_potential(table: Table, E: float):
     from ..spec.orbit import BarPotential
 
     w = table.wall
-    if w is None:
-        raise ParameterError(f"table {table.name} has no slow wall: build it from its "
-                             "description (slowfast.direct.system_table)")
-    if isinstance(w, Harmonic):
-        return BarPotential.harmonic_spring(w.k, E)
+    if w is None or isinstance(w, Harmonic):  # a missing wall: Table.k refuses it
+        return BarPotential.harmonic_spring(table.k, E)
     lo, hi = w.reach(E)
     walls = (math.isfinite(w.held[0]), math.isfinite(w.held[1]))
     # U is least at the rest, or, linear, at the end it falls towards (held by the gas)

@@ -299,13 +299,10 @@ class Table:
             nx, ny = -dy / nrm, dx / nrm
             segs[i] = (s.x0, s.y0, s.x1, s.y1, nx, ny, 2.0 / (nx * nx + ny * ny),
                        1.0 / (dx * dx + dy * dy))
-        arcs = np.zeros(len(self.arcs), ARC)
-        for j, a in enumerate(self.arcs):
-            arcs[j] = (a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
-                       math.cos(a.theta1), math.sin(a.theta1), a.theta1 - a.theta0 > math.pi)
-        disks = np.zeros(len(self.disks), DISK)
-        for j, c in enumerate(self.disks):
-            disks[j] = (c.cx, c.cy, c.r)
+        arcs = np.array([(a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
+                          math.cos(a.theta1), math.sin(a.theta1), a.theta1 - a.theta0 > math.pi)
+                         for a in self.arcs], ARC)
+        disks = np.array([(c.cx, c.cy, c.r) for c in self.disks], DISK)
         gap = self.gaps[0] if self.gaps else None
         k = self.wall.k if isinstance(self.wall, Harmonic) else math.nan
         return PackedTable(segs, arcs, disks, k, int(self.d), self.bar, gap,

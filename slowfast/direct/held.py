@@ -211,18 +211,6 @@ def _value(expr: sp.Expr, system: System, p: Mapping[str, float], yy: float) -> 
     return float(sp.sympify(expr).subs(sub).subs(y_symbol, yy).evalf())
 
 
-def _range(system: System, p: Mapping[str, float], table: Table) -> tuple[float, float]:
-    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
-    return max(lo, tlo), min(hi, thi)
-
-
-def check_points(system: System, p: Mapping[str, float], table: Table,
-                 points: int) -> list[float]:
-    """``points`` bar positions spread over the reachable range, inside the table's."""
-    lo, hi = _range(system, p, table)
-    return [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
-
-
 def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                  at: Sequence[float] = (), samples: int = 200_000, flights: int = 20_000,
                  seed: int = 0, dynamics: bool = False) -> list[Row]:
@@ -241,7 +229,8 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         return [_refused(v, why) for v in volumes] + (
             [_refused("energy", why), _refused("containment", why)] if dynamics else [])
     table = system_table(system, p)
-    lo, hi = _range(system, p, table)
+    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
+    lo, hi = max(lo, tlo), min(hi, thi)
     for yy in at:
         if not (lo < yy < hi):
             raise ParameterError(f"bar position y = {yy} must lie in the reachable range "
@@ -255,7 +244,8 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         other_d = (f"the table is d = {table.d} and the description d = {system.d}: its "
                    "volumes are not measured on this table")
         rows += [_refused(v, other_d) for v in volumes]
-    for yy in sorted({*check_points(system, p, table, points), *map(float, at)}):
+    spread = [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
+    for yy in sorted({*spread, *map(float, at)}):
         area, da = _free_area(table, yy, samples, rng)
         want = float(table.area_fn(yy))
         rows.append(Row("area", yy, area, want, _mc(area, da, want), da,

@@ -16,6 +16,7 @@ This module imports no numba until a kernel runs.
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -116,10 +117,6 @@ def bar_reach(state0: np.ndarray, m: float, k: float) -> np.ndarray:
     return np.sqrt(E2 / k) * (1.0 + 1e-9) if k > 0 else np.abs(Y)
 
 
-def _wall_of(packed) -> str:
-    return getattr(packed, "wall_kind", None) or HARMONIC
-
-
 def _table_for(hooks: str, packed) -> str | None:
     """The table's module where ``hooks`` binds ``table`` (else nothing to bind)."""
     from .toolkit import bind_names, table_module
@@ -149,7 +146,7 @@ def run_springy(kernel: Kernel, packed, opt: tuple, state0: np.ndarray, t_grid: 
     (K, bits)``: the kernel's lanes version. A kernel not written for the table's slow wall
     (``Kernel.walls``) leaves every member to the generic kernel.
     """
-    if not kernel.supports(_wall_of(packed)):
+    if not kernel.supports(getattr(packed, "wall_kind", None) or HARMONIC):
         kernel = GENERIC
     _run(kernel, packed, opt, None, state0, t_grid, out, tally, lanes, build)
 
@@ -229,11 +226,8 @@ def driven_kernel(name: str | None) -> tuple[str, Callable[..., None]]:
         with contextlib.suppress(ParameterError):
             own = get(name)
     kernel = own if own.driven_hooks is not None else GENERIC
-
-    def fn(packed, run, wall, state0, t_grid, out, tally):
-        run_prescribed(kernel, packed, run, wall, state0, t_grid, out, tally)
-
-    return ("generic" if kernel is GENERIC else f"{kernel.name}:driven"), fn
+    return ("generic" if kernel is GENERIC else f"{kernel.name}:driven"), functools.partial(
+        run_prescribed, kernel)
 
 
 def simulate_driven(table, motion, state0: np.ndarray, t_grid: np.ndarray, *,
@@ -322,11 +316,7 @@ def lanes_kernel(name: str, K: int | None = None, bits: int | None = None
 
     kernel = get(name)
     width = ln.lane_width(kernel, K or ln.DEFAULT_WIDTH, bits or ln.DEFAULT_BITS)
-
-    def run(packed, opt, state0, t_grid, out, tally):
-        run_springy(kernel, packed, opt, state0, t_grid, out, tally, lanes=width)
-
-    return run
+    return functools.partial(run_springy, kernel, lanes=width)
 
 
 def lane_parts(name: str, packed) -> tuple[str, str, tuple, str | None]:

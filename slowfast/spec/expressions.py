@@ -60,7 +60,6 @@ FUNCTIONS: dict[str, tuple[Callable[..., sp.Expr], tuple[int, ...]]] = {
 #: Names that are numbers.
 CONSTANTS: dict[str, sp.Expr] = {"pi": sp.pi, "E": sp.E}
 
-_BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
 _APPLY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
           ast.Div: operator.truediv}
 _REFUSED = {
@@ -172,10 +171,10 @@ class _Builder:
             raise _RefusedError(f"the operator {_OPERATORS.get(type(node.op), '?')}")
         if isinstance(node, ast.BinOp):
             op = type(node.op)
-            if op not in _BINARY:
-                raise _RefusedError(f"the operator {_OPERATORS.get(op, op.__name__)}")
             if op is ast.Pow:
                 return self.power(node, depth)
+            if op not in _APPLY:
+                raise _RefusedError(f"the operator {_OPERATORS.get(op, op.__name__)}")
             return _APPLY[op](self.build(node.left, depth + 1), self.build(node.right, depth + 1))
         if isinstance(node, ast.Call):
             return self.call(node, depth)

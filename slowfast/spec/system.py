@@ -138,8 +138,7 @@ class System:
                 raise DescriptionError(f"{self.name}: duplicate {kind} names in {names}")
         if not self.components:
             raise DescriptionError(f"{self.name}: a system needs at least one component")
-        canonical = {p.name: p.symbol for p in self.parameters}
-        canonical.update({y_symbol.name: y_symbol, w_symbol.name: w_symbol})
+        canonical = {**self.symbols, y_symbol.name: y_symbol, w_symbol.name: w_symbol}
         for where, expr in self._expressions():
             extra = {s.name for s in expr.free_symbols} - set(canonical)
             if extra:
@@ -175,12 +174,12 @@ class System:
     def _check_rules(self) -> None:
         kinds = {c.name: type(c) for c in self.components}
 
-        def need(name: str, kind: type, rule: str) -> None:
+        def need(name: str, kind: type, rule: str, wrong: str = "") -> None:
             if name not in kinds:
                 raise DescriptionError(f"{self.name}: {rule} names unknown component {name!r}")
             if kinds[name] is not kind:
-                raise DescriptionError(f"{self.name}: {rule} needs {name!r} to be "
-                                       f"{kind.__name__}, not {kinds[name].__name__}")
+                raise DescriptionError(f"{self.name}: " + (wrong or f"{rule} needs {name!r} to "
+                                       f"be {kind.__name__}, not {kinds[name].__name__}"))
 
         schedules = [r for r in self.rules if isinstance(r, Schedule)]
         if len(schedules) > 1:
@@ -188,12 +187,8 @@ class System:
         for r in self.rules:
             if isinstance(r, Schedule):
                 for c in r.components:
-                    if c not in kinds:
-                        raise DescriptionError(f"{self.name}: schedule names unknown "
-                                               f"component {c!r}")
-                    if kinds[c] is not Ergodic:
-                        raise DescriptionError(f"{self.name}: scheduled components must be "
-                                               f"Ergodic, {c!r} is not")
+                    need(c, Ergodic, "schedule",
+                         f"scheduled components must be Ergodic, {c!r} is not")
             elif isinstance(r, LeakyCapture):
                 need(r.source, Leaky, "LeakyCapture.source")
                 need(r.target, Trapped, "LeakyCapture.target")

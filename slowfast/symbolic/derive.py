@@ -150,9 +150,7 @@ class Derivation:
         key = (name, tuple(sorted(params.items())))
         cache = self.__dict__.setdefault("_tables", {})
         if key not in cache:
-            lo, hi = self.system.reachable_range(params)
-            pad = 0.01 * (hi - lo)
-            lo, hi = lo - pad, hi + pad
+            lo, hi = padded_range(self.system, params)
             law = self.components[name]
             g_expr = _numeric(law.dlogG, self.system, params)
             g = sp.lambdify(y, g_expr, "numpy")
@@ -210,6 +208,13 @@ def _integrate_log(g: sp.Expr, name: str) -> tuple[sp.Expr, bool]:
         except (NotImplementedError, ValueError):  # pragma: no cover - sympy gave up
             pass
     return sp.Function(f"G_{name}")(y), False
+
+
+def padded_range(system: System, params: Mapping[str, float]) -> tuple[float, float]:
+    """The reachable range padded by 1% on each side, where the numeric tables reach."""
+    lo, hi = system.reachable_range(params)
+    pad = 0.01 * (hi - lo)
+    return lo - pad, hi + pad
 
 
 def _numeric(expr: sp.Expr, system: System, params: Mapping[str, float]) -> sp.Expr:

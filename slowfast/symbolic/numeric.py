@@ -20,7 +20,7 @@ from ..errors import ParameterError
 from ..spec import System
 from ..spec.symbols import v, w, y
 from . import codegen, quadrature
-from .derive import Derivation
+from .derive import Derivation, padded_range
 from .tables import CubicTable, build_table, reader_source
 
 KIND_CODES = {"ergodic": 0, "leaky": 1, "trapped": 2}
@@ -105,18 +105,11 @@ def component_table(D: Derivation, name: str, rho: object, params: Mapping[str, 
     breakpoints at every kink of ``g`` and ``rho``; ``log G`` is anchored at
     ``y = 0`` (``G(0) = 1``) as the closed forms are.
     """
-    system = D.system
-    lo, hi = system.reachable_range(params)
-    pad = 0.01 * (hi - lo)
-    lo, hi = lo - pad, hi + pad
     sub = dict(params)
     exprs = [codegen.substitute(D.components[name].dlogG, sub),
              codegen.substitute(rho if rho is not None else sp.Integer(0), sub)]
-    funcs = [sp.lambdify(y, e, "numpy") for e in exprs]
-    kinks = sorted({k for e in exprs for k in quadrature.kinks(e, y, lo, hi)})
-    return build_table(("g", "rho"), funcs, lo, hi, kinks,
-                       integrals=[("logG", 0, 0.0, None), ("Q", 0, 0.0, -2.0 / system.d)],
-                       cells=cells, tol=tol)
+    return _table(("g", "rho"), exprs, *padded_range(D.system, params),
+                  [("logG", 0, 0.0, None), ("Q", 0, 0.0, -2.0 / D.system.d)], cells, tol)
 
 
 def hazard_table(D: Derivation, rule: int, params: Mapping[str, float],
@@ -127,17 +120,18 @@ def hazard_table(D: Derivation, rule: int, params: Mapping[str, float],
     the low end of the reachable range (padded by 1% as the component tables), and
     the zeros of ``rho`` join the kinks as breakpoints (``max`` switches there).
     """
-    system = D.system
-    lo, hi = system.reachable_range(params)
-    pad = 0.01 * (hi - lo)
-    lo, hi = lo - pad, hi + pad
+    lo, hi = padded_range(D.system, params)
     rho = codegen.substitute(D.captures[rule].rate_density, dict(params))
-    exprs = [sp.Max(0, rho), sp.Max(0, -rho)]
+    return _table(("rho+", "rho-"), [sp.Max(0, rho), sp.Max(0, -rho)], lo, hi,
+                  [("R+", 0, lo, None), ("R-", 1, lo, None)], cells, tol)
+
+
+def _table(names: tuple[str, str], exprs: list, lo: float, hi: float, integrals: list,
+           cells: int, tol: float) -> CubicTable:
+    """:func:`.tables.build_table` of the numeric ``exprs`` in ``y``, cut at their kinks."""
     funcs = [sp.lambdify(y, e, "numpy") for e in exprs]
     kinks = sorted({k for e in exprs for k in quadrature.kinks(e, y, lo, hi)})
-    return build_table(("rho+", "rho-"), funcs, lo, hi, kinks,
-                       integrals=[("R+", 0, lo, None), ("R-", 1, lo, None)], cells=cells,
-                       tol=tol)
+    return build_table(names, funcs, lo, hi, kinks, integrals=integrals, cells=cells, tol=tol)
 
 
 def compile_laws(system: System, params: Mapping[str, float] | None = None,
@@ -259,8 +253,8 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
         parts.append(codegen.function_source(name, expr, args, sub))
         return name
 
-    def reader(name: str, table: CubicTable, cols, prefix: str) -> str:
-        src, arr = reader_source(name, table, cols, prefix)
+    def reader(name: str, *args, source=reader_source) -> str:
+        src, arr = source(name, *args)
         parts.append(src)
         arrays.update(arr)
         return name
@@ -291,9 +285,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
             if law.G_closed:
                 fn(f"logG_{i}", _log(law.G))
             else:
-                src, arr = _hermite_source(f"logG_{i}", D.logG_table(law.name, p), f"H{i}")
-                parts.append(src)
-                arrays.update(arr)
+                reader(f"logG_{i}", D.logG_table(law.name, p), f"H{i}", source=_hermite_source)
             force.append(fn(f"force_{i}", [law.dlogG, rho]))
             if law.G_closed:
                 q = law.G ** sp.Rational(-2, system.d)

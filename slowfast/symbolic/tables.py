@@ -155,26 +155,20 @@ def build_table(names: Sequence[str], funcs: Sequence[Callable[[np.ndarray], np.
     data = _panel_data(F, n_f, integrals, a, b)
 
     for _round in range(max_rounds + 1):
-        h = b - a
-        coefs, errs, scale = [], [], []
+        floor = max(tol, 100 * np.finfo(float).eps)
+        coefs = [data[f"c{k}"] for k in range(n_f)]
+        errs = [data[f"e{k}"] for k in range(n_f)]
+        scale = [max(float(data[f"m{k}"].max()), 0.0) for k in range(n_f)]
         split = np.zeros(len(a), dtype=bool)
         for k in range(n_f):
-            c, e, noise, fmax = data[f"c{k}"], data[f"e{k}"], data[f"n{k}"], data[f"m{k}"]
-            coefs.append(c)
-            errs.append(e)
-            top = float(fmax.max())
-            scale.append(top if top >= 0.0 else 0.0)
-            need = (e > max(tol, 100 * np.finfo(float).eps) * max(scale[-1], 1e-300)) & (
-                e > 8.0 * noise)
-            split |= need
+            split |= (errs[k] > floor * max(scale[k], 1e-300)) & (errs[k] > 8.0 * data[f"n{k}"])
         # integral columns (cumulative: they need the whole panel set) join the test
-        icols = []
-        for i, (_name, k, anchor, power) in enumerate(integrals):
-            c, e, sc = _integral_column(F, k, a, b, anchor, power, data[f"panel{i}"],
-                                        data[f"q{i}"], data[f"da{i}"], data[f"db{i}"])
-            icols.append((c, e, sc))
-            split |= e > max(tol, 100 * np.finfo(float).eps) * max(sc, 1e-300)
-        split &= h > 2.0 * min_width
+        icols = [_integral_column(F, k, a, b, anchor, power, data[f"panel{i}"], data[f"q{i}"],
+                                  data[f"da{i}"], data[f"db{i}"])
+                 for i, (_name, k, anchor, power) in enumerate(integrals)]
+        for _c, e, sc in icols:
+            split |= e > floor * max(sc, 1e-300)
+        split &= b - a > 2.0 * min_width
         if not split.any() or _round == max_rounds or len(a) + split.sum() > max_panels:
             break
         mid = 0.5 * (a + b)
@@ -187,21 +181,13 @@ def build_table(names: Sequence[str], funcs: Sequence[Callable[[np.ndarray], np.
         a, b, cell = a[order], b[order], cell[order]
         data = {key: np.concatenate([v[~split], fresh[key]])[order] for key, v in data.items()}
 
-    all_names = list(names)
-    max_err = [float(np.max(e)) for e in errs]
-    scales = list(scale)
-    for (name, _k, _anchor, _power), (c, e, sc) in zip(integrals, icols, strict=True):
-        coefs.append(c)
-        all_names.append(name)
-        max_err.append(float(np.max(e)))
-        scales.append(sc)
-
-    nodes = np.concatenate([a, b[-1:]])
-    coef = np.ascontiguousarray(np.stack(coefs, axis=1))
+    coef = np.ascontiguousarray(np.stack(coefs + [c for c, _, _ in icols], axis=1))
     first = np.searchsorted(cell, np.arange(cells), side="left").astype(np.int64)
     count = np.bincount(cell, minlength=cells).astype(np.int64)
-    return CubicTable(tuple(all_names), float(lo), float(hi), int(cells), first, count, nodes,
-                      coef, tuple(max_err), tuple(scales))
+    return CubicTable((*names, *(i[0] for i in integrals)), float(lo), float(hi), int(cells),
+                      first, count, np.concatenate([a, b[-1:]]), coef,
+                      tuple(float(np.max(e)) for e in errs + [e for _, e, _ in icols]),
+                      (*scale, *(sc for _, _, sc in icols)))
 
 
 def _panel_data(F, n_f, integrals, a, b):

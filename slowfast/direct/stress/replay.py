@@ -59,9 +59,7 @@ def load_reproducer(path: str, option: str = "--replay") -> dict:
                              f"not {VERSION}, the one this slowfast reads")
     for key, typ in REQUIRED.items():
         v = rep.get(key)
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) if typ is float else \
-            isinstance(v, typ) and not isinstance(v, bool)
-        if not ok:
+        if not isinstance(v, (int, float) if typ is float else typ) or isinstance(v, bool):
             raise ParameterError(f"{option} {path}: reproducer field {key!r} is missing or "
                                  f"not a {typ.__name__}")
     st = rep["state"]

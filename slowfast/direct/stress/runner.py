@@ -15,6 +15,7 @@ wall moved as a motion the caller builds (``motion_of``).
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -218,16 +219,20 @@ def checked_member(packed, kernel: str, m: float, state, t_end: float, max_event
     member is aborted, which counts as an ``abort`` violation)."""
     opt = tk.Options(float(m), False, float(max_events))
     state0 = np.ascontiguousarray(np.asarray(state, float).reshape(1, 6))
+    run = functools.partial(kn.run_springy, kn.get(kernel), packed, opt, state0,
+                            build=checked_run_kernel)
+    return _checked(run, 3, packed, kernel, COUNTERS, t_end, max_events, tol, trace)
+
+
+def _checked(run, rows, packed, kernel, counters, t_end, max_events, tol, trace
+             ) -> MemberResult:
+    """``run(t_grid, out, tally)`` of one member to ``t_end`` inside :func:`checking`, and
+    what its checks found."""
     t_grid = np.array([0.0, float(t_end)])
-    out = np.empty((3, 1, 2))
+    out = np.empty((rows, 1, 2))
     tally = tk.new_tally(1)
     with checking(packed, t_end, tol, trace) as ctx:
-        kn.run_springy(kn.get(kernel), packed, opt, state0, t_grid, out, tally,
-                       build=checked_run_kernel)
-    return _result(ctx, kernel, tally, COUNTERS, max_events, t_end, trace)
-
-
-def _result(ctx, kernel, tally, counters, max_events, t_end, trace) -> MemberResult:
+        run(t_grid, out, tally)
     if not ctx.runs:  # a build that ran no member (nothing to judge)
         raise NotCheckableError(f"the {kernel!r} direct kernel ran no member in its checking "
                                 "build")
@@ -260,14 +265,9 @@ def checked_driven_member(packed, kernel: str, m: float, state, t_end: float,
     mo = motion_of(float(packed.k), float(st[0]), float(st[1]))
     run = dk.driven_run(mo, max(float(t_end), 1e-300), None, float(max_events))
     state0 = np.ascontiguousarray(st[2:].reshape(1, 4))
-    t_grid = np.array([0.0, float(t_end)])
-    out = np.empty((2, 1, 2))
-    tally = tk.new_tally(1)
-    own = kn.get(kernel.removesuffix(":driven"))
-    with checking(packed, t_end, tol, trace) as ctx:
-        kn.run_prescribed(own, packed, run, dk.wall_module(mo), state0, t_grid, out, tally,
-                          build=checked_run_driven)
-    return _result(ctx, kernel, tally, dk.DRIVEN_COUNTERS, max_events, t_end, trace)
+    go = functools.partial(kn.run_prescribed, kn.get(kernel.removesuffix(":driven")), packed,
+                           run, dk.wall_module(mo), state0, build=checked_run_driven)
+    return _checked(go, 2, packed, kernel, dk.DRIVEN_COUNTERS, t_end, max_events, tol, trace)
 
 
 __all__ = ["CHECK_HOOKS", "DRIVEN_CHECK_HOOKS", "EPS", "MemberResult", "MotionOf",
