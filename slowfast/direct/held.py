@@ -36,7 +36,6 @@ import sympy as sp
 from ..errors import ParameterError
 from ..spec import System
 from ..spec.components import Leaky, Trapped
-from ..spec.symbols import w as w_symbol
 from ..spec.symbols import y as y_symbol
 from .billiard import FrozenBilliard
 from .engine import system_table
@@ -226,8 +225,7 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         why = ("no table: the direct simulation takes planar tables (d = 1, 2) only, and "
                f"this description is d = {system.d}" if system.d not in (1, 2) else
                "no table (System.table)")
-        return [_refused(v, why) for v in volumes] + (
-            [_refused("energy", why), _refused("containment", why)] if dynamics else [])
+        return [_refused(v, why) for v in volumes + (["energy", "containment"] if dynamics else [])]
     table = system_table(system, p)
     (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
     lo, hi = max(lo, tlo), min(hi, thi)
@@ -265,7 +263,7 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                                 "nearest vertical chord vs V_c (d = 1; grid step)"))
             if isinstance(c, Leaky) and _cap(table) is not None:
                 f, df, w, states = _trapped_fraction(table, yy, samples, rng)
-                lost = _value(c.lost_volume.subs(w_symbol, c.control), system, p, yy)
+                lost = _value(c.lost_volume_of_y, system, p, yy)
                 rows.append(Row(f"fraction:{c.name}:trapped", yy, f, lost / V,
                                 _mc(f, df, lost / V), df,
                                 f"trapped fraction vs V_ell(w)/V (w = {w:.4g})"))

@@ -114,12 +114,10 @@ class Derivation:
             G, closed = _integrate_log(g, c.name)
         else:  # pragma: no cover - System validates kinds
             raise TypeError(c)
-        J_expr = E_p ** (d / 2) * G
         force = 2 / d * E_p * g
-        U_eff = U + (J / G) ** (2 / d)
-        acc = -sp.diff(U, y) + force.subs(E_p, self.E_p_of_state)
-        kind = type(c).__name__.lower()
-        return ComponentLaw(c.name, kind, vol, g, G, closed, J_expr, force, U_eff, acc)
+        return ComponentLaw(c.name, type(c).__name__.lower(), vol, g, G, closed,
+                            E_p ** (d / 2) * G, force, U + (J / G) ** (2 / d),
+                            -sp.diff(U, y) + force.subs(E_p, self.E_p_of_state))
 
     def _splits(self) -> tuple[SplitLaw, ...]:
         sched = self.system.schedule

@@ -283,7 +283,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
                          f"    return q, {p_exp!r} * g * q\n")
         else:
             if law.G_closed:
-                fn(f"logG_{i}", _log(law.G))
+                fn(f"logG_{i}", sp.log(law.G) if law.G != 0 else sp.Integer(0))
             else:
                 reader(f"logG_{i}", D.logG_table(law.name, p), f"H{i}", source=_hermite_source)
             force.append(fn(f"force_{i}", [law.dlogG, rho]))
@@ -352,10 +352,6 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
     meta["tables"] = tuple(comp_tables)
     meta["hazard_tables"] = haz_tables
     return src, arrays, meta
-
-
-def _log(expr):
-    return sp.log(expr) if expr != 0 else sp.Integer(0)
 
 
 __all__ = ["TABLES", "NumericLaws", "compile_laws", "component_table", "laws_cached",

@@ -86,11 +86,8 @@ def tabulate(g: Callable[[np.ndarray], np.ndarray], lo: float, hi: float,
     from scipy import integrate
 
     edges = sorted({lo, hi, 0.0, *breakpoints} if lo < 0.0 < hi else {lo, hi, *breakpoints})
-    pieces = []
-    width = hi - lo
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        n = max(8, int(np.ceil(panels * (b - a) / width)))
-        pieces.append(np.linspace(a, b, n + 1)[:-1])
+    pieces = [np.linspace(a, b, max(8, int(np.ceil(panels * (b - a) / (hi - lo)))) + 1)[:-1]
+              for a, b in zip(edges[:-1], edges[1:], strict=True)]
     nodes = np.concatenate([*pieces, [edges[-1]]])
     a, b = nodes[:-1], nodes[1:]
     half = 0.5 * (b - a)

@@ -48,8 +48,7 @@ def _report(system: System, p: Mapping[str, float], latex: bool, D: Derivation
                 f"no closed form: log G tabulated by Gauss-Legendre panels on {len(tab.nodes)} "
                 f"nodes, measured max relative error of G {tab.max_rel_error:.1e}")
         if name in D.forcing_components:
-            y_f, J_f = D.equilibrium(name, p)
-            entry["y_f"], entry["J_f"] = y_f, J_f
+            entry["y_f"], entry["J_f"] = D.equilibrium(name, p)
         comps[name] = entry
     rules: list[dict[str, Any]] = []
     sched = system.schedule

@@ -221,11 +221,9 @@ class Totals:
         return t
 
     def state(self) -> dict:
-        out = self.as_dict()
-        out["table_ids"] = sorted(self.tables)
-        out["sum_drift2_per_event"] = self.sum_drift2_per_event
-        out["drift_members"] = self.drift_members
-        return out
+        return {**self.as_dict(), "table_ids": sorted(self.tables),
+                "sum_drift2_per_event": self.sum_drift2_per_event,
+                "drift_members": self.drift_members}
 
 
 @dataclass

@@ -288,10 +288,8 @@ class _Draw:
     def _corners(self):
         tab = self.t
         pts = [(s.x0, s.y0) for s in tab.segments] + [(s.x1, s.y1) for s in tab.segments]
-        for a in tab.arcs:
-            pts += [(a.cx + a.r * math.cos(a.theta0), a.cy + a.r * math.sin(a.theta0)),
-                    (a.cx + a.r * math.cos(a.theta1), a.cy + a.r * math.sin(a.theta1))]
-        return sorted(set(pts))
+        return sorted({*pts, *((a.cx + a.r * math.cos(th), a.cy + a.r * math.sin(th))
+                              for a in tab.arcs for th in (a.theta0, a.theta1))})
 
     def corner(self):
         Y, V = self.bar_state()
