@@ -260,7 +260,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
         return name
 
     comp_tables: list[CubicTable | None] = []
-    logG, force, level, vols, dlogGs = [], [], [], [], []
+    force, vols, dlogGs = [], [], []
     p_exp = -2.0 / system.d
     for i, law in enumerate(laws):
         vols.append(fn(f"volume_{i}", law.volume))
@@ -268,9 +268,8 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
         r = rule_of.get(law.name)
         rho = caps[r].rate_density if r is not None else sp.Integer(0)
         tab = None
-        if law.kind != "trapped" and (tables == "all" or (tables == "auto"
-                                                          and not law.G_closed)):
-            tab = component_table(D, law.name, rho if r is not None else None, p)
+        if law.kind != "trapped" and (tables == "all" or (tables == "auto" and not law.G_closed)):
+            tab = component_table(D, law.name, rho, p)
             if max(tab.max_rel_error.values()) > MAX_TABLE_ERROR:
                 tab = None
         comp_tables.append(tab)
@@ -294,8 +293,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
                 parts.append(f"@jit\ndef level_{i}(x):\n"
                              f"    q = math.exp({p_exp!r} * logG_{i}(x))\n"
                              f"    return q, {p_exp!r} * dlogG_{i}(x) * q\n")
-        logG.append(f"logG_{i}")
-        level.append(f"level_{i}")
+    logG, level = ([f"{kind}_{i}" for i in range(len(laws))] for kind in ("logG", "level"))
 
     sched = system.schedule
     if sched is not None:
