@@ -36,7 +36,6 @@ import sympy as sp
 from ..errors import ParameterError
 from ..spec import System
 from ..spec.components import Leaky, Trapped
-from ..spec.symbols import w as w_symbol
 from ..spec.symbols import y as y_symbol
 from .billiard import FrozenBilliard
 from .engine import system_table
@@ -211,18 +210,6 @@ def _value(expr: sp.Expr, system: System, p: Mapping[str, float], yy: float) -> 
     return float(sp.sympify(expr).subs(sub).subs(y_symbol, yy).evalf())
 
 
-def _range(system: System, p: Mapping[str, float], table: Table) -> tuple[float, float]:
-    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
-    return max(lo, tlo), min(hi, thi)
-
-
-def check_points(system: System, p: Mapping[str, float], table: Table,
-                 points: int) -> list[float]:
-    """``points`` bar positions spread over the reachable range, inside the table's."""
-    lo, hi = _range(system, p, table)
-    return [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
-
-
 def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                  at: Sequence[float] = (), samples: int = 200_000, flights: int = 20_000,
                  seed: int = 0, dynamics: bool = False) -> list[Row]:
@@ -238,10 +225,10 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         why = ("no table: the direct simulation takes planar tables (d = 1, 2) only, and "
                f"this description is d = {system.d}" if system.d not in (1, 2) else
                "no table (System.table)")
-        return [_refused(v, why) for v in volumes] + (
-            [_refused("energy", why), _refused("containment", why)] if dynamics else [])
+        return [_refused(v, why) for v in volumes + (["energy", "containment"] if dynamics else [])]
     table = system_table(system, p)
-    lo, hi = _range(system, p, table)
+    (lo, hi), (tlo, thi) = system.reachable_range(p), table.y_range
+    lo, hi = max(lo, tlo), min(hi, thi)
     for yy in at:
         if not (lo < yy < hi):
             raise ParameterError(f"bar position y = {yy} must lie in the reachable range "
@@ -255,7 +242,8 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
         other_d = (f"the table is d = {table.d} and the description d = {system.d}: its "
                    "volumes are not measured on this table")
         rows += [_refused(v, other_d) for v in volumes]
-    for yy in sorted({*check_points(system, p, table, points), *map(float, at)}):
+    spread = [lo + (hi - lo) * (i + 0.5) / points for i in range(points)]
+    for yy in sorted({*spread, *map(float, at)}):
         area, da = _free_area(table, yy, samples, rng)
         want = float(table.area_fn(yy))
         rows.append(Row("area", yy, area, want, _mc(area, da, want), da,
@@ -275,7 +263,7 @@ def table_checks(system: System, p: Mapping[str, float], *, points: int = 5,
                                 "nearest vertical chord vs V_c (d = 1; grid step)"))
             if isinstance(c, Leaky) and _cap(table) is not None:
                 f, df, w, states = _trapped_fraction(table, yy, samples, rng)
-                lost = _value(c.lost_volume.subs(w_symbol, c.control), system, p, yy)
+                lost = _value(c.lost_volume_of_y, system, p, yy)
                 rows.append(Row(f"fraction:{c.name}:trapped", yy, f, lost / V,
                                 _mc(f, df, lost / V), df,
                                 f"trapped fraction vs V_ell(w)/V (w = {w:.4g})"))

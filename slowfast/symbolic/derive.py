@@ -114,12 +114,10 @@ class Derivation:
             G, closed = _integrate_log(g, c.name)
         else:  # pragma: no cover - System validates kinds
             raise TypeError(c)
-        J_expr = E_p ** (d / 2) * G
         force = 2 / d * E_p * g
-        U_eff = U + (J / G) ** (2 / d)
-        acc = -sp.diff(U, y) + force.subs(E_p, self.E_p_of_state)
-        kind = type(c).__name__.lower()
-        return ComponentLaw(c.name, kind, vol, g, G, closed, J_expr, force, U_eff, acc)
+        return ComponentLaw(c.name, type(c).__name__.lower(), vol, g, G, closed,
+                            E_p ** (d / 2) * G, force, U + (J / G) ** (2 / d),
+                            -sp.diff(U, y) + force.subs(E_p, self.E_p_of_state))
 
     def _splits(self) -> tuple[SplitLaw, ...]:
         sched = self.system.schedule
@@ -150,9 +148,7 @@ class Derivation:
         key = (name, tuple(sorted(params.items())))
         cache = self.__dict__.setdefault("_tables", {})
         if key not in cache:
-            lo, hi = self.system.reachable_range(params)
-            pad = 0.01 * (hi - lo)
-            lo, hi = lo - pad, hi + pad
+            lo, hi = padded_range(self.system, params)
             law = self.components[name]
             g_expr = _numeric(law.dlogG, self.system, params)
             g = sp.lambdify(y, g_expr, "numpy")
@@ -210,6 +206,13 @@ def _integrate_log(g: sp.Expr, name: str) -> tuple[sp.Expr, bool]:
         except (NotImplementedError, ValueError):  # pragma: no cover - sympy gave up
             pass
     return sp.Function(f"G_{name}")(y), False
+
+
+def padded_range(system: System, params: Mapping[str, float]) -> tuple[float, float]:
+    """The reachable range padded by 1% on each side, where the numeric tables reach."""
+    lo, hi = system.reachable_range(params)
+    pad = 0.01 * (hi - lo)
+    return lo - pad, hi + pad
 
 
 def _numeric(expr: sp.Expr, system: System, params: Mapping[str, float]) -> sp.Expr:

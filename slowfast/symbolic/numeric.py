@@ -20,7 +20,7 @@ from ..errors import ParameterError
 from ..spec import System
 from ..spec.symbols import v, w, y
 from . import codegen, quadrature
-from .derive import Derivation
+from .derive import Derivation, padded_range
 from .tables import CubicTable, build_table, reader_source
 
 KIND_CODES = {"ergodic": 0, "leaky": 1, "trapped": 2}
@@ -105,18 +105,11 @@ def component_table(D: Derivation, name: str, rho: object, params: Mapping[str, 
     breakpoints at every kink of ``g`` and ``rho``; ``log G`` is anchored at
     ``y = 0`` (``G(0) = 1``) as the closed forms are.
     """
-    system = D.system
-    lo, hi = system.reachable_range(params)
-    pad = 0.01 * (hi - lo)
-    lo, hi = lo - pad, hi + pad
     sub = dict(params)
     exprs = [codegen.substitute(D.components[name].dlogG, sub),
              codegen.substitute(rho if rho is not None else sp.Integer(0), sub)]
-    funcs = [sp.lambdify(y, e, "numpy") for e in exprs]
-    kinks = sorted({k for e in exprs for k in quadrature.kinks(e, y, lo, hi)})
-    return build_table(("g", "rho"), funcs, lo, hi, kinks,
-                       integrals=[("logG", 0, 0.0, None), ("Q", 0, 0.0, -2.0 / system.d)],
-                       cells=cells, tol=tol)
+    return _table(("g", "rho"), exprs, *padded_range(D.system, params),
+                  [("logG", 0, 0.0, None), ("Q", 0, 0.0, -2.0 / D.system.d)], cells, tol)
 
 
 def hazard_table(D: Derivation, rule: int, params: Mapping[str, float],
@@ -127,17 +120,18 @@ def hazard_table(D: Derivation, rule: int, params: Mapping[str, float],
     the low end of the reachable range (padded by 1% as the component tables), and
     the zeros of ``rho`` join the kinks as breakpoints (``max`` switches there).
     """
-    system = D.system
-    lo, hi = system.reachable_range(params)
-    pad = 0.01 * (hi - lo)
-    lo, hi = lo - pad, hi + pad
+    lo, hi = padded_range(D.system, params)
     rho = codegen.substitute(D.captures[rule].rate_density, dict(params))
-    exprs = [sp.Max(0, rho), sp.Max(0, -rho)]
+    return _table(("rho+", "rho-"), [sp.Max(0, rho), sp.Max(0, -rho)], lo, hi,
+                  [("R+", 0, lo, None), ("R-", 1, lo, None)], cells, tol)
+
+
+def _table(names: tuple[str, str], exprs: list, lo: float, hi: float, integrals: list,
+           cells: int, tol: float) -> CubicTable:
+    """:func:`.tables.build_table` of the numeric ``exprs`` in ``y``, cut at their kinks."""
     funcs = [sp.lambdify(y, e, "numpy") for e in exprs]
     kinks = sorted({k for e in exprs for k in quadrature.kinks(e, y, lo, hi)})
-    return build_table(("rho+", "rho-"), funcs, lo, hi, kinks,
-                       integrals=[("R+", 0, lo, None), ("R-", 1, lo, None)], cells=cells,
-                       tol=tol)
+    return build_table(names, funcs, lo, hi, kinks, integrals=integrals, cells=cells, tol=tol)
 
 
 def compile_laws(system: System, params: Mapping[str, float] | None = None,
@@ -259,14 +253,14 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
         parts.append(codegen.function_source(name, expr, args, sub))
         return name
 
-    def reader(name: str, table: CubicTable, cols, prefix: str) -> str:
-        src, arr = reader_source(name, table, cols, prefix)
+    def reader(name: str, *args, source=reader_source) -> str:
+        src, arr = source(name, *args)
         parts.append(src)
         arrays.update(arr)
         return name
 
     comp_tables: list[CubicTable | None] = []
-    logG, force, level, vols, dlogGs = [], [], [], [], []
+    force, vols, dlogGs = [], [], []
     p_exp = -2.0 / system.d
     for i, law in enumerate(laws):
         vols.append(fn(f"volume_{i}", law.volume))
@@ -274,9 +268,8 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
         r = rule_of.get(law.name)
         rho = caps[r].rate_density if r is not None else sp.Integer(0)
         tab = None
-        if law.kind != "trapped" and (tables == "all" or (tables == "auto"
-                                                          and not law.G_closed)):
-            tab = component_table(D, law.name, rho if r is not None else None, p)
+        if law.kind != "trapped" and (tables == "all" or (tables == "auto" and not law.G_closed)):
+            tab = component_table(D, law.name, rho, p)
             if max(tab.max_rel_error.values()) > MAX_TABLE_ERROR:
                 tab = None
         comp_tables.append(tab)
@@ -289,11 +282,9 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
                          f"    return q, {p_exp!r} * g * q\n")
         else:
             if law.G_closed:
-                fn(f"logG_{i}", _log(law.G))
+                fn(f"logG_{i}", sp.log(law.G) if law.G != 0 else sp.Integer(0))
             else:
-                src, arr = _hermite_source(f"logG_{i}", D.logG_table(law.name, p), f"H{i}")
-                parts.append(src)
-                arrays.update(arr)
+                reader(f"logG_{i}", D.logG_table(law.name, p), f"H{i}", source=_hermite_source)
             force.append(fn(f"force_{i}", [law.dlogG, rho]))
             if law.G_closed:
                 q = law.G ** sp.Rational(-2, system.d)
@@ -302,8 +293,7 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
                 parts.append(f"@jit\ndef level_{i}(x):\n"
                              f"    q = math.exp({p_exp!r} * logG_{i}(x))\n"
                              f"    return q, {p_exp!r} * dlogG_{i}(x) * q\n")
-        logG.append(f"logG_{i}")
-        level.append(f"level_{i}")
+    logG, level = ([f"{kind}_{i}" for i in range(len(laws))] for kind in ("logG", "level"))
 
     sched = system.schedule
     if sched is not None:
@@ -360,10 +350,6 @@ def laws_source(system: System, p: Mapping[str, float], D: Derivation, tables: s
     meta["tables"] = tuple(comp_tables)
     meta["hazard_tables"] = haz_tables
     return src, arrays, meta
-
-
-def _log(expr):
-    return sp.log(expr) if expr != 0 else sp.Integer(0)
 
 
 __all__ = ["TABLES", "NumericLaws", "compile_laws", "component_table", "laws_cached",
