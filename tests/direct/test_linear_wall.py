@@ -130,6 +130,21 @@ def test_the_adiabatic_invariant_is_kept_better_as_m_falls():
 
 
 @pytest.mark.slow  # the linear wall's kernel, as compiled above
+def test_a_particle_bouncing_on_the_pushed_floor_keeps_the_energy():
+    """A rider as the linear wall's fuzzing found one (m = 8e-3): the particle bounces on
+    the rising floor every 8e-8, nearly the same flight each time. The projection's share
+    for ``V``, below an ulp of ``V``, rounded away the same way at every bounce: -0.14 ulp
+    of the energy per collision, a drift of 5.8e-12 over this run. Now 6.3e-15."""
+    t = system_table(PISTON, PISTON.resolve({}))
+    Y, V = -0.14137453687524773, 1.1827221002221797
+    st = tuple(np.array([q]) for q in (Y, V, 0.2, t.bar.rest_height + Y + 1e-14, 3.0, V))
+    r = simulate(t, 0.008163650542220482, 1.0, *st, np.linspace(0.0, 0.0744, 5),
+                 check_inside=False)
+    assert r.counters["bar_collisions"] > 3e5 and r.counters["sticking_episodes"] == 0
+    assert np.max(r.diagnostics["max_energy_drift"]) < 1e-13
+
+
+@pytest.mark.slow  # the linear wall's kernel, as compiled above
 def test_a_particle_resting_on_the_pushed_floor_rides_it_and_is_thrown_off_at_the_ceiling():
     from slowfast.direct.toolkit.checks import resting_states
 

@@ -259,7 +259,13 @@ def project(Y, V, kk, Y0, V0):
     an ulp of the energy, so the step lands on the double nearest the level. A residual
     from ``H(Y, V)`` evaluated whole would carry the evaluation's round-off, about an ulp
     of ``U``, and steer every state by it: a particle chattering on a bar near its turning
-    point then drifted the energy by 0.02 ulp per collision."""
+    point then drifted the energy by 0.02 ulp per collision.
+
+    On a linear ``U`` (``D = 0``) what the step leaves goes into ``Y`` alone: under a
+    constant force a rider's flights repeat, and the step's share for ``V``, below an ulp
+    of ``V``, rounded away the same way at every event (-0.14 ulp of the energy per
+    collision, a rider on the piston). Other degrees keep the one step: their force
+    changes along the flight, and their campaigns found no trend."""
     g = kk.kk * dU(kk, Y)
     res = -(0.5 * (V - V0) * (V + V0) + kk.kk * (Y - Y0) * dU_between(kk, Y, Y0))
     den = g * g + V * V
@@ -267,6 +273,10 @@ def project(Y, V, kk, Y0, V0):
         lam = res / den
         Y += lam * g
         V += lam * V
+        if D == 0:
+            res = -(0.5 * (V - V0) * (V + V0) + kk.kk * (Y - Y0) * dU_between(kk, Y, Y0))
+            if g != 0.0:
+                Y += res / g
     return Y, V
 
 
