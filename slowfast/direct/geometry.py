@@ -299,9 +299,13 @@ class Table:
             nx, ny = -dy / nrm, dx / nrm
             segs[i] = (s.x0, s.y0, s.x1, s.y1, nx, ny, 2.0 / (nx * nx + ny * ny),
                        1.0 / (dx * dx + dy * dy))
-        arcs = np.array([(a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
-                          math.cos(a.theta1), math.sin(a.theta1), a.theta1 - a.theta0 > math.pi)
-                         for a in self.arcs], ARC)
+        # filled, not built from a list: an arc record's padding bytes are hashed into the
+        # table module's name (the compile cache's key), so they must be zeros, not whatever
+        # the allocation held
+        arcs = np.zeros(len(self.arcs), ARC)
+        for j, a in enumerate(self.arcs):
+            arcs[j] = (a.cx, a.cy, a.r, math.cos(a.theta0), math.sin(a.theta0),
+                       math.cos(a.theta1), math.sin(a.theta1), a.theta1 - a.theta0 > math.pi)
         disks = np.array([(c.cx, c.cy, c.r) for c in self.disks], DISK)
         gap = self.gaps[0] if self.gaps else None
         k = self.wall.k if isinstance(self.wall, Harmonic) else math.nan

@@ -71,6 +71,21 @@ def test_the_table_module_keys_the_compiled_kernel(tables):
         assert mod.half_width(yy) == gap.width(yy)
 
 
+def test_a_packed_arc_has_zero_padding(tables):
+    """The arc record's padding is hashed into the table module's name (the compile
+    cache's key): left as the allocation's bytes, every process compiled the mushroom's
+    and stadium's kernels afresh."""
+    for name in ("mushroom", "stadium"):
+        for _ in range(20):
+            # freed memory full of ones, for the next allocation of that size to reuse
+            junk = np.full(len(tables[name].arcs) * 8, -1.0)
+            del junk
+            arcs = tables[name].pack().arcs
+            end = max(off + dt.itemsize for dt, off in arcs.dtype.fields.values())
+            raw = arcs.view(np.uint8).reshape(len(arcs), arcs.dtype.itemsize)
+            assert len(arcs) > 0 and end < arcs.dtype.itemsize and not raw[:, end:].any()
+
+
 def test_the_runtime_table_module_is_shared_by_every_parameter_set(tables):
     """The run-time binding depends on the gap's function alone: one module (one compile
     of the generic kernel) for every mushroom, another for every table without a gap."""
