@@ -3,6 +3,7 @@ geometry, the mushroom's islands, the animation's frames and ``slowfast draw``."
 
 from __future__ import annotations
 
+import logging
 import math
 
 import matplotlib
@@ -188,7 +189,9 @@ def test_mp4_without_ffmpeg_writes_a_gif_and_says_so(tmp_path, monkeypatch, capl
     from matplotlib import animation
 
     monkeypatch.setattr(animation.writers, "is_available", lambda name: False)
-    out = drawing.animate("rob", tmp_path / "a.mp4", 1.0, frames=2, dpi=20)
+    # a command run before in this process (-q) may have left slowfast's logger at ERROR
+    with caplog.at_level(logging.WARNING, logger="slowfast"):
+        out = drawing.animate("rob", tmp_path / "a.mp4", 1.0, frames=2, dpi=20)
     assert out.suffix == ".gif" and out.exists() and not (tmp_path / "a.mp4").exists()
     # the warning reaches the log records, or stderr once a command has set up
     # slowfast's logger (which then no longer propagates to pytest's handler)
