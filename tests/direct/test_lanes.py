@@ -89,13 +89,14 @@ def test_large_mass_runs_both_ways_with_the_same_events(tables):
     """At m = 1e-3 the ROB's searches are long and many events leave the lanes, so the
     driver's timing runs part of the members in its scalar loop. Which share goes which way
     is measured on the machine (it was 49 % in the loop on one CI machine, most of it on
-    ours), so the test asserts that both ways ran and that the events are the scalar
-    kernel's; the speed of the choice is ``benchmarks/bench_lanes.py``'s business."""
+    ours, 3 % on ours with three test workers on two cores), so the test asserts that both
+    ways ran and that the events are the scalar kernel's; the speed of the choice is
+    ``benchmarks/bench_lanes.py``'s business."""
     table = tables["rob"]
     st = initial_states(table, 1e-3, 1.0, 0.9, 64, np.random.default_rng(5))
     a, b, stats = lanes_and_scalar(table, 1e-3, st, np.linspace(0.0, 200.0, 5))
     assert_same_run(a, b, atol=1e-12)
-    assert stats[1] > 0 and stats[3] > 0.05 * stats[1:].sum()
+    assert stats[1] > 0 and stats[3] > 0
 
 
 @pytest.mark.parametrize("m", [1e-2, 0.3])
