@@ -116,8 +116,8 @@ class Derivation:
             raise TypeError(c)
         force = 2 / d * E_p * g
         return ComponentLaw(c.name, type(c).__name__.lower(), vol, g, G, closed,
-                            E_p ** (d / 2) * G, force, U + (J / G) ** (2 / d),
-                            -sp.diff(U, y) + force.subs(E_p, self.E_p_of_state))
+                            J=E_p ** (d / 2) * G, force=force, U_eff=U + (J / G) ** (2 / d),
+                            acceleration=-sp.diff(U, y) + force.subs(E_p, self.E_p_of_state))
 
     def _splits(self) -> tuple[SplitLaw, ...]:
         sched = self.system.schedule
