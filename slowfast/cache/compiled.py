@@ -6,7 +6,10 @@ processes load the object code. Why not plain ``njit(cache=True)``:
 * the object code goes to this generation's ``numba`` folder (numba's own cache is
   keyed on the function's file alone, and would serve a kernel whose callee changed);
 * an unreadable entry is reported once, removed and recompiled; an unwritable cache is
-  reported once and switched off for that function (numba would raise).
+  reported once and switched off for that function (numba would raise);
+* processes that need the same function at once compile it once: the first holds a lock
+  on its entry while it compiles, the others wait and load what it stored (a sweep's
+  workers, the test runner's workers).
 
 Numba cannot cache functions that take jitted functions as *arguments*; pass them as
 module globals (a generated module, :mod:`.modules`) or as ``cfunc`` values.
@@ -17,10 +20,17 @@ from __future__ import annotations
 import contextlib
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numba
+from numba.core import sigutils
+from numba.core.compiler_lock import global_compiler_lock
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: concurrent processes may compile the same function twice
+    fcntl = None
 
 from .inlining import patched
 from .state import directory, warn_once
@@ -87,6 +97,46 @@ def _guard(disp: Any) -> None:
 
     cache.load_overload = load_overload
     cache.save_overload = save_overload
+    _compile_once(disp)
+
+
+def _compile_once(disp: Any) -> None:
+    """Compile under a lock on the function's cache entry, so that another process that
+    needs it meanwhile waits and loads it instead of compiling it too.
+
+    The file lock is taken inside numba's (reentrant, per-process) compiler lock: threads
+    of one process never wait on each other's file locks. A function's callees compile
+    inside its compile, so locks are always taken from caller to callee, and two
+    processes cannot each hold what the other waits for (the call graph has no cycle).
+    """
+    path = index_path(disp)
+    if fcntl is None or path is None:
+        return
+    compile_ = disp.compile
+
+    def compile(sig):
+        with global_compiler_lock:
+            args, _ = sigutils.normalize_signature(sig)
+            if tuple(args) in disp.overloads:
+                return compile_(sig)
+            with _entry_lock(path + ".lock"):
+                return compile_(sig)
+
+    disp.compile = compile
+
+
+@contextlib.contextmanager
+def _entry_lock(path: str) -> Iterator[None]:
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:  # a read-only or vanished cache: compile without the lock
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
 
 
 def cache_stats(disp: Any) -> tuple[int, int]:

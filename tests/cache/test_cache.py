@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -37,6 +38,11 @@ PROBE = textwrap.dedent("""
         return s
     '''
     mod = generated_module("probe", src)
+    if len(sys.argv) > 2:  # a start line shared with other processes: compile at once
+        import os, pathlib, time
+        pathlib.Path(sys.argv[2] + f".{os.getpid()}").touch()
+        while not pathlib.Path(sys.argv[2]).exists():
+            time.sleep(0.001)
     value = mod.f(1.0)
     hits = sum(cache_stats(d)[0] for d in DISPATCHERS)
     misses = sum(cache_stats(d)[1] for d in DISPATCHERS)
@@ -69,14 +75,22 @@ def test_second_process_hits_and_a_change_misses(env):
     assert other["misses"] >= 1 and other["hits"] == 0
 
 
-def test_concurrent_writers_both_succeed_and_leave_one_valid_entry(env):
-    procs = [subprocess.Popen([sys.executable, "-c", PROBE, "5.0"], env=env,
+def test_processes_that_need_a_function_at_once_compile_it_once(env, tmp_path):
+    """Two processes released together onto the same uncompiled functions: one
+    compiles them (two misses, ``f`` and its callee ``g``), the other waits on the lock
+    and loads what it stored; both get the value, and one valid entry is left."""
+    go = tmp_path / "go"
+    procs = [subprocess.Popen([sys.executable, "-c", PROBE, "5.0", str(go)], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for _ in range(2)]
+    while len(list(tmp_path.glob("go.*"))) < 2 and all(p.poll() is None for p in procs):
+        time.sleep(0.01)
+    go.touch()
     outs = [p.communicate(timeout=600) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
-    values = {json.loads(o[0].strip().splitlines()[-1])["value"] for o in outs}
-    assert values == {5.0 * sum(1.0 + i for i in range(10))}
+    runs = [json.loads(o[0].strip().splitlines()[-1]) for o in outs]
+    assert {r["value"] for r in runs} == {5.0 * sum(1.0 + i for i in range(10))}
+    assert sorted((r["hits"], r["misses"]) for r in runs) == [(0, 2), (1, 0)], runs
     gen = Path(env[location.ENV_DIR])
     assert not list(gen.rglob("*.tmp.*")) and not list(gen.rglob(".probe_*"))
     modules = list(gen.rglob("probe_*.py"))
