@@ -1,5 +1,4 @@
 import os
-import threading
 
 import pytest
 from hypothesis import settings
@@ -32,13 +31,12 @@ def pytest_xdist_auto_num_workers(config):
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_configure(config):
-    """Under pytest-xdist, compile every installed system's kernels while the workers
-    start and run, in as many processes as there are workers. A worker that needs a kernel
-    being compiled waits for it and loads it (the compile cache's lock), one that needs it
-    first compiles it and the warming loads it: no kernel compiles twice, and no core
-    idles while the warming waits on its longest part.
+    """Under pytest-xdist, compile every installed system's kernels once before the workers
+    start (as many processes as there are workers), so workers load them from the compile
+    cache instead of compiling the same kernels side by side.
 
-    Not for the fast tier (``-m "not slow"``): there few test files share a kernel.
+    Not for the fast tier (``-m "not slow"``): there few test files share a kernel, and
+    warming first made a cold run slower (170 s against 158 s on 2 cores, 2026-12-22).
     """
     if hasattr(config, "workerinput") or os.environ.get("SLOWFAST_CACHE", "1") == "0":
         return
@@ -50,16 +48,16 @@ def pytest_configure(config):
     from slowfast.api.cache import warm_cache as warm
 
     jobs = int(workers) if str(workers).isdigit() else os.cpu_count()
-    # the lanes too (their tests are slow): else their tests' worker compiles them alone
-    config._slowfast_warm = threading.Thread(
-        target=warm, args=(sorted(load().systems),),
-        kwargs={"jobs": max(1, min(jobs or 1, 4)), "lanes": True}, daemon=True)
-    config._slowfast_warm.start()
+    # the lanes too (their tests are slow): else every worker compiles them
+    warm(sorted(load().systems), jobs=max(1, min(jobs or 1, 4)), lanes=True)
 
 
-def pytest_unconfigure(config):
-    if (warming := getattr(config, "_slowfast_warm", None)) is not None:
-        warming.join()
+def pytest_collection_modifyitems(config, items):
+    """Test files with slow tests first (with ``--no-loadscope-reorder``, the order the
+    workers take files in): the long files start early and the many short ones fill the
+    end, instead of a long file starting last while the other workers idle."""
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,6 @@
-"""The fuzzer (``slowfast stress``): a 1e7 slice of the campaign is clean, and a failing
-member writes a reproducer that replays to its event. (Its checks:
-``test_stress_checks.py``; every table: ``test_stress_tables.py``; the bugs it found:
-``test_stress_reproducers.py``.)"""
+"""The fuzzer (``slowfast stress``): a failing member writes a reproducer that replays to
+its event. (Its checks: ``test_stress_checks.py``; the CI slice over every table:
+``test_stress_tables.py``; the bugs it found: ``test_stress_reproducers.py``.)"""
 
 from __future__ import annotations
 
@@ -9,12 +8,11 @@ import json
 import math
 from pathlib import Path
 
-import numba
 import pytest
 
 from slowfast.cli import main
 from slowfast.direct import system_table
-from slowfast.direct.stress.campaign import Campaign, fuzzable, kernels_for, run_campaign
+from slowfast.direct.stress.campaign import Campaign, fuzzable, run_campaign
 from slowfast.direct.stress.replay import load_reproducer, replay
 from slowfast.direct.stress.runner import (
     Tolerances,
@@ -23,47 +21,13 @@ from slowfast.direct.stress.states import Setting
 from slowfast.plugins import load
 
 REPRODUCERS = Path(__file__).parent / "reproducers"
-#: the CI slice: 1e7 bar collisions on one random table of ``SLICE_SYSTEMS`` (its own
-#: kernel and the generic one), seed 0. One system, because each table's checking builds
-#: compile afresh in a cold cache (docs/reliability.md: the slice's cost); every installed
-#: table gets its 1e7 in the slow test below.
-SLICE = 1e7
-SLICE_SYSTEMS = ("rob",)
+#: the table of the failing-member test (the slice over every table: test_stress_tables.py)
+SYSTEMS = ("rob",)
 
 
 @pytest.fixture(scope="module")
 def registry():
     return load()
-
-
-def _slice(registry, systems, out):
-    numba.set_num_threads(1)
-    return run_campaign(Campaign(tuple(systems), SLICE, seed=0, tables=1, members=8), out,
-                        registry)
-
-
-@pytest.fixture(scope="module")
-def slice_summary(registry, tmp_path_factory):
-    return _slice(registry, SLICE_SYSTEMS, tmp_path_factory.mktemp("stress"))
-
-
-def _assert_clean(s, registry, systems):
-    assert s["bar_collisions"] >= SLICE
-    assert s["violations"] == 0, {k: v["violations"] for k, v in s["pairs"].items()}
-    assert s["reproducers"] == []
-    # every table with its own kernel and with the generic one
-    want = {f"{n}/{k}" for n in systems
-            for k in kernels_for(registry.get(n).table(registry.get(n).resolve({})))}
-    assert want == set(s["pairs"]), want ^ set(s["pairs"])
-    for key, p in s["pairs"].items():
-        assert p["bar_collisions"] > 0, key
-        assert p["worst_bar_depth"] < 1e-13 and p["worst_outside"] < 1e-13, key
-        assert p["unresolved_scans"] == 0, key
-        # the energy error per event is round-off: a fraction of an ulp, no trend
-        assert p["drift_sigma_per_event_ulps"] < 1.5, key
-        assert p["worst_energy_ratio"] < 1.0, key
-        # the kernels ran their own hooks (not only the generic fallback)
-        assert key.split("/")[1] in p["kernels_ran"], (key, p["kernels_ran"])
 
 
 def test_stress_fuzzes_every_installed_table(registry):
@@ -79,12 +43,6 @@ def test_stress_fuzzes_every_installed_table(registry):
     assert _systems([], registry) == tuple(names)
 
 
-@pytest.mark.slow  # 1e7 checked bar collisions through the ROB's checking builds (9 s)
-def test_slice_of_the_campaign_is_clean(slice_summary, registry):
-    _assert_clean(slice_summary, registry, SLICE_SYSTEMS)
-
-
-
 @pytest.mark.slow  # the fuzzer's own checks: each compiles checking builds
 def test_a_failing_member_writes_a_reproducer_that_replays_to_its_event(registry, tmp_path,
                                                                        capsys):
@@ -92,9 +50,9 @@ def test_a_failing_member_writes_a_reproducer_that_replays_to_its_event(registry
     not growing with the events) the kernels' round-off walk crosses after some tens of
     events. Every failing member writes a reproducer under ``OUT/reproducers``, and
     ``slowfast direct --replay`` reruns it to the very event that failed (same kind, same
-    event index), stops there and exits 1. (The CI slice's table, so no new compile.)"""
+    event index), stops there and exits 1."""
     tight = Tolerances(e0=4.0, e1=0.0)
-    c = Campaign(SLICE_SYSTEMS, 1.0, seed=0, tables=1, members=3, tol=tight)
+    c = Campaign(SYSTEMS, 1.0, seed=0, tables=1, members=3, tol=tight)
     s = run_campaign(c, tmp_path / "out", registry)
     assert s["cases_done"] == 1 and s["violations"] > 0
     paths = [Path(p) for p in s["reproducers"]]
