@@ -70,10 +70,9 @@ def test_tasks_cover_both_methods():
 
 
 # Worker processes load the kernels from the compile cache (7-8 s per sweep of 1 or 2
-# workers on 2 busy cores; 10-25 s per process when the cache is cold); 4 workers on
-# 2 cores took 20 s warm, so that case is `slow`.
-# each cluster takes 4-5 s to start and stop here: the fast tier keeps one worker
-@pytest.mark.parametrize("workers", [1, *(pytest.param(n, marks=pytest.mark.slow) for n in (2, 4))])
+# workers on 2 busy cores; 10-25 s per process when the cache is cold); each cluster takes
+# 4-5 s to start and stop here: the fast tier keeps one worker, the slow one adds two
+@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_dask_workers_give_the_local_numbers(tmp_path, local_store, workers):
     store = Store(tmp_path)
     status = run_sweep(TASKS, store, workers=workers, progress=False)

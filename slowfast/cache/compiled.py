@@ -127,16 +127,17 @@ def _compile_once(disp: Any) -> None:
 
 @contextlib.contextmanager
 def _entry_lock(path: str) -> Iterator[None]:
+    fd = None
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError:  # a read-only or vanished cache: compile without the lock
-        yield
-        return
-    try:
         fcntl.flock(fd, fcntl.LOCK_EX)
+    except OSError:  # a read-only cache, or a filesystem without locks: compile anyway
+        pass
+    try:
         yield
     finally:
-        os.close(fd)  # closing releases the lock
+        if fd is not None:
+            os.close(fd)  # closing releases the lock
 
 
 def cache_stats(disp: Any) -> tuple[int, int]:

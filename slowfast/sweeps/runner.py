@@ -85,19 +85,29 @@ def _quiet_distributed() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def _no_regather_warnings() -> Iterator[None]:
-    """Drops the client's "Couldn't gather N keys, rescheduling" warnings: the tasks run
-    again elsewhere, so the user has nothing to do about them."""
-    client_log = logging.getLogger("distributed.client")
+def _no_noise() -> Iterator[None]:
+    """Drops two records the user has nothing to do about: the client's "Couldn't gather N
+    keys, rescheduling" warnings (the tasks run again elsewhere), and the traceback the
+    event loop logs when Ctrl-C or SIGTERM lands in distributed's ``sync`` before its
+    future exists (its ``cancel`` callback then raises ``NameError`` for ``future``; the
+    command says "interrupted" or "terminated" in one line)."""
 
-    def quiet(record: logging.LogRecord) -> bool:
+    def regather(record: logging.LogRecord) -> bool:
         return not str(record.msg).startswith("Couldn't gather")
 
-    client_log.addFilter(quiet)
+    def cancel_race(record: logging.LogRecord) -> bool:
+        exc = record.exc_info[1] if record.exc_info else None
+        return not (isinstance(exc, NameError) and "'future'" in str(exc))
+
+    filters = [(logging.getLogger("distributed.client"), regather),
+               (logging.getLogger("tornado.application"), cancel_race)]
+    for logger, keep in filters:
+        logger.addFilter(keep)
     try:
         yield
     finally:
-        client_log.removeFilter(quiet)
+        for logger, keep in filters:
+            logger.removeFilter(keep)
 
 
 @contextlib.contextmanager
@@ -313,7 +323,8 @@ def run_sweep(tasks: list[Task], store: Store | str | os.PathLike, *, scheduler:
         # computation, stored in whichever directory was submitted first
         sweep = hashlib.sha256(str(store.root).encode()).hexdigest()[:12]
         numerics = numerics_fingerprint()
-        with _client(scheduler, workers, connect_timeout) as client, _no_regather_warnings():
+        # the filters outermost: the loop's callbacks run until the client has closed
+        with _no_noise(), _client(scheduler, workers, connect_timeout) as client:
             futures = [client.submit(compute_and_store, t, str(store.root), numerics,
                                      key=f"task-{sweep}-{t.key}", retries=retries,
                                      pure=False) for t in todo]

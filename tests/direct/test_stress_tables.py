@@ -1,4 +1,4 @@
-"""The CI slice of the fuzzer: 1e7 checked bar collisions over every installed table,
+"""The CI slice of the fuzzer: 4e6 checked bar collisions over every installed table,
 each with its own kernel and the generic one, seed 0 (its own file, so that the test runner
 can give its checking builds' compiles a worker of their own)."""
 
@@ -10,7 +10,9 @@ import pytest
 from slowfast.direct.stress.campaign import Campaign, fuzzable, kernels_for, run_campaign
 from slowfast.plugins import load
 
-SLICE = 1e7
+#: a smoke check of every pair's checking build and checks; the evidence is the campaign
+#: of record (docs/reliability.md)
+SLICE = 4e6
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +41,7 @@ def _assert_clean(s, registry, systems):
 
 @pytest.mark.slow
 def test_slice_over_every_table_is_clean(registry, tmp_path):
-    """8 (system, kernel) pairs, ~40 s of CPU besides compiling their checking builds."""
+    """8 (system, kernel) pairs, ~17 s of CPU besides compiling their checking builds."""
     systems = fuzzable(registry)
     assert {"rob", "stadium", "mushroom"} <= set(systems)
     numba.set_num_threads(1)

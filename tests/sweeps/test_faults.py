@@ -25,6 +25,7 @@ from slowfast.sweeps import Store, run_sweep, toy
 from slowfast.sweeps import store as store_module
 from slowfast.sweeps.runner import (
     SchedulerError,
+    _no_noise,
     _silence_worker_logs,
     compute_and_store,
     local_cluster,
@@ -324,3 +325,27 @@ def test_unreachable_scheduler_is_one_line(tmp_path, address, capfd):
     assert time.monotonic() - t0 < 20
     assert "\n" not in str(info.value) and repr(address) in str(info.value)
     assert not list(tmp_path.iterdir())
+
+
+def test_the_event_loops_traceback_of_an_interrupted_sync_is_dropped(caplog):
+    """An interrupt that lands in distributed's ``sync`` before its future exists makes the
+    loop's ``cancel`` callback raise ``NameError`` for ``future``, which tornado logs as an
+    ERROR traceback (seen once in a SIGTERM'd scan): a sweep drops that record, and only
+    that one, and only while it runs."""
+    loop_log = logging.getLogger("tornado.application")
+
+    def log(exc):
+        try:
+            raise exc
+        except NameError:
+            loop_log.error("Exception in callback", exc_info=True)
+
+    race = NameError("cannot access free variable 'future' where it is not associated "
+                     "with a value in enclosing scope")
+    with caplog.at_level(logging.ERROR, logger="tornado.application"):
+        with _no_noise():
+            log(race)
+            log(NameError("name 'other' is not defined"))
+        log(race)
+    assert [str(r.exc_info[1]) for r in caplog.records] == [
+        "name 'other' is not defined", str(race)]
