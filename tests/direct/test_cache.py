@@ -39,17 +39,21 @@ def _run(env):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.slow  # compiles the mushroom's kernel in a fresh cache (15 s); the fast tier
-# has tests/cache/test_cache.py's probe for a second process's hits
-def test_second_process_loads_the_kernel_from_the_cache(tmp_path):
-    env = {**os.environ, "SLOWFAST_CACHE_DIR": str(tmp_path / "cache")}
-    env.pop("SLOWFAST_CACHE", None)
-    first = _run(env)
-    assert first["entry"][1] >= 1  # compiled (a miss), and stored
-    second = _run(env)
-    assert second["entry"][0] >= 1 and second["entry"][1] == 0
-    # nothing at all was compiled the second time: no kernel, hook or helper missed
-    missed = {name: hm for name, hm in second["all"].items() if hm[1] > 0}
+@pytest.mark.slow  # two processes that load (or, in a cold cache, one that compiles) the
+# mushroom's kernel; the fast tier has tests/cache/test_cache.py's probe for a second hit
+def test_second_process_loads_the_kernel_from_the_cache():
+    """What one process stored, another loads: nothing at all compiles in it, no kernel,
+    hook or helper. In the test session's own cache, warmed by other processes (or
+    filled by a first run here), so every key that is not the same in every process
+    (the arc padding once was) shows as a miss."""
+    env = dict(os.environ)
+    if env.get("SLOWFAST_CACHE") == "0":
+        pytest.skip("the compile cache is off")
+    run = _run(env)
+    if run["entry"][1]:  # a cold cache: this run compiled and stored it
+        run = _run(env)
+    assert run["entry"][0] >= 1 and run["entry"][1] == 0
+    missed = {name: hm for name, hm in run["all"].items() if hm[1] > 0}
     assert not missed
 
 
