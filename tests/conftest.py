@@ -1,5 +1,10 @@
 import os
 
+# More test processes than cores, each with numba's OpenMP threads: idle threads that spin
+# (libgomp's default wait) take the cores the other processes need (a run-heavy slice of
+# the suite: 8 % less CPU with passive waiting, 2026-12-25). Results do not depend on it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 import pytest
 from hypothesis import settings
 
