@@ -48,8 +48,11 @@ def test_two_workers_with_one_killed_equal_one_worker(tmp_path):
     run_sweep(tasks, ref_store, workers=1, progress=False)
 
     store = Store(tmp_path / "two")
+    # no HTTP server on the default port, which another test's cluster may hold
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=None,
+                      scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"}
+                      ) as cluster, Client(cluster) as client:
         pids = list(client.run(os.getpid).values())
         import threading
 
