@@ -7,9 +7,8 @@ processes load the object code. Why not plain ``njit(cache=True)``:
   keyed on the function's file alone, and would serve a kernel whose callee changed);
 * an unreadable entry is reported once, removed and recompiled; an unwritable cache is
   reported once and switched off for that function (numba would raise);
-* processes that need the same function at once compile it once: the first holds a lock
-  on its entry while it compiles, the others wait and load what it stored (a sweep's
-  workers, the test runner's workers).
+* processes that need the same function at once compile it once: the first locks its
+  entry while it compiles, the others wait and load it (a sweep's workers, test workers).
 
 Numba cannot cache functions that take jitted functions as *arguments*; pass them as
 module globals (a generated module, :mod:`.modules`) or as ``cfunc`` values.
@@ -101,14 +100,9 @@ def _guard(disp: Any) -> None:
 
 
 def _compile_once(disp: Any) -> None:
-    """Compile under a lock on the function's cache entry, so that another process that
-    needs it meanwhile waits and loads it instead of compiling it too.
-
-    The file lock is taken inside numba's (reentrant, per-process) compiler lock: threads
-    of one process never wait on each other's file locks. A function's callees compile
-    inside its compile, so locks are always taken from caller to callee, and two
-    processes cannot each hold what the other waits for (the call graph has no cycle).
-    """
+    """Compile under a file lock on the function's cache entry: another process needing it
+    meanwhile waits, then loads it. Taken inside numba's (reentrant) compiler lock and from
+    caller to callee (callees compile inside their callers), so nothing can deadlock."""
     path = index_path(disp)
     if fcntl is None or path is None:
         return
@@ -116,8 +110,7 @@ def _compile_once(disp: Any) -> None:
 
     def compile(sig):
         with global_compiler_lock:
-            args, _ = sigutils.normalize_signature(sig)
-            if tuple(args) in disp.overloads:
+            if tuple(sigutils.normalize_signature(sig)[0]) in disp.overloads:
                 return compile_(sig)
             with _entry_lock(path + ".lock"):
                 return compile_(sig)
@@ -127,17 +120,10 @@ def _compile_once(disp: Any) -> None:
 
 @contextlib.contextmanager
 def _entry_lock(path: str) -> Iterator[None]:
-    fd = None
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-        fcntl.flock(fd, fcntl.LOCK_EX)
-    except OSError:  # a read-only cache, or a filesystem without locks: compile anyway
-        pass
-    try:
+    with contextlib.ExitStack() as held:  # closing the file releases the lock
+        with contextlib.suppress(OSError):  # a read-only cache, a filesystem without locks
+            fcntl.flock(held.enter_context(open(path, "a")), fcntl.LOCK_EX)
         yield
-    finally:
-        if fd is not None:
-            os.close(fd)  # closing releases the lock
 
 
 def cache_stats(disp: Any) -> tuple[int, int]:

@@ -86,28 +86,23 @@ def _quiet_distributed() -> Iterator[None]:
 
 @contextlib.contextmanager
 def _no_noise() -> Iterator[None]:
-    """Drops two records the user has nothing to do about: the client's "Couldn't gather N
-    keys, rescheduling" warnings (the tasks run again elsewhere), and the traceback the
-    event loop logs when Ctrl-C or SIGTERM lands in distributed's ``sync`` before its
-    future exists (its ``cancel`` callback then raises ``NameError`` for ``future``; the
-    command says "interrupted" or "terminated" in one line)."""
-
-    def regather(record: logging.LogRecord) -> bool:
-        return not str(record.msg).startswith("Couldn't gather")
+    """Drops the client's "Couldn't gather N keys, rescheduling" warnings (the tasks run
+    again elsewhere) and the loop's traceback when an interrupt lands in distributed's
+    ``sync`` before its future exists (``cancel`` raises ``NameError``; one line says it)."""
 
     def cancel_race(record: logging.LogRecord) -> bool:
         exc = record.exc_info[1] if record.exc_info else None
         return not (isinstance(exc, NameError) and "'future'" in str(exc))
 
-    filters = [(logging.getLogger("distributed.client"), regather),
-               (logging.getLogger("tornado.application"), cancel_race)]
-    for logger, keep in filters:
-        logger.addFilter(keep)
+    filters = {"distributed.client": lambda r: not str(r.msg).startswith("Couldn't gather"),
+               "tornado.application": cancel_race}
+    for name, keep in filters.items():
+        logging.getLogger(name).addFilter(keep)
     try:
         yield
     finally:
-        for logger, keep in filters:
-            logger.removeFilter(keep)
+        for name, keep in filters.items():
+            logging.getLogger(name).removeFilter(keep)
 
 
 @contextlib.contextmanager
