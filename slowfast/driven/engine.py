@@ -46,6 +46,7 @@ from ..model.engine import (
 from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
+from ..threads import run_members
 from .motion import PrescribedMotion
 
 PHASES = ("random", "synchronised")
@@ -222,9 +223,9 @@ class DrivenModel:
         oln = np.empty((n, n_t))
         oc = np.empty((n, n_t), dtype=np.int8)
         t0 = time.perf_counter()
-        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out,
-                            (self.breaks, self.mperiod, self.motion.constants), (oln,), oc,
-                            state.counts, state.diag)
+        run_members(self.kernel.advance, n, state.floats, state.ints, state.rng,
+                    float(state.t), t_out, (self.breaks, self.mperiod, self.motion.constants),
+                    (oln,), oc, state.counts, state.diag)
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         tot = state.counts.sum(axis=0)

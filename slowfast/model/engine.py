@@ -30,6 +30,7 @@ from ..analysis.samples import Samples
 from ..errors import ParameterError
 from ..spec import Leaky, System
 from ..symbolic.numeric import NumericLaws, compile_laws
+from ..threads import run_members
 from . import _kernels as K  # noqa: N812 - column constants
 
 PHASES = ("synchronised", "random")
@@ -272,8 +273,9 @@ class Model:
         oc = np.empty((n, n_t), dtype=np.int8)
         dt = self.default_dt(conv)
         t0 = time.perf_counter()
-        self.kernel.advance(state.floats, state.ints, state.rng, float(state.t), t_out,
-                            (dt, bool(conv.project)), (oy, ov, oep), oc, state.counts, state.diag)
+        run_members(self.kernel.advance, n, state.floats, state.ints, state.rng,
+                    float(state.t), t_out, (dt, bool(conv.project)), (oy, ov, oep), oc,
+                    state.counts, state.diag)
         wall = time.perf_counter() - t0
         state.t = float(t_out[-1])
         counts = state.counts.sum(axis=0)

@@ -7,8 +7,8 @@ so numba compiles both into these loops and caches the result. Not imported dire
 
 Written once here: the component and its invariant ``J``, the rule tables, scheduled
 splits, capture (``E_p`` frozen, the label ``w(y)``) and release (``J`` from ``E_p``
-there, a new Exp(1) threshold), the splitmix64 stream, the samples and the parallel loop
-over members. The slow law supplies, as jitted functions of its module (``e`` the fast
+there, a new Exp(1) threshold), the splitmix64 stream, the samples and the loop over a range
+of members. The slow law supplies, as jitted functions of its module (``e`` the fast
 energy variable, ``E_p`` or ``ln E_p``):
 
 * ``load(row, t, law)`` / ``store(row, y, v, e)``: its columns of a member's float state;
@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 
 import laws  # slowfast: bind
-import numba
 import numpy as np
 import slow  # slowfast: bind
 
@@ -205,13 +204,10 @@ def member(i, fs, ist, rng, t_start, t_out, law, rec, oc, count, diag):
     rng[i] = s
 
 
-@jit(parallel=True)
-def advance(fs, ist, rng, t_start, t_out, law, rec, oc, count, diag):
-    """Advance every member from ``t_start`` through ``t_out`` (state updated in place),
-    writing the slow law's samples into ``rec`` and the component into ``oc``."""
-    n = fs.shape[0]
-    for i in numba.prange(n):
-        # one index type: prange's is uint64 inside the parallel loop and int64 when typed
-        # first, and each compiled the whole member loop (measured: a second, 6 s compile of
-        # member in a cold `slowfast model rob`)
-        member(np.int64(i), fs, ist, rng, t_start, t_out, law, rec, oc, count, diag)
+@jit(nogil=True)
+def advance(lo, hi, fs, ist, rng, t_start, t_out, law, rec, oc, count, diag):
+    """Advance members ``lo .. hi - 1`` from ``t_start`` through ``t_out`` (state updated
+    in place), writing the slow law's samples into ``rec`` and the component into ``oc``;
+    ranges run on threads side by side (:func:`slowfast.threads.run_members`)."""
+    for i in range(lo, hi):
+        member(i, fs, ist, rng, t_start, t_out, law, rec, oc, count, diag)

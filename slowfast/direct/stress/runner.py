@@ -117,8 +117,8 @@ def check_loop(hooks: str, packed, table: str | None = None, wall: str | None = 
 
 def _run_checked(driven: bool, hooks, tab, opt, state0, t_grid, out, tally, table, name,
                  wall) -> None:
-    """Both checking builds: one member per call of the loop's per-member function (a
-    prange cannot take a record holding a record), its findings kept in the context."""
+    """Both checking builds: one member per call of the loop's per-member function, each
+    with its own check record and trace buffer, its findings kept in the context."""
     caller = "checked_run_driven" if driven else "checked_run_kernel"
     if not _CTX:
         raise RuntimeError(f"{caller} outside slowfast.direct.stress.checking()")

@@ -25,6 +25,7 @@ import numpy as np
 from ...cache import compiling, generated_module, specialise
 from ...cache.modules import template_source
 from ...errors import ParameterError
+from ...threads import run_members
 
 #: the event-loop template every kernel is bound into
 LOOP = "slowfast.direct.toolkit.loop"
@@ -95,13 +96,14 @@ def run_kernel(hooks: str, tab: tuple, opt: tuple, state0: np.ndarray, t_grid: n
     opt, consts = loop_options(opt)
     what = "driven" if hasattr(opt, "mp") else "direct"
     with compiling(f"the {name or hooks} {what} kernel", [entry]):
-        entry(tab, opt, consts, state0, t_grid, out, tally)
+        run_members(entry, state0.shape[0], tab, opt, consts, state0, t_grid, out, tally)
 
 
 def loop_options(opt: tuple) -> tuple[tuple, np.ndarray]:
     """``(opt, consts)`` as the loop takes them: the wall's run-time constants (a prescribed
-    motion's ``opt.mp``, a tuple; the general wall's ``opt.consts``) as an array, since a
-    parallel loop cannot take a tuple inside a record."""
+    motion's ``opt.mp``, a tuple; the general wall's ``opt.consts``) as an array: one
+    compiled loop serves a family's motions of any length (a tuple's length would be part
+    of the compiled signature)."""
     mp = getattr(opt, "mp", None)
     if mp is not None:
         return opt._replace(mp=0.0), np.array(mp, dtype=np.float64)

@@ -5,14 +5,13 @@ kernel  # slowfast: bind`` to the kernel's hooks module and ``import wall  # slo
 bind`` to the slow wall's module, so numba inlines the hooks (:mod:`slowfast.direct.toolkit`
 lists them; plus ``wall.HOOKS``) into this loop, cached per kernel and wall.
 
-The loop owns the event limit (abort), the lowest particle height and the parallel loop
-over members; what differs between walls is the wall's *loop contract*
+The loop owns the event limit (abort), the lowest particle height and the loop over a
+range of members; what differs between walls is the wall's *loop contract*
 (``run_constants``, ``member_start``, ``record_samples``, ``book_event``, ``book_end``;
 ``docs/toolkit.md``, "The slow wall"), its bookkeeping ``B`` a tuple kept in registers.
 """
 
 import kernel  # slowfast: bind
-import numba
 import numpy as np
 import wall  # slowfast: bind
 
@@ -30,8 +29,8 @@ ENERGY_AT = getattr(kernel, "energy_at", None)
 def member(i, tab, opt, consts, state0, t_grid, out, tally):
     """Event loop of member ``i``; writes ``out[:, i, :]`` and ``tally[i]``.
 
-    ``consts``: the wall's run-time constants as an array (a prescribed motion's; a
-    parallel loop cannot take a tuple inside a record), empty for the springy walls.
+    ``consts``: the wall's run-time constants as an array (a prescribed motion's, the
+    general wall's potential), empty for the harmonic spring.
     """
     run = wall.run_constants(opt, consts, tab.k)
     P, mem = wall.member_start(i, state0, run, tab.d)
@@ -65,10 +64,9 @@ def member(i, tab, opt, consts, state0, t_grid, out, tally):
     wall.book_end(B, rec)
 
 
-@jit(parallel=True)
-def run_members(tab, opt, consts, state0, t_grid, out, tally):
-    """All members in parallel (``numba.prange``); see :func:`member`."""
-    for i in numba.prange(state0.shape[0]):
-        # one index type: prange's is uint64 inside the parallel loop and int64 when
-        # typed first, and each would compile the whole member loop
-        member(np.int64(i), tab, opt, consts, state0, t_grid, out, tally)
+@jit(nogil=True)
+def run_members(lo, hi, tab, opt, consts, state0, t_grid, out, tally):
+    """Members ``lo .. hi - 1`` one after the other (:func:`member`); ranges run on
+    threads side by side (:func:`slowfast.threads.run_members`)."""
+    for i in range(lo, hi):
+        member(i, tab, opt, consts, state0, t_grid, out, tally)

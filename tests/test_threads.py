@@ -1,0 +1,74 @@
+"""Compiled loops over members on threads (:mod:`slowfast.threads`)."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from slowfast.cache import jit
+from slowfast.threads import ranges, run, run_members
+
+
+@given(st.integers(0, 10_000), st.integers(1, 64))
+def test_ranges_cover_every_member_once_in_order_and_evenly(n, parts):
+    rs = ranges(n, parts)
+    assert [i for lo, hi in rs for i in range(lo, hi)] == list(range(n))
+    assert len(rs) == min(parts, n)
+    sizes = [hi - lo for lo, hi in rs]
+    assert not sizes or (min(sizes) >= 1 and max(sizes) - min(sizes) <= 1)
+
+
+@jit(nogil=True)
+def _square_rows(lo, hi, x, out):
+    for i in range(lo, hi):
+        s = 0.0
+        for j in range(x.shape[1]):
+            s += x[i, j] * x[i, j]
+        out[i] = s
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3])
+@pytest.mark.parametrize("n", [0, 1, 5, 97])
+def test_run_members_fills_every_row_whatever_the_threads(n, threads):
+    x = np.random.default_rng(n).normal(size=(n, 7))
+    out = np.full(n, np.nan)
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        run_members(_square_rows, n, x, out)
+    finally:
+        numba.set_num_threads(before)
+    np.testing.assert_array_equal(out, (x * x).sum(axis=1))
+
+
+def test_calls_run_side_by_side_on_the_threads_asked_for():
+    seen, gate = set(), threading.Barrier(3, timeout=10)
+
+    def call(i):
+        seen.add(threading.get_ident())
+        gate.wait()  # returns only once three calls are running at once
+
+    run([(call, (i,)) for i in range(3)], threads=3)
+    assert len(seen) == 3 and threading.get_ident() not in seen
+
+
+def test_the_first_error_is_raised_after_the_running_calls_and_no_more_start():
+    started, finished = [], []
+
+    def call(i):
+        started.append(i)
+        if i == 1:
+            raise ValueError("member 1")
+        time.sleep(0.05)
+        finished.append(i)
+
+    with pytest.raises(ValueError, match="member 1"):
+        run([(call, (i,)) for i in range(50)], threads=2)
+    assert 0 in finished  # the call beside the failing one ran to its end
+    assert len(started) < 10  # the rest were never made
