@@ -27,6 +27,10 @@ from slowfast.driven.motion import motion
 from slowfast.errors import ParameterError
 
 ROB_MOTION = "0.1*sin(9*t)"
+# harmonic and off-centre, at rest at its lowest point y = -0.05 at t = 0; the slow tests
+# that need a harmonic wall share it, so they share its builds (each motion structure is
+# a build of its own, 7-10 s cold)
+OFF_CENTRE = "0.05 - 0.1*cos(9*t)"
 
 
 # ---------------------------------------------------------------------- the naive twin
@@ -123,7 +127,7 @@ def _states(name, mot, eps, n, seed=3):
 # each motion structure is a build of its own (7-10 s cold): the fast tier keeps one
 @pytest.mark.parametrize("motion_text", [
     ROB_MOTION,
-    pytest.param("0.05 + 0.1*sin(9*t)", marks=pytest.mark.slow),  # harmonic, off-centre
+    pytest.param(OFF_CENTRE, marks=pytest.mark.slow),
     pytest.param("0.1*sin(9*t) + 0.02*sin(18*t)",  # not harmonic: the Taylor-cache hooks
                  marks=pytest.mark.slow),
 ])
@@ -154,7 +158,7 @@ def test_the_harmonic_rob_wall_stays_on_its_motion():
     amplified by the dynamics (1.5e-12 measured), and the work balances."""
     from slowfast_rob.driven import ANCHOR_EVENTS
 
-    mot = motion(ROB_MOTION)
+    mot = motion(OFF_CENTRE)
     table, st = _states("rob", mot, 1e-3, 4, seed=5)
     t = np.linspace(0.0, 8.0, 5)
     Eg, _, cg, _, _ = simulate_driven(table, mot, st, t, kernel="generic")
@@ -204,7 +208,7 @@ def test_energy_gain_is_the_work_of_the_wall(name, motion_text, eps):
 
 @pytest.mark.slow
 def test_rob_kernel_makes_the_generic_kernels_events():
-    mot = motion(ROB_MOTION)
+    mot = motion(OFF_CENTRE)
     table, st = _states("rob", mot, 1e-2, 16)
     t = np.linspace(0.0, 5.0, 11)
     Eg, _, cg, _, ng = simulate_driven(table, mot, st, t, kernel="generic")
@@ -218,12 +222,12 @@ def test_rob_kernel_makes_the_generic_kernels_events():
 @pytest.mark.slow
 @pytest.mark.parametrize("kernel", ["generic", None])
 def test_a_particle_at_rest_on_an_accelerating_wall_rides_it(kernel):
-    """y = -0.1 cos 9t accelerates upwards into a particle resting on it at t = 0: the
-    particle rides the wall (v_y = y'(t)) until y'' = 0 at t = pi/18 and leaves with the
-    wall's top speed 0.9; the ride's work is booked."""
-    mot = motion("-0.1*cos(9*t)")
+    """y = 0.05 - 0.1 cos 9t accelerates upwards into a particle resting on it at t = 0:
+    the particle rides the wall (v_y = y'(t)) until y'' = 0 at t = pi/18 and leaves with
+    the wall's top speed 0.9; the ride's work is booked."""
+    mot = motion(OFF_CENTRE)
     table = system("rob").table()
-    st = np.array([[0.6, -0.1, -table.horizontal_speed, 0.0]])
+    st = np.array([[0.6, -0.05, -table.horizontal_speed, 0.0]])
     t = np.array([0.0, 0.05, 0.15, 0.2])
     E, W, counts, diag, _ = simulate_driven(table, mot, st, t, kernel=kernel)
     assert counts["sticking_episodes"] == 1
