@@ -8,7 +8,7 @@ takes about a fifth longer to compile that way (``benchmarks/bench_startup.py``)
 
 Members are independent (each reads and writes only its own rows), so the results do
 not depend on the number of threads or on which thread ran which range. The number of
-threads is numba's (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads`), as it was for
+threads is numba's (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads`), as for
 ``prange``.
 """
 

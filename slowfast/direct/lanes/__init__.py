@@ -23,7 +23,6 @@ import numpy as np
 
 from ...cache import compiling, generated_module, specialise
 from ...errors import ParameterError
-from ...threads import ranges, run
 from ..toolkit import bind_names
 
 #: the lanes driver template
@@ -99,11 +98,9 @@ def run_lanes(hooks: str, lane_hooks: str, tab: tuple, opt: tuple, state0: np.nd
     n = state0.shape[0]
     chunks = max(1, min(numba.get_num_threads(), n // (2 * K)))
     stats = np.zeros((chunks, 4))
-    entry = compile_lanes(hooks, lane_hooks, K, table, bits).run_chunk
-    calls = [(entry, (tab, opt, state0, t_grid, out, tally, lo, hi, stats[c]))
-             for c, (lo, hi) in enumerate(ranges(n, chunks))]
+    entry = compile_lanes(hooks, lane_hooks, K, table, bits).run_members
     with compiling(f"the {name or hooks} lanes kernel (K = {K})", [entry]):
-        run(calls, chunks)
+        entry(tab, opt, state0, t_grid, out, tally, stats)
     LAST_STATS[:] = stats.sum(axis=0)
     return LAST_STATS.copy()
 

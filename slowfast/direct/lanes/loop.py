@@ -23,13 +23,14 @@ a period look slower), runs the cheaper way and tries the other every :data:`PRO
 periods: no tuned threshold. When fewer than half the lanes hold members (the chunk's
 last ones), they finish in the scalar loop.
 
-Members are split into one chunk per thread; ``stats[c]`` gets chunk ``c``'s
-``(rounds, events done by the step, by the scalar hooks for one event, in the scalar
-loop)``.
+Members are split into one chunk per thread (``numba.prange``); ``stats[c]`` gets the
+chunk's ``(rounds, events done by the step, by the scalar hooks for one event, in the
+scalar loop)``.
 """
 
 import kernel  # slowfast: bind
 import lanes  # slowfast: bind
+import numba
 import numpy as np
 import width  # slowfast: bind
 
@@ -171,10 +172,9 @@ def finish_lane(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
             return n
 
 
-@jit(fastmath={"contract"}, error_model="numpy", nogil=True)
+@_jit
 def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
-    """Members ``lo .. hi - 1`` through ``K`` lanes (module docstring); chunks run on
-    threads side by side (:func:`slowfast.threads.run`).
+    """Members ``lo .. hi - 1`` through ``K`` lanes (module docstring).
 
     ``stats`` += (rounds, events done by the step, by the scalar hooks for one event, in
     the scalar loop).
@@ -265,6 +265,16 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
     stats[1] += lane_ev
     stats[2] += n_scalar
     stats[3] += n_loop
+
+
+@jit(parallel=True)
+def run_members(tab, opt, state0, t_grid, out, tally, stats):
+    """One chunk of members per row of ``stats`` (``numba.prange``)."""
+    n = state0.shape[0]
+    n_chunks = stats.shape[0]
+    for c in numba.prange(n_chunks):
+        run_chunk(tab, opt, state0, t_grid, out, tally, c * n // n_chunks,
+                  (c + 1) * n // n_chunks, stats[c])
 
 
 @_jit
