@@ -72,16 +72,18 @@ def run(calls: Iterable[tuple[Callable[..., None], tuple]], threads: int | None 
 
     workers = [threading.Thread(target=work, name=f"slowfast-members-{i}")
                for i in range(n)]
-    for w in workers:
-        w.start()
     try:
+        for w in workers:
+            w.start()
         for w in workers:
             w.join()
     except BaseException:
-        # the running calls write into the caller's arrays: let them return first
+        # the running calls write into the caller's arrays: let them return first (a
+        # thread not yet running when the interrupt came sees the stop and makes none)
         stop.set()
         for w in workers:
-            w.join()
+            if w.ident is not None:
+                w.join()
         raise
     if errors:
         raise errors[0]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import threading
 import time
 
@@ -72,3 +74,30 @@ def test_the_first_error_is_raised_after_the_running_calls_and_no_more_start():
         run([(call, (i,)) for i in range(50)], threads=2)
     assert 0 in finished  # the call beside the failing one ran to its end
     assert len(started) < 10  # the rest were never made
+
+
+INTERRUPTED = """
+import signal, threading, time
+from slowfast.threads import run
+started = []
+def call(i):
+    started.append(i)
+    if i == 1:  # Ctrl-C while the caller waits on the threads
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+    time.sleep(0.2)
+t0 = time.perf_counter()
+try:
+    run([(call, (i,)) for i in range(40)], threads=2)
+except KeyboardInterrupt:
+    n, seconds = len(started), time.perf_counter() - t0
+    time.sleep(1.0)  # no call may start after run has raised
+    print(n, len(started), seconds)
+"""
+
+
+def test_an_interrupt_lands_once_the_running_calls_return():
+    out = subprocess.run([sys.executable, "-c", INTERRUPTED], capture_output=True, text=True,
+                         timeout=120)
+    started, later, seconds = out.stdout.split()
+    assert int(started) <= 4 and float(seconds) < 1.5  # not the 40 calls' 4 s
+    assert later == started  # and nothing ran on behind the caller's back
