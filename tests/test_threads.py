@@ -79,6 +79,7 @@ def test_the_first_error_is_raised_after_the_running_calls_and_no_more_start():
 INTERRUPTED = """
 import signal, threading, time
 from slowfast.threads import run
+signal.signal(signal.SIGINT, signal.default_int_handler)  # a test runner's child ignores it
 started = []
 def call(i):
     started.append(i)
