@@ -14,8 +14,8 @@ threads is numba's (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads`), as fo
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable, Iterable
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 
 import numba
 
@@ -43,9 +43,9 @@ def run(calls: Iterable[tuple[Callable[..., None], tuple]], threads: int | None 
     run side by side), taken in order by up to ``threads`` threads (default: numba's number
     of threads).
 
-    The first exception a call raises is raised here once the running calls have
-    returned, and the calls not yet started are not made. The same holds for an
-    interrupt (Ctrl-C): it lands once the running calls return, not after them all.
+    The first exception a call raises, or an interrupt (Ctrl-C), is raised here once the
+    running calls have returned (they write into the caller's arrays), and the calls not
+    yet started are not made.
     """
     calls = list(calls)
     n = min(len(calls), threads or numba.get_num_threads())
@@ -53,40 +53,15 @@ def run(calls: Iterable[tuple[Callable[..., None], tuple]], threads: int | None 
         for fn, args in calls:
             fn(*args)
         return
-    todo = iter(calls)
-    lock = threading.Lock()
-    stop = threading.Event()
-    errors: list[BaseException] = []
-
-    def work() -> None:
-        while not stop.is_set():
-            with lock:
-                call = next(todo, None)
-            if call is None:
-                return
-            try:
-                call[0](*call[1])
-            except BaseException as exc:  # handed to the caller's thread
-                errors.append(exc)
-                stop.set()
-
-    workers = [threading.Thread(target=work, name=f"slowfast-members-{i}")
-               for i in range(n)]
+    pool = ThreadPoolExecutor(n, thread_name_prefix="slowfast-members")
     try:
-        for w in workers:
-            w.start()
-        for w in workers:
-            w.join()
-    except BaseException:
-        # the running calls write into the caller's arrays: let them return first (a
-        # thread not yet running when the interrupt came sees the stop and makes none)
-        stop.set()
-        for w in workers:
-            if w.ident is not None:
-                w.join()
-        raise
-    if errors:
-        raise errors[0]
+        futures = [pool.submit(fn, *args) for fn, args in calls]
+        wait(futures, return_when=FIRST_EXCEPTION)
+        for future in futures:
+            if future.done() and future.exception() is not None:
+                raise future.exception()
+    finally:
+        pool.shutdown(cancel_futures=True)
 
 
 __all__ = ["PER_THREAD", "ranges", "run", "run_members"]

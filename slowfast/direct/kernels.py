@@ -307,18 +307,6 @@ def get(name: str) -> Kernel:
     return KERNELS[name]
 
 
-def lanes_kernel(name: str, K: int | None = None, bits: int | None = None
-                 ) -> Callable[..., None]:
-    """The lanes version of the registered kernel ``name`` (``K`` lanes of ``bits``-bit
-    vectors, the lanes driver's defaults if ``None``), called as ``fn(packed, opt, state0,
-    t_grid, out, tally)``."""
-    from . import lanes as ln
-
-    kernel = get(name)
-    width = ln.lane_width(kernel, K or ln.DEFAULT_WIDTH, bits or ln.DEFAULT_BITS)
-    return functools.partial(run_springy, kernel, lanes=width)
-
-
 def lane_parts(name: str, packed) -> tuple[str, str, tuple, str | None]:
     """``(scalar hooks, lane hooks, table record, table module)`` of the registered kernel
     ``name`` on ``packed`` (what the lanes checks bind, :mod:`slowfast.direct.lanes.checks`)."""
@@ -336,5 +324,5 @@ def with_lanes() -> list[str]:
 
 
 __all__ = ["ANY_WALL", "GENERIC", "HARMONIC", "KERNELS", "Build", "Kernel", "bar_reach",
-           "driven_kernel", "get", "lane_parts", "lanes_kernel",
+           "driven_kernel", "get", "lane_parts",
            "register", "run_prescribed", "run_springy", "simulate_driven", "with_lanes"]

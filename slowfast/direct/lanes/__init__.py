@@ -9,8 +9,7 @@ events (``docs/performance.md#lanes``).
 A kernel gets lanes from a *lane hooks* module (``NF``, ``store``, ``load``, ``step``;
 see :mod:`.loop`) named as ``lane_hooks`` in its
 :class:`~slowfast.direct.kernels.Kernel`. ``simulate(..., lanes=K)`` runs it
-(:func:`slowfast.direct.kernels.run_springy`);
-:func:`slowfast.direct.kernels.lanes_kernel` gives it with the scalar kernels' signature.
+(:func:`slowfast.direct.kernels.run_springy`).
 """
 
 from __future__ import annotations
