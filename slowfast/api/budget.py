@@ -154,7 +154,9 @@ def check_samples(bound: BoundSystem, t_max: float, sample_dt: float | None) -> 
     period, bar or schedule): a run must reach its second sample for a rate to be fitted."""
     if sample_dt is not None:
         return  # checked against t_max by the runners
-    P = _schedule_period(bound)
+    from ..driven.direct import schedule_period
+
+    P = schedule_period(bound.spec, bound.params)
     dts = min(bar_period(bound), P if P > 0 else math.inf) / 8.0
     _check_first_sample(t_max, dts, "an eighth of the shortest period")
 
@@ -181,25 +183,13 @@ def check_drive_samples(bound: BoundSystem, motion: PrescribedMotion, t_max: flo
     _check_first_sample(t_max, dts, "from the motion's and the schedule's periods")
 
 
-def _schedule_period(bound: BoundSystem) -> float:
-    """The period of the system's schedule (0 without one)."""
-    sched = bound.spec.schedule
-    return 0.0 if sched is None else float(bound.spec._subs(sched.period, bound.params))
-
-
-def _schedule_rate(bound: BoundSystem) -> float:
-    """Stage changes per unit time of the system's schedule (0 without one)."""
-    P = _schedule_period(bound)
-    return len(bound.spec.schedule.stages) / P if P > 0 else 0.0
-
-
 def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsilon: float | None,
                 members: int, runs: int, t_max: float, budget: object) -> float:
     """A driven run's events (path segments of the model, boundary events of the direct
     simulation), checked against the budget."""
-    if method == "direct":
-        from ..driven.direct import particle_speed
+    from ..driven.direct import particle_speed, schedule_period
 
+    if method == "direct":
         speed = particle_speed(motion, float(epsilon), t_max)
         rate = _rate_at(speed, bound.table())
         what = (f"the direct simulation at particle speed {speed:.3g} ({A.arg('motion')} and "
@@ -207,7 +197,8 @@ def check_drive(bound: BoundSystem, motion: PrescribedMotion, method: str, epsil
     else:
         turns = (max(len(motion.turning_times()), 2) / float(motion.period)
                  if motion.period is not None else (len(motion.turning_times(t_max)) + 1) / t_max)
-        rate = turns + _schedule_rate(bound)
+        P = schedule_period(bound.spec, bound.params)  # each stage change starts a segment
+        rate = turns + (len(bound.spec.schedule.stages) / P if P > 0 else 0.0)
         what = (f"the driven model over {A.arg('t_max')} = {t_max:g} (about {rate:.3g} path "
                 "segments per unit time: turns of y(t) and schedule stages)")
     return check(_product(rate, members, runs, t_max), budget,
