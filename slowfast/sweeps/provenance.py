@@ -18,6 +18,7 @@ the machine (last-bit differences are what ``docs/reliability.md`` checks).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 from pathlib import Path
@@ -55,18 +56,15 @@ def numerics_fingerprint() -> str:
     package = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
     for d in sorted(_package_dirs()):
-        files = sorted(d.rglob("*.py")) if d.is_dir() else [d]
-        for f in files:
+        for f in sorted(d.rglob("*.py")) if d.is_dir() else [d]:
             rel = f.relative_to(d).as_posix() if d.is_dir() else f.name
             if not _counts(rel, d == package):
                 continue
-            try:
-                data = f.read_bytes()
-            except OSError:
-                continue
-            # the path inside its package: a module moved to another folder is other code
-            h.update(f"{d.name}/{rel}".encode() + b"\0")
-            h.update(hashlib.sha256(data).digest())
+            with contextlib.suppress(OSError):  # an unreadable file is left out
+                digest = hashlib.sha256(f.read_bytes()).digest()
+                # the path inside its package: a module moved to another folder is other code
+                h.update(f"{d.name}/{rel}".encode() + b"\0")
+                h.update(digest)
     return h.hexdigest()[:16]
 
 
