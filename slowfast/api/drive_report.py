@@ -37,15 +37,13 @@ class DriveRow:
     wall_s: float = 0.0
 
     def as_dict(self) -> dict[str, object]:
-        def clean(x):
-            return None if isinstance(x, float) and not math.isfinite(x) else x
-
         d = {k: v for k, v in self.__dict__.items() if k not in ("rates", "errors")}
         for k in RATE_KEYS:
-            d[k] = clean(self.rates.get(k, float("nan")))
+            d[k] = self.rates.get(k, float("nan"))
             # the standard error of the mean over runs; ``_err`` is its older name
-            d[f"{k}_sem"] = d[f"{k}_err"] = clean(self.errors.get(k, float("nan")))
-        return {k: clean(v) for k, v in d.items()}
+            d[f"{k}_sem"] = d[f"{k}_err"] = self.errors.get(k, float("nan"))
+        return {k: None if isinstance(v, float) and not math.isfinite(v) else v
+                for k, v in d.items()}
 
 
 def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out: Path,
@@ -91,13 +89,11 @@ def run_drive(system: str, drive: Drive, index: int, quick: bool, seed: int, out
 def figure(system: str, drives: Sequence[tuple[Drive, list]], path: Path) -> Path:
     """``<ln(E_p/E_p(0))>(t)`` of every model and direct result, with the theory's ``lambda t``
     dashed."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     from ..driven.results import DriveSet, DriveTheory
 
     fig = Figure(figsize=(6.4, 4.0))
-    FigureCanvasAgg(fig)
     ax = fig.add_subplot()
     for drive, results in drives:
         th = next((r for r in results if isinstance(r, DriveTheory)), None)
