@@ -28,8 +28,6 @@ import io
 import json
 import os
 import re
-import secrets
-import socket
 import stat
 import sys
 from collections.abc import Iterator
@@ -40,7 +38,7 @@ import dask
 import xarray as xr
 
 from ..errors import SlowfastError
-from ..io.atomic import _one_line, _why, abandoned_parts
+from ..io.atomic import _one_line, _part_name, _why, abandoned_parts
 from .tasks import Task
 
 _DIGITS = 16  # hex digits of the SHA-256 kept in the name: 64 bits
@@ -282,7 +280,7 @@ class Store:
     def put(self, task: Task, ds: xr.Dataset) -> Path:
         """Write atomically under the checksum's name; a failed write leaves nothing."""
         key = task.key
-        tmp = self.root / f".{key}.{socket.gethostname()}.{os.getpid()}.{secrets.token_hex(4)}.part"
+        tmp = _part_name(self.root / key)
         # Serialised in memory, so the checksum needs no second read; synchronously,
         # as on a dask worker xarray would take its write lock from the scheduler (a
         # round trip per file, and a hang if the scheduler has gone).

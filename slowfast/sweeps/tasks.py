@@ -21,11 +21,6 @@ def _key(label: str, function: str, kwargs: dict[str, Any]) -> str:
     return f"{label}-{digest}" if label else digest
 
 
-def _canonical(value: Any) -> Any:
-    """The value as its JSON text reads back: what the key hashes and a file records."""
-    return json.loads(json.dumps(value, sort_keys=True, default=str))
-
-
 def resolved_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any]) -> dict[str, Any]:
     """``kwargs`` with every default filled in: ``fn``'s signature's, then whatever
     ``fn.resolve_defaults(kw)`` adds, if ``fn`` has it (the task functions of
@@ -42,7 +37,8 @@ def resolved_kwargs(fn: Callable[..., Any], kwargs: dict[str, Any]) -> dict[str,
     hook = getattr(fn, "resolve_defaults", None)
     if hook is not None:
         kw = hook(kw)
-    return _canonical(kw)
+    # as their JSON text reads back: what the key hashes and a file records
+    return json.loads(json.dumps(kw, sort_keys=True, default=str))
 
 
 @dataclass(frozen=True)
