@@ -167,7 +167,8 @@ def check_scheduler(address: str, connect_timeout: float = 10.0) -> str | None:
         # never the process's default client: a failed one would stay default, and
         # xarray would take its netCDF locks from it (see slowfast.sweeps.runner)
         with Client(address, timeout=timeout, set_as_default=False) as client:
-            return _link(client)
+            services = client.scheduler_info().get("services", {})
+            return client.dashboard_link if "dashboard" in services else None
     except (OSError, TimeoutError) as exc:
         raise silent("no dask scheduler answered", exc) from None
 
@@ -188,26 +189,24 @@ def sweep_cluster(scheduler: str | None = None, *, workers: int = 2, local: bool
                                  f"{A.arg('local')} runs in this process without one: "
                                  "give one of them")
         yield Cluster(None)
-        return
-    if scheduler:
+    elif scheduler:
         link = check_scheduler(scheduler, connect_timeout)
         if link:
             # served by the scheduler, so bokeh must be in the scheduler's environment
             log.info("dask dashboard of %s: %s (its pages need bokeh where the scheduler "
                      "runs)", scheduler, link)
         yield Cluster(scheduler, link)
-        return
-    if not dashboard:
+    elif not dashboard:
         yield Cluster(None)  # run_sweep starts (and stops) its own local cluster
-        return
-    from ..sweeps.runner import local_cluster
+    else:
+        from ..sweeps.runner import local_cluster
 
-    with local_cluster(workers, dashboard_address=":0") as cluster:
-        link = cluster.dashboard_link
-        log.info("dask dashboard of the local cluster: %s", link)
-        if importlib.util.find_spec("bokeh") is None:
-            log.info("the dashboard's pages need bokeh: pip install 'slowfast[dashboard]'")
-        yield Cluster(cluster.scheduler_address, link)
+        with local_cluster(workers, dashboard_address=":0") as cluster:
+            link = cluster.dashboard_link
+            log.info("dask dashboard of the local cluster: %s", link)
+            if importlib.util.find_spec("bokeh") is None:
+                log.info("the dashboard's pages need bokeh: pip install 'slowfast[dashboard]'")
+            yield Cluster(cluster.scheduler_address, link)
 
 
 def sweep_store(stack: contextlib.ExitStack, store: str | os.PathLike | None,
@@ -224,9 +223,3 @@ def sweep_store(stack: contextlib.ExitStack, store: str | os.PathLike | None,
 def default_workers(workers: int | None) -> int:
     """The local cluster's worker processes: ``workers``, by default one per core."""
     return workers if workers is not None else (os.cpu_count() or 1)
-
-
-def _link(client) -> str | None:
-    """The scheduler's dashboard address, or None where it serves none."""
-    services = client.scheduler_info().get("services", {})
-    return client.dashboard_link if "dashboard" in services else None
