@@ -22,6 +22,7 @@ docs/reference/report.md, "Drawing a system"):
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.plots import new_axes
+from ..arguments import arg, integer, non_negative, open_interval, positive
 from ..errors import ParameterError
 
 if TYPE_CHECKING:
@@ -74,8 +76,6 @@ def _bar_range(bound: BoundSystem | None, table: Table) -> tuple[float, float]:
 
 
 def _check_y_b(table: Table, y_b: float | None) -> float:
-    from ..arguments import arg
-
     lo, hi = table.y_range
     y = 0.0 if y_b is None else y_b
     try:
@@ -275,8 +275,6 @@ def bar_motion(wall: Harmonic | Smooth | None, y: np.ndarray, v: np.ndarray,
 
 
 def _window(t_max: float, t_start: float) -> tuple[float, float]:
-    from ..arguments import arg, non_negative, positive
-
     t1 = positive("t_max", t_max)
     t0 = non_negative("t_start", t_start)
     if not t0 < t1:
@@ -288,8 +286,6 @@ def _window(t_max: float, t_start: float) -> tuple[float, float]:
 def _check_events(table: Table, y_b: float, speed: float, t1: float, max_events: int) -> None:
     """Refuse a window that would take more than ``max_events`` flights, estimated from
     Santalo's mean free path ``pi A / P`` at ``y_b`` (before any is traced)."""
-    from ..arguments import arg
-
     free = math.pi * table.area_fn(y_b) / table.perimeter_fn(y_b)
     n = t1 * speed / free
     if not n <= max_events:
@@ -312,8 +308,6 @@ def member_path(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
     whose flights, estimated from the mean free path, exceed ``max_events`` is refused
     before anything runs.
     """
-    from ..arguments import integer, open_interval
-
     bound, table = _resolve(system)
     t0, t1 = _window(t_max, t_start)
     seed = integer("seed", seed, low=0)
@@ -418,10 +412,10 @@ def plot_trajectory(system: Any, t_max: float = 10.0, *, t_start: float = 0.0,
 
     bound, table = _resolve(system)
     if path is None:
-        path = member_path(bound if bound is not None else table, t_max, t_start=t_start,
-                           y_b=y_b, m=m, ensemble=ensemble, seed=seed, state=state)
-    ax = plot_table(bound if bound is not None else table, float(path.y_b[0]), ax,
-                    bar=False, legend=False, title=path.label)
+        path = member_path(bound or table, t_max, t_start=t_start, y_b=y_b, m=m,
+                           ensemble=ensemble, seed=seed, state=state)
+    ax = plot_table(bound or table, float(path.y_b[0]), ax, bar=False, legend=False,
+                    title=path.label)
     norm = Normalize(path.t[0], path.t[-1])
     pts = np.stack([path.x, path.y], 1)
     segs = np.stack([pts[:-1], pts[1:]], 1)
@@ -458,8 +452,6 @@ def boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     """The frozen billiard at ``y_b`` (:class:`~slowfast.direct.billiard.FrozenBilliard`)
     and ``orbits`` orbits of ``bounces`` hits each, started uniformly in phase space
     (position uniform in the free table, direction uniform): ``(billiard, Orbits)``."""
-    from ..arguments import arg, integer
-
     _, table = _resolve(system)
     y_b = _check_y_b(table, y_b)
     orbits = integer("orbits", orbits, high=10**5)
@@ -499,14 +491,11 @@ def plot_boundary_map(system: Any, y_b: float | None = None, orbits: int = 60,
     ok = np.isfinite(s)
     ax.scatter(s[ok], p[ok], s=size, c=cols[ok], marker=".", lw=0, gid="map",
                rasterized=True)
-    runs: list[list] = []  # consecutive pieces of one part share a label
     for pc in bb.pieces:
         ax.axvline(pc.s0, color="0.6", lw=0.5, ls=":")
-        if runs and runs[-1][0] == pc.part:
-            runs[-1][2] = pc.s0 + pc.length
-        else:
-            runs.append([pc.part, pc.s0, pc.s0 + pc.length])
-    for part, a, b in runs:
+    for part, run in itertools.groupby(bb.pieces, key=lambda pc: pc.part):
+        pcs = list(run)  # consecutive pieces of one part share a label
+        a, b = pcs[0].s0, pcs[-1].s0 + pcs[-1].length
         ax.text(0.5 * (a + b), 1.01, part, ha="center", va="bottom", fontsize=7,
                 transform=ax.get_xaxis_transform())
     ax.set(xlim=(0.0, bb.length), ylim=(-1.0, 1.0), xlabel="s (arclength along the boundary)",
@@ -538,19 +527,16 @@ def animate(system: Any, out: str | Path, t_max: float = 5.0, *, t_start: float 
     out = Path(out)
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise ParameterError(f"animation file {str(out)!r} must end in .gif or .mp4")
-    from ..arguments import integer
-
     frames = integer("frames", frames, high=10**4)
     fps = integer("fps", fps, high=1000)
     bound, table = _resolve(system)
     if path is None:
-        path = member_path(bound if bound is not None else table, t_max, t_start=t_start,
-                           y_b=y_b, m=m, ensemble=ensemble, seed=seed, state=state)
+        path = member_path(bound or table, t_max, t_start=t_start, y_b=y_b, m=m,
+                           ensemble=ensemble, seed=seed, state=state)
     if ax is None:
         x0, x1, y0, y1 = _extent(table, bound)
         ax = Figure(figsize=(min(max(3.8 * (x1 - x0) / (y1 - y0) + 1.0, 2.8), 6.0), 4.4)).subplots()
-    plot_table(bound if bound is not None else table, float(path.y_b[0]), ax, bar=False,
-               legend=False)
+    plot_table(bound or table, float(path.y_b[0]), ax, bar=False, legend=False)
     # one bar line, moved and cut to the walls again in every frame; the throat follows
     for line in [a for a in ax.lines if a.get_gid() in ("gap", "throat")]:
         line.remove()
