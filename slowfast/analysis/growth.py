@@ -145,10 +145,9 @@ class DriveSet(Results):
             wins[r] = self.fit_start, end, end_mean
             k = max(int(self.fit_stride), 1)
             for key, (curve, _) in RATES.items():
-                e = end_mean if key == "mean_energy_rate" else end
+                e = end_mean if key == "mean_energy_rate" else end  # NaN: an empty window
                 fits[key].append(fit_slope(self.t[::k], self.curves[curve][r][::k],
-                                           self.fit_start, e)
-                                 if e == e else SlopeFit(float("nan"), float("nan"), 0))
+                                           self.fit_start, e))
         self.fits, self.windows = fits, wins
 
     def refit(self, fit_start: float | None = None, fit_end: float | None = None) -> DriveSet:

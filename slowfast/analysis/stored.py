@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from .members import MEMBER_VARIABLES, chunk_encoding, histogram
+
 if TYPE_CHECKING:  # xarray is imported only when used
     import xarray as xr
 
@@ -93,8 +95,6 @@ class Results(Provenance):
         """
         if self.members is None:
             raise ValueError("no per-member data: run with keep=\"members\"")
-        from .members import histogram
-
         return histogram(self.members, self.t, var, t, bins=bins, range=range)
 
     # ------------------------------------------------------------------ storage
@@ -120,8 +120,6 @@ class Results(Provenance):
         ds = xr.Dataset(dict(data), coords=dict(coords), attrs=attrs)
         if self.members is None:
             return ds
-        from .members import chunk_encoding
-
         ds = ds.merge(self.members, combine_attrs="override")
         ds.attrs["component_names"] = self.members.attrs.get("component_names", "")
         chunk_encoding(ds)
@@ -141,8 +139,6 @@ class Results(Provenance):
     @staticmethod
     def _members_of(ds: xr.Dataset) -> xr.Dataset | None:
         """The per-member variables of a stored result (``None`` without)."""
-        from .members import MEMBER_VARIABLES
-
         if "E_p" not in ds:  # every kind's per-member data has E_p
             return None
         members = ds[[k for k in MEMBER_VARIABLES if k in ds]]
@@ -189,8 +185,6 @@ def open_as(path: str | Path, kinds: tuple[type[Results], ...],
             if "E_p" not in ds:
                 return kind_of(ds, kinds).from_dataset(ds.load())
         # per-member data stays on disk, read in its chunks when used
-        from .members import MEMBER_VARIABLES
-
         ds = xr.open_dataset(path, engine="h5netcdf", chunks={})
         small = [k for k in ds.data_vars if k not in MEMBER_VARIABLES]
         return kind_of(ds, kinds).from_dataset(ds.assign(ds[small].load()))
