@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError
-from .output import add_progress_arg
+from .output import add_progress_arg, check_out, progress, save
 
 if TYPE_CHECKING:
     from ..analysis.results import RunSet
@@ -83,7 +83,6 @@ def api_arguments(args: argparse.Namespace, fn: Callable, **given: Any) -> dict[
     same name for (``--t-max`` is ``t_max``), as parsed (``progress``: :func:`.output.progress`),
     and ``given`` (options that need converting first) over them."""
     from ..api.runs import defaults
-    from .output import progress
 
     names = defaults(fn)
     return {**{k: getattr(args, k) for k in names if hasattr(args, k)},
@@ -147,8 +146,6 @@ def run_command(args: argparse.Namespace, fn: Callable[..., Any],
     summary (with the parameters, and ``extra(result)``) printed as one JSON object (``--json``)
     or as ``text(result, system, summary)``, then ``--out`` written: after the printing, so
     that a failed write loses nothing. ``write(result)``: the writer (default ``to_netcdf``)."""
-    from .output import check_out, save
-
     check_out(args.out)
     system = bound_system(args)
     result = fn(system, **api_arguments(args, fn, **(given() if given else {})))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 
 from ..api import runs as api
-from ..api.runs import defaults
+from ..arguments import cli_flag, named_as
 from .common import (
     add_fit_start_arg,
     add_output_args,
@@ -32,7 +32,7 @@ from .common import (
 RATES = ("log_energy_rate", "mean_energy_rate", "variance_rate")
 
 def register(sub) -> None:
-    d = defaults(api.drive_runs)
+    d = api.defaults(api.drive_runs)
     p = sub.add_parser("drive", help="growth of the fast energy under a prescribed slow "
                                      "motion (theory, model, direct)",
                        description=describe(__doc__, 1))
@@ -74,14 +74,10 @@ def register(sub) -> None:
 
 def _flag(name: str) -> str:
     """How the command spells an API argument (``motion_values`` is ``--motion-param``)."""
-    from ..arguments import cli_flag
-
     return "--motion-param" if name == "motion_values" else cli_flag(name)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..arguments import named_as
-
     def given():  # parsed in the call: after --out and the system are checked
         return {"motion_values": parse_params(args.motion_param, "--motion-param")}
 

@@ -22,6 +22,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..api.stress import replay_reproducer, stress, stress_systems
 from ..errors import ParameterError
 from .common import describe, print_json, registry
 
@@ -29,8 +30,6 @@ from .common import describe, print_json, registry
 def _systems(words: list[str], reg=None) -> tuple[str, ...]:
     """The positional words as system names (a comma separates names too), checked by
     :func:`slowfast.api.stress.stress_systems`; none: every installed system with a table."""
-    from ..api.stress import stress_systems
-
     names = []
     for word in words:
         parts = [w.strip() for w in word.split(",")]
@@ -66,7 +65,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..api.stress import stress
     from ..direct.stress.campaign import markdown_table
 
     registry()  # a plugin that failed to load is a warning, before any work
@@ -119,7 +117,6 @@ class ReplayAction(argparse.Action):
 
 
 def replay_file(path: str) -> int:
-    from ..api.stress import replay_reproducer
     from ..arguments import cli_flag, named_as
     from ..direct.stress.records import MEANING
 
