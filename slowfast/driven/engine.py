@@ -22,7 +22,6 @@ is scale-free (``J`` is homogeneous in ``E_p``), so results are ``ln(E_p / E_p(0
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -40,13 +39,13 @@ from ..model.engine import (
     check_sample_times,
     leaky_tables,
     pick,
+    run_chunk,
     schedule_start,
     start_labels,
 )
 from ..spec import Leaky, System
 from ..spec.symbols import y as y_symbol
 from ..symbolic.numeric import NumericLaws, compile_laws
-from ..threads import run_members
 from .motion import PrescribedMotion
 
 PHASES = ("random", "synchronised")
@@ -194,8 +193,7 @@ class DrivenModel:
                 idx = np.nonzero(stage == st)[0]
                 comp[idx] = pick(cands, [laws.volume(c, y0) for c in cands], u[idx])
         else:
-            trapped = set(self._leaky)
-            cands = [c for c in range(n_comp) if c not in trapped]
+            cands = [c for c in range(n_comp) if c not in self._leaky]
             wts = [laws.volume(c, y0) for c in cands]
             if conv.initial == "volume":
                 for tc, e in self._leaky.items():
@@ -219,17 +217,9 @@ class DrivenModel:
         if self.mperiod <= 0 and self.t_max is not None and t_out[-1] > self.t_max * (1 + 1e-12):
             raise ParameterError(f"the aperiodic motion was checked up to t = {self.t_max}, "
                                  f"not {t_out[-1]}")
-        n, n_t = state.members, len(t_out)
-        oln = np.empty((n, n_t))
-        oc = np.empty((n, n_t), dtype=np.int8)
-        t0 = time.perf_counter()
-        run_members(self.kernel.advance, n, state.floats, state.ints, state.rng,
-                    float(state.t), t_out, (self.breaks, self.mperiod, self.motion.constants),
-                    (oln,), oc, state.counts, state.diag)
-        wall = time.perf_counter() - t0
-        state.t = float(t_out[-1])
-        tot = state.counts.sum(axis=0)
-        counters = {name: int(tot[k]) for name, k in COUNTERS.items()}
+        (oln,), oc, wall, counters = run_chunk(
+            self.kernel, state, t_out, (self.breaks, self.mperiod, self.motion.constants), 1,
+            COUNTERS)
         return DriveChunk(t_out, oln - state.lnE0, oc, counters, wall)
 
     def ensure_compiled(self) -> None:

@@ -185,6 +185,23 @@ def pick(cands: list[int], weights: list[float], u: np.ndarray | float) -> np.nd
                                       len(cands) - 1)]
 
 
+def run_chunk(kernel: K.Kernel, state: ModelState, t_out: np.ndarray, args: tuple, n_out: int,
+              counters: Mapping[str, int]) -> tuple:
+    """Run ``kernel`` over every member from ``state.t`` to ``t_out[-1]`` (``state`` in
+    place): ``(samples, components, wall_s, counters)``, ``samples`` its ``n_out`` float
+    outputs and ``counters`` the members' counts summed, by name."""
+    shape = (state.members, len(t_out))
+    outs = tuple(np.empty(shape) for _ in range(n_out))
+    oc = np.empty(shape, dtype=np.int8)
+    t0 = time.perf_counter()
+    run_members(kernel.advance, shape[0], state.floats, state.ints, state.rng, float(state.t),
+                t_out, args, outs, oc, state.counts, state.diag)
+    wall = time.perf_counter() - t0
+    state.t = float(t_out[-1])
+    counts = state.counts.sum(axis=0)
+    return outs, oc, wall, {name: int(counts[k]) for name, k in counters.items()}
+
+
 @dataclass(frozen=True)
 class Chunk:
     """Samples at the requested times plus each member's component there."""
@@ -268,18 +285,9 @@ class Model:
         """Move ``state`` (in place) to ``t_out[-1]``, sampling at every ``t_out >= state.t``."""
         conv = conventions or Conventions()
         t_out = check_sample_times(t_out, state.t)
-        n, n_t = state.members, len(t_out)
-        oy, ov, oep = (np.empty((n, n_t)) for _ in range(3))
-        oc = np.empty((n, n_t), dtype=np.int8)
         dt = self.default_dt(conv)
-        t0 = time.perf_counter()
-        run_members(self.kernel.advance, n, state.floats, state.ints, state.rng,
-                    float(state.t), t_out, (dt, bool(conv.project)), (oy, ov, oep), oc,
-                    state.counts, state.diag)
-        wall = time.perf_counter() - t0
-        state.t = float(t_out[-1])
-        counts = state.counts.sum(axis=0)
-        counters = {name: int(counts[k]) for name, k in COUNTERS.items()}
+        (oy, ov, oep), oc, wall, counters = run_chunk(self.kernel, state, t_out,
+                                                      (dt, bool(conv.project)), 3, COUNTERS)
         diagnostics = {name: state.diag[:, k].copy() for name, k in DIAGNOSTICS.items()}
         diagnostics.update(wall_s=np.array([wall]), dt=np.array([dt]))
         s = Samples(t_out, oy, ov, oep, self.laws.d, self.laws.E, counters, diagnostics)
