@@ -47,14 +47,18 @@ def _polish(f: Callable[[float], float], root: float, outward: float) -> float:
     inside, out = root - step, root + step
     if f(inside) > 0 or f(out) <= 0:
         return root if f(root) <= 0 else inside
-    while True:
-        mid = 0.5 * (inside + out)
-        if mid in (inside, out):
-            return inside
-        if f(mid) <= 0:
-            inside = mid
-        else:
-            out = mid
+    return _last_inside(lambda s: f(s) <= 0, inside, out)
+
+
+def _last_inside(holds: Callable[[float], bool], inside: float, outside: float) -> float:
+    """The last float from ``inside`` (where ``holds``) towards ``outside`` (where it does
+    not) at which ``holds`` still holds, by bisection down to adjacent floats."""
+    for _ in range(2200):  # more than any two finite doubles need
+        mid = 0.5 * (inside + outside)
+        if mid in (inside, outside):
+            break
+        inside, outside = (mid, outside) if holds(mid) else (inside, mid)
+    return inside
 
 
 @dataclass(frozen=True)

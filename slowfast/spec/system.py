@@ -20,7 +20,7 @@ import sympy as sp
 
 from ..errors import DescriptionError, ParameterError
 from .components import Component, Ergodic, Leaky, Trapped
-from .orbit import BarPotential
+from .orbit import BarPotential, _last_inside
 from .parameters import Parameter, resolve
 from .rules import LeakyCapture, ReturnRelease, Rule, Schedule
 from .symbols import w as w_symbol
@@ -210,10 +210,7 @@ class System:
         return next((r for r in self.rules if isinstance(r, Schedule)), None)
 
     def component(self, name: str) -> Component:
-        for c in self.components:
-            if c.name == name:
-                return c
-        raise KeyError(name)
+        return {c.name: c for c in self.components}[name]
 
     @property
     def symbols(self) -> dict[str, sp.Symbol]:
@@ -325,14 +322,12 @@ class System:
                 step *= 2
 
         for side, direction in ((0, -1.0), (1, 1.0)):
-            if ends[side] is not None:
-                continue
-            s = edge(direction)
-            if s is not None:
-                ends[side] = y0 + direction * s
-                continue
-            ends[side] = self._wall_towards(side, y0, params, E)
-            walls[side] = True
+            if ends[side] is None:
+                s = edge(direction)
+                if s is not None:
+                    ends[side] = y0 + direction * s
+                else:
+                    ends[side], walls[side] = self._wall_towards(side, y0, params, E), True
         harmonic = None if quad is None else (quad[0], float(y0), float(U0))
         return BarPotential(U_vec, float(y0), (float(ends[0]), float(ends[1])), float(E),
                             (walls[0], walls[1]), harmonic)
@@ -381,16 +376,7 @@ class System:
             return all(abs(v.imag) <= 1e-12 * (1 + abs(v.real)) and math.isfinite(v.real)
                        and v.real > 0 for v in vals)
 
-        a, b = float(inside), float(outside)
-        for _ in range(2200):
-            mid = 0.5 * (a + b)
-            if mid in (a, b):
-                break
-            if positive(mid):
-                a = mid
-            else:
-                b = mid
-        return a
+        return _last_inside(positive, float(inside), float(outside))
 
     def _wall_towards(self, side: int, y0: float, params, E: float) -> float:
         """The nearest vanishing volume beyond ``y0`` on ``side``, where ``U`` stays below ``E``."""
