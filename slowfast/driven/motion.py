@@ -294,10 +294,7 @@ def _bisect_sign(f, a: float, b: float, sa: float) -> float:
         fm = float(f(m))
         if fm == 0.0:
             return m
-        if np.sign(fm) == sa:
-            a = m
-        else:
-            b = m
+        a, b = (m, b) if np.sign(fm) == sa else (a, m)
     return 0.5 * (a + b)
 
 
@@ -379,9 +376,8 @@ def motion(text: str | sp.Expr | PrescribedMotion, period: float | None = None,
             raise ParameterError(f"{_arg('period')} = {period} must be a finite number > 0")
         source = "given"
     else:
-        P, source = _derived_period(expr), "derived"
-        if P is None:
-            source = ""
+        P = _derived_period(expr)
+        source = "derived" if P is not None else ""
     m = PrescribedMotion(expr, shown, P, source, nums)
     if P is not None:
         _check_period(m, P, source)

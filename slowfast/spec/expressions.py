@@ -147,10 +147,8 @@ class _Builder:
         if isinstance(out, sp.Number) and out.is_finite:
             # every number must be a double: the motion's numbers become float constants
             # (an exact 10**400 or 1e300*1e300 overflows there, far from the text)
-            if isinstance(out, sp.Rational):
-                too_big = max(abs(out.p).bit_length(), out.q.bit_length()) > MAX_NUMBER_BITS
-            else:
-                too_big = abs(out) > sys.float_info.max
+            too_big = (max(abs(out.p).bit_length(), out.q.bit_length()) > MAX_NUMBER_BITS
+                       if isinstance(out, sp.Rational) else abs(out) > sys.float_info.max)
             if too_big:
                 shown = ast.get_source_segment(self.text, node) or sp.sstr(out)
                 raise _RefusedError(f"the number {_cut(shown)} (beyond the range of a double)")
