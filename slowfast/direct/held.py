@@ -137,12 +137,9 @@ def _chords(table: Table, y_b: float, columns: int = 41, rows: int = 40001
 
 def _cap(table: Table):
     """``(cx, cy, r, gap)`` of a circular cap behind a sliding gap, or None."""
-    for g in table.gaps:
-        for a in table.arcs:
-            if (abs(a.cx - g.center) < 1e-12 and abs(a.cy - g.height) < 1e-12
-                    and abs(a.r - g.extent) < 1e-12):
-                return a.cx, a.cy, a.r, g
-    return None
+    return next(((a.cx, a.cy, a.r, g) for g in table.gaps for a in table.arcs
+                 if abs(a.cx - g.center) < 1e-12 and abs(a.cy - g.height) < 1e-12
+                 and abs(a.r - g.extent) < 1e-12), None)
 
 
 def _trapped_fraction(table: Table, y_b: float, n: int, rng: np.random.Generator

@@ -87,9 +87,8 @@ class Kernel:
 
     def driven_table(self, packed, run) -> tuple:
         """The driven hooks' record of ``packed`` for the motion of ``run``."""
-        if self.driven_record is None:
-            return self.record(packed)
-        return _resolve(self.driven_record)(packed, run)
+        return (self.record(packed) if self.driven_record is None
+                else _resolve(self.driven_record)(packed, run))
 
 
 def _resolve(ref):

@@ -70,9 +70,8 @@ def compile_lanes(hooks: str, lane_hooks: str, K: int = DEFAULT_WIDTH,
     where a hooks module asks for it. Memoised per process, cached across processes.
     """
     key = (hooks, lane_hooks, K, table, bits)
-    hit = _LOOPS.get(key)
-    if hit is not None:
-        return hit
+    if key in _LOOPS:
+        return _LOOPS[key]
     given = {"width": width_module(K, bits), **({"table": table} if table else {})}
     bound_hooks = _bind(hooks, given)
     bound_lanes = _bind(lane_hooks, {**given, "kernel": bound_hooks})

@@ -297,8 +297,7 @@ def capped(r: MemberResult, span: float) -> None:
     if r.violations["abort"] and r.n_violations == 1 and r.trace and \
             r.trace[-1]["t"] > PROBE_MIN_ADVANCE * span:
         r.violations["abort"] = 0
-        r.checks["first_kind"] = None
-        r.checks["first_event"] = -1.0
+        r.checks.update(first_kind=None, first_event=-1.0)
         r.capped = True
 
 

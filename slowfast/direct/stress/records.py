@@ -92,8 +92,7 @@ TW = len(TRACE_FIELDS)
 def new_buffer(trace: int = 0) -> np.ndarray:
     """A member's zeroed check buffer with room for ``trace`` traced events."""
     buf = np.zeros(NF + TW * trace)
-    buf[F["first_event"]] = -1.0
-    buf[F["first_kind"]] = -1.0
+    buf[[F["first_event"], F["first_kind"]]] = -1.0
     return buf
 
 

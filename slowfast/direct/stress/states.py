@@ -165,9 +165,7 @@ class _Draw:
         return -1.0 if self.bar.two_sided and self.rng.random() < 0.5 else 1.0
 
     def offset(self, lo=1e-15, hi=1e-8, zero=0.2):
-        if self.rng.random() < zero:
-            return 0.0
-        return _loguniform(self.rng, lo, hi) * self.sign()
+        return 0.0 if self.rng.random() < zero else _loguniform(self.rng, lo, hi) * self.sign()
 
     def aim(self, Y, V, x, y, target):
         """The state from ``(x, y)`` with the particle's speed aimed at ``target(t)`` (a
@@ -224,10 +222,8 @@ class _Draw:
         gap = 0.0 if self.rng.random() < 0.15 else _loguniform(self.rng, 1e-15, 1e-9)
         y = math.nextafter(self.h0 + Y, s * math.inf) if gap == 0.0 else self.h0 + Y + s * gap
         vy = V + s * rel_v
-        if self.d == 1:
-            vx = self.t.horizontal_speed * self.sign()
-        else:
-            vx = _loguniform(self.rng, 1e-3, 3.0) * math.sqrt(2 * self.E) * self.sign()
+        vx = (self.t.horizontal_speed if self.d == 1
+              else _loguniform(self.rng, 1e-3, 3.0) * math.sqrt(2 * self.E)) * self.sign()
         return Y, V, x, y, vx, vy
 
     def riding(self):

@@ -206,11 +206,8 @@ def cache_radius(motion, t_max: float | None, A: float, vmax: float, M2: float
         return -1.0, 0.0
     Mn = motion.derivative_bound(n + 1, t_max) * (1.0 + BOUND_MARGIN)
     cap = 0.25 * (motion.period or (t_max or 1.0))
-    if Mn == 0.0:
-        r = cap
-    else:
-        r = min((math.factorial(n + 1) * u * A / Mn) ** (1.0 / (n + 1)),
-                (math.factorial(n) * u * vmax / Mn) ** (1.0 / n), cap)
+    r = cap if Mn == 0.0 else min((math.factorial(n + 1) * u * A / Mn) ** (1.0 / (n + 1)),
+                                  (math.factorial(n) * u * vmax / Mn) ** (1.0 / n), cap)
     eA = Mn * r ** (n - 1) / math.factorial(n - 1) + 16.0 * u * M2
     return float(r), float(eA)
 

@@ -58,9 +58,8 @@ def compile_kernel(hooks: str, table: str | None = None,
     name to bind or a hook is missing.
     """
     key = (hooks, table, tuple(sorted((bindings or {}).items())))
-    hit = _KERNELS.get(key)
-    if hit is not None:
-        return hit
+    if key in _KERNELS:
+        return _KERNELS[key]
     names = bind_names(hooks)
     given = {"wall": HARMONIC_WALL, **({"table": table} if table else {}), **(bindings or {})}
     missing = names - set(given)
