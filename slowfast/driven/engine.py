@@ -196,9 +196,8 @@ class DrivenModel:
             cands = [c for c in range(n_comp) if c not in self._leaky]
             wts = [laws.volume(c, y0) for c in cands]
             if conv.initial == "volume":
-                for tc, e in self._leaky.items():
-                    cands.append(tc)
-                    wts.append(e["V_ell"](y0))
+                cands += list(self._leaky)
+                wts += [e["V_ell"](y0) for e in self._leaky.values()]
             comp = pick(cands, wts, u)
         start_labels(laws, self._leaky, comp, y0, rng.uniform(size=members), fs)
         ist[:, K.COMP] = comp
