@@ -24,7 +24,7 @@ from .api.systems import BoundSystem
 from .errors import ParameterError
 from .spec import System
 from .spec.symbols import E_p, J, v, y
-from .symbolic.derive import Derivation
+from .symbolic.derive import Derivation, _numeric
 
 #: the direct simulation's counters of boundary events
 BOUNDARY_EVENTS = ("bar_collisions", "wall_events", "arc_events", "disk_events", "gap_events")
@@ -72,7 +72,7 @@ def states(system: SystemLike, params: Mapping[str, float] | None = None
     system, params = described(system, params)
     lo, hi = system.reachable_range(params)
     E = system.total_energy(params)
-    U = sp.lambdify(y, _num(system.potential, system, params), "math")
+    U = sp.lambdify(y, _numeric(system.potential, system, params), "math")
 
     def make(pair):
         s, frac = pair
@@ -80,10 +80,6 @@ def states(system: SystemLike, params: Mapping[str, float] | None = None
         return yy, math.sqrt(2.0 * max(E - U(yy), 0.0)) * frac
 
     return st.tuples(st.floats(0.02, 0.98), st.floats(-0.95, 0.95)).map(make)
-
-
-def _num(expr, system, params):
-    return expr.subs({p.symbol: params[p.name] for p in system.parameters})
 
 
 def force_from_invariant_residual(derivation: Derivation, name: str) -> sp.Expr:
@@ -103,12 +99,12 @@ def check_identities(system: SystemLike, params: Mapping[str, float] | None = No
     D = derivation or Derivation(system)
     ys = np.linspace(*system.reachable_range(params), points)
     for split in D.splits:
-        probs = np.array([[float(_num(p, system, params).subs(y, yy)) for yy in ys]
+        probs = np.array([[float(_numeric(p, system, params).subs(y, yy)) for yy in ys]
                           for p in split.probabilities])
         assert np.all(probs >= -1e-15) and np.all(probs <= 1 + 1e-15), split
         assert np.allclose(probs.sum(axis=0), 1.0, atol=1e-13), split
     for cap in D.captures:
-        h = sp.lambdify((y, v), _num(cap.hazard, system, params), "math")
+        h = sp.lambdify((y, v), _numeric(cap.hazard, system, params), "math")
         assert all(h(yy, vv) >= 0.0 for yy in ys for vv in (-1.0, 1.0))
 
 
@@ -121,8 +117,8 @@ def check_invariant_along_flow(system: SystemLike, params: Mapping[str, float] |
     system, params = described(system, params)
     D = derivation or Derivation(system)
     law = D.components[component]
-    acc = sp.lambdify((y, v), _num(law.acceleration, system, params), "math")
-    Ep = sp.lambdify((y, v), _num(D.E_p_of_state, system, params), "math")
+    acc = sp.lambdify((y, v), _numeric(law.acceleration, system, params), "math")
+    Ep = sp.lambdify((y, v), _numeric(D.E_p_of_state, system, params), "math")
     logG = D.log_G(component, params)
     lo, hi = system.reachable_range(params)
     sol = solve_ivp(lambda _t, s: [s[1], acc(s[0], s[1])], (0.0, t_end), list(state),
@@ -241,7 +237,7 @@ def check_system(system: SystemLike, params: Mapping[str, float] | None = None, 
     check_identities(system, p, D)
     lo, hi = system.reachable_range(p)
     E = system.total_energy(p)
-    U = sp.lambdify(y, _num(system.potential, system, p), "math")
+    U = sp.lambdify(y, _numeric(system.potential, system, p), "math")
     rng = np.random.default_rng(seed)
     for name in D.forcing_components:
         for _ in range(states_per_component):
