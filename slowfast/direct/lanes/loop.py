@@ -68,28 +68,11 @@ def scalar_event(i, tab, run, mem, P, S, t_grid, ig, nev, maxdrift, out, rec):
 
 
 @_jit
-def serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
-    """Lane ``j``'s next event with the scalar hooks; True when its member has ended."""
-    i = slot[j]
-    rec = tally[i]
-    mem, P, S = lanes.load(tab, run, B, j)
-    rec.min_y = B[bk.F_MINY * K + j]
-    P, S, ig, nev, md, end = scalar_event(i, tab, run, mem, P, S, t_grid, igs[j],
-                                          B[bk.F_NEV * K + j], drift[j], out, rec)
-    lanes.store(tab, run, mem, P, S, B, j)
-    igs[j] = ig
-    drift[j] = md
-    B[bk.F_NEV * K + j] = nev
-    B[bk.F_MINY * K + j] = rec.min_y
-    if not end:
-        B[bk.F_TG * K + j] = t_grid[ig]
-    return end
-
-
-@_jit
 def serve_many(j, n, tab, run, B, slot, igs, drift, t_grid, out, tally):
     """Up to ``n`` events of lane ``j``'s member in the scalar loop (its state in registers,
-    as in the toolkit's loop): ``(events, ended)``."""
+    as in the toolkit's loop): ``(events, ended)``. A lane the step flagged takes ``n = 1``:
+    the one place the scalar hooks are compiled into the lanes (a second inlined copy cost
+    about a fifth of a lanes build's compile)."""
     i = slot[j]
     rec = tally[i]
     mem, P, S = lanes.load(tab, run, B, j)
@@ -219,7 +202,8 @@ def run_chunk(tab, opt, state0, t_grid, out, tally, lo, hi, stats):
                         n_ev += 1
                         if B[bk.F_OK * K + j] == 0.0:
                             n_scalar += 1
-                            if serve(j, tab, run, B, slot, igs, drift, t_grid, out, tally):
+                            if serve_many(j, np.int64(1), tab, run, B, slot, igs, drift,
+                                          t_grid, out, tally)[1]:
                                 end(j, B, slot, drift, tally)
                                 if nxt < hi:
                                     start(j, nxt, tab, run, B, slot, igs, drift, state0,
@@ -296,6 +280,6 @@ def check_step(tab, opt, B, t_grid, out, tally):
     ok = np.zeros(K, np.bool_)
     for j in range(K):
         ok[j] = B[bk.F_OK * K + j] != 0.0
-        serve(j, tab, run, B2, slot, igs, drift, t_grid, out, tally)
+        serve_many(j, np.int64(1), tab, run, B2, slot, igs, drift, t_grid, out, tally)
         B2[bk.F_OK * K + j] = B[bk.F_OK * K + j]
     return ok, B, B2
