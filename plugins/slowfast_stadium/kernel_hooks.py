@@ -104,6 +104,8 @@ def next_event(tab, run, mem, P, S, tally):
     cx, cy, r2, gc, has_gap = tab.cx, tab.cy, tab.r * tab.r, tab.gc, tab.has_gap
     ev, idx, t_ev, Yb, Vb = EV_NONE, -1, INF, 0.0, 0.0
     crossed = False
+    stem = False  # the stem's boundary is searched in [t_from, t_until) (one call site)
+    t_from, t_until = 0.0, INF
     if stuck:
         t_ev, ev, idx, it = tk.sticking_event(table.segments(tab), x, vx, Y, V, run.ks, tab.rest,
                                               tab.xmin, tab.xmax, mem.M2, mem.M3)
@@ -128,27 +130,27 @@ def next_event(tab, run, mem, P, S, tally):
                 ev = EV_GAP
             else:  # down through the throat: the stem's boundary, from the diameter on
                 crossed = True
-                t_ev, ev, idx, Yb, Vb, Y, V, t_ref, it = stem_event(
-                    tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, tl, INF)
-                tally.iters += it
+                stem, t_from = True, tl
         else:
+            stem, t_until = True, tl
+        if stem:
             t_ev, ev, idx, Yb, Vb, Y, V, t_ref, it = stem_event(
-                tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, 0.0, tl)
+                tab, x, yp, vx, vy, Y, V, t, t_ref, k, mem, skip_bar, t_from, t_until)
             tally.iters += it
-            if ev == EV_NONE and tl < INF:
-                if throat_closed(tab, has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
-                    t_ev = tl
-                    ev = EV_GAP
-                else:  # up through the throat: straight on to the arc
-                    crossed = True
-                    ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
-                    if ta == INF:
-                        # through the diameter at its very end, already on the arc and
-                        # moving out: it meets the arc there, as a creeping particle does
-                        ta = tl
-                        idx = CREEPING
-                    t_ev = max(tl, ta)
-                    ev = EV_ARC
+        if not cap and ev == EV_NONE and tl < INF:
+            if throat_closed(tab, has_gap, x + vx * tl - gc, Y, V, k, t + tl - t_ref):
+                t_ev = tl
+                ev = EV_GAP
+            else:  # up through the throat: straight on to the arc
+                crossed = True
+                ta = arc_exit(x - cx, yp - cy, vx, vy, a, inv_a, r2)
+                if ta == INF:
+                    # through the diameter at its very end, already on the arc and
+                    # moving out: it meets the arc there, as a creeping particle does
+                    ta = tl
+                    idx = CREEPING
+                t_ev = max(tl, ta)
+                ev = EV_ARC
     return (Event(t_ev, ev, idx, Yb, Vb, crossed),
             Motion(t, t_ref, Y, V, x, yp, vx, vy, stuck, skip_bar), S)
 
