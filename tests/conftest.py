@@ -1,3 +1,4 @@
+import collections
 import os
 
 # More test processes than cores, each with numba's OpenMP threads: idle threads that spin
@@ -58,11 +59,19 @@ def pytest_configure(config):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Test files with slow tests first (with ``--no-loadscope-reorder``, the order the
-    workers take files in): the long files start early and the many short ones fill the
-    end, instead of a long file starting last while the other workers idle."""
+    """Test files with slow tests first, then the others by their number of tests, most
+    first (with ``--no-loadscope-reorder``, the order the workers take files in): the long
+    files start early and the many short ones fill the end, instead of a long file
+    starting last while the other workers idle (the 913 tests of one file once ran alone
+    for the suite's last 13 s)."""
     slow = {item.path for item in items if item.get_closest_marker("slow")}
-    items.sort(key=lambda item: item.path not in slow)
+    count = collections.Counter(item.path for item in items)
+    first = {}
+    for i, item in enumerate(items):
+        first.setdefault(item.path, i)
+    items.sort(key=lambda item: (item.path not in slow,
+                                 0 if item.path in slow else -count[item.path],
+                                 first[item.path]))
 
 
 @pytest.fixture(scope="session")
